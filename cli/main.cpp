@@ -1,0 +1,171 @@
+// The `storey` command: one subcommand per stage. Only here do diagnostics become text and
+// exit statuses (0 success, 2 an error in the input, 1 `fmt --check` found unformatted files).
+#include <CLI/CLI.hpp>
+#include <fmt/format.h>
+
+#include <cstdio>
+#include <iostream>
+
+#include "storey/core/file_io.hpp"
+#include "storey/script/compile.hpp"
+#include "storey/script/export.hpp"
+#include "storey/script/format.hpp"
+#include "storey/script/scene.hpp"
+#include "storey/script/schema.hpp"
+
+namespace {
+
+constexpr int kInputError = 2;
+
+int report(const storey::DiagnosticList& diagnostics) {
+  std::fputs(diagnostics.to_string().c_str(), stderr);
+  return diagnostics.has_errors() ? kInputError : 0;
+}
+
+int fail(const std::string& path, const std::string& message) {
+  std::fprintf(stderr, "%s: error: %s\n", path.c_str(), message.c_str());
+  return kInputError;
+}
+
+std::optional<std::string> compile_to_glb(const std::string& input, storey::script::GltfLayout layout,
+                                          storey::DiagnosticList& diagnostics) {
+  storey::script::LoadOptions load;
+  std::optional<storey::script::Scene> scene = storey::script::load_scene(input, load, diagnostics);
+  if (!scene) return std::nullopt;
+  storey::script::CompileOptions options;
+  options.layout = layout;
+  std::optional<storey::script::GltfAsset> asset = storey::script::compile_scene(*scene, options, diagnostics);
+  if (!asset) return std::nullopt;
+  return storey::script::encode_glb(*asset);
+}
+
+void print_kinds() {
+  for (const storey::script::KindSpec& kind : storey::script::element_kinds()) {
+    std::printf("%s (%s): %s\n", kind.name.c_str(), kind.category.c_str(), kind.doc.c_str());
+    for (const storey::script::ParamSpec& p : kind.params) {
+      std::string def = p.default_text;
+      if (def.empty() && p.default_value) def = p.default_value->to_source();
+      std::printf("  %-16s %-16s %-14s %s\n", p.name.c_str(), storey::script::param_type_name(p.type),
+                  def.c_str(), p.doc.c_str());
+    }
+  }
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"storey: robot recordings to multi-level semantic 3D building models (scene scripts, glTF)"};
+  app.set_version_flag("--version", std::string("storey ") + STOREY_VERSION);
+  app.require_subcommand(1);
+
+  std::string compile_input, compile_output, layout_name = "elements";
+  CLI::App* compile = app.add_subcommand("compile", "Compile a scene script into glTF 2.0 (.glb or .gltf + .bin)");
+  compile->add_option("FILE", compile_input, "scene script")->required();
+  compile->add_option("-o,--output", compile_output, "output .glb or .gltf (default: FILE with .glb)");
+  compile->add_option("--layout", layout_name,
+                      "elements: a mesh per element (shared when identical); merged: one mesh per level, "
+                      "a primitive per material")
+      ->check(CLI::IsMember({"elements", "merged"}));
+
+  std::string check_input;
+  CLI::App* check = app.add_subcommand("check", "Check a scene script and print its diagnostics; writes nothing");
+  check->add_option("FILE", check_input, "scene script")->required();
+
+  std::vector<std::string> fmt_inputs;
+  bool fmt_in_place = false, fmt_check = false;
+  CLI::App* format = app.add_subcommand("fmt", "Print scene scripts in the canonical layout");
+  format->add_option("FILE", fmt_inputs, "scene scripts")->required();
+  format->add_flag("-i,--in-place", fmt_in_place, "rewrite the files instead of printing them");
+  format->add_flag("--check", fmt_check, "print nothing; exit 1 if a file is not formatted");
+
+  std::string export_input, export_output;
+  CLI::App* exporter = app.add_subcommand("export", "Export a scene script or a .glb to OBJ, Collada, STL or PLY");
+  exporter->add_option("FILE", export_input, "scene script or .glb")->required();
+  exporter->add_option("-o,--output", export_output, "output .obj, .dae, .stl or .ply")->required();
+
+  CLI::App* kinds = app.add_subcommand("kinds", "List the element kinds and their parameters");
+
+  CLI11_PARSE(app, argc, argv);
+
+  if (*compile) {
+    std::filesystem::path out = compile_output;
+    if (out.empty()) out = std::filesystem::path(compile_input).replace_extension(".glb");
+    if (out.extension() != ".glb" && out.extension() != ".gltf") {
+      return fail(out.string(), "the output must end in .glb or .gltf");
+    }
+    storey::DiagnosticList diagnostics;
+    storey::script::LoadOptions load;
+    std::optional<storey::script::Scene> scene = storey::script::load_scene(compile_input, load, diagnostics);
+    if (!scene) return report(diagnostics);
+    storey::script::CompileOptions options;
+    options.layout = layout_name == "merged" ? storey::script::GltfLayout::kMerged : storey::script::GltfLayout::kElements;
+    std::optional<storey::script::GltfAsset> asset = storey::script::compile_scene(*scene, options, diagnostics);
+    if (!asset) return report(diagnostics);
+    report(diagnostics);  // warnings
+    std::string error;
+    if (!storey::script::write_gltf(*asset, out, &error)) return fail(out.string(), error);
+    return 0;
+  }
+  if (*check) {
+    storey::DiagnosticList diagnostics;
+    storey::script::LoadOptions load;
+    std::optional<storey::script::Scene> scene = storey::script::load_scene(check_input, load, diagnostics);
+    if (scene) {
+      storey::script::CompileOptions options;
+      storey::script::compile_scene(*scene, options, diagnostics);  // finds unreadable files too
+    }
+    return report(diagnostics);
+  }
+  if (*format) {
+    int status = 0;
+    for (const std::string& input : fmt_inputs) {
+      std::string error;
+      std::optional<std::string> source = storey::read_file(input, &error);
+      if (!source) {
+        status = fail(input, error);
+        continue;
+      }
+      storey::DiagnosticList diagnostics;
+      std::optional<std::string> formatted = storey::script::format_script(*source, input, diagnostics);
+      if (!formatted) {
+        status = report(diagnostics);
+        continue;
+      }
+      if (fmt_check) {
+        if (*formatted != *source) {
+          std::fprintf(stderr, "%s: not formatted\n", input.c_str());
+          if (status == 0) status = 1;
+        }
+      } else if (fmt_in_place) {
+        if (*formatted != *source && !storey::write_file_atomically(input, *formatted, &error)) {
+          status = fail(input, error);
+        }
+      } else {
+        std::fwrite(formatted->data(), 1, formatted->size(), stdout);
+      }
+    }
+    return status;
+  }
+  if (*exporter) {
+    std::string glb;
+    if (std::filesystem::path(export_input).extension() == ".glb") {
+      std::string error;
+      std::optional<std::string> bytes = storey::read_file(export_input, &error);
+      if (!bytes) return fail(export_input, error);
+      glb = std::move(*bytes);
+    } else {
+      storey::DiagnosticList diagnostics;
+      std::optional<std::string> compiled = compile_to_glb(export_input, storey::script::GltfLayout::kElements, diagnostics);
+      if (!compiled) return report(diagnostics);
+      glb = std::move(*compiled);
+    }
+    std::string error;
+    if (!storey::script::export_mesh(glb, export_output, &error)) return fail(export_output, error);
+    return 0;
+  }
+  if (*kinds) {
+    print_kinds();
+    return 0;
+  }
+  return 0;
+}

@@ -1,0 +1,113 @@
+// Whole-file reads and atomic writes (write a temporary file, then rename).
+#include "storey/core/file_io.hpp"
+
+#include <fmt/format.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstdio>
+#include <cstring>
+#include <system_error>
+
+namespace storey {
+
+std::optional<std::string> read_file(const std::filesystem::path& path, std::string* error) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec)) {
+    *error = "is a directory, not a file";
+    return std::nullopt;
+  }
+  std::FILE* file = std::fopen(path.c_str(), "rb");
+  if (file == nullptr) {
+    *error = fmt::format("cannot open: {}", std::strerror(errno));
+    return std::nullopt;
+  }
+  std::string bytes;
+  char buffer[1 << 16];
+  std::size_t n = 0;
+  while ((n = std::fread(buffer, 1, sizeof buffer, file)) > 0) bytes.append(buffer, n);
+  const bool failed = std::ferror(file) != 0;
+  std::fclose(file);
+  if (failed) {
+    *error = "read error";
+    return std::nullopt;
+  }
+  return bytes;
+}
+
+AtomicFileWriter::AtomicFileWriter(std::filesystem::path target) : target_(std::move(target)) {}
+
+AtomicFileWriter::~AtomicFileWriter() {
+  if (file_ != nullptr) std::fclose(file_);
+  if (!committed_ && !temporary_.empty()) {
+    std::error_code ec;
+    std::filesystem::remove(temporary_, ec);
+  }
+}
+
+bool AtomicFileWriter::open(std::string* error) {
+  // The temporary file sits in the target's directory so that rename() stays on one filesystem.
+  std::filesystem::path directory = target_.parent_path();
+  if (directory.empty()) directory = ".";
+  std::string pattern = (directory / ("." + target_.filename().string() + ".tmp.XXXXXX")).string();
+  const int fd = ::mkstemp(pattern.data());
+  if (fd < 0) {
+    *error = fmt::format("cannot write: {}", std::strerror(errno));
+    return false;
+  }
+  temporary_ = pattern;
+  file_ = ::fdopen(fd, "wb");
+  if (file_ == nullptr) {
+    ::close(fd);
+    *error = fmt::format("cannot write: {}", std::strerror(errno));
+    return false;
+  }
+  return true;
+}
+
+bool AtomicFileWriter::write(std::string_view bytes, std::string* error) {
+  if (file_ == nullptr) {
+    *error = "cannot write: file is not open";
+    return false;
+  }
+  if (std::fwrite(bytes.data(), 1, bytes.size(), file_) != bytes.size()) {
+    *error = fmt::format("cannot write: {}", std::strerror(errno));
+    return false;
+  }
+  return true;
+}
+
+bool AtomicFileWriter::commit(std::string* error) {
+  if (file_ == nullptr) {
+    *error = "cannot write: file is not open";
+    return false;
+  }
+  const bool flushed = std::fflush(file_) == 0;
+  // mkstemp creates the file 0600; output files get the usual 0644 (less the umask).
+  const mode_t mask = ::umask(0);
+  ::umask(mask);
+  ::fchmod(::fileno(file_), 0666 & ~mask);
+  const bool closed = std::fclose(file_) == 0;
+  file_ = nullptr;
+  if (!flushed || !closed) {
+    *error = fmt::format("cannot write: {}", std::strerror(errno));
+    return false;
+  }
+  std::error_code ec;
+  std::filesystem::rename(temporary_, target_, ec);
+  if (ec) {
+    *error = fmt::format("cannot write: {}", ec.message());
+    return false;
+  }
+  committed_ = true;
+  return true;
+}
+
+bool write_file_atomically(const std::filesystem::path& path, std::string_view bytes,
+                           std::string* error) {
+  AtomicFileWriter writer(path);
+  return writer.open(error) && writer.write(bytes, error) && writer.commit(error);
+}
+
+}  // namespace storey

@@ -1,0 +1,106 @@
+// A Scene: what a scene script describes once it has been run — elements with ids and checked
+// parameters, in the order they were added. Every later stage reads a Scene.
+#pragma once
+
+#include <cstdint>
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <unordered_map>
+#include <vector>
+
+#include "storey/core/diagnostic.hpp"
+#include "storey/script/schema.hpp"
+#include "storey/script/value.hpp"
+
+namespace storey::script {
+
+// One parameter of an element: its value in internal units (metres, radians, colours 0..1) and
+// the place in a script that gave it.
+struct ElementParam {
+  std::string name;
+  Value value;
+  SourceLocation location;
+};
+
+class Element {
+ public:
+  Element(const KindSpec& spec, std::string id, SourceLocation location);
+
+  const std::string& id() const { return id_; }
+  const std::string& kind() const { return spec_->name; }
+  const KindSpec& spec() const { return *spec_; }
+  const SourceLocation& location() const { return location_; }
+
+  // Parameters written in the script (by add, set or change), in the order first given.
+  const std::vector<ElementParam>& given() const { return given_; }
+  const ElementParam* find_given(std::string_view name) const;
+  // The value of a parameter: given, else derived during checking (a wall's height from its
+  // level), else the schema default; nullptr when it has none (an optional parameter).
+  const Value* value(std::string_view name) const;
+  // Where the parameter was given, or the element's add statement when it was not.
+  const SourceLocation& location_of(std::string_view name) const;
+
+  void set_given(std::string name, Value value, SourceLocation location);
+  void set_derived(std::string name, Value value);
+
+ private:
+  const KindSpec* spec_;
+  std::string id_;
+  SourceLocation location_;
+  std::vector<ElementParam> given_;
+  std::vector<ElementParam> derived_;
+};
+
+class Scene {
+ public:
+  // Elements in the order they were added (removed ones are gone).
+  const std::vector<Element>& elements() const { return elements_; }
+  std::vector<Element>& mutable_elements() { return elements_; }
+  const Element* find(std::string_view id) const;
+  Element* find(std::string_view id);
+  // The view or path chosen by `navigate start`, or empty.
+  const std::string& start() const { return start_; }
+  // Directory of the main script; file parameters are already resolved against their own script.
+  const std::filesystem::path& base_directory() const { return base_directory_; }
+  // Elements placed on the implicit level 'ground' (a script that declares no level).
+  bool uses_implicit_level() const { return implicit_level_; }
+
+  // Building (the interpreter's side).
+  Element& add(Element element);
+  bool remove(std::string_view id);
+  void set_start(std::string id) { start_ = std::move(id); }
+  void set_base_directory(std::filesystem::path dir) { base_directory_ = std::move(dir); }
+  void set_uses_implicit_level(bool uses) { implicit_level_ = uses; }
+  void compact();  // drops removed elements; call once after the script has run
+  std::size_t size() const { return index_.size(); }
+
+ private:
+  std::vector<Element> elements_;
+  std::vector<bool> removed_;
+  std::unordered_map<std::string, std::size_t> index_;
+  std::string start_;
+  std::filesystem::path base_directory_;
+  bool implicit_level_ = false;
+};
+
+struct LoadOptions {
+  Limits limits;
+};
+
+// Runs a scene script (and what it includes) and checks the result: every parameter typed and in
+// range, every reference resolved, every door inside its wall. Returns std::nullopt when
+// diagnostics holds errors.
+std::optional<Scene> load_scene(const std::filesystem::path& path, const LoadOptions& options,
+                                DiagnosticList& diagnostics);
+// The same for script text held in memory; `path` names it in diagnostics and anchors includes.
+std::optional<Scene> load_scene_from_string(std::string_view source, const std::string& path,
+                                            const LoadOptions& options,
+                                            DiagnosticList& diagnostics);
+
+// The id of the level an element stands on ("ground" for the implicit level).
+std::string level_of(const Scene& scene, const Element& element);
+inline constexpr std::string_view kImplicitLevelId = "ground";
+
+}  // namespace storey::script

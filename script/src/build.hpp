@@ -1,0 +1,51 @@
+// From a checked Scene to geometry: each element's meshes in its own frame and its pose in its
+// level, and the materials they use (with their texture images).
+#pragma once
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "mesh.hpp"
+#include "storey/core/diagnostic.hpp"
+#include "storey/script/scene.hpp"
+
+namespace storey::script::detail {
+
+struct ElementGeometry {
+  const Element* element = nullptr;
+  std::string level;                                    // parent level id
+  Eigen::Vector3d translation = Eigen::Vector3d::Zero();  // in the level's frame (z up)
+  Eigen::Quaterniond rotation = Eigen::Quaterniond::Identity();
+  Eigen::Vector3d scale = Eigen::Vector3d::Ones();
+  std::vector<Primitive> primitives;  // in the element's frame
+};
+
+struct MaterialDefinition {
+  std::string id;
+  Eigen::Vector4d color = {0.8, 0.8, 0.8, 1.0};  // linear factor applied to the texture
+  double roughness = 0.8;
+  double metallic = 0.0;
+  bool blend = false;
+  bool double_sided = false;
+  Eigen::Vector2d size = {1.0, 1.0};  // metres one texture copy covers
+  std::string image;                  // PNG or JPEG bytes; empty: no texture
+  std::string image_mime;             // image/png, image/jpeg
+};
+
+struct BuiltScene {
+  std::vector<ElementGeometry> geometries;  // elements with meshes, in scene order
+  std::map<std::string, MaterialDefinition> materials;  // every material a primitive names
+};
+
+// Builds the meshes; diagnostics get what only building can find (an unreadable mesh file or
+// texture, a polygon the tessellator rejects).
+bool build_scene(const Scene& scene, BuiltScene* out, DiagnosticList& diagnostics);
+
+// The synthetic texture of a pattern, as a 256 x 256 PNG; deterministic for a given seed.
+std::string synthesize_texture(const std::string& pattern, const Eigen::Vector3d& color,
+                               std::uint32_t seed);
+
+}  // namespace storey::script::detail

@@ -1,0 +1,27 @@
+// The checker: static checks of one parsed file against the schema, before anything runs —
+// unknown statements' kinds, unknown or repeated parameters, missing required ones, unknown
+// functions. Statements it rejects are not run.
+#pragma once
+
+#include <string>
+#include <unordered_set>
+
+#include "ast.hpp"
+#include "storey/core/diagnostic.hpp"
+
+namespace storey::script::detail {
+
+struct CheckResult {
+  // Statements that cannot run at all (an unknown element kind).
+  std::unordered_set<const Statement*> rejected;
+  // Parameters to ignore when the statement runs (unknown names, repeated ones).
+  std::unordered_set<const Param*> ignored;
+};
+
+CheckResult check(const File& file, DiagnosticList& diagnostics);
+
+// The language's functions: name and number of arguments (-1: one or more).
+int function_arity(const std::string& name);
+const std::vector<std::string>& function_names();
+
+}  // namespace storey::script::detail

@@ -1,0 +1,154 @@
+// `storey fmt`: prints a parsed scene file in the canonical layout.
+#include <fmt/format.h>
+
+#include "parser.hpp"
+#include "storey/script/format.hpp"
+
+namespace storey::script {
+namespace {
+
+using detail::Expr;
+using detail::IdTemplate;
+using detail::Statement;
+using detail::TokenKind;
+
+std::string expr_text(const Expr& e) {
+  auto join = [](const Expr& parent) {
+    std::string out;
+    for (std::size_t i = 0; i < parent.children.size(); ++i) {
+      if (i > 0) out += ", ";
+      out += expr_text(*parent.children[i]);
+    }
+    return out;
+  };
+  switch (e.kind) {
+    case Expr::Kind::kNumber:
+    case Expr::Kind::kName:
+    case Expr::Kind::kString:
+      return e.text;
+    case Expr::Kind::kParen:
+      return "(" + expr_text(*e.children[0]) + ")";
+    case Expr::Kind::kTuple:
+      return "(" + join(e) + ")";
+    case Expr::Kind::kList:
+      return "[" + join(e) + "]";
+    case Expr::Kind::kCall:
+      return e.text + "(" + join(e) + ")";
+    case Expr::Kind::kUnary:
+      return e.text + expr_text(*e.children[0]);
+    case Expr::Kind::kBinary:
+      return expr_text(*e.children[0]) + " " + e.text + " " + expr_text(*e.children[1]);
+  }
+  return "";
+}
+
+std::string id_text(const IdTemplate& id) {
+  std::string out;
+  for (const IdTemplate::Part& part : id.parts) {
+    out += part.expr ? "{" + expr_text(*part.expr) + "}" : part.text;
+  }
+  return out;
+}
+
+const char* op_text(TokenKind op) {
+  switch (op) {
+    case TokenKind::kPlusEqual: return "+=";
+    case TokenKind::kMinusEqual: return "-=";
+    case TokenKind::kStarEqual: return "*=";
+    default: return "=";
+  }
+}
+
+std::string trim_right(std::string s) {
+  while (!s.empty() && (s.back() == ' ' || s.back() == '\t' || s.back() == '\r')) s.pop_back();
+  return s;
+}
+
+class Printer {
+ public:
+  std::string run(const detail::File& file) {
+    block(file.statements, 0);
+    if (!file.trailing_comments.empty()) {
+      if (file.blank_line_before_trailing && !out_.empty()) out_ += "\n";
+      for (const std::string& c : file.trailing_comments) out_ += trim_right(c) + "\n";
+    }
+    return out_;
+  }
+
+ private:
+  void block(const std::vector<Statement>& statements, int depth) {
+    bool first = true;
+    for (const Statement& s : statements) {
+      if (s.blank_line_before && !first) out_ += "\n";
+      first = false;
+      statement(s, depth);
+    }
+  }
+
+  void statement(const Statement& s, int depth) {
+    const std::string indent(static_cast<std::size_t>(depth) * 2, ' ');
+    for (const std::string& c : s.comments_before) out_ += indent + trim_right(c) + "\n";
+    std::string line = indent + s.keyword;
+    auto params = [&] {
+      for (const detail::Param& p : s.params) line += " " + p.name + op_text(p.op) + expr_text(*p.value);
+    };
+    switch (s.kind) {
+      case Statement::Kind::kAdd:
+        line += " " + s.subject + " " + id_text(s.ids.front());
+        params();
+        break;
+      case Statement::Kind::kNavigate:
+        line += " " + s.subject + " " + id_text(s.ids.front());
+        params();
+        break;
+      case Statement::Kind::kRemove:
+        for (const IdTemplate& id : s.ids) line += " " + id_text(id);
+        break;
+      case Statement::Kind::kSet:
+        line += " " + id_text(s.ids.front());
+        params();
+        break;
+      case Statement::Kind::kLet:
+        line += " " + s.name + " = " + expr_text(*s.value);
+        break;
+      case Statement::Kind::kInclude: {
+        line += " \"";
+        for (char c : s.path) {
+          if (c == '"' || c == '\\') line += '\\';
+          line += c;
+        }
+        line += "\"";
+        break;
+      }
+      case Statement::Kind::kFor:
+        line += " " + s.name + " in " + expr_text(*s.range_begin) + ".." + expr_text(*s.range_end);
+        if (s.range_step) line += " step " + expr_text(*s.range_step);
+        break;
+    }
+    if (!s.trailing_comment.empty()) line += "  " + trim_right(s.trailing_comment);
+    out_ += line + "\n";
+    if (s.kind == Statement::Kind::kFor) {
+      block(s.body, depth + 1);
+      if (!s.comments_before_end.empty()) {
+        if (s.blank_line_before_end && !s.body.empty()) out_ += "\n";
+        for (const std::string& c : s.comments_before_end) out_ += indent + "  " + trim_right(c) + "\n";
+      }
+      out_ += indent + "end\n";
+    }
+  }
+
+  std::string out_;
+};
+
+}  // namespace
+
+std::optional<std::string> format_script(std::string_view source, const std::string& path,
+                                         DiagnosticList& diagnostics) {
+  DiagnosticList local;
+  const detail::File file = detail::parse(source, path, local);
+  diagnostics.append(local);
+  if (local.has_errors()) return std::nullopt;
+  return Printer().run(file);
+}
+
+}  // namespace storey::script

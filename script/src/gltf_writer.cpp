@@ -1,0 +1,581 @@
+// glTF 2.0 encoding of a built scene (JSON through nlohmann::json, binary buffer by hand), the
+// .glb container, and camera keyframes of views and paths.
+#include <fmt/format.h>
+
+#include <cmath>
+#include <cstring>
+#include <nlohmann/json.hpp>
+#include <numbers>
+#include <unordered_map>
+
+#include "build.hpp"
+#include "params.hpp"
+#include "storey/core/file_io.hpp"
+#include "storey/script/compile.hpp"
+
+namespace storey::script {
+namespace {
+
+using detail::BuiltScene;
+using detail::ElementGeometry;
+using detail::Primitive;
+using Json = nlohmann::ordered_json;
+using Eigen::Vector3d;
+
+constexpr int kFloat = 5126, kUnsignedShort = 5123, kUnsignedInt = 5125;
+constexpr int kArrayBuffer = 34962, kElementArrayBuffer = 34963;
+constexpr double kRadToDeg = 180.0 / std::numbers::pi;
+
+void append_le(std::string& out, std::uint32_t v) {
+  for (int i = 0; i < 4; ++i) out.push_back(static_cast<char>((v >> (8 * i)) & 0xFF));
+}
+
+// Numbers in extras read as the script wrote them: metres and degrees, rounded to a micrometre.
+double tidy(double v) {
+  const double r = std::round(v * 1e6) / 1e6;
+  return r == 0.0 ? 0.0 : r;
+}
+
+Json value_json(const Value& v) {
+  switch (v.type) {
+    case Value::Type::kNumber:
+      return tidy(v.dimension == Dimension::kAngle ? v.number * kRadToDeg : v.number);
+    case Value::Type::kString:
+    case Value::Type::kName:
+      return v.text;
+    case Value::Type::kBool:
+      return v.boolean;
+    case Value::Type::kTuple:
+    case Value::Type::kList: {
+      Json a = Json::array();
+      for (const Value& item : v.items) a.push_back(value_json(item));
+      return a;
+    }
+  }
+  return nullptr;
+}
+
+Json element_extras(const Scene& scene, const Element& e) {
+  Json params = Json::object();
+  for (const ParamSpec& spec : e.spec().params) {
+    if (const Value* v = e.value(spec.name)) params[spec.name] = value_json(*v);
+  }
+  if (e.spec().find("level") != nullptr || e.kind() == "door" || e.kind() == "window") {
+    params["level"] = level_of(scene, e);
+  }
+  Json extras = Json::object();
+  extras["kind"] = e.kind();
+  extras["id"] = e.id();
+  if (e.kind() != "level" && e.kind() != "view" && e.kind() != "path") extras["level"] = level_of(scene, e);
+  extras["params"] = std::move(params);
+  return extras;
+}
+
+// Camera orientation (glTF: looks along -z, y up) from a forward direction in a z-up world.
+Eigen::Quaterniond look_rotation(const Vector3d& forward_in, double roll = 0.0) {
+  const Vector3d forward = forward_in.normalized();
+  Vector3d right = forward.cross(Vector3d::UnitZ());
+  if (right.norm() < 1e-9) right = Vector3d::UnitX();  // looking straight up or down
+  right.normalize();
+  const Vector3d up = right.cross(forward);
+  Eigen::Matrix3d m;
+  m.col(0) = right;
+  m.col(1) = up;
+  m.col(2) = -forward;
+  Eigen::Quaterniond q(m);
+  if (roll != 0.0) q = Eigen::AngleAxisd(roll, forward) * q;
+  return q.normalized();
+}
+
+Vector3d direction(double yaw, double pitch) {
+  return {std::cos(pitch) * std::cos(yaw), std::cos(pitch) * std::sin(yaw), std::sin(pitch)};
+}
+
+double level_z(const Scene& scene, const std::string& id) {
+  const Element* level = scene.find(id);
+  return level != nullptr && level->kind() == "level" ? detail::number(*level, "z") : 0.0;
+}
+
+class Encoder {
+ public:
+  Encoder(const Scene& scene, const BuiltScene& built, const CompileOptions& options)
+      : scene_(scene), built_(built), options_(options) {}
+
+  GltfAsset run() {
+    Json doc = Json::object();
+    doc["asset"] = {{"version", "2.0"}, {"generator", options_.generator}};
+    doc["scene"] = 0;
+    Json root = {{"name", "storey"},
+                 // z up (storey) to y up (glTF): -90 degrees about x.
+                 {"rotation", {-std::sqrt(0.5), 0.0, 0.0, std::sqrt(0.5)}},
+                 {"children", Json::array()}};
+    nodes_.push_back(std::move(root));
+    add_levels();
+    if (options_.layout == GltfLayout::kElements) {
+      add_element_nodes();
+    } else {
+      add_merged();
+    }
+    add_cameras();
+    finish_buffer_views();
+    doc["scenes"] = Json::array({{{"name", "storey"}, {"nodes", {0}}}});
+    doc["nodes"] = std::move(nodes_);
+    if (!meshes_.empty()) doc["meshes"] = std::move(meshes_);
+    if (!materials_.empty()) doc["materials"] = std::move(materials_);
+    if (!textures_.empty()) {
+      doc["textures"] = std::move(textures_);
+      doc["images"] = std::move(images_);
+      doc["samplers"] = Json::array({{{"magFilter", 9729}, {"minFilter", 9987}, {"wrapS", 10497}, {"wrapT", 10497}}});
+    }
+    if (!cameras_.empty()) doc["cameras"] = std::move(cameras_);
+    if (!animations_.empty()) doc["animations"] = std::move(animations_);
+    if (!accessors_.empty()) doc["accessors"] = std::move(accessors_);
+    if (!buffer_views_.empty()) doc["bufferViews"] = std::move(buffer_views_);
+    if (!bin_.empty()) doc["buffers"] = Json::array({{{"byteLength", bin_.size()}}});
+    GltfAsset asset;
+    asset.json = doc.dump();
+    asset.bin = std::move(bin_);
+    return asset;
+  }
+
+ private:
+  // Data is gathered per kind into four blocks (positions, normals, uvs, indices) and one for
+  // animation data, each a buffer view; images get one buffer view each.
+  struct Block {
+    std::string bytes;
+    int target = 0;
+    int stride = 0;
+    int view = -1;
+  };
+  enum BlockId { kPositions, kNormals, kUvs, kIndices, kAnimation, kBlockCount };
+
+  static void append(std::string& out, const void* data, std::size_t size) {
+    out.append(static_cast<const char*>(data), size);
+  }
+
+  int accessor(BlockId block, std::size_t offset, int component, std::size_t count, const char* type,
+               const std::vector<double>& min = {}, const std::vector<double>& max = {}) {
+    Json a = {{"bufferView", static_cast<int>(block)}, {"byteOffset", offset}, {"componentType", component},
+              {"count", count}, {"type", type}};
+    if (!min.empty()) {
+      a["min"] = min;
+      a["max"] = max;
+    }
+    accessors_.push_back(std::move(a));
+    return static_cast<int>(accessors_.size()) - 1;
+  }
+
+  int material_index(const std::string& id) {
+    auto found = material_indices_.find(id);
+    if (found != material_indices_.end()) return found->second;
+    const detail::MaterialDefinition& def = built_.materials.at(id);
+    Json pbr = {{"baseColorFactor", {def.color.x(), def.color.y(), def.color.z(), def.color.w()}},
+                {"metallicFactor", def.metallic},
+                {"roughnessFactor", def.roughness}};
+    if (!def.image.empty()) {
+      const int image = static_cast<int>(images_.size());
+      images_.push_back({{"name", id}, {"bufferView", image_view(def.image)}, {"mimeType", def.image_mime}});
+      textures_.push_back({{"sampler", 0}, {"source", image}});
+      pbr["baseColorTexture"] = {{"index", static_cast<int>(textures_.size()) - 1}};
+    }
+    Json m = {{"name", id}, {"pbrMetallicRoughness", std::move(pbr)}};
+    if (def.blend) m["alphaMode"] = "BLEND";
+    if (def.double_sided) m["doubleSided"] = true;
+    m["extras"] = {{"kind", "material"}, {"id", id}, {"texture_size", {def.size.x(), def.size.y()}}};
+    materials_.push_back(std::move(m));
+    const int index = static_cast<int>(materials_.size()) - 1;
+    material_indices_[id] = index;
+    return index;
+  }
+
+  int image_view(const std::string& bytes) {
+    pending_images_.push_back(&bytes);
+    return -1 - static_cast<int>(pending_images_.size() - 1);  // fixed up in finish_buffer_views
+  }
+
+  // Writes one primitive's vertex data (UVs divided by its material's texture size), returns
+  // the glTF primitive object.
+  Json primitive_json(const Primitive& p, const Eigen::Affine3d* transform = nullptr) {
+    const detail::MaterialDefinition& def = built_.materials.at(p.material);
+    const std::size_t n = p.vertex_count();
+    std::vector<float> positions = p.positions, normals = p.normals;
+    if (transform != nullptr) {
+      const Eigen::Matrix3d normal_matrix = transform->linear().inverse().transpose();
+      for (std::size_t i = 0; i < n; ++i) {
+        const Vector3d v = *transform * Vector3d(positions[3 * i], positions[3 * i + 1], positions[3 * i + 2]);
+        const Vector3d m = (normal_matrix * Vector3d(normals[3 * i], normals[3 * i + 1], normals[3 * i + 2])).normalized();
+        for (int k = 0; k < 3; ++k) {
+          positions[3 * i + k] = static_cast<float>(v[k]);
+          normals[3 * i + k] = static_cast<float>(m[k]);
+        }
+      }
+    }
+    std::vector<double> lo(3, 1e300), hi(3, -1e300);
+    for (std::size_t i = 0; i < n; ++i) {
+      for (int k = 0; k < 3; ++k) {
+        lo[k] = std::min<double>(lo[k], positions[3 * i + k]);
+        hi[k] = std::max<double>(hi[k], positions[3 * i + k]);
+      }
+    }
+    std::vector<float> uvs(p.uvs.size());
+    for (std::size_t i = 0; i < n; ++i) {
+      uvs[2 * i] = static_cast<float>(p.uvs[2 * i] / def.size.x());
+      uvs[2 * i + 1] = static_cast<float>(p.uvs[2 * i + 1] / def.size.y());
+    }
+    Json attributes = Json::object();
+    attributes["POSITION"] = accessor(kPositions, blocks_[kPositions].bytes.size(), kFloat, n, "VEC3", lo, hi);
+    append(blocks_[kPositions].bytes, positions.data(), positions.size() * sizeof(float));
+    attributes["NORMAL"] = accessor(kNormals, blocks_[kNormals].bytes.size(), kFloat, n, "VEC3");
+    append(blocks_[kNormals].bytes, normals.data(), normals.size() * sizeof(float));
+    attributes["TEXCOORD_0"] = accessor(kUvs, blocks_[kUvs].bytes.size(), kFloat, n, "VEC2");
+    append(blocks_[kUvs].bytes, uvs.data(), uvs.size() * sizeof(float));
+    std::string& ib = blocks_[kIndices].bytes;
+    int indices = 0;
+    if (n <= 65535) {
+      indices = accessor(kIndices, ib.size(), kUnsignedShort, p.indices.size(), "SCALAR");
+      for (std::uint32_t i : p.indices) {
+        const auto s = static_cast<std::uint16_t>(i);
+        append(ib, &s, 2);
+      }
+      while (ib.size() % 4 != 0) ib.push_back('\0');
+    } else {
+      indices = accessor(kIndices, ib.size(), kUnsignedInt, p.indices.size(), "SCALAR");
+      append(ib, p.indices.data(), p.indices.size() * 4);
+    }
+    return {{"attributes", std::move(attributes)}, {"indices", indices}, {"material", material_index(p.material)}};
+  }
+
+  // Identical element meshes (a row of the same desk) are written once and shared.
+  int mesh_for(const ElementGeometry& g) {
+    std::uint64_t h = 1469598103934665603ULL;
+    auto mix = [&](const void* data, std::size_t size) {
+      const auto* b = static_cast<const unsigned char*>(data);
+      for (std::size_t i = 0; i < size; ++i) h = (h ^ b[i]) * 1099511628211ULL;
+    };
+    for (const Primitive& p : g.primitives) {
+      mix(p.material.data(), p.material.size());
+      mix(p.positions.data(), p.positions.size() * sizeof(float));
+      mix(p.normals.data(), p.normals.size() * sizeof(float));
+      mix(p.indices.data(), p.indices.size() * sizeof(std::uint32_t));
+    }
+    auto& candidates = mesh_cache_[h];
+    for (const auto& [geometry, index] : candidates) {
+      if (same_primitives(geometry->primitives, g.primitives)) return index;
+    }
+    Json prims = Json::array();
+    for (const Primitive& p : g.primitives) prims.push_back(primitive_json(p));
+    meshes_.push_back({{"name", g.element->id()}, {"primitives", std::move(prims)}});
+    const int index = static_cast<int>(meshes_.size()) - 1;
+    candidates.emplace_back(&g, index);
+    return index;
+  }
+
+  static bool same_primitives(const std::vector<Primitive>& a, const std::vector<Primitive>& b) {
+    if (a.size() != b.size()) return false;
+    for (std::size_t i = 0; i < a.size(); ++i) {
+      if (a[i].material != b[i].material || a[i].positions != b[i].positions ||
+          a[i].normals != b[i].normals || a[i].uvs != b[i].uvs || a[i].indices != b[i].indices) {
+        return false;
+      }
+    }
+    return true;
+  }
+
+  void add_levels() {
+    auto add_level = [&](const std::string& id, const Element* e) {
+      Json node = {{"name", id}};
+      const double z = e != nullptr ? detail::number(*e, "z") : 0.0;
+      if (z != 0.0) node["translation"] = {0.0, 0.0, z};
+      node["extras"] = e != nullptr ? element_extras(scene_, *e)
+                                    : Json{{"kind", "level"}, {"id", id}, {"params", {{"z", 0.0}}}};
+      nodes_.push_back(std::move(node));
+      const int index = static_cast<int>(nodes_.size()) - 1;
+      nodes_[0]["children"].push_back(index);
+      level_nodes_[id] = index;
+    };
+    if (scene_.uses_implicit_level()) add_level(std::string(kImplicitLevelId), nullptr);
+    for (const Element& e : scene_.elements()) {
+      if (e.kind() == "level") add_level(e.id(), &e);
+    }
+  }
+
+  static void set_transform(Json& node, const ElementGeometry& g) {
+    if (!g.translation.isZero(0.0)) node["translation"] = {g.translation.x(), g.translation.y(), g.translation.z()};
+    const Eigen::Quaterniond q = g.rotation.normalized();
+    if (std::fabs(q.w()) < 1.0 - 1e-15) node["rotation"] = {q.x(), q.y(), q.z(), q.w()};
+    if (!g.scale.isOnes(0.0)) node["scale"] = {g.scale.x(), g.scale.y(), g.scale.z()};
+  }
+
+  int add_child(const std::string& level, Json node) {
+    nodes_.push_back(std::move(node));
+    const int index = static_cast<int>(nodes_.size()) - 1;
+    nodes_[level_nodes_.at(level)]["children"].push_back(index);
+    return index;
+  }
+
+  void add_element_nodes() {
+    for (const ElementGeometry& g : built_.geometries) {
+      Json node = {{"name", g.element->id()}};
+      set_transform(node, g);
+      node["mesh"] = mesh_for(g);
+      node["extras"] = element_extras(scene_, *g.element);
+      add_child(g.level, std::move(node));
+    }
+  }
+
+  void add_merged() {
+    // Per level: one primitive per material, all elements transformed into the level frame.
+    std::vector<std::string> levels;
+    std::unordered_map<std::string, std::map<std::string, Primitive>> merged;
+    std::unordered_map<std::string, std::vector<std::string>> material_order;
+    struct Range {
+      std::string material;
+      std::size_t first, count;
+    };
+    std::vector<std::vector<Range>> ranges(built_.geometries.size());
+    for (std::size_t gi = 0; gi < built_.geometries.size(); ++gi) {
+      const ElementGeometry& g = built_.geometries[gi];
+      if (!merged.contains(g.level)) levels.push_back(g.level);
+      auto& by_material = merged[g.level];
+      Eigen::Affine3d t = Eigen::Translation3d(g.translation) * g.rotation * Eigen::Scaling(g.scale);
+      const Eigen::Matrix3d normal_matrix = t.linear().inverse().transpose();
+      for (const Primitive& p : g.primitives) {
+        if (!by_material.contains(p.material)) material_order[g.level].push_back(p.material);
+        Primitive& target = by_material[p.material];
+        target.material = p.material;
+        const auto base = static_cast<std::uint32_t>(target.vertex_count());
+        ranges[gi].push_back({p.material, target.indices.size(), p.indices.size()});
+        for (std::size_t i = 0; i < p.vertex_count(); ++i) {
+          const Vector3d v = t * Vector3d(p.positions[3 * i], p.positions[3 * i + 1], p.positions[3 * i + 2]);
+          const Vector3d n = (normal_matrix * Vector3d(p.normals[3 * i], p.normals[3 * i + 1], p.normals[3 * i + 2])).normalized();
+          // UVs stay in the element's own frame, so textures keep their placement.
+          target.add_vertex(v, n, {p.uvs[2 * i], p.uvs[2 * i + 1]});
+        }
+        for (std::uint32_t i : p.indices) target.indices.push_back(base + i);
+      }
+    }
+    std::unordered_map<std::string, int> mesh_of_level;
+    for (const std::string& level : levels) {
+      Json prims = Json::array();
+      for (const std::string& m : material_order[level]) prims.push_back(primitive_json(merged[level][m]));
+      meshes_.push_back({{"name", level + ".merged"}, {"primitives", std::move(prims)}});
+      mesh_of_level[level] = static_cast<int>(meshes_.size()) - 1;
+      add_child(level, {{"name", level + ".merged"}, {"mesh", mesh_of_level[level]},
+                        {"extras", {{"kind", "merged"}, {"level", level}}}});
+    }
+    for (std::size_t gi = 0; gi < built_.geometries.size(); ++gi) {
+      const ElementGeometry& g = built_.geometries[gi];
+      Json node = {{"name", g.element->id()}};
+      set_transform(node, g);
+      Json extras = element_extras(scene_, *g.element);
+      Json r = Json::array();
+      for (const Range& range : ranges[gi]) {
+        const auto& order = material_order[g.level];
+        const auto primitive = std::find(order.begin(), order.end(), range.material) - order.begin();
+        r.push_back({{"mesh", mesh_of_level[g.level]}, {"primitive", primitive},
+                     {"first_index", range.first}, {"index_count", range.count}});
+      }
+      extras["merged_ranges"] = std::move(r);
+      node["extras"] = std::move(extras);
+      add_child(g.level, std::move(node));
+    }
+  }
+
+  void add_cameras() {
+    for (const Element& e : scene_.elements()) {
+      if (e.kind() != "view" && e.kind() != "path") continue;
+      const std::vector<CameraKey> keys = camera_keys(scene_, e);
+      cameras_.push_back({{"name", e.id()},
+                          {"type", "perspective"},
+                          {"perspective", {{"yfov", detail::number(e, "fov")}, {"znear", 0.05}, {"zfar", 1000.0}}}});
+      Json node = {{"name", e.id()}, {"camera", static_cast<int>(cameras_.size()) - 1}};
+      const CameraKey& first = keys.front();
+      node["translation"] = {first.position.x(), first.position.y(), first.position.z()};
+      const Eigen::Quaterniond& q = first.orientation;
+      node["rotation"] = {q.x(), q.y(), q.z(), q.w()};
+      Json extras = element_extras(scene_, e);
+      if (e.kind() == "path") {
+        extras["duration"] = tidy(keys.back().time);
+        extras["frames"] = static_cast<long long>(std::floor(keys.back().time * detail::number(e, "fps"))) + 1;
+      }
+      if (scene_.start() == e.id()) extras["start"] = true;
+      node["extras"] = std::move(extras);
+      nodes_.push_back(std::move(node));
+      const int index = static_cast<int>(nodes_.size()) - 1;
+      nodes_[0]["children"].push_back(index);
+      if (e.kind() == "path") add_animation(e.id(), index, keys);
+    }
+  }
+
+  void add_animation(const std::string& name, int node, const std::vector<CameraKey>& keys) {
+    std::string& b = blocks_[kAnimation].bytes;
+    const std::size_t n = keys.size();
+    std::vector<float> times, translations, rotations;
+    for (const CameraKey& k : keys) {
+      times.push_back(static_cast<float>(k.time));
+      translations.insert(translations.end(), {static_cast<float>(k.position.x()), static_cast<float>(k.position.y()),
+                                               static_cast<float>(k.position.z())});
+      rotations.insert(rotations.end(), {static_cast<float>(k.orientation.x()), static_cast<float>(k.orientation.y()),
+                                         static_cast<float>(k.orientation.z()), static_cast<float>(k.orientation.w())});
+    }
+    const int input = accessor(kAnimation, b.size(), kFloat, n, "SCALAR", {times.front()}, {times.back()});
+    append(b, times.data(), times.size() * 4);
+    const int t_out = accessor(kAnimation, b.size(), kFloat, n, "VEC3");
+    append(b, translations.data(), translations.size() * 4);
+    const int r_out = accessor(kAnimation, b.size(), kFloat, n, "VEC4");
+    append(b, rotations.data(), rotations.size() * 4);
+    animations_.push_back(
+        {{"name", name},
+         {"samplers", Json::array({{{"input", input}, {"output", t_out}, {"interpolation", "LINEAR"}},
+                                   {{"input", input}, {"output", r_out}, {"interpolation", "LINEAR"}}})},
+         {"channels", Json::array({{{"sampler", 0}, {"target", {{"node", node}, {"path", "translation"}}}},
+                                   {{"sampler", 1}, {"target", {{"node", node}, {"path", "rotation"}}}}})}});
+  }
+
+  // Lays the blocks and images out in the buffer and turns block ids into buffer view indices.
+  void finish_buffer_views() {
+    blocks_[kPositions].target = kArrayBuffer;
+    blocks_[kPositions].stride = 12;
+    blocks_[kNormals].target = kArrayBuffer;
+    blocks_[kNormals].stride = 12;
+    blocks_[kUvs].target = kArrayBuffer;
+    blocks_[kUvs].stride = 8;
+    blocks_[kIndices].target = kElementArrayBuffer;
+    auto add_view = [&](const std::string& bytes, int target, int stride) {
+      while (bin_.size() % 4 != 0) bin_.push_back('\0');
+      Json v = {{"buffer", 0}, {"byteOffset", bin_.size()}, {"byteLength", bytes.size()}};
+      if (stride > 0) v["byteStride"] = stride;
+      if (target > 0) v["target"] = target;
+      bin_ += bytes;
+      buffer_views_.push_back(std::move(v));
+      return static_cast<int>(buffer_views_.size()) - 1;
+    };
+    for (int b = 0; b < kBlockCount; ++b) {
+      if (!blocks_[b].bytes.empty()) blocks_[b].view = add_view(blocks_[b].bytes, blocks_[b].target, blocks_[b].stride);
+    }
+    for (Json& a : accessors_) a["bufferView"] = blocks_[a["bufferView"].get<int>()].view;
+    std::vector<int> image_views;
+    for (const std::string* image : pending_images_) image_views.push_back(add_view(*image, 0, 0));
+    for (Json& image : images_) image["bufferView"] = image_views[-1 - image["bufferView"].get<int>()];
+    while (bin_.size() % 4 != 0) bin_.push_back('\0');
+  }
+
+  const Scene& scene_;
+  const BuiltScene& built_;
+  const CompileOptions& options_;
+  Json nodes_ = Json::array(), meshes_ = Json::array(), materials_ = Json::array();
+  Json textures_ = Json::array(), images_ = Json::array(), cameras_ = Json::array();
+  Json animations_ = Json::array(), accessors_ = Json::array(), buffer_views_ = Json::array();
+  std::unordered_map<std::string, int> material_indices_;
+  std::unordered_map<std::string, int> level_nodes_;
+  std::unordered_map<std::uint64_t, std::vector<std::pair<const ElementGeometry*, int>>> mesh_cache_;
+  std::vector<const std::string*> pending_images_;
+  Block blocks_[kBlockCount];
+  std::string bin_;
+};
+
+}  // namespace
+
+std::vector<CameraKey> camera_keys(const Scene& scene, const Element& e) {
+  std::vector<CameraKey> keys;
+  if (e.kind() == "view") {
+    CameraKey k;
+    const double z0 = detail::has(e, "level") ? level_z(scene, detail::text(e, "level")) : 0.0;
+    k.position = detail::point3(e, "at") + Vector3d(0, 0, z0);
+    const Vector3d forward = detail::has(e, "look_at")
+                                 ? Vector3d(detail::point3(e, "look_at") + Vector3d(0, 0, z0) - k.position)
+                                 : direction(detail::number(e, "yaw"), detail::number(e, "pitch"));
+    k.orientation = look_rotation(forward);
+    keys.push_back(k);
+    return keys;
+  }
+  if (const Value* trajectory = e.value("trajectory")) {
+    // Robot poses (REP-103: pitch positive nose down); the camera looks along the robot's x.
+    const double t0 = trajectory->items.front().items[0].number;
+    for (const Value& pose : trajectory->items) {
+      CameraKey k;
+      k.time = pose.items[0].number - t0;
+      k.position = {pose.items[1].number, pose.items[2].number, pose.items[3].number};
+      k.orientation = look_rotation(direction(pose.items[4].number, -pose.items[5].number), pose.items[6].number);
+      keys.push_back(k);
+    }
+    return keys;
+  }
+  const double z0 = level_z(scene, level_of(scene, e));
+  const double eye = detail::number(e, "eye"), speed = detail::number(e, "speed");
+  const double pitch = detail::number(e, "pitch");
+  std::vector<Vector3d> points;
+  for (const Value& p : e.value("points")->items) {
+    Vector3d v = detail::point3(p);
+    v.z() = z0 + (p.items.size() == 3 ? v.z() : eye);
+    points.push_back(v);
+  }
+  double t = 0.0;
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    if (i > 0) t += (points[i] - points[i - 1]).norm() / speed;
+    const Vector3d ahead = i + 1 < points.size() ? Vector3d(points[i + 1] - points[i]) : Vector3d(points[i] - points[i - 1]);
+    const double yaw = std::atan2(ahead.y(), ahead.x());
+    CameraKey k;
+    k.time = t;
+    k.position = points[i];
+    k.orientation = look_rotation(direction(yaw, pitch));
+    keys.push_back(k);
+  }
+  return keys;
+}
+
+std::optional<GltfAsset> compile_scene(const Scene& scene, const CompileOptions& options,
+                                       DiagnosticList& diagnostics) {
+  BuiltScene built;
+  if (!detail::build_scene(scene, &built, diagnostics)) return std::nullopt;
+  return Encoder(scene, built, options).run();
+}
+
+std::string encode_glb(const GltfAsset& asset) {
+  std::string json = asset.json;
+  while (json.size() % 4 != 0) json.push_back(' ');
+  std::string bin = asset.bin;
+  while (bin.size() % 4 != 0) bin.push_back('\0');
+  const std::uint32_t total = 12 + 8 + static_cast<std::uint32_t>(json.size()) +
+                              (bin.empty() ? 0 : 8 + static_cast<std::uint32_t>(bin.size()));
+  std::string out;
+  auto u32 = [&](std::uint32_t v) { append_le(out, v); };
+  out += "glTF";
+  u32(2);
+  u32(total);
+  u32(static_cast<std::uint32_t>(json.size()));
+  out += "JSON";
+  out += json;
+  if (!bin.empty()) {
+    u32(static_cast<std::uint32_t>(bin.size()));
+    out.append("BIN\0", 4);
+    out += bin;
+  }
+  return out;
+}
+
+bool write_gltf(const GltfAsset& asset, const std::filesystem::path& path, std::string* error) {
+  const std::string ext = path.extension().string();
+  if (ext == ".glb") return write_file_atomically(path, encode_glb(asset), error);
+  if (ext != ".gltf") {
+    *error = "the output must end in .glb or .gltf";
+    return false;
+  }
+  // .gltf: the JSON names its .bin beside it; the .bin is written first so that a complete
+  // .gltf never points at a missing buffer.
+  std::filesystem::path bin_path = path;
+  bin_path.replace_extension(".bin");
+  nlohmann::ordered_json doc = nlohmann::ordered_json::parse(asset.json);
+  if (!asset.bin.empty()) {
+    doc["buffers"][0]["uri"] = bin_path.filename().string();
+    if (!write_file_atomically(bin_path, asset.bin, error)) return false;
+  }
+  if (!write_file_atomically(path, doc.dump(2), error)) {
+    std::error_code ec;
+    std::filesystem::remove(bin_path, ec);
+    return false;
+  }
+  return true;
+}
+
+}  // namespace storey::script

@@ -1,0 +1,311 @@
+// The scanner of the scene language (clox-style: one pass, one token at a time).
+#include "lexer.hpp"
+
+#include <fmt/format.h>
+
+#include <charconv>
+#include <numbers>
+
+namespace storey::script::detail {
+
+const char* token_kind_name(TokenKind kind) {
+  switch (kind) {
+    case TokenKind::kName: return "name";
+    case TokenKind::kNumber: return "number";
+    case TokenKind::kString: return "string";
+    case TokenKind::kLParen: return "'('";
+    case TokenKind::kRParen: return "')'";
+    case TokenKind::kLBracket: return "'['";
+    case TokenKind::kRBracket: return "']'";
+    case TokenKind::kLBrace: return "'{'";
+    case TokenKind::kRBrace: return "'}'";
+    case TokenKind::kComma: return "','";
+    case TokenKind::kEqual: return "'='";
+    case TokenKind::kPlusEqual: return "'+='";
+    case TokenKind::kMinusEqual: return "'-='";
+    case TokenKind::kStarEqual: return "'*='";
+    case TokenKind::kPlus: return "'+'";
+    case TokenKind::kMinus: return "'-'";
+    case TokenKind::kStar: return "'*'";
+    case TokenKind::kSlash: return "'/'";
+    case TokenKind::kPercent: return "'%'";
+    case TokenKind::kDotDot: return "'..'";
+    case TokenKind::kNewline: return "end of line";
+    case TokenKind::kComment: return "comment";
+    case TokenKind::kEnd: return "end of file";
+  }
+  return "token";
+}
+
+namespace {
+
+bool is_name_start(char c) {
+  return (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || c == '_';
+}
+bool is_digit(char c) { return c >= '0' && c <= '9'; }
+bool is_name_char(char c) { return is_name_start(c) || is_digit(c); }
+
+struct Unit {
+  std::string_view suffix;
+  double factor;
+  Dimension dimension;
+};
+constexpr Unit kUnits[] = {
+    {"m", 1.0, Dimension::kLength},
+    {"cm", 0.01, Dimension::kLength},
+    {"mm", 0.001, Dimension::kLength},
+    {"deg", std::numbers::pi / 180.0, Dimension::kAngle},
+    {"rad", 1.0, Dimension::kAngle},
+};
+
+class Scanner {
+ public:
+  Scanner(std::string_view source, const std::string& path, DiagnosticList& diagnostics)
+      : source_(source), path_(path), diagnostics_(diagnostics) {}
+
+  std::vector<Token> run() {
+    std::vector<Token> tokens;
+    bool space_before = true;
+    while (true) {
+      const std::size_t before = pos_;
+      skip_blanks();
+      if (pos_ != before) space_before = true;
+      if (at_end()) break;
+      Token token = next();
+      if (token.kind == TokenKind::kEnd) {  // an error was reported; the character is skipped
+        space_before = true;
+        continue;
+      }
+      token.space_before = space_before;
+      space_before = token.kind == TokenKind::kNewline;
+      if (token.kind == TokenKind::kNewline && depth_ > 0) continue;  // inside ( or [
+      tokens.push_back(std::move(token));
+    }
+    Token end;
+    end.kind = TokenKind::kEnd;
+    end.line = line_;
+    end.column = column();
+    end.space_before = true;
+    if (!tokens.empty() && tokens.back().kind != TokenKind::kNewline) {
+      Token newline = end;
+      newline.kind = TokenKind::kNewline;
+      tokens.push_back(newline);
+    }
+    tokens.push_back(end);
+    return tokens;
+  }
+
+ private:
+  bool at_end() const { return pos_ >= source_.size(); }
+  char peek(std::size_t ahead = 0) const {
+    return pos_ + ahead < source_.size() ? source_[pos_ + ahead] : '\0';
+  }
+  std::uint32_t column() const { return static_cast<std::uint32_t>(pos_ - line_start_ + 1); }
+
+  void skip_blanks() {
+    while (!at_end()) {
+      const char c = peek();
+      if (c == ' ' || c == '\t' || c == '\r') {
+        ++pos_;
+      } else if (c == '\\' && (peek(1) == '\n' || (peek(1) == '\r' && peek(2) == '\n'))) {
+        // A backslash at the end of a line continues the statement on the next line.
+        pos_ += peek(1) == '\n' ? 2 : 3;
+        ++line_;
+        line_start_ = pos_;
+      } else {
+        break;
+      }
+    }
+  }
+
+  void error(std::uint32_t col, std::string message) {
+    diagnostics_.error({path_, line_, col}, std::move(message));
+  }
+
+  Token make(TokenKind kind, std::size_t start, std::uint32_t col) {
+    Token t;
+    t.kind = kind;
+    t.text = source_.substr(start, pos_ - start);
+    t.line = line_;
+    t.column = col;
+    return t;
+  }
+
+  Token next() {
+    const std::size_t start = pos_;
+    const std::uint32_t col = column();
+    const char c = source_[pos_++];
+    switch (c) {
+      case '\n': {
+        Token t = make(TokenKind::kNewline, start, col);
+        ++line_;
+        line_start_ = pos_;
+        return t;
+      }
+      case '#': {
+        while (!at_end() && peek() != '\n') ++pos_;
+        return make(TokenKind::kComment, start, col);
+      }
+      case '(':
+        ++depth_;
+        return make(TokenKind::kLParen, start, col);
+      case '[':
+        ++depth_;
+        return make(TokenKind::kLBracket, start, col);
+      case ')':
+        if (depth_ > 0) --depth_;
+        return make(TokenKind::kRParen, start, col);
+      case ']':
+        if (depth_ > 0) --depth_;
+        return make(TokenKind::kRBracket, start, col);
+      case '{': return make(TokenKind::kLBrace, start, col);
+      case '}': return make(TokenKind::kRBrace, start, col);
+      case ',': return make(TokenKind::kComma, start, col);
+      case '=': return make(TokenKind::kEqual, start, col);
+      case '%': return make(TokenKind::kPercent, start, col);
+      case '/': return make(TokenKind::kSlash, start, col);
+      case '+':
+        if (peek() == '=') {
+          ++pos_;
+          return make(TokenKind::kPlusEqual, start, col);
+        }
+        return make(TokenKind::kPlus, start, col);
+      case '-':
+        if (peek() == '=') {
+          ++pos_;
+          return make(TokenKind::kMinusEqual, start, col);
+        }
+        return make(TokenKind::kMinus, start, col);
+      case '*':
+        if (peek() == '=') {
+          ++pos_;
+          return make(TokenKind::kStarEqual, start, col);
+        }
+        return make(TokenKind::kStar, start, col);
+      case '.':
+        if (peek() == '.') {
+          ++pos_;
+          return make(TokenKind::kDotDot, start, col);
+        }
+        if (is_digit(peek())) return number(start, col);
+        break;
+      case '"': return string(start, col);
+      default:
+        if (is_digit(c)) return number(start, col);
+        if (is_name_start(c)) {
+          while (!at_end() && is_name_char(peek())) ++pos_;
+          return make(TokenKind::kName, start, col);
+        }
+        break;
+    }
+    if (static_cast<unsigned char>(c) >= 0x80) {
+      // Skip the rest of a UTF-8 sequence so that one wrong character gives one error.
+      while (!at_end() && (static_cast<unsigned char>(peek()) & 0xC0) == 0x80) ++pos_;
+      error(col, "unexpected character outside a string or comment");
+    } else if (c == '\0' || c < 0x20 || c == 0x7f) {
+      error(col, fmt::format("unexpected control character 0x{:02x}", static_cast<int>(c)));
+    } else {
+      error(col, fmt::format("unexpected character '{}'", c));
+    }
+    Token t;
+    t.kind = TokenKind::kEnd;
+    return t;
+  }
+
+  Token number(std::size_t start, std::uint32_t col) {
+    pos_ = start;
+    while (is_digit(peek())) ++pos_;
+    if (peek() == '.' && is_digit(peek(1))) {
+      ++pos_;
+      while (is_digit(peek())) ++pos_;
+    } else if (peek() == '.' && peek(1) != '.' && pos_ > start) {
+      ++pos_;  // "2." is a number; "0..5" is a range
+    }
+    if ((peek() == 'e' || peek() == 'E') &&
+        (is_digit(peek(1)) || ((peek(1) == '+' || peek(1) == '-') && is_digit(peek(2))))) {
+      pos_ += 2;
+      while (is_digit(peek())) ++pos_;
+    }
+    const std::size_t digits_end = pos_;
+    double value = 0.0;
+    const auto [ptr, ec] = std::from_chars(source_.data() + start, source_.data() + digits_end, value);
+    (void)ptr;
+    Token t;
+    if (ec != std::errc()) {
+      while (is_name_char(peek())) ++pos_;
+      t = make(TokenKind::kNumber, start, col);
+      error(col, fmt::format("number '{}' is out of range", t.text));
+      return t;
+    }
+    Dimension dimension = Dimension::kNone;
+    if (is_name_start(peek())) {
+      const std::size_t unit_start = pos_;
+      while (is_name_char(peek())) ++pos_;
+      const std::string_view suffix = source_.substr(unit_start, pos_ - unit_start);
+      bool known = false;
+      for (const Unit& unit : kUnits) {
+        if (unit.suffix == suffix) {
+          value *= unit.factor;
+          dimension = unit.dimension;
+          known = true;
+        }
+      }
+      if (!known) {
+        error(col + static_cast<std::uint32_t>(unit_start - start),
+              fmt::format("unknown unit '{}' (use m, cm, mm, deg or rad)", suffix));
+      }
+    }
+    t = make(TokenKind::kNumber, start, col);
+    t.number = value;
+    t.dimension = dimension;
+    return t;
+  }
+
+  Token string(std::size_t start, std::uint32_t col) {
+    std::string value;
+    while (!at_end() && peek() != '"' && peek() != '\n') {
+      char c = source_[pos_++];
+      if (c == '\\' && !at_end() && peek() != '\n') {
+        const char e = source_[pos_++];
+        if (e == 'n') {
+          c = '\n';
+        } else if (e == 't') {
+          c = '\t';
+        } else if (e == '"' || e == '\\') {
+          c = e;
+        } else {
+          error(column() - 2, fmt::format("unknown escape '\\{}' in string", e));
+          c = e;
+        }
+      }
+      value += c;
+    }
+    if (peek() != '"') {
+      error(col, "unterminated string (a string ends with \" on the same line)");
+      Token t = make(TokenKind::kString, start, col);
+      t.string_value = std::move(value);
+      return t;
+    }
+    ++pos_;
+    Token t = make(TokenKind::kString, start, col);
+    t.string_value = std::move(value);
+    return t;
+  }
+
+  std::string_view source_;
+  const std::string& path_;
+  DiagnosticList& diagnostics_;
+  std::size_t pos_ = 0;
+  std::size_t line_start_ = 0;
+  std::uint32_t line_ = 1;
+  int depth_ = 0;  // open ( and [ : newlines inside them do not end the statement
+};
+
+}  // namespace
+
+std::vector<Token> scan(std::string_view source, const std::string& path,
+                        DiagnosticList& diagnostics) {
+  return Scanner(source, path, diagnostics).run();
+}
+
+}  // namespace storey::script::detail

@@ -1,0 +1,58 @@
+// The scanner: scene-language text to tokens. Newlines end statements except inside brackets.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "storey/core/diagnostic.hpp"
+#include "storey/script/value.hpp"
+
+namespace storey::script::detail {
+
+enum class TokenKind {
+  kName,
+  kNumber,
+  kString,
+  kLParen,
+  kRParen,
+  kLBracket,
+  kRBracket,
+  kLBrace,
+  kRBrace,
+  kComma,
+  kEqual,
+  kPlusEqual,
+  kMinusEqual,
+  kStarEqual,
+  kPlus,
+  kMinus,
+  kStar,
+  kSlash,
+  kPercent,
+  kDotDot,
+  kNewline,
+  kComment,
+  kEnd,
+};
+
+struct Token {
+  TokenKind kind = TokenKind::kEnd;
+  std::string_view text;  // the lexeme, pointing into the source
+  std::uint32_t line = 1;
+  std::uint32_t column = 1;
+  bool space_before = false;  // whitespace (or line start) separates it from the previous token
+  double number = 0.0;        // kNumber: value in metres / radians when a unit is attached
+  Dimension dimension = Dimension::kNone;
+  std::string string_value;   // kString: the text with escapes resolved
+};
+
+const char* token_kind_name(TokenKind kind);
+
+// Scans the whole source. Problems (an unknown character, an unterminated string, an unknown
+// unit) go to diagnostics and the scanner carries on at the next character.
+std::vector<Token> scan(std::string_view source, const std::string& path,
+                        DiagnosticList& diagnostics);
+
+}  // namespace storey::script::detail

@@ -1,0 +1,135 @@
+// Element and Scene, and load_scene: parse, check, run, validate.
+#include "storey/script/scene.hpp"
+
+#include <cassert>
+
+#include "interpreter.hpp"
+#include "storey/core/file_io.hpp"
+
+namespace storey::script {
+
+Element::Element(const KindSpec& spec, std::string id, SourceLocation location)
+    : spec_(&spec), id_(std::move(id)), location_(std::move(location)) {}
+
+const ElementParam* Element::find_given(std::string_view name) const {
+  for (const ElementParam& p : given_) {
+    if (p.name == name) return &p;
+  }
+  return nullptr;
+}
+
+const Value* Element::value(std::string_view name) const {
+  if (const ElementParam* p = find_given(name)) return &p->value;
+  for (const ElementParam& p : derived_) {
+    if (p.name == name) return &p.value;
+  }
+  const ParamSpec* spec = spec_->find(name);
+  assert(spec != nullptr && "parameter not in the schema");
+  if (spec != nullptr && spec->default_value) return &*spec->default_value;
+  return nullptr;
+}
+
+const SourceLocation& Element::location_of(std::string_view name) const {
+  if (const ElementParam* p = find_given(name)) return p->location;
+  return location_;
+}
+
+void Element::set_given(std::string name, Value value, SourceLocation location) {
+  for (ElementParam& p : given_) {
+    if (p.name == name) {
+      p.value = std::move(value);
+      p.location = std::move(location);
+      return;
+    }
+  }
+  given_.push_back({std::move(name), std::move(value), std::move(location)});
+}
+
+void Element::set_derived(std::string name, Value value) {
+  for (ElementParam& p : derived_) {
+    if (p.name == name) {
+      p.value = std::move(value);
+      return;
+    }
+  }
+  derived_.push_back({std::move(name), std::move(value), location_});
+}
+
+const Element* Scene::find(std::string_view id) const {
+  auto it = index_.find(std::string(id));
+  return it == index_.end() ? nullptr : &elements_[it->second];
+}
+
+Element* Scene::find(std::string_view id) {
+  auto it = index_.find(std::string(id));
+  return it == index_.end() ? nullptr : &elements_[it->second];
+}
+
+Element& Scene::add(Element element) {
+  index_[element.id()] = elements_.size();
+  elements_.push_back(std::move(element));
+  removed_.push_back(false);
+  return elements_.back();
+}
+
+bool Scene::remove(std::string_view id) {
+  auto it = index_.find(std::string(id));
+  if (it == index_.end()) return false;
+  removed_[it->second] = true;
+  index_.erase(it);
+  return true;
+}
+
+void Scene::compact() {
+  std::vector<Element> kept;
+  kept.reserve(index_.size());
+  index_.clear();
+  for (std::size_t i = 0; i < elements_.size(); ++i) {
+    if (removed_[i]) continue;
+    index_[elements_[i].id()] = kept.size();
+    kept.push_back(std::move(elements_[i]));
+  }
+  elements_ = std::move(kept);
+  removed_.assign(elements_.size(), false);
+}
+
+std::string level_of(const Scene& scene, const Element& element) {
+  if (element.spec().find("level") == nullptr) {
+    // Openings stand on their wall's level.
+    if (const Value* wall = element.value("wall")) {
+      if (const Element* w = scene.find(wall->text)) return level_of(scene, *w);
+    }
+    return std::string(kImplicitLevelId);
+  }
+  if (const Value* level = element.value("level")) return level->text;
+  for (const Element& e : scene.elements()) {
+    if (e.kind() == "level") return e.id();
+  }
+  return std::string(kImplicitLevelId);
+}
+
+std::optional<Scene> load_scene_from_string(std::string_view source, const std::string& path,
+                                            const LoadOptions& options,
+                                            DiagnosticList& diagnostics) {
+  detail::InterpretInfo info;
+  std::optional<Scene> scene = detail::interpret(source, path, options, diagnostics, &info);
+  if (!scene) return std::nullopt;
+  // Whole-scene checks run even after errors in single statements: they find other mistakes,
+  // and ids whose statements failed are skipped there.
+  detail::validate(*scene, info, options.limits, diagnostics);
+  if (diagnostics.has_errors()) return std::nullopt;
+  return scene;
+}
+
+std::optional<Scene> load_scene(const std::filesystem::path& path, const LoadOptions& options,
+                                DiagnosticList& diagnostics) {
+  std::string error;
+  std::optional<std::string> source = read_file(path, &error);
+  if (!source) {
+    diagnostics.error({path.string(), 0, 0}, error);
+    return std::nullopt;
+  }
+  return load_scene_from_string(*source, path.string(), options, diagnostics);
+}
+
+}  // namespace storey::script

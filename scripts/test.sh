@@ -1,0 +1,9 @@
+#!/usr/bin/env bash
+# Builds storey and runs every test (ctest). Extra arguments go to cmake's configure step,
+# e.g. scripts/test.sh -DSTOREY_SANITIZE=ON with BUILD_DIR=build-asan.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+build=${BUILD_DIR:-build}
+cmake -S . -B "$build" -DCMAKE_BUILD_TYPE=RelWithDebInfo "$@" >/dev/null
+cmake --build "$build" -j "$(nproc)"
+ctest --test-dir "$build" --output-on-failure -j "$(nproc)"

@@ -1,0 +1,59 @@
+find_package(GTest REQUIRED)
+find_package(TinyGLTF REQUIRED)
+include(GoogleTest)
+
+set(STOREY_SHARED_DATA "${PROJECT_SOURCE_DIR}/../shared/data")
+
+# One executable per module; the private headers of a module are visible to its own tests.
+function(storey_test name)
+  cmake_parse_arguments(T "" "" "SOURCES;LIBS;INCLUDES" ${ARGN})
+  add_executable(${name} ${T_SOURCES})
+  target_link_libraries(${name} PRIVATE ${T_LIBS} GTest::gtest_main storey_build_flags)
+  target_include_directories(${name} PRIVATE ${T_INCLUDES})
+  target_compile_definitions(${name} PRIVATE
+    STOREY_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+    STOREY_SHARED_DATA="${STOREY_SHARED_DATA}"
+    STOREY_BINARY="$<TARGET_FILE:storey>")
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
+endfunction()
+
+storey_test(core_test
+  SOURCES core/diagnostic_test.cpp core/file_io_test.cpp
+  LIBS storey::core)
+
+storey_test(script_test
+  SOURCES script/lexer_test.cpp script/parser_test.cpp script/checker_test.cpp
+          script/interpreter_test.cpp script/validate_test.cpp script/elements_test.cpp
+          script/gltf_writer_test.cpp script/formatter_test.cpp script/export_test.cpp
+          script/docs_test.cpp script/textures_test.cpp
+  LIBS storey::script assimp::assimp TinyGLTF::TinyGLTF nlohmann_json::nlohmann_json fmt::fmt
+  INCLUDES ${PROJECT_SOURCE_DIR}/script/src)
+
+storey_test(cli_test
+  SOURCES cli/cli_test.cpp
+  LIBS storey::core fmt::fmt)
+add_dependencies(cli_test storey)
+
+# Writes the ```scene blocks of a markdown file as files (for the validator test below).
+add_executable(extract_snippets script/extract_snippets.cpp)
+target_link_libraries(extract_snippets PRIVATE storey::core storey_build_flags)
+
+# Every example and every documented snippet through the Khronos glTF-Validator.
+find_program(STOREY_NODE node)
+set(STOREY_VALIDATOR "${PROJECT_SOURCE_DIR}/tools/validator/validate.mjs")
+if(STOREY_NODE AND EXISTS "${PROJECT_SOURCE_DIR}/tools/validator/node_modules/gltf-validator")
+  add_test(NAME gltf_validator
+    COMMAND ${CMAKE_COMMAND} -DSTOREY=$<TARGET_FILE:storey> -DNODE=${STOREY_NODE}
+      -DEXTRACT=$<TARGET_FILE:extract_snippets>
+      -DVALIDATOR=${STOREY_VALIDATOR} -DSOURCE=${PROJECT_SOURCE_DIR}
+      -DOUT=${CMAKE_CURRENT_BINARY_DIR}/validator
+      -P ${CMAKE_CURRENT_SOURCE_DIR}/validate_outputs.cmake)
+  set_tests_properties(gltf_validator PROPERTIES TIMEOUT 600)
+else()
+  message(WARNING "node or tools/validator/node_modules missing (run scripts/install-deps.sh): "
+                  "the glTF-Validator test is not run")
+endif()
+
+if(STOREY_FUZZ)
+  add_subdirectory(fuzz)
+endif()
