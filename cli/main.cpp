@@ -39,6 +39,47 @@ std::optional<std::string> compile_to_glb(const std::string& input, storey::scri
   return storey::script::encode_glb(*asset);
 }
 
+std::string default_text(const storey::script::ParamSpec& p) {
+  if (!p.default_text.empty()) return p.default_text;
+  return p.default_value ? p.default_value->to_source() : "none";
+}
+
+std::string range_text(const storey::script::ParamSpec& p) {
+  using storey::script::ParamType;
+  if (p.type == ParamType::kEnum) {
+    std::string out;
+    for (const std::string& c : p.choices) out += (out.empty() ? "" : ", ") + c;
+    return out;
+  }
+  if (p.type == ParamType::kReference) {
+    std::string out;
+    for (const std::string& c : p.reference_kinds) out += (out.empty() ? "a " : " or ") + c;
+    return out;
+  }
+  if (p.min < -1e299 && p.max > 1e299) return "";
+  const bool angle = p.type == ParamType::kAngle;
+  const double f = angle ? 180.0 / 3.14159265358979323846 : 1.0;
+  const char* unit = p.type == ParamType::kLength || p.type == ParamType::kPoint2 || p.type == ParamType::kPoint3 ||
+                             p.type == ParamType::kSize2 || p.type == ParamType::kSize3 ||
+                             p.type == ParamType::kPolygon || p.type == ParamType::kPolygons || p.type == ParamType::kPoints
+                         ? " m"
+                         : (angle ? " deg" : "");
+  return fmt::format("{:g} .. {:g}{}", p.min * f, p.max * f, unit);
+}
+
+// The parameter tables of docs/scene-language.md.
+void print_kinds_markdown() {
+  for (const storey::script::KindSpec& kind : storey::script::element_kinds()) {
+    std::printf("### %s\n\n%s\n\n| parameter | type | default | valid | meaning |\n|---|---|---|---|---|\n",
+                kind.name.c_str(), kind.doc.c_str());
+    for (const storey::script::ParamSpec& p : kind.params) {
+      std::printf("| `%s` | %s | %s | %s | %s |\n", p.name.c_str(), storey::script::param_type_name(p.type),
+                  default_text(p).c_str(), range_text(p).c_str(), p.doc.c_str());
+    }
+    std::printf("\n");
+  }
+}
+
 void print_kinds() {
   for (const storey::script::KindSpec& kind : storey::script::element_kinds()) {
     std::printf("%s (%s): %s\n", kind.name.c_str(), kind.category.c_str(), kind.doc.c_str());
@@ -83,7 +124,9 @@ int main(int argc, char** argv) {
   exporter->add_option("FILE", export_input, "scene script or .glb")->required();
   exporter->add_option("-o,--output", export_output, "output .obj, .dae, .stl or .ply")->required();
 
+  bool kinds_markdown = false;
   CLI::App* kinds = app.add_subcommand("kinds", "List the element kinds and their parameters");
+  kinds->add_flag("--markdown", kinds_markdown, "print the parameter tables of docs/scene-language.md");
 
   CLI11_PARSE(app, argc, argv);
 
@@ -164,7 +207,11 @@ int main(int argc, char** argv) {
     return 0;
   }
   if (*kinds) {
-    print_kinds();
+    if (kinds_markdown) {
+      print_kinds_markdown();
+    } else {
+      print_kinds();
+    }
     return 0;
   }
   return 0;

@@ -63,19 +63,17 @@ struct Statement {
   ExprPtr range_begin, range_end, range_step;  // for
   std::string path;      // include
   std::vector<Statement> body;                 // for
-  // Layout kept for `storey fmt`.
+  // Layout kept for `storey fmt`: comment lines before the statement, an empty string for a
+  // blank line (runs of blank lines are one).
   std::vector<std::string> comments_before;
   std::string trailing_comment;
-  bool blank_line_before = false;
-  std::vector<std::string> comments_before_end;  // for: comment lines before "end"
-  bool blank_line_before_end = false;
+  std::vector<std::string> comments_before_end;  // for: lines before "end"
 };
 
 struct File {
   std::string path;
   std::vector<Statement> statements;
-  std::vector<std::string> trailing_comments;
-  bool blank_line_before_trailing = false;
+  std::vector<std::string> trailing_comments;  // lines after the last statement
 };
 
 }  // namespace storey::script::detail

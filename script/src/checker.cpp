@@ -79,7 +79,7 @@ class Checker {
     for (const Param& p : s.params) {
       check_expr(*p.value);
       if (p.op != TokenKind::kEqual) {
-        error(p.at, fmt::format("'{}' changes an existing value; '{}' gives one: use '='",
+        error(p.at, fmt::format("{} changes an existing value; '{}' gives one: use '='",
                                 token_kind_name(p.op), s.keyword));
         result_.ignored.insert(&p);
         continue;
@@ -97,6 +97,7 @@ class Checker {
     }
     for (const ParamSpec& spec : kind.params) {
       if (spec.required && !seen.contains(spec.name)) {
+        result_.incomplete.insert(&s);
         error(s.subject_at.line ? s.ids.front().at : s.at,
               fmt::format("{} '{}' needs parameter '{}' ({})", kind.name,
                           s.ids.front().is_literal() ? s.ids.front().parts[0].text : "...",

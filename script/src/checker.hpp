@@ -14,6 +14,9 @@ namespace storey::script::detail {
 struct CheckResult {
   // Statements that cannot run at all (an unknown element kind).
   std::unordered_set<const Statement*> rejected;
+  // Statements that run but whose element is incomplete (a required parameter is missing): its
+  // id is known, so later statements naming it report nothing more, but it is never built.
+  std::unordered_set<const Statement*> incomplete;
   // Parameters to ignore when the statement runs (unknown names, repeated ones).
   std::unordered_set<const Param*> ignored;
 };

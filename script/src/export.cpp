@@ -8,6 +8,8 @@
 #include <assimp/scene.h>
 #include <fmt/format.h>
 
+#include <memory>
+
 #include "storey/core/file_io.hpp"
 
 namespace storey::script {
@@ -18,6 +20,12 @@ struct Format {
   const char* assimp_id;
 };
 constexpr Format kFormats[] = {{".obj", "obj"}, {".dae", "collada"}, {".stl", "stlb"}, {".ply", "plyb"}};
+
+void strip_metadata(aiNode* node) {
+  delete node->mMetaData;
+  node->mMetaData = nullptr;
+  for (unsigned i = 0; i < node->mNumChildren; ++i) strip_metadata(node->mChildren[i]);
+}
 
 }  // namespace
 
@@ -41,13 +49,16 @@ bool export_mesh(const std::string& glb, const std::filesystem::path& path, std:
     return false;
   }
   Assimp::Importer importer;
-  const aiScene* scene = importer.ReadFileFromMemory(glb.data(), glb.size(), aiProcess_ValidateDataStructure, "glb");
-  if (scene == nullptr) {
+  if (importer.ReadFileFromMemory(glb.data(), glb.size(), aiProcess_ValidateDataStructure, "glb") == nullptr) {
     *error = fmt::format("cannot read the glTF: {}", importer.GetErrorString());
     return false;
   }
+  // The node metadata (glTF extras, nested objects) is dropped: assimp 5.2 cannot copy nested
+  // metadata when it exports, and none of these formats has a place for it.
+  std::unique_ptr<aiScene> scene(importer.GetOrphanedScene());
+  strip_metadata(scene->mRootNode);
   Assimp::Exporter exporter;
-  const aiExportDataBlob* blob = exporter.ExportToBlob(scene, format->assimp_id);
+  const aiExportDataBlob* blob = exporter.ExportToBlob(scene.get(), format->assimp_id);
   if (blob == nullptr) {
     *error = fmt::format("export failed: {}", exporter.GetErrorString());
     return false;

@@ -68,26 +68,30 @@ class Printer {
  public:
   std::string run(const detail::File& file) {
     block(file.statements, 0);
-    if (!file.trailing_comments.empty()) {
-      if (file.blank_line_before_trailing && !out_.empty()) out_ += "\n";
-      for (const std::string& c : file.trailing_comments) out_ += trim_right(c) + "\n";
-    }
+    lines(file.trailing_comments, "");
     return out_;
   }
 
  private:
   void block(const std::vector<Statement>& statements, int depth) {
-    bool first = true;
-    for (const Statement& s : statements) {
-      if (s.blank_line_before && !first) out_ += "\n";
-      first = false;
-      statement(s, depth);
+    for (const Statement& s : statements) statement(s, depth);
+  }
+
+  // Comment lines; "" is a blank line, dropped at the start of the output and at the end.
+  void lines(const std::vector<std::string>& comments, const std::string& indent, bool before_statement = false) {
+    for (std::size_t i = 0; i < comments.size(); ++i) {
+      if (comments[i].empty()) {
+        const bool last = i + 1 == comments.size();
+        if (!out_.empty() && !(last && !before_statement)) out_ += "\n";
+      } else {
+        out_ += indent + trim_right(comments[i]) + "\n";
+      }
     }
   }
 
   void statement(const Statement& s, int depth) {
     const std::string indent(static_cast<std::size_t>(depth) * 2, ' ');
-    for (const std::string& c : s.comments_before) out_ += indent + trim_right(c) + "\n";
+    lines(s.comments_before, indent, /*before_statement=*/true);
     std::string line = indent + s.keyword;
     auto params = [&] {
       for (const detail::Param& p : s.params) line += " " + p.name + op_text(p.op) + expr_text(*p.value);
@@ -129,10 +133,7 @@ class Printer {
     out_ += line + "\n";
     if (s.kind == Statement::Kind::kFor) {
       block(s.body, depth + 1);
-      if (!s.comments_before_end.empty()) {
-        if (s.blank_line_before_end && !s.body.empty()) out_ += "\n";
-        for (const std::string& c : s.comments_before_end) out_ += indent + "  " + trim_right(c) + "\n";
-      }
+      lines(s.comments_before_end, indent + "  ");
       out_ += indent + "end\n";
     }
   }

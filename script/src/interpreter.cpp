@@ -99,6 +99,7 @@ class Interpreter {
         return Value::make_string(e.string_value);
       case Expr::Kind::kName: {
         if (const Value* v = lookup(e.text)) return *v;
+        if (poisoned_constants_.contains(e.text)) throw EvalError{};  // its let already failed
         if (e.text == "true") return Value::make_bool(true);
         if (e.text == "false") return Value::make_bool(false);
         return Value::make_name(e.text);
@@ -245,6 +246,10 @@ class Interpreter {
   }
 
   Value call(const Expr& e) {
+    const int arity = function_arity(e.text);
+    if (arity == -2 || (arity >= 0 && static_cast<int>(e.children.size()) != arity) || e.children.empty()) {
+      throw EvalError{};  // the checker reported it
+    }
     std::vector<Value> args;
     for (const ExprPtr& c : e.children) args.push_back(eval(*c));
     const std::string& f = e.text;
@@ -623,7 +628,13 @@ class Interpreter {
   }
 
   void run_let(const Statement& s) {
-    Value v = eval(*s.value);
+    Value v;
+    try {
+      v = eval(*s.value);
+    } catch (const EvalError&) {
+      poisoned_constants_.insert(s.name);
+      throw;
+    }
     auto& scope = scopes_.back();
     if (scope.contains(s.name)) {
       fail(s.name_at, fmt::format("constant '{}' is already defined; constants cannot change", s.name));
@@ -653,12 +664,12 @@ class Interpreter {
       if (current_->check.ignored.contains(&p)) continue;
       try {
         element.set_given(p.name, convert(eval(*p.value), *kind.find(p.name), p.value->at),
-                          where(p.at));
+                          where(p.value->at));
       } catch (const EvalError&) {
         failed = true;  // reported; the element is still added so that later edits find it
       }
     }
-    if (failed) poisoned_.insert(id);
+    if (failed || current_->check.incomplete.contains(&s)) poisoned_.insert(id);
     removed_at_.erase(id);
     scene_.add(std::move(element));
   }
@@ -719,7 +730,7 @@ class Interpreter {
         }
         Value v = eval(*p.value);
         if (p.op != TokenKind::kEqual) v = apply_change(*element, *spec, p, v);
-        element->set_given(p.name, convert(v, *spec, p.value->at), where(p.at));
+        element->set_given(p.name, convert(v, *spec, p.value->at), where(p.value->at));
       } catch (const EvalError&) {
       }
     }
@@ -837,6 +848,7 @@ class Interpreter {
   std::map<std::string, std::unique_ptr<ParsedFile>> files_;
   std::vector<std::string> include_stack_;
   std::unordered_set<std::string> poisoned_;
+  std::unordered_set<std::string> poisoned_constants_;  // constants whose let failed
   std::unordered_map<std::string, SourceLocation> removed_at_;
   std::size_t statements_run_ = 0;
   ParsedFile* current_ = nullptr;

@@ -78,7 +78,13 @@ class Scanner {
       }
       token.space_before = space_before;
       space_before = token.kind == TokenKind::kNewline;
-      if (token.kind == TokenKind::kNewline && depth_ > 0) continue;  // inside ( or [
+      if (token.kind == TokenKind::kNewline && depth_ > 0) {
+        // Inside ( or [ a newline continues the statement, unless the next line starts a new
+        // statement: then a bracket was left open, and the parser reports it on its own line
+        // instead of the rest of the file becoming one statement.
+        if (!next_line_starts_statement()) continue;
+        depth_ = 0;
+      }
       tokens.push_back(std::move(token));
     }
     Token end;
@@ -116,6 +122,21 @@ class Scanner {
         break;
       }
     }
+  }
+
+  bool next_line_starts_statement() const {
+    std::size_t p = pos_;
+    while (p < source_.size() && (source_[p] == ' ' || source_[p] == '\t')) ++p;
+    std::size_t end = p;
+    while (end < source_.size() && is_name_char(source_[end])) ++end;
+    const std::string_view word = source_.substr(p, end - p);
+    for (std::string_view keyword : {"add", "remove", "set", "change", "navigate", "let", "for", "end", "include"}) {
+      if (word == keyword && (end >= source_.size() || source_[end] == ' ' || source_[end] == '\t' ||
+                              source_[end] == '\n' || source_[end] == '\r')) {
+        return true;
+      }
+    }
+    return false;
   }
 
   void error(std::uint32_t col, std::string message) {

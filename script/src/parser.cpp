@@ -19,16 +19,14 @@ class Parser {
     Layout layout;
     parse_block(file.statements, layout, /*in_loop=*/false);
     file.trailing_comments = std::move(layout.comments);
-    file.blank_line_before_trailing = layout.blank_line;
     return file;
   }
 
  private:
   struct SyntaxError {};
-  // Comments and blank lines seen since the last statement.
+  // Comment lines and blank lines ("") seen since the last statement.
   struct Layout {
     std::vector<std::string> comments;
-    bool blank_line = false;
     int newlines = 0;
   };
 
@@ -40,7 +38,9 @@ class Parser {
     return previous();
   }
   // Comments inside a statement (in a bracketed list) are kept for fmt as comments before it.
+  // Outside brackets a comment ends the statement (it is the trailing comment).
   void skip_inner_comments() {
+    if (brackets_ == 0) return;
     while (check(TokenKind::kComment)) inner_comments_.emplace_back(advance().text);
   }
   bool match(TokenKind kind) {
@@ -75,8 +75,10 @@ class Parser {
       if (check(TokenKind::kEnd)) return;
       if (check(TokenKind::kNewline)) {
         advance();
-        if (++layout.newlines >= 2 && (!out.empty() || !layout.comments.empty())) {
-          layout.blank_line = true;
+        const bool after_something = !out.empty() || !layout.comments.empty();
+        if (++layout.newlines >= 2 && after_something &&
+            (layout.comments.empty() || !layout.comments.back().empty())) {
+          layout.comments.emplace_back();
         }
         continue;
       }
@@ -90,6 +92,7 @@ class Parser {
       bool ok = true;
       inner_comments_.clear();
       depth_ = 0;
+      brackets_ = 0;
       try {
         statement = parse_statement();
         if (!check(TokenKind::kComment) && !check(TokenKind::kNewline) && !check(TokenKind::kEnd)) {
@@ -105,7 +108,6 @@ class Parser {
       statement.comments_before = std::move(layout.comments);
       statement.comments_before.insert(statement.comments_before.end(), inner_comments_.begin(),
                                        inner_comments_.end());
-      statement.blank_line_before = layout.blank_line;
       layout = Layout{};
       out.push_back(std::move(statement));
     }
@@ -175,7 +177,6 @@ class Parser {
         throw SyntaxError{};
       }
       s.comments_before_end = std::move(layout.comments);
-      s.blank_line_before_end = layout.blank_line;
       advance();  // end
     } else if (word == "include") {
       s.kind = Statement::Kind::kInclude;
@@ -326,18 +327,21 @@ class Parser {
         if (check(TokenKind::kLParen) && !peek().space_before) {
           ExprPtr call = make(Expr::Kind::kCall, t);
           advance();
+          ++brackets_;
           if (!match(TokenKind::kRParen)) {
             do {
               call->children.push_back(parse_expr());
             } while (match(TokenKind::kComma));
             expect(TokenKind::kRParen, "')' to close the argument list");
           }
+          --brackets_;
           return call;
         }
         return make(Expr::Kind::kName, t);
       }
       case TokenKind::kLParen: {
         advance();
+        ++brackets_;
         ExprPtr first = parse_expr();
         if (match(TokenKind::kComma)) {
           ExprPtr tuple = make(Expr::Kind::kTuple, t);
@@ -348,15 +352,18 @@ class Parser {
             tuple->children.push_back(parse_expr());
           } while (match(TokenKind::kComma));
           expect(TokenKind::kRParen, "')' to close the tuple");
+          --brackets_;
           return tuple;
         }
         expect(TokenKind::kRParen, "')'");
+        --brackets_;
         ExprPtr paren = make(Expr::Kind::kParen, t);
         paren->children.push_back(std::move(first));
         return paren;
       }
       case TokenKind::kLBracket: {
         advance();
+        ++brackets_;
         ExprPtr list = make(Expr::Kind::kList, t);
         if (!match(TokenKind::kRBracket)) {
           do {
@@ -366,6 +373,7 @@ class Parser {
           } while (match(TokenKind::kComma));
           expect(TokenKind::kRBracket, "']' to close the list");
         }
+        --brackets_;
         return list;
       }
       default:
@@ -378,6 +386,7 @@ class Parser {
   DiagnosticList& diagnostics_;
   std::size_t pos_ = 0;
   int depth_ = 0;
+  int brackets_ = 0;  // open ( and [ around the current token
   std::vector<std::string> inner_comments_;
 };
 

@@ -1,0 +1,155 @@
+// The `storey` command as a user runs it: exit statuses, error lines, no partial output.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <array>
+#include <cstdio>
+#include <filesystem>
+#include <string>
+
+#include "storey/core/file_io.hpp"
+
+namespace {
+
+namespace fs = std::filesystem;
+
+struct CommandResult {
+  int status = -1;
+  std::string output;  // stdout and stderr together
+};
+
+CommandResult run(const std::string& args) {
+  CommandResult r;
+  const std::string command = std::string(STOREY_BINARY) + " " + args + " 2>&1";
+  FILE* pipe = ::popen(command.c_str(), "r");
+  if (pipe == nullptr) return r;
+  std::array<char, 4096> buffer{};
+  std::size_t n = 0;
+  while ((n = std::fread(buffer.data(), 1, buffer.size(), pipe)) > 0) r.output.append(buffer.data(), n);
+  const int status = ::pclose(pipe);
+  r.status = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return r;
+}
+
+fs::path temp_dir(const std::string& name) {
+  auto dir = fs::temp_directory_path() / ("storey_cli_" + name);
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  return dir;
+}
+
+void write(const fs::path& path, const std::string& text) {
+  std::string error;
+  ASSERT_TRUE(storey::write_file_atomically(path, text, &error)) << error;
+}
+
+TEST(Cli, VersionAndHelp) {
+  EXPECT_EQ(run("--version").output, "storey " STOREY_VERSION "\n");
+  for (const char* sub : {"compile", "check", "fmt", "export", "kinds"}) {
+    const CommandResult r = run(std::string(sub) + " --help");
+    EXPECT_EQ(r.status, 0) << sub;
+    EXPECT_NE(r.output.find("Usage"), std::string::npos) << sub;
+  }
+}
+
+TEST(Cli, CompilesAScriptIntoGlb) {
+  const auto dir = temp_dir("compile");
+  write(dir / "a.scene", "add box b at=(0,0)\n");
+  const CommandResult r = run("compile " + (dir / "a.scene").string() + " -o " + (dir / "a.glb").string());
+  EXPECT_EQ(r.status, 0) << r.output;
+  EXPECT_TRUE(fs::exists(dir / "a.glb"));
+  const CommandResult d = run("compile " + (dir / "a.scene").string());  // default output beside the script
+  EXPECT_EQ(d.status, 0) << d.output;
+}
+
+TEST(Cli, ErrorsAreFileLineColumnWithStatus2AndNoOutputFile) {
+  const auto dir = temp_dir("errors");
+  const std::string script = (dir / "bad.scene").string();
+  write(dir / "bad.scene", "add wall w1 from=(0,0) to=(1,0) heigth=3\nadd door d wall=nope offset=1\nadd box b at=(0,0) yaw=2m\n");
+  const CommandResult r = run("compile " + script + " -o " + (dir / "bad.glb").string());
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.output.find(script + ":1:33: error: unknown parameter 'heigth' for wall (did you mean 'height'?)"),
+            std::string::npos)
+      << r.output;
+  EXPECT_NE(r.output.find(script + ":3:24: error: 'yaw' is an angle; 2m is a length"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find(script + ":2:17: error: door 'd': no wall 'nope'"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(dir / "bad.glb"));
+  EXPECT_EQ(std::distance(fs::directory_iterator(dir), fs::directory_iterator()), 1);  // no temporary left
+}
+
+TEST(Cli, ExistingOutputSurvivesAFailedCompile) {
+  const auto dir = temp_dir("keep");
+  write(dir / "out.glb", "previous");
+  write(dir / "bad.scene", "add box\n");
+  EXPECT_EQ(run("compile " + (dir / "bad.scene").string() + " -o " + (dir / "out.glb").string()).status, 2);
+  std::string error;
+  EXPECT_EQ(*storey::read_file(dir / "out.glb", &error), "previous");
+}
+
+TEST(Cli, MissingInputAndUnwritableOutput) {
+  const CommandResult missing = run("compile /nonexistent/x.scene -o /tmp/x.glb");
+  EXPECT_EQ(missing.status, 2);
+  EXPECT_NE(missing.output.find("/nonexistent/x.scene: error: cannot open"), std::string::npos) << missing.output;
+  const auto dir = temp_dir("unwritable");
+  write(dir / "a.scene", "add box b at=(0,0)\n");
+  const CommandResult out = run("compile " + (dir / "a.scene").string() + " -o /nonexistent/dir/a.glb");
+  EXPECT_EQ(out.status, 2);
+  EXPECT_NE(out.output.find("/nonexistent/dir/a.glb: error: cannot write"), std::string::npos) << out.output;
+  const CommandResult ext = run("compile " + (dir / "a.scene").string() + " -o " + (dir / "a.fbx").string());
+  EXPECT_EQ(ext.status, 2);
+}
+
+TEST(Cli, CheckWritesNothingAndReportsEverything) {
+  const auto dir = temp_dir("check");
+  write(dir / "a.scene", "add box b at=(0,0)\n");
+  EXPECT_EQ(run("check " + (dir / "a.scene").string()).status, 0);
+  write(dir / "b.scene", "add box b at=(0,0) size=(1,1)\nadd box b at=(1,1)\n");
+  const CommandResult r = run("check " + (dir / "b.scene").string());
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.output.find(":1:"), std::string::npos);
+  EXPECT_NE(r.output.find(":2:"), std::string::npos);
+  EXPECT_EQ(std::distance(fs::directory_iterator(dir), fs::directory_iterator()), 2);
+}
+
+TEST(Cli, FmtPrintsChecksAndRewrites) {
+  const auto dir = temp_dir("fmt");
+  const std::string file = (dir / "a.scene").string();
+  write(dir / "a.scene", "add  box b   at=(0,0)\n");
+  EXPECT_EQ(run("fmt " + file).output, "add box b at=(0, 0)\n");
+  EXPECT_EQ(run("fmt --check " + file).status, 1);
+  EXPECT_EQ(run("fmt -i " + file).status, 0);
+  EXPECT_EQ(run("fmt --check " + file).status, 0);
+  write(dir / "bad.scene", "add (\n");
+  EXPECT_EQ(run("fmt " + (dir / "bad.scene").string()).status, 2);
+}
+
+TEST(Cli, ExportsScriptsAndGlb) {
+  const auto dir = temp_dir("export");
+  write(dir / "a.scene", "add box b at=(0,0)\n");
+  EXPECT_EQ(run("export " + (dir / "a.scene").string() + " -o " + (dir / "a.stl").string()).status, 0);
+  EXPECT_GT(fs::file_size(dir / "a.stl"), 84u);
+  ASSERT_EQ(run("compile " + (dir / "a.scene").string() + " -o " + (dir / "a.glb").string()).status, 0);
+  EXPECT_EQ(run("export " + (dir / "a.glb").string() + " -o " + (dir / "a.obj").string()).status, 0);
+  EXPECT_TRUE(fs::exists(dir / "a.mtl"));
+  const CommandResult bad = run("export " + (dir / "a.scene").string() + " -o " + (dir / "a.xyz").string());
+  EXPECT_EQ(bad.status, 2);
+}
+
+TEST(Cli, KindsListsTheSchema) {
+  const CommandResult r = run("kinds");
+  EXPECT_EQ(r.status, 0);
+  for (const char* kind : {"wall", "door", "stairs", "model", "view", "path"}) {
+    EXPECT_NE(r.output.find(std::string(kind) + " ("), std::string::npos) << kind;
+  }
+}
+
+TEST(Cli, CompilesTheExamples) {
+  const auto dir = temp_dir("examples");
+  for (const char* name : {"tutorial", "test-site"}) {
+    const std::string script = std::string(STOREY_SOURCE_DIR) + "/examples/" + name + "/" + name + ".scene";
+    const CommandResult r = run("compile " + script + " -o " + (dir / (std::string(name) + ".glb")).string());
+    EXPECT_EQ(r.status, 0) << name << ": " << r.output;
+  }
+}
+
+}  // namespace

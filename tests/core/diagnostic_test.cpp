@@ -1,0 +1,47 @@
+// Diagnostics: formatting and de-duplication.
+#include "storey/core/diagnostic.hpp"
+
+#include <gtest/gtest.h>
+
+namespace storey {
+namespace {
+
+TEST(Diagnostic, FormatsPathLineColumn) {
+  EXPECT_EQ(format_diagnostic({Severity::kError, {"a.scene", 12, 27}, "unknown parameter 'heigth'"}),
+            "a.scene:12:27: error: unknown parameter 'heigth'");
+  EXPECT_EQ(format_diagnostic({Severity::kWarning, {"a.scene", 3, 1}, "w"}), "a.scene:3:1: warning: w");
+}
+
+TEST(Diagnostic, FormatsPathOnlyWithoutLine) {
+  EXPECT_EQ(format_diagnostic({Severity::kError, {"missing.scene", 0, 0}, "cannot open"}),
+            "missing.scene: error: cannot open");
+}
+
+TEST(DiagnosticList, ReportsTheSameErrorOnce) {
+  DiagnosticList list;
+  for (int i = 0; i < 5; ++i) list.error({"a", 2, 3}, "same");
+  list.error({"a", 2, 4}, "same");
+  EXPECT_EQ(list.items().size(), 2u);
+  EXPECT_EQ(list.error_count(), 2u);
+  EXPECT_TRUE(list.has_errors());
+}
+
+TEST(DiagnosticList, WarningsAreNotErrors) {
+  DiagnosticList list;
+  list.warning({"a", 1, 1}, "careful");
+  EXPECT_FALSE(list.has_errors());
+  EXPECT_FALSE(list.empty());
+}
+
+TEST(DiagnosticList, KeepsAtMostMaxItemsAndCountsTheRest) {
+  DiagnosticList list;
+  const std::size_t n = DiagnosticList::kMaxItems + 10;
+  for (std::size_t i = 0; i < n; ++i) list.error({"a", static_cast<std::uint32_t>(i + 1), 1}, "e");
+  EXPECT_EQ(list.items().size(), DiagnosticList::kMaxItems);
+  EXPECT_EQ(list.error_count(), n);
+  EXPECT_EQ(list.dropped_count(), 10u);
+  EXPECT_NE(list.to_string().find("10 more diagnostics not shown"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace storey

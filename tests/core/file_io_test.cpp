@@ -1,0 +1,73 @@
+// Whole-file reads and atomic writes.
+#include "storey/core/file_io.hpp"
+
+#include <gtest/gtest.h>
+#include <sys/stat.h>
+
+#include <filesystem>
+
+namespace storey {
+namespace {
+
+std::filesystem::path temp_dir(const std::string& name) {
+  auto dir = std::filesystem::temp_directory_path() / ("storey_file_io_" + name);
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  return dir;
+}
+
+TEST(FileIo, WritesAndReadsBack) {
+  const auto dir = temp_dir("roundtrip");
+  std::string error;
+  ASSERT_TRUE(write_file_atomically(dir / "a.bin", std::string("x\0y", 3), &error)) << error;
+  const auto bytes = read_file(dir / "a.bin", &error);
+  ASSERT_TRUE(bytes);
+  EXPECT_EQ(*bytes, std::string("x\0y", 3));
+}
+
+TEST(FileIo, ReadingAMissingFileSaysWhy) {
+  std::string error;
+  EXPECT_FALSE(read_file("/nonexistent/storey/file", &error));
+  EXPECT_NE(error.find("cannot open"), std::string::npos);
+}
+
+TEST(FileIo, ReadingADirectoryIsAnError) {
+  std::string error;
+  EXPECT_FALSE(read_file(temp_dir("dir"), &error));
+  EXPECT_NE(error.find("directory"), std::string::npos);
+}
+
+TEST(AtomicFileWriter, LeavesNothingBehindWithoutCommit) {
+  const auto dir = temp_dir("abandon");
+  {
+    AtomicFileWriter writer(dir / "out.glb");
+    std::string error;
+    ASSERT_TRUE(writer.open(&error));
+    ASSERT_TRUE(writer.write("partial", &error));
+  }
+  EXPECT_TRUE(std::filesystem::is_empty(dir));
+}
+
+TEST(AtomicFileWriter, ReplacesAnExistingFileOnlyOnCommit) {
+  const auto dir = temp_dir("replace");
+  std::string error;
+  ASSERT_TRUE(write_file_atomically(dir / "f", "old", &error));
+  AtomicFileWriter writer(dir / "f");
+  ASSERT_TRUE(writer.open(&error));
+  ASSERT_TRUE(writer.write("new", &error));
+  EXPECT_EQ(*read_file(dir / "f", &error), "old");
+  ASSERT_TRUE(writer.commit(&error));
+  EXPECT_EQ(*read_file(dir / "f", &error), "new");
+  struct stat st {};
+  ASSERT_EQ(::stat((dir / "f").c_str(), &st), 0);
+  EXPECT_NE(st.st_mode & S_IRGRP, 0u);  // not mkstemp's 0600
+}
+
+TEST(AtomicFileWriter, FailsClearlyInAMissingDirectory) {
+  std::string error;
+  EXPECT_FALSE(write_file_atomically("/nonexistent/storey/out.glb", "x", &error));
+  EXPECT_NE(error.find("cannot write"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace storey
