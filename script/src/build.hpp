@@ -5,6 +5,7 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 #include <map>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -20,7 +21,10 @@ struct ElementGeometry {
   Eigen::Vector3d translation = Eigen::Vector3d::Zero();  // in the level's frame (z up)
   Eigen::Quaterniond rotation = Eigen::Quaterniond::Identity();
   Eigen::Vector3d scale = Eigen::Vector3d::Ones();
-  std::vector<Primitive> primitives;  // in the element's frame
+  // The meshes in the element's frame. Elements with identical meshes (a row of the same desk)
+  // share one, so that the glTF writes it once.
+  std::shared_ptr<const std::vector<Primitive>> mesh;
+  const std::vector<Primitive>& primitives() const { return *mesh; }
 };
 
 struct MaterialDefinition {

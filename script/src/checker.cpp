@@ -39,16 +39,20 @@ std::string did_you_mean(const std::string& word, const std::vector<std::string>
 
 class Checker {
  public:
-  Checker(const File& file, DiagnosticList& diagnostics) : file_(file), diagnostics_(diagnostics) {}
+  Checker(const std::string& path, DiagnosticList& diagnostics) : path_(path), diagnostics_(diagnostics) {}
 
-  CheckResult run() {
-    for (const Statement& s : file_.statements) check_statement(s);
+  CheckResult run(const std::vector<Statement>& statements) {
+    for (const Statement& s : statements) check_statement(s);
+    return std::move(result_);
+  }
+  CheckResult run(const Statement& statement) {
+    check_statement(statement);
     return std::move(result_);
   }
 
  private:
   void error(Position at, std::string message) {
-    diagnostics_.error({file_.path, at.line, at.column}, std::move(message));
+    diagnostics_.error({path_, at.line, at.column}, std::move(message));
   }
 
   void check_expr(const Expr& e) {
@@ -157,7 +161,7 @@ class Checker {
     }
   }
 
-  const File& file_;
+  const std::string& path_;
   DiagnosticList& diagnostics_;
   CheckResult result_;
 };
@@ -181,7 +185,11 @@ const std::vector<std::string>& function_names() {
 }
 
 CheckResult check(const File& file, DiagnosticList& diagnostics) {
-  return Checker(file, diagnostics).run();
+  return Checker(file.path, diagnostics).run(file.statements);
+}
+
+CheckResult check(const Statement& statement, const std::string& path, DiagnosticList& diagnostics) {
+  return Checker(path, diagnostics).run(statement);
 }
 
 }  // namespace storey::script::detail

@@ -22,6 +22,8 @@ struct CheckResult {
 };
 
 CheckResult check(const File& file, DiagnosticList& diagnostics);
+// One top-level statement (with the body of a loop) of the file at `path`.
+CheckResult check(const Statement& statement, const std::string& path, DiagnosticList& diagnostics);
 
 // The language's functions: name and number of arguments (-1: one or more).
 int function_arity(const std::string& name);

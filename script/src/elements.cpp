@@ -11,6 +11,7 @@
 #include <cmath>
 #include <numbers>
 #include <unordered_map>
+#include <unordered_set>
 
 #include "build.hpp"
 #include "params.hpp"
@@ -131,11 +132,21 @@ class SceneBuilder {
       ElementGeometry g;
       g.element = &e;
       g.level = level_of(scene_, e);
-      MeshBuilder mb;
-      if (!build(e, g, mb)) continue;
-      g.primitives = mb.take();
-      if (g.primitives.empty()) continue;
-      for (const Primitive& p : g.primitives) {
+      // Elements placed by at/yaw/base whose other parameters are all alike have the same mesh
+      // in their own frame: it is built once (a scene of 100k desks builds one desk).
+      const std::string key = shape_key(e);
+      if (auto cached = shapes_.find(key); !key.empty() && cached != shapes_.end()) {
+        place(e, g);
+        g.mesh = cached->second;
+      } else {
+        MeshBuilder mb;
+        if (!build(e, g, mb)) continue;
+        std::vector<Primitive> primitives = mb.take();
+        if (primitives.empty()) continue;
+        g.mesh = share(std::move(primitives));
+        if (!key.empty()) shapes_[key] = g.mesh;
+      }
+      for (const Primitive& p : g.primitives()) {
         if (!resolve_material(p.material, e)) return false;
         triangles_ += p.indices.size() / 3;
       }
@@ -152,6 +163,61 @@ class SceneBuilder {
  private:
   std::string material(const Element& e, const char* name = "material") { return text(e, name); }
 
+  // The pose of an element placed by at, yaw and base.
+  static void place(const Element& e, ElementGeometry& g) {
+    if (e.spec().find("at") == nullptr) return;
+    const Vector2d at = point2(e, "at");
+    g.translation = {at.x(), at.y(), has(e, "base") ? number(e, "base") : 0.0};
+    g.rotation = yaw_rotation(number(e, "yaw"));
+  }
+
+  // What an element's mesh depends on, for kinds whose pose is all in at, yaw and base; empty
+  // for the others (walls with their openings, slabs, doors, windows, models).
+  static std::string shape_key(const Element& e) {
+    static const std::unordered_set<std::string> kPlaced = {"box",   "column", "desk",    "table", "chair",
+                                                            "cabinet", "shelf", "stairs", "ramp", "step"};
+    if (!kPlaced.contains(e.kind())) return "";
+    std::string key = e.kind();
+    for (const ParamSpec& p : e.spec().params) {
+      if (p.name == "at" || p.name == "yaw" || p.name == "base" || p.name == "level" || p.name == "to") continue;
+      if (const Value* v = e.value(p.name)) key += "|" + v->to_source();
+    }
+    return key;
+  }
+
+  // The shared copy of a mesh identical to this one, or this one made shareable.
+  std::shared_ptr<const std::vector<Primitive>> share(std::vector<Primitive> primitives) {
+    std::uint64_t h = 1469598103934665603ULL;  // FNV-1a over materials and vertex data
+    auto mix = [&](const void* data, std::size_t size) {
+      const auto* b = static_cast<const unsigned char*>(data);
+      for (std::size_t i = 0; i < size; ++i) h = (h ^ b[i]) * 1099511628211ULL;
+    };
+    for (const Primitive& p : primitives) {
+      mix(p.material.data(), p.material.size());
+      mix(p.positions.data(), p.positions.size() * sizeof(float));
+      mix(p.normals.data(), p.normals.size() * sizeof(float));
+      mix(p.uvs.data(), p.uvs.size() * sizeof(float));
+      mix(p.indices.data(), p.indices.size() * sizeof(std::uint32_t));
+    }
+    auto& candidates = meshes_[h];
+    for (const auto& candidate : candidates) {
+      if (same(*candidate, primitives)) return candidate;
+    }
+    candidates.push_back(std::make_shared<const std::vector<Primitive>>(std::move(primitives)));
+    return candidates.back();
+  }
+
+  static bool same(const std::vector<Primitive>& a, const std::vector<Primitive>& b) {
+    if (a.size() != b.size()) return false;
+    for (std::size_t i = 0; i < a.size(); ++i) {
+      if (a[i].material != b[i].material || a[i].positions != b[i].positions || a[i].normals != b[i].normals ||
+          a[i].uvs != b[i].uvs || a[i].indices != b[i].indices) {
+        return false;
+      }
+    }
+    return true;
+  }
+
   bool build(const Element& e, ElementGeometry& g, MeshBuilder& mb) {
     const std::string& k = e.kind();
     if (k == "level" || k == "material" || k == "view" || k == "path") return false;
@@ -160,11 +226,7 @@ class SceneBuilder {
     if (k == "door") return build_door(e, g, mb);
     if (k == "window") return build_window(e, g, mb);
     if (k == "model") return build_model(e, g, mb);
-    if (e.spec().find("at") != nullptr) {
-      const Vector2d at = point2(e, "at");
-      g.translation = {at.x(), at.y(), has(e, "base") ? number(e, "base") : 0.0};
-      g.rotation = yaw_rotation(number(e, "yaw"));
-    }
+    place(e, g);
     const std::string m = material(e);
     if (k == "stairs") {
       const int n = static_cast<int>(number(e, "count"));
@@ -565,6 +627,8 @@ class SceneBuilder {
   std::map<std::string, LoadedModel> models_;
   std::map<std::string, MaterialDefinition> model_materials_;
   std::uint64_t triangles_ = 0;
+  std::unordered_map<std::uint64_t, std::vector<std::shared_ptr<const std::vector<Primitive>>>> meshes_;
+  std::unordered_map<std::string, std::shared_ptr<const std::vector<Primitive>>> shapes_;
 };
 
 }  // namespace

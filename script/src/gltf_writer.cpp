@@ -6,6 +6,7 @@
 #include <cstring>
 #include <nlohmann/json.hpp>
 #include <numbers>
+#include <optional>
 #include <unordered_map>
 
 #include "build.hpp"
@@ -58,6 +59,7 @@ Json value_json(const Value& v) {
 Json element_extras(const Scene& scene, const Element& e) {
   Json params = Json::object();
   for (const ParamSpec& spec : e.spec().params) {
+    if (spec.name == "level") continue;
     if (const Value* v = e.value(spec.name)) params[spec.name] = value_json(*v);
   }
   if (e.spec().find("level") != nullptr || e.kind() == "door" || e.kind() == "window") {
@@ -69,6 +71,100 @@ Json element_extras(const Scene& scene, const Element& e) {
   if (e.kind() != "level" && e.kind() != "view" && e.kind() != "path") extras["level"] = level_of(scene, e);
   extras["params"] = std::move(params);
   return extras;
+}
+
+// Direct JSON text for the parts that grow with the scene (a node per element): building them
+// as nlohmann::json trees first costs more than the rest of compiling.
+void write_string(std::string& out, std::string_view text) {
+  out += '"';
+  for (const char c : text) {
+    switch (c) {
+      case '"': out += "\\\""; break;
+      case '\\': out += "\\\\"; break;
+      case '\n': out += "\\n"; break;
+      case '\t': out += "\\t"; break;
+      case '\r': out += "\\r"; break;
+      default:
+        if (static_cast<unsigned char>(c) < 0x20) {
+          out += fmt::format("\\u{:04x}", static_cast<int>(c));
+        } else {
+          out += c;
+        }
+    }
+  }
+  out += '"';
+}
+
+void write_number(std::string& out, double v) {
+  if (v == std::floor(v) && std::fabs(v) < 1e15) {
+    fmt::format_to(std::back_inserter(out), "{}", static_cast<long long>(v));
+  } else {
+    fmt::format_to(std::back_inserter(out), "{}", v);
+  }
+}
+
+void write_value(std::string& out, const Value& v) {
+  switch (v.type) {
+    case Value::Type::kNumber:
+      write_number(out, tidy(v.dimension == Dimension::kAngle ? v.number * kRadToDeg : v.number));
+      return;
+    case Value::Type::kString:
+    case Value::Type::kName:
+      write_string(out, v.text);
+      return;
+    case Value::Type::kBool:
+      out += v.boolean ? "true" : "false";
+      return;
+    case Value::Type::kTuple:
+    case Value::Type::kList:
+      out += '[';
+      for (std::size_t i = 0; i < v.items.size(); ++i) {
+        if (i > 0) out += ',';
+        write_value(out, v.items[i]);
+      }
+      out += ']';
+      return;
+  }
+}
+
+// The same object as element_extras, written as text; `more` (an object) adds keys.
+void write_element_extras(std::string& out, const Scene& scene, const Element& e, const Json& more) {
+  out += "{\"kind\":";
+  write_string(out, e.kind());
+  out += ",\"id\":";
+  write_string(out, e.id());
+  const std::string level = level_of(scene, e);
+  const bool on_level = e.kind() != "level" && e.kind() != "view" && e.kind() != "path";
+  if (on_level) {
+    out += ",\"level\":";
+    write_string(out, level);
+  }
+  out += ",\"params\":{";
+  bool first = true;
+  for (const ParamSpec& spec : e.spec().params) {
+    const Value* v = e.value(spec.name);
+    if (v == nullptr || spec.name == "level") continue;
+    if (!first) out += ',';
+    first = false;
+    write_string(out, spec.name);
+    out += ':';
+    write_value(out, *v);
+  }
+  if (e.spec().find("level") != nullptr || e.kind() == "door" || e.kind() == "window") {
+    if (!first) out += ',';
+    out += "\"level\":";
+    write_string(out, level);
+  }
+  out += '}';
+  if (more.is_object()) {
+    for (const auto& [key, value] : more.items()) {
+      out += ',';
+      write_string(out, key);
+      out += ':';
+      out += value.dump();
+    }
+  }
+  out += '}';
 }
 
 // Camera orientation (glTF: looks along -z, y up) from a forward direction in a z-up world.
@@ -102,14 +198,10 @@ class Encoder {
       : scene_(scene), built_(built), options_(options) {}
 
   GltfAsset run() {
-    Json doc = Json::object();
-    doc["asset"] = {{"version", "2.0"}, {"generator", options_.generator}};
-    doc["scene"] = 0;
-    Json root = {{"name", "storey"},
-                 // z up (storey) to y up (glTF): -90 degrees about x.
-                 {"rotation", {-std::sqrt(0.5), 0.0, 0.0, std::sqrt(0.5)}},
-                 {"children", Json::array()}};
-    nodes_.push_back(std::move(root));
+    NodeRecord root;
+    root.name = "storey";
+    root.rotation = {-std::sqrt(0.5), 0.0, 0.0, std::sqrt(0.5)};  // z up (storey) to y up (glTF)
+    add_node(std::move(root), -1);
     add_levels();
     if (options_.layout == GltfLayout::kElements) {
       add_element_nodes();
@@ -118,8 +210,12 @@ class Encoder {
     }
     add_cameras();
     finish_buffer_views();
+    // The document's members in a fixed order; all but the nodes through nlohmann::json.
+    Json doc = Json::object();
+    doc["asset"] = {{"version", "2.0"}, {"generator", options_.generator}};
+    doc["scene"] = 0;
     doc["scenes"] = Json::array({{{"name", "storey"}, {"nodes", {0}}}});
-    doc["nodes"] = std::move(nodes_);
+    doc["nodes"] = "@nodes";
     if (!meshes_.empty()) doc["meshes"] = std::move(meshes_);
     if (!materials_.empty()) doc["materials"] = std::move(materials_);
     if (!textures_.empty()) {
@@ -133,12 +229,82 @@ class Encoder {
     if (!buffer_views_.empty()) doc["bufferViews"] = std::move(buffer_views_);
     if (!bin_.empty()) doc["buffers"] = Json::array({{{"byteLength", bin_.size()}}});
     GltfAsset asset;
-    asset.json = doc.dump();
+    for (const auto& [key, value] : doc.items()) {
+      asset.json += asset.json.empty() ? "{" : ",";
+      write_string(asset.json, key);
+      asset.json += ':';
+      asset.json += key == "nodes" ? nodes_json() : value.dump();
+    }
+    asset.json += '}';
     asset.bin = std::move(bin_);
     return asset;
   }
 
  private:
+  // A glTF node; element nodes keep a pointer to their element and write its extras directly.
+  struct NodeRecord {
+    std::string name;
+    std::optional<std::array<double, 3>> translation;
+    std::optional<std::array<double, 4>> rotation;
+    std::optional<std::array<double, 3>> scale;
+    int mesh = -1;
+    int camera = -1;
+    std::vector<int> children;
+    const Element* element = nullptr;
+    Json extras;  // all of the extras without an element; keys added to the element's with one
+  };
+
+  int add_node(NodeRecord node, int parent) {
+    nodes_.push_back(std::move(node));
+    const int index = static_cast<int>(nodes_.size()) - 1;
+    if (parent >= 0) nodes_[parent].children.push_back(index);
+    return index;
+  }
+
+  std::string nodes_json() const {
+    std::string out = "[";
+    out.reserve(nodes_.size() * 300);
+    for (std::size_t i = 0; i < nodes_.size(); ++i) {
+      const NodeRecord& n = nodes_[i];
+      if (i > 0) out += ',';
+      out += "{\"name\":";
+      write_string(out, n.name);
+      auto array = [&](const char* key, const double* v, int count) {
+        out += ",\"";
+        out += key;
+        out += "\":[";
+        for (int k = 0; k < count; ++k) {
+          if (k > 0) out += ',';
+          fmt::format_to(std::back_inserter(out), "{}", v[k]);
+        }
+        out += ']';
+      };
+      if (n.translation) array("translation", n.translation->data(), 3);
+      if (n.rotation) array("rotation", n.rotation->data(), 4);
+      if (n.scale) array("scale", n.scale->data(), 3);
+      if (n.mesh >= 0) fmt::format_to(std::back_inserter(out), ",\"mesh\":{}", n.mesh);
+      if (n.camera >= 0) fmt::format_to(std::back_inserter(out), ",\"camera\":{}", n.camera);
+      if (!n.children.empty()) {
+        out += ",\"children\":[";
+        for (std::size_t k = 0; k < n.children.size(); ++k) {
+          if (k > 0) out += ',';
+          fmt::format_to(std::back_inserter(out), "{}", n.children[k]);
+        }
+        out += ']';
+      }
+      if (n.element != nullptr) {
+        out += ",\"extras\":";
+        write_element_extras(out, scene_, *n.element, n.extras);
+      } else if (!n.extras.is_null()) {
+        out += ",\"extras\":";
+        out += n.extras.dump();
+      }
+      out += '}';
+    }
+    out += ']';
+    return out;
+  }
+
   // Data is gathered per kind into four blocks (positions, normals, uvs, indices) and one for
   // animation data, each a buffer view; images get one buffer view each.
   struct Block {
@@ -245,53 +411,27 @@ class Encoder {
     return {{"attributes", std::move(attributes)}, {"indices", indices}, {"material", material_index(p.material)}};
   }
 
-  // Identical element meshes (a row of the same desk) are written once and shared.
+  // Elements sharing a mesh (see ElementGeometry::mesh) share its glTF mesh.
   int mesh_for(const ElementGeometry& g) {
-    std::uint64_t h = 1469598103934665603ULL;
-    auto mix = [&](const void* data, std::size_t size) {
-      const auto* b = static_cast<const unsigned char*>(data);
-      for (std::size_t i = 0; i < size; ++i) h = (h ^ b[i]) * 1099511628211ULL;
-    };
-    for (const Primitive& p : g.primitives) {
-      mix(p.material.data(), p.material.size());
-      mix(p.positions.data(), p.positions.size() * sizeof(float));
-      mix(p.normals.data(), p.normals.size() * sizeof(float));
-      mix(p.indices.data(), p.indices.size() * sizeof(std::uint32_t));
-    }
-    auto& candidates = mesh_cache_[h];
-    for (const auto& [geometry, index] : candidates) {
-      if (same_primitives(geometry->primitives, g.primitives)) return index;
-    }
+    auto found = mesh_indices_.find(g.mesh.get());
+    if (found != mesh_indices_.end()) return found->second;
     Json prims = Json::array();
-    for (const Primitive& p : g.primitives) prims.push_back(primitive_json(p));
+    for (const Primitive& p : g.primitives()) prims.push_back(primitive_json(p));
     meshes_.push_back({{"name", g.element->id()}, {"primitives", std::move(prims)}});
     const int index = static_cast<int>(meshes_.size()) - 1;
-    candidates.emplace_back(&g, index);
+    mesh_indices_[g.mesh.get()] = index;
     return index;
-  }
-
-  static bool same_primitives(const std::vector<Primitive>& a, const std::vector<Primitive>& b) {
-    if (a.size() != b.size()) return false;
-    for (std::size_t i = 0; i < a.size(); ++i) {
-      if (a[i].material != b[i].material || a[i].positions != b[i].positions ||
-          a[i].normals != b[i].normals || a[i].uvs != b[i].uvs || a[i].indices != b[i].indices) {
-        return false;
-      }
-    }
-    return true;
   }
 
   void add_levels() {
     auto add_level = [&](const std::string& id, const Element* e) {
-      Json node = {{"name", id}};
+      NodeRecord node;
+      node.name = id;
       const double z = e != nullptr ? detail::number(*e, "z") : 0.0;
-      if (z != 0.0) node["translation"] = {0.0, 0.0, z};
-      node["extras"] = e != nullptr ? element_extras(scene_, *e)
-                                    : Json{{"kind", "level"}, {"id", id}, {"params", {{"z", 0.0}}}};
-      nodes_.push_back(std::move(node));
-      const int index = static_cast<int>(nodes_.size()) - 1;
-      nodes_[0]["children"].push_back(index);
-      level_nodes_[id] = index;
+      if (z != 0.0) node.translation = {0.0, 0.0, z};
+      node.element = e;
+      if (e == nullptr) node.extras = Json{{"kind", "level"}, {"id", id}, {"params", {{"z", 0.0}}}};
+      level_nodes_[id] = add_node(std::move(node), 0);
     };
     if (scene_.uses_implicit_level()) add_level(std::string(kImplicitLevelId), nullptr);
     for (const Element& e : scene_.elements()) {
@@ -299,27 +439,22 @@ class Encoder {
     }
   }
 
-  static void set_transform(Json& node, const ElementGeometry& g) {
-    if (!g.translation.isZero(0.0)) node["translation"] = {g.translation.x(), g.translation.y(), g.translation.z()};
+  static NodeRecord element_node(const ElementGeometry& g) {
+    NodeRecord node;
+    node.name = g.element->id();
+    node.element = g.element;
+    if (!g.translation.isZero(0.0)) node.translation = {g.translation.x(), g.translation.y(), g.translation.z()};
     const Eigen::Quaterniond q = g.rotation.normalized();
-    if (std::fabs(q.w()) < 1.0 - 1e-15) node["rotation"] = {q.x(), q.y(), q.z(), q.w()};
-    if (!g.scale.isOnes(0.0)) node["scale"] = {g.scale.x(), g.scale.y(), g.scale.z()};
-  }
-
-  int add_child(const std::string& level, Json node) {
-    nodes_.push_back(std::move(node));
-    const int index = static_cast<int>(nodes_.size()) - 1;
-    nodes_[level_nodes_.at(level)]["children"].push_back(index);
-    return index;
+    if (std::fabs(q.w()) < 1.0 - 1e-15) node.rotation = {q.x(), q.y(), q.z(), q.w()};
+    if (!g.scale.isOnes(0.0)) node.scale = {g.scale.x(), g.scale.y(), g.scale.z()};
+    return node;
   }
 
   void add_element_nodes() {
     for (const ElementGeometry& g : built_.geometries) {
-      Json node = {{"name", g.element->id()}};
-      set_transform(node, g);
-      node["mesh"] = mesh_for(g);
-      node["extras"] = element_extras(scene_, *g.element);
-      add_child(g.level, std::move(node));
+      NodeRecord node = element_node(g);
+      node.mesh = mesh_for(g);
+      add_node(std::move(node), level_nodes_.at(g.level));
     }
   }
 
@@ -339,7 +474,7 @@ class Encoder {
       auto& by_material = merged[g.level];
       Eigen::Affine3d t = Eigen::Translation3d(g.translation) * g.rotation * Eigen::Scaling(g.scale);
       const Eigen::Matrix3d normal_matrix = t.linear().inverse().transpose();
-      for (const Primitive& p : g.primitives) {
+      for (const Primitive& p : g.primitives()) {
         if (!by_material.contains(p.material)) material_order[g.level].push_back(p.material);
         Primitive& target = by_material[p.material];
         target.material = p.material;
@@ -360,14 +495,15 @@ class Encoder {
       for (const std::string& m : material_order[level]) prims.push_back(primitive_json(merged[level][m]));
       meshes_.push_back({{"name", level + ".merged"}, {"primitives", std::move(prims)}});
       mesh_of_level[level] = static_cast<int>(meshes_.size()) - 1;
-      add_child(level, {{"name", level + ".merged"}, {"mesh", mesh_of_level[level]},
-                        {"extras", {{"kind", "merged"}, {"level", level}}}});
+      NodeRecord node;
+      node.name = level + ".merged";
+      node.mesh = mesh_of_level[level];
+      node.extras = {{"kind", "merged"}, {"level", level}};
+      add_node(std::move(node), level_nodes_.at(level));
     }
     for (std::size_t gi = 0; gi < built_.geometries.size(); ++gi) {
       const ElementGeometry& g = built_.geometries[gi];
-      Json node = {{"name", g.element->id()}};
-      set_transform(node, g);
-      Json extras = element_extras(scene_, *g.element);
+      NodeRecord node = element_node(g);
       Json r = Json::array();
       for (const Range& range : ranges[gi]) {
         const auto& order = material_order[g.level];
@@ -375,9 +511,8 @@ class Encoder {
         r.push_back({{"mesh", mesh_of_level[g.level]}, {"primitive", primitive},
                      {"first_index", range.first}, {"index_count", range.count}});
       }
-      extras["merged_ranges"] = std::move(r);
-      node["extras"] = std::move(extras);
-      add_child(g.level, std::move(node));
+      node.extras = {{"merged_ranges", std::move(r)}};
+      add_node(std::move(node), level_nodes_.at(g.level));
     }
   }
 
@@ -388,21 +523,21 @@ class Encoder {
       cameras_.push_back({{"name", e.id()},
                           {"type", "perspective"},
                           {"perspective", {{"yfov", detail::number(e, "fov")}, {"znear", 0.05}, {"zfar", 1000.0}}}});
-      Json node = {{"name", e.id()}, {"camera", static_cast<int>(cameras_.size()) - 1}};
+      NodeRecord node;
+      node.name = e.id();
+      node.camera = static_cast<int>(cameras_.size()) - 1;
       const CameraKey& first = keys.front();
-      node["translation"] = {first.position.x(), first.position.y(), first.position.z()};
+      node.translation = {first.position.x(), first.position.y(), first.position.z()};
       const Eigen::Quaterniond& q = first.orientation;
-      node["rotation"] = {q.x(), q.y(), q.z(), q.w()};
+      node.rotation = {q.x(), q.y(), q.z(), q.w()};
       Json extras = element_extras(scene_, e);
       if (e.kind() == "path") {
         extras["duration"] = tidy(keys.back().time);
         extras["frames"] = static_cast<long long>(std::floor(keys.back().time * detail::number(e, "fps"))) + 1;
       }
       if (scene_.start() == e.id()) extras["start"] = true;
-      node["extras"] = std::move(extras);
-      nodes_.push_back(std::move(node));
-      const int index = static_cast<int>(nodes_.size()) - 1;
-      nodes_[0]["children"].push_back(index);
+      node.extras = std::move(extras);
+      const int index = add_node(std::move(node), 0);
       if (e.kind() == "path") add_animation(e.id(), index, keys);
     }
   }
@@ -463,12 +598,13 @@ class Encoder {
   const Scene& scene_;
   const BuiltScene& built_;
   const CompileOptions& options_;
-  Json nodes_ = Json::array(), meshes_ = Json::array(), materials_ = Json::array();
+  std::vector<NodeRecord> nodes_;
+  Json meshes_ = Json::array(), materials_ = Json::array();
   Json textures_ = Json::array(), images_ = Json::array(), cameras_ = Json::array();
   Json animations_ = Json::array(), accessors_ = Json::array(), buffer_views_ = Json::array();
   std::unordered_map<std::string, int> material_indices_;
   std::unordered_map<std::string, int> level_nodes_;
-  std::unordered_map<std::uint64_t, std::vector<std::pair<const ElementGeometry*, int>>> mesh_cache_;
+  std::unordered_map<const std::vector<Primitive>*, int> mesh_indices_;
   std::vector<const std::string*> pending_images_;
   Block blocks_[kBlockCount];
   std::string bin_;

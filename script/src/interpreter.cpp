@@ -20,12 +20,12 @@ constexpr double kDeg = std::numbers::pi / 180.0;
 struct EvalError {};  // a diagnostic was recorded; the statement is abandoned
 struct Abort {};      // a limit was reached; the run stops
 
+// A script file read once; it is parsed, checked and run a statement at a time each time it is
+// included.
 struct ParsedFile {
   std::string path;  // as shown in diagnostics
   std::filesystem::path directory;
   std::string source;
-  File ast;
-  CheckResult check;
 };
 
 std::string format_number(double v) {
@@ -57,8 +57,6 @@ class Interpreter {
     file->path = path;
     file->directory = p.parent_path();
     file->source = std::string(source);
-    file->ast = parse(file->source, file->path, diagnostics_);
-    file->check = check(file->ast, diagnostics_);
     std::error_code ec;
     const std::string key = std::filesystem::weakly_canonical(p, ec).string();
     include_stack_.push_back(key.empty() ? path : key);
@@ -586,10 +584,18 @@ class Interpreter {
   }
 
   void run_file(ParsedFile& file) {
-    ParsedFile* saved = current_;
+    ParsedFile* saved_file = current_;
+    const CheckResult* saved_check = check_;
     current_ = &file;
-    for (const Statement& s : file.ast.statements) run_statement(s);
-    current_ = saved;
+    StatementStream statements(file.source, file.path, diagnostics_);
+    Statement s;
+    while (statements.next(s)) {
+      const CheckResult result = check(s, file.path, diagnostics_);
+      check_ = &result;
+      run_statement(s);
+    }
+    current_ = saved_file;
+    check_ = saved_check;
   }
 
   void run_block(const std::vector<Statement>& statements) {
@@ -598,7 +604,7 @@ class Interpreter {
 
   void run_statement(const Statement& s) {
     count_statement(s.at);
-    if (current_->check.rejected.contains(&s)) {
+    if (check_->rejected.contains(&s)) {
       // Later statements naming this element must not report it missing.
       try {
         for (const IdTemplate& id : s.ids) poisoned_.insert(eval_id(id));
@@ -661,7 +667,7 @@ class Interpreter {
     Element element(kind, id, where(id_at));
     bool failed = false;
     for (const Param& p : s.params) {
-      if (current_->check.ignored.contains(&p)) continue;
+      if (check_->ignored.contains(&p)) continue;
       try {
         element.set_given(p.name, convert(eval(*p.value), *kind.find(p.name), p.value->at),
                           where(p.value->at));
@@ -669,7 +675,7 @@ class Interpreter {
         failed = true;  // reported; the element is still added so that later edits find it
       }
     }
-    if (failed || current_->check.incomplete.contains(&s)) poisoned_.insert(id);
+    if (failed || check_->incomplete.contains(&s)) poisoned_.insert(id);
     removed_at_.erase(id);
     scene_.add(std::move(element));
   }
@@ -718,7 +724,7 @@ class Interpreter {
     if (element == nullptr) unknown_id(id, s.ids.front().at);
     const KindSpec& kind = element->spec();
     for (const Param& p : s.params) {
-      if (current_->check.ignored.contains(&p)) continue;
+      if (check_->ignored.contains(&p)) continue;
       try {
         const ParamSpec* spec = kind.find(p.name);
         if (spec == nullptr) {
@@ -832,8 +838,6 @@ class Interpreter {
       file->path = p.string();
       file->directory = p.parent_path();
       file->source = std::move(*text);
-      file->ast = parse(file->source, file->path, diagnostics_);
-      file->check = check(file->ast, diagnostics_);
       found = files_.emplace(key, std::move(file)).first;
     }
     include_stack_.push_back(key);
@@ -852,6 +856,7 @@ class Interpreter {
   std::unordered_map<std::string, SourceLocation> removed_at_;
   std::size_t statements_run_ = 0;
   ParsedFile* current_ = nullptr;
+  const CheckResult* check_ = nullptr;  // of the top-level statement being run
   SourceLocation start_at_;
 
  public:

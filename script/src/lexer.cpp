@@ -63,21 +63,29 @@ class Scanner {
   Scanner(std::string_view source, const std::string& path, DiagnosticList& diagnostics)
       : source_(source), path_(path), diagnostics_(diagnostics) {}
 
-  std::vector<Token> run() {
-    std::vector<Token> tokens;
-    bool space_before = true;
+  Token next_token() {
     while (true) {
+      if (finished_) return end_token();
       const std::size_t before = pos_;
       skip_blanks();
-      if (pos_ != before) space_before = true;
-      if (at_end()) break;
+      if (pos_ != before) space_before_ = true;
+      if (at_end()) {
+        if (emitted_any_ && last_kind_ != TokenKind::kNewline) {
+          last_kind_ = TokenKind::kNewline;
+          Token newline = end_token();
+          newline.kind = TokenKind::kNewline;
+          return newline;
+        }
+        finished_ = true;
+        return end_token();
+      }
       Token token = next();
       if (token.kind == TokenKind::kEnd) {  // an error was reported; the character is skipped
-        space_before = true;
+        space_before_ = true;
         continue;
       }
-      token.space_before = space_before;
-      space_before = token.kind == TokenKind::kNewline;
+      token.space_before = space_before_;
+      space_before_ = token.kind == TokenKind::kNewline;
       if (token.kind == TokenKind::kNewline && depth_ > 0) {
         // Inside ( or [ a newline continues the statement, unless the next line starts a new
         // statement: then a bracket was left open, and the parser reports it on its own line
@@ -85,20 +93,10 @@ class Scanner {
         if (!next_line_starts_statement()) continue;
         depth_ = 0;
       }
-      tokens.push_back(std::move(token));
+      emitted_any_ = true;
+      last_kind_ = token.kind;
+      return token;
     }
-    Token end;
-    end.kind = TokenKind::kEnd;
-    end.line = line_;
-    end.column = column();
-    end.space_before = true;
-    if (!tokens.empty() && tokens.back().kind != TokenKind::kNewline) {
-      Token newline = end;
-      newline.kind = TokenKind::kNewline;
-      tokens.push_back(newline);
-    }
-    tokens.push_back(end);
-    return tokens;
   }
 
  private:
@@ -320,13 +318,42 @@ class Scanner {
   std::size_t line_start_ = 0;
   std::uint32_t line_ = 1;
   int depth_ = 0;  // open ( and [ : newlines inside them do not end the statement
+  bool space_before_ = true;
+  bool emitted_any_ = false;
+  bool finished_ = false;
+  TokenKind last_kind_ = TokenKind::kNewline;
+
+  Token end_token() const {
+    Token end;
+    end.kind = TokenKind::kEnd;
+    end.line = line_;
+    end.column = column();
+    end.space_before = true;
+    return end;
+  }
 };
 
 }  // namespace
 
+struct TokenStream::Impl {
+  Impl(std::string_view source, const std::string& path, DiagnosticList& diagnostics)
+      : scanner(source, path, diagnostics) {}
+  Scanner scanner;
+};
+
+TokenStream::TokenStream(std::string_view source, const std::string& path, DiagnosticList& diagnostics)
+    : impl_(std::make_unique<Impl>(source, path, diagnostics)) {}
+TokenStream::~TokenStream() = default;
+Token TokenStream::next() { return impl_->scanner.next_token(); }
+
 std::vector<Token> scan(std::string_view source, const std::string& path,
                         DiagnosticList& diagnostics) {
-  return Scanner(source, path, diagnostics).run();
+  TokenStream stream(source, path, diagnostics);
+  std::vector<Token> tokens;
+  do {
+    tokens.push_back(stream.next());
+  } while (tokens.back().kind != TokenKind::kEnd);
+  return tokens;
 }
 
 }  // namespace storey::script::detail

@@ -2,6 +2,7 @@
 #pragma once
 
 #include <cstdint>
+#include <memory>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -49,6 +50,21 @@ struct Token {
 };
 
 const char* token_kind_name(TokenKind kind);
+
+// Tokens one at a time, as the parser asks for them (no token array for a whole file). After
+// the last token it returns kEnd forever; a file that does not end in a newline gets one.
+class TokenStream {
+ public:
+  TokenStream(std::string_view source, const std::string& path, DiagnosticList& diagnostics);
+  ~TokenStream();
+  TokenStream(const TokenStream&) = delete;
+  TokenStream& operator=(const TokenStream&) = delete;
+  Token next();
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
 
 // Scans the whole source. Problems (an unknown character, an unterminated string, an unknown
 // unit) go to diagnostics and the scanner carries on at the next character.

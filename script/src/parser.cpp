@@ -10,8 +10,10 @@ constexpr int kMaxExpressionDepth = 64;  // deeper nesting is an error, not a st
 
 class Parser {
  public:
-  Parser(std::vector<Token> tokens, const std::string& path, DiagnosticList& diagnostics)
-      : tokens_(std::move(tokens)), path_(path), diagnostics_(diagnostics) {}
+  Parser(std::string_view source, const std::string& path, DiagnosticList& diagnostics)
+      : tokens_(source, path, diagnostics), path_(path), diagnostics_(diagnostics) {
+    current_ = tokens_.next();
+  }
 
   File run() {
     File file;
@@ -30,11 +32,16 @@ class Parser {
     int newlines = 0;
   };
 
-  const Token& peek() const { return tokens_[pos_]; }
-  const Token& previous() const { return tokens_[pos_ - 1]; }
+  // The current token, and the one just consumed. References to them are valid only until
+  // the next advance(), so callers that keep a token copy it.
+  const Token& peek() const { return current_; }
+  const Token& previous() const { return previous_; }
   bool check(TokenKind kind) const { return peek().kind == kind; }
   const Token& advance() {
-    if (!check(TokenKind::kEnd)) ++pos_;
+    if (!check(TokenKind::kEnd)) {
+      previous_ = std::move(current_);
+      current_ = tokens_.next();
+    }
     return previous();
   }
   // Comments inside a statement (in a bracketed list) are kept for fmt as comments before it.
@@ -71,11 +78,18 @@ class Parser {
 
   // Statements up to "end" (in a loop) or the end of the file.
   void parse_block(std::vector<Statement>& out, Layout& layout, bool in_loop) {
+    Statement statement;
+    while (parse_one(statement, layout, in_loop, !out.empty())) out.push_back(std::move(statement));
+  }
+
+  // The next statement of the block into `out`, with the comments before it; false at the end of
+  // the file (or at "end" in a loop). A statement with a syntax error is reported and skipped.
+  bool parse_one(Statement& out, Layout& layout, bool in_loop, bool after_statement) {
     while (true) {
-      if (check(TokenKind::kEnd)) return;
+      if (check(TokenKind::kEnd)) return false;
       if (check(TokenKind::kNewline)) {
         advance();
-        const bool after_something = !out.empty() || !layout.comments.empty();
+        const bool after_something = after_statement || !layout.comments.empty();
         if (++layout.newlines >= 2 && after_something &&
             (layout.comments.empty() || !layout.comments.back().empty())) {
           layout.comments.emplace_back();
@@ -87,34 +101,47 @@ class Parser {
         layout.newlines = 0;
         continue;
       }
-      if (in_loop && check(TokenKind::kName) && peek().text == "end") return;
-      Statement statement;
+      if (in_loop && check(TokenKind::kName) && peek().text == "end") return false;
       bool ok = true;
       inner_comments_.clear();
       depth_ = 0;
       brackets_ = 0;
       try {
-        statement = parse_statement();
+        out = parse_statement();
         if (!check(TokenKind::kComment) && !check(TokenKind::kNewline) && !check(TokenKind::kEnd)) {
           fail(peek(), fmt::format("expected end of line, found {}", describe(peek())));
         }
-        if (check(TokenKind::kComment)) statement.trailing_comment = std::string(advance().text);
+        if (check(TokenKind::kComment)) out.trailing_comment = std::string(advance().text);
       } catch (const SyntaxError&) {
         ok = false;
         skip_to_line_end();
       }
       layout.newlines = 0;
-      if (!ok) continue;
-      statement.comments_before = std::move(layout.comments);
-      statement.comments_before.insert(statement.comments_before.end(), inner_comments_.begin(),
-                                       inner_comments_.end());
+      if (!ok) {
+        after_statement = true;
+        continue;
+      }
+      out.comments_before = std::move(layout.comments);
+      out.comments_before.insert(out.comments_before.end(), inner_comments_.begin(), inner_comments_.end());
       layout = Layout{};
-      out.push_back(std::move(statement));
+      return true;
     }
   }
 
+ public:
+  // Top-level statements one at a time (the interpreter runs each before the next is parsed).
+  bool next_top_level(Statement& out) {
+    const bool produced = parse_one(out, top_layout_, /*in_loop=*/false, produced_any_);
+    produced_any_ = produced_any_ || produced;
+    return produced;
+  }
+
+ private:
+  Layout top_layout_;
+  bool produced_any_ = false;
+
   Statement parse_statement() {
-    const Token& head = expect(TokenKind::kName, "a statement (add, remove, set, change, navigate, "
+    const Token head = expect(TokenKind::kName, "a statement (add, remove, set, change, navigate, "
                                                  "let, for or include)");
     Statement s;
     s.at = at(head);
@@ -122,7 +149,7 @@ class Parser {
     const std::string_view word = head.text;
     if (word == "add") {
       s.kind = Statement::Kind::kAdd;
-      const Token& kind = expect(TokenKind::kName, "an element kind after 'add'");
+      const Token kind = expect(TokenKind::kName, "an element kind after 'add'");
       s.subject = std::string(kind.text);
       s.subject_at = at(kind);
       s.ids.push_back(parse_id());
@@ -137,7 +164,7 @@ class Parser {
       parse_params(s);
     } else if (word == "navigate") {
       s.kind = Statement::Kind::kNavigate;
-      const Token& form = expect(TokenKind::kName, "'view', 'path' or 'start' after 'navigate'");
+      const Token form = expect(TokenKind::kName, "'view', 'path' or 'start' after 'navigate'");
       s.subject = std::string(form.text);
       s.subject_at = at(form);
       if (s.subject != "view" && s.subject != "path" && s.subject != "start") {
@@ -148,17 +175,17 @@ class Parser {
       if (s.subject != "start") parse_params(s);
     } else if (word == "let") {
       s.kind = Statement::Kind::kLet;
-      const Token& name = expect(TokenKind::kName, "a constant name after 'let'");
+      const Token name = expect(TokenKind::kName, "a constant name after 'let'");
       s.name = std::string(name.text);
       s.name_at = at(name);
       expect(TokenKind::kEqual, "'=' after the constant name");
       s.value = parse_expr();
     } else if (word == "for") {
       s.kind = Statement::Kind::kFor;
-      const Token& name = expect(TokenKind::kName, "a loop variable after 'for'");
+      const Token name = expect(TokenKind::kName, "a loop variable after 'for'");
       s.name = std::string(name.text);
       s.name_at = at(name);
-      const Token& in = expect(TokenKind::kName, "'in' after the loop variable");
+      const Token in = expect(TokenKind::kName, "'in' after the loop variable");
       if (in.text != "in") fail(in, fmt::format("expected 'in', found '{}'", in.text));
       s.range_begin = parse_expr();
       expect(TokenKind::kDotDot, "'..' between the first and the last value");
@@ -180,7 +207,7 @@ class Parser {
       advance();  // end
     } else if (word == "include") {
       s.kind = Statement::Kind::kInclude;
-      const Token& path = expect(TokenKind::kString, "a file name in double quotes after 'include'");
+      const Token path = expect(TokenKind::kString, "a file name in double quotes after 'include'");
       s.path = path.string_value;
       s.subject_at = at(path);
     } else if (word == "end") {
@@ -205,7 +232,7 @@ class Parser {
       const bool adjacent = first || !peek().space_before;
       if (!adjacent) break;
       if (check(TokenKind::kName) || (!first && check(TokenKind::kNumber))) {
-        const Token& t = advance();
+        const Token t = advance();
         if (!id.parts.empty() && !id.parts.back().expr) {
           id.parts.back().text += t.text;
         } else {
@@ -230,7 +257,7 @@ class Parser {
       if (check(TokenKind::kNewline) || check(TokenKind::kEnd) || check(TokenKind::kComment)) {
         return;
       }
-      const Token& name = expect(TokenKind::kName, "a parameter (name=value)");
+      const Token name = expect(TokenKind::kName, "a parameter (name=value)");
       Param p;
       p.at = at(name);
       p.name = std::string(name.text);
@@ -264,7 +291,7 @@ class Parser {
     while (true) {
       skip_inner_comments();
       if (!check(TokenKind::kPlus) && !check(TokenKind::kMinus)) break;
-      const Token& op = advance();
+      const Token op = advance();
       ExprPtr e = make(Expr::Kind::kBinary, op);
       e->children.push_back(std::move(left));
       e->children.push_back(parse_term());
@@ -281,7 +308,7 @@ class Parser {
       if (!check(TokenKind::kStar) && !check(TokenKind::kSlash) && !check(TokenKind::kPercent)) {
         break;
       }
-      const Token& op = advance();
+      const Token op = advance();
       ExprPtr e = make(Expr::Kind::kBinary, op);
       e->children.push_back(std::move(left));
       e->children.push_back(parse_unary());
@@ -293,7 +320,7 @@ class Parser {
   ExprPtr parse_unary() {
     skip_inner_comments();
     if (check(TokenKind::kMinus) || check(TokenKind::kPlus)) {
-      const Token& op = advance();
+      const Token op = advance();
       if (++depth_ > kMaxExpressionDepth) {
         fail(op, fmt::format("expression nested deeper than {} levels", kMaxExpressionDepth));
       }
@@ -307,7 +334,7 @@ class Parser {
 
   ExprPtr parse_primary() {
     skip_inner_comments();
-    const Token& t = peek();
+    const Token t = peek();
     switch (t.kind) {
       case TokenKind::kNumber: {
         advance();
@@ -381,10 +408,11 @@ class Parser {
     }
   }
 
-  std::vector<Token> tokens_;
+  TokenStream tokens_;
+  Token current_;
+  Token previous_;
   const std::string& path_;
   DiagnosticList& diagnostics_;
-  std::size_t pos_ = 0;
   int depth_ = 0;
   int brackets_ = 0;  // open ( and [ around the current token
   std::vector<std::string> inner_comments_;
@@ -393,7 +421,19 @@ class Parser {
 }  // namespace
 
 File parse(std::string_view source, const std::string& path, DiagnosticList& diagnostics) {
-  return Parser(scan(source, path, diagnostics), path, diagnostics).run();
+  return Parser(source, path, diagnostics).run();
 }
+
+struct StatementStream::Impl {
+  Impl(std::string_view source, const std::string& path, DiagnosticList& diagnostics)
+      : parser(source, path, diagnostics) {}
+  Parser parser;
+};
+
+StatementStream::StatementStream(std::string_view source, const std::string& path,
+                                 DiagnosticList& diagnostics)
+    : impl_(std::make_unique<Impl>(source, path, diagnostics)) {}
+StatementStream::~StatementStream() = default;
+bool StatementStream::next(Statement& out) { return impl_->parser.next_top_level(out); }
 
 }  // namespace storey::script::detail

@@ -2,6 +2,7 @@
 // mistake gives one diagnostic and the following lines are still checked.
 #pragma once
 
+#include <memory>
 #include <string>
 #include <string_view>
 
@@ -11,5 +12,21 @@
 namespace storey::script::detail {
 
 File parse(std::string_view source, const std::string& path, DiagnosticList& diagnostics);
+
+// The top-level statements of a file one at a time, so that a long generated script is never
+// held whole as a tree: the interpreter checks and runs each statement, then parses the next.
+// The source and path must outlive the stream.
+class StatementStream {
+ public:
+  StatementStream(std::string_view source, const std::string& path, DiagnosticList& diagnostics);
+  ~StatementStream();
+  StatementStream(const StatementStream&) = delete;
+  StatementStream& operator=(const StatementStream&) = delete;
+  bool next(Statement& out);  // false at the end of the file
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
 
 }  // namespace storey::script::detail

@@ -1,6 +1,7 @@
 // Element and Scene, and load_scene: parse, check, run, validate.
 #include "storey/script/scene.hpp"
 
+#include <algorithm>
 #include <cassert>
 
 #include "interpreter.hpp"
@@ -9,7 +10,9 @@
 namespace storey::script {
 
 Element::Element(const KindSpec& spec, std::string id, SourceLocation location)
-    : spec_(&spec), id_(std::move(id)), location_(std::move(location)) {}
+    : spec_(&spec), id_(std::move(id)), location_(std::move(location)) {
+  given_.reserve(4);  // most elements give a few parameters; growing from zero costs three moves
+}
 
 const ElementParam* Element::find_given(std::string_view name) const {
   for (const ElementParam& p : given_) {

@@ -35,7 +35,7 @@ const ElementGeometry& geometry(const Built& b, const std::string& id) {
 
 Eigen::AlignedBox3d bounds(const ElementGeometry& g) {
   Eigen::AlignedBox3d box;
-  for (const Primitive& p : g.primitives) {
+  for (const Primitive& p : g.primitives()) {
     for (std::size_t i = 0; i < p.vertex_count(); ++i) {
       box.extend(Eigen::Vector3d(p.positions[3 * i], p.positions[3 * i + 1], p.positions[3 * i + 2]));
     }
@@ -45,7 +45,7 @@ Eigen::AlignedBox3d bounds(const ElementGeometry& g) {
 
 double area(const ElementGeometry& g) {
   double a = 0;
-  for (const Primitive& p : g.primitives) {
+  for (const Primitive& p : g.primitives()) {
     for (std::size_t t = 0; t + 2 < p.indices.size(); t += 3) {
       auto v = [&](std::uint32_t i) { return Eigen::Vector3d(p.positions[3 * i], p.positions[3 * i + 1], p.positions[3 * i + 2]); };
       a += 0.5 * (v(p.indices[t + 1]) - v(p.indices[t])).cross(v(p.indices[t + 2]) - v(p.indices[t])).norm();
@@ -58,7 +58,7 @@ double area(const ElementGeometry& g) {
 // and for a closed convex solid the normals point away from its centre.
 void expect_consistent(const ElementGeometry& g, bool convex) {
   const Eigen::Vector3d centre = bounds(g).center();
-  for (const Primitive& p : g.primitives) {
+  for (const Primitive& p : g.primitives()) {
     ASSERT_EQ(p.normals.size(), p.positions.size());
     ASSERT_EQ(p.uvs.size() / 2, p.vertex_count());
     for (std::size_t t = 0; t + 2 < p.indices.size(); t += 3) {
@@ -79,7 +79,7 @@ TEST(Elements, BoxIsAClosedSolidWithOutwardNormals) {
   Built b = build("add box b at=(1,2) size=(2,1,0.5) base=0.25 yaw=30\n");
   ASSERT_TRUE(b.ok) << b.errors;
   const ElementGeometry& g = geometry(b, "b");
-  EXPECT_EQ(g.primitives[0].indices.size(), 36u);
+  EXPECT_EQ(g.primitives()[0].indices.size(), 36u);
   EXPECT_TRUE(bounds(g).min().isApprox(Eigen::Vector3d(-1, -0.5, 0), 1e-6));
   EXPECT_TRUE(g.translation.isApprox(Eigen::Vector3d(1, 2, 0.25), 1e-6));
   EXPECT_NEAR(area(g), 2 * (2 * 1 + 2 * 0.5 + 1 * 0.5), 1e-6);
@@ -130,7 +130,7 @@ TEST(Elements, StairsClimbToTheirLevel) {
   Built up = build("add level A z=0\nadd level B z=1.05\nadd stairs s to=B at=(0,0) tread=0.3 width=1.2\n");
   ASSERT_TRUE(up.ok) << up.errors;
   const ElementGeometry& g = geometry(up, "s");
-  EXPECT_EQ(g.primitives[0].indices.size(), 6u * 36u);
+  EXPECT_EQ(g.primitives()[0].indices.size(), 6u * 36u);
   EXPECT_NEAR(bounds(g).max().z(), 1.05, 1e-6);
   EXPECT_NEAR(bounds(g).max().x(), 1.8, 1e-6);
   Built down = build("add level A z=0\nadd level B z=-1\nadd stairs s to=B at=(0,0)\n");
@@ -160,7 +160,7 @@ TEST(Elements, LShapedFloorTriangulates) {
 TEST(Elements, CeilingFacesDown) {
   Built b = build("add level L height=2.5\nadd ceiling c points=[(0,0),(1,0),(1,1)] thickness=0\n");
   ASSERT_TRUE(b.ok) << b.errors;
-  const Primitive& p = geometry(b, "c").primitives[0];
+  const Primitive& p = geometry(b, "c").primitives()[0];
   EXPECT_NEAR(p.normals[2], -1.0, 1e-6);
   EXPECT_NEAR(p.positions[2], 2.5, 1e-6);
 }
