@@ -57,3 +57,11 @@ endif()
 if(STOREY_FUZZ)
   add_subdirectory(fuzz)
 endif()
+
+# find_package(storey) from an installed tree, in a program of its own.
+if(NOT STOREY_SANITIZE AND NOT STOREY_FUZZ)
+  add_test(NAME cmake_package
+    COMMAND ${CMAKE_COMMAND} -DBUILD=${PROJECT_BINARY_DIR} -DSOURCE=${PROJECT_SOURCE_DIR}
+      -DWORK=${CMAKE_CURRENT_BINARY_DIR}/package -P ${CMAKE_CURRENT_SOURCE_DIR}/package_test.cmake)
+  set_tests_properties(cmake_package PROPERTIES TIMEOUT 300)
+endif()
