@@ -3,10 +3,12 @@
 #include <CLI/CLI.hpp>
 #include <fmt/format.h>
 
+#include <cmath>
 #include <cstdio>
 #include <iostream>
 
 #include "storey/core/file_io.hpp"
+#include "storey/core/progress.hpp"
 #include "storey/script/compile.hpp"
 #include "storey/script/export.hpp"
 #include "storey/script/format.hpp"
@@ -64,7 +66,10 @@ std::string range_text(const storey::script::ParamSpec& p) {
                              p.type == ParamType::kPolygon || p.type == ParamType::kPolygons || p.type == ParamType::kPoints
                          ? " m"
                          : (angle ? " deg" : "");
-  return fmt::format("{:g} .. {:g}{}", p.min * f, p.max * f, unit);
+  auto number = [](double v) {
+    return v == std::floor(v) && std::fabs(v) < 1e15 ? fmt::format("{}", static_cast<long long>(v)) : fmt::format("{:g}", v);
+  };
+  return fmt::format("{} .. {}{}", number(p.min * f), number(p.max * f), unit);
 }
 
 // The parameter tables of docs/scene-language.md.
@@ -128,7 +133,12 @@ int main(int argc, char** argv) {
   CLI::App* kinds = app.add_subcommand("kinds", "List the element kinds and their parameters");
   kinds->add_flag("--markdown", kinds_markdown, "print the parameter tables of docs/scene-language.md");
 
-  CLI11_PARSE(app, argc, argv);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    // --help and --version end here with status 0; a wrong command line is the user's error.
+    return app.exit(e) == 0 ? 0 : kInputError;
+  }
 
   if (*compile) {
     std::filesystem::path out = compile_output;
@@ -137,12 +147,19 @@ int main(int argc, char** argv) {
       return fail(out.string(), "the output must end in .glb or .gltf");
     }
     storey::DiagnosticList diagnostics;
-    storey::script::LoadOptions load;
-    std::optional<storey::script::Scene> scene = storey::script::load_scene(compile_input, load, diagnostics);
-    if (!scene) return report(diagnostics);
-    storey::script::CompileOptions options;
-    options.layout = layout_name == "merged" ? storey::script::GltfLayout::kMerged : storey::script::GltfLayout::kElements;
-    std::optional<storey::script::GltfAsset> asset = storey::script::compile_scene(*scene, options, diagnostics);
+    std::optional<storey::script::GltfAsset> asset;
+    {
+      storey::ProgressBar bar("storey compile", storey::ProgressBar::terminal_attached());
+      storey::script::LoadOptions load;
+      load.progress = [&](double f) { bar.update("reading", f); };
+      std::optional<storey::script::Scene> scene = storey::script::load_scene(compile_input, load, diagnostics);
+      if (!scene) return report(diagnostics);
+      storey::script::CompileOptions options;
+      options.layout =
+          layout_name == "merged" ? storey::script::GltfLayout::kMerged : storey::script::GltfLayout::kElements;
+      options.progress = [&](double f) { bar.update("building", f); };
+      asset = storey::script::compile_scene(*scene, options, diagnostics);
+    }
     if (!asset) return report(diagnostics);
     report(diagnostics);  // warnings
     std::string error;
@@ -191,11 +208,12 @@ int main(int argc, char** argv) {
   }
   if (*exporter) {
     std::string glb;
-    if (std::filesystem::path(export_input).extension() == ".glb") {
+    const std::string input_ext = std::filesystem::path(export_input).extension().string();
+    if (input_ext == ".glb" || input_ext == ".gltf") {
       std::string error;
-      std::optional<std::string> bytes = storey::read_file(export_input, &error);
-      if (!bytes) return fail(export_input, error);
-      glb = std::move(*bytes);
+      if (!std::filesystem::exists(export_input)) return fail(export_input, "cannot open: no such file");
+      if (!storey::script::export_gltf_file(export_input, export_output, &error)) return fail(export_output, error);
+      return 0;
     } else {
       storey::DiagnosticList diagnostics;
       std::optional<std::string> compiled = compile_to_glb(export_input, storey::script::GltfLayout::kElements, diagnostics);

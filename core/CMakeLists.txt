@@ -1,6 +1,7 @@
 add_library(storey_core
   src/diagnostic.cpp
-  src/file_io.cpp)
+  src/file_io.cpp
+  src/progress.cpp)
 add_library(storey::core ALIAS storey_core)
 set_target_properties(storey_core PROPERTIES EXPORT_NAME core)
 target_include_directories(storey_core PUBLIC

@@ -30,6 +30,11 @@ void DiagnosticList::add(Severity severity, SourceLocation location, std::string
 
 void DiagnosticList::append(const DiagnosticList& other) {
   for (const Diagnostic& d : other.items_) add(d.severity, d.location, d.message);
+  // What the other list only counted stays counted.
+  std::size_t kept_errors = 0;
+  for (const Diagnostic& d : other.items_) kept_errors += d.severity == Severity::kError ? 1 : 0;
+  error_count_ += other.error_count_ - kept_errors;
+  dropped_ += other.dropped_;
 }
 
 std::string DiagnosticList::to_string() const {

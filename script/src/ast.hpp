@@ -67,6 +67,7 @@ struct Statement {
   // blank line (runs of blank lines are one).
   std::vector<std::string> comments_before;
   std::string trailing_comment;
+  std::string end_comment;  // for: the comment after "end"
   std::vector<std::string> comments_before_end;  // for: lines before "end"
 };
 

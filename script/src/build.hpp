@@ -4,6 +4,7 @@
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
+#include <functional>
 #include <map>
 #include <memory>
 #include <string>
@@ -37,6 +38,8 @@ struct MaterialDefinition {
   Eigen::Vector2d size = {1.0, 1.0};  // metres one texture copy covers
   std::string image;                  // PNG or JPEG bytes; empty: no texture
   std::string image_mime;             // image/png, image/jpeg
+  std::string pattern;                // the synthetic texture's pattern, when it has one
+  std::uint32_t seed = 0;             // and its seed (kept in the glTF extras)
 };
 
 struct BuiltScene {
@@ -46,7 +49,8 @@ struct BuiltScene {
 
 // Builds the meshes; diagnostics get what only building can find (an unreadable mesh file or
 // texture, a polygon the tessellator rejects).
-bool build_scene(const Scene& scene, BuiltScene* out, DiagnosticList& diagnostics);
+bool build_scene(const Scene& scene, BuiltScene* out, DiagnosticList& diagnostics,
+                 const std::function<void(double)>& progress = {});
 
 // The synthetic texture of a pattern, as a 256 x 256 PNG; deterministic for a given seed.
 std::string synthesize_texture(const std::string& pattern, const Eigen::Vector3d& color,

@@ -120,15 +120,19 @@ struct LoadedModel {
 
 class SceneBuilder {
  public:
-  SceneBuilder(const Scene& scene, BuiltScene* out, DiagnosticList& diagnostics)
-      : scene_(scene), out_(*out), diagnostics_(diagnostics) {}
+  SceneBuilder(const Scene& scene, BuiltScene* out, DiagnosticList& diagnostics,
+               const std::function<void(double)>& progress)
+      : scene_(scene), out_(*out), diagnostics_(diagnostics), progress_(progress) {}
 
   bool run() {
     // Openings by wall, for cutting them in wall meshes.
     for (const Element& e : scene_.elements()) {
       if (e.kind() == "door" || e.kind() == "window") openings_[text(e, "wall")].push_back(&e);
     }
+    const std::size_t total = scene_.elements().size();
+    std::size_t done = 0;
     for (const Element& e : scene_.elements()) {
+      if (progress_ && ++done % 1024 == 0) progress_(static_cast<double>(done) / static_cast<double>(total));
       ElementGeometry g;
       g.element = &e;
       g.level = level_of(scene_, e);
@@ -417,7 +421,7 @@ class SceneBuilder {
   }
 
   bool build_model(const Element& e, ElementGeometry& g, MeshBuilder& mb) {
-    const std::string& file = text(e, "file");
+    const std::string file = resolve_file(e, "file");
     const std::string up = text(e, "up");
     const std::string key = file + "|" + up;
     auto found = models_.find(key);
@@ -455,7 +459,11 @@ class SceneBuilder {
     }
     for (unsigned mi = 0; mi < ai->mNumMaterials; ++mi) {
       MaterialDefinition def;
-      def.id = fmt::format("{}#{}", file, mi);
+      // Named by the file as the script wrote it, so that the output does not depend on the
+      // directory storey ran in; the resolved path tells two same-named files apart.
+      const std::string& written = text(e, "file");
+      auto [known, inserted] = model_names_.emplace(written, file);
+      def.id = fmt::format("{}#{}", inserted || known->second == file ? written : file, mi);
       aiColor4D c(0.8f, 0.8f, 0.8f, 1.0f);
       if (ai->mMaterials[mi]->Get(AI_MATKEY_BASE_COLOR, c) != AI_SUCCESS) {
         ai->mMaterials[mi]->Get(AI_MATKEY_COLOR_DIFFUSE, c);
@@ -567,7 +575,7 @@ class SceneBuilder {
       def.metallic = number(*element, "metallic");
       def.size = point2(*element, "size");
       seed = static_cast<std::uint32_t>(number(*element, "seed"));
-      texture = text(*element, "texture");
+      if (!text(*element, "texture").empty()) texture = resolve_file(*element, "texture");
       if (pattern != "none") {
         // A pattern without a colour or size of its own looks like the built-in of that name.
         std::string unused;
@@ -575,12 +583,9 @@ class SceneBuilder {
         const MaterialDefinition b = builtin(pattern, &unused, &builtin_color);
         if (!color_given) srgb = builtin_color;
         if (element->find_given("size") == nullptr) def.size = b.size;
+        if (element->find_given("roughness") == nullptr) def.roughness = b.roughness;
       }
-      if (!texture.empty() && pattern != "none") {
-        diagnostics_.error(element->location_of("pattern"),
-                           fmt::format("material '{}' gives both a texture file and a pattern", id));
-        return false;
-      }
+
     } else {
       def = builtin(id, &pattern, &srgb);
       if (def.id.empty()) {
@@ -612,6 +617,8 @@ class SceneBuilder {
       // The pattern carries the colour; the factor stays white.
       def.image = synthesize_texture(pattern, srgb, seed);
       def.image_mime = "image/png";
+      def.pattern = pattern;
+      def.seed = seed;
       def.color.head<3>() = Eigen::Vector3d::Ones();
     } else {
       def.color.head<3>() = Eigen::Vector3d(srgb_to_linear(srgb.x()), srgb_to_linear(srgb.y()), srgb_to_linear(srgb.z()));
@@ -623,9 +630,11 @@ class SceneBuilder {
   const Scene& scene_;
   BuiltScene& out_;
   DiagnosticList& diagnostics_;
+  const std::function<void(double)>& progress_;
   std::unordered_map<std::string, std::vector<const Element*>> openings_;
   std::map<std::string, LoadedModel> models_;
   std::map<std::string, MaterialDefinition> model_materials_;
+  std::map<std::string, std::string> model_names_;  // file as written -> resolved path
   std::uint64_t triangles_ = 0;
   std::unordered_map<std::uint64_t, std::vector<std::shared_ptr<const std::vector<Primitive>>>> meshes_;
   std::unordered_map<std::string, std::shared_ptr<const std::vector<Primitive>>> shapes_;
@@ -633,8 +642,9 @@ class SceneBuilder {
 
 }  // namespace
 
-bool build_scene(const Scene& scene, BuiltScene* out, DiagnosticList& diagnostics) {
-  return SceneBuilder(scene, out, diagnostics).run();
+bool build_scene(const Scene& scene, BuiltScene* out, DiagnosticList& diagnostics,
+                 const std::function<void(double)>& progress) {
+  return SceneBuilder(scene, out, diagnostics, progress).run();
 }
 
 }  // namespace storey::script::detail

@@ -8,6 +8,7 @@
 #include <assimp/scene.h>
 #include <fmt/format.h>
 
+#include <cstdlib>
 #include <memory>
 
 #include "storey/core/file_io.hpp"
@@ -38,27 +39,58 @@ const std::vector<std::string>& export_extensions() {
   return extensions;
 }
 
-bool export_mesh(const std::string& glb, const std::filesystem::path& path, std::string* error) {
+namespace {
+
+// Embedded textures become files beside the output (NAME_texture0.png, ...), and materials name
+// those files: OBJ, Collada and the others refer to textures by file name.
+bool write_textures(aiScene* scene, const std::filesystem::path& path, std::string* error) {
+  std::vector<std::string> names(scene->mNumTextures);
+  for (unsigned i = 0; i < scene->mNumTextures; ++i) {
+    const aiTexture* texture = scene->mTextures[i];
+    if (texture->mHeight != 0) continue;  // only compressed (PNG/JPEG) images come from glTF
+    std::string hint = texture->achFormatHint;
+    if (hint.empty() || hint == "jpeg") hint = hint.empty() ? "png" : "jpg";
+    names[i] = fmt::format("{}_texture{}.{}", path.stem().string(), i, hint);
+    const std::string_view bytes(reinterpret_cast<const char*>(texture->pcData), texture->mWidth);
+    if (!write_file_atomically(path.parent_path() / names[i], bytes, error)) return false;
+  }
+  for (unsigned m = 0; m < scene->mNumMaterials; ++m) {
+    aiMaterial* material = scene->mMaterials[m];
+    for (aiTextureType type : {aiTextureType_DIFFUSE, aiTextureType_BASE_COLOR}) {
+      aiString file;
+      if (material->GetTexture(type, 0, &file) != AI_SUCCESS || file.length < 2 || file.data[0] != '*') continue;
+      const unsigned index = static_cast<unsigned>(std::atoi(file.data + 1));
+      if (index >= names.size() || names[index].empty()) continue;
+      const aiString replacement(names[index]);
+      material->AddProperty(&replacement, AI_MATKEY_TEXTURE(type, 0));
+    }
+  }
+  // The images now live in files; exporters must not try to embed or rename them again.
+  for (unsigned i = 0; i < scene->mNumTextures; ++i) delete scene->mTextures[i];
+  delete[] scene->mTextures;
+  scene->mTextures = nullptr;
+  scene->mNumTextures = 0;
+  return true;
+}
+
+const Format* format_of(const std::filesystem::path& path, std::string* error) {
   const std::string ext = path.extension().string();
-  const Format* format = nullptr;
   for (const Format& f : kFormats) {
-    if (ext == f.extension) format = &f;
+    if (ext == f.extension) return &f;
   }
-  if (format == nullptr) {
-    *error = fmt::format("cannot export to '{}': use .obj, .dae, .stl or .ply", ext);
-    return false;
-  }
-  Assimp::Importer importer;
-  if (importer.ReadFileFromMemory(glb.data(), glb.size(), aiProcess_ValidateDataStructure, "glb") == nullptr) {
-    *error = fmt::format("cannot read the glTF: {}", importer.GetErrorString());
-    return false;
-  }
+  *error = fmt::format("cannot export to '{}': use .obj, .dae, .stl or .ply", ext);
+  return nullptr;
+}
+
+bool export_scene(Assimp::Importer& importer, const Format& format, const std::filesystem::path& path,
+                  std::string* error) {
   // The node metadata (glTF extras, nested objects) is dropped: assimp 5.2 cannot copy nested
   // metadata when it exports, and none of these formats has a place for it.
   std::unique_ptr<aiScene> scene(importer.GetOrphanedScene());
   strip_metadata(scene->mRootNode);
+  if (!write_textures(scene.get(), path, error)) return false;
   Assimp::Exporter exporter;
-  const aiExportDataBlob* blob = exporter.ExportToBlob(scene.get(), format->assimp_id);
+  const aiExportDataBlob* blob = exporter.ExportToBlob(scene.get(), format.assimp_id);
   if (blob == nullptr) {
     *error = fmt::format("export failed: {}", exporter.GetErrorString());
     return false;
@@ -79,6 +111,30 @@ bool export_mesh(const std::string& glb, const std::filesystem::path& path, std:
     }
   }
   return write_file_atomically(path, main, error);
+}
+
+}  // namespace
+
+bool export_mesh(const std::string& glb, const std::filesystem::path& path, std::string* error) {
+  const Format* format = format_of(path, error);
+  if (format == nullptr) return false;
+  Assimp::Importer importer;
+  if (importer.ReadFileFromMemory(glb.data(), glb.size(), aiProcess_ValidateDataStructure, "glb") == nullptr) {
+    *error = fmt::format("cannot read the glTF: {}", importer.GetErrorString());
+    return false;
+  }
+  return export_scene(importer, *format, path, error);
+}
+
+bool export_gltf_file(const std::filesystem::path& input, const std::filesystem::path& path, std::string* error) {
+  const Format* format = format_of(path, error);
+  if (format == nullptr) return false;
+  Assimp::Importer importer;
+  if (importer.ReadFile(input.string(), aiProcess_ValidateDataStructure) == nullptr) {
+    *error = fmt::format("cannot read '{}': {}", input.string(), importer.GetErrorString());
+    return false;
+  }
+  return export_scene(importer, *format, path, error);
 }
 
 }  // namespace storey::script

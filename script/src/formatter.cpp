@@ -134,7 +134,7 @@ class Printer {
     if (s.kind == Statement::Kind::kFor) {
       block(s.body, depth + 1);
       lines(s.comments_before_end, indent + "  ");
-      out_ += indent + "end\n";
+      out_ += indent + "end" + (s.end_comment.empty() ? "" : "  " + trim_right(s.end_comment)) + "\n";
     }
   }
 

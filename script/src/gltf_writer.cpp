@@ -56,15 +56,19 @@ Json value_json(const Value& v) {
   return nullptr;
 }
 
+// Elements stand on a level (given or the default one); views and paths only when they name one.
+bool has_level_param(const Element& e) {
+  if (e.kind() == "view" || e.kind() == "path") return e.find_given("level") != nullptr;
+  return e.kind() != "level" && e.kind() != "material";
+}
+
 Json element_extras(const Scene& scene, const Element& e) {
   Json params = Json::object();
   for (const ParamSpec& spec : e.spec().params) {
     if (spec.name == "level") continue;
     if (const Value* v = e.value(spec.name)) params[spec.name] = value_json(*v);
   }
-  if (e.spec().find("level") != nullptr || e.kind() == "door" || e.kind() == "window") {
-    params["level"] = level_of(scene, e);
-  }
+  if (has_level_param(e)) params["level"] = level_of(scene, e);
   Json extras = Json::object();
   extras["kind"] = e.kind();
   extras["id"] = e.id();
@@ -150,7 +154,7 @@ void write_element_extras(std::string& out, const Scene& scene, const Element& e
     out += ':';
     write_value(out, *v);
   }
-  if (e.spec().find("level") != nullptr || e.kind() == "door" || e.kind() == "window") {
+  if (has_level_param(e)) {
     if (!first) out += ',';
     out += "\"level\":";
     write_string(out, level);
@@ -348,6 +352,10 @@ class Encoder {
     if (def.blend) m["alphaMode"] = "BLEND";
     if (def.double_sided) m["doubleSided"] = true;
     m["extras"] = {{"kind", "material"}, {"id", id}, {"texture_size", {def.size.x(), def.size.y()}}};
+    if (!def.pattern.empty()) {
+      m["extras"]["pattern"] = def.pattern;
+      m["extras"]["seed"] = def.seed;
+    }
     materials_.push_back(std::move(m));
     const int index = static_cast<int>(materials_.size()) - 1;
     material_indices_[id] = index;
@@ -663,7 +671,7 @@ std::vector<CameraKey> camera_keys(const Scene& scene, const Element& e) {
 std::optional<GltfAsset> compile_scene(const Scene& scene, const CompileOptions& options,
                                        DiagnosticList& diagnostics) {
   BuiltScene built;
-  if (!detail::build_scene(scene, &built, diagnostics)) return std::nullopt;
+  if (!detail::build_scene(scene, &built, diagnostics, options.progress)) return std::nullopt;
   return Encoder(scene, built, options).run();
 }
 

@@ -33,6 +33,9 @@ std::string format_number(double v) {
   return fmt::format("{}", v);
 }
 
+// "a length", "an angle", "a plain number".
+std::string with_article(Dimension d);
+
 const char* dimension_name(Dimension d) {
   switch (d) {
     case Dimension::kLength: return "length";
@@ -40,6 +43,10 @@ const char* dimension_name(Dimension d) {
     case Dimension::kNone: return "plain number";
   }
   return "number";
+}
+
+std::string with_article(Dimension d) {
+  return (d == Dimension::kAngle ? "an " : "a ") + std::string(dimension_name(d));
 }
 
 class Interpreter {
@@ -155,7 +162,13 @@ class Interpreter {
   }
 
   // Combines two plain numbers with their dimensions; fails on meaningless combinations.
-  Value combine(char op, const Value& a, const Value& b, Position at) {
+  Value combine(char op, const Value& a_in, const Value& b_in, Position at) {
+    // Added to an angle, a plain number is in degrees like everywhere else: 90deg + 10 is 100deg.
+    Value a = a_in, b = b_in;
+    if (op == '+' || op == '-' || op == '%') {
+      if (a.dimension == Dimension::kAngle && b.dimension == Dimension::kNone) b.number *= kDeg;
+      if (b.dimension == Dimension::kAngle && a.dimension == Dimension::kNone) a.number *= kDeg;
+    }
     Dimension d = Dimension::kNone;
     switch (op) {
       case '+':
@@ -163,22 +176,22 @@ class Interpreter {
       case '%':
         if (a.dimension != Dimension::kNone && b.dimension != Dimension::kNone &&
             a.dimension != b.dimension) {
-          fail(at, fmt::format("cannot combine a {} and a {} with '{}'",
-                               dimension_name(a.dimension), dimension_name(b.dimension), op));
+          fail(at, fmt::format("cannot combine {} and {} with '{}'", with_article(a.dimension),
+                               with_article(b.dimension), op));
         }
         d = a.dimension != Dimension::kNone ? a.dimension : b.dimension;
         break;
       case '*':
         if (a.dimension != Dimension::kNone && b.dimension != Dimension::kNone) {
-          fail(at, fmt::format("cannot multiply a {} by a {} (only one factor may carry a unit)",
-                               dimension_name(a.dimension), dimension_name(b.dimension)));
+          fail(at, fmt::format("cannot multiply {} by {} (only one factor may carry a unit)",
+                               with_article(a.dimension), with_article(b.dimension)));
         }
         d = a.dimension != Dimension::kNone ? a.dimension : b.dimension;
         break;
       case '/':
         if (b.dimension != Dimension::kNone && a.dimension != b.dimension) {
-          fail(at, fmt::format("cannot divide a {} by a {}", dimension_name(a.dimension),
-                               dimension_name(b.dimension)));
+          fail(at, fmt::format("cannot divide {} by {}", with_article(a.dimension),
+                               with_article(b.dimension)));
         }
         d = b.dimension != Dimension::kNone ? Dimension::kNone : a.dimension;
         break;
@@ -305,9 +318,13 @@ class Interpreter {
           fail(e.children[i]->at, fmt::format("'{}' of a {} and a {}", f, dimension_name(best.dimension),
                                               dimension_name(x.dimension)));
         }
-        const bool better = f == "min" ? x.number < best.number : x.number > best.number;
-        const Dimension d = best.dimension != Dimension::kNone ? best.dimension : x.dimension;
-        if (better) best = x;
+        // Beside an angle a plain number is in degrees.
+        Value y = x;
+        if (best.dimension == Dimension::kAngle && y.dimension == Dimension::kNone) y.number *= kDeg;
+        if (y.dimension == Dimension::kAngle && best.dimension == Dimension::kNone) best.number *= kDeg;
+        const bool better = f == "min" ? y.number < best.number : y.number > best.number;
+        const Dimension d = best.dimension != Dimension::kNone ? best.dimension : y.dimension;
+        if (better) best = y;
         best.dimension = d;
       }
       return best;
@@ -466,10 +483,9 @@ class Interpreter {
           fail(at, fmt::format("'{}' expects a file name in double quotes, found {}", spec.name,
                                type_name(v)));
         }
-        if (v.text.empty()) return v;
-        std::filesystem::path p(v.text);
-        if (p.is_relative()) p = current_->directory / p;
-        return Value::make_string(p.lexically_normal().string());
+        // Kept as written (the glTF must not depend on the directory storey ran in); it is
+        // resolved against the script that gave it when it is read (see resolve_file).
+        return v;
       }
       case ParamType::kEnum: {
         if (v.type != Value::Type::kName && v.type != Value::Type::kString) {
@@ -589,10 +605,15 @@ class Interpreter {
     current_ = &file;
     StatementStream statements(file.source, file.path, diagnostics_);
     Statement s;
+    const bool main_file = saved_file == nullptr;
+    std::size_t count = 0;
     while (statements.next(s)) {
       const CheckResult result = check(s, file.path, diagnostics_);
       check_ = &result;
       run_statement(s);
+      if (main_file && options_.progress && ++count % 1024 == 0 && !file.source.empty()) {
+        options_.progress(static_cast<double>(statements.offset()) / static_cast<double>(file.source.size()));
+      }
     }
     current_ = saved_file;
     check_ = saved_check;
@@ -642,8 +663,12 @@ class Interpreter {
       throw;
     }
     auto& scope = scopes_.back();
-    if (scope.contains(s.name)) {
-      fail(s.name_at, fmt::format("constant '{}' is already defined; constants cannot change", s.name));
+    if (s.name == "true" || s.name == "false" || s.name == "pi") {
+      fail(s.name_at, fmt::format("'{}' is built in and cannot be redefined", s.name));
+    }
+    if (lookup(s.name) != nullptr) {
+      fail(s.name_at, fmt::format("constant '{}' is already defined; constants cannot change or be hidden",
+                                  s.name));
     }
     if (find_kind(s.name) != nullptr) {
       fail(s.name_at, fmt::format("'{}' is an element kind and cannot name a constant", s.name));
@@ -799,16 +824,27 @@ class Interpreter {
       fail(s.range_begin->at, "a loop range takes numbers, not tuples");
     }
     if (step.number == 0.0) fail(s.range_step->at, "the loop step is zero");
-    const double span = (end.number - begin.number) / step.number;
+    // Beside angles, plain numbers in the range are degrees.
+    const bool angles = begin.dimension == Dimension::kAngle || end.dimension == Dimension::kAngle;
+    Value first = begin, last = end;
+    if (angles) {
+      for (Value* v : {&first, &last, &step}) {
+        if (v->dimension == Dimension::kNone) v->number *= kDeg;
+      }
+    }
+    const double span = (last.number - first.number) / step.number;
     const double count = span <= 0 ? 0.0 : std::ceil(span - 1e-9);
     if (count > static_cast<double>(options_.limits.max_loop_iterations)) {
       fail(s.range_begin->at, fmt::format("the loop runs {} times; at most {} are allowed",
                                           format_number(count), options_.limits.max_loop_iterations));
     }
+    if (lookup(s.name) != nullptr) {
+      fail(s.name_at, fmt::format("loop variable '{}' would hide the constant of that name", s.name));
+    }
     const Dimension d = begin.dimension != Dimension::kNone ? begin.dimension : end.dimension;
     for (long long i = 0; i < static_cast<long long>(count); ++i) {
       scopes_.emplace_back();
-      scopes_.back()[s.name] = Value::make_number(begin.number + static_cast<double>(i) * step.number, d);
+      scopes_.back()[s.name] = Value::make_number(first.number + static_cast<double>(i) * step.number, d);
       run_block(s.body);
       scopes_.pop_back();
     }

@@ -63,6 +63,8 @@ class Scanner {
   Scanner(std::string_view source, const std::string& path, DiagnosticList& diagnostics)
       : source_(source), path_(path), diagnostics_(diagnostics) {}
 
+  std::size_t offset() const { return pos_; }
+
   Token next_token() {
     while (true) {
       if (finished_) return end_token();
@@ -345,6 +347,7 @@ TokenStream::TokenStream(std::string_view source, const std::string& path, Diagn
     : impl_(std::make_unique<Impl>(source, path, diagnostics)) {}
 TokenStream::~TokenStream() = default;
 Token TokenStream::next() { return impl_->scanner.next_token(); }
+std::size_t TokenStream::offset() const { return impl_->scanner.offset(); }
 
 std::vector<Token> scan(std::string_view source, const std::string& path,
                         DiagnosticList& diagnostics) {

@@ -60,6 +60,7 @@ class TokenStream {
   TokenStream(const TokenStream&) = delete;
   TokenStream& operator=(const TokenStream&) = delete;
   Token next();
+  std::size_t offset() const;  // bytes of the source scanned so far
 
  private:
   struct Impl;

@@ -2,6 +2,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <filesystem>
 #include <string>
 #include <vector>
 
@@ -18,6 +19,13 @@ inline Eigen::Vector3d point3(const Value& v) {
 }
 inline Eigen::Vector2d point2(const Element& e, std::string_view name) { return point2(*e.value(name)); }
 inline Eigen::Vector3d point3(const Element& e, std::string_view name) { return point3(*e.value(name)); }
+// A file parameter as a path to open: relative names are relative to the script that gave them.
+inline std::string resolve_file(const Element& e, std::string_view name) {
+  std::filesystem::path p(e.value(name)->text);
+  if (p.is_relative()) p = std::filesystem::path(e.location_of(name).path).parent_path() / p;
+  return p.lexically_normal().string();
+}
+
 inline std::vector<Eigen::Vector2d> polygon(const Value& v) {
   std::vector<Eigen::Vector2d> out;
   out.reserve(v.items.size());

@@ -111,7 +111,9 @@ class Parser {
         if (!check(TokenKind::kComment) && !check(TokenKind::kNewline) && !check(TokenKind::kEnd)) {
           fail(peek(), fmt::format("expected end of line, found {}", describe(peek())));
         }
-        if (check(TokenKind::kComment)) out.trailing_comment = std::string(advance().text);
+        if (check(TokenKind::kComment)) {
+          (out.kind == Statement::Kind::kFor ? out.end_comment : out.trailing_comment) = std::string(advance().text);
+        }
       } catch (const SyntaxError&) {
         ok = false;
         skip_to_line_end();
@@ -129,6 +131,8 @@ class Parser {
   }
 
  public:
+  std::size_t offset() const { return tokens_.offset(); }
+
   // Top-level statements one at a time (the interpreter runs each before the next is parsed).
   bool next_top_level(Statement& out) {
     const bool produced = parse_one(out, top_layout_, /*in_loop=*/false, produced_any_);
@@ -435,5 +439,6 @@ StatementStream::StatementStream(std::string_view source, const std::string& pat
     : impl_(std::make_unique<Impl>(source, path, diagnostics)) {}
 StatementStream::~StatementStream() = default;
 bool StatementStream::next(Statement& out) { return impl_->parser.next_top_level(out); }
+std::size_t StatementStream::offset() const { return impl_->parser.offset(); }
 
 }  // namespace storey::script::detail

@@ -52,6 +52,9 @@ class Validator {
       if (k == "ramp") check_ramp(e);
       if (k == "step") check_step(e);
       if (k == "view") check_view(e);
+      if (k == "material" && !text(e, "texture").empty() && text(e, "pattern") != "none") {
+        error(e, "pattern", fmt::format("material '{}' gives both a texture file and a pattern; give one", e.id()));
+      }
       if (k == "path") check_path(e);
     }
     check_openings();
@@ -289,7 +292,7 @@ class Validator {
       return;
     }
     // Trajectory file: "timestamp x y z yaw pitch roll" per line, '#' comments.
-    const std::string& file = text(e, "file");
+    const std::string file = resolve_file(e, "file");
     std::string why;
     std::optional<std::string> bytes = read_file(file, &why);
     if (!bytes) {

@@ -49,7 +49,9 @@ Value Value::make_list(std::vector<Value> items) {
 namespace {
 std::string number_to_source(double number, Dimension dimension) {
   if (dimension == Dimension::kAngle) {
-    return fmt::format("{}deg", number * 180.0 / std::numbers::pi);
+    // Degrees rounded to a nano-degree: 60deg stored in radians prints as 60deg again.
+    const double deg = std::round(number * 180.0 / std::numbers::pi * 1e9) / 1e9;
+    return fmt::format("{}deg", deg);
   }
   if (dimension == Dimension::kLength) return fmt::format("{}m", number);
   return fmt::format("{}", number);

@@ -138,6 +138,7 @@ TEST(Cli, ExportsScriptsAndGlb) {
 TEST(Cli, KindsListsTheSchema) {
   const CommandResult r = run("kinds");
   EXPECT_EQ(r.status, 0);
+  EXPECT_NE(r.output.find("60deg"), std::string::npos);  // a default angle prints as written
   for (const char* kind : {"wall", "door", "stairs", "model", "view", "path"}) {
     EXPECT_NE(r.output.find(std::string(kind) + " ("), std::string::npos) << kind;
   }
@@ -150,6 +151,37 @@ TEST(Cli, CompilesTheExamples) {
     const CommandResult r = run("compile " + script + " -o " + (dir / (std::string(name) + ".glb")).string());
     EXPECT_EQ(r.status, 0) << name << ": " << r.output;
   }
+}
+
+TEST(Cli, OutputDoesNotDependOnTheWorkingDirectory) {
+  const auto dir = temp_dir("cwd");
+  const std::string tutorial = std::string(STOREY_SOURCE_DIR) + "/examples/tutorial";
+  ASSERT_EQ(run("compile " + tutorial + "/tutorial.scene -o " + (dir / "a.glb").string()).status, 0);
+  const std::string command = "cd " + tutorial + " && " + STOREY_BINARY + " compile tutorial.scene -o " +
+                              (dir / "b.glb").string();
+  ASSERT_EQ(std::system(command.c_str()), 0);
+  std::string error;
+  EXPECT_EQ(*storey::read_file(dir / "a.glb", &error), *storey::read_file(dir / "b.glb", &error));
+}
+
+TEST(Cli, ExportsAGltfWithItsTexturesAsFiles) {
+  const auto dir = temp_dir("export_gltf");
+  const std::string tutorial = std::string(STOREY_SOURCE_DIR) + "/examples/tutorial/tutorial.scene";
+  ASSERT_EQ(run("compile " + tutorial + " -o " + (dir / "t.gltf").string()).status, 0);
+  const CommandResult r = run("export " + (dir / "t.gltf").string() + " -o " + (dir / "t.obj").string());
+  ASSERT_EQ(r.status, 0) << r.output;
+  std::string error;
+  const std::string mtl = *storey::read_file(dir / "t.mtl", &error);
+  EXPECT_EQ(mtl.find("map_Kd *"), std::string::npos) << mtl;
+  EXPECT_NE(mtl.find("map_Kd t_texture0.png"), std::string::npos) << mtl;
+  EXPECT_TRUE(fs::exists(dir / "t_texture0.png"));
+}
+
+TEST(Cli, WrongCommandLineIsStatus2) {
+  EXPECT_EQ(run("compile").status, 2);
+  EXPECT_EQ(run("frobnicate x").status, 2);
+  EXPECT_EQ(run("compile a.scene --layout sideways").status, 2);
+  EXPECT_EQ(run("--help").status, 0);
 }
 
 }  // namespace

@@ -43,5 +43,14 @@ TEST(DiagnosticList, KeepsAtMostMaxItemsAndCountsTheRest) {
   EXPECT_NE(list.to_string().find("10 more diagnostics not shown"), std::string::npos);
 }
 
+TEST(DiagnosticList, AppendKeepsCountsOfDroppedDiagnostics) {
+  DiagnosticList full;
+  for (std::size_t i = 0; i < DiagnosticList::kMaxItems + 5; ++i) full.error({"a", static_cast<std::uint32_t>(i + 1), 1}, "e");
+  DiagnosticList total;
+  total.append(full);
+  EXPECT_EQ(total.error_count(), full.error_count());
+  EXPECT_EQ(total.dropped_count(), 5u);
+}
+
 }  // namespace
 }  // namespace storey

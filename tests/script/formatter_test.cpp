@@ -64,5 +64,10 @@ TEST(Formatter, SyntaxErrorsGiveNoOutput) {
   EXPECT_TRUE(d.has_errors());
 }
 
+TEST(Formatter, KeepsTheCommentsOfALoopsHeaderAndEnd) {
+  const std::string source = "for i in 0..2  # rows\n  add box b{i} at=(i, 0)\nend  # rows done\n";
+  EXPECT_EQ(fmt(source), source);
+}
+
 }  // namespace
 }  // namespace storey::script

@@ -178,5 +178,28 @@ TEST(Interpreter, EnumValuesSuggestTheNearest) {
   EXPECT_NE(r.text().find("(did you mean 'brick'?)"), std::string::npos);
 }
 
+TEST(Interpreter, PlainNumbersBesideAnglesAreDegrees) {
+  auto r = load("add box a at=(0,0) yaw=90 + 10deg\nadd box b at=(0,0) yaw=max(10deg, 20)\n"
+                "for t in 0deg..360deg step 90\n  add box c{round(t / 1deg)} at=(0,0) yaw=t\nend\n");
+  ASSERT_TRUE(r.scene) << r.text();
+  EXPECT_NEAR(num(*r.scene, "a", "yaw"), 100 * std::numbers::pi / 180, 1e-12);
+  EXPECT_NEAR(num(*r.scene, "b", "yaw"), 20 * std::numbers::pi / 180, 1e-12);
+  EXPECT_NE(r.scene->find("c270"), nullptr);
+  EXPECT_EQ(r.scene->elements().size(), 6u);
+}
+
+TEST(Interpreter, ConstantsCannotBeHiddenOrBuiltInsRedefined) {
+  auto r = load("let w = 2\nfor i in 0..2\n  let w = 3\nend\nlet true = 1\nlet pi = 3\nfor w in 0..1\nend\n");
+  EXPECT_NE(r.text().find("test.scene:3:7: error: constant 'w' is already defined"), std::string::npos) << r.text();
+  EXPECT_NE(r.text().find("'true' is built in"), std::string::npos) << r.text();
+  EXPECT_NE(r.text().find("'pi' is built in"), std::string::npos) << r.text();
+  EXPECT_NE(r.text().find("loop variable 'w' would hide the constant"), std::string::npos) << r.text();
+}
+
+TEST(Interpreter, MessagesUseTheRightArticle) {
+  auto r = load("let a = 1m + 90deg\n");
+  EXPECT_NE(r.text().find("cannot combine a length and an angle"), std::string::npos) << r.text();
+}
+
 }  // namespace
 }  // namespace storey::script

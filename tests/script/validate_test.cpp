@@ -103,5 +103,12 @@ TEST(Validate, TrajectoryFileIsReadAndCheckedLineByLine) {
   EXPECT_EQ(d.error_count(), 1u) << d.to_string();
 }
 
+TEST(Validate, TextureAndPatternTogetherIsAnErrorEvenWhenUnused) {
+  auto r = load("add material m texture=\"a.png\" pattern=brick\n");
+  EXPECT_NE(r.text().find("test.scene:1:40: error: material 'm' gives both a texture file and a pattern"),
+            std::string::npos)
+      << r.text();
+}
+
 }  // namespace
 }  // namespace storey::script

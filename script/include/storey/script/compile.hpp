@@ -6,6 +6,7 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 #include <filesystem>
+#include <functional>
 #include <optional>
 #include <string>
 #include <vector>
@@ -24,6 +25,8 @@ enum class GltfLayout {
 struct CompileOptions {
   GltfLayout layout = GltfLayout::kElements;
   std::string generator = "storey " STOREY_VERSION;
+  // Called now and then with the part of the elements built so far (0..1), for a progress bar.
+  std::function<void(double)> progress;
 };
 
 // The two parts of a glTF asset: the JSON document and its binary buffer.

@@ -15,6 +15,11 @@ const std::vector<std::string>& export_extensions();
 
 // Converts a glTF asset (from compile_scene or read from a .glb) into the format named by the
 // path's extension, written atomically; OBJ also writes its .mtl beside it.
+// Embedded textures are written beside it as NAME_textureN.png; glTF extras are dropped (these
+// formats have no place for them).
 bool export_mesh(const std::string& glb, const std::filesystem::path& path, std::string* error);
+// The same from a .glb or .gltf file (with its .bin and images).
+bool export_gltf_file(const std::filesystem::path& input, const std::filesystem::path& path,
+                      std::string* error);
 
 }  // namespace storey::script

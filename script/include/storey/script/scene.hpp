@@ -4,6 +4,7 @@
 
 #include <cstdint>
 #include <filesystem>
+#include <functional>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -87,6 +88,8 @@ class Scene {
 
 struct LoadOptions {
   Limits limits;
+  // Called now and then with the part of the main script run so far (0..1), for a progress bar.
+  std::function<void(double)> progress;
 };
 
 // Runs a scene script (and what it includes) and checks the result: every parameter typed and in
