@@ -171,7 +171,7 @@ class SceneBuilder {
   static void place(const Element& e, ElementGeometry& g) {
     if (e.spec().find("at") == nullptr) return;
     const Vector2d at = point2(e, "at");
-    g.translation = {at.x(), at.y(), has(e, "base") ? number(e, "base") : 0.0};
+    g.translation = {at.x(), at.y(), e.spec().find("base") != nullptr ? number(e, "base") : 0.0};
     g.rotation = yaw_rotation(number(e, "yaw"));
   }
 

@@ -369,21 +369,11 @@ class Encoder {
 
   // Writes one primitive's vertex data (UVs divided by its material's texture size), returns
   // the glTF primitive object.
-  Json primitive_json(const Primitive& p, const Eigen::Affine3d* transform = nullptr) {
+  Json primitive_json(const Primitive& p) {
     const detail::MaterialDefinition& def = built_.materials.at(p.material);
     const std::size_t n = p.vertex_count();
-    std::vector<float> positions = p.positions, normals = p.normals;
-    if (transform != nullptr) {
-      const Eigen::Matrix3d normal_matrix = transform->linear().inverse().transpose();
-      for (std::size_t i = 0; i < n; ++i) {
-        const Vector3d v = *transform * Vector3d(positions[3 * i], positions[3 * i + 1], positions[3 * i + 2]);
-        const Vector3d m = (normal_matrix * Vector3d(normals[3 * i], normals[3 * i + 1], normals[3 * i + 2])).normalized();
-        for (int k = 0; k < 3; ++k) {
-          positions[3 * i + k] = static_cast<float>(v[k]);
-          normals[3 * i + k] = static_cast<float>(m[k]);
-        }
-      }
-    }
+    const std::vector<float>& positions = p.positions;
+    const std::vector<float>& normals = p.normals;
     std::vector<double> lo(3, 1e300), hi(3, -1e300);
     for (std::size_t i = 0; i < n; ++i) {
       for (int k = 0; k < 3; ++k) {
@@ -593,8 +583,13 @@ class Encoder {
       buffer_views_.push_back(std::move(v));
       return static_cast<int>(buffer_views_.size()) - 1;
     };
+    std::size_t total = 0;
+    for (const Block& b : blocks_) total += b.bytes.size() + 4;
+    for (const std::string* image : pending_images_) total += image->size() + 4;
+    bin_.reserve(total);
     for (int b = 0; b < kBlockCount; ++b) {
       if (!blocks_[b].bytes.empty()) blocks_[b].view = add_view(blocks_[b].bytes, blocks_[b].target, blocks_[b].stride);
+      std::string().swap(blocks_[b].bytes);  // copied into the buffer; free it now
     }
     for (Json& a : accessors_) a["bufferView"] = blocks_[a["bufferView"].get<int>()].view;
     std::vector<int> image_views;
@@ -633,7 +628,7 @@ std::vector<CameraKey> camera_keys(const Scene& scene, const Element& e) {
     keys.push_back(k);
     return keys;
   }
-  if (const Value* trajectory = e.value("trajectory")) {
+  if (const Value* trajectory = e.derived("trajectory")) {
     // Robot poses (REP-103: pitch positive nose down); the camera looks along the robot's x.
     const double t0 = trajectory->items.front().items[0].number;
     for (const Value& pose : trajectory->items) {
@@ -675,32 +670,44 @@ std::optional<GltfAsset> compile_scene(const Scene& scene, const CompileOptions&
   return Encoder(scene, built, options).run();
 }
 
+std::uint64_t glb_size(const GltfAsset& asset) {
+  const std::uint64_t json = (asset.json.size() + 3) / 4 * 4;
+  const std::uint64_t bin = (asset.bin.size() + 3) / 4 * 4;
+  return 12 + 8 + json + (bin == 0 ? 0 : 8 + bin);
+}
+
 std::string encode_glb(const GltfAsset& asset) {
-  std::string json = asset.json;
-  while (json.size() % 4 != 0) json.push_back(' ');
-  std::string bin = asset.bin;
-  while (bin.size() % 4 != 0) bin.push_back('\0');
-  const std::uint32_t total = 12 + 8 + static_cast<std::uint32_t>(json.size()) +
-                              (bin.empty() ? 0 : 8 + static_cast<std::uint32_t>(bin.size()));
+  // Chunks are padded to 4 bytes: the JSON with spaces, the binary buffer with zeros.
+  const std::size_t json_size = (asset.json.size() + 3) / 4 * 4;
+  const std::size_t bin_size = (asset.bin.size() + 3) / 4 * 4;
   std::string out;
-  auto u32 = [&](std::uint32_t v) { append_le(out, v); };
+  out.reserve(glb_size(asset));
+  auto u32 = [&](std::uint64_t v) { append_le(out, static_cast<std::uint32_t>(v)); };
   out += "glTF";
   u32(2);
-  u32(total);
-  u32(static_cast<std::uint32_t>(json.size()));
+  u32(glb_size(asset));
+  u32(json_size);
   out += "JSON";
-  out += json;
-  if (!bin.empty()) {
-    u32(static_cast<std::uint32_t>(bin.size()));
+  out += asset.json;
+  out.append(json_size - asset.json.size(), ' ');
+  if (bin_size > 0) {
+    u32(bin_size);
     out.append("BIN\0", 4);
-    out += bin;
+    out += asset.bin;
+    out.append(bin_size - asset.bin.size(), '\0');
   }
   return out;
 }
 
 bool write_gltf(const GltfAsset& asset, const std::filesystem::path& path, std::string* error) {
   const std::string ext = path.extension().string();
-  if (ext == ".glb") return write_file_atomically(path, encode_glb(asset), error);
+  if (ext == ".glb") {
+    if (glb_size(asset) > 0xFFFFFFFFULL) {
+      *error = "the scene is larger than the 4 GiB a .glb can hold; write a .gltf instead";
+      return false;
+    }
+    return write_file_atomically(path, encode_glb(asset), error);
+  }
   if (ext != ".gltf") {
     *error = "the output must end in .glb or .gltf";
     return false;

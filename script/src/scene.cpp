@@ -32,6 +32,13 @@ const Value* Element::value(std::string_view name) const {
   return nullptr;
 }
 
+const Value* Element::derived(std::string_view name) const {
+  for (const ElementParam& p : derived_) {
+    if (p.name == name) return &p.value;
+  }
+  return nullptr;
+}
+
 const SourceLocation& Element::location_of(std::string_view name) const {
   if (const ElementParam* p = find_given(name)) return p->location;
   return location_;
@@ -99,8 +106,8 @@ void Scene::compact() {
 std::string level_of(const Scene& scene, const Element& element) {
   if (element.spec().find("level") == nullptr) {
     // Openings stand on their wall's level.
-    if (const Value* wall = element.value("wall")) {
-      if (const Element* w = scene.find(wall->text)) return level_of(scene, *w);
+    if (element.spec().find("wall") != nullptr) {
+      if (const Element* w = scene.find(element.value("wall")->text)) return level_of(scene, *w);
     }
     return std::string(kImplicitLevelId);
   }

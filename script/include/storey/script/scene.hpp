@@ -40,6 +40,8 @@ class Element {
   // The value of a parameter: given, else derived during checking (a wall's height from its
   // level), else the schema default; nullptr when it has none (an optional parameter).
   const Value* value(std::string_view name) const;
+  // A value derived during checking that is not a parameter (a path's parsed trajectory).
+  const Value* derived(std::string_view name) const;
   // Where the parameter was given, or the element's add statement when it was not.
   const SourceLocation& location_of(std::string_view name) const;
 
