@@ -3,6 +3,8 @@
 # e.g. scripts/test.sh -DSTOREY_SANITIZE=ON with BUILD_DIR=build-asan.
 set -euo pipefail
 cd "$(dirname "$0")/.."
+# ccache (when installed) then hits across clones of the repository in other folders.
+export CCACHE_BASEDIR="${CCACHE_BASEDIR:-$PWD}" CCACHE_NOHASHDIR="${CCACHE_NOHASHDIR:-1}"
 build=${BUILD_DIR:-build}
 cmake -S . -B "$build" -DCMAKE_BUILD_TYPE=RelWithDebInfo "$@" >/dev/null
 cmake --build "$build" -j "$(nproc)"
