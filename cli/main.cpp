@@ -99,7 +99,20 @@ void print_kinds() {
 
 }  // namespace
 
+int run(int argc, char** argv);
+
 int main(int argc, char** argv) {
+  try {
+    return run(argc, argv);
+  } catch (const std::bad_alloc&) {
+    std::fprintf(stderr, "storey: error: out of memory\n");
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "storey: error: %s\n", e.what());
+  }
+  return 1;
+}
+
+int run(int argc, char** argv) {
   CLI::App app{"storey: robot recordings to multi-level semantic 3D building models (scene scripts, glTF)"};
   app.set_version_flag("--version", std::string("storey ") + STOREY_VERSION);
   app.require_subcommand(1);
@@ -149,16 +162,18 @@ int main(int argc, char** argv) {
     storey::DiagnosticList diagnostics;
     std::optional<storey::script::GltfAsset> asset;
     {
+      // The bar is gone (its line cleared) before any diagnostic is printed.
       storey::ProgressBar bar("storey compile", storey::ProgressBar::terminal_attached());
       storey::script::LoadOptions load;
       load.progress = [&](double f) { bar.update("reading", f); };
       std::optional<storey::script::Scene> scene = storey::script::load_scene(compile_input, load, diagnostics);
-      if (!scene) return report(diagnostics);
-      storey::script::CompileOptions options;
-      options.layout =
-          layout_name == "merged" ? storey::script::GltfLayout::kMerged : storey::script::GltfLayout::kElements;
-      options.progress = [&](double f) { bar.update("building", f); };
-      asset = storey::script::compile_scene(*scene, options, diagnostics);
+      if (scene) {
+        storey::script::CompileOptions options;
+        options.layout =
+            layout_name == "merged" ? storey::script::GltfLayout::kMerged : storey::script::GltfLayout::kElements;
+        options.progress = [&](double f) { bar.update("building", f); };
+        asset = storey::script::compile_scene(*scene, options, diagnostics);
+      }
     }
     if (!asset) return report(diagnostics);
     report(diagnostics);  // warnings

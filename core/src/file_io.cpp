@@ -18,6 +18,16 @@ std::optional<std::string> read_file(const std::filesystem::path& path, std::str
     *error = "is a directory, not a file";
     return std::nullopt;
   }
+  // Devices and pipes (/dev/zero, a FIFO) never end; only regular files are read.
+  if (std::filesystem::exists(path, ec) && !std::filesystem::is_regular_file(path, ec)) {
+    *error = "is not a regular file";
+    return std::nullopt;
+  }
+  constexpr std::uintmax_t kMaxBytes = 4ULL << 30;
+  if (std::filesystem::exists(path, ec) && std::filesystem::file_size(path, ec) > kMaxBytes) {
+    *error = "is larger than 4 GiB";
+    return std::nullopt;
+  }
   std::FILE* file = std::fopen(path.c_str(), "rb");
   if (file == nullptr) {
     *error = fmt::format("cannot open: {}", std::strerror(errno));

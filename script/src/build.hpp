@@ -24,8 +24,11 @@ struct ElementGeometry {
   Eigen::Vector3d scale = Eigen::Vector3d::Ones();
   // The meshes in the element's frame. Elements with identical meshes (a row of the same desk)
   // share one, so that the glTF writes it once.
-  std::shared_ptr<const std::vector<Primitive>> mesh;
-  const std::vector<Primitive>& primitives() const { return *mesh; }
+  std::shared_ptr<const std::vector<Primitive>> mesh;  // null: no geometry (the node stays)
+  const std::vector<Primitive>& primitives() const {
+    static const std::vector<Primitive> kNone;
+    return mesh ? *mesh : kNone;
+  }
 };
 
 struct MaterialDefinition {

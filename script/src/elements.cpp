@@ -145,9 +145,9 @@ class SceneBuilder {
       } else {
         MeshBuilder mb;
         if (!build(e, g, mb)) continue;
+        // An element whose geometry is all cut away (a wall filled by its door) keeps its node.
         std::vector<Primitive> primitives = mb.take();
-        if (primitives.empty()) continue;
-        g.mesh = share(std::move(primitives));
+        if (!primitives.empty()) g.mesh = share(std::move(primitives));
         if (!key.empty()) shapes_[key] = g.mesh;
       }
       for (const Primitive& p : g.primitives()) {

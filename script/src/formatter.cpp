@@ -118,6 +118,14 @@ class Printer {
       case Statement::Kind::kInclude: {
         line += " \"";
         for (char c : s.path) {
+          if (c == '\n') {
+            line += "\\n";
+            continue;
+          }
+          if (c == '\t') {
+            line += "\\t";
+            continue;
+          }
           if (c == '"' || c == '\\') line += '\\';
           line += c;
         }

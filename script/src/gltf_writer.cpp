@@ -451,7 +451,7 @@ class Encoder {
   void add_element_nodes() {
     for (const ElementGeometry& g : built_.geometries) {
       NodeRecord node = element_node(g);
-      node.mesh = mesh_for(g);
+      if (g.mesh) node.mesh = mesh_for(g);
       add_node(std::move(node), level_nodes_.at(g.level));
     }
   }
@@ -615,6 +615,18 @@ class Encoder {
 
 }  // namespace
 
+namespace {
+
+// Neighbouring keys on the same side of the quaternion double cover, so that interpolation
+// between them takes the short way round.
+void make_continuous(std::vector<CameraKey>& keys) {
+  for (std::size_t i = 1; i < keys.size(); ++i) {
+    if (keys[i].orientation.dot(keys[i - 1].orientation) < 0) keys[i].orientation.coeffs() *= -1.0;
+  }
+}
+
+}  // namespace
+
 std::vector<CameraKey> camera_keys(const Scene& scene, const Element& e) {
   std::vector<CameraKey> keys;
   if (e.kind() == "view") {
@@ -638,6 +650,7 @@ std::vector<CameraKey> camera_keys(const Scene& scene, const Element& e) {
       k.orientation = look_rotation(direction(pose.items[4].number, -pose.items[5].number), pose.items[6].number);
       keys.push_back(k);
     }
+    make_continuous(keys);
     return keys;
   }
   const double z0 = level_z(scene, level_of(scene, e));
@@ -660,6 +673,7 @@ std::vector<CameraKey> camera_keys(const Scene& scene, const Element& e) {
     k.orientation = look_rotation(direction(yaw, pitch));
     keys.push_back(k);
   }
+  make_continuous(keys);
   return keys;
 }
 

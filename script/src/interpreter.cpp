@@ -83,9 +83,18 @@ class Interpreter {
   // ---- diagnostics -------------------------------------------------------------------------
   SourceLocation where(Position at) const { return {current_->path, at.line, at.column}; }
   [[noreturn]] void fail(Position at, std::string message) {
-    diagnostics_.error(where(at), std::move(message));
+    // Inside loops, a place that failed once is not reported again with other values.
+    SourceLocation location = where(at);
+    if (loop_depth_ == 0 || failed_in_loops_.insert(location.path + ":" + std::to_string(location.line) + ":" +
+                                                    std::to_string(location.column))
+                                .second) {
+      diagnostics_.error(std::move(location), std::move(message));
+    }
     throw EvalError{};
   }
+
+  // "Did you mean" costs a scan of candidates; it is worth it only while errors are few.
+  bool suggestions_wanted() const { return diagnostics_.error_count() < 50; }
 
   // ---- expressions -------------------------------------------------------------------------
   const Value* lookup(const std::string& name) const {
@@ -726,7 +735,7 @@ class Interpreter {
   std::string suggest_id(const std::string& id) const {
     std::vector<std::string> ids;
     // Suggestions are worth their cost only for a reasonable number of candidates.
-    if (scene_.elements().size() <= 20000) {
+    if (scene_.elements().size() <= 20000 && suggestions_wanted()) {
       for (const Element& e : scene_.elements()) {
         if (scene_.find(e.id()) == &e) ids.push_back(e.id());
       }
@@ -773,7 +782,7 @@ class Interpreter {
     Value derived;
     if (current == nullptr && spec.name == "height") {
       // The wall's, column's or ceiling's height defaults to its level's height.
-      const Element* level = scene_.find(level_of(scene_, element));
+      const Element* level = level_element(scene_, element);
       derived = level != nullptr ? *level->value("height") : *find_kind("level")->find("height")->default_value;
       current = &derived;
     }
@@ -825,7 +834,11 @@ class Interpreter {
     }
     if (step.number == 0.0) fail(s.range_step->at, "the loop step is zero");
     // Beside angles, plain numbers in the range are degrees.
-    const bool angles = begin.dimension == Dimension::kAngle || end.dimension == Dimension::kAngle;
+    const bool angles = begin.dimension == Dimension::kAngle || end.dimension == Dimension::kAngle ||
+                        step.dimension == Dimension::kAngle;
+    const bool lengths = begin.dimension == Dimension::kLength || end.dimension == Dimension::kLength ||
+                         step.dimension == Dimension::kLength;
+    if (angles && lengths) fail(s.range_begin->at, "a loop range mixes lengths and angles");
     Value first = begin, last = end;
     if (angles) {
       for (Value* v : {&first, &last, &step}) {
@@ -841,7 +854,12 @@ class Interpreter {
     if (lookup(s.name) != nullptr) {
       fail(s.name_at, fmt::format("loop variable '{}' would hide the constant of that name", s.name));
     }
-    const Dimension d = begin.dimension != Dimension::kNone ? begin.dimension : end.dimension;
+    const Dimension d = angles ? Dimension::kAngle : (lengths ? Dimension::kLength : Dimension::kNone);
+    ++loop_depth_;
+    struct Leave {
+      int& depth;
+      ~Leave() { --depth; }
+    } leave{loop_depth_};
     for (long long i = 0; i < static_cast<long long>(count); ++i) {
       scopes_.emplace_back();
       scopes_.back()[s.name] = Value::make_number(first.number + static_cast<double>(i) * step.number, d);
@@ -889,6 +907,8 @@ class Interpreter {
   std::vector<std::string> include_stack_;
   std::unordered_set<std::string> poisoned_;
   std::unordered_set<std::string> poisoned_constants_;  // constants whose let failed
+  int loop_depth_ = 0;
+  std::unordered_set<std::string> failed_in_loops_;  // places already reported inside loops
   std::unordered_map<std::string, SourceLocation> removed_at_;
   std::size_t statements_run_ = 0;
   ParsedFile* current_ = nullptr;

@@ -7,6 +7,8 @@ namespace storey::script::detail {
 namespace {
 
 constexpr int kMaxExpressionDepth = 64;  // deeper nesting is an error, not a stack overflow
+constexpr int kMaxChain = 1000;          // operands in one a + b + ... chain (trees are recursive)
+constexpr int kMaxLoopDepth = 64;        // nested for loops
 
 class Parser {
  public:
@@ -186,22 +188,38 @@ class Parser {
       s.value = parse_expr();
     } else if (word == "for") {
       s.kind = Statement::Kind::kFor;
-      const Token name = expect(TokenKind::kName, "a loop variable after 'for'");
-      s.name = std::string(name.text);
-      s.name_at = at(name);
-      const Token in = expect(TokenKind::kName, "'in' after the loop variable");
-      if (in.text != "in") fail(in, fmt::format("expected 'in', found '{}'", in.text));
-      s.range_begin = parse_expr();
-      expect(TokenKind::kDotDot, "'..' between the first and the last value");
-      s.range_end = parse_expr();
-      if (check(TokenKind::kName) && peek().text == "step") {
-        advance();
-        s.range_step = parse_expr();
+      if (loop_depth_ >= kMaxLoopDepth) fail(head, fmt::format("loops nested deeper than {}", kMaxLoopDepth));
+      // A mistake in the header still consumes the body up to its "end", so that the body's
+      // lines are not run (and reported) as if they stood outside the loop.
+      bool header_ok = true;
+      try {
+        const Token name = expect(TokenKind::kName, "a loop variable after 'for'");
+        s.name = std::string(name.text);
+        s.name_at = at(name);
+        const Token in = expect(TokenKind::kName, "'in' after the loop variable");
+        if (in.text != "in") fail(in, fmt::format("expected 'in', found '{}'", in.text));
+        s.range_begin = parse_expr();
+        expect(TokenKind::kDotDot, "'..' between the first and the last value");
+        s.range_end = parse_expr();
+        if (check(TokenKind::kName) && peek().text == "step") {
+          advance();
+          s.range_step = parse_expr();
+        }
+        if (check(TokenKind::kComment)) s.trailing_comment = std::string(advance().text);
+        expect(TokenKind::kNewline, "end of line after the loop range");
+      } catch (const SyntaxError&) {
+        header_ok = false;
+        skip_to_line_end();
       }
-      if (check(TokenKind::kComment)) s.trailing_comment = std::string(advance().text);
-      expect(TokenKind::kNewline, "end of line after the loop range");
       Layout layout;
-      parse_block(s.body, layout, /*in_loop=*/true);
+      ++loop_depth_;
+      try {
+        parse_block(s.body, layout, /*in_loop=*/true);
+      } catch (...) {
+        --loop_depth_;
+        throw;
+      }
+      --loop_depth_;
       if (!check(TokenKind::kName) || peek().text != "end") {
         diagnostics_.error({path_, s.at.line, s.at.column},
                            "'for' loop is not closed: 'end' expected before the end of the file");
@@ -209,6 +227,10 @@ class Parser {
       }
       s.comments_before_end = std::move(layout.comments);
       advance();  // end
+      if (!header_ok) {
+        skip_to_line_end();
+        throw SyntaxError{};
+      }
     } else if (word == "include") {
       s.kind = Statement::Kind::kInclude;
       const Token path = expect(TokenKind::kString, "a file name in double quotes after 'include'");
@@ -292,9 +314,11 @@ class Parser {
       fail(peek(), fmt::format("expression nested deeper than {} levels", kMaxExpressionDepth));
     }
     ExprPtr left = parse_term();
+    int operands = 1;
     while (true) {
       skip_inner_comments();
       if (!check(TokenKind::kPlus) && !check(TokenKind::kMinus)) break;
+      if (++operands > kMaxChain) fail(peek(), fmt::format("expression has more than {} terms", kMaxChain));
       const Token op = advance();
       ExprPtr e = make(Expr::Kind::kBinary, op);
       e->children.push_back(std::move(left));
@@ -307,11 +331,13 @@ class Parser {
 
   ExprPtr parse_term() {
     ExprPtr left = parse_unary();
+    int operands = 1;
     while (true) {
       skip_inner_comments();
       if (!check(TokenKind::kStar) && !check(TokenKind::kSlash) && !check(TokenKind::kPercent)) {
         break;
       }
+      if (++operands > kMaxChain) fail(peek(), fmt::format("expression has more than {} factors", kMaxChain));
       const Token op = advance();
       ExprPtr e = make(Expr::Kind::kBinary, op);
       e->children.push_back(std::move(left));
@@ -418,6 +444,7 @@ class Parser {
   const std::string& path_;
   DiagnosticList& diagnostics_;
   int depth_ = 0;
+  int loop_depth_ = 0;
   int brackets_ = 0;  // open ( and [ around the current token
   std::vector<std::string> inner_comments_;
 };

@@ -77,6 +77,7 @@ Element* Scene::find(std::string_view id) {
 
 Element& Scene::add(Element element) {
   index_[element.id()] = elements_.size();
+  if (first_level_ == static_cast<std::size_t>(-1) && element.kind() == "level") first_level_ = elements_.size();
   elements_.push_back(std::move(element));
   removed_.push_back(false);
   return elements_.back();
@@ -85,8 +86,21 @@ Element& Scene::add(Element element) {
 bool Scene::remove(std::string_view id) {
   auto it = index_.find(std::string(id));
   if (it == index_.end()) return false;
-  removed_[it->second] = true;
+  const std::size_t at = it->second;
+  removed_[at] = true;
+  ++removed_count_;
   index_.erase(it);
+  if (at == first_level_) {
+    first_level_ = static_cast<std::size_t>(-1);
+    for (std::size_t i = at + 1; i < elements_.size(); ++i) {
+      if (!removed_[i] && elements_[i].kind() == "level") {
+        first_level_ = i;
+        break;
+      }
+    }
+  }
+  // A loop that adds and removes must not grow memory without bound.
+  if (removed_count_ > 4096 && removed_count_ > index_.size()) compact();
   return true;
 }
 
@@ -94,13 +108,20 @@ void Scene::compact() {
   std::vector<Element> kept;
   kept.reserve(index_.size());
   index_.clear();
+  first_level_ = static_cast<std::size_t>(-1);
   for (std::size_t i = 0; i < elements_.size(); ++i) {
     if (removed_[i]) continue;
+    if (first_level_ == static_cast<std::size_t>(-1) && elements_[i].kind() == "level") first_level_ = kept.size();
     index_[elements_[i].id()] = kept.size();
     kept.push_back(std::move(elements_[i]));
   }
   elements_ = std::move(kept);
   removed_.assign(elements_.size(), false);
+  removed_count_ = 0;
+}
+
+const Element* Scene::first_level() const {
+  return first_level_ == static_cast<std::size_t>(-1) ? nullptr : &elements_[first_level_];
 }
 
 std::string level_of(const Scene& scene, const Element& element) {
@@ -112,10 +133,13 @@ std::string level_of(const Scene& scene, const Element& element) {
     return std::string(kImplicitLevelId);
   }
   if (const Value* level = element.value("level")) return level->text;
-  for (const Element& e : scene.elements()) {
-    if (e.kind() == "level") return e.id();
-  }
+  if (const Element* first = scene.first_level()) return first->id();
   return std::string(kImplicitLevelId);
+}
+
+const Element* level_element(const Scene& scene, const Element& element) {
+  const Element* level = scene.find(level_of(scene, element));
+  return level != nullptr && level->kind() == "level" ? level : nullptr;
 }
 
 std::optional<Scene> load_scene_from_string(std::string_view source, const std::string& path,

@@ -16,6 +16,7 @@ namespace {
 constexpr double kDeg = std::numbers::pi / 180.0;
 constexpr double kTypicalRise = 0.175;  // m; a comfortable riser (0.15..0.19 in building codes)
 constexpr double kMaxRise = 0.3;        // m; higher steps are an error, not a staircase
+constexpr double kMaxTrajectorySeconds = 1e6;  // about 11 days of recording
 
 std::string fmt_m(double v) { return fmt::format("{:.3g} m", v); }
 
@@ -35,8 +36,15 @@ class Validator {
       : scene_(scene), info_(info), limits_(limits), diagnostics_(diagnostics) {}
 
   void run() {
-    for (const Element& e : scene_.elements()) {
-      if (e.kind() == "level") has_levels_ = true;
+    has_levels_ = scene_.first_level() != nullptr;
+    if (!has_levels_) {
+      // Without levels, "ground" names the implicit level; an element may not take that id.
+      if (const Element* ground = scene_.find(kImplicitLevelId)) {
+        diagnostics_.error(ground->location(),
+                           fmt::format("'{}' names the implicit level of a script without levels; "
+                                       "choose another id",
+                                       kImplicitLevelId));
+      }
     }
     for (Element& e : scene_.mutable_elements()) {
       if (info_.poisoned.contains(e.id())) continue;
@@ -72,11 +80,8 @@ class Validator {
     diagnostics_.error(e.location_of(param), std::move(message));
   }
 
-  const Element* level_element(const Element& e) {
-    return scene_.find(level_of(scene_, e));
-  }
   double level_height(const Element& e) {
-    const Element* level = level_element(e);
+    const Element* level = level_element(scene_, e);
     return level != nullptr ? number(*level, "height") : 3.0;
   }
   double level_z(const std::string& id) {
@@ -108,17 +113,21 @@ class Validator {
       if (target == nullptr) {
         if (info_.poisoned.contains(id)) continue;
         std::vector<std::string> candidates;
-        for (const Element& c : scene_.elements()) {
-          if (std::find(spec.reference_kinds.begin(), spec.reference_kinds.end(), c.kind()) !=
-              spec.reference_kinds.end()) {
-            candidates.push_back(c.id());
+        const bool suggest = diagnostics_.error_count() < 50;  // suggestions cost a scan
+        if (suggest) {
+          for (const Element& c : scene_.elements()) {
+            if (std::find(spec.reference_kinds.begin(), spec.reference_kinds.end(), c.kind()) !=
+                spec.reference_kinds.end()) {
+              candidates.push_back(c.id());
+            }
           }
         }
         if (wants_material) {
           const auto& builtins = builtin_material_names();
           candidates.insert(candidates.end(), builtins.begin(), builtins.end());
         }
-        const std::string m = candidates.size() <= 20000 ? closest_match(id, candidates) : "";
+        const std::string m =
+            candidates.size() <= 20000 && diagnostics_.error_count() < 50 ? closest_match(id, candidates) : "";
         error(e, spec.name, fmt::format("{} '{}': no {} '{}'{}", e.kind(), e.id(),
                                         spec.reference_kinds.front(), id,
                                         m.empty() ? "" : fmt::format(" (did you mean '{}'?)", m)));
@@ -146,16 +155,93 @@ class Validator {
     }
   }
 
+  // Outline and holes: simple polygons with area, holes inside the outline and apart from one
+  // another. Edge pairs are tested all against all up to kMaxCheckedEdges edges.
   void check_slab(const Element& e) {
-    const auto outline = polygon(*e.value("points"));
-    if (std::fabs(polygon_area(outline)) < 1e-6) {
-      error(e, "points", fmt::format("{} '{}' has no area: its points are on one line", e.kind(), e.id()));
-    }
-    for (const Value& hole : e.value("holes")->items) {
-      if (std::fabs(polygon_area(polygon(hole))) < 1e-6) {
-        error(e, "holes", fmt::format("{} '{}' has a hole without area", e.kind(), e.id()));
+    std::vector<std::vector<Eigen::Vector2d>> rings = {polygon(*e.value("points"))};
+    for (const Value& hole : e.value("holes")->items) rings.push_back(polygon(hole));
+    std::size_t edges = 0;
+    for (const auto& ring : rings) edges += ring.size();
+    if (edges <= kMaxCheckedEdges) {
+      for (std::size_t a = 0; a < rings.size(); ++a) {
+        for (std::size_t b = a; b < rings.size(); ++b) {
+          if (rings_cross(rings[a], rings[b], a == b)) {
+            const bool self = a == b;
+            error(e, a == 0 && self ? "points" : "holes",
+                  self ? fmt::format("{} '{}': {} crosses itself", e.kind(), e.id(),
+                                     a == 0 ? "the outline" : fmt::format("hole {}", a))
+                       : fmt::format("{} '{}': {} crosses {}", e.kind(), e.id(),
+                                     a == 0 ? "the outline" : fmt::format("hole {}", a), fmt::format("hole {}", b)));
+            return;
+          }
+        }
       }
     }
+    if (std::fabs(polygon_area(rings[0])) < 1e-6) {
+      error(e, "points", fmt::format("{} '{}' has no area: its points are on one line", e.kind(), e.id()));
+      return;
+    }
+    for (std::size_t h = 1; h < rings.size(); ++h) {
+      if (std::fabs(polygon_area(rings[h])) < 1e-6) {
+        error(e, "holes", fmt::format("{} '{}': hole {} has no area", e.kind(), e.id(), h));
+        return;
+      }
+      // No edges cross, so one vertex tells whether a hole is inside the outline or in another hole.
+      if (!inside(rings[h][0], rings[0])) {
+        error(e, "holes", fmt::format("{} '{}': hole {} is outside the outline", e.kind(), e.id(), h));
+        return;
+      }
+      for (std::size_t o = 1; o < rings.size(); ++o) {
+        if (o != h && inside(rings[h][0], rings[o])) {
+          error(e, "holes", fmt::format("{} '{}': hole {} lies in hole {}", e.kind(), e.id(), h, o));
+          return;
+        }
+      }
+    }
+  }
+
+  static constexpr std::size_t kMaxCheckedEdges = 4000;
+
+  static double cross(const Eigen::Vector2d& o, const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
+    return (a - o).x() * (b - o).y() - (a - o).y() * (b - o).x();
+  }
+  // Whether segments pq and rs intersect (touching counts, collinear overlap too).
+  static bool segments_meet(const Eigen::Vector2d& p, const Eigen::Vector2d& q, const Eigen::Vector2d& r,
+                            const Eigen::Vector2d& s) {
+    const double d1 = cross(r, s, p), d2 = cross(r, s, q), d3 = cross(p, q, r), d4 = cross(p, q, s);
+    constexpr double kEps = 1e-12;
+    if (((d1 > kEps && d2 < -kEps) || (d1 < -kEps && d2 > kEps)) &&
+        ((d3 > kEps && d4 < -kEps) || (d3 < -kEps && d4 > kEps))) {
+      return true;
+    }
+    auto on = [](const Eigen::Vector2d& a, const Eigen::Vector2d& b, const Eigen::Vector2d& c, double d) {
+      return std::fabs(d) <= kEps && std::min(a.x(), b.x()) - 1e-12 <= c.x() && c.x() <= std::max(a.x(), b.x()) + 1e-12 &&
+             std::min(a.y(), b.y()) - 1e-12 <= c.y() && c.y() <= std::max(a.y(), b.y()) + 1e-12;
+    };
+    return on(r, s, p, d1) || on(r, s, q, d2) || on(p, q, r, d3) || on(p, q, s, d4);
+  }
+  // Whether two rings (or one ring with itself) have edges that meet, other than neighbours
+  // sharing their common vertex.
+  static bool rings_cross(const std::vector<Eigen::Vector2d>& a, const std::vector<Eigen::Vector2d>& b, bool same) {
+    const std::size_t na = a.size(), nb = b.size();
+    for (std::size_t i = 0; i < na; ++i) {
+      for (std::size_t j = same ? i + 1 : 0; j < nb; ++j) {
+        if (same && (j == i + 1 || (i == 0 && j == na - 1))) continue;  // adjacent edges
+        if (segments_meet(a[i], a[(i + 1) % na], b[j], b[(j + 1) % nb])) return true;
+      }
+    }
+    return false;
+  }
+  static bool inside(const Eigen::Vector2d& p, const std::vector<Eigen::Vector2d>& ring) {
+    bool in = false;
+    for (std::size_t i = 0, j = ring.size() - 1; i < ring.size(); j = i++) {
+      const Eigen::Vector2d& a = ring[i];
+      const Eigen::Vector2d& b = ring[j];
+      if ((a.y() > p.y()) != (b.y() > p.y()) && p.x() < (b.x() - a.x()) * (p.y() - a.y()) / (b.y() - a.y()) + a.x()) {
+        in = !in;
+      }
+    }
+    return in;
   }
 
   // The height difference to `to` (a level), or the given rise; false if neither is given.
@@ -209,15 +295,31 @@ class Validator {
       dz = number(e, "rise") * count;
     }
     const double rise = dz / count;
+    if (std::fabs(rise) < 0.001) {
+      error(e, "rise", fmt::format("stairs '{}' do not rise: give a rise of at least 1 mm", e.id()));
+      return;
+    }
+    if (rise < 0 && count == 1) {
+      error(e, has_count ? "count" : "to",
+            fmt::format("stairs '{}' would go down by a single riser, which makes no step: use a step "
+                        "element, or more risers",
+                        e.id()));
+      return;
+    }
     if (count > 500) {
       error(e, has_count ? "count" : "to",
             fmt::format("stairs '{}' would have {} steps; at most 500 are allowed", e.id(), count));
       return;
     }
     if (std::fabs(rise) > kMaxRise) {
-      error(e, has_count ? "count" : (has_rise ? "rise" : "to"),
-            fmt::format("stairs '{}' would have risers of {}; at most {} (give more steps)", e.id(),
-                        fmt_m(std::fabs(rise)), fmt_m(kMaxRise)));
+      if (has_rise) {
+        error(e, "rise", fmt::format("stairs '{}' have risers of {}; at most {}", e.id(), fmt_m(std::fabs(rise)),
+                                     fmt_m(kMaxRise)));
+      } else {
+        error(e, has_count ? "count" : "to",
+              fmt::format("stairs '{}' would have risers of {}; at most {} (give more steps)", e.id(),
+                          fmt_m(std::fabs(rise)), fmt_m(kMaxRise)));
+      }
       return;
     }
     e.set_derived("count", Value::make_number(count));
@@ -238,6 +340,14 @@ class Validator {
         error(e, "slope", fmt::format("ramp '{}' gives both 'length' and 'slope'; give one", e.id()));
         return;
       }
+      const ParamSpec& slope = *e.spec().find("slope");
+      const double angle = std::atan2(std::fabs(dz), length);
+      if (angle < slope.min || angle > slope.max) {
+        error(e, "length", fmt::format("ramp '{}' would slope {:.3g} deg; a ramp slopes {:g} to {:g} deg", e.id(),
+                                       angle / kDeg, slope.min / kDeg, slope.max / kDeg));
+        return;
+      }
+      e.set_derived("slope", Value::make_number(angle, Dimension::kAngle));
     } else {
       length = std::fabs(dz) / std::tan(number(e, "slope"));
     }
@@ -324,6 +434,22 @@ class Validator {
       if (v[0] <= last_t) {
         diagnostics_.error({file, static_cast<std::uint32_t>(line_no), 1},
                            "timestamps must increase from line to line");
+        return;
+      }
+      const double t = poses.empty() ? 0.0 : v[0] - poses.front().items[0].number;
+      if (t > kMaxTrajectorySeconds ||
+          (!poses.empty() && static_cast<float>(t) <= static_cast<float>(last_t - poses.front().items[0].number))) {
+        // glTF keeps times as 32-bit floats: they must stay apart there too.
+        diagnostics_.error({file, static_cast<std::uint32_t>(line_no), 1},
+                           t > kMaxTrajectorySeconds
+                               ? fmt::format("the trajectory lasts more than {} s", kMaxTrajectorySeconds)
+                               : "timestamps too close to keep apart as 32-bit floats (glTF animation times)");
+        return;
+      }
+      if (std::fabs(v[1]) > limits_.max_coordinate || std::fabs(v[2]) > limits_.max_coordinate ||
+          std::fabs(v[3]) > limits_.max_coordinate) {
+        diagnostics_.error({file, static_cast<std::uint32_t>(line_no), 1},
+                           fmt::format("position out of range [-{0}, {0}] m", limits_.max_coordinate));
         return;
       }
       last_t = v[0];

@@ -69,5 +69,11 @@ TEST(Formatter, KeepsTheCommentsOfALoopsHeaderAndEnd) {
   EXPECT_EQ(fmt(source), source);
 }
 
+TEST(Formatter, EscapesControlCharactersInIncludePaths) {
+  const std::string once = fmt("include \"dir\\nname.scene\"\n");
+  EXPECT_EQ(once, "include \"dir\\nname.scene\"\n");
+  EXPECT_EQ(fmt(once), once);
+}
+
 }  // namespace
 }  // namespace storey::script

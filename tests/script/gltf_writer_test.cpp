@@ -197,5 +197,23 @@ TEST(GltfWriter, GlbHeaderAndChunksAreAligned) {
   EXPECT_EQ(glb.size() % 4, 0u);
 }
 
+TEST(GltfWriter, AWallFilledByItsDoorKeepsItsNode) {
+  const tinygltf::Model m = read_glb(encode_glb(compile(
+      "add level L height=2\nadd wall w from=(0,0) to=(1,0)\nadd door d wall=w offset=0.5 width=1 height=2\n")));
+  const int w = node_named(m, "w");
+  ASSERT_GE(w, 0);
+  EXPECT_EQ(m.nodes[w].mesh, -1);
+  EXPECT_EQ(m.nodes[w].extras.Get("kind").Get<std::string>(), "wall");
+}
+
+TEST(GltfWriter, PathKeysTakeTheShortWayRound) {
+  DiagnosticList d;
+  auto scene = load_scene_from_string("navigate path p points=[(0,0),(1,0),(1,1),(0,1),(0,0),(1,0)]\n", "t",
+                                      LoadOptions{}, d);
+  ASSERT_TRUE(scene) << d.to_string();
+  const auto keys = camera_keys(*scene, *scene->find("p"));
+  for (std::size_t i = 1; i < keys.size(); ++i) EXPECT_GE(keys[i].orientation.dot(keys[i - 1].orientation), 0.0);
+}
+
 }  // namespace
 }  // namespace storey::script

@@ -201,5 +201,30 @@ TEST(Interpreter, MessagesUseTheRightArticle) {
   EXPECT_NE(r.text().find("cannot combine a length and an angle"), std::string::npos) << r.text();
 }
 
+TEST(Interpreter, LoopRangesUnifyTheirDimensions) {
+  auto r = load("for t in 0..360 step 90deg\n  add box b{round(t / 1deg)} at=(0,0) yaw=t\nend\n");
+  ASSERT_TRUE(r.scene) << r.text();
+  EXPECT_EQ(r.scene->elements().size(), 4u);
+  auto mixed = load("for x in 0m..10deg\nend\n");
+  EXPECT_NE(mixed.text().find("a loop range mixes lengths and angles"), std::string::npos) << mixed.text();
+}
+
+TEST(Interpreter, AnErrorInALoopBodyIsReportedOnceWhateverTheValues) {
+  auto r = load("for y in 1..200\n  add box b{y / 7} at=(0,0)\nend\n");
+  EXPECT_EQ(r.diagnostics.error_count(), 1u) << r.text();
+}
+
+TEST(Interpreter, AddingAndRemovingInALoopDoesNotGrowTheScene) {
+  auto r = load("for i in 0..100000\n  add box b at=(0, 0)\n  remove b\nend\nadd box kept at=(0,0)\n");
+  ASSERT_TRUE(r.scene) << r.text();
+  EXPECT_EQ(r.scene->elements().size(), 1u);
+  EXPECT_LE(r.scene->elements().capacity(), 20000u);
+}
+
+TEST(Interpreter, IncludingADeviceIsAnErrorNotAHang) {
+  auto r = load("include \"/dev/zero\"\n");
+  EXPECT_NE(r.text().find("cannot include '/dev/zero': is not a regular file"), std::string::npos) << r.text();
+}
+
 }  // namespace
 }  // namespace storey::script

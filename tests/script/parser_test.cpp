@@ -108,5 +108,27 @@ TEST(Parser, KeepsCommentsForTheFormatter) {
   EXPECT_EQ(f.trailing_comments, std::vector<std::string>{"# end"});
 }
 
+TEST(Parser, LongOperatorChainsAndDeepLoopsAreErrorsNotStackOverflows) {
+  std::string chain = "let x = 1";
+  for (int i = 0; i < 30000; ++i) chain += "+1";
+  DiagnosticList d;
+  parse(chain + "\n", "t.scene", d);
+  EXPECT_NE(d.to_string().find("more than 1000 terms"), std::string::npos);
+  std::string loops;
+  for (int i = 0; i < 20000; ++i) loops += "for i in 0..1\n";
+  for (int i = 0; i < 20000; ++i) loops += "end\n";
+  DiagnosticList d2;
+  parse(loops, "t.scene", d2);
+  EXPECT_NE(d2.to_string().find("loops nested deeper than 64"), std::string::npos);
+}
+
+TEST(Parser, AMistakeInALoopHeaderDropsTheWholeLoop) {
+  DiagnosticList d;
+  const File f = parse("for i in 0..3 setp 2\n  add box b{i} at=(i, 0)\nend\nadd box after at=(0,0)\n", "t.scene", d);
+  EXPECT_EQ(d.error_count(), 1u) << d.to_string();
+  ASSERT_EQ(f.statements.size(), 1u);
+  EXPECT_EQ(f.statements[0].ids[0].parts[0].text, "after");
+}
+
 }  // namespace
 }  // namespace storey::script::detail

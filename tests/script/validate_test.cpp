@@ -110,5 +110,60 @@ TEST(Validate, TextureAndPatternTogetherIsAnErrorEvenWhenUnused) {
       << r.text();
 }
 
+TEST(Validate, ALevelThatIsNotALevelIsAnErrorNotACrash) {
+  auto r = load("add box b at=(0,0)\nadd wall w level=b from=(0,0) to=(1,0)\nchange w height-=0.5\n"
+                "add material m\nadd column c level=m at=(0,0)\n");
+  EXPECT_FALSE(r.scene);
+  EXPECT_NE(r.text().find("wall 'w': 'b' is a box, not a level"), std::string::npos) << r.text();
+  EXPECT_NE(r.text().find("column 'c': 'm' is a material, not a level"), std::string::npos) << r.text();
+}
+
+TEST(Validate, GroundIsReservedWithoutLevels) {
+  auto r = load("add material ground color=\"#00ff00\"\nadd column c at=(0,0)\n");
+  EXPECT_NE(r.text().find("test.scene:1:14: error: 'ground' names the implicit level"), std::string::npos) << r.text();
+  auto with_levels = load("add level L\nadd material ground\nadd column c at=(0,0) material=ground\n");
+  EXPECT_TRUE(with_levels.scene) << with_levels.text();
+}
+
+TEST(Validate, StairsMustRiseAndGoDownByMoreThanOneRiser) {
+  auto flat = load("add stairs s at=(0,0) rise=0 count=3\n");
+  EXPECT_NE(flat.text().find("stairs 's' do not rise"), std::string::npos) << flat.text();
+  auto one = load("add level up z=0.15\nadd level low z=0\nadd stairs s level=up to=low at=(0,0)\n");
+  EXPECT_NE(one.text().find("would go down by a single riser"), std::string::npos) << one.text();
+  auto high = load("add stairs s at=(0,0) rise=0.5 count=3\n");
+  EXPECT_NE(high.text().find("test.scene:1:28: error: stairs 's' have risers of 0.5 m; at most 0.3 m"), std::string::npos)
+      << high.text();
+}
+
+TEST(Validate, RampLengthMustGiveASensibleSlope) {
+  auto r = load("add ramp r at=(0,0) rise=100 length=0.05\n");
+  EXPECT_NE(r.text().find("ramp 'r' would slope 90 deg"), std::string::npos) << r.text();
+  auto ok = load("add ramp r at=(0,0) rise=0.5 length=6\n");
+  ASSERT_TRUE(ok.scene) << ok.text();
+  EXPECT_NEAR(ok.scene->find("r")->value("slope")->number, std::atan2(0.5, 6), 1e-12);
+}
+
+TEST(Validate, FloorOutlinesAndHolesMustBeSimpleAndNested) {
+  auto bowtie = load("add floor f points=[(0,0),(2,2),(2,0),(0,2)]\n");
+  EXPECT_NE(bowtie.text().find("floor 'f': the outline crosses itself"), std::string::npos) << bowtie.text();
+  auto outside = load("add floor f points=[(0,0),(4,0),(4,4),(0,4)] holes=[[(10,10),(11,10),(11,11)]]\n");
+  EXPECT_NE(outside.text().find("hole 1 is outside the outline"), std::string::npos) << outside.text();
+  auto crossing = load("add floor f points=[(0,0),(4,0),(4,4),(0,4)] holes=[[(3,1),(6,1),(6,2),(3,2)]]\n");
+  EXPECT_NE(crossing.text().find("the outline crosses hole 1"), std::string::npos) << crossing.text();
+  auto nested = load("add floor f points=[(0,0),(9,0),(9,9),(0,9)] holes=[[(1,1),(8,1),(8,8),(1,8)], [(3,3),(4,3),(4,4)]]\n");
+  EXPECT_NE(nested.text().find("hole 2 lies in hole 1"), std::string::npos) << nested.text();
+}
+
+TEST(Validate, TrajectoryPosesAndTimesAreRangeChecked) {
+  const auto dir = testing::temp_dir("trajectory_range");
+  testing::write(dir / "far.txt", "0 0 0 1 0 0 0\n1 1e300 0 1 0 0 0\n");
+  testing::write(dir / "close.txt", "0 0 0 1 0 0 0\n100000.000 1 0 1 0 0 0\n100000.001 2 0 1 0 0 0\n");
+  testing::write(dir / "a.scene", "navigate path p file=\"far.txt\"\nnavigate path q file=\"close.txt\"\n");
+  DiagnosticList d;
+  EXPECT_FALSE(load_scene(dir / "a.scene", LoadOptions{}, d));
+  EXPECT_NE(d.to_string().find("far.txt:2:1: error: position out of range"), std::string::npos) << d.to_string();
+  EXPECT_NE(d.to_string().find("close.txt:3:1: error: timestamps too close"), std::string::npos) << d.to_string();
+}
+
 }  // namespace
 }  // namespace storey::script

@@ -76,12 +76,16 @@ class Scene {
   void set_start(std::string id) { start_ = std::move(id); }
   void set_base_directory(std::filesystem::path dir) { base_directory_ = std::move(dir); }
   void set_uses_implicit_level(bool uses) { implicit_level_ = uses; }
-  void compact();  // drops removed elements; call once after the script has run
+  void compact();  // drops removed elements (also done now and then by remove)
   std::size_t size() const { return index_.size(); }
+  // The first level added (and not removed), or nullptr: the default level of elements.
+  const Element* first_level() const;
 
  private:
   std::vector<Element> elements_;
   std::vector<bool> removed_;
+  std::size_t removed_count_ = 0;
+  std::size_t first_level_ = static_cast<std::size_t>(-1);  // index in elements_, if any
   std::unordered_map<std::string, std::size_t> index_;
   std::string start_;
   std::filesystem::path base_directory_;
@@ -106,6 +110,9 @@ std::optional<Scene> load_scene_from_string(std::string_view source, const std::
 
 // The id of the level an element stands on ("ground" for the implicit level).
 std::string level_of(const Scene& scene, const Element& element);
+// That level's element, or nullptr (the implicit level, or a reference to a missing level or to
+// an element of another kind, which validation reports).
+const Element* level_element(const Scene& scene, const Element& element);
 inline constexpr std::string_view kImplicitLevelId = "ground";
 
 }  // namespace storey::script
