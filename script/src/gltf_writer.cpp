@@ -8,6 +8,7 @@
 #include <numbers>
 #include <optional>
 #include <unordered_map>
+#include <unordered_set>
 
 #include "build.hpp"
 #include "params.hpp"
@@ -466,16 +467,37 @@ class Encoder {
       std::size_t first, count;
     };
     std::vector<std::vector<Range>> ranges(built_.geometries.size());
+    // Sizes first, so that the merged arrays are allocated once instead of grown.
+    std::unordered_map<std::string, std::map<std::string, std::pair<std::size_t, std::size_t>>> sizes;
+    for (const ElementGeometry& g : built_.geometries) {
+      for (const Primitive& p : g.primitives()) {
+        auto& [vertices, indices] = sizes[g.level][p.material];
+        vertices += p.vertex_count();
+        indices += p.indices.size();
+      }
+    }
+    for (const auto& [level, by_material] : sizes) {
+      for (const auto& [material, size] : by_material) {
+        Primitive& target = merged[level][material];
+        target.positions.reserve(3 * size.first);
+        target.normals.reserve(3 * size.first);
+        target.uvs.reserve(2 * size.first);
+        target.indices.reserve(size.second);
+      }
+    }
+    std::unordered_set<std::string> seen_levels;
     for (std::size_t gi = 0; gi < built_.geometries.size(); ++gi) {
       const ElementGeometry& g = built_.geometries[gi];
-      if (!merged.contains(g.level)) levels.push_back(g.level);
+      if (seen_levels.insert(g.level).second) levels.push_back(g.level);
       auto& by_material = merged[g.level];
       Eigen::Affine3d t = Eigen::Translation3d(g.translation) * g.rotation * Eigen::Scaling(g.scale);
       const Eigen::Matrix3d normal_matrix = t.linear().inverse().transpose();
       for (const Primitive& p : g.primitives()) {
-        if (!by_material.contains(p.material)) material_order[g.level].push_back(p.material);
         Primitive& target = by_material[p.material];
-        target.material = p.material;
+        if (target.material.empty()) {
+          material_order[g.level].push_back(p.material);
+          target.material = p.material;
+        }
         const auto base = static_cast<std::uint32_t>(target.vertex_count());
         ranges[gi].push_back({p.material, target.indices.size(), p.indices.size()});
         for (std::size_t i = 0; i < p.vertex_count(); ++i) {
@@ -487,6 +509,17 @@ class Encoder {
         for (std::uint32_t i : p.indices) target.indices.push_back(base + i);
       }
     }
+    std::size_t vertices = 0, indices = 0;
+    for (const auto& [level, by_material] : sizes) {
+      for (const auto& [material, size] : by_material) {
+        vertices += size.first;
+        indices += size.second;
+      }
+    }
+    blocks_[kPositions].bytes.reserve(12 * vertices);
+    blocks_[kNormals].bytes.reserve(12 * vertices);
+    blocks_[kUvs].bytes.reserve(8 * vertices);
+    blocks_[kIndices].bytes.reserve(4 * indices + 4 * sizes.size() * 16);
     std::unordered_map<std::string, int> mesh_of_level;
     for (const std::string& level : levels) {
       Json prims = Json::array();
