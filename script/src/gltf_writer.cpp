@@ -38,48 +38,12 @@ double tidy(double v) {
   return r == 0.0 ? 0.0 : r;
 }
 
-Json value_json(const Value& v) {
-  switch (v.type) {
-    case Value::Type::kNumber:
-      return tidy(v.dimension == Dimension::kAngle ? v.number * kRadToDeg : v.number);
-    case Value::Type::kString:
-    case Value::Type::kName:
-      return v.text;
-    case Value::Type::kBool:
-      return v.boolean;
-    case Value::Type::kTuple:
-    case Value::Type::kList: {
-      Json a = Json::array();
-      for (const Value& item : v.items) a.push_back(value_json(item));
-      return a;
-    }
-  }
-  return nullptr;
-}
-
 // Elements stand on a level (given or the default one); views and paths only when they name one.
 bool has_level_param(const Element& e) {
   if (e.kind() == "view" || e.kind() == "path") return e.find_given("level") != nullptr;
   return e.kind() != "level" && e.kind() != "material";
 }
 
-Json element_extras(const Scene& scene, const Element& e) {
-  Json params = Json::object();
-  for (const ParamSpec& spec : e.spec().params) {
-    if (spec.name == "level") continue;
-    if (const Value* v = e.value(spec.name)) params[spec.name] = value_json(*v);
-  }
-  if (has_level_param(e)) params["level"] = level_of(scene, e);
-  Json extras = Json::object();
-  extras["kind"] = e.kind();
-  extras["id"] = e.id();
-  if (e.kind() != "level" && e.kind() != "view" && e.kind() != "path") extras["level"] = level_of(scene, e);
-  extras["params"] = std::move(params);
-  return extras;
-}
-
-// Direct JSON text for the parts that grow with the scene (a node per element): building them
-// as nlohmann::json trees first costs more than the rest of compiling.
 void write_string(std::string& out, std::string_view text) {
   out += '"';
   for (const char c : text) {
@@ -132,7 +96,8 @@ void write_value(std::string& out, const Value& v) {
   }
 }
 
-// The same object as element_extras, written as text; `more` (an object) adds keys.
+// An element's extras {kind, id, level, params}, written as text (building them as
+// nlohmann::json trees first costs more than the rest of compiling); `more` adds keys.
 void write_element_extras(std::string& out, const Scene& scene, const Element& e, const Json& more) {
   out += "{\"kind\":";
   write_string(out, e.kind());
@@ -561,7 +526,8 @@ class Encoder {
       node.translation = {first.position.x(), first.position.y(), first.position.z()};
       const Eigen::Quaterniond& q = first.orientation;
       node.rotation = {q.x(), q.y(), q.z(), q.w()};
-      Json extras = element_extras(scene_, e);
+      node.element = &e;
+      Json extras = Json::object();
       if (e.kind() == "path") {
         extras["duration"] = tidy(keys.back().time);
         extras["frames"] = static_cast<long long>(std::floor(keys.back().time * detail::number(e, "fps"))) + 1;

@@ -120,6 +120,8 @@ void GLAPIENTRY on_combine(GLdouble coords[3], void* /*vertex_data*/[4], GLfloat
 void GLAPIENTRY on_error(GLenum /*error*/, void* data) { static_cast<TessState*>(data)->failed = true; }
 void GLAPIENTRY on_edge_flag(GLboolean /*flag*/) {}  // forces plain GL_TRIANGLES output
 
+}  // namespace
+
 double signed_area(const std::vector<Eigen::Vector2d>& ring) {
   double a = 0.0;
   for (std::size_t i = 0; i < ring.size(); ++i) {
@@ -129,8 +131,6 @@ double signed_area(const std::vector<Eigen::Vector2d>& ring) {
   }
   return 0.5 * a;
 }
-
-}  // namespace
 
 bool triangulate(const std::vector<std::vector<Eigen::Vector2d>>& rings,
                  std::vector<Eigen::Vector2d>* triangles) {

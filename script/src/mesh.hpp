@@ -51,6 +51,9 @@ class MeshBuilder {
   std::vector<Primitive> primitives_;
 };
 
+// The signed area of a polygon (positive when counter-clockwise).
+double signed_area(const std::vector<Eigen::Vector2d>& ring);
+
 // Planar UV of point p on a face with normal n, in metres.
 Eigen::Vector2d planar_uv(const Eigen::Vector3d& p, const Eigen::Vector3d& n);
 

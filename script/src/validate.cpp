@@ -7,6 +7,7 @@
 #include <numbers>
 
 #include "interpreter.hpp"
+#include "mesh.hpp"
 #include "params.hpp"
 #include "storey/core/file_io.hpp"
 
@@ -19,16 +20,6 @@ constexpr double kMaxRise = 0.3;        // m; higher steps are an error, not a s
 constexpr double kMaxTrajectorySeconds = 1e6;  // about 11 days of recording
 
 std::string fmt_m(double v) { return fmt::format("{:.3g} m", v); }
-
-double polygon_area(const std::vector<Eigen::Vector2d>& poly) {
-  double a = 0.0;
-  for (std::size_t i = 0; i < poly.size(); ++i) {
-    const Eigen::Vector2d& p = poly[i];
-    const Eigen::Vector2d& q = poly[(i + 1) % poly.size()];
-    a += p.x() * q.y() - q.x() * p.y();
-  }
-  return 0.5 * a;
-}
 
 class Validator {
  public:
@@ -177,12 +168,12 @@ class Validator {
         }
       }
     }
-    if (std::fabs(polygon_area(rings[0])) < 1e-6) {
+    if (std::fabs(signed_area(rings[0])) < 1e-6) {
       error(e, "points", fmt::format("{} '{}' has no area: its points are on one line", e.kind(), e.id()));
       return;
     }
     for (std::size_t h = 1; h < rings.size(); ++h) {
-      if (std::fabs(polygon_area(rings[h])) < 1e-6) {
+      if (std::fabs(signed_area(rings[h])) < 1e-6) {
         error(e, "holes", fmt::format("{} '{}': hole {} has no area", e.kind(), e.id(), h));
         return;
       }
