@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <iostream>
 
+#include "config.hpp"
 #include "storey/core/file_io.hpp"
 #include "storey/core/progress.hpp"
 #include "storey/script/compile.hpp"
@@ -119,9 +120,13 @@ int run(int argc, char** argv) {
 
   std::string compile_input, compile_output, layout_name = "elements";
   CLI::App* compile = app.add_subcommand("compile", "Compile a scene script into glTF 2.0 (.glb or .gltf + .bin)");
-  compile->add_option("FILE", compile_input, "scene script")->required();
+  compile->add_option("FILE", compile_input, "scene script");
   compile->add_option("-o,--output", compile_output, "output .glb or .gltf (default: FILE with .glb)");
-  compile->add_option("--layout", layout_name,
+  std::string config_file;
+  bool print_config = false;
+  compile->add_option("--config", config_file, "YAML file of compile options (see --print-config)");
+  compile->add_flag("--print-config", print_config, "print the effective options as YAML and exit");
+  CLI::Option* layout_option = compile->add_option("--layout", layout_name,
                       "elements: a mesh per element (shared when identical); merged: one mesh per level, "
                       "a primitive per material")
       ->check(CLI::IsMember({"elements", "merged"}));
@@ -154,6 +159,23 @@ int run(int argc, char** argv) {
   }
 
   if (*compile) {
+    storey::cli::CompileConfig config;
+    if (!config_file.empty()) {
+      storey::DiagnosticList diagnostics;
+      if (!storey::cli::read_config(config_file, &config, diagnostics)) return report(diagnostics);
+    }
+    if (layout_option->count() > 0) {  // the command line wins over the file
+      config.compile.layout =
+          layout_name == "merged" ? storey::script::GltfLayout::kMerged : storey::script::GltfLayout::kElements;
+    }
+    if (print_config) {
+      std::fputs(storey::cli::print_config(config).c_str(), stdout);
+      return 0;
+    }
+    if (compile_input.empty()) {
+      std::fprintf(stderr, "storey compile: error: FILE is required\n");
+      return kInputError;
+    }
     std::filesystem::path out = compile_output;
     if (out.empty()) out = std::filesystem::path(compile_input).replace_extension(".glb");
     if (out.extension() != ".glb" && out.extension() != ".gltf") {
@@ -164,13 +186,11 @@ int run(int argc, char** argv) {
     {
       // The bar is gone (its line cleared) before any diagnostic is printed.
       storey::ProgressBar bar("storey compile", storey::ProgressBar::terminal_attached());
-      storey::script::LoadOptions load;
+      storey::script::LoadOptions load = config.load;
       load.progress = [&](double f) { bar.update("reading", f); };
       std::optional<storey::script::Scene> scene = storey::script::load_scene(compile_input, load, diagnostics);
       if (scene) {
-        storey::script::CompileOptions options;
-        options.layout =
-            layout_name == "merged" ? storey::script::GltfLayout::kMerged : storey::script::GltfLayout::kElements;
+        storey::script::CompileOptions options = config.compile;
         options.progress = [&](double f) { bar.update("building", f); };
         asset = storey::script::compile_scene(*scene, options, diagnostics);
       }

@@ -184,4 +184,27 @@ TEST(Cli, WrongCommandLineIsStatus2) {
   EXPECT_EQ(run("--help").status, 0);
 }
 
+TEST(Cli, PrintConfigReadsBackAndConfigErrorsHaveLines) {
+  const auto dir = temp_dir("config");
+  const CommandResult printed = run("compile --print-config --layout merged");
+  ASSERT_EQ(printed.status, 0);
+  EXPECT_NE(printed.output.find("layout: merged"), std::string::npos) << printed.output;
+  write(dir / "printed.yaml", printed.output);
+  EXPECT_EQ(run("compile --config " + (dir / "printed.yaml").string() + " --print-config").output, printed.output);
+
+  write(dir / "small.yaml", "limits:\n  max_elements: 2\n");
+  write(dir / "a.scene", "add box a at=(0,0)\nadd box b at=(1,0)\nadd box c at=(2,0)\n");
+  const CommandResult limited = run("compile " + (dir / "a.scene").string() + " --config " + (dir / "small.yaml").string());
+  EXPECT_EQ(limited.status, 2);
+  EXPECT_NE(limited.output.find("more than 2 elements"), std::string::npos) << limited.output;
+
+  write(dir / "bad.yaml", "layout: sideways\nlimits:\n  max_elemnts: 3\n");
+  const CommandResult bad = run("compile " + (dir / "a.scene").string() + " --config " + (dir / "bad.yaml").string());
+  EXPECT_EQ(bad.status, 2);
+  EXPECT_NE(bad.output.find("bad.yaml:1:9: error: 'layout' is elements or merged"), std::string::npos) << bad.output;
+  EXPECT_NE(bad.output.find("bad.yaml:3:3: error: unknown limit 'max_elemnts' (did you mean 'max_elements'?)"),
+            std::string::npos)
+      << bad.output;
+}
+
 }  // namespace
