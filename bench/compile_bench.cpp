@@ -25,23 +25,28 @@ using Clock = std::chrono::steady_clock;
 // A building-like script: four levels, rooms of walls on a grid, boxes of varied sizes, and
 // desks, chairs and tables (identical pieces share their mesh).
 std::string generate(int elements) {
-  std::string s = "add level L0 z=0 height=3\nadd level L1 z=3 height=3\nadd level L2 z=6 height=3\nadd level L3 z=9 height=3\n";
+  std::string s =
+      "add level L0 z=0 height=3\nadd level L1 z=3 height=3\nadd level L2 z=6 height=3\nadd level "
+      "L3 z=9 height=3\n";
   s.reserve(static_cast<std::size_t>(elements) * 80);
   for (int i = 0; i < elements; ++i) {
     const double x = (i % 300) * 2.0, y = (i / 300 % 400) * 2.0;
     const int level = i / 120000;
     switch (i % 5) {
       case 0:
-        s += fmt::format("add wall w{} level=L{} from=({}, {}) to=({}, {}) thickness=0.15\n", i, level, x, y, x + 1.8, y);
+        s += fmt::format("add wall w{} level=L{} from=({}, {}) to=({}, {}) thickness=0.15\n", i,
+                         level, x, y, x + 1.8, y);
         break;
       case 1:
-        s += fmt::format("add box b{} level=L{} at=({}, {}) size=({}, 0.5, 0.8)\n", i, level, x + 0.5, y + 0.5, 0.4 + 0.1 * (i % 7));
+        s += fmt::format("add box b{} level=L{} at=({}, {}) size=({}, 0.5, 0.8)\n", i, level,
+                         x + 0.5, y + 0.5, 0.4 + 0.1 * (i % 7));
         break;
       case 2:
         s += fmt::format("add desk d{} level=L{} at=({}, {}) yaw=90\n", i, level, x + 1, y + 1);
         break;
       case 3:
-        s += fmt::format("add chair c{} level=L{} at=({}, {}) yaw=180\n", i, level, x + 1.2, y + 1.4);
+        s += fmt::format("add chair c{} level=L{} at=({}, {}) yaw=180\n", i, level, x + 1.2,
+                         y + 1.4);
         break;
       default:
         s += fmt::format("add table t{} level=L{} at=({}, {})\n", i, level, x + 0.8, y + 0.6);
@@ -51,7 +56,9 @@ std::string generate(int elements) {
   return s;
 }
 
-double seconds(Clock::time_point a, Clock::time_point b) { return std::chrono::duration<double>(b - a).count(); }
+double seconds(Clock::time_point a, Clock::time_point b) {
+  return std::chrono::duration<double>(b - a).count();
+}
 
 // Runs one size and layout in this process; writes its timings (s) and .glb size (bytes) to `out`.
 int run_one(int elements, storey::script::GltfLayout layout, int out) {
@@ -59,7 +66,8 @@ int run_one(int elements, storey::script::GltfLayout layout, int out) {
   const std::string script = generate(elements);
   const auto t1 = Clock::now();
   storey::DiagnosticList diagnostics;
-  auto scene = storey::script::load_scene_from_string(script, "bench.scene", storey::script::LoadOptions{}, diagnostics);
+  auto scene = storey::script::load_scene_from_string(script, "bench.scene",
+                                                      storey::script::LoadOptions{}, diagnostics);
   if (!scene) {
     std::fputs(diagnostics.to_string().c_str(), stderr);
     return 1;
@@ -73,8 +81,8 @@ int run_one(int elements, storey::script::GltfLayout layout, int out) {
   const std::string glb = storey::script::encode_glb(*asset);
   const auto t4 = Clock::now();
   (void)t0;
-  const std::string row = fmt::format("{} {} {} {} {}", seconds(t1, t2), seconds(t2, t3), seconds(t3, t4),
-                                      seconds(t1, t4), glb.size());
+  const std::string row = fmt::format("{} {} {} {} {}", seconds(t1, t2), seconds(t2, t3),
+                                      seconds(t3, t4), seconds(t1, t4), glb.size());
   return ::write(out, row.data(), row.size()) == static_cast<ssize_t>(row.size()) ? 0 : 1;
 }
 
@@ -88,15 +96,17 @@ int main(int argc, char** argv) {
     const std::string arg = argv[i];
     if (arg == "--layout" && i + 1 < argc) {
       const std::string name = argv[++i];
-      layouts = {name == "merged" ? storey::script::GltfLayout::kMerged : storey::script::GltfLayout::kElements};
+      layouts = {name == "merged" ? storey::script::GltfLayout::kMerged
+                                  : storey::script::GltfLayout::kElements};
     } else {
       sizes.push_back(std::atoi(argv[i]));
     }
   }
   if (sizes.empty()) sizes = {1000, 10000, 100000};
-  std::printf("storey compile benchmark: generated scripts to .glb (script generation not timed)\n");
-  std::printf("%8s %8s %9s %9s %9s %10s %9s %10s %12s\n", "elements", "layout", "load_s", "build_s", "glb_s",
-              "total_s", "glb_MB", "peak_MB", "us/element");
+  std::printf(
+      "storey compile benchmark: generated scripts to .glb (script generation not timed)\n");
+  std::printf("%8s %8s %9s %9s %9s %10s %9s %10s %12s\n", "elements", "layout", "load_s", "build_s",
+              "glb_s", "total_s", "glb_MB", "peak_MB", "us/element");
   for (int n : sizes) {
     for (auto layout : layouts) {
       int pipe_fd[2];
@@ -119,10 +129,11 @@ int main(int argc, char** argv) {
       }
       buffer[got] = '\0';
       double load = 0, build = 0, glb = 0, total = 0, bytes = 0;
-      if (std::sscanf(buffer, "%lf %lf %lf %lf %lf", &load, &build, &glb, &total, &bytes) != 5) return 1;
+      if (std::sscanf(buffer, "%lf %lf %lf %lf %lf", &load, &build, &glb, &total, &bytes) != 5)
+        return 1;
       std::printf("%8d %8s %9.3f %9.3f %9.3f %10.3f %9.1f %10.1f %12.2f\n", n,
-                  layout == storey::script::GltfLayout::kMerged ? "merged" : "elements", load, build, glb, total,
-                  bytes / 1e6, usage.ru_maxrss / 1024.0, total * 1e6 / n);
+                  layout == storey::script::GltfLayout::kMerged ? "merged" : "elements", load,
+                  build, glb, total, bytes / 1e6, usage.ru_maxrss / 1024.0, total * 1e6 / n);
     }
   }
   return 0;

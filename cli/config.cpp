@@ -22,18 +22,23 @@ constexpr LimitField kLimitFields[] = {
     {"max_elements", &script::Limits::max_elements, "elements alive at once"},
     {"max_statements", &script::Limits::max_statements, "statements run, loops included"},
     {"max_loop_iterations", &script::Limits::max_loop_iterations, "iterations of one loop"},
-    {"max_polygon_points", &script::Limits::max_polygon_points, "points of one floor or ceiling polygon"},
-    {"max_path_points", &script::Limits::max_path_points, "waypoints of a path, poses of a trajectory"},
+    {"max_polygon_points", &script::Limits::max_polygon_points,
+     "points of one floor or ceiling polygon"},
+    {"max_path_points", &script::Limits::max_path_points,
+     "waypoints of a path, poses of a trajectory"},
     {"max_include_depth", &script::Limits::max_include_depth, "files included within one another"},
 };
 
 SourceLocation at(const std::string& path, const YAML::Node& node) {
   const YAML::Mark mark = node.Mark();
   if (mark.line < 0) return {path, 0, 0};
-  return {path, static_cast<std::uint32_t>(mark.line + 1), static_cast<std::uint32_t>(mark.column + 1)};
+  return {path, static_cast<std::uint32_t>(mark.line + 1),
+          static_cast<std::uint32_t>(mark.column + 1)};
 }
 
-std::vector<std::string> names(std::initializer_list<const char*> list) { return {list.begin(), list.end()}; }
+std::vector<std::string> names(std::initializer_list<const char*> list) {
+  return {list.begin(), list.end()};
+}
 
 }  // namespace
 
@@ -45,7 +50,8 @@ bool read_config(const std::string& path, CompileConfig* config, DiagnosticList&
     diagnostics.error({path, 0, 0}, "cannot open");
     return false;
   } catch (const YAML::ParserException& e) {
-    diagnostics.error({path, static_cast<std::uint32_t>(e.mark.line + 1), static_cast<std::uint32_t>(e.mark.column + 1)},
+    diagnostics.error({path, static_cast<std::uint32_t>(e.mark.line + 1),
+                       static_cast<std::uint32_t>(e.mark.column + 1)},
                       e.msg);
     return false;
   }
@@ -82,8 +88,9 @@ bool read_config(const std::string& path, CompileConfig* config, DiagnosticList&
         }
         if (field == nullptr) {
           const std::string m = script::closest_match(name, known);
-          diagnostics.error(at(path, limit.first), fmt::format("unknown limit '{}'{}", name,
-                                                               m.empty() ? "" : fmt::format(" (did you mean '{}'?)", m)));
+          diagnostics.error(at(path, limit.first),
+                            fmt::format("unknown limit '{}'{}", name,
+                                        m.empty() ? "" : fmt::format(" (did you mean '{}'?)", m)));
           continue;
         }
         long long n = -1;
@@ -92,7 +99,8 @@ bool read_config(const std::string& path, CompileConfig* config, DiagnosticList&
         } catch (const YAML::Exception&) {
         }
         if (n < 1) {
-          diagnostics.error(at(path, limit.second), fmt::format("'{}' is a whole number of at least 1", name));
+          diagnostics.error(at(path, limit.second),
+                            fmt::format("'{}' is a whole number of at least 1", name));
           continue;
         }
         config->load.limits.*(field->field) = static_cast<std::size_t>(n);
@@ -100,7 +108,8 @@ bool read_config(const std::string& path, CompileConfig* config, DiagnosticList&
     } else {
       const std::string m = script::closest_match(key, names({"layout", "limits"}));
       diagnostics.error(at(path, entry.first),
-                        fmt::format("unknown option '{}'{}", key, m.empty() ? "" : fmt::format(" (did you mean '{}'?)", m)));
+                        fmt::format("unknown option '{}'{}", key,
+                                    m.empty() ? "" : fmt::format(" (did you mean '{}'?)", m)));
     }
   }
   return diagnostics.error_count() == errors;

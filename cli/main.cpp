@@ -1,7 +1,7 @@
 // The `storey` command: one subcommand per stage. Only here do diagnostics become text and
 // exit statuses (0 success, 2 an error in the input, 1 `fmt --check` found unformatted files).
-#include <CLI/CLI.hpp>
 #include <fmt/format.h>
+#include <CLI/CLI.hpp>
 
 #include <cmath>
 #include <cstdio>
@@ -30,14 +30,16 @@ int fail(const std::string& path, const std::string& message) {
   return kInputError;
 }
 
-std::optional<std::string> compile_to_glb(const std::string& input, storey::script::GltfLayout layout,
+std::optional<std::string> compile_to_glb(const std::string& input,
+                                          storey::script::GltfLayout layout,
                                           storey::DiagnosticList& diagnostics) {
   storey::script::LoadOptions load;
   std::optional<storey::script::Scene> scene = storey::script::load_scene(input, load, diagnostics);
   if (!scene) return std::nullopt;
   storey::script::CompileOptions options;
   options.layout = layout;
-  std::optional<storey::script::GltfAsset> asset = storey::script::compile_scene(*scene, options, diagnostics);
+  std::optional<storey::script::GltfAsset> asset =
+      storey::script::compile_scene(*scene, options, diagnostics);
   if (!asset) return std::nullopt;
   return storey::script::encode_glb(*asset);
 }
@@ -62,13 +64,15 @@ std::string range_text(const storey::script::ParamSpec& p) {
   if (p.min < -1e299 && p.max > 1e299) return "";
   const bool angle = p.type == ParamType::kAngle;
   const double f = angle ? 180.0 / 3.14159265358979323846 : 1.0;
-  const char* unit = p.type == ParamType::kLength || p.type == ParamType::kPoint2 || p.type == ParamType::kPoint3 ||
-                             p.type == ParamType::kSize2 || p.type == ParamType::kSize3 ||
-                             p.type == ParamType::kPolygon || p.type == ParamType::kPolygons || p.type == ParamType::kPoints
+  const char* unit = p.type == ParamType::kLength || p.type == ParamType::kPoint2 ||
+                             p.type == ParamType::kPoint3 || p.type == ParamType::kSize2 ||
+                             p.type == ParamType::kSize3 || p.type == ParamType::kPolygon ||
+                             p.type == ParamType::kPolygons || p.type == ParamType::kPoints
                          ? " m"
                          : (angle ? " deg" : "");
   auto number = [](double v) {
-    return v == std::floor(v) && std::fabs(v) < 1e15 ? fmt::format("{}", static_cast<long long>(v)) : fmt::format("{:g}", v);
+    return v == std::floor(v) && std::fabs(v) < 1e15 ? fmt::format("{}", static_cast<long long>(v))
+                                                     : fmt::format("{:g}", v);
   };
   return fmt::format("{} .. {}{}", number(p.min * f), number(p.max * f), unit);
 }
@@ -76,11 +80,13 @@ std::string range_text(const storey::script::ParamSpec& p) {
 // The parameter tables of docs/scene-language.md.
 void print_kinds_markdown() {
   for (const storey::script::KindSpec& kind : storey::script::element_kinds()) {
-    std::printf("### %s\n\n%s\n\n| parameter | type | default | valid | meaning |\n|---|---|---|---|---|\n",
-                kind.name.c_str(), kind.doc.c_str());
+    std::printf(
+        "### %s\n\n%s\n\n| parameter | type | default | valid | meaning |\n|---|---|---|---|---|\n",
+        kind.name.c_str(), kind.doc.c_str());
     for (const storey::script::ParamSpec& p : kind.params) {
-      std::printf("| `%s` | %s | %s | %s | %s |\n", p.name.c_str(), storey::script::param_type_name(p.type),
-                  default_text(p).c_str(), range_text(p).c_str(), p.doc.c_str());
+      std::printf("| `%s` | %s | %s | %s | %s |\n", p.name.c_str(),
+                  storey::script::param_type_name(p.type), default_text(p).c_str(),
+                  range_text(p).c_str(), p.doc.c_str());
     }
     std::printf("\n");
   }
@@ -92,8 +98,8 @@ void print_kinds() {
     for (const storey::script::ParamSpec& p : kind.params) {
       std::string def = p.default_text;
       if (def.empty() && p.default_value) def = p.default_value->to_source();
-      std::printf("  %-16s %-16s %-14s %s\n", p.name.c_str(), storey::script::param_type_name(p.type),
-                  def.c_str(), p.doc.c_str());
+      std::printf("  %-16s %-16s %-14s %s\n", p.name.c_str(),
+                  storey::script::param_type_name(p.type), def.c_str(), p.doc.c_str());
     }
   }
 }
@@ -114,25 +120,32 @@ int main(int argc, char** argv) {
 }
 
 int run(int argc, char** argv) {
-  CLI::App app{"storey: robot recordings to multi-level semantic 3D building models (scene scripts, glTF)"};
+  CLI::App app{
+      "storey: robot recordings to multi-level semantic 3D building models (scene scripts, glTF)"};
   app.set_version_flag("--version", std::string("storey ") + STOREY_VERSION);
   app.require_subcommand(1);
 
   std::string compile_input, compile_output, layout_name = "elements";
-  CLI::App* compile = app.add_subcommand("compile", "Compile a scene script into glTF 2.0 (.glb or .gltf + .bin)");
+  CLI::App* compile =
+      app.add_subcommand("compile", "Compile a scene script into glTF 2.0 (.glb or .gltf + .bin)");
   compile->add_option("FILE", compile_input, "scene script");
-  compile->add_option("-o,--output", compile_output, "output .glb or .gltf (default: FILE with .glb)");
+  compile->add_option("-o,--output", compile_output,
+                      "output .glb or .gltf (default: FILE with .glb)");
   std::string config_file;
   bool print_config = false;
   compile->add_option("--config", config_file, "YAML file of compile options (see --print-config)");
   compile->add_flag("--print-config", print_config, "print the effective options as YAML and exit");
-  CLI::Option* layout_option = compile->add_option("--layout", layout_name,
-                      "elements: a mesh per element (shared when identical); merged: one mesh per level, "
-                      "a primitive per material")
-      ->check(CLI::IsMember({"elements", "merged"}));
+  CLI::Option* layout_option =
+      compile
+          ->add_option(
+              "--layout", layout_name,
+              "elements: a mesh per element (shared when identical); merged: one mesh per level, "
+              "a primitive per material")
+          ->check(CLI::IsMember({"elements", "merged"}));
 
   std::string check_input;
-  CLI::App* check = app.add_subcommand("check", "Check a scene script and print its diagnostics; writes nothing");
+  CLI::App* check =
+      app.add_subcommand("check", "Check a scene script and print its diagnostics; writes nothing");
   check->add_option("FILE", check_input, "scene script")->required();
 
   std::vector<std::string> fmt_inputs;
@@ -143,13 +156,15 @@ int run(int argc, char** argv) {
   format->add_flag("--check", fmt_check, "print nothing; exit 1 if a file is not formatted");
 
   std::string export_input, export_output;
-  CLI::App* exporter = app.add_subcommand("export", "Export a scene script or a .glb to OBJ, Collada, STL or PLY");
+  CLI::App* exporter =
+      app.add_subcommand("export", "Export a scene script or a .glb to OBJ, Collada, STL or PLY");
   exporter->add_option("FILE", export_input, "scene script or .glb")->required();
   exporter->add_option("-o,--output", export_output, "output .obj, .dae, .stl or .ply")->required();
 
   bool kinds_markdown = false;
   CLI::App* kinds = app.add_subcommand("kinds", "List the element kinds and their parameters");
-  kinds->add_flag("--markdown", kinds_markdown, "print the parameter tables of docs/scene-language.md");
+  kinds->add_flag("--markdown", kinds_markdown,
+                  "print the parameter tables of docs/scene-language.md");
 
   try {
     app.parse(argc, argv);
@@ -165,8 +180,8 @@ int run(int argc, char** argv) {
       if (!storey::cli::read_config(config_file, &config, diagnostics)) return report(diagnostics);
     }
     if (layout_option->count() > 0) {  // the command line wins over the file
-      config.compile.layout =
-          layout_name == "merged" ? storey::script::GltfLayout::kMerged : storey::script::GltfLayout::kElements;
+      config.compile.layout = layout_name == "merged" ? storey::script::GltfLayout::kMerged
+                                                      : storey::script::GltfLayout::kElements;
     }
     if (print_config) {
       std::fputs(storey::cli::print_config(config).c_str(), stdout);
@@ -188,7 +203,8 @@ int run(int argc, char** argv) {
       storey::ProgressBar bar("storey compile", storey::ProgressBar::terminal_attached());
       storey::script::LoadOptions load = config.load;
       load.progress = [&](double f) { bar.update("reading", f); };
-      std::optional<storey::script::Scene> scene = storey::script::load_scene(compile_input, load, diagnostics);
+      std::optional<storey::script::Scene> scene =
+          storey::script::load_scene(compile_input, load, diagnostics);
       if (scene) {
         storey::script::CompileOptions options = config.compile;
         options.progress = [&](double f) { bar.update("building", f); };
@@ -204,7 +220,8 @@ int run(int argc, char** argv) {
   if (*check) {
     storey::DiagnosticList diagnostics;
     storey::script::LoadOptions load;
-    std::optional<storey::script::Scene> scene = storey::script::load_scene(check_input, load, diagnostics);
+    std::optional<storey::script::Scene> scene =
+        storey::script::load_scene(check_input, load, diagnostics);
     if (scene) {
       storey::script::CompileOptions options;
       storey::script::compile_scene(*scene, options, diagnostics);  // finds unreadable files too
@@ -221,7 +238,8 @@ int run(int argc, char** argv) {
         continue;
       }
       storey::DiagnosticList diagnostics;
-      std::optional<std::string> formatted = storey::script::format_script(*source, input, diagnostics);
+      std::optional<std::string> formatted =
+          storey::script::format_script(*source, input, diagnostics);
       if (!formatted) {
         status = report(diagnostics);
         continue;
@@ -246,12 +264,15 @@ int run(int argc, char** argv) {
     const std::string input_ext = std::filesystem::path(export_input).extension().string();
     if (input_ext == ".glb" || input_ext == ".gltf") {
       std::string error;
-      if (!std::filesystem::exists(export_input)) return fail(export_input, "cannot open: no such file");
-      if (!storey::script::export_gltf_file(export_input, export_output, &error)) return fail(export_output, error);
+      if (!std::filesystem::exists(export_input))
+        return fail(export_input, "cannot open: no such file");
+      if (!storey::script::export_gltf_file(export_input, export_output, &error))
+        return fail(export_output, error);
       return 0;
     } else {
       storey::DiagnosticList diagnostics;
-      std::optional<std::string> compiled = compile_to_glb(export_input, storey::script::GltfLayout::kElements, diagnostics);
+      std::optional<std::string> compiled =
+          compile_to_glb(export_input, storey::script::GltfLayout::kElements, diagnostics);
       if (!compiled) return report(diagnostics);
       glb = std::move(*compiled);
     }

@@ -5,7 +5,7 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 
 packages=(
-  build-essential cmake ccache pkg-config clang libclang-rt-14-dev
+  build-essential cmake ccache pkg-config clang clang-format libclang-rt-14-dev
   libeigen3-dev libassimp-dev libtinygltf-dev libstb-dev libglm-dev libglu1-mesa-dev libegl-dev
   libcli11-dev libspdlog-dev libfmt-dev libyaml-cpp-dev nlohmann-json3-dev libgtest-dev
 )

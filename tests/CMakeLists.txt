@@ -65,3 +65,15 @@ if(NOT STOREY_SANITIZE AND NOT STOREY_FUZZ)
       -DWORK=${CMAKE_CURRENT_BINARY_DIR}/package -P ${CMAKE_CURRENT_SOURCE_DIR}/package_test.cmake)
   set_tests_properties(cmake_package PROPERTIES TIMEOUT 300)
 endif()
+
+# Every C++ file is in the layout of .clang-format.
+find_program(STOREY_CLANG_FORMAT clang-format)
+if(STOREY_CLANG_FORMAT)
+  file(GLOB_RECURSE storey_sources CONFIGURE_DEPENDS
+    ${PROJECT_SOURCE_DIR}/core/*.cpp ${PROJECT_SOURCE_DIR}/core/*.hpp
+    ${PROJECT_SOURCE_DIR}/script/*.cpp ${PROJECT_SOURCE_DIR}/script/*.hpp
+    ${PROJECT_SOURCE_DIR}/cli/*.cpp ${PROJECT_SOURCE_DIR}/cli/*.hpp
+    ${PROJECT_SOURCE_DIR}/tests/*.cpp ${PROJECT_SOURCE_DIR}/tests/*.hpp
+    ${PROJECT_SOURCE_DIR}/bench/*.cpp)
+  add_test(NAME clang_format COMMAND ${STOREY_CLANG_FORMAT} --dry-run --Werror ${storey_sources})
+endif()

@@ -8,13 +8,16 @@
 
 namespace storey {
 
-ProgressBar::ProgressBar(std::string label, bool enabled) : label_(std::move(label)), enabled_(enabled) {}
+ProgressBar::ProgressBar(std::string label, bool enabled)
+    : label_(std::move(label)), enabled_(enabled) {}
 
 ProgressBar::~ProgressBar() {
   if (drawn_) std::fprintf(stderr, "\r\033[K");
 }
 
-bool ProgressBar::terminal_attached() { return ::isatty(STDERR_FILENO) == 1 && std::getenv("CI") == nullptr; }
+bool ProgressBar::terminal_attached() {
+  return ::isatty(STDERR_FILENO) == 1 && std::getenv("CI") == nullptr;
+}
 
 void ProgressBar::update(const std::string& stage, double fraction) {
   if (!enabled_) return;

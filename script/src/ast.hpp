@@ -52,22 +52,22 @@ struct Statement {
   enum class Kind { kInclude, kLet, kAdd, kRemove, kSet, kNavigate, kFor };
   Kind kind = Kind::kAdd;
   Position at;
-  std::string keyword;   // as written: "set" or "change"
-  std::string subject;   // element kind (add), navigate form (view, path, start)
+  std::string keyword;  // as written: "set" or "change"
+  std::string subject;  // element kind (add), navigate form (view, path, start)
   Position subject_at;
   std::vector<IdTemplate> ids;
   std::vector<Param> params;
-  std::string name;      // let: constant name; for: loop variable
+  std::string name;  // let: constant name; for: loop variable
   Position name_at;
-  ExprPtr value;         // let
+  ExprPtr value;                               // let
   ExprPtr range_begin, range_end, range_step;  // for
-  std::string path;      // include
+  std::string path;                            // include
   std::vector<Statement> body;                 // for
   // Layout kept for `storey fmt`: comment lines before the statement, an empty string for a
   // blank line (runs of blank lines are one).
   std::vector<std::string> comments_before;
   std::string trailing_comment;
-  std::string end_comment;  // for: the comment after "end"
+  std::string end_comment;                       // for: the comment after "end"
   std::vector<std::string> comments_before_end;  // for: lines before "end"
 };
 

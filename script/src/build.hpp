@@ -18,7 +18,7 @@ namespace storey::script::detail {
 
 struct ElementGeometry {
   const Element* element = nullptr;
-  std::string level;                                    // parent level id
+  std::string level;                                      // parent level id
   Eigen::Vector3d translation = Eigen::Vector3d::Zero();  // in the level's frame (z up)
   Eigen::Quaterniond rotation = Eigen::Quaterniond::Identity();
   Eigen::Vector3d scale = Eigen::Vector3d::Ones();
@@ -46,7 +46,7 @@ struct MaterialDefinition {
 };
 
 struct BuiltScene {
-  std::vector<ElementGeometry> geometries;  // elements with meshes, in scene order
+  std::vector<ElementGeometry> geometries;              // elements with meshes, in scene order
   std::map<std::string, MaterialDefinition> materials;  // every material a primitive names
 };
 

@@ -13,9 +13,9 @@ struct Function {
   int arity;
 };
 constexpr Function kFunctions[] = {
-    {"sin", 1},  {"cos", 1},   {"tan", 1},   {"asin", 1},  {"acos", 1}, {"atan", 1},
+    {"sin", 1},   {"cos", 1},  {"tan", 1},   {"asin", 1},  {"acos", 1}, {"atan", 1},
     {"atan2", 2}, {"sqrt", 1}, {"abs", 1},   {"floor", 1}, {"ceil", 1}, {"round", 1},
-    {"min", -1}, {"max", -1},  {"hypot", 2}, {"len", 1},   {"rgb", 3},
+    {"min", -1},  {"max", -1}, {"hypot", 2}, {"len", 1},   {"rgb", 3},
 };
 
 std::vector<std::string> kind_names() {
@@ -39,7 +39,8 @@ std::string did_you_mean(const std::string& word, const std::vector<std::string>
 
 class Checker {
  public:
-  Checker(const std::string& path, DiagnosticList& diagnostics) : path_(path), diagnostics_(diagnostics) {}
+  Checker(const std::string& path, DiagnosticList& diagnostics)
+      : path_(path), diagnostics_(diagnostics) {}
 
   CheckResult run(const std::vector<Statement>& statements) {
     for (const Statement& s : statements) check_statement(s);
@@ -116,10 +117,9 @@ class Checker {
       case Statement::Kind::kAdd: {
         const KindSpec* kind = find_kind(s.subject);
         if (kind == nullptr || kind->category == "navigation") {
-          std::string hint = kind != nullptr
-                                 ? fmt::format(" ('{}' is written 'navigate {} ...')", s.subject,
-                                               s.subject)
-                                 : did_you_mean(s.subject, kind_names());
+          std::string hint = kind != nullptr ? fmt::format(" ('{}' is written 'navigate {} ...')",
+                                                           s.subject, s.subject)
+                                             : did_you_mean(s.subject, kind_names());
           error(s.subject_at, fmt::format("unknown element kind '{}'{}", s.subject, hint));
           result_.rejected.insert(&s);
           for (const Param& p : s.params) check_expr(*p.value);
@@ -141,8 +141,8 @@ class Checker {
           }
         }
         if (s.params.empty()) {
-          error(s.ids.front().at, fmt::format("'{}' needs at least one parameter (name=value)",
-                                              s.keyword));
+          error(s.ids.front().at,
+                fmt::format("'{}' needs at least one parameter (name=value)", s.keyword));
         }
         return;
       }
@@ -188,7 +188,8 @@ CheckResult check(const File& file, DiagnosticList& diagnostics) {
   return Checker(file.path, diagnostics).run(file.statements);
 }
 
-CheckResult check(const Statement& statement, const std::string& path, DiagnosticList& diagnostics) {
+CheckResult check(const Statement& statement, const std::string& path,
+                  DiagnosticList& diagnostics) {
   return Checker(path, diagnostics).run(statement);
 }
 

@@ -1,11 +1,11 @@
 // The element library: each element kind turned into triangle meshes in its own frame, and the
 // materials they use resolved into definitions with their texture images.
-#include <assimp/Importer.hpp>
 #include <assimp/material.h>
 #include <assimp/postprocess.h>
 #include <assimp/scene.h>
 #include <fmt/format.h>
 #include <stb/stb_image.h>
+#include <assimp/Importer.hpp>
 
 #include <algorithm>
 #include <cmath>
@@ -34,7 +34,8 @@ Eigen::Quaterniond yaw_rotation(double yaw) {
 }
 
 void flip(Primitive& p) {
-  for (std::size_t i = 0; i + 2 < p.indices.size(); i += 3) std::swap(p.indices[i + 1], p.indices[i + 2]);
+  for (std::size_t i = 0; i + 2 < p.indices.size(); i += 3)
+    std::swap(p.indices[i + 1], p.indices[i + 2]);
   for (float& n : p.normals) n = -n;
 }
 
@@ -54,8 +55,9 @@ void wall_mesh(MeshBuilder& mb, const std::string& m, double length, double thic
     xs.push_back(o.u1);
   }
   std::sort(xs.begin(), xs.end());
-  xs.erase(std::unique(xs.begin(), xs.end(), [](double a, double b) { return std::fabs(a - b) < 1e-9; }),
-           xs.end());
+  xs.erase(
+      std::unique(xs.begin(), xs.end(), [](double a, double b) { return std::fabs(a - b) < 1e-9; }),
+      xs.end());
   // Solid vertical intervals of each slab between consecutive breakpoints.
   auto solid = [&](double xa, double xb) {
     std::vector<std::pair<double, double>> cuts;
@@ -80,7 +82,8 @@ void wall_mesh(MeshBuilder& mb, const std::string& m, double length, double thic
       mb.quad(m, {xa, y1, za}, {xb, y1, za}, {xb, y1, zb}, {xa, y1, zb}, Vector3d::UnitY());
     }
     if (!parts.empty() && parts.back().second >= height - 1e-9) {
-      mb.quad(m, {xa, y0, height}, {xb, y0, height}, {xb, y1, height}, {xa, y1, height}, Vector3d::UnitZ());
+      mb.quad(m, {xa, y0, height}, {xb, y0, height}, {xb, y1, height}, {xa, y1, height},
+              Vector3d::UnitZ());
     }
     if (!parts.empty() && parts.front().first <= 1e-9) {
       mb.quad(m, {xa, y0, 0}, {xb, y0, 0}, {xb, y1, 0}, {xa, y1, 0}, -Vector3d::UnitZ());
@@ -92,22 +95,27 @@ void wall_mesh(MeshBuilder& mb, const std::string& m, double length, double thic
     }
     if (i + 2 == xs.size()) {
       for (const auto& [za, zb] : parts) {
-        mb.quad(m, {length, y0, za}, {length, y1, za}, {length, y1, zb}, {length, y0, zb}, Vector3d::UnitX());
+        mb.quad(m, {length, y0, za}, {length, y1, za}, {length, y1, zb}, {length, y0, zb},
+                Vector3d::UnitX());
       }
     }
   }
   for (const Opening& o : openings) {
     if (o.u0 > 1e-9) {
-      mb.quad(m, {o.u0, y0, o.v0}, {o.u0, y1, o.v0}, {o.u0, y1, o.v1}, {o.u0, y0, o.v1}, Vector3d::UnitX());
+      mb.quad(m, {o.u0, y0, o.v0}, {o.u0, y1, o.v0}, {o.u0, y1, o.v1}, {o.u0, y0, o.v1},
+              Vector3d::UnitX());
     }
     if (o.u1 < length - 1e-9) {
-      mb.quad(m, {o.u1, y0, o.v0}, {o.u1, y1, o.v0}, {o.u1, y1, o.v1}, {o.u1, y0, o.v1}, -Vector3d::UnitX());
+      mb.quad(m, {o.u1, y0, o.v0}, {o.u1, y1, o.v0}, {o.u1, y1, o.v1}, {o.u1, y0, o.v1},
+              -Vector3d::UnitX());
     }
     if (o.v1 < height - 1e-9) {
-      mb.quad(m, {o.u0, y0, o.v1}, {o.u1, y0, o.v1}, {o.u1, y1, o.v1}, {o.u0, y1, o.v1}, -Vector3d::UnitZ());
+      mb.quad(m, {o.u0, y0, o.v1}, {o.u1, y0, o.v1}, {o.u1, y1, o.v1}, {o.u0, y1, o.v1},
+              -Vector3d::UnitZ());
     }
     if (o.v0 > 1e-9) {
-      mb.quad(m, {o.u0, y0, o.v0}, {o.u1, y0, o.v0}, {o.u1, y1, o.v0}, {o.u0, y1, o.v0}, Vector3d::UnitZ());
+      mb.quad(m, {o.u0, y0, o.v0}, {o.u1, y0, o.v0}, {o.u1, y1, o.v0}, {o.u0, y1, o.v0},
+              Vector3d::UnitZ());
     }
   }
 }
@@ -132,7 +140,8 @@ class SceneBuilder {
     const std::size_t total = scene_.elements().size();
     std::size_t done = 0;
     for (const Element& e : scene_.elements()) {
-      if (progress_ && ++done % 1024 == 0) progress_(static_cast<double>(done) / static_cast<double>(total));
+      if (progress_ && ++done % 1024 == 0)
+        progress_(static_cast<double>(done) / static_cast<double>(total));
       ElementGeometry g;
       g.element = &e;
       g.level = level_of(scene_, e);
@@ -178,12 +187,14 @@ class SceneBuilder {
   // What an element's mesh depends on, for kinds whose pose is all in at, yaw and base; empty
   // for the others (walls with their openings, slabs, doors, windows, models).
   static std::string shape_key(const Element& e) {
-    static const std::unordered_set<std::string> kPlaced = {"box",   "column", "desk",    "table", "chair",
-                                                            "cabinet", "shelf", "stairs", "ramp", "step"};
+    static const std::unordered_set<std::string> kPlaced = {
+        "box", "column", "desk", "table", "chair", "cabinet", "shelf", "stairs", "ramp", "step"};
     if (!kPlaced.contains(e.kind())) return "";
     std::string key = e.kind();
     for (const ParamSpec& p : e.spec().params) {
-      if (p.name == "at" || p.name == "yaw" || p.name == "base" || p.name == "level" || p.name == "to") continue;
+      if (p.name == "at" || p.name == "yaw" || p.name == "base" || p.name == "level" ||
+          p.name == "to")
+        continue;
       if (const Value* v = e.value(p.name)) key += "|" + v->to_source();
     }
     return key;
@@ -214,8 +225,8 @@ class SceneBuilder {
   static bool same(const std::vector<Primitive>& a, const std::vector<Primitive>& b) {
     if (a.size() != b.size()) return false;
     for (std::size_t i = 0; i < a.size(); ++i) {
-      if (a[i].material != b[i].material || a[i].positions != b[i].positions || a[i].normals != b[i].normals ||
-          a[i].uvs != b[i].uvs || a[i].indices != b[i].indices) {
+      if (a[i].material != b[i].material || a[i].positions != b[i].positions ||
+          a[i].normals != b[i].normals || a[i].uvs != b[i].uvs || a[i].indices != b[i].indices) {
         return false;
       }
     }
@@ -313,8 +324,9 @@ class SceneBuilder {
     }
     const std::string m = material(e);
     if (!mb.prism(m, rings, z0, z1)) {
-      diagnostics_.error(e.location_of("points"),
-                         fmt::format("{} '{}': its outline and holes cannot be triangulated", e.kind(), e.id()));
+      diagnostics_.error(
+          e.location_of("points"),
+          fmt::format("{} '{}': its outline and holes cannot be triangulated", e.kind(), e.id()));
       return false;
     }
     if (e.kind() == "ceiling" && thickness <= 0) flip(mb.primitive(m));  // a plane facing down
@@ -342,7 +354,8 @@ class SceneBuilder {
     // A handle on both faces, at the usual height.
     const double hy = 1.0 - bottom;
     if (hy > 0.1 && hy < number(e, "height") - bottom) {
-      mb.box("metal", {width - 0.1, -t / 2 - 0.05, hy - 0.01}, {width - 0.06, t / 2 + 0.05, hy + 0.01});
+      mb.box("metal", {width - 0.1, -t / 2 - 0.05, hy - 0.01},
+             {width - 0.06, t / 2 + 0.05, hy + 0.01});
     }
     return true;
   }
@@ -436,7 +449,8 @@ class SceneBuilder {
     g.scale = point3(e, "scale");
     const Value* override_material = e.value("material");
     for (const Primitive& p : model.primitives) {
-      Primitive& target = mb.primitive(override_material != nullptr ? override_material->text : p.material);
+      Primitive& target =
+          mb.primitive(override_material != nullptr ? override_material->text : p.material);
       const auto base = static_cast<std::uint32_t>(target.vertex_count());
       target.positions.insert(target.positions.end(), p.positions.begin(), p.positions.end());
       target.normals.insert(target.normals.end(), p.normals.begin(), p.normals.end());
@@ -453,8 +467,9 @@ class SceneBuilder {
         file, aiProcess_Triangulate | aiProcess_GenSmoothNormals | aiProcess_PreTransformVertices |
                   aiProcess_SortByPType | aiProcess_ValidateDataStructure);
     if (ai == nullptr || ai->mRootNode == nullptr) {
-      diagnostics_.error(e.location_of("file"), fmt::format("model '{}': cannot read '{}': {}", e.id(), file,
-                                                            importer.GetErrorString()));
+      diagnostics_.error(
+          e.location_of("file"),
+          fmt::format("model '{}': cannot read '{}': {}", e.id(), file, importer.GetErrorString()));
       return model;
     }
     for (unsigned mi = 0; mi < ai->mNumMaterials; ++mi) {
@@ -474,10 +489,13 @@ class SceneBuilder {
       model.materials.push_back(def);
     }
     std::vector<Primitive> by_material(ai->mNumMaterials);
-    for (unsigned mi = 0; mi < ai->mNumMaterials; ++mi) by_material[mi].material = model.materials[mi].id;
+    for (unsigned mi = 0; mi < ai->mNumMaterials; ++mi)
+      by_material[mi].material = model.materials[mi].id;
     for (unsigned i = 0; i < ai->mNumMeshes; ++i) {
       const aiMesh* mesh = ai->mMeshes[i];
-      if (!(mesh->mPrimitiveTypes & aiPrimitiveType_TRIANGLE) || mesh->mMaterialIndex >= by_material.size()) continue;
+      if (!(mesh->mPrimitiveTypes & aiPrimitiveType_TRIANGLE) ||
+          mesh->mMaterialIndex >= by_material.size())
+        continue;
       Primitive& p = by_material[mesh->mMaterialIndex];
       const auto base = static_cast<std::uint32_t>(p.vertex_count());
       for (unsigned v = 0; v < mesh->mNumVertices; ++v) {
@@ -488,7 +506,8 @@ class SceneBuilder {
         Vector3d nrm = y_up ? Vector3d(n.x, -n.z, n.y) : Vector3d(n.x, n.y, n.z);
         if (nrm.norm() < 1e-9) nrm = Vector3d::UnitZ();
         Vector2d uv = Vector2d::Zero();
-        if (mesh->HasTextureCoords(0)) uv = {mesh->mTextureCoords[0][v].x, 1.0 - mesh->mTextureCoords[0][v].y};
+        if (mesh->HasTextureCoords(0))
+          uv = {mesh->mTextureCoords[0][v].x, 1.0 - mesh->mTextureCoords[0][v].y};
         p.add_vertex(pos, nrm.normalized(), uv);
       }
       for (unsigned f = 0; f < mesh->mNumFaces; ++f) {
@@ -501,7 +520,8 @@ class SceneBuilder {
       if (!p.indices.empty()) model.primitives.push_back(std::move(p));
     }
     if (model.primitives.empty()) {
-      diagnostics_.error(e.location_of("file"), fmt::format("model '{}': '{}' has no triangles", e.id(), file));
+      diagnostics_.error(e.location_of("file"),
+                         fmt::format("model '{}': '{}' has no triangles", e.id(), file));
       return model;
     }
     for (const MaterialDefinition& def : model.materials) model_materials_[def.id] = def;
@@ -510,9 +530,12 @@ class SceneBuilder {
   }
 
   // ---- materials ----------------------------------------------------------------------------
-  static Eigen::Vector3d rgb(const Value& v) { return {v.items[0].number, v.items[1].number, v.items[2].number}; }
+  static Eigen::Vector3d rgb(const Value& v) {
+    return {v.items[0].number, v.items[1].number, v.items[2].number};
+  }
 
-  static MaterialDefinition builtin(const std::string& id, std::string* pattern, Eigen::Vector3d* srgb) {
+  static MaterialDefinition builtin(const std::string& id, std::string* pattern,
+                                    Eigen::Vector3d* srgb) {
     MaterialDefinition def;
     def.id = id;
     struct Builtin {
@@ -550,7 +573,8 @@ class SceneBuilder {
     if (out_.materials.contains(id)) return true;
     if (auto m = model_materials_.find(id); m != model_materials_.end()) {
       MaterialDefinition def = m->second;
-      def.color = {srgb_to_linear(def.color.x()), srgb_to_linear(def.color.y()), srgb_to_linear(def.color.z()), def.color.w()};
+      def.color = {srgb_to_linear(def.color.x()), srgb_to_linear(def.color.y()),
+                   srgb_to_linear(def.color.z()), def.color.w()};
       out_.materials[id] = def;
       return true;
     }
@@ -598,21 +622,27 @@ class SceneBuilder {
       std::optional<std::string> bytes = read_file(texture, &why);
       int w = 0, h = 0, channels = 0;
       if (!bytes) {
-        diagnostics_.error(element->location_of("texture"), fmt::format("material '{}': cannot read texture '{}': {}", id, texture, why));
+        diagnostics_.error(
+            element->location_of("texture"),
+            fmt::format("material '{}': cannot read texture '{}': {}", id, texture, why));
         return false;
       }
       const bool png = bytes->size() > 8 && bytes->compare(0, 8, "\x89PNG\r\n\x1a\n") == 0;
       const bool jpeg = bytes->size() > 3 && static_cast<unsigned char>((*bytes)[0]) == 0xFF &&
                         static_cast<unsigned char>((*bytes)[1]) == 0xD8;
       if ((!png && !jpeg) ||
-          stbi_info_from_memory(reinterpret_cast<const stbi_uc*>(bytes->data()), static_cast<int>(bytes->size()), &w, &h, &channels) == 0) {
-        diagnostics_.error(element->location_of("texture"), fmt::format("material '{}': texture '{}' is not a PNG or JPEG image", id, texture));
+          stbi_info_from_memory(reinterpret_cast<const stbi_uc*>(bytes->data()),
+                                static_cast<int>(bytes->size()), &w, &h, &channels) == 0) {
+        diagnostics_.error(
+            element->location_of("texture"),
+            fmt::format("material '{}': texture '{}' is not a PNG or JPEG image", id, texture));
         return false;
       }
       def.image = std::move(*bytes);
       def.image_mime = png ? "image/png" : "image/jpeg";
       if (!color_given) srgb = {1.0, 1.0, 1.0};
-      def.color.head<3>() = Eigen::Vector3d(srgb_to_linear(srgb.x()), srgb_to_linear(srgb.y()), srgb_to_linear(srgb.z()));
+      def.color.head<3>() = Eigen::Vector3d(srgb_to_linear(srgb.x()), srgb_to_linear(srgb.y()),
+                                            srgb_to_linear(srgb.z()));
     } else if (pattern != "none") {
       // The pattern carries the colour; the factor stays white.
       def.image = synthesize_texture(pattern, srgb, seed);
@@ -621,7 +651,8 @@ class SceneBuilder {
       def.seed = seed;
       def.color.head<3>() = Eigen::Vector3d::Ones();
     } else {
-      def.color.head<3>() = Eigen::Vector3d(srgb_to_linear(srgb.x()), srgb_to_linear(srgb.y()), srgb_to_linear(srgb.z()));
+      def.color.head<3>() = Eigen::Vector3d(srgb_to_linear(srgb.x()), srgb_to_linear(srgb.y()),
+                                            srgb_to_linear(srgb.z()));
     }
     out_.materials[id] = std::move(def);
     return true;
@@ -636,7 +667,8 @@ class SceneBuilder {
   std::map<std::string, MaterialDefinition> model_materials_;
   std::map<std::string, std::string> model_names_;  // file as written -> resolved path
   std::uint64_t triangles_ = 0;
-  std::unordered_map<std::uint64_t, std::vector<std::shared_ptr<const std::vector<Primitive>>>> meshes_;
+  std::unordered_map<std::uint64_t, std::vector<std::shared_ptr<const std::vector<Primitive>>>>
+      meshes_;
   std::unordered_map<std::string, std::shared_ptr<const std::vector<Primitive>>> shapes_;
 };
 

@@ -2,11 +2,11 @@
 // blob, write the blob atomically).
 #include "storey/script/export.hpp"
 
-#include <assimp/Exporter.hpp>
-#include <assimp/Importer.hpp>
 #include <assimp/postprocess.h>
 #include <assimp/scene.h>
 #include <fmt/format.h>
+#include <assimp/Exporter.hpp>
+#include <assimp/Importer.hpp>
 
 #include <cstdlib>
 #include <memory>
@@ -20,7 +20,8 @@ struct Format {
   const char* extension;
   const char* assimp_id;
 };
-constexpr Format kFormats[] = {{".obj", "obj"}, {".dae", "collada"}, {".stl", "stlb"}, {".ply", "plyb"}};
+constexpr Format kFormats[] = {
+    {".obj", "obj"}, {".dae", "collada"}, {".stl", "stlb"}, {".ply", "plyb"}};
 
 void strip_metadata(aiNode* node) {
   delete node->mMetaData;
@@ -58,7 +59,9 @@ bool write_textures(aiScene* scene, const std::filesystem::path& path, std::stri
     aiMaterial* material = scene->mMaterials[m];
     for (aiTextureType type : {aiTextureType_DIFFUSE, aiTextureType_BASE_COLOR}) {
       aiString file;
-      if (material->GetTexture(type, 0, &file) != AI_SUCCESS || file.length < 2 || file.data[0] != '*') continue;
+      if (material->GetTexture(type, 0, &file) != AI_SUCCESS || file.length < 2 ||
+          file.data[0] != '*')
+        continue;
       const unsigned index = static_cast<unsigned>(std::atoi(file.data + 1));
       if (index >= names.size() || names[index].empty()) continue;
       const aiString replacement(names[index]);
@@ -82,8 +85,8 @@ const Format* format_of(const std::filesystem::path& path, std::string* error) {
   return nullptr;
 }
 
-bool export_scene(Assimp::Importer& importer, const Format& format, const std::filesystem::path& path,
-                  std::string* error) {
+bool export_scene(Assimp::Importer& importer, const Format& format,
+                  const std::filesystem::path& path, std::string* error) {
   // The node metadata (glTF extras, nested objects) is dropped: assimp 5.2 cannot copy nested
   // metadata when it exports, and none of these formats has a place for it.
   std::unique_ptr<aiScene> scene(importer.GetOrphanedScene());
@@ -103,10 +106,12 @@ bool export_scene(Assimp::Importer& importer, const Format& format, const std::f
     std::filesystem::path side = path;
     side.replace_extension("." + name);
     const std::string placeholder = "$blobfile." + name;
-    for (std::size_t at = main.find(placeholder); at != std::string::npos; at = main.find(placeholder, at)) {
+    for (std::size_t at = main.find(placeholder); at != std::string::npos;
+         at = main.find(placeholder, at)) {
       main.replace(at, placeholder.size(), side.filename().string());
     }
-    if (!write_file_atomically(side, std::string_view(static_cast<const char*>(extra->data), extra->size), error)) {
+    if (!write_file_atomically(
+            side, std::string_view(static_cast<const char*>(extra->data), extra->size), error)) {
       return false;
     }
   }
@@ -119,14 +124,16 @@ bool export_mesh(const std::string& glb, const std::filesystem::path& path, std:
   const Format* format = format_of(path, error);
   if (format == nullptr) return false;
   Assimp::Importer importer;
-  if (importer.ReadFileFromMemory(glb.data(), glb.size(), aiProcess_ValidateDataStructure, "glb") == nullptr) {
+  if (importer.ReadFileFromMemory(glb.data(), glb.size(), aiProcess_ValidateDataStructure, "glb") ==
+      nullptr) {
     *error = fmt::format("cannot read the glTF: {}", importer.GetErrorString());
     return false;
   }
   return export_scene(importer, *format, path, error);
 }
 
-bool export_gltf_file(const std::filesystem::path& input, const std::filesystem::path& path, std::string* error) {
+bool export_gltf_file(const std::filesystem::path& input, const std::filesystem::path& path,
+                      std::string* error) {
   const Format* format = format_of(path, error);
   if (format == nullptr) return false;
   Assimp::Importer importer;

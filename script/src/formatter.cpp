@@ -52,10 +52,14 @@ std::string id_text(const IdTemplate& id) {
 
 const char* op_text(TokenKind op) {
   switch (op) {
-    case TokenKind::kPlusEqual: return "+=";
-    case TokenKind::kMinusEqual: return "-=";
-    case TokenKind::kStarEqual: return "*=";
-    default: return "=";
+    case TokenKind::kPlusEqual:
+      return "+=";
+    case TokenKind::kMinusEqual:
+      return "-=";
+    case TokenKind::kStarEqual:
+      return "*=";
+    default:
+      return "=";
   }
 }
 
@@ -78,7 +82,8 @@ class Printer {
   }
 
   // Comment lines; "" is a blank line, dropped at the start of the output and at the end.
-  void lines(const std::vector<std::string>& comments, const std::string& indent, bool before_statement = false) {
+  void lines(const std::vector<std::string>& comments, const std::string& indent,
+             bool before_statement = false) {
     for (std::size_t i = 0; i < comments.size(); ++i) {
       if (comments[i].empty()) {
         const bool last = i + 1 == comments.size();
@@ -94,7 +99,8 @@ class Printer {
     lines(s.comments_before, indent, /*before_statement=*/true);
     std::string line = indent + s.keyword;
     auto params = [&] {
-      for (const detail::Param& p : s.params) line += " " + p.name + op_text(p.op) + expr_text(*p.value);
+      for (const detail::Param& p : s.params)
+        line += " " + p.name + op_text(p.op) + expr_text(*p.value);
     };
     switch (s.kind) {
       case Statement::Kind::kAdd:
@@ -142,7 +148,8 @@ class Printer {
     if (s.kind == Statement::Kind::kFor) {
       block(s.body, depth + 1);
       lines(s.comments_before_end, indent + "  ");
-      out_ += indent + "end" + (s.end_comment.empty() ? "" : "  " + trim_right(s.end_comment)) + "\n";
+      out_ +=
+          indent + "end" + (s.end_comment.empty() ? "" : "  " + trim_right(s.end_comment)) + "\n";
     }
   }
 

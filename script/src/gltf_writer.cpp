@@ -48,11 +48,21 @@ void write_string(std::string& out, std::string_view text) {
   out += '"';
   for (const char c : text) {
     switch (c) {
-      case '"': out += "\\\""; break;
-      case '\\': out += "\\\\"; break;
-      case '\n': out += "\\n"; break;
-      case '\t': out += "\\t"; break;
-      case '\r': out += "\\r"; break;
+      case '"':
+        out += "\\\"";
+        break;
+      case '\\':
+        out += "\\\\";
+        break;
+      case '\n':
+        out += "\\n";
+        break;
+      case '\t':
+        out += "\\t";
+        break;
+      case '\r':
+        out += "\\r";
+        break;
       default:
         if (static_cast<unsigned char>(c) < 0x20) {
           out += fmt::format("\\u{:04x}", static_cast<int>(c));
@@ -98,7 +108,8 @@ void write_value(std::string& out, const Value& v) {
 
 // An element's extras {kind, id, level, params}, written as text (building them as
 // nlohmann::json trees first costs more than the rest of compiling); `more` adds keys.
-void write_element_extras(std::string& out, const Scene& scene, const Element& e, const Json& more) {
+void write_element_extras(std::string& out, const Scene& scene, const Element& e,
+                          const Json& more) {
   out += "{\"kind\":";
   write_string(out, e.kind());
   out += ",\"id\":";
@@ -191,7 +202,8 @@ class Encoder {
     if (!textures_.empty()) {
       doc["textures"] = std::move(textures_);
       doc["images"] = std::move(images_);
-      doc["samplers"] = Json::array({{{"magFilter", 9729}, {"minFilter", 9987}, {"wrapS", 10497}, {"wrapT", 10497}}});
+      doc["samplers"] = Json::array(
+          {{{"magFilter", 9729}, {"minFilter", 9987}, {"wrapS", 10497}, {"wrapT", 10497}}});
     }
     if (!cameras_.empty()) doc["cameras"] = std::move(cameras_);
     if (!animations_.empty()) doc["animations"] = std::move(animations_);
@@ -289,10 +301,14 @@ class Encoder {
     out.append(static_cast<const char*>(data), size);
   }
 
-  int accessor(BlockId block, std::size_t offset, int component, std::size_t count, const char* type,
-               const std::vector<double>& min = {}, const std::vector<double>& max = {}) {
-    Json a = {{"bufferView", static_cast<int>(block)}, {"byteOffset", offset}, {"componentType", component},
-              {"count", count}, {"type", type}};
+  int accessor(BlockId block, std::size_t offset, int component, std::size_t count,
+               const char* type, const std::vector<double>& min = {},
+               const std::vector<double>& max = {}) {
+    Json a = {{"bufferView", static_cast<int>(block)},
+              {"byteOffset", offset},
+              {"componentType", component},
+              {"count", count},
+              {"type", type}};
     if (!min.empty()) {
       a["min"] = min;
       a["max"] = max;
@@ -310,14 +326,16 @@ class Encoder {
                 {"roughnessFactor", def.roughness}};
     if (!def.image.empty()) {
       const int image = static_cast<int>(images_.size());
-      images_.push_back({{"name", id}, {"bufferView", image_view(def.image)}, {"mimeType", def.image_mime}});
+      images_.push_back(
+          {{"name", id}, {"bufferView", image_view(def.image)}, {"mimeType", def.image_mime}});
       textures_.push_back({{"sampler", 0}, {"source", image}});
       pbr["baseColorTexture"] = {{"index", static_cast<int>(textures_.size()) - 1}};
     }
     Json m = {{"name", id}, {"pbrMetallicRoughness", std::move(pbr)}};
     if (def.blend) m["alphaMode"] = "BLEND";
     if (def.double_sided) m["doubleSided"] = true;
-    m["extras"] = {{"kind", "material"}, {"id", id}, {"texture_size", {def.size.x(), def.size.y()}}};
+    m["extras"] = {
+        {"kind", "material"}, {"id", id}, {"texture_size", {def.size.x(), def.size.y()}}};
     if (!def.pattern.empty()) {
       m["extras"]["pattern"] = def.pattern;
       m["extras"]["seed"] = def.seed;
@@ -353,7 +371,8 @@ class Encoder {
       uvs[2 * i + 1] = static_cast<float>(p.uvs[2 * i + 1] / def.size.y());
     }
     Json attributes = Json::object();
-    attributes["POSITION"] = accessor(kPositions, blocks_[kPositions].bytes.size(), kFloat, n, "VEC3", lo, hi);
+    attributes["POSITION"] =
+        accessor(kPositions, blocks_[kPositions].bytes.size(), kFloat, n, "VEC3", lo, hi);
     append(blocks_[kPositions].bytes, positions.data(), positions.size() * sizeof(float));
     attributes["NORMAL"] = accessor(kNormals, blocks_[kNormals].bytes.size(), kFloat, n, "VEC3");
     append(blocks_[kNormals].bytes, normals.data(), normals.size() * sizeof(float));
@@ -372,7 +391,9 @@ class Encoder {
       indices = accessor(kIndices, ib.size(), kUnsignedInt, p.indices.size(), "SCALAR");
       append(ib, p.indices.data(), p.indices.size() * 4);
     }
-    return {{"attributes", std::move(attributes)}, {"indices", indices}, {"material", material_index(p.material)}};
+    return {{"attributes", std::move(attributes)},
+            {"indices", indices},
+            {"material", material_index(p.material)}};
   }
 
   // Elements sharing a mesh (see ElementGeometry::mesh) share its glTF mesh.
@@ -407,7 +428,8 @@ class Encoder {
     NodeRecord node;
     node.name = g.element->id();
     node.element = g.element;
-    if (!g.translation.isZero(0.0)) node.translation = {g.translation.x(), g.translation.y(), g.translation.z()};
+    if (!g.translation.isZero(0.0))
+      node.translation = {g.translation.x(), g.translation.y(), g.translation.z()};
     const Eigen::Quaterniond q = g.rotation.normalized();
     if (std::fabs(q.w()) < 1.0 - 1e-15) node.rotation = {q.x(), q.y(), q.z(), q.w()};
     if (!g.scale.isOnes(0.0)) node.scale = {g.scale.x(), g.scale.y(), g.scale.z()};
@@ -433,7 +455,8 @@ class Encoder {
     };
     std::vector<std::vector<Range>> ranges(built_.geometries.size());
     // Sizes first, so that the merged arrays are allocated once instead of grown.
-    std::unordered_map<std::string, std::map<std::string, std::pair<std::size_t, std::size_t>>> sizes;
+    std::unordered_map<std::string, std::map<std::string, std::pair<std::size_t, std::size_t>>>
+        sizes;
     for (const ElementGeometry& g : built_.geometries) {
       for (const Primitive& p : g.primitives()) {
         auto& [vertices, indices] = sizes[g.level][p.material];
@@ -455,7 +478,8 @@ class Encoder {
       const ElementGeometry& g = built_.geometries[gi];
       if (seen_levels.insert(g.level).second) levels.push_back(g.level);
       auto& by_material = merged[g.level];
-      Eigen::Affine3d t = Eigen::Translation3d(g.translation) * g.rotation * Eigen::Scaling(g.scale);
+      Eigen::Affine3d t =
+          Eigen::Translation3d(g.translation) * g.rotation * Eigen::Scaling(g.scale);
       const Eigen::Matrix3d normal_matrix = t.linear().inverse().transpose();
       for (const Primitive& p : g.primitives()) {
         Primitive& target = by_material[p.material];
@@ -466,8 +490,11 @@ class Encoder {
         const auto base = static_cast<std::uint32_t>(target.vertex_count());
         ranges[gi].push_back({p.material, target.indices.size(), p.indices.size()});
         for (std::size_t i = 0; i < p.vertex_count(); ++i) {
-          const Vector3d v = t * Vector3d(p.positions[3 * i], p.positions[3 * i + 1], p.positions[3 * i + 2]);
-          const Vector3d n = (normal_matrix * Vector3d(p.normals[3 * i], p.normals[3 * i + 1], p.normals[3 * i + 2])).normalized();
+          const Vector3d v =
+              t * Vector3d(p.positions[3 * i], p.positions[3 * i + 1], p.positions[3 * i + 2]);
+          const Vector3d n = (normal_matrix * Vector3d(p.normals[3 * i], p.normals[3 * i + 1],
+                                                       p.normals[3 * i + 2]))
+                                 .normalized();
           // UVs stay in the element's own frame, so textures keep their placement.
           target.add_vertex(v, n, {p.uvs[2 * i], p.uvs[2 * i + 1]});
         }
@@ -488,7 +515,8 @@ class Encoder {
     std::unordered_map<std::string, int> mesh_of_level;
     for (const std::string& level : levels) {
       Json prims = Json::array();
-      for (const std::string& m : material_order[level]) prims.push_back(primitive_json(merged[level][m]));
+      for (const std::string& m : material_order[level])
+        prims.push_back(primitive_json(merged[level][m]));
       meshes_.push_back({{"name", level + ".merged"}, {"primitives", std::move(prims)}});
       mesh_of_level[level] = static_cast<int>(meshes_.size()) - 1;
       NodeRecord node;
@@ -503,9 +531,12 @@ class Encoder {
       Json r = Json::array();
       for (const Range& range : ranges[gi]) {
         const auto& order = material_order[g.level];
-        const auto primitive = std::find(order.begin(), order.end(), range.material) - order.begin();
-        r.push_back({{"mesh", mesh_of_level[g.level]}, {"primitive", primitive},
-                     {"first_index", range.first}, {"index_count", range.count}});
+        const auto primitive =
+            std::find(order.begin(), order.end(), range.material) - order.begin();
+        r.push_back({{"mesh", mesh_of_level[g.level]},
+                     {"primitive", primitive},
+                     {"first_index", range.first},
+                     {"index_count", range.count}});
       }
       node.extras = {{"merged_ranges", std::move(r)}};
       add_node(std::move(node), level_nodes_.at(g.level));
@@ -516,9 +547,11 @@ class Encoder {
     for (const Element& e : scene_.elements()) {
       if (e.kind() != "view" && e.kind() != "path") continue;
       const std::vector<CameraKey> keys = camera_keys(scene_, e);
-      cameras_.push_back({{"name", e.id()},
-                          {"type", "perspective"},
-                          {"perspective", {{"yfov", detail::number(e, "fov")}, {"znear", 0.05}, {"zfar", 1000.0}}}});
+      cameras_.push_back(
+          {{"name", e.id()},
+           {"type", "perspective"},
+           {"perspective",
+            {{"yfov", detail::number(e, "fov")}, {"znear", 0.05}, {"zfar", 1000.0}}}});
       NodeRecord node;
       node.name = e.id();
       node.camera = static_cast<int>(cameras_.size()) - 1;
@@ -530,7 +563,8 @@ class Encoder {
       Json extras = Json::object();
       if (e.kind() == "path") {
         extras["duration"] = tidy(keys.back().time);
-        extras["frames"] = static_cast<long long>(std::floor(keys.back().time * detail::number(e, "fps"))) + 1;
+        extras["frames"] =
+            static_cast<long long>(std::floor(keys.back().time * detail::number(e, "fps"))) + 1;
       }
       if (scene_.start() == e.id()) extras["start"] = true;
       node.extras = std::move(extras);
@@ -545,12 +579,16 @@ class Encoder {
     std::vector<float> times, translations, rotations;
     for (const CameraKey& k : keys) {
       times.push_back(static_cast<float>(k.time));
-      translations.insert(translations.end(), {static_cast<float>(k.position.x()), static_cast<float>(k.position.y()),
-                                               static_cast<float>(k.position.z())});
-      rotations.insert(rotations.end(), {static_cast<float>(k.orientation.x()), static_cast<float>(k.orientation.y()),
-                                         static_cast<float>(k.orientation.z()), static_cast<float>(k.orientation.w())});
+      translations.insert(translations.end(),
+                          {static_cast<float>(k.position.x()), static_cast<float>(k.position.y()),
+                           static_cast<float>(k.position.z())});
+      rotations.insert(
+          rotations.end(),
+          {static_cast<float>(k.orientation.x()), static_cast<float>(k.orientation.y()),
+           static_cast<float>(k.orientation.z()), static_cast<float>(k.orientation.w())});
     }
-    const int input = accessor(kAnimation, b.size(), kFloat, n, "SCALAR", {times.front()}, {times.back()});
+    const int input =
+        accessor(kAnimation, b.size(), kFloat, n, "SCALAR", {times.front()}, {times.back()});
     append(b, times.data(), times.size() * 4);
     const int t_out = accessor(kAnimation, b.size(), kFloat, n, "VEC3");
     append(b, translations.data(), translations.size() * 4);
@@ -558,10 +596,12 @@ class Encoder {
     append(b, rotations.data(), rotations.size() * 4);
     animations_.push_back(
         {{"name", name},
-         {"samplers", Json::array({{{"input", input}, {"output", t_out}, {"interpolation", "LINEAR"}},
-                                   {{"input", input}, {"output", r_out}, {"interpolation", "LINEAR"}}})},
-         {"channels", Json::array({{{"sampler", 0}, {"target", {{"node", node}, {"path", "translation"}}}},
-                                   {{"sampler", 1}, {"target", {{"node", node}, {"path", "rotation"}}}}})}});
+         {"samplers",
+          Json::array({{{"input", input}, {"output", t_out}, {"interpolation", "LINEAR"}},
+                       {{"input", input}, {"output", r_out}, {"interpolation", "LINEAR"}}})},
+         {"channels",
+          Json::array({{{"sampler", 0}, {"target", {{"node", node}, {"path", "translation"}}}},
+                       {{"sampler", 1}, {"target", {{"node", node}, {"path", "rotation"}}}}})}});
   }
 
   // Lays the blocks and images out in the buffer and turns block ids into buffer view indices.
@@ -587,13 +627,15 @@ class Encoder {
     for (const std::string* image : pending_images_) total += image->size() + 4;
     bin_.reserve(total);
     for (int b = 0; b < kBlockCount; ++b) {
-      if (!blocks_[b].bytes.empty()) blocks_[b].view = add_view(blocks_[b].bytes, blocks_[b].target, blocks_[b].stride);
+      if (!blocks_[b].bytes.empty())
+        blocks_[b].view = add_view(blocks_[b].bytes, blocks_[b].target, blocks_[b].stride);
       std::string().swap(blocks_[b].bytes);  // copied into the buffer; free it now
     }
     for (Json& a : accessors_) a["bufferView"] = blocks_[a["bufferView"].get<int>()].view;
     std::vector<int> image_views;
     for (const std::string* image : pending_images_) image_views.push_back(add_view(*image, 0, 0));
-    for (Json& image : images_) image["bufferView"] = image_views[-1 - image["bufferView"].get<int>()];
+    for (Json& image : images_)
+      image["bufferView"] = image_views[-1 - image["bufferView"].get<int>()];
     while (bin_.size() % 4 != 0) bin_.push_back('\0');
   }
 
@@ -632,9 +674,10 @@ std::vector<CameraKey> camera_keys(const Scene& scene, const Element& e) {
     CameraKey k;
     const double z0 = detail::has(e, "level") ? level_z(scene, detail::text(e, "level")) : 0.0;
     k.position = detail::point3(e, "at") + Vector3d(0, 0, z0);
-    const Vector3d forward = detail::has(e, "look_at")
-                                 ? Vector3d(detail::point3(e, "look_at") + Vector3d(0, 0, z0) - k.position)
-                                 : direction(detail::number(e, "yaw"), detail::number(e, "pitch"));
+    const Vector3d forward =
+        detail::has(e, "look_at")
+            ? Vector3d(detail::point3(e, "look_at") + Vector3d(0, 0, z0) - k.position)
+            : direction(detail::number(e, "yaw"), detail::number(e, "pitch"));
     k.orientation = look_rotation(forward);
     keys.push_back(k);
     return keys;
@@ -646,7 +689,8 @@ std::vector<CameraKey> camera_keys(const Scene& scene, const Element& e) {
       CameraKey k;
       k.time = pose.items[0].number - t0;
       k.position = {pose.items[1].number, pose.items[2].number, pose.items[3].number};
-      k.orientation = look_rotation(direction(pose.items[4].number, -pose.items[5].number), pose.items[6].number);
+      k.orientation = look_rotation(direction(pose.items[4].number, -pose.items[5].number),
+                                    pose.items[6].number);
       keys.push_back(k);
     }
     make_continuous(keys);
@@ -664,7 +708,8 @@ std::vector<CameraKey> camera_keys(const Scene& scene, const Element& e) {
   double t = 0.0;
   for (std::size_t i = 0; i < points.size(); ++i) {
     if (i > 0) t += (points[i] - points[i - 1]).norm() / speed;
-    const Vector3d ahead = i + 1 < points.size() ? Vector3d(points[i + 1] - points[i]) : Vector3d(points[i] - points[i - 1]);
+    const Vector3d ahead = i + 1 < points.size() ? Vector3d(points[i + 1] - points[i])
+                                                 : Vector3d(points[i] - points[i - 1]);
     const double yaw = std::atan2(ahead.y(), ahead.x());
     CameraKey k;
     k.time = t;

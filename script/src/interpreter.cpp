@@ -29,7 +29,8 @@ struct ParsedFile {
 };
 
 std::string format_number(double v) {
-  if (v == std::floor(v) && std::fabs(v) < 1e15) return fmt::format("{}", static_cast<long long>(v));
+  if (v == std::floor(v) && std::fabs(v) < 1e15)
+    return fmt::format("{}", static_cast<long long>(v));
   return fmt::format("{}", v);
 }
 
@@ -38,9 +39,12 @@ std::string with_article(Dimension d);
 
 const char* dimension_name(Dimension d) {
   switch (d) {
-    case Dimension::kLength: return "length";
-    case Dimension::kAngle: return "angle";
-    case Dimension::kNone: return "plain number";
+    case Dimension::kLength:
+      return "length";
+    case Dimension::kAngle:
+      return "angle";
+    case Dimension::kNone:
+      return "plain number";
   }
   return "number";
 }
@@ -85,8 +89,9 @@ class Interpreter {
   [[noreturn]] void fail(Position at, std::string message) {
     // Inside loops, a place that failed once is not reported again with other values.
     SourceLocation location = where(at);
-    if (loop_depth_ == 0 || failed_in_loops_.insert(location.path + ":" + std::to_string(location.line) + ":" +
-                                                    std::to_string(location.column))
+    if (loop_depth_ == 0 || failed_in_loops_
+                                .insert(location.path + ":" + std::to_string(location.line) + ":" +
+                                        std::to_string(location.column))
                                 .second) {
       diagnostics_.error(std::move(location), std::move(message));
     }
@@ -207,9 +212,15 @@ class Interpreter {
     }
     double r = 0.0;
     switch (op) {
-      case '+': r = a.number + b.number; break;
-      case '-': r = a.number - b.number; break;
-      case '*': r = a.number * b.number; break;
+      case '+':
+        r = a.number + b.number;
+        break;
+      case '-':
+        r = a.number - b.number;
+        break;
+      case '*':
+        r = a.number * b.number;
+        break;
       case '/':
         if (b.number == 0.0) fail(at, "division by zero");
         r = a.number / b.number;
@@ -234,8 +245,8 @@ class Interpreter {
         fail(e.at, fmt::format("'{}' between two tuples is not defined (use + or -)", op));
       }
       if (a.items.size() != b.items.size()) {
-        fail(e.at, fmt::format("cannot {} tuples of {} and {} numbers", op == '+' ? "add" : "subtract",
-                               a.items.size(), b.items.size()));
+        fail(e.at, fmt::format("cannot {} tuples of {} and {} numbers",
+                               op == '+' ? "add" : "subtract", a.items.size(), b.items.size()));
       }
       std::vector<Value> items;
       for (std::size_t i = 0; i < a.items.size(); ++i) {
@@ -267,7 +278,8 @@ class Interpreter {
 
   Value call(const Expr& e) {
     const int arity = function_arity(e.text);
-    if (arity == -2 || (arity >= 0 && static_cast<int>(e.children.size()) != arity) || e.children.empty()) {
+    if (arity == -2 || (arity >= 0 && static_cast<int>(e.children.size()) != arity) ||
+        e.children.empty()) {
       throw EvalError{};  // the checker reported it
     }
     std::vector<Value> args;
@@ -275,11 +287,9 @@ class Interpreter {
     const std::string& f = e.text;
     auto number_arg = [&](std::size_t i) -> const Value& {
       if (!args[i].is_number()) {
-        fail(e.children[i]->at, fmt::format("'{}' takes numbers; this is a {}{}", f,
-                                            type_name(args[i]),
-                                            args[i].type == Value::Type::kName
-                                                ? name_hint(args[i].text)
-                                                : ""));
+        fail(e.children[i]->at,
+             fmt::format("'{}' takes numbers; this is a {}{}", f, type_name(args[i]),
+                         args[i].type == Value::Type::kName ? name_hint(args[i].text) : ""));
       }
       return args[i];
     };
@@ -287,13 +297,19 @@ class Interpreter {
       if (!std::isfinite(r)) fail(e.at, fmt::format("'{}' gives no finite number here", f));
       return Value::make_number(r, d);
     };
-    if (f == "sin") return finite(std::sin(plain_or_angle(args[0], e.children[0]->at)), Dimension::kNone);
-    if (f == "cos") return finite(std::cos(plain_or_angle(args[0], e.children[0]->at)), Dimension::kNone);
-    if (f == "tan") return finite(std::tan(plain_or_angle(args[0], e.children[0]->at)), Dimension::kNone);
+    if (f == "sin")
+      return finite(std::sin(plain_or_angle(args[0], e.children[0]->at)), Dimension::kNone);
+    if (f == "cos")
+      return finite(std::cos(plain_or_angle(args[0], e.children[0]->at)), Dimension::kNone);
+    if (f == "tan")
+      return finite(std::tan(plain_or_angle(args[0], e.children[0]->at)), Dimension::kNone);
     if (f == "asin" || f == "acos" || f == "atan") {
       const Value& x = number_arg(0);
-      if (x.dimension != Dimension::kNone) fail(e.children[0]->at, fmt::format("'{}' takes a plain number", f));
-      const double r = f == "asin" ? std::asin(x.number) : f == "acos" ? std::acos(x.number) : std::atan(x.number);
+      if (x.dimension != Dimension::kNone)
+        fail(e.children[0]->at, fmt::format("'{}' takes a plain number", f));
+      const double r = f == "asin"   ? std::asin(x.number)
+                       : f == "acos" ? std::acos(x.number)
+                                     : std::atan(x.number);
       return finite(r, Dimension::kAngle);
     }
     if (f == "atan2") {
@@ -304,7 +320,8 @@ class Interpreter {
     if (f == "hypot") {
       const Value& x = number_arg(0);
       const Value& y = number_arg(1);
-      return finite(std::hypot(x.number, y.number), x.dimension != Dimension::kNone ? x.dimension : y.dimension);
+      return finite(std::hypot(x.number, y.number),
+                    x.dimension != Dimension::kNone ? x.dimension : y.dimension);
     }
     if (f == "sqrt") {
       const Value& x = number_arg(0);
@@ -314,8 +331,10 @@ class Interpreter {
     }
     if (f == "abs" || f == "floor" || f == "ceil" || f == "round") {
       const Value& x = number_arg(0);
-      const double r = f == "abs" ? std::fabs(x.number) : f == "floor" ? std::floor(x.number)
-                     : f == "ceil" ? std::ceil(x.number) : std::round(x.number);
+      const double r = f == "abs"     ? std::fabs(x.number)
+                       : f == "floor" ? std::floor(x.number)
+                       : f == "ceil"  ? std::ceil(x.number)
+                                      : std::round(x.number);
       return Value::make_number(r, x.dimension);
     }
     if (f == "min" || f == "max") {
@@ -324,13 +343,16 @@ class Interpreter {
         const Value& x = number_arg(i);
         if (x.dimension != best.dimension && x.dimension != Dimension::kNone &&
             best.dimension != Dimension::kNone) {
-          fail(e.children[i]->at, fmt::format("'{}' of a {} and a {}", f, dimension_name(best.dimension),
-                                              dimension_name(x.dimension)));
+          fail(e.children[i]->at,
+               fmt::format("'{}' of a {} and a {}", f, dimension_name(best.dimension),
+                           dimension_name(x.dimension)));
         }
         // Beside an angle a plain number is in degrees.
         Value y = x;
-        if (best.dimension == Dimension::kAngle && y.dimension == Dimension::kNone) y.number *= kDeg;
-        if (y.dimension == Dimension::kAngle && best.dimension == Dimension::kNone) best.number *= kDeg;
+        if (best.dimension == Dimension::kAngle && y.dimension == Dimension::kNone)
+          y.number *= kDeg;
+        if (y.dimension == Dimension::kAngle && best.dimension == Dimension::kNone)
+          best.number *= kDeg;
         const bool better = f == "min" ? y.number < best.number : y.number > best.number;
         const Dimension d = best.dimension != Dimension::kNone ? best.dimension : y.dimension;
         if (better) best = y;
@@ -373,13 +395,15 @@ class Interpreter {
       } else if (v.type == Value::Type::kName || v.type == Value::Type::kString) {
         out += v.text;
       } else {
-        fail(part.expr->at, fmt::format("a part of an id must be a whole number or a name, not {} {}",
-                                        type_name(v), v.to_source()));
+        fail(part.expr->at,
+             fmt::format("a part of an id must be a whole number or a name, not {} {}",
+                         type_name(v), v.to_source()));
       }
     }
     if (out.empty()) fail(id.at, "the id is empty");
     for (char c : out) {
-      const bool ok = (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') || c == '_' || c == '-';
+      const bool ok = (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') ||
+                      c == '_' || c == '-';
       if (!ok) fail(id.at, fmt::format("id '{}' may hold only letters, digits, '_' and '-'", out));
     }
     return out;
@@ -406,8 +430,9 @@ class Interpreter {
   Value to_point(const Value& v, const ParamSpec& spec, Position at, std::size_t n_min,
                  std::size_t n_max, double lo, double hi) {
     if (!v.is_tuple() || v.items.size() < n_min || v.items.size() > n_max) {
-      const std::string shape = n_min == n_max ? fmt::format("a tuple of {} lengths", n_min)
-                                               : fmt::format("a tuple of {} or {} lengths", n_min, n_max);
+      const std::string shape = n_min == n_max
+                                    ? fmt::format("a tuple of {} lengths", n_min)
+                                    : fmt::format("a tuple of {} or {} lengths", n_min, n_max);
       fail(at, fmt::format("'{}' expects {}, found {} {}{}", spec.name, shape, type_name(v),
                            v.to_source(), v.type == Value::Type::kName ? name_hint(v.text) : ""));
     }
@@ -421,7 +446,8 @@ class Interpreter {
       fail(at, fmt::format("'{}' expects a list of points [(x, y), ...], found {}", spec.name,
                            type_name(v)));
     }
-    if (v.items.size() < 3) fail(at, fmt::format("'{}' needs at least 3 points, has {}", spec.name, v.items.size()));
+    if (v.items.size() < 3)
+      fail(at, fmt::format("'{}' needs at least 3 points, has {}", spec.name, v.items.size()));
     if (v.items.size() > options_.limits.max_polygon_points) {
       fail(at, fmt::format("'{}' has {} points; at most {} are allowed", spec.name, v.items.size(),
                            options_.limits.max_polygon_points));
@@ -444,8 +470,9 @@ class Interpreter {
         return to_length(v, spec, at, spec.min, spec.max, "a length");
       case ParamType::kAngle: {
         if (!v.is_number()) {
-          fail(at, fmt::format("'{}' expects an angle, found {} {}{}", spec.name, type_name(v),
-                               v.to_source(), v.type == Value::Type::kName ? name_hint(v.text) : ""));
+          fail(at,
+               fmt::format("'{}' expects an angle, found {} {}{}", spec.name, type_name(v),
+                           v.to_source(), v.type == Value::Type::kName ? name_hint(v.text) : ""));
         }
         if (v.dimension == Dimension::kLength) {
           fail(at, fmt::format("'{}' is an angle; {} is a length (use deg or rad)", spec.name,
@@ -462,18 +489,21 @@ class Interpreter {
       case ParamType::kNumber:
       case ParamType::kInteger: {
         if (!v.is_number()) {
-          fail(at, fmt::format("'{}' expects a number, found {} {}{}", spec.name, type_name(v),
-                               v.to_source(), v.type == Value::Type::kName ? name_hint(v.text) : ""));
+          fail(at,
+               fmt::format("'{}' expects a number, found {} {}{}", spec.name, type_name(v),
+                           v.to_source(), v.type == Value::Type::kName ? name_hint(v.text) : ""));
         }
         if (v.dimension != Dimension::kNone) {
-          fail(at, fmt::format("'{}' is a plain number; {} carries a unit", spec.name, v.to_source()));
+          fail(at,
+               fmt::format("'{}' is a plain number; {} carries a unit", spec.name, v.to_source()));
         }
         if (spec.type == ParamType::kInteger && v.number != std::floor(v.number)) {
           fail(at, fmt::format("'{}' must be a whole number, not {}", spec.name, v.number));
         }
         if (v.number < spec.min || v.number > spec.max) {
-          fail(at, fmt::format("'{}' = {} is out of range [{}, {}]", spec.name, format_number(v.number),
-                               format_number(spec.min), format_number(spec.max)));
+          fail(at,
+               fmt::format("'{}' = {} is out of range [{}, {}]", spec.name, format_number(v.number),
+                           format_number(spec.min), format_number(spec.max)));
         }
         return Value::make_number(v.number);
       }
@@ -484,7 +514,8 @@ class Interpreter {
         return v;
       case ParamType::kString:
         if (v.type != Value::Type::kString) {
-          fail(at, fmt::format("'{}' expects a string in double quotes, found {}", spec.name, type_name(v)));
+          fail(at, fmt::format("'{}' expects a string in double quotes, found {}", spec.name,
+                               type_name(v)));
         }
         return v;
       case ParamType::kFile: {
@@ -498,8 +529,8 @@ class Interpreter {
       }
       case ParamType::kEnum: {
         if (v.type != Value::Type::kName && v.type != Value::Type::kString) {
-          fail(at, fmt::format("'{}' expects one of {}, found {}", spec.name, fmt::join(spec.choices, ", "),
-                               v.to_source()));
+          fail(at, fmt::format("'{}' expects one of {}, found {}", spec.name,
+                               fmt::join(spec.choices, ", "), v.to_source()));
         }
         for (const std::string& c : spec.choices) {
           if (c == v.text) return Value::make_name(v.text);
@@ -511,8 +542,9 @@ class Interpreter {
       }
       case ParamType::kReference:
         if (v.type != Value::Type::kName && v.type != Value::Type::kString) {
-          fail(at, fmt::format("'{}' expects the id of a {}, found {} {}", spec.name,
-                               fmt::join(spec.reference_kinds, " or "), type_name(v), v.to_source()));
+          fail(at,
+               fmt::format("'{}' expects the id of a {}, found {} {}", spec.name,
+                           fmt::join(spec.reference_kinds, " or "), type_name(v), v.to_source()));
         }
         return Value::make_name(v.text);
       case ParamType::kPoint2:
@@ -525,7 +557,8 @@ class Interpreter {
         return to_point(v, spec, at, 3, 3, spec.min, spec.max);
       case ParamType::kScale: {
         if (v.is_number()) {
-          if (v.dimension != Dimension::kNone) fail(at, fmt::format("'{}' is a plain factor", spec.name));
+          if (v.dimension != Dimension::kNone)
+            fail(at, fmt::format("'{}' is a plain factor", spec.name));
           if (v.number < spec.min || v.number > spec.max) {
             fail(at, fmt::format("'{}' = {} is out of range [{}, {}]", spec.name, v.number,
                                  spec.min, spec.max));
@@ -537,7 +570,8 @@ class Interpreter {
           fail(at, fmt::format("'{}' expects a number or (sx, sy, sz)", spec.name));
         }
         for (const Value& item : v.items) {
-          if (item.dimension != Dimension::kNone || item.number < spec.min || item.number > spec.max) {
+          if (item.dimension != Dimension::kNone || item.number < spec.min ||
+              item.number > spec.max) {
             fail(at, fmt::format("'{}' factors must be plain numbers in [{}, {}]", spec.name,
                                  spec.min, spec.max));
           }
@@ -559,10 +593,12 @@ class Interpreter {
           fail(at, fmt::format("'{}' expects a list of points [(x, y), ...]", spec.name));
         }
         if (v.items.size() > options_.limits.max_path_points) {
-          fail(at, fmt::format("'{}' has more than {} points", spec.name, options_.limits.max_path_points));
+          fail(at, fmt::format("'{}' has more than {} points", spec.name,
+                               options_.limits.max_path_points));
         }
         std::vector<Value> items;
-        for (const Value& p : v.items) items.push_back(to_point(p, spec, at, 2, 3, spec.min, spec.max));
+        for (const Value& p : v.items)
+          items.push_back(to_point(p, spec, at, 2, 3, spec.min, spec.max));
         return Value::make_list(std::move(items));
       }
       case ParamType::kColor: {
@@ -584,9 +620,10 @@ class Interpreter {
         if (v.is_tuple() && (v.items.size() == 3 || v.items.size() == 4)) {
           for (const Value& c : v.items) {
             if (c.dimension != Dimension::kNone || c.number < 0.0 || c.number > 1.0) {
-              fail(at, fmt::format("'{}' components are plain numbers from 0 to 1 (or use rgb(r, g, b) "
-                                   "with 0..255)",
-                                   spec.name));
+              fail(at,
+                   fmt::format("'{}' components are plain numbers from 0 to 1 (or use rgb(r, g, b) "
+                               "with 0..255)",
+                               spec.name));
             }
           }
           return v;
@@ -621,7 +658,8 @@ class Interpreter {
       check_ = &result;
       run_statement(s);
       if (main_file && options_.progress && ++count % 1024 == 0 && !file.source.empty()) {
-        options_.progress(static_cast<double>(statements.offset()) / static_cast<double>(file.source.size()));
+        options_.progress(static_cast<double>(statements.offset()) /
+                          static_cast<double>(file.source.size()));
       }
     }
     current_ = saved_file;
@@ -644,8 +682,12 @@ class Interpreter {
     }
     try {
       switch (s.kind) {
-        case Statement::Kind::kLet: run_let(s); break;
-        case Statement::Kind::kAdd: run_add(s, *find_kind(s.subject)); break;
+        case Statement::Kind::kLet:
+          run_let(s);
+          break;
+        case Statement::Kind::kAdd:
+          run_add(s, *find_kind(s.subject));
+          break;
         case Statement::Kind::kNavigate:
           if (s.subject == "start") {
             scene_.set_start(eval_id(s.ids.front()));
@@ -654,10 +696,18 @@ class Interpreter {
             run_add(s, *find_kind(s.subject));
           }
           break;
-        case Statement::Kind::kRemove: run_remove(s); break;
-        case Statement::Kind::kSet: run_set(s); break;
-        case Statement::Kind::kFor: run_for(s); break;
-        case Statement::Kind::kInclude: run_include(s); break;
+        case Statement::Kind::kRemove:
+          run_remove(s);
+          break;
+        case Statement::Kind::kSet:
+          run_set(s);
+          break;
+        case Statement::Kind::kFor:
+          run_for(s);
+          break;
+        case Statement::Kind::kInclude:
+          run_include(s);
+          break;
       }
     } catch (const EvalError&) {
     }
@@ -676,8 +726,9 @@ class Interpreter {
       fail(s.name_at, fmt::format("'{}' is built in and cannot be redefined", s.name));
     }
     if (lookup(s.name) != nullptr) {
-      fail(s.name_at, fmt::format("constant '{}' is already defined; constants cannot change or be hidden",
-                                  s.name));
+      fail(s.name_at,
+           fmt::format("constant '{}' is already defined; constants cannot change or be hidden",
+                       s.name));
     }
     if (find_kind(s.name) != nullptr) {
       fail(s.name_at, fmt::format("'{}' is an element kind and cannot name a constant", s.name));
@@ -724,9 +775,10 @@ class Interpreter {
     }
     for (const std::string& m : builtin_material_names()) {
       if (m == id) {
-        fail(at, fmt::format("'{}' is a built-in material and cannot be edited; 'add material {} ...' "
-                             "replaces it",
-                             id, id));
+        fail(at,
+             fmt::format("'{}' is a built-in material and cannot be edited; 'add material {} ...' "
+                         "replaces it",
+                         id, id));
       }
     }
     fail(at, fmt::format("no element '{}'{}", id, suggest_id(id)));
@@ -777,29 +829,34 @@ class Interpreter {
   }
 
   // change id name+=delta: the current value (given or default) combined with the delta.
-  Value apply_change(const Element& element, const ParamSpec& spec, const Param& p, const Value& delta) {
+  Value apply_change(const Element& element, const ParamSpec& spec, const Param& p,
+                     const Value& delta) {
     const Value* current = element.value(spec.name);
     Value derived;
     if (current == nullptr && spec.name == "height") {
       // The wall's, column's or ceiling's height defaults to its level's height.
       const Element* level = level_element(scene_, element);
-      derived = level != nullptr ? *level->value("height") : *find_kind("level")->find("height")->default_value;
+      derived = level != nullptr ? *level->value("height")
+                                 : *find_kind("level")->find("height")->default_value;
       current = &derived;
     }
     if (current == nullptr) {
-      fail(p.at, fmt::format("'{}' of '{}' has no value yet to change; give one with '='", spec.name,
-                             element.id()));
+      fail(p.at, fmt::format("'{}' of '{}' has no value yet to change; give one with '='",
+                             spec.name, element.id()));
     }
-    const char op = p.op == TokenKind::kPlusEqual ? '+' : p.op == TokenKind::kMinusEqual ? '-' : '*';
+    const char op = p.op == TokenKind::kPlusEqual    ? '+'
+                    : p.op == TokenKind::kMinusEqual ? '-'
+                                                     : '*';
     if (!current->is_number() && !current->is_tuple()) {
-      fail(p.at, fmt::format("'{}' is a {}; only numbers and points can be changed by '{}='", spec.name,
-                             type_name(*current), op));
+      fail(p.at, fmt::format("'{}' is a {}; only numbers and points can be changed by '{}='",
+                             spec.name, type_name(*current), op));
     }
     // The delta is in the parameter's unit: a plain number is metres or degrees.
     Value d = delta;
     auto to_internal = [&](Value& x) {
       if (x.is_number() && x.dimension == Dimension::kNone && op != '*') {
-        if (spec.type == ParamType::kAngle) x = Value::make_number(x.number * kDeg, Dimension::kAngle);
+        if (spec.type == ParamType::kAngle)
+          x = Value::make_number(x.number * kDeg, Dimension::kAngle);
       }
     };
     to_internal(d);
@@ -812,7 +869,8 @@ class Interpreter {
                                       current->items.size(), d.items.size()));
       }
       std::vector<Value> items;
-      for (std::size_t i = 0; i < d.items.size(); ++i) items.push_back(combine(op, current->items[i], d.items[i], p.value->at));
+      for (std::size_t i = 0; i < d.items.size(); ++i)
+        items.push_back(combine(op, current->items[i], d.items[i], p.value->at));
       return Value::make_tuple(std::move(items));
     }
     if (current->is_tuple() && d.is_number() && op == '*') {
@@ -820,8 +878,8 @@ class Interpreter {
       for (const Value& item : current->items) items.push_back(combine('*', item, d, p.value->at));
       return Value::make_tuple(std::move(items));
     }
-    fail(p.value->at, fmt::format("cannot change '{}' ({}) by {} {}", spec.name, type_name(*current),
-                                  type_name(d), d.to_source()));
+    fail(p.value->at, fmt::format("cannot change '{}' ({}) by {} {}", spec.name,
+                                  type_name(*current), type_name(d), d.to_source()));
   }
 
   void run_for(const Statement& s) {
@@ -834,9 +892,10 @@ class Interpreter {
     }
     if (step.number == 0.0) fail(s.range_step->at, "the loop step is zero");
     // Beside angles, plain numbers in the range are degrees.
-    const bool angles = begin.dimension == Dimension::kAngle || end.dimension == Dimension::kAngle ||
-                        step.dimension == Dimension::kAngle;
-    const bool lengths = begin.dimension == Dimension::kLength || end.dimension == Dimension::kLength ||
+    const bool angles = begin.dimension == Dimension::kAngle ||
+                        end.dimension == Dimension::kAngle || step.dimension == Dimension::kAngle;
+    const bool lengths = begin.dimension == Dimension::kLength ||
+                         end.dimension == Dimension::kLength ||
                          step.dimension == Dimension::kLength;
     if (angles && lengths) fail(s.range_begin->at, "a loop range mixes lengths and angles");
     Value first = begin, last = end;
@@ -848,13 +907,16 @@ class Interpreter {
     const double span = (last.number - first.number) / step.number;
     const double count = span <= 0 ? 0.0 : std::ceil(span - 1e-9);
     if (count > static_cast<double>(options_.limits.max_loop_iterations)) {
-      fail(s.range_begin->at, fmt::format("the loop runs {} times; at most {} are allowed",
-                                          format_number(count), options_.limits.max_loop_iterations));
+      fail(s.range_begin->at,
+           fmt::format("the loop runs {} times; at most {} are allowed", format_number(count),
+                       options_.limits.max_loop_iterations));
     }
     if (lookup(s.name) != nullptr) {
-      fail(s.name_at, fmt::format("loop variable '{}' would hide the constant of that name", s.name));
+      fail(s.name_at,
+           fmt::format("loop variable '{}' would hide the constant of that name", s.name));
     }
-    const Dimension d = angles ? Dimension::kAngle : (lengths ? Dimension::kLength : Dimension::kNone);
+    const Dimension d =
+        angles ? Dimension::kAngle : (lengths ? Dimension::kLength : Dimension::kNone);
     ++loop_depth_;
     struct Leave {
       int& depth;
@@ -862,7 +924,8 @@ class Interpreter {
     } leave{loop_depth_};
     for (long long i = 0; i < static_cast<long long>(count); ++i) {
       scopes_.emplace_back();
-      scopes_.back()[s.name] = Value::make_number(first.number + static_cast<double>(i) * step.number, d);
+      scopes_.back()[s.name] =
+          Value::make_number(first.number + static_cast<double>(i) * step.number, d);
       run_block(s.body);
       scopes_.pop_back();
     }
@@ -881,7 +944,8 @@ class Interpreter {
       }
     }
     if (include_stack_.size() >= options_.limits.max_include_depth) {
-      fail(s.subject_at, fmt::format("includes nested deeper than {}", options_.limits.max_include_depth));
+      fail(s.subject_at,
+           fmt::format("includes nested deeper than {}", options_.limits.max_include_depth));
     }
     auto found = files_.find(key);
     if (found == files_.end()) {

@@ -11,7 +11,7 @@
 namespace storey::script::detail {
 
 struct InterpretInfo {
-  SourceLocation start_location;           // of `navigate start`
+  SourceLocation start_location;             // of `navigate start`
   std::unordered_set<std::string> poisoned;  // ids whose statements already had errors
 };
 

@@ -10,29 +10,52 @@ namespace storey::script::detail {
 
 const char* token_kind_name(TokenKind kind) {
   switch (kind) {
-    case TokenKind::kName: return "name";
-    case TokenKind::kNumber: return "number";
-    case TokenKind::kString: return "string";
-    case TokenKind::kLParen: return "'('";
-    case TokenKind::kRParen: return "')'";
-    case TokenKind::kLBracket: return "'['";
-    case TokenKind::kRBracket: return "']'";
-    case TokenKind::kLBrace: return "'{'";
-    case TokenKind::kRBrace: return "'}'";
-    case TokenKind::kComma: return "','";
-    case TokenKind::kEqual: return "'='";
-    case TokenKind::kPlusEqual: return "'+='";
-    case TokenKind::kMinusEqual: return "'-='";
-    case TokenKind::kStarEqual: return "'*='";
-    case TokenKind::kPlus: return "'+'";
-    case TokenKind::kMinus: return "'-'";
-    case TokenKind::kStar: return "'*'";
-    case TokenKind::kSlash: return "'/'";
-    case TokenKind::kPercent: return "'%'";
-    case TokenKind::kDotDot: return "'..'";
-    case TokenKind::kNewline: return "end of line";
-    case TokenKind::kComment: return "comment";
-    case TokenKind::kEnd: return "end of file";
+    case TokenKind::kName:
+      return "name";
+    case TokenKind::kNumber:
+      return "number";
+    case TokenKind::kString:
+      return "string";
+    case TokenKind::kLParen:
+      return "'('";
+    case TokenKind::kRParen:
+      return "')'";
+    case TokenKind::kLBracket:
+      return "'['";
+    case TokenKind::kRBracket:
+      return "']'";
+    case TokenKind::kLBrace:
+      return "'{'";
+    case TokenKind::kRBrace:
+      return "'}'";
+    case TokenKind::kComma:
+      return "','";
+    case TokenKind::kEqual:
+      return "'='";
+    case TokenKind::kPlusEqual:
+      return "'+='";
+    case TokenKind::kMinusEqual:
+      return "'-='";
+    case TokenKind::kStarEqual:
+      return "'*='";
+    case TokenKind::kPlus:
+      return "'+'";
+    case TokenKind::kMinus:
+      return "'-'";
+    case TokenKind::kStar:
+      return "'*'";
+    case TokenKind::kSlash:
+      return "'/'";
+    case TokenKind::kPercent:
+      return "'%'";
+    case TokenKind::kDotDot:
+      return "'..'";
+    case TokenKind::kNewline:
+      return "end of line";
+    case TokenKind::kComment:
+      return "comment";
+    case TokenKind::kEnd:
+      return "end of file";
   }
   return "token";
 }
@@ -42,8 +65,12 @@ namespace {
 bool is_name_start(char c) {
   return (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || c == '_';
 }
-bool is_digit(char c) { return c >= '0' && c <= '9'; }
-bool is_name_char(char c) { return is_name_start(c) || is_digit(c); }
+bool is_digit(char c) {
+  return c >= '0' && c <= '9';
+}
+bool is_name_char(char c) {
+  return is_name_start(c) || is_digit(c);
+}
 
 struct Unit {
   std::string_view suffix;
@@ -51,10 +78,8 @@ struct Unit {
   Dimension dimension;
 };
 constexpr Unit kUnits[] = {
-    {"m", 1.0, Dimension::kLength},
-    {"cm", 0.01, Dimension::kLength},
-    {"mm", 0.001, Dimension::kLength},
-    {"deg", std::numbers::pi / 180.0, Dimension::kAngle},
+    {"m", 1.0, Dimension::kLength},    {"cm", 0.01, Dimension::kLength},
+    {"mm", 0.001, Dimension::kLength}, {"deg", std::numbers::pi / 180.0, Dimension::kAngle},
     {"rad", 1.0, Dimension::kAngle},
 };
 
@@ -130,9 +155,11 @@ class Scanner {
     std::size_t end = p;
     while (end < source_.size() && is_name_char(source_[end])) ++end;
     const std::string_view word = source_.substr(p, end - p);
-    for (std::string_view keyword : {"add", "remove", "set", "change", "navigate", "let", "for", "end", "include"}) {
-      if (word == keyword && (end >= source_.size() || source_[end] == ' ' || source_[end] == '\t' ||
-                              source_[end] == '\n' || source_[end] == '\r')) {
+    for (std::string_view keyword :
+         {"add", "remove", "set", "change", "navigate", "let", "for", "end", "include"}) {
+      if (word == keyword &&
+          (end >= source_.size() || source_[end] == ' ' || source_[end] == '\t' ||
+           source_[end] == '\n' || source_[end] == '\r')) {
         return true;
       }
     }
@@ -179,12 +206,18 @@ class Scanner {
       case ']':
         if (depth_ > 0) --depth_;
         return make(TokenKind::kRBracket, start, col);
-      case '{': return make(TokenKind::kLBrace, start, col);
-      case '}': return make(TokenKind::kRBrace, start, col);
-      case ',': return make(TokenKind::kComma, start, col);
-      case '=': return make(TokenKind::kEqual, start, col);
-      case '%': return make(TokenKind::kPercent, start, col);
-      case '/': return make(TokenKind::kSlash, start, col);
+      case '{':
+        return make(TokenKind::kLBrace, start, col);
+      case '}':
+        return make(TokenKind::kRBrace, start, col);
+      case ',':
+        return make(TokenKind::kComma, start, col);
+      case '=':
+        return make(TokenKind::kEqual, start, col);
+      case '%':
+        return make(TokenKind::kPercent, start, col);
+      case '/':
+        return make(TokenKind::kSlash, start, col);
       case '+':
         if (peek() == '=') {
           ++pos_;
@@ -210,7 +243,8 @@ class Scanner {
         }
         if (is_digit(peek())) return number(start, col);
         break;
-      case '"': return string(start, col);
+      case '"':
+        return string(start, col);
       default:
         if (is_digit(c)) return number(start, col);
         if (is_name_start(c)) {
@@ -249,7 +283,8 @@ class Scanner {
     }
     const std::size_t digits_end = pos_;
     double value = 0.0;
-    const auto [ptr, ec] = std::from_chars(source_.data() + start, source_.data() + digits_end, value);
+    const auto [ptr, ec] =
+        std::from_chars(source_.data() + start, source_.data() + digits_end, value);
     (void)ptr;
     Token t;
     if (ec != std::errc()) {
@@ -343,11 +378,16 @@ struct TokenStream::Impl {
   Scanner scanner;
 };
 
-TokenStream::TokenStream(std::string_view source, const std::string& path, DiagnosticList& diagnostics)
+TokenStream::TokenStream(std::string_view source, const std::string& path,
+                         DiagnosticList& diagnostics)
     : impl_(std::make_unique<Impl>(source, path, diagnostics)) {}
 TokenStream::~TokenStream() = default;
-Token TokenStream::next() { return impl_->scanner.next_token(); }
-std::size_t TokenStream::offset() const { return impl_->scanner.offset(); }
+Token TokenStream::next() {
+  return impl_->scanner.next_token();
+}
+std::size_t TokenStream::offset() const {
+  return impl_->scanner.offset();
+}
 
 std::vector<Token> scan(std::string_view source, const std::string& path,
                         DiagnosticList& diagnostics) {

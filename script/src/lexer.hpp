@@ -46,7 +46,7 @@ struct Token {
   bool space_before = false;  // whitespace (or line start) separates it from the previous token
   double number = 0.0;        // kNumber: value in metres / radians when a unit is attached
   Dimension dimension = Dimension::kNone;
-  std::string string_value;   // kString: the text with escapes resolved
+  std::string string_value;  // kString: the text with escapes resolved
 };
 
 const char* token_kind_name(TokenKind kind);

@@ -14,8 +14,8 @@ std::uint32_t Primitive::add_vertex(const Eigen::Vector3d& p, const Eigen::Vecto
   const auto index = static_cast<std::uint32_t>(vertex_count());
   positions.insert(positions.end(), {static_cast<float>(p.x()), static_cast<float>(p.y()),
                                      static_cast<float>(p.z())});
-  normals.insert(normals.end(), {static_cast<float>(n.x()), static_cast<float>(n.y()),
-                                 static_cast<float>(n.z())});
+  normals.insert(normals.end(),
+                 {static_cast<float>(n.x()), static_cast<float>(n.y()), static_cast<float>(n.z())});
   uvs.insert(uvs.end(), {static_cast<float>(uv.x()), static_cast<float>(uv.y())});
   return index;
 }
@@ -90,12 +90,18 @@ void MeshBuilder::box(const std::string& material, const Eigen::Vector3d& min,
     return Eigen::Vector3d(centre + r * (Eigen::Vector3d(x, y, z) - centre));
   };
   const double x0 = min.x(), y0 = min.y(), z0 = min.z(), x1 = max.x(), y1 = max.y(), z1 = max.z();
-  quad(material, p(x0, y0, z1), p(x1, y0, z1), p(x1, y1, z1), p(x0, y1, z1), r * Eigen::Vector3d::UnitZ());
-  quad(material, p(x0, y0, z0), p(x1, y0, z0), p(x1, y1, z0), p(x0, y1, z0), -(r * Eigen::Vector3d::UnitZ()));
-  quad(material, p(x0, y0, z0), p(x1, y0, z0), p(x1, y0, z1), p(x0, y0, z1), -(r * Eigen::Vector3d::UnitY()));
-  quad(material, p(x0, y1, z0), p(x1, y1, z0), p(x1, y1, z1), p(x0, y1, z1), r * Eigen::Vector3d::UnitY());
-  quad(material, p(x0, y0, z0), p(x0, y1, z0), p(x0, y1, z1), p(x0, y0, z1), -(r * Eigen::Vector3d::UnitX()));
-  quad(material, p(x1, y0, z0), p(x1, y1, z0), p(x1, y1, z1), p(x1, y0, z1), r * Eigen::Vector3d::UnitX());
+  quad(material, p(x0, y0, z1), p(x1, y0, z1), p(x1, y1, z1), p(x0, y1, z1),
+       r * Eigen::Vector3d::UnitZ());
+  quad(material, p(x0, y0, z0), p(x1, y0, z0), p(x1, y1, z0), p(x0, y1, z0),
+       -(r * Eigen::Vector3d::UnitZ()));
+  quad(material, p(x0, y0, z0), p(x1, y0, z0), p(x1, y0, z1), p(x0, y0, z1),
+       -(r * Eigen::Vector3d::UnitY()));
+  quad(material, p(x0, y1, z0), p(x1, y1, z0), p(x1, y1, z1), p(x0, y1, z1),
+       r * Eigen::Vector3d::UnitY());
+  quad(material, p(x0, y0, z0), p(x0, y1, z0), p(x0, y1, z1), p(x0, y0, z1),
+       -(r * Eigen::Vector3d::UnitX()));
+  quad(material, p(x1, y0, z0), p(x1, y1, z0), p(x1, y1, z1), p(x1, y0, z1),
+       r * Eigen::Vector3d::UnitX());
 }
 
 namespace {
@@ -117,7 +123,9 @@ void GLAPIENTRY on_combine(GLdouble coords[3], void* /*vertex_data*/[4], GLfloat
   state->combined.push_back({coords[0], coords[1], coords[2]});
   *out = state->combined.back().data();
 }
-void GLAPIENTRY on_error(GLenum /*error*/, void* data) { static_cast<TessState*>(data)->failed = true; }
+void GLAPIENTRY on_error(GLenum /*error*/, void* data) {
+  static_cast<TessState*>(data)->failed = true;
+}
 void GLAPIENTRY on_edge_flag(GLboolean /*flag*/) {}  // forces plain GL_TRIANGLES output
 
 }  // namespace
@@ -167,7 +175,8 @@ bool MeshBuilder::prism(const std::string& material,
   for (std::size_t i = 0; i + 2 < tris.size(); i += 3) {
     auto at = [&](std::size_t k, double z) { return Eigen::Vector3d(tris[k].x(), tris[k].y(), z); };
     triangle(material, at(i, z1), at(i + 1, z1), at(i + 2, z1), Eigen::Vector3d::UnitZ());
-    if (z1 - z0 > 1e-9) triangle(material, at(i, z0), at(i + 1, z0), at(i + 2, z0), -Eigen::Vector3d::UnitZ());
+    if (z1 - z0 > 1e-9)
+      triangle(material, at(i, z0), at(i + 1, z0), at(i + 2, z0), -Eigen::Vector3d::UnitZ());
   }
   if (z1 - z0 <= 1e-9) return true;
   for (std::size_t r = 0; r < rings.size(); ++r) {
@@ -182,7 +191,8 @@ bool MeshBuilder::prism(const std::string& material,
       const Eigen::Vector2d d = b - a;
       if (d.norm() < 1e-9) continue;
       const Eigen::Vector3d n(d.y(), -d.x(), 0.0);
-      quad(material, {a.x(), a.y(), z0}, {b.x(), b.y(), z0}, {b.x(), b.y(), z1}, {a.x(), a.y(), z1}, n);
+      quad(material, {a.x(), a.y(), z0}, {b.x(), b.y(), z0}, {b.x(), b.y(), z1}, {a.x(), a.y(), z1},
+           n);
     }
   }
   return true;
@@ -228,7 +238,8 @@ void MeshBuilder::cylinder(const std::string& material, double r, double z0, dou
 }
 
 void MeshBuilder::extrude_profile(const std::string& material,
-                                  const std::vector<Eigen::Vector2d>& profile, double y0, double y1) {
+                                  const std::vector<Eigen::Vector2d>& profile, double y0,
+                                  double y1) {
   // Profile (x, z), any orientation; made counter-clockwise seen from -y.
   std::vector<Eigen::Vector2d> ring = profile;
   if (signed_area(ring) < 0) std::reverse(ring.begin(), ring.end());
@@ -244,7 +255,8 @@ void MeshBuilder::extrude_profile(const std::string& material,
     if (d.norm() < 1e-9) continue;
     // Counter-clockwise in (x, z): outward is (dz, -dx).
     const Eigen::Vector3d n(d.y(), 0.0, -d.x());
-    quad(material, {a.x(), y0, a.y()}, {b.x(), y0, b.y()}, {b.x(), y1, b.y()}, {a.x(), y1, a.y()}, n);
+    quad(material, {a.x(), y0, a.y()}, {b.x(), y0, b.y()}, {b.x(), y1, b.y()}, {a.x(), y1, a.y()},
+         n);
   }
 }
 

@@ -19,7 +19,8 @@ struct Primitive {
   std::vector<std::uint32_t> indices;
 
   std::size_t vertex_count() const { return positions.size() / 3; }
-  std::uint32_t add_vertex(const Eigen::Vector3d& p, const Eigen::Vector3d& n, const Eigen::Vector2d& uv);
+  std::uint32_t add_vertex(const Eigen::Vector3d& p, const Eigen::Vector3d& n,
+                           const Eigen::Vector2d& uv);
 };
 
 class MeshBuilder {

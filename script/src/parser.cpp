@@ -114,7 +114,8 @@ class Parser {
           fail(peek(), fmt::format("expected end of line, found {}", describe(peek())));
         }
         if (check(TokenKind::kComment)) {
-          (out.kind == Statement::Kind::kFor ? out.end_comment : out.trailing_comment) = std::string(advance().text);
+          (out.kind == Statement::Kind::kFor ? out.end_comment : out.trailing_comment) =
+              std::string(advance().text);
         }
       } catch (const SyntaxError&) {
         ok = false;
@@ -126,7 +127,8 @@ class Parser {
         continue;
       }
       out.comments_before = std::move(layout.comments);
-      out.comments_before.insert(out.comments_before.end(), inner_comments_.begin(), inner_comments_.end());
+      out.comments_before.insert(out.comments_before.end(), inner_comments_.begin(),
+                                 inner_comments_.end());
       layout = Layout{};
       return true;
     }
@@ -147,8 +149,9 @@ class Parser {
   bool produced_any_ = false;
 
   Statement parse_statement() {
-    const Token head = expect(TokenKind::kName, "a statement (add, remove, set, change, navigate, "
-                                                 "let, for or include)");
+    const Token head = expect(TokenKind::kName,
+                              "a statement (add, remove, set, change, navigate, "
+                              "let, for or include)");
     Statement s;
     s.at = at(head);
     s.keyword = std::string(head.text);
@@ -174,8 +177,8 @@ class Parser {
       s.subject = std::string(form.text);
       s.subject_at = at(form);
       if (s.subject != "view" && s.subject != "path" && s.subject != "start") {
-        fail(form, fmt::format("unknown navigate form '{}' (expected view, path or start)",
-                               form.text));
+        fail(form,
+             fmt::format("unknown navigate form '{}' (expected view, path or start)", form.text));
       }
       s.ids.push_back(parse_id());
       if (s.subject != "start") parse_params(s);
@@ -188,7 +191,8 @@ class Parser {
       s.value = parse_expr();
     } else if (word == "for") {
       s.kind = Statement::Kind::kFor;
-      if (loop_depth_ >= kMaxLoopDepth) fail(head, fmt::format("loops nested deeper than {}", kMaxLoopDepth));
+      if (loop_depth_ >= kMaxLoopDepth)
+        fail(head, fmt::format("loops nested deeper than {}", kMaxLoopDepth));
       // A mistake in the header still consumes the body up to its "end", so that the body's
       // lines are not run (and reported) as if they stood outside the loop.
       bool header_ok = true;
@@ -291,8 +295,8 @@ class Parser {
       const TokenKind op = peek().kind;
       if (op != TokenKind::kEqual && op != TokenKind::kPlusEqual && op != TokenKind::kMinusEqual &&
           op != TokenKind::kStarEqual) {
-        fail(peek(), fmt::format("expected '=' after parameter '{}', found {}", p.name,
-                                 describe(peek())));
+        fail(peek(),
+             fmt::format("expected '=' after parameter '{}', found {}", p.name, describe(peek())));
       }
       advance();
       p.op = op;
@@ -318,7 +322,8 @@ class Parser {
     while (true) {
       skip_inner_comments();
       if (!check(TokenKind::kPlus) && !check(TokenKind::kMinus)) break;
-      if (++operands > kMaxChain) fail(peek(), fmt::format("expression has more than {} terms", kMaxChain));
+      if (++operands > kMaxChain)
+        fail(peek(), fmt::format("expression has more than {} terms", kMaxChain));
       const Token op = advance();
       ExprPtr e = make(Expr::Kind::kBinary, op);
       e->children.push_back(std::move(left));
@@ -337,7 +342,8 @@ class Parser {
       if (!check(TokenKind::kStar) && !check(TokenKind::kSlash) && !check(TokenKind::kPercent)) {
         break;
       }
-      if (++operands > kMaxChain) fail(peek(), fmt::format("expression has more than {} factors", kMaxChain));
+      if (++operands > kMaxChain)
+        fail(peek(), fmt::format("expression has more than {} factors", kMaxChain));
       const Token op = advance();
       ExprPtr e = make(Expr::Kind::kBinary, op);
       e->children.push_back(std::move(left));
@@ -465,7 +471,11 @@ StatementStream::StatementStream(std::string_view source, const std::string& pat
                                  DiagnosticList& diagnostics)
     : impl_(std::make_unique<Impl>(source, path, diagnostics)) {}
 StatementStream::~StatementStream() = default;
-bool StatementStream::next(Statement& out) { return impl_->parser.next_top_level(out); }
-std::size_t StatementStream::offset() const { return impl_->parser.offset(); }
+bool StatementStream::next(Statement& out) {
+  return impl_->parser.next_top_level(out);
+}
+std::size_t StatementStream::offset() const {
+  return impl_->parser.offset();
+}
 
 }  // namespace storey::script::detail

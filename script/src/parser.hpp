@@ -22,7 +22,7 @@ class StatementStream {
   ~StatementStream();
   StatementStream(const StatementStream&) = delete;
   StatementStream& operator=(const StatementStream&) = delete;
-  bool next(Statement& out);  // false at the end of the file
+  bool next(Statement& out);   // false at the end of the file
   std::size_t offset() const;  // bytes of the source read so far
 
  private:

@@ -77,7 +77,8 @@ Element* Scene::find(std::string_view id) {
 
 Element& Scene::add(Element element) {
   index_[element.id()] = elements_.size();
-  if (first_level_ == static_cast<std::size_t>(-1) && element.kind() == "level") first_level_ = elements_.size();
+  if (first_level_ == static_cast<std::size_t>(-1) && element.kind() == "level")
+    first_level_ = elements_.size();
   elements_.push_back(std::move(element));
   removed_.push_back(false);
   return elements_.back();
@@ -111,7 +112,8 @@ void Scene::compact() {
   first_level_ = static_cast<std::size_t>(-1);
   for (std::size_t i = 0; i < elements_.size(); ++i) {
     if (removed_[i]) continue;
-    if (first_level_ == static_cast<std::size_t>(-1) && elements_[i].kind() == "level") first_level_ = kept.size();
+    if (first_level_ == static_cast<std::size_t>(-1) && elements_[i].kind() == "level")
+      first_level_ = kept.size();
     index_[elements_[i].id()] = kept.size();
     kept.push_back(std::move(elements_[i]));
   }

@@ -9,24 +9,42 @@ namespace storey::script {
 
 const char* param_type_name(ParamType type) {
   switch (type) {
-    case ParamType::kLength: return "length";
-    case ParamType::kAngle: return "angle";
-    case ParamType::kNumber: return "number";
-    case ParamType::kInteger: return "integer";
-    case ParamType::kBool: return "boolean";
-    case ParamType::kString: return "string";
-    case ParamType::kFile: return "file";
-    case ParamType::kEnum: return "name";
-    case ParamType::kReference: return "id";
-    case ParamType::kPoint2: return "point (x, y)";
-    case ParamType::kPoint3: return "point (x, y, z)";
-    case ParamType::kSize2: return "size (w, d)";
-    case ParamType::kSize3: return "size (w, d, h)";
-    case ParamType::kScale: return "scale";
-    case ParamType::kPolygon: return "polygon";
-    case ParamType::kPolygons: return "list of polygons";
-    case ParamType::kPoints: return "list of points";
-    case ParamType::kColor: return "colour";
+    case ParamType::kLength:
+      return "length";
+    case ParamType::kAngle:
+      return "angle";
+    case ParamType::kNumber:
+      return "number";
+    case ParamType::kInteger:
+      return "integer";
+    case ParamType::kBool:
+      return "boolean";
+    case ParamType::kString:
+      return "string";
+    case ParamType::kFile:
+      return "file";
+    case ParamType::kEnum:
+      return "name";
+    case ParamType::kReference:
+      return "id";
+    case ParamType::kPoint2:
+      return "point (x, y)";
+    case ParamType::kPoint3:
+      return "point (x, y, z)";
+    case ParamType::kSize2:
+      return "size (w, d)";
+    case ParamType::kSize3:
+      return "size (w, d, h)";
+    case ParamType::kScale:
+      return "scale";
+    case ParamType::kPolygon:
+      return "polygon";
+    case ParamType::kPolygons:
+      return "list of polygons";
+    case ParamType::kPoints:
+      return "list of points";
+    case ParamType::kColor:
+      return "colour";
   }
   return "value";
 }
@@ -43,10 +61,18 @@ namespace {
 constexpr double kDeg = std::numbers::pi / 180.0;
 const Limits kLimits;
 
-Value num(double v) { return Value::make_number(v); }
-Value len(double v) { return Value::make_number(v, Dimension::kLength); }
-Value ang(double deg) { return Value::make_number(deg * kDeg, Dimension::kAngle); }
-Value name(const char* n) { return Value::make_name(n); }
+Value num(double v) {
+  return Value::make_number(v);
+}
+Value len(double v) {
+  return Value::make_number(v, Dimension::kLength);
+}
+Value ang(double deg) {
+  return Value::make_number(deg * kDeg, Dimension::kAngle);
+}
+Value name(const char* n) {
+  return Value::make_name(n);
+}
 Value tup(std::initializer_list<double> xs) {
   std::vector<Value> items;
   for (double x : xs) items.push_back(Value::make_number(x, Dimension::kLength));
@@ -156,15 +182,20 @@ ParamSpec level_param() {
 ParamSpec material_param(const char* def) {
   return reference("material", {"material"}, name(def), "material of the element's surfaces");
 }
-ParamSpec at_param(const char* doc) { return required(typed("at", ParamType::kPoint2, {}, doc)); }
-ParamSpec yaw_param(const char* doc) { return angle("yaw", 0, -360, 360, doc); }
+ParamSpec at_param(const char* doc) {
+  return required(typed("at", ParamType::kPoint2, {}, doc));
+}
+ParamSpec yaw_param(const char* doc) {
+  return angle("yaw", 0, -360, 360, doc);
+}
 
 std::vector<KindSpec> make_kinds() {
   const double big = kLimits.max_size;
   const double far = kLimits.max_coordinate;
   std::vector<KindSpec> kinds;
 
-  kinds.push_back({"level", "structure",
+  kinds.push_back({"level",
+                   "structure",
                    "A horizontal plane of the building at height z; a parent node in the glTF.",
                    {
                        length("z", 0.0, -far, far, "height of the level's floor above the origin"),
@@ -174,11 +205,11 @@ std::vector<KindSpec> make_kinds() {
                              "a human-readable name (kept in the glTF extras)"),
                    }});
   kinds.push_back(
-      {"material", "definition",
+      {"material",
+       "definition",
        "A surface appearance: colour, image texture or built-in synthetic texture.",
        {
-           typed("color", ParamType::kColor,
-                 Value::make_tuple({num(0.8), num(0.8), num(0.8)}),
+           typed("color", ParamType::kColor, Value::make_tuple({num(0.8), num(0.8), num(0.8)}),
                  "base colour; multiplies the texture when there is one"),
            typed("texture", ParamType::kFile, Value::make_string(""),
                  "PNG or JPEG image file, embedded in the glTF"),
@@ -192,7 +223,9 @@ std::vector<KindSpec> make_kinds() {
            integer("seed", 1.0, 0.0, 2147483647.0, "seed of the synthetic texture"),
        }});
   kinds.push_back(
-      {"floor", "structure", "A floor slab: a polygon with holes, its top at the level's z.",
+      {"floor",
+       "structure",
+       "A floor slab: a polygon with holes, its top at the level's z.",
        {
            level_param(),
            required(typed("points", ParamType::kPolygon, {}, "outline, counter-clockwise or not")),
@@ -203,7 +236,9 @@ std::vector<KindSpec> make_kinds() {
            material_param("concrete"),
        }});
   kinds.push_back(
-      {"ceiling", "structure", "A ceiling slab: a polygon with holes at a height above the level.",
+      {"ceiling",
+       "structure",
+       "A ceiling slab: a polygon with holes at a height above the level.",
        {
            level_param(),
            required(typed("points", ParamType::kPolygon, {}, "outline")),
@@ -214,7 +249,8 @@ std::vector<KindSpec> make_kinds() {
            material_param("plaster"),
        }});
   kinds.push_back(
-      {"wall", "structure",
+      {"wall",
+       "structure",
        "A straight wall from one point to another; doors and windows cut openings in it.",
        {
            level_param(),
@@ -226,7 +262,8 @@ std::vector<KindSpec> make_kinds() {
            material_param("plaster"),
        }});
   kinds.push_back(
-      {"door", "opening",
+      {"door",
+       "opening",
        "A door in a wall: cuts its opening from the floor up; the leaf turns by `open`.",
        {
            required(reference("wall", {"wall"}, std::nullopt, "the wall the door is in")),
@@ -241,21 +278,24 @@ std::vector<KindSpec> make_kinds() {
            length("leaf_thickness", 0.04, 0.005, 0.5, "thickness of the leaf"),
            material_param("wood"),
        }});
-  kinds.push_back({"window", "opening", "A window in a wall: an opening above a sill, glazed.",
-                   {
-                       required(reference("wall", {"wall"}, std::nullopt, "the wall it is in")),
-                       required(length("offset", std::nullopt, -far, far,
-                                       "distance along the wall from `from` to the centre")),
-                       length("width", 1.2, 0.1, 50.0, "width of the opening"),
-                       length("height", 1.2, 0.1, 50.0, "height of the opening"),
-                       length("sill", 0.9, 0.0, big, "height of the opening's bottom above the level"),
-                       length("frame", 0.05, 0.0, 1.0, "width of the frame; 0 = no frame"),
-                       material_param("glass"),
-                       reference("frame_material", {"material"}, name("metal"),
-                                 "material of the frame"),
-                   }});
   kinds.push_back(
-      {"stairs", "structure",
+      {"window",
+       "opening",
+       "A window in a wall: an opening above a sill, glazed.",
+       {
+           required(reference("wall", {"wall"}, std::nullopt, "the wall it is in")),
+           required(length("offset", std::nullopt, -far, far,
+                           "distance along the wall from `from` to the centre")),
+           length("width", 1.2, 0.1, 50.0, "width of the opening"),
+           length("height", 1.2, 0.1, 50.0, "height of the opening"),
+           length("sill", 0.9, 0.0, big, "height of the opening's bottom above the level"),
+           length("frame", 0.05, 0.0, 1.0, "width of the frame; 0 = no frame"),
+           material_param("glass"),
+           reference("frame_material", {"material"}, name("metal"), "material of the frame"),
+       }});
+  kinds.push_back(
+      {"stairs",
+       "structure",
        "A flight of stairs from a level to another level, or by rise and count.",
        {
            level_param(),
@@ -272,24 +312,26 @@ std::vector<KindSpec> make_kinds() {
            length("width", 1.0, 0.2, 50.0, "width of the flight"),
            material_param("concrete"),
        }});
-  kinds.push_back({"ramp", "structure", "An inclined plane from a level to another, or by slope.",
-                   {
-                       level_param(),
-                       reference("to", {"level"}, std::nullopt, "the level the ramp arrives at",
-                                 "none: give rise"),
-                       at_param("the middle of the ramp's start edge"),
-                       yaw_param("direction of travel"),
-                       length("rise", std::nullopt, -big, big, "height difference; negative down",
-                              "from `to`"),
-                       length("length", std::nullopt, 0.05, big, "horizontal length",
-                              "rise / tan(slope)"),
-                       angle("slope", 4.76, 0.1, 60.0,
-                             "inclination used when length is not given (4.76 deg = 1:12)"),
-                       length("width", 1.2, 0.2, 50.0, "width"),
-                       material_param("concrete"),
-                   }});
   kinds.push_back(
-      {"step", "structure",
+      {"ramp",
+       "structure",
+       "An inclined plane from a level to another, or by slope.",
+       {
+           level_param(),
+           reference("to", {"level"}, std::nullopt, "the level the ramp arrives at",
+                     "none: give rise"),
+           at_param("the middle of the ramp's start edge"),
+           yaw_param("direction of travel"),
+           length("rise", std::nullopt, -big, big, "height difference; negative down", "from `to`"),
+           length("length", std::nullopt, 0.05, big, "horizontal length", "rise / tan(slope)"),
+           angle("slope", 4.76, 0.1, 60.0,
+                 "inclination used when length is not given (4.76 deg = 1:12)"),
+           length("width", 1.2, 0.2, 50.0, "width"),
+           material_param("concrete"),
+       }});
+  kinds.push_back(
+      {"step",
+       "structure",
        "A single small change of level (a threshold, a kerb): one riser with its tread.",
        {
            level_param(),
@@ -304,17 +346,22 @@ std::vector<KindSpec> make_kinds() {
            material_param("concrete"),
        }});
   kinds.push_back(
-      {"column", "object", "A column or obstacle standing on the floor: a prism or a cylinder.",
+      {"column",
+       "object",
+       "A column or obstacle standing on the floor: a prism or a cylinder.",
        {
            level_param(),
            at_param("centre of the column's foot"),
-           typed("size", ParamType::kSize2, tup({0.3, 0.3}), "cross-section (x, y) of a square column"),
+           typed("size", ParamType::kSize2, tup({0.3, 0.3}),
+                 "cross-section (x, y) of a square column"),
            length("radius", 0.0, 0.0, big, "radius of a round column; 0 = square (size)"),
            length("height", std::nullopt, 0.01, big, "height", "the level's height"),
            yaw_param("rotation about z"),
            material_param("concrete"),
        }});
-  kinds.push_back({"box", "object", "A box standing on the floor.",
+  kinds.push_back({"box",
+                   "object",
+                   "A box standing on the floor.",
                    {
                        level_param(),
                        at_param("centre of the box's bottom face"),
@@ -339,7 +386,9 @@ std::vector<KindSpec> make_kinds() {
       {"shelf", "An open shelf unit: two sides, a back and boards.", 0.9, 0.35, 1.8, "wood"},
   };
   for (const Furniture& f : furniture) {
-    KindSpec k{f.name, "furniture", f.doc,
+    KindSpec k{f.name,
+               "furniture",
+               f.doc,
                {
                    level_param(),
                    at_param("centre of the piece's footprint"),
@@ -350,12 +399,14 @@ std::vector<KindSpec> make_kinds() {
                    material_param(f.material),
                }};
     if (std::string(f.name) == "shelf") {
-      k.params.push_back(integer("boards", 5.0, 1.0, 100.0, "number of boards, bottom and top included"));
+      k.params.push_back(
+          integer("boards", 5.0, 1.0, 100.0, "number of boards, bottom and top included"));
     }
     kinds.push_back(std::move(k));
   }
   kinds.push_back(
-      {"model", "object",
+      {"model",
+       "object",
        "An external mesh (OBJ, DAE, FBX, PLY, STL, glTF, ... anything assimp reads) placed with a "
        "pose and a scale.",
        {
@@ -372,7 +423,8 @@ std::vector<KindSpec> make_kinds() {
                      "a material replacing the file's materials", "the file's own materials"),
        }});
   kinds.push_back(
-      {"view", "navigation",
+      {"view",
+       "navigation",
        "A named viewpoint: a camera pose and field of view (navigate view).",
        {
            required(typed("at", ParamType::kPoint3, {}, "camera position; z above the level")),
@@ -385,11 +437,11 @@ std::vector<KindSpec> make_kinds() {
            angle("fov", 60.0, 1.0, 179.0, "vertical field of view"),
        }});
   kinds.push_back(
-      {"path", "navigation",
+      {"path",
+       "navigation",
        "A camera path: waypoints walked at a speed at eye height, or a trajectory file.",
        {
-           reference("level", {"level"}, std::nullopt, "level of 2D waypoints",
-                     "the first level"),
+           reference("level", {"level"}, std::nullopt, "level of 2D waypoints", "the first level"),
            typed("points", ParamType::kPoints, std::nullopt,
                  "waypoints (x, y) at eye height, or (x, y, z) with z above the level",
                  "none: give file"),
@@ -420,7 +472,7 @@ const KindSpec* find_kind(std::string_view name) {
 }
 
 const std::vector<std::string>& builtin_material_names() {
-  static const std::vector<std::string> names = {"default", "plaster", "brick", "wood", "tiles",
+  static const std::vector<std::string> names = {"default", "plaster",  "brick", "wood", "tiles",
                                                  "carpet",  "concrete", "glass", "metal"};
   return names;
 }

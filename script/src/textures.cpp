@@ -61,9 +61,12 @@ struct Rgb {
   double r, g, b;
 };
 
-Rgb shade(const Eigen::Vector3d& c, double f) { return {c.x() * f, c.y() * f, c.z() * f}; }
+Rgb shade(const Eigen::Vector3d& c, double f) {
+  return {c.x() * f, c.y() * f, c.z() * f};
+}
 
-Rgb pixel(const std::string& pattern, const Eigen::Vector3d& color, std::uint32_t seed, int x, int y) {
+Rgb pixel(const std::string& pattern, const Eigen::Vector3d& color, std::uint32_t seed, int x,
+          int y) {
   if (pattern == "plaster") {
     const double n = fbm(seed, x, y, 8, 5);
     const double grain = unit(seed, x, y, 7) - 0.5;
@@ -104,7 +107,8 @@ Rgb pixel(const std::string& pattern, const Eigen::Vector3d& color, std::uint32_
     if (in_y < 2 || in_x < 2) return shade(color, 0.45);
     const double tone = 0.85 + 0.3 * unit(seed, plank, 1, 3);
     const double warp = fbm(seed + 17, x, y, 4, 3);
-    const double rings = 0.5 + 0.5 * std::sin((in_y + 18.0 * warp) * 0.55 + 9.0 * unit(seed, plank, 2, 4));
+    const double rings =
+        0.5 + 0.5 * std::sin((in_y + 18.0 * warp) * 0.55 + 9.0 * unit(seed, plank, 2, 4));
     return shade(color, tone * (0.84 + 0.16 * rings) * (0.95 + 0.1 * fbm(seed, x, y, 32, 2)));
   }
   if (pattern == "tiles") {
@@ -120,12 +124,14 @@ Rgb pixel(const std::string& pattern, const Eigen::Vector3d& color, std::uint32_
 }
 
 void append(void* context, void* data, int size) {
-  static_cast<std::string*>(context)->append(static_cast<const char*>(data), static_cast<std::size_t>(size));
+  static_cast<std::string*>(context)->append(static_cast<const char*>(data),
+                                             static_cast<std::size_t>(size));
 }
 
 }  // namespace
 
-std::string synthesize_texture(const std::string& pattern, const Eigen::Vector3d& color, std::uint32_t seed) {
+std::string synthesize_texture(const std::string& pattern, const Eigen::Vector3d& color,
+                               std::uint32_t seed) {
   std::vector<unsigned char> rgb(static_cast<std::size_t>(kSize) * kSize * 3);
   for (int y = 0; y < kSize; ++y) {
     for (int x = 0; x < kSize; ++x) {

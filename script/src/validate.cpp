@@ -19,11 +19,14 @@ constexpr double kTypicalRise = 0.175;  // m; a comfortable riser (0.15..0.19 in
 constexpr double kMaxRise = 0.3;        // m; higher steps are an error, not a staircase
 constexpr double kMaxTrajectorySeconds = 1e6;  // about 11 days of recording
 
-std::string fmt_m(double v) { return fmt::format("{:.3g} m", v); }
+std::string fmt_m(double v) {
+  return fmt::format("{:.3g} m", v);
+}
 
 class Validator {
  public:
-  Validator(Scene& scene, const InterpretInfo& info, const Limits& limits, DiagnosticList& diagnostics)
+  Validator(Scene& scene, const InterpretInfo& info, const Limits& limits,
+            DiagnosticList& diagnostics)
       : scene_(scene), info_(info), limits_(limits), diagnostics_(diagnostics) {}
 
   void run() {
@@ -52,7 +55,9 @@ class Validator {
       if (k == "step") check_step(e);
       if (k == "view") check_view(e);
       if (k == "material" && !text(e, "texture").empty() && text(e, "pattern") != "none") {
-        error(e, "pattern", fmt::format("material '{}' gives both a texture file and a pattern; give one", e.id()));
+        error(
+            e, "pattern",
+            fmt::format("material '{}' gives both a texture file and a pattern; give one", e.id()));
       }
       if (k == "path") check_path(e);
     }
@@ -117,15 +122,17 @@ class Validator {
           const auto& builtins = builtin_material_names();
           candidates.insert(candidates.end(), builtins.begin(), builtins.end());
         }
-        const std::string m =
-            candidates.size() <= 20000 && diagnostics_.error_count() < 50 ? closest_match(id, candidates) : "";
-        error(e, spec.name, fmt::format("{} '{}': no {} '{}'{}", e.kind(), e.id(),
-                                        spec.reference_kinds.front(), id,
-                                        m.empty() ? "" : fmt::format(" (did you mean '{}'?)", m)));
+        const std::string m = candidates.size() <= 20000 && diagnostics_.error_count() < 50
+                                  ? closest_match(id, candidates)
+                                  : "";
+        error(e, spec.name,
+              fmt::format("{} '{}': no {} '{}'{}", e.kind(), e.id(), spec.reference_kinds.front(),
+                          id, m.empty() ? "" : fmt::format(" (did you mean '{}'?)", m)));
       } else if (std::find(spec.reference_kinds.begin(), spec.reference_kinds.end(),
                            target->kind()) == spec.reference_kinds.end()) {
-        error(e, spec.name, fmt::format("{} '{}': '{}' is a {}, not a {}", e.kind(), e.id(), id,
-                                        target->kind(), spec.reference_kinds.front()));
+        error(e, spec.name,
+              fmt::format("{} '{}': '{}' is a {}, not a {}", e.kind(), e.id(), id, target->kind(),
+                          spec.reference_kinds.front()));
       }
     }
   }
@@ -139,10 +146,13 @@ class Validator {
   void check_wall(Element& e) {
     derive_height(e);
     const double length = (point2(e, "to") - point2(e, "from")).norm();
-    if (length < 0.001) error(e, "to", fmt::format("wall '{}' has no length: from and to are the same point", e.id()));
+    if (length < 0.001)
+      error(e, "to",
+            fmt::format("wall '{}' has no length: from and to are the same point", e.id()));
     if (length > limits_.max_size) {
-      error(e, "to", fmt::format("wall '{}' is {} long; at most {} is allowed", e.id(), fmt_m(length),
-                                 fmt_m(limits_.max_size)));
+      error(e, "to",
+            fmt::format("wall '{}' is {} long; at most {} is allowed", e.id(), fmt_m(length),
+                        fmt_m(limits_.max_size)));
     }
   }
 
@@ -162,14 +172,16 @@ class Validator {
                   self ? fmt::format("{} '{}': {} crosses itself", e.kind(), e.id(),
                                      a == 0 ? "the outline" : fmt::format("hole {}", a))
                        : fmt::format("{} '{}': {} crosses {}", e.kind(), e.id(),
-                                     a == 0 ? "the outline" : fmt::format("hole {}", a), fmt::format("hole {}", b)));
+                                     a == 0 ? "the outline" : fmt::format("hole {}", a),
+                                     fmt::format("hole {}", b)));
             return;
           }
         }
       }
     }
     if (std::fabs(signed_area(rings[0])) < 1e-6) {
-      error(e, "points", fmt::format("{} '{}' has no area: its points are on one line", e.kind(), e.id()));
+      error(e, "points",
+            fmt::format("{} '{}' has no area: its points are on one line", e.kind(), e.id()));
       return;
     }
     for (std::size_t h = 1; h < rings.size(); ++h) {
@@ -177,14 +189,17 @@ class Validator {
         error(e, "holes", fmt::format("{} '{}': hole {} has no area", e.kind(), e.id(), h));
         return;
       }
-      // No edges cross, so one vertex tells whether a hole is inside the outline or in another hole.
+      // No edges cross, so one vertex tells whether a hole is inside the outline or in another
+      // hole.
       if (!inside(rings[h][0], rings[0])) {
-        error(e, "holes", fmt::format("{} '{}': hole {} is outside the outline", e.kind(), e.id(), h));
+        error(e, "holes",
+              fmt::format("{} '{}': hole {} is outside the outline", e.kind(), e.id(), h));
         return;
       }
       for (std::size_t o = 1; o < rings.size(); ++o) {
         if (o != h && inside(rings[h][0], rings[o])) {
-          error(e, "holes", fmt::format("{} '{}': hole {} lies in hole {}", e.kind(), e.id(), h, o));
+          error(e, "holes",
+                fmt::format("{} '{}': hole {} lies in hole {}", e.kind(), e.id(), h, o));
           return;
         }
       }
@@ -193,27 +208,31 @@ class Validator {
 
   static constexpr std::size_t kMaxCheckedEdges = 4000;
 
-  static double cross(const Eigen::Vector2d& o, const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
+  static double cross(const Eigen::Vector2d& o, const Eigen::Vector2d& a,
+                      const Eigen::Vector2d& b) {
     return (a - o).x() * (b - o).y() - (a - o).y() * (b - o).x();
   }
   // Whether segments pq and rs intersect (touching counts, collinear overlap too).
-  static bool segments_meet(const Eigen::Vector2d& p, const Eigen::Vector2d& q, const Eigen::Vector2d& r,
-                            const Eigen::Vector2d& s) {
+  static bool segments_meet(const Eigen::Vector2d& p, const Eigen::Vector2d& q,
+                            const Eigen::Vector2d& r, const Eigen::Vector2d& s) {
     const double d1 = cross(r, s, p), d2 = cross(r, s, q), d3 = cross(p, q, r), d4 = cross(p, q, s);
     constexpr double kEps = 1e-12;
     if (((d1 > kEps && d2 < -kEps) || (d1 < -kEps && d2 > kEps)) &&
         ((d3 > kEps && d4 < -kEps) || (d3 < -kEps && d4 > kEps))) {
       return true;
     }
-    auto on = [](const Eigen::Vector2d& a, const Eigen::Vector2d& b, const Eigen::Vector2d& c, double d) {
-      return std::fabs(d) <= kEps && std::min(a.x(), b.x()) - 1e-12 <= c.x() && c.x() <= std::max(a.x(), b.x()) + 1e-12 &&
-             std::min(a.y(), b.y()) - 1e-12 <= c.y() && c.y() <= std::max(a.y(), b.y()) + 1e-12;
+    auto on = [](const Eigen::Vector2d& a, const Eigen::Vector2d& b, const Eigen::Vector2d& c,
+                 double d) {
+      return std::fabs(d) <= kEps && std::min(a.x(), b.x()) - 1e-12 <= c.x() &&
+             c.x() <= std::max(a.x(), b.x()) + 1e-12 && std::min(a.y(), b.y()) - 1e-12 <= c.y() &&
+             c.y() <= std::max(a.y(), b.y()) + 1e-12;
     };
     return on(r, s, p, d1) || on(r, s, q, d2) || on(p, q, r, d3) || on(p, q, s, d4);
   }
   // Whether two rings (or one ring with itself) have edges that meet, other than neighbours
   // sharing their common vertex.
-  static bool rings_cross(const std::vector<Eigen::Vector2d>& a, const std::vector<Eigen::Vector2d>& b, bool same) {
+  static bool rings_cross(const std::vector<Eigen::Vector2d>& a,
+                          const std::vector<Eigen::Vector2d>& b, bool same) {
     const std::size_t na = a.size(), nb = b.size();
     for (std::size_t i = 0; i < na; ++i) {
       for (std::size_t j = same ? i + 1 : 0; j < nb; ++j) {
@@ -228,7 +247,8 @@ class Validator {
     for (std::size_t i = 0, j = ring.size() - 1; i < ring.size(); j = i++) {
       const Eigen::Vector2d& a = ring[i];
       const Eigen::Vector2d& b = ring[j];
-      if ((a.y() > p.y()) != (b.y() > p.y()) && p.x() < (b.x() - a.x()) * (p.y() - a.y()) / (b.y() - a.y()) + a.x()) {
+      if ((a.y() > p.y()) != (b.y() > p.y()) &&
+          p.x() < (b.x() - a.x()) * (p.y() - a.y()) / (b.y() - a.y()) + a.x()) {
         in = !in;
       }
     }
@@ -240,9 +260,10 @@ class Validator {
     const bool has_to = has(e, "to");
     const bool has_rise = e.find_given("rise") != nullptr;
     if (has_to && has_rise) {
-      error(e, "rise", fmt::format("{} '{}' gives both 'to' and 'rise'; give one (the rise follows "
-                                   "from the levels)",
-                                   e.kind(), e.id()));
+      error(e, "rise",
+            fmt::format("{} '{}' gives both 'to' and 'rise'; give one (the rise follows "
+                        "from the levels)",
+                        e.kind(), e.id()));
       return false;
     }
     if (has_to) {
@@ -253,7 +274,8 @@ class Validator {
       *dz = number(e, "rise");
       return true;
     }
-    error(e, "at", fmt::format("{} '{}' needs 'to' (the level it leads to) or 'rise'", e.kind(), e.id()));
+    error(e, "at",
+          fmt::format("{} '{}' needs 'to' (the level it leads to) or 'rise'", e.kind(), e.id()));
     return false;
   }
 
@@ -265,9 +287,10 @@ class Validator {
     int count = 0;
     if (has_to) {
       if (has_rise) {
-        error(e, "rise", fmt::format("stairs '{}' give both 'to' and 'rise'; the rise follows from "
-                                     "the levels and 'count'",
-                                     e.id()));
+        error(e, "rise",
+              fmt::format("stairs '{}' give both 'to' and 'rise'; the rise follows from "
+                          "the levels and 'count'",
+                          e.id()));
         return;
       }
       dz = level_z(text(e, "to")) - level_z(level_of(scene_, e));
@@ -279,7 +302,8 @@ class Validator {
                         : std::max(1, static_cast<int>(std::lround(std::fabs(dz) / kTypicalRise)));
     } else {
       if (!has_rise || !has_count) {
-        error(e, "at", fmt::format("stairs '{}' need 'to' (a level), or both 'rise' and 'count'", e.id()));
+        error(e, "at",
+              fmt::format("stairs '{}' need 'to' (a level), or both 'rise' and 'count'", e.id()));
         return;
       }
       count = static_cast<int>(number(e, "count"));
@@ -287,14 +311,16 @@ class Validator {
     }
     const double rise = dz / count;
     if (std::fabs(rise) < 0.001) {
-      error(e, "rise", fmt::format("stairs '{}' do not rise: give a rise of at least 1 mm", e.id()));
+      error(e, "rise",
+            fmt::format("stairs '{}' do not rise: give a rise of at least 1 mm", e.id()));
       return;
     }
     if (rise < 0 && count == 1) {
       error(e, has_count ? "count" : "to",
-            fmt::format("stairs '{}' would go down by a single riser, which makes no step: use a step "
-                        "element, or more risers",
-                        e.id()));
+            fmt::format(
+                "stairs '{}' would go down by a single riser, which makes no step: use a step "
+                "element, or more risers",
+                e.id()));
       return;
     }
     if (count > 500) {
@@ -304,12 +330,13 @@ class Validator {
     }
     if (std::fabs(rise) > kMaxRise) {
       if (has_rise) {
-        error(e, "rise", fmt::format("stairs '{}' have risers of {}; at most {}", e.id(), fmt_m(std::fabs(rise)),
-                                     fmt_m(kMaxRise)));
+        error(e, "rise",
+              fmt::format("stairs '{}' have risers of {}; at most {}", e.id(),
+                          fmt_m(std::fabs(rise)), fmt_m(kMaxRise)));
       } else {
         error(e, has_count ? "count" : "to",
-              fmt::format("stairs '{}' would have risers of {}; at most {} (give more steps)", e.id(),
-                          fmt_m(std::fabs(rise)), fmt_m(kMaxRise)));
+              fmt::format("stairs '{}' would have risers of {}; at most {} (give more steps)",
+                          e.id(), fmt_m(std::fabs(rise)), fmt_m(kMaxRise)));
       }
       return;
     }
@@ -321,21 +348,24 @@ class Validator {
     double dz = 0.0;
     if (!height_difference(e, &dz)) return;
     if (std::fabs(dz) < 0.001) {
-      error(e, has(e, "to") ? "to" : "rise", fmt::format("ramp '{}' has no height difference", e.id()));
+      error(e, has(e, "to") ? "to" : "rise",
+            fmt::format("ramp '{}' has no height difference", e.id()));
       return;
     }
     double length = 0.0;
     if (e.find_given("length") != nullptr) {
       length = number(e, "length");
       if (e.find_given("slope") != nullptr) {
-        error(e, "slope", fmt::format("ramp '{}' gives both 'length' and 'slope'; give one", e.id()));
+        error(e, "slope",
+              fmt::format("ramp '{}' gives both 'length' and 'slope'; give one", e.id()));
         return;
       }
       const ParamSpec& slope = *e.spec().find("slope");
       const double angle = std::atan2(std::fabs(dz), length);
       if (angle < slope.min || angle > slope.max) {
-        error(e, "length", fmt::format("ramp '{}' would slope {:.3g} deg; a ramp slopes {:g} to {:g} deg", e.id(),
-                                       angle / kDeg, slope.min / kDeg, slope.max / kDeg));
+        error(e, "length",
+              fmt::format("ramp '{}' would slope {:.3g} deg; a ramp slopes {:g} to {:g} deg",
+                          e.id(), angle / kDeg, slope.min / kDeg, slope.max / kDeg));
         return;
       }
       e.set_derived("slope", Value::make_number(angle, Dimension::kAngle));
@@ -354,8 +384,9 @@ class Validator {
     double dz = 0.0;
     if (!height_difference(e, &dz)) return;
     if (std::fabs(dz) < 0.001 || std::fabs(dz) > 2.0) {
-      error(e, has(e, "to") ? "to" : "rise",
-            fmt::format("step '{}' must change the level by 1 mm to 2 m, not {}", e.id(), fmt_m(dz)));
+      error(
+          e, has(e, "to") ? "to" : "rise",
+          fmt::format("step '{}' must change the level by 1 mm to 2 m, not {}", e.id(), fmt_m(dz)));
       return;
     }
     e.set_derived("rise", Value::make_number(dz, Dimension::kLength));
@@ -386,7 +417,8 @@ class Validator {
         const Eigen::Vector3d a = point3(points[i - 1]);
         const Eigen::Vector3d b = point3(points[i]);
         if ((b - a).norm() < 1e-6) {
-          error(e, "points", fmt::format("path '{}' repeats point {} at point {}", e.id(), i, i + 1));
+          error(e, "points",
+                fmt::format("path '{}' repeats point {} at point {}", e.id(), i, i + 1));
           return;
         }
       }
@@ -397,7 +429,8 @@ class Validator {
     std::string why;
     std::optional<std::string> bytes = read_file(file, &why);
     if (!bytes) {
-      error(e, "file", fmt::format("path '{}': cannot read trajectory '{}': {}", e.id(), file, why));
+      error(e, "file",
+            fmt::format("path '{}': cannot read trajectory '{}': {}", e.id(), file, why));
       return;
     }
     std::vector<Value> poses;
@@ -417,7 +450,8 @@ class Validator {
       char extra = 0;
       const int n = std::sscanf(line.c_str(), "%lf %lf %lf %lf %lf %lf %lf %c", &v[0], &v[1], &v[2],
                                 &v[3], &v[4], &v[5], &v[6], &extra);
-      if (n != 7 || !std::all_of(std::begin(v), std::end(v), [](double x) { return std::isfinite(x); })) {
+      if (n != 7 ||
+          !std::all_of(std::begin(v), std::end(v), [](double x) { return std::isfinite(x); })) {
         diagnostics_.error({file, static_cast<std::uint32_t>(line_no), 1},
                            "expected 'timestamp x y z yaw pitch roll' (7 numbers)");
         return;
@@ -429,18 +463,21 @@ class Validator {
       }
       const double t = poses.empty() ? 0.0 : v[0] - poses.front().items[0].number;
       if (t > kMaxTrajectorySeconds ||
-          (!poses.empty() && static_cast<float>(t) <= static_cast<float>(last_t - poses.front().items[0].number))) {
+          (!poses.empty() &&
+           static_cast<float>(t) <= static_cast<float>(last_t - poses.front().items[0].number))) {
         // glTF keeps times as 32-bit floats: they must stay apart there too.
-        diagnostics_.error({file, static_cast<std::uint32_t>(line_no), 1},
-                           t > kMaxTrajectorySeconds
-                               ? fmt::format("the trajectory lasts more than {} s", kMaxTrajectorySeconds)
-                               : "timestamps too close to keep apart as 32-bit floats (glTF animation times)");
+        diagnostics_.error(
+            {file, static_cast<std::uint32_t>(line_no), 1},
+            t > kMaxTrajectorySeconds
+                ? fmt::format("the trajectory lasts more than {} s", kMaxTrajectorySeconds)
+                : "timestamps too close to keep apart as 32-bit floats (glTF animation times)");
         return;
       }
       if (std::fabs(v[1]) > limits_.max_coordinate || std::fabs(v[2]) > limits_.max_coordinate ||
           std::fabs(v[3]) > limits_.max_coordinate) {
-        diagnostics_.error({file, static_cast<std::uint32_t>(line_no), 1},
-                           fmt::format("position out of range [-{0}, {0}] m", limits_.max_coordinate));
+        diagnostics_.error(
+            {file, static_cast<std::uint32_t>(line_no), 1},
+            fmt::format("position out of range [-{0}, {0}] m", limits_.max_coordinate));
         return;
       }
       last_t = v[0];
@@ -453,7 +490,8 @@ class Validator {
       }
     }
     if (poses.size() < 2) {
-      error(e, "file", fmt::format("path '{}': trajectory '{}' has fewer than 2 poses", e.id(), file));
+      error(e, "file",
+            fmt::format("path '{}': trajectory '{}' has fewer than 2 poses", e.id(), file));
       return;
     }
     e.set_derived("trajectory", Value::make_list(std::move(poses)));
@@ -469,7 +507,8 @@ class Validator {
     for (const Element& e : scene_.elements()) {
       if ((e.kind() != "door" && e.kind() != "window") || info_.poisoned.contains(e.id())) continue;
       const Element* wall = scene_.find(text(e, "wall"));
-      if (wall == nullptr || wall->kind() != "wall" || info_.poisoned.contains(wall->id())) continue;
+      if (wall == nullptr || wall->kind() != "wall" || info_.poisoned.contains(wall->id()))
+        continue;
       const double length = (point2(*wall, "to") - point2(*wall, "from")).norm();
       const double offset = number(e, "offset");
       const double width = number(e, "width");
@@ -478,16 +517,18 @@ class Validator {
       const double v0 = e.kind() == "door" ? std::max(0.0, base) : number(e, "sill");
       const double v1 = e.kind() == "door" ? number(e, "height") : v0 + number(e, "height");
       if (offset - width / 2 < -1e-9 || offset + width / 2 > length + 1e-9) {
-        error(e, "offset", fmt::format("{} '{}' (offset {}, width {}) is outside its wall '{}', "
-                                       "which is {} long",
-                                       e.kind(), e.id(), fmt_m(offset), fmt_m(width), wall->id(),
-                                       fmt_m(length)));
+        error(
+            e, "offset",
+            fmt::format("{} '{}' (offset {}, width {}) is outside its wall '{}', "
+                        "which is {} long",
+                        e.kind(), e.id(), fmt_m(offset), fmt_m(width), wall->id(), fmt_m(length)));
         continue;
       }
       if (v1 > top + 1e-9 || v0 < base - 1e-9) {
         error(e, e.kind() == "door" ? "height" : "sill",
               fmt::format("{} '{}' reaches from {} to {} but its wall '{}' stands from {} to {}",
-                          e.kind(), e.id(), fmt_m(v0), fmt_m(v1), wall->id(), fmt_m(base), fmt_m(top)));
+                          e.kind(), e.id(), fmt_m(v0), fmt_m(v1), wall->id(), fmt_m(base),
+                          fmt_m(top)));
         continue;
       }
       if (v1 - v0 < 0.01) {
@@ -499,8 +540,9 @@ class Validator {
       for (const Opening& other : list) {
         if (o.u0 < other.u1 - 1e-9 && other.u0 < o.u1 - 1e-9 && o.v0 < other.v1 - 1e-9 &&
             other.v0 < o.v1 - 1e-9) {
-          error(e, "offset", fmt::format("{} '{}' overlaps {} '{}' in wall '{}'", e.kind(), e.id(),
-                                         other.element->kind(), other.element->id(), wall->id()));
+          error(e, "offset",
+                fmt::format("{} '{}' overlaps {} '{}' in wall '{}'", e.kind(), e.id(),
+                            other.element->kind(), other.element->id(), wall->id()));
         }
       }
       list.push_back(o);

@@ -25,7 +25,8 @@ CommandResult run(const std::string& args) {
   if (pipe == nullptr) return r;
   std::array<char, 4096> buffer{};
   std::size_t n = 0;
-  while ((n = std::fread(buffer.data(), 1, buffer.size(), pipe)) > 0) r.output.append(buffer.data(), n);
+  while ((n = std::fread(buffer.data(), 1, buffer.size(), pipe)) > 0)
+    r.output.append(buffer.data(), n);
   const int status = ::pclose(pipe);
   r.status = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
   return r;
@@ -55,33 +56,45 @@ TEST(Cli, VersionAndHelp) {
 TEST(Cli, CompilesAScriptIntoGlb) {
   const auto dir = temp_dir("compile");
   write(dir / "a.scene", "add box b at=(0,0)\n");
-  const CommandResult r = run("compile " + (dir / "a.scene").string() + " -o " + (dir / "a.glb").string());
+  const CommandResult r =
+      run("compile " + (dir / "a.scene").string() + " -o " + (dir / "a.glb").string());
   EXPECT_EQ(r.status, 0) << r.output;
   EXPECT_TRUE(fs::exists(dir / "a.glb"));
-  const CommandResult d = run("compile " + (dir / "a.scene").string());  // default output beside the script
+  const CommandResult d =
+      run("compile " + (dir / "a.scene").string());  // default output beside the script
   EXPECT_EQ(d.status, 0) << d.output;
 }
 
 TEST(Cli, ErrorsAreFileLineColumnWithStatus2AndNoOutputFile) {
   const auto dir = temp_dir("errors");
   const std::string script = (dir / "bad.scene").string();
-  write(dir / "bad.scene", "add wall w1 from=(0,0) to=(1,0) heigth=3\nadd door d wall=nope offset=1\nadd box b at=(0,0) yaw=2m\n");
+  write(dir / "bad.scene",
+        "add wall w1 from=(0,0) to=(1,0) heigth=3\nadd door d wall=nope offset=1\nadd box b "
+        "at=(0,0) yaw=2m\n");
   const CommandResult r = run("compile " + script + " -o " + (dir / "bad.glb").string());
   EXPECT_EQ(r.status, 2);
-  EXPECT_NE(r.output.find(script + ":1:33: error: unknown parameter 'heigth' for wall (did you mean 'height'?)"),
+  EXPECT_NE(
+      r.output.find(script +
+                    ":1:33: error: unknown parameter 'heigth' for wall (did you mean 'height'?)"),
+      std::string::npos)
+      << r.output;
+  EXPECT_NE(r.output.find(script + ":3:24: error: 'yaw' is an angle; 2m is a length"),
             std::string::npos)
       << r.output;
-  EXPECT_NE(r.output.find(script + ":3:24: error: 'yaw' is an angle; 2m is a length"), std::string::npos) << r.output;
-  EXPECT_NE(r.output.find(script + ":2:17: error: door 'd': no wall 'nope'"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find(script + ":2:17: error: door 'd': no wall 'nope'"), std::string::npos)
+      << r.output;
   EXPECT_FALSE(fs::exists(dir / "bad.glb"));
-  EXPECT_EQ(std::distance(fs::directory_iterator(dir), fs::directory_iterator()), 1);  // no temporary left
+  EXPECT_EQ(std::distance(fs::directory_iterator(dir), fs::directory_iterator()),
+            1);  // no temporary left
 }
 
 TEST(Cli, ExistingOutputSurvivesAFailedCompile) {
   const auto dir = temp_dir("keep");
   write(dir / "out.glb", "previous");
   write(dir / "bad.scene", "add box\n");
-  EXPECT_EQ(run("compile " + (dir / "bad.scene").string() + " -o " + (dir / "out.glb").string()).status, 2);
+  EXPECT_EQ(
+      run("compile " + (dir / "bad.scene").string() + " -o " + (dir / "out.glb").string()).status,
+      2);
   std::string error;
   EXPECT_EQ(*storey::read_file(dir / "out.glb", &error), "previous");
 }
@@ -89,13 +102,17 @@ TEST(Cli, ExistingOutputSurvivesAFailedCompile) {
 TEST(Cli, MissingInputAndUnwritableOutput) {
   const CommandResult missing = run("compile /nonexistent/x.scene -o /tmp/x.glb");
   EXPECT_EQ(missing.status, 2);
-  EXPECT_NE(missing.output.find("/nonexistent/x.scene: error: cannot open"), std::string::npos) << missing.output;
+  EXPECT_NE(missing.output.find("/nonexistent/x.scene: error: cannot open"), std::string::npos)
+      << missing.output;
   const auto dir = temp_dir("unwritable");
   write(dir / "a.scene", "add box b at=(0,0)\n");
-  const CommandResult out = run("compile " + (dir / "a.scene").string() + " -o /nonexistent/dir/a.glb");
+  const CommandResult out =
+      run("compile " + (dir / "a.scene").string() + " -o /nonexistent/dir/a.glb");
   EXPECT_EQ(out.status, 2);
-  EXPECT_NE(out.output.find("/nonexistent/dir/a.glb: error: cannot write"), std::string::npos) << out.output;
-  const CommandResult ext = run("compile " + (dir / "a.scene").string() + " -o " + (dir / "a.fbx").string());
+  EXPECT_NE(out.output.find("/nonexistent/dir/a.glb: error: cannot write"), std::string::npos)
+      << out.output;
+  const CommandResult ext =
+      run("compile " + (dir / "a.scene").string() + " -o " + (dir / "a.fbx").string());
   EXPECT_EQ(ext.status, 2);
 }
 
@@ -126,12 +143,16 @@ TEST(Cli, FmtPrintsChecksAndRewrites) {
 TEST(Cli, ExportsScriptsAndGlb) {
   const auto dir = temp_dir("export");
   write(dir / "a.scene", "add box b at=(0,0)\n");
-  EXPECT_EQ(run("export " + (dir / "a.scene").string() + " -o " + (dir / "a.stl").string()).status, 0);
+  EXPECT_EQ(run("export " + (dir / "a.scene").string() + " -o " + (dir / "a.stl").string()).status,
+            0);
   EXPECT_GT(fs::file_size(dir / "a.stl"), 84u);
-  ASSERT_EQ(run("compile " + (dir / "a.scene").string() + " -o " + (dir / "a.glb").string()).status, 0);
-  EXPECT_EQ(run("export " + (dir / "a.glb").string() + " -o " + (dir / "a.obj").string()).status, 0);
+  ASSERT_EQ(run("compile " + (dir / "a.scene").string() + " -o " + (dir / "a.glb").string()).status,
+            0);
+  EXPECT_EQ(run("export " + (dir / "a.glb").string() + " -o " + (dir / "a.obj").string()).status,
+            0);
   EXPECT_TRUE(fs::exists(dir / "a.mtl"));
-  const CommandResult bad = run("export " + (dir / "a.scene").string() + " -o " + (dir / "a.xyz").string());
+  const CommandResult bad =
+      run("export " + (dir / "a.scene").string() + " -o " + (dir / "a.xyz").string());
   EXPECT_EQ(bad.status, 2);
 }
 
@@ -147,8 +168,10 @@ TEST(Cli, KindsListsTheSchema) {
 TEST(Cli, CompilesTheExamples) {
   const auto dir = temp_dir("examples");
   for (const char* name : {"tutorial", "test-site"}) {
-    const std::string script = std::string(STOREY_SOURCE_DIR) + "/examples/" + name + "/" + name + ".scene";
-    const CommandResult r = run("compile " + script + " -o " + (dir / (std::string(name) + ".glb")).string());
+    const std::string script =
+        std::string(STOREY_SOURCE_DIR) + "/examples/" + name + "/" + name + ".scene";
+    const CommandResult r =
+        run("compile " + script + " -o " + (dir / (std::string(name) + ".glb")).string());
     EXPECT_EQ(r.status, 0) << name << ": " << r.output;
   }
 }
@@ -156,9 +179,10 @@ TEST(Cli, CompilesTheExamples) {
 TEST(Cli, OutputDoesNotDependOnTheWorkingDirectory) {
   const auto dir = temp_dir("cwd");
   const std::string tutorial = std::string(STOREY_SOURCE_DIR) + "/examples/tutorial";
-  ASSERT_EQ(run("compile " + tutorial + "/tutorial.scene -o " + (dir / "a.glb").string()).status, 0);
-  const std::string command = "cd " + tutorial + " && " + STOREY_BINARY + " compile tutorial.scene -o " +
-                              (dir / "b.glb").string();
+  ASSERT_EQ(run("compile " + tutorial + "/tutorial.scene -o " + (dir / "a.glb").string()).status,
+            0);
+  const std::string command = "cd " + tutorial + " && " + STOREY_BINARY +
+                              " compile tutorial.scene -o " + (dir / "b.glb").string();
   ASSERT_EQ(std::system(command.c_str()), 0);
   std::string error;
   EXPECT_EQ(*storey::read_file(dir / "a.glb", &error), *storey::read_file(dir / "b.glb", &error));
@@ -168,7 +192,8 @@ TEST(Cli, ExportsAGltfWithItsTexturesAsFiles) {
   const auto dir = temp_dir("export_gltf");
   const std::string tutorial = std::string(STOREY_SOURCE_DIR) + "/examples/tutorial/tutorial.scene";
   ASSERT_EQ(run("compile " + tutorial + " -o " + (dir / "t.gltf").string()).status, 0);
-  const CommandResult r = run("export " + (dir / "t.gltf").string() + " -o " + (dir / "t.obj").string());
+  const CommandResult r =
+      run("export " + (dir / "t.gltf").string() + " -o " + (dir / "t.obj").string());
   ASSERT_EQ(r.status, 0) << r.output;
   std::string error;
   const std::string mtl = *storey::read_file(dir / "t.mtl", &error);
@@ -190,19 +215,25 @@ TEST(Cli, PrintConfigReadsBackAndConfigErrorsHaveLines) {
   ASSERT_EQ(printed.status, 0);
   EXPECT_NE(printed.output.find("layout: merged"), std::string::npos) << printed.output;
   write(dir / "printed.yaml", printed.output);
-  EXPECT_EQ(run("compile --config " + (dir / "printed.yaml").string() + " --print-config").output, printed.output);
+  EXPECT_EQ(run("compile --config " + (dir / "printed.yaml").string() + " --print-config").output,
+            printed.output);
 
   write(dir / "small.yaml", "limits:\n  max_elements: 2\n");
   write(dir / "a.scene", "add box a at=(0,0)\nadd box b at=(1,0)\nadd box c at=(2,0)\n");
-  const CommandResult limited = run("compile " + (dir / "a.scene").string() + " --config " + (dir / "small.yaml").string());
+  const CommandResult limited =
+      run("compile " + (dir / "a.scene").string() + " --config " + (dir / "small.yaml").string());
   EXPECT_EQ(limited.status, 2);
   EXPECT_NE(limited.output.find("more than 2 elements"), std::string::npos) << limited.output;
 
   write(dir / "bad.yaml", "layout: sideways\nlimits:\n  max_elemnts: 3\n");
-  const CommandResult bad = run("compile " + (dir / "a.scene").string() + " --config " + (dir / "bad.yaml").string());
+  const CommandResult bad =
+      run("compile " + (dir / "a.scene").string() + " --config " + (dir / "bad.yaml").string());
   EXPECT_EQ(bad.status, 2);
-  EXPECT_NE(bad.output.find("bad.yaml:1:9: error: 'layout' is elements or merged"), std::string::npos) << bad.output;
-  EXPECT_NE(bad.output.find("bad.yaml:3:3: error: unknown limit 'max_elemnts' (did you mean 'max_elements'?)"),
+  EXPECT_NE(bad.output.find("bad.yaml:1:9: error: 'layout' is elements or merged"),
+            std::string::npos)
+      << bad.output;
+  EXPECT_NE(bad.output.find(
+                "bad.yaml:3:3: error: unknown limit 'max_elemnts' (did you mean 'max_elements'?)"),
             std::string::npos)
       << bad.output;
 }

@@ -7,9 +7,11 @@ namespace storey {
 namespace {
 
 TEST(Diagnostic, FormatsPathLineColumn) {
-  EXPECT_EQ(format_diagnostic({Severity::kError, {"a.scene", 12, 27}, "unknown parameter 'heigth'"}),
-            "a.scene:12:27: error: unknown parameter 'heigth'");
-  EXPECT_EQ(format_diagnostic({Severity::kWarning, {"a.scene", 3, 1}, "w"}), "a.scene:3:1: warning: w");
+  EXPECT_EQ(
+      format_diagnostic({Severity::kError, {"a.scene", 12, 27}, "unknown parameter 'heigth'"}),
+      "a.scene:12:27: error: unknown parameter 'heigth'");
+  EXPECT_EQ(format_diagnostic({Severity::kWarning, {"a.scene", 3, 1}, "w"}),
+            "a.scene:3:1: warning: w");
 }
 
 TEST(Diagnostic, FormatsPathOnlyWithoutLine) {
@@ -45,7 +47,8 @@ TEST(DiagnosticList, KeepsAtMostMaxItemsAndCountsTheRest) {
 
 TEST(DiagnosticList, AppendKeepsCountsOfDroppedDiagnostics) {
   DiagnosticList full;
-  for (std::size_t i = 0; i < DiagnosticList::kMaxItems + 5; ++i) full.error({"a", static_cast<std::uint32_t>(i + 1), 1}, "e");
+  for (std::size_t i = 0; i < DiagnosticList::kMaxItems + 5; ++i)
+    full.error({"a", static_cast<std::uint32_t>(i + 1), 1}, "e");
   DiagnosticList total;
   total.append(full);
   EXPECT_EQ(total.error_count(), full.error_count());

@@ -6,8 +6,8 @@
 
 int main() {
   storey::DiagnosticList diagnostics;
-  auto scene = storey::script::load_scene_from_string("add level L0 z=0\nadd wall w from=(0,0) to=(3,0)\n",
-                                                      "consumer.scene", {}, diagnostics);
+  auto scene = storey::script::load_scene_from_string(
+      "add level L0 z=0\nadd wall w from=(0,0) to=(3,0)\n", "consumer.scene", {}, diagnostics);
   if (!scene) {
     std::fputs(diagnostics.to_string().c_str(), stderr);
     return 1;

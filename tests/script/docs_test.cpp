@@ -22,9 +22,11 @@ TEST(Docs, EveryKindAndParameterIsDocumented) {
     const std::size_t at = doc.find(heading + "\n");
     ASSERT_NE(at, std::string::npos) << "no section '" << heading << "'";
     const std::size_t end = doc.find("\n### ", at + 1);
-    const std::string section = doc.substr(at, end == std::string::npos ? std::string::npos : end - at);
+    const std::string section =
+        doc.substr(at, end == std::string::npos ? std::string::npos : end - at);
     for (const ParamSpec& p : kind.params) {
-      EXPECT_NE(section.find("| `" + p.name + "` |"), std::string::npos) << kind.name << "." << p.name << " is not documented";
+      EXPECT_NE(section.find("| `" + p.name + "` |"), std::string::npos)
+          << kind.name << "." << p.name << " is not documented";
     }
   }
 }
@@ -40,7 +42,8 @@ TEST(Docs, EverySnippetCompiles) {
     const std::size_t close = doc.find("\n```", line_end);
     std::string name = doc.substr(pos + 8, line_end - pos - 8);
     while (!name.empty() && name.front() == ' ') name.erase(0, 1);
-    const auto file = dir / (name.empty() ? "snippet" + std::to_string(++snippets) + ".scene" : name);
+    const auto file =
+        dir / (name.empty() ? "snippet" + std::to_string(++snippets) + ".scene" : name);
     testing::write(file, doc.substr(line_end + 1, close - line_end));
     if (name.empty()) mains.push_back(file);
     pos = close + 4;

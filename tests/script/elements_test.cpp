@@ -37,7 +37,8 @@ Eigen::AlignedBox3d bounds(const ElementGeometry& g) {
   Eigen::AlignedBox3d box;
   for (const Primitive& p : g.primitives()) {
     for (std::size_t i = 0; i < p.vertex_count(); ++i) {
-      box.extend(Eigen::Vector3d(p.positions[3 * i], p.positions[3 * i + 1], p.positions[3 * i + 2]));
+      box.extend(
+          Eigen::Vector3d(p.positions[3 * i], p.positions[3 * i + 1], p.positions[3 * i + 2]));
     }
   }
   return box;
@@ -47,8 +48,12 @@ double area(const ElementGeometry& g) {
   double a = 0;
   for (const Primitive& p : g.primitives()) {
     for (std::size_t t = 0; t + 2 < p.indices.size(); t += 3) {
-      auto v = [&](std::uint32_t i) { return Eigen::Vector3d(p.positions[3 * i], p.positions[3 * i + 1], p.positions[3 * i + 2]); };
-      a += 0.5 * (v(p.indices[t + 1]) - v(p.indices[t])).cross(v(p.indices[t + 2]) - v(p.indices[t])).norm();
+      auto v = [&](std::uint32_t i) {
+        return Eigen::Vector3d(p.positions[3 * i], p.positions[3 * i + 1], p.positions[3 * i + 2]);
+      };
+      a += 0.5 * (v(p.indices[t + 1]) - v(p.indices[t]))
+                     .cross(v(p.indices[t + 2]) - v(p.indices[t]))
+                     .norm();
     }
   }
   return a;
@@ -62,7 +67,9 @@ void expect_consistent(const ElementGeometry& g, bool convex) {
     ASSERT_EQ(p.normals.size(), p.positions.size());
     ASSERT_EQ(p.uvs.size() / 2, p.vertex_count());
     for (std::size_t t = 0; t + 2 < p.indices.size(); t += 3) {
-      auto v = [&](std::uint32_t i) { return Eigen::Vector3d(p.positions[3 * i], p.positions[3 * i + 1], p.positions[3 * i + 2]); };
+      auto v = [&](std::uint32_t i) {
+        return Eigen::Vector3d(p.positions[3 * i], p.positions[3 * i + 1], p.positions[3 * i + 2]);
+      };
       const std::uint32_t a = p.indices[t], b = p.indices[t + 1], c = p.indices[t + 2];
       const Eigen::Vector3d face = (v(b) - v(a)).cross(v(c) - v(a));
       const Eigen::Vector3d n(p.normals[3 * a], p.normals[3 * a + 1], p.normals[3 * a + 2]);
@@ -101,11 +108,14 @@ TEST(Elements, WallRunsFromItsStartAlongItsDirection) {
 TEST(Elements, DoorAndWindowCutTheirOpenings) {
   const std::string room = "add level L height=3\nadd wall w from=(0,0) to=(4,0) thickness=0.2\n";
   Built solid = build(room);
-  Built cut = build(room + "add door d wall=w offset=1 width=1 height=2\nadd window win wall=w offset=3 width=1 height=1 sill=1\n");
+  Built cut = build(room +
+                    "add door d wall=w offset=1 width=1 height=2\nadd window win wall=w offset=3 "
+                    "width=1 height=1 sill=1\n");
   ASSERT_TRUE(solid.ok && cut.ok) << cut.errors;
   // Two faces of each opening disappear; its reveals (sides, lintel, sill) appear.
   const double expected = area(geometry(solid, "w")) - 2 * (1 * 2) - 2 * (1 * 1) +
-                          0.2 * (2 + 2 + 1) + 0.2 * (1 + 1 + 1 + 1) - 0.2 * 1 /* door has no floor face */;
+                          0.2 * (2 + 2 + 1) + 0.2 * (1 + 1 + 1 + 1) -
+                          0.2 * 1 /* door has no floor face */;
   EXPECT_NEAR(area(geometry(cut, "w")), expected, 1e-6);
   expect_consistent(geometry(cut, "w"), false);
   const ElementGeometry& door = geometry(cut, "d");
@@ -114,20 +124,26 @@ TEST(Elements, DoorAndWindowCutTheirOpenings) {
 }
 
 TEST(Elements, OpenDoorTurnsAboutItsHinge) {
-  Built b = build("add level L height=3\nadd wall w from=(0,0) to=(4,0)\nadd door d wall=w offset=1 width=1 open=90\n");
+  Built b = build(
+      "add level L height=3\nadd wall w from=(0,0) to=(4,0)\nadd door d wall=w offset=1 width=1 "
+      "open=90\n");
   ASSERT_TRUE(b.ok) << b.errors;
   const ElementGeometry& door = geometry(b, "d");
   EXPECT_TRUE(door.translation.isApprox(Eigen::Vector3d(0.5, 0, 0), 1e-6));
   // Opened 90 degrees to the wall's left: the leaf now points along +y.
   EXPECT_TRUE((door.rotation * Eigen::Vector3d::UnitX()).isApprox(Eigen::Vector3d::UnitY(), 1e-6));
-  Built end = build("add level L height=3\nadd wall w from=(0,0) to=(4,0)\nadd door d wall=w offset=1 width=1 hinge=end open=90\n");
+  Built end = build(
+      "add level L height=3\nadd wall w from=(0,0) to=(4,0)\nadd door d wall=w offset=1 width=1 "
+      "hinge=end open=90\n");
   ASSERT_TRUE(end.ok) << end.errors;
   EXPECT_TRUE(geometry(end, "d").translation.isApprox(Eigen::Vector3d(1.5, 0, 0), 1e-6));
-  EXPECT_TRUE((geometry(end, "d").rotation * Eigen::Vector3d::UnitX()).isApprox(Eigen::Vector3d::UnitY(), 1e-6));
+  EXPECT_TRUE((geometry(end, "d").rotation * Eigen::Vector3d::UnitX())
+                  .isApprox(Eigen::Vector3d::UnitY(), 1e-6));
 }
 
 TEST(Elements, StairsClimbToTheirLevel) {
-  Built up = build("add level A z=0\nadd level B z=1.05\nadd stairs s to=B at=(0,0) tread=0.3 width=1.2\n");
+  Built up = build(
+      "add level A z=0\nadd level B z=1.05\nadd stairs s to=B at=(0,0) tread=0.3 width=1.2\n");
   ASSERT_TRUE(up.ok) << up.errors;
   const ElementGeometry& g = geometry(up, "s");
   EXPECT_EQ(g.primitives()[0].indices.size(), 6u * 36u);
@@ -140,10 +156,13 @@ TEST(Elements, StairsClimbToTheirLevel) {
 }
 
 TEST(Elements, FloorWithAHoleHasTheRightArea) {
-  Built b = build("add floor f points=[(0,0),(4,0),(4,3),(0,3)] holes=[[(1,1),(2,1),(2,2),(1,2)]] thickness=0\n");
+  Built b = build(
+      "add floor f points=[(0,0),(4,0),(4,3),(0,3)] holes=[[(1,1),(2,1),(2,2),(1,2)]] "
+      "thickness=0\n");
   ASSERT_TRUE(b.ok) << b.errors;
   EXPECT_NEAR(area(geometry(b, "f")), 12.0 - 1.0, 1e-6);
-  Built slab = build("add floor f points=[(0,0),(0,3),(4,3),(4,0)] thickness=0.2\n");  // clockwise outline
+  Built slab =
+      build("add floor f points=[(0,0),(0,3),(4,3),(4,0)] thickness=0.2\n");  // clockwise outline
   ASSERT_TRUE(slab.ok) << slab.errors;
   EXPECT_NEAR(area(geometry(slab, "f")), 2 * 12.0 + 0.2 * 14, 1e-6);
   expect_consistent(geometry(slab, "f"), true);
@@ -166,8 +185,9 @@ TEST(Elements, CeilingFacesDown) {
 }
 
 TEST(Elements, RampAndStepAndColumn) {
-  Built b = build("add level A z=0\nadd level B z=0.5\nadd ramp r to=B at=(0,0) length=6 width=1\n"
-                  "add step s rise=-0.05 at=(0,0) depth=0.2\nadd column c at=(0,0) radius=0.25 height=2\n");
+  Built b = build(
+      "add level A z=0\nadd level B z=0.5\nadd ramp r to=B at=(0,0) length=6 width=1\n"
+      "add step s rise=-0.05 at=(0,0) depth=0.2\nadd column c at=(0,0) radius=0.25 height=2\n");
   ASSERT_TRUE(b.ok) << b.errors;
   EXPECT_TRUE(bounds(geometry(b, "r")).max().isApprox(Eigen::Vector3d(6, 0.5, 0.5), 1e-6));
   expect_consistent(geometry(b, "r"), true);
@@ -193,7 +213,8 @@ TEST(Elements, FurnitureHasItsSizes) {
 TEST(Elements, ModelIsImportedThroughAssimp) {
   const auto dir = storey::script::testing::temp_dir("model");
   storey::script::testing::write(dir / "tri.obj", "v 0 0 0\nv 1 0 0\nv 0 2 0\nf 1 2 3\n");
-  storey::script::testing::write(dir / "a.scene", "add model m file=\"tri.obj\" at=(5,5) scale=2\n");
+  storey::script::testing::write(dir / "a.scene",
+                                 "add model m file=\"tri.obj\" at=(5,5) scale=2\n");
   DiagnosticList d;
   auto scene = load_scene(dir / "a.scene", LoadOptions{}, d);
   ASSERT_TRUE(scene) << d.to_string();
@@ -208,19 +229,23 @@ TEST(Elements, ModelIsImportedThroughAssimp) {
 TEST(Elements, UnreadableModelIsAnErrorAtItsFileParameter) {
   Built b = build("add model m file=\"missing.obj\" at=(0,0)\n");
   EXPECT_FALSE(b.ok);
-  EXPECT_NE(b.errors.find("t.scene:1:18: error: model 'm': cannot read"), std::string::npos) << b.errors;
+  EXPECT_NE(b.errors.find("t.scene:1:18: error: model 'm': cannot read"), std::string::npos)
+      << b.errors;
 }
 
 TEST(Elements, TextureFileMustBeAnImage) {
   const auto dir = storey::script::testing::temp_dir("texture");
   storey::script::testing::write(dir / "fake.png", "not an image");
-  storey::script::testing::write(dir / "a.scene", "add material m texture=\"fake.png\"\nadd box b at=(0,0) material=m\n");
+  storey::script::testing::write(
+      dir / "a.scene", "add material m texture=\"fake.png\"\nadd box b at=(0,0) material=m\n");
   DiagnosticList d;
   auto scene = load_scene(dir / "a.scene", LoadOptions{}, d);
   ASSERT_TRUE(scene) << d.to_string();
   BuiltScene built;
   EXPECT_FALSE(build_scene(*scene, &built, d));
-  EXPECT_NE(d.to_string().find("texture '" + (dir / "fake.png").string() + "' is not a PNG or JPEG image"), std::string::npos)
+  EXPECT_NE(d.to_string().find("texture '" + (dir / "fake.png").string() +
+                               "' is not a PNG or JPEG image"),
+            std::string::npos)
       << d.to_string();
 }
 

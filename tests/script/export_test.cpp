@@ -1,9 +1,9 @@
 // Export through assimp to OBJ, Collada, STL and PLY.
 #include "storey/script/export.hpp"
 
-#include <assimp/Importer.hpp>
 #include <assimp/scene.h>
 #include <gtest/gtest.h>
+#include <assimp/Importer.hpp>
 
 #include "test_util.hpp"
 
@@ -11,7 +11,8 @@ namespace storey::script {
 namespace {
 
 TEST(Export, EveryFormatReadsBackWithTheSameTriangleCount) {
-  const std::string glb = encode_glb(testing::compile("add box a at=(0,0)\nadd box b at=(3,0) size=(1,1,2)\n"));
+  const std::string glb =
+      encode_glb(testing::compile("add box a at=(0,0)\nadd box b at=(3,0) size=(1,1,2)\n"));
   const auto dir = testing::temp_dir("export");
   for (const std::string& ext : export_extensions()) {
     const auto path = dir / ("out" + ext);

@@ -34,7 +34,8 @@ int main(int argc, char** argv) {
     while (!info.empty() && (info.back() == ' ' || info.back() == '\r')) info.pop_back();
     const std::string body = text->substr(line_end + 1, close - line_end);
     const bool named = !info.empty();
-    const std::filesystem::path file = out / (named ? info : fmt::format("snippet{:03}.scene", ++count));
+    const std::filesystem::path file =
+        out / (named ? info : fmt::format("snippet{:03}.scene", ++count));
     if (!storey::write_file_atomically(file, body, &error)) {
       std::fprintf(stderr, "%s: error: %s\n", file.c_str(), error.c_str());
       return 2;

@@ -21,12 +21,15 @@ std::string fmt(const std::string& source) {
 TEST(Formatter, CanonicalSpacingAndIndentation) {
   EXPECT_EQ(fmt("add   wall w1 from=( 0,0 )   to=(18 ,0)height=2.8*2\n"),
             "add wall w1 from=(0, 0) to=(18, 0) height=2.8 * 2\n");
-  EXPECT_EQ(fmt("for i in 0..3\nadd box b{i} at=(i,0)\n    end\n"), "for i in 0..3\n  add box b{i} at=(i, 0)\nend\n");
+  EXPECT_EQ(fmt("for i in 0..3\nadd box b{i} at=(i,0)\n    end\n"),
+            "for i in 0..3\n  add box b{i} at=(i, 0)\nend\n");
 }
 
 TEST(Formatter, KeepsCommentsAndOneBlankLine) {
-  const std::string source = "# head\n\n\n\nadd box a at=(0,0)   # a box\n\n# about b\nadd box b at=(1,0)\n# end\n";
-  EXPECT_EQ(fmt(source), "# head\n\nadd box a at=(0, 0)  # a box\n\n# about b\nadd box b at=(1, 0)\n# end\n");
+  const std::string source =
+      "# head\n\n\n\nadd box a at=(0,0)   # a box\n\n# about b\nadd box b at=(1,0)\n# end\n";
+  EXPECT_EQ(fmt(source),
+            "# head\n\nadd box a at=(0, 0)  # a box\n\n# about b\nadd box b at=(1, 0)\n# end\n");
 }
 
 TEST(Formatter, KeepsUnitsParenthesesAndStrings) {
@@ -41,14 +44,17 @@ TEST(Formatter, JoinsMultiLineListsAndKeepsTheirComments) {
 
 TEST(Formatter, FormattingTwiceChangesNothing) {
   const std::string messy =
-      "let W=8 # width\n\n\nadd level L0 z=0\nfor i in 0..W step 2 # loop\n# inside\nset x{i} at+=( 1,0)\n\n  # before end\nend\n"
-      "change w height-=1\nnavigate path p points=[(0,0),(1,1)]   speed=1\nremove a   b\ninclude \"x.scene\"\n";
+      "let W=8 # width\n\n\nadd level L0 z=0\nfor i in 0..W step 2 # loop\n# inside\nset x{i} "
+      "at+=( 1,0)\n\n  # before end\nend\n"
+      "change w height-=1\nnavigate path p points=[(0,0),(1,1)]   speed=1\nremove a   b\ninclude "
+      "\"x.scene\"\n";
   const std::string once = fmt(messy);
   EXPECT_EQ(fmt(once), once);
 }
 
 TEST(Formatter, ExamplesAreFormattedAndFormattingKeepsTheirMeaning) {
-  for (const auto& entry : std::filesystem::recursive_directory_iterator(STOREY_SOURCE_DIR "/examples")) {
+  for (const auto& entry :
+       std::filesystem::recursive_directory_iterator(STOREY_SOURCE_DIR "/examples")) {
     if (entry.path().extension() != ".scene") continue;
     std::string error;
     const std::string source = *read_file(entry.path(), &error);

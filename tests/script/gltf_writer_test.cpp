@@ -1,10 +1,10 @@
 // The glTF writer: nodes per element with extras, levels as parents, shared meshes, cameras and
 // path animations, the merged layout, determinism; read back with tinygltf and assimp.
-#include <assimp/Importer.hpp>
 #include <assimp/postprocess.h>
 #include <assimp/scene.h>
 #include <gtest/gtest.h>
 #include <tiny_gltf.h>
+#include <assimp/Importer.hpp>
 
 #include <nlohmann/json.hpp>
 
@@ -32,7 +32,8 @@ tinygltf::Model read_glb(const std::string& glb) {
   tinygltf::TinyGLTF loader;
   tinygltf::Model model;
   std::string err, warn;
-  const bool ok = loader.LoadBinaryFromMemory(&model, &err, &warn, reinterpret_cast<const unsigned char*>(glb.data()),
+  const bool ok = loader.LoadBinaryFromMemory(&model, &err, &warn,
+                                              reinterpret_cast<const unsigned char*>(glb.data()),
                                               static_cast<unsigned>(glb.size()));
   EXPECT_TRUE(ok) << err << warn;
   return model;
@@ -56,17 +57,21 @@ TEST(GltfWriter, OneNodePerElementUnderItsLevel) {
   for (const char* id : {"w1", "d1", "desk0", "desk1", "desk2"}) {
     const int n = node_named(m, id);
     ASSERT_GE(n, 0) << id;
-    EXPECT_NE(std::find(m.nodes[l0].children.begin(), m.nodes[l0].children.end(), n), m.nodes[l0].children.end()) << id;
+    EXPECT_NE(std::find(m.nodes[l0].children.begin(), m.nodes[l0].children.end(), n),
+              m.nodes[l0].children.end())
+        << id;
   }
   const int b = node_named(m, "b");
-  EXPECT_NE(std::find(m.nodes[l1].children.begin(), m.nodes[l1].children.end(), b), m.nodes[l1].children.end());
+  EXPECT_NE(std::find(m.nodes[l1].children.begin(), m.nodes[l1].children.end(), b),
+            m.nodes[l1].children.end());
   const tinygltf::Value& extras = m.nodes[node_named(m, "w1")].extras;
   EXPECT_EQ(extras.Get("kind").Get<std::string>(), "wall");
   EXPECT_EQ(extras.Get("id").Get<std::string>(), "w1");
   EXPECT_EQ(extras.Get("level").Get<std::string>(), "L0");
   EXPECT_EQ(extras.Get("params").Get("material").Get<std::string>(), "brick");
   EXPECT_DOUBLE_EQ(extras.Get("params").Get("height").GetNumberAsDouble(), 3.0);
-  EXPECT_DOUBLE_EQ(m.nodes[node_named(m, "d1")].extras.Get("params").Get("open").GetNumberAsDouble(), 30.0);
+  EXPECT_DOUBLE_EQ(
+      m.nodes[node_named(m, "d1")].extras.Get("params").Get("open").GetNumberAsDouble(), 30.0);
 }
 
 TEST(GltfWriter, IdenticalElementsShareOneMesh) {
@@ -77,7 +82,8 @@ TEST(GltfWriter, IdenticalElementsShareOneMesh) {
 
 TEST(GltfWriter, SameScriptSameBytes) {
   EXPECT_EQ(encode_glb(compile(kScene)), encode_glb(compile(kScene)));
-  EXPECT_EQ(encode_glb(compile(kScene, GltfLayout::kMerged)), encode_glb(compile(kScene, GltfLayout::kMerged)));
+  EXPECT_EQ(encode_glb(compile(kScene, GltfLayout::kMerged)),
+            encode_glb(compile(kScene, GltfLayout::kMerged)));
 }
 
 TEST(GltfWriter, MaterialsAreMetallicRoughnessWithEmbeddedTextures) {
@@ -87,7 +93,8 @@ TEST(GltfWriter, MaterialsAreMetallicRoughnessWithEmbeddedTextures) {
     if (mat.name != "brick") continue;
     brick = true;
     ASSERT_GE(mat.pbrMetallicRoughness.baseColorTexture.index, 0);
-    const tinygltf::Image& image = m.images[m.textures[mat.pbrMetallicRoughness.baseColorTexture.index].source];
+    const tinygltf::Image& image =
+        m.images[m.textures[mat.pbrMetallicRoughness.baseColorTexture.index].source];
     EXPECT_EQ(image.mimeType, "image/png");
     EXPECT_GE(image.bufferView, 0);
     EXPECT_EQ(image.width, 256);
@@ -117,12 +124,14 @@ TEST(GltfWriter, ViewsAreCamerasAndPathsAreAnimations) {
 
 TEST(GltfWriter, CameraLooksWhereTheViewSays) {
   DiagnosticList d;
-  auto scene = load_scene_from_string("navigate view v at=(0,0,1) yaw=90 pitch=-30\n", "t", LoadOptions{}, d);
+  auto scene = load_scene_from_string("navigate view v at=(0,0,1) yaw=90 pitch=-30\n", "t",
+                                      LoadOptions{}, d);
   ASSERT_TRUE(scene);
   const auto keys = camera_keys(*scene, *scene->find("v"));
   ASSERT_EQ(keys.size(), 1u);
   const Eigen::Vector3d forward = keys[0].orientation * Eigen::Vector3d(0, 0, -1);
-  EXPECT_TRUE(forward.isApprox(Eigen::Vector3d(0, std::cos(M_PI / 6), -0.5), 1e-9)) << forward.transpose();
+  EXPECT_TRUE(forward.isApprox(Eigen::Vector3d(0, std::cos(M_PI / 6), -0.5), 1e-9))
+      << forward.transpose();
   const Eigen::Vector3d up = keys[0].orientation * Eigen::Vector3d::UnitY();
   EXPECT_GT(up.z(), 0.5);
 }
@@ -159,8 +168,12 @@ TEST(GltfWriter, AssimpReadsNodeNamesAndBoundingBoxes) {
   aiVector3D lo(1e9, 1e9, 1e9), hi(-1e9, -1e9, -1e9);
   for (unsigned i = 0; i < mesh->mNumVertices; ++i) {
     const aiVector3D v = world * mesh->mVertices[i];
-    lo.x = std::min(lo.x, v.x); lo.y = std::min(lo.y, v.y); lo.z = std::min(lo.z, v.z);
-    hi.x = std::max(hi.x, v.x); hi.y = std::max(hi.y, v.y); hi.z = std::max(hi.z, v.z);
+    lo.x = std::min(lo.x, v.x);
+    lo.y = std::min(lo.y, v.y);
+    lo.z = std::min(lo.z, v.z);
+    hi.x = std::max(hi.x, v.x);
+    hi.y = std::max(hi.y, v.y);
+    hi.z = std::max(hi.z, v.z);
   }
   // In glTF's y-up frame: storey (x, y, z) is (x, z, -y). The box: x 0.5..1.5, y 0..2, z -1..-0.5.
   EXPECT_NEAR(lo.x, 0.5, 1e-4);
@@ -169,7 +182,8 @@ TEST(GltfWriter, AssimpReadsNodeNamesAndBoundingBoxes) {
   EXPECT_NEAR(hi.y, -0.5, 1e-4);
   EXPECT_NEAR(lo.z, -2.0, 1e-4);
   EXPECT_NEAR(hi.z, 0.0, 1e-4);
-  for (const char* id : {"w1", "d1", "desk0", "L0", "L1", "v1"}) EXPECT_NE(scene->mRootNode->FindNode(id), nullptr) << id;
+  for (const char* id : {"w1", "d1", "desk0", "L0", "L1", "v1"})
+    EXPECT_NE(scene->mRootNode->FindNode(id), nullptr) << id;
 }
 
 TEST(GltfWriter, GltfWithBinBesideIt) {
@@ -198,8 +212,9 @@ TEST(GltfWriter, GlbHeaderAndChunksAreAligned) {
 }
 
 TEST(GltfWriter, AWallFilledByItsDoorKeepsItsNode) {
-  const tinygltf::Model m = read_glb(encode_glb(compile(
-      "add level L height=2\nadd wall w from=(0,0) to=(1,0)\nadd door d wall=w offset=0.5 width=1 height=2\n")));
+  const tinygltf::Model m =
+      read_glb(encode_glb(compile("add level L height=2\nadd wall w from=(0,0) to=(1,0)\nadd door "
+                                  "d wall=w offset=0.5 width=1 height=2\n")));
   const int w = node_named(m, "w");
   ASSERT_GE(w, 0);
   EXPECT_EQ(m.nodes[w].mesh, -1);
@@ -208,11 +223,12 @@ TEST(GltfWriter, AWallFilledByItsDoorKeepsItsNode) {
 
 TEST(GltfWriter, PathKeysTakeTheShortWayRound) {
   DiagnosticList d;
-  auto scene = load_scene_from_string("navigate path p points=[(0,0),(1,0),(1,1),(0,1),(0,0),(1,0)]\n", "t",
-                                      LoadOptions{}, d);
+  auto scene = load_scene_from_string(
+      "navigate path p points=[(0,0),(1,0),(1,1),(0,1),(0,0),(1,0)]\n", "t", LoadOptions{}, d);
   ASSERT_TRUE(scene) << d.to_string();
   const auto keys = camera_keys(*scene, *scene->find("p"));
-  for (std::size_t i = 1; i < keys.size(); ++i) EXPECT_GE(keys[i].orientation.dot(keys[i - 1].orientation), 0.0);
+  for (std::size_t i = 1; i < keys.size(); ++i)
+    EXPECT_GE(keys[i].orientation.dot(keys[i - 1].orientation), 0.0);
 }
 
 }  // namespace

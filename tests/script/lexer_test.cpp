@@ -22,8 +22,9 @@ std::vector<TokenKind> kinds(const std::vector<Token>& tokens) {
 TEST(Lexer, ScansAStatementWithPositions) {
   const auto tokens = lex("add wall w1 from=(0, 0)\n");
   using K = TokenKind;
-  EXPECT_EQ(kinds(tokens), (std::vector<K>{K::kName, K::kName, K::kName, K::kName, K::kEqual, K::kLParen,
-                                           K::kNumber, K::kComma, K::kNumber, K::kRParen, K::kNewline, K::kEnd}));
+  EXPECT_EQ(kinds(tokens),
+            (std::vector<K>{K::kName, K::kName, K::kName, K::kName, K::kEqual, K::kLParen,
+                            K::kNumber, K::kComma, K::kNumber, K::kRParen, K::kNewline, K::kEnd}));
   EXPECT_EQ(tokens[2].text, "w1");
   EXPECT_EQ(tokens[2].column, 10u);
   EXPECT_EQ(tokens[3].line, 1u);
@@ -87,7 +88,8 @@ TEST(Lexer, UnterminatedStringIsAnError) {
 TEST(Lexer, CommentsAreTokensForTheFormatter) {
   const auto tokens = lex("add box b at=(0,0)  # a box\n");
   bool found = false;
-  for (const Token& t : tokens) found = found || (t.kind == TokenKind::kComment && t.text == "# a box");
+  for (const Token& t : tokens)
+    found = found || (t.kind == TokenKind::kComment && t.text == "# a box");
   EXPECT_TRUE(found);
 }
 

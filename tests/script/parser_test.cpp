@@ -27,8 +27,10 @@ TEST(Parser, ParsesAddWithParameters) {
 
 TEST(Parser, ParsesEveryStatementForm) {
   const File f = parse_ok(
-      "include \"base.scene\"\nlet x = 1 + 2 * 3\nremove a b\nset w1 height=2\nchange w1 height-=0.5\n"
-      "navigate view v at=(0,0,1.6)\nnavigate start v\nfor i in 0..3 step 1\n  add box b{i} at=(i, 0)\nend\n");
+      "include \"base.scene\"\nlet x = 1 + 2 * 3\nremove a b\nset w1 height=2\nchange w1 "
+      "height-=0.5\n"
+      "navigate view v at=(0,0,1.6)\nnavigate start v\nfor i in 0..3 step 1\n  add box b{i} at=(i, "
+      "0)\nend\n");
   ASSERT_EQ(f.statements.size(), 8u);
   EXPECT_EQ(f.statements[0].path, "base.scene");
   EXPECT_EQ(f.statements[2].ids.size(), 2u);
@@ -57,7 +59,9 @@ TEST(Parser, IdTemplatesJoinAdjacentParts) {
 
 TEST(Parser, OneErrorPerBadLineAndTheRestStillParses) {
   DiagnosticList d;
-  const File f = parse("add wall w1 from=(0,0 to=(1,0)\nadd box b at=(0,0)\nadd )\nadd box c at=(1,1)\n", "t.scene", d);
+  const File f =
+      parse("add wall w1 from=(0,0 to=(1,0)\nadd box b at=(0,0)\nadd )\nadd box c at=(1,1)\n",
+            "t.scene", d);
   EXPECT_EQ(d.error_count(), 2u) << d.to_string();
   EXPECT_EQ(f.statements.size(), 2u);
   EXPECT_EQ(d.items()[0].location.line, 1u);
@@ -69,7 +73,8 @@ TEST(Parser, ErrorNamesTheOffendingToken) {
   parse("add wall w1 height 3\n", "t.scene", d);
   ASSERT_EQ(d.items().size(), 1u);
   EXPECT_EQ(d.items()[0].location.column, 20u);
-  EXPECT_NE(d.items()[0].message.find("expected '=' after parameter 'height', found '3'"), std::string::npos)
+  EXPECT_NE(d.items()[0].message.find("expected '=' after parameter 'height', found '3'"),
+            std::string::npos)
       << d.to_string();
 }
 
@@ -124,7 +129,9 @@ TEST(Parser, LongOperatorChainsAndDeepLoopsAreErrorsNotStackOverflows) {
 
 TEST(Parser, AMistakeInALoopHeaderDropsTheWholeLoop) {
   DiagnosticList d;
-  const File f = parse("for i in 0..3 setp 2\n  add box b{i} at=(i, 0)\nend\nadd box after at=(0,0)\n", "t.scene", d);
+  const File f =
+      parse("for i in 0..3 setp 2\n  add box b{i} at=(i, 0)\nend\nadd box after at=(0,0)\n",
+            "t.scene", d);
   EXPECT_EQ(d.error_count(), 1u) << d.to_string();
   ASSERT_EQ(f.statements.size(), 1u);
   EXPECT_EQ(f.statements[0].ids[0].parts[0].text, "after");

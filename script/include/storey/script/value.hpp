@@ -16,11 +16,11 @@ struct Value {
   enum class Type { kNumber, kString, kName, kBool, kTuple, kList };
 
   Type type = Type::kNumber;
-  double number = 0.0;                  // kNumber; metres or radians when dimension says so
+  double number = 0.0;  // kNumber; metres or radians when dimension says so
   Dimension dimension = Dimension::kNone;
-  std::string text;                     // kString, kName
-  bool boolean = false;                 // kBool
-  std::vector<Value> items;             // kTuple (numbers), kList (any values)
+  std::string text;          // kString, kName
+  bool boolean = false;      // kBool
+  std::vector<Value> items;  // kTuple (numbers), kList (any values)
 
   static Value make_number(double number, Dimension dimension = Dimension::kNone);
   static Value make_string(std::string text);
