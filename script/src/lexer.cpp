@@ -343,9 +343,29 @@ class Scanner {
       return t;
     }
     ++pos_;
+    // Strings end up in the glTF's JSON, which must be UTF-8.
+    if (!valid_utf8(value)) error(col, "string is not valid UTF-8");
     Token t = make(TokenKind::kString, start, col);
     t.string_value = std::move(value);
     return t;
+  }
+
+  static bool valid_utf8(std::string_view s) {
+    for (std::size_t i = 0; i < s.size();) {
+      const auto c = static_cast<unsigned char>(s[i]);
+      const int extra = c < 0x80           ? 0
+                        : (c >> 5) == 0x6  ? 1
+                        : (c >> 4) == 0xE  ? 2
+                        : (c >> 3) == 0x1E ? 3
+                                           : -1;
+      if (extra < 0 || (c == 0xC0 || c == 0xC1) || i + extra >= s.size() + (extra == 0 ? 1 : 0))
+        return false;
+      for (int k = 1; k <= extra; ++k) {
+        if ((static_cast<unsigned char>(s[i + k]) & 0xC0) != 0x80) return false;
+      }
+      i += static_cast<std::size_t>(extra) + 1;
+    }
+    return true;
   }
 
   std::string_view source_;

@@ -105,5 +105,17 @@ TEST(Lexer, MarksAdjacencyForIdTemplates) {
   EXPECT_TRUE(tokens[5].space_before);
 }
 
+TEST(Lexer, StringsMustBeUtf8) {
+  DiagnosticList ok;
+  lex("name=\"Caf\xc3\xa9 \xe2\x82\xac\"", &ok);
+  EXPECT_FALSE(ok.has_errors()) << ok.to_string();
+  DiagnosticList bad;
+  lex("name=\"a\xff\"", &bad);
+  EXPECT_NE(bad.to_string().find("string is not valid UTF-8"), std::string::npos);
+  DiagnosticList cut;
+  lex("name=\"a\xc3\"", &cut);
+  EXPECT_TRUE(cut.has_errors());
+}
+
 }  // namespace
 }  // namespace storey::script::detail
