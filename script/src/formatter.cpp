@@ -94,13 +94,39 @@ class Printer {
     }
   }
 
+  static constexpr std::size_t kMaxColumns = 100;
+
+  // Whether the statement on one line would pass kMaxColumns and has a list to break up.
+  static bool too_long(const Statement& s, const std::string& indent) {
+    std::size_t length = indent.size() + s.keyword.size() + s.subject.size() + 2;
+    bool has_list = false;
+    for (const IdTemplate& id : s.ids) length += id_text(id).size() + 1;
+    for (const detail::Param& p : s.params) {
+      length += p.name.size() + 2 + expr_text(*p.value).size();
+      has_list = has_list || (p.value->kind == Expr::Kind::kList && p.value->children.size() >= 2);
+    }
+    if (s.kind == Statement::Kind::kLet) {
+      length += s.name.size() + 3 + expr_text(*s.value).size();
+      has_list = s.value->kind == Expr::Kind::kList && s.value->children.size() >= 2;
+    }
+    return has_list && length > kMaxColumns;
+  }
+
   void statement(const Statement& s, int depth) {
     const std::string indent(static_cast<std::size_t>(depth) * 2, ' ');
     lines(s.comments_before, indent, /*before_statement=*/true);
     std::string line = indent + s.keyword;
+    // A statement longer than kMaxColumns puts the items of its lists one per line.
+    const bool wrap = too_long(s, indent);
+    auto value = [&](const Expr& e) {
+      if (!wrap || e.kind != Expr::Kind::kList || e.children.size() < 2) return expr_text(e);
+      std::string out = "[\n";
+      for (const auto& item : e.children) out += indent + "  " + expr_text(*item) + ",\n";
+      return out + indent + "]";
+    };
     auto params = [&] {
       for (const detail::Param& p : s.params)
-        line += " " + p.name + op_text(p.op) + expr_text(*p.value);
+        line += " " + p.name + op_text(p.op) + value(*p.value);
     };
     switch (s.kind) {
       case Statement::Kind::kAdd:
@@ -119,7 +145,7 @@ class Printer {
         params();
         break;
       case Statement::Kind::kLet:
-        line += " " + s.name + " = " + expr_text(*s.value);
+        line += " " + s.name + " = " + value(*s.value);
         break;
       case Statement::Kind::kInclude: {
         line += " \"";

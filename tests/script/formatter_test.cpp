@@ -81,5 +81,22 @@ TEST(Formatter, EscapesControlCharactersInIncludePaths) {
   EXPECT_EQ(fmt(once), once);
 }
 
+TEST(Formatter, BreaksTheListsOfLongStatementsOnePerLine) {
+  const std::string source =
+      "add floor hall level=ground points=[(0, 0), (12.5, 0), (12.5, 8), (6, 8), (6, 14), (0, 14)] "
+      "material=tiles\n";
+  const std::string expected =
+      "add floor hall level=ground points=[\n  (0, 0),\n  (12.5, 0),\n  (12.5, 8),\n  (6, 8),\n  "
+      "(6, 14),\n"
+      "  (0, 14),\n] material=tiles\n";
+  EXPECT_EQ(fmt(source), expected);
+  EXPECT_EQ(fmt(expected), expected);
+  EXPECT_EQ(fmt("add box b at=(0, 0)\n"), "add box b at=(0, 0)\n");
+  const std::string nested = "for i in 0..2\n  " + source.substr(0, source.size() - 1) + "\nend\n";
+  const std::string once = fmt(nested);
+  EXPECT_NE(once.find("\n    (12.5, 0),\n"), std::string::npos) << once;
+  EXPECT_EQ(fmt(once), once);
+}
+
 }  // namespace
 }  // namespace storey::script
