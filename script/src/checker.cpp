@@ -42,10 +42,6 @@ class Checker {
   Checker(const std::string& path, DiagnosticList& diagnostics)
       : path_(path), diagnostics_(diagnostics) {}
 
-  CheckResult run(const std::vector<Statement>& statements) {
-    for (const Statement& s : statements) check_statement(s);
-    return std::move(result_);
-  }
   CheckResult run(const Statement& statement) {
     check_statement(statement);
     return std::move(result_);
@@ -182,10 +178,6 @@ const std::vector<std::string>& function_names() {
     return out;
   }();
   return names;
-}
-
-CheckResult check(const File& file, DiagnosticList& diagnostics) {
-  return Checker(file.path, diagnostics).run(file.statements);
 }
 
 CheckResult check(const Statement& statement, const std::string& path,

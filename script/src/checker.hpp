@@ -1,4 +1,4 @@
-// The checker: static checks of one parsed file against the schema, before anything runs —
+// The checker: static checks of each top-level statement against the schema, before it runs —
 // unknown statements' kinds, unknown or repeated parameters, missing required ones, unknown
 // functions. Statements it rejects are not run.
 #pragma once
@@ -21,7 +21,6 @@ struct CheckResult {
   std::unordered_set<const Param*> ignored;
 };
 
-CheckResult check(const File& file, DiagnosticList& diagnostics);
 // One top-level statement (with the body of a loop) of the file at `path`.
 CheckResult check(const Statement& statement, const std::string& path, DiagnosticList& diagnostics);
 
