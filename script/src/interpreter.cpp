@@ -875,7 +875,12 @@ class Interpreter {
     }
     if (current->is_tuple() && d.is_number() && op == '*') {
       std::vector<Value> items;
-      for (const Value& item : current->items) items.push_back(combine('*', item, d, p.value->at));
+      for (std::size_t i = 0; i < current->items.size(); ++i) {
+        // Scaling a colour makes it darker or lighter; its alpha stays.
+        const bool alpha = spec.type == ParamType::kColor && i == 3;
+        items.push_back(alpha ? current->items[i]
+                              : combine('*', current->items[i], d, p.value->at));
+      }
       return Value::make_tuple(std::move(items));
     }
     fail(p.value->at, fmt::format("cannot change '{}' ({}) by {} {}", spec.name,

@@ -294,6 +294,7 @@ class Scanner {
       return t;
     }
     Dimension dimension = Dimension::kNone;
+    std::uint32_t bad_unit = 0;
     if (is_name_start(peek())) {
       const std::size_t unit_start = pos_;
       while (is_name_char(peek())) ++pos_;
@@ -306,14 +307,12 @@ class Scanner {
           known = true;
         }
       }
-      if (!known) {
-        error(col + static_cast<std::uint32_t>(unit_start - start),
-              fmt::format("unknown unit '{}' (use m, cm, mm, deg or rad)", suffix));
-      }
+      if (!known) bad_unit = col + static_cast<std::uint32_t>(unit_start - start);
     }
     t = make(TokenKind::kNumber, start, col);
     t.number = value;
     t.dimension = dimension;
+    t.bad_unit_column = bad_unit;
     return t;
   }
 
@@ -386,6 +385,15 @@ class Scanner {
     end.line = line_;
     end.column = column();
     end.space_before = true;
+    if (line_ > 1 && line_start_ == source_.size()) {
+      // The file ends with a newline: "end of file" is the end of its last line, not a line
+      // past the end.
+      const std::size_t last = source_.size() - 1;  // the final '\n'
+      const std::size_t before = last == 0 ? std::string_view::npos : source_.rfind('\n', last - 1);
+      const std::size_t start = before == std::string_view::npos ? 0 : before + 1;
+      end.line = line_ - 1;
+      end.column = static_cast<std::uint32_t>(last - start + 1);
+    }
     return end;
   }
 };

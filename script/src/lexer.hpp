@@ -46,6 +46,9 @@ struct Token {
   bool space_before = false;  // whitespace (or line start) separates it from the previous token
   double number = 0.0;        // kNumber: value in metres / radians when a unit is attached
   Dimension dimension = Dimension::kNone;
+  // kNumber followed by letters that are no unit ("3ft", "2nd_box"): the column of those letters.
+  // The parser reports it: as an unknown unit in a value, as a bad id where an id is expected.
+  std::uint32_t bad_unit_column = 0;
   std::string string_value;  // kString: the text with escapes resolved
 };
 

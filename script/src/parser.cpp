@@ -254,6 +254,10 @@ class Parser {
     skip_inner_comments();
     IdTemplate id;
     id.at = at(peek());
+    if (check(TokenKind::kNumber)) {
+      fail(peek(),
+           fmt::format("an id starts with a letter or '_', not a digit: {}", describe(peek())));
+    }
     if (!check(TokenKind::kName) && !check(TokenKind::kLBrace)) {
       fail(peek(), fmt::format("expected an id, found {}", describe(peek())));
     }
@@ -373,6 +377,12 @@ class Parser {
     const Token t = peek();
     switch (t.kind) {
       case TokenKind::kNumber: {
+        if (t.bad_unit_column != 0) {
+          const std::string_view suffix = t.text.substr(t.bad_unit_column - t.column);
+          diagnostics_.error({path_, t.line, t.bad_unit_column},
+                             fmt::format("unknown unit '{}' (use m, cm, mm, deg or rad)", suffix));
+          throw SyntaxError{};
+        }
         advance();
         ExprPtr e = make(Expr::Kind::kNumber, t);
         e->number = t.number;

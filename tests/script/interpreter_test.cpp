@@ -260,5 +260,13 @@ TEST(Interpreter, IncludingADeviceIsAnErrorNotAHang) {
       << r.text();
 }
 
+TEST(Interpreter, ScalingAColourKeepsItsAlpha) {
+  auto r = load("add material m color=(0.8, 0.6, 0.4, 0.5)\nchange m color*=0.5\n");
+  ASSERT_TRUE(r.scene) << r.text();
+  const Value& c = *r.scene->find("m")->value("color");
+  EXPECT_NEAR(c.items[0].number, 0.4, 1e-12);
+  EXPECT_NEAR(c.items[3].number, 0.5, 1e-12);
+}
+
 }  // namespace
 }  // namespace storey::script

@@ -42,12 +42,12 @@ TEST(Lexer, ConvertsUnitsToMetresAndRadians) {
   EXPECT_EQ(tokens[5].dimension, Dimension::kNone);
 }
 
-TEST(Lexer, ReportsAnUnknownUnitAtTheUnit) {
+TEST(Lexer, MarksAnUnknownUnitAtTheUnitForTheParser) {
   DiagnosticList d;
-  lex("height=3ft", &d);
-  ASSERT_EQ(d.items().size(), 1u);
-  EXPECT_EQ(d.items()[0].location.column, 9u);
-  EXPECT_NE(d.items()[0].message.find("unknown unit 'ft'"), std::string::npos);
+  const auto tokens = lex("height=3ft", &d);
+  EXPECT_FALSE(d.has_errors());
+  EXPECT_EQ(tokens[2].kind, TokenKind::kNumber);
+  EXPECT_EQ(tokens[2].bad_unit_column, 9u);
 }
 
 TEST(Lexer, RangeIsNotADecimalPoint) {

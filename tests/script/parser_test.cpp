@@ -137,5 +137,30 @@ TEST(Parser, AMistakeInALoopHeaderDropsTheWholeLoop) {
   EXPECT_EQ(f.statements[0].ids[0].parts[0].text, "after");
 }
 
+TEST(Parser, UnknownUnitsAndIdsStartingWithDigitsAreOneErrorEach) {
+  DiagnosticList d;
+  parse(
+      "add wall w from=(0,0) to=(1,0) height=3ft\nadd box 2nd_box at=(0,0)\nadd box d{1}2x "
+      "at=(0,0)\n",
+      "t.scene", d);
+  EXPECT_EQ(d.error_count(), 2u) << d.to_string();
+  EXPECT_NE(
+      d.to_string().find("t.scene:1:40: error: unknown unit 'ft' (use m, cm, mm, deg or rad)"),
+      std::string::npos)
+      << d.to_string();
+  EXPECT_NE(d.to_string().find(
+                "t.scene:2:9: error: an id starts with a letter or '_', not a digit: '2nd_box'"),
+            std::string::npos)
+      << d.to_string();
+}
+
+TEST(Parser, AnUnclosedBracketAtTheEndIsReportedOnTheLastLine) {
+  DiagnosticList d;
+  parse("add box a at=(0,0)\nadd floor f points=[(0, 0), (1, 0)\n", "t.scene", d);
+  ASSERT_EQ(d.items().size(), 1u) << d.to_string();
+  EXPECT_EQ(d.items()[0].location.line, 2u);
+  EXPECT_EQ(d.items()[0].location.column, 35u);
+}
+
 }  // namespace
 }  // namespace storey::script::detail
