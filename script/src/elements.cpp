@@ -302,8 +302,7 @@ class SceneBuilder {
     std::vector<Opening> openings;
     for (const Element* o : openings_[e.id()]) {
       const double offset = number(*o, "offset"), width = number(*o, "width");
-      const double v0 = o->kind() == "door" ? std::max(0.0, base) : number(*o, "sill");
-      const double v1 = o->kind() == "door" ? number(*o, "height") : v0 + number(*o, "height");
+      const auto [v0, v1] = opening_heights(*o, e);
       openings.push_back({offset - width / 2, offset + width / 2, v0 - base, v1 - base});
     }
     wall_mesh(mb, material(e), length, number(e, "thickness"), number(e, "height"), openings);

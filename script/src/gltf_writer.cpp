@@ -168,11 +168,6 @@ Vector3d direction(double yaw, double pitch) {
   return {std::cos(pitch) * std::cos(yaw), std::cos(pitch) * std::sin(yaw), std::sin(pitch)};
 }
 
-double level_z(const Scene& scene, const std::string& id) {
-  const Element* level = scene.find(id);
-  return level != nullptr && level->kind() == "level" ? detail::number(*level, "z") : 0.0;
-}
-
 class Encoder {
  public:
   Encoder(const Scene& scene, const BuiltScene& built, const CompileOptions& options)
@@ -672,7 +667,8 @@ std::vector<CameraKey> camera_keys(const Scene& scene, const Element& e) {
   std::vector<CameraKey> keys;
   if (e.kind() == "view") {
     CameraKey k;
-    const double z0 = detail::has(e, "level") ? level_z(scene, detail::text(e, "level")) : 0.0;
+    const double z0 =
+        detail::has(e, "level") ? detail::level_z(scene, detail::text(e, "level")) : 0.0;
     k.position = detail::point3(e, "at") + Vector3d(0, 0, z0);
     const Vector3d forward =
         detail::has(e, "look_at")
@@ -696,7 +692,7 @@ std::vector<CameraKey> camera_keys(const Scene& scene, const Element& e) {
     make_continuous(keys);
     return keys;
   }
-  const double z0 = level_z(scene, level_of(scene, e));
+  const double z0 = detail::level_z(scene, level_of(scene, e));
   const double eye = detail::number(e, "eye"), speed = detail::number(e, "speed");
   const double pitch = detail::number(e, "pitch");
   std::vector<Vector3d> points;

@@ -9,6 +9,7 @@
 
 #include "checker.hpp"
 #include "interpreter.hpp"
+#include "params.hpp"
 #include "parser.hpp"
 #include "storey/core/file_io.hpp"
 
@@ -835,9 +836,7 @@ class Interpreter {
     Value derived;
     if (current == nullptr && spec.name == "height") {
       // The wall's, column's or ceiling's height defaults to its level's height.
-      const Element* level = level_element(scene_, element);
-      derived = level != nullptr ? *level->value("height")
-                                 : *find_kind("level")->find("height")->default_value;
+      derived = level_height(scene_, element);
       current = &derived;
     }
     if (current == nullptr) {

@@ -76,15 +76,6 @@ class Validator {
     diagnostics_.error(e.location_of(param), std::move(message));
   }
 
-  double level_height(const Element& e) {
-    const Element* level = level_element(scene_, e);
-    return level != nullptr ? number(*level, "height") : 3.0;
-  }
-  double level_z(const std::string& id) {
-    const Element* level = scene_.find(id);
-    return level != nullptr && level->kind() == "level" ? number(*level, "z") : 0.0;
-  }
-
   void check_references(Element& e) {
     for (const ParamSpec& spec : e.spec().params) {
       if (spec.type != ParamType::kReference) continue;
@@ -139,7 +130,7 @@ class Validator {
 
   void derive_height(Element& e) {
     if (e.find_given("height") == nullptr) {
-      e.set_derived("height", Value::make_number(level_height(e), Dimension::kLength));
+      e.set_derived("height", level_height(scene_, e));
     }
   }
 
@@ -267,7 +258,7 @@ class Validator {
       return false;
     }
     if (has_to) {
-      *dz = level_z(text(e, "to")) - level_z(level_of(scene_, e));
+      *dz = level_z(scene_, text(e, "to")) - level_z(scene_, level_of(scene_, e));
       return true;
     }
     if (has_rise) {
@@ -293,7 +284,7 @@ class Validator {
                           e.id()));
         return;
       }
-      dz = level_z(text(e, "to")) - level_z(level_of(scene_, e));
+      dz = level_z(scene_, text(e, "to")) - level_z(scene_, level_of(scene_, e));
       if (std::fabs(dz) < 0.01) {
         error(e, "to", fmt::format("stairs '{}' join two levels at the same height", e.id()));
         return;
@@ -514,8 +505,7 @@ class Validator {
       const double width = number(e, "width");
       const double base = number(*wall, "base");
       const double top = base + number(*wall, "height");
-      const double v0 = e.kind() == "door" ? std::max(0.0, base) : number(e, "sill");
-      const double v1 = e.kind() == "door" ? number(e, "height") : v0 + number(e, "height");
+      const auto [v0, v1] = opening_heights(e, *wall);
       if (offset - width / 2 < -1e-9 || offset + width / 2 > length + 1e-9) {
         error(
             e, "offset",
