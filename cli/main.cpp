@@ -30,18 +30,19 @@ int fail(const std::string& path, const std::string& message) {
   return kInputError;
 }
 
-std::optional<std::string> compile_to_glb(const std::string& input,
-                                          storey::script::GltfLayout layout,
-                                          storey::DiagnosticList& diagnostics) {
-  storey::script::LoadOptions load;
+// Loads and compiles a script, with a progress bar on a terminal. The bar is gone (its line
+// cleared) when this returns, before any diagnostic is printed.
+std::optional<storey::script::GltfAsset> compile_script(const std::string& input,
+                                                        const storey::cli::CompileConfig& config,
+                                                        storey::DiagnosticList& diagnostics) {
+  storey::ProgressBar bar("storey", storey::ProgressBar::terminal_attached());
+  storey::script::LoadOptions load = config.load;
+  load.progress = [&](double f) { bar.update("reading", f); };
   std::optional<storey::script::Scene> scene = storey::script::load_scene(input, load, diagnostics);
   if (!scene) return std::nullopt;
-  storey::script::CompileOptions options;
-  options.layout = layout;
-  std::optional<storey::script::GltfAsset> asset =
-      storey::script::compile_scene(*scene, options, diagnostics);
-  if (!asset) return std::nullopt;
-  return storey::script::encode_glb(*asset);
+  storey::script::CompileOptions options = config.compile;
+  options.progress = [&](double f) { bar.update("building", f); };
+  return storey::script::compile_scene(*scene, options, diagnostics);
 }
 
 std::string default_text(const storey::script::ParamSpec& p) {
@@ -197,20 +198,8 @@ int run(int argc, char** argv) {
       return fail(out.string(), "the output must end in .glb or .gltf");
     }
     storey::DiagnosticList diagnostics;
-    std::optional<storey::script::GltfAsset> asset;
-    {
-      // The bar is gone (its line cleared) before any diagnostic is printed.
-      storey::ProgressBar bar("storey compile", storey::ProgressBar::terminal_attached());
-      storey::script::LoadOptions load = config.load;
-      load.progress = [&](double f) { bar.update("reading", f); };
-      std::optional<storey::script::Scene> scene =
-          storey::script::load_scene(compile_input, load, diagnostics);
-      if (scene) {
-        storey::script::CompileOptions options = config.compile;
-        options.progress = [&](double f) { bar.update("building", f); };
-        asset = storey::script::compile_scene(*scene, options, diagnostics);
-      }
-    }
+    const std::optional<storey::script::GltfAsset> asset =
+        compile_script(compile_input, config, diagnostics);
     if (!asset) return report(diagnostics);
     report(diagnostics);  // warnings
     std::string error;
@@ -219,13 +208,7 @@ int run(int argc, char** argv) {
   }
   if (*check) {
     storey::DiagnosticList diagnostics;
-    storey::script::LoadOptions load;
-    std::optional<storey::script::Scene> scene =
-        storey::script::load_scene(check_input, load, diagnostics);
-    if (scene) {
-      storey::script::CompileOptions options;
-      storey::script::compile_scene(*scene, options, diagnostics);  // finds unreadable files too
-    }
+    compile_script(check_input, {}, diagnostics);  // building finds unreadable files too
     return report(diagnostics);
   }
   if (*format) {
@@ -271,10 +254,10 @@ int run(int argc, char** argv) {
       return 0;
     } else {
       storey::DiagnosticList diagnostics;
-      std::optional<std::string> compiled =
-          compile_to_glb(export_input, storey::script::GltfLayout::kElements, diagnostics);
-      if (!compiled) return report(diagnostics);
-      glb = std::move(*compiled);
+      const std::optional<storey::script::GltfAsset> asset =
+          compile_script(export_input, {}, diagnostics);
+      if (!asset) return report(diagnostics);
+      glb = storey::script::encode_glb(*asset);
     }
     std::string error;
     if (!storey::script::export_mesh(glb, export_output, &error)) return fail(export_output, error);
