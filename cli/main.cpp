@@ -10,6 +10,7 @@
 #include "config.hpp"
 #include "storey/core/file_io.hpp"
 #include "storey/core/progress.hpp"
+#include "storey/renderer/walkthrough.hpp"
 #include "storey/script/compile.hpp"
 #include "storey/script/export.hpp"
 #include "storey/script/format.hpp"
@@ -107,6 +108,51 @@ void print_kinds() {
 
 }  // namespace
 
+int run_render(storey::renderer::WalkthroughRequest request, const std::string& input,
+               const std::string& size, const std::string& frames, const std::string& egl,
+               const std::string& interpolation, const std::string& output,
+               const std::string& video, bool unlit, bool no_color) {
+  request.input = input;
+  int width = 0, height = 0;
+  char tail = 0;
+  if (std::sscanf(size.c_str(), "%dx%d%c", &width, &height, &tail) != 2 || width < 1 ||
+      height < 1 || width > 16384 || height > 16384)
+    return fail(size, "--size must be WxH with each side in 1..16384, e.g. 1280x720");
+  request.render.width = width;
+  request.render.height = height;
+  if (!frames.empty()) {
+    unsigned long long first = 0, last = 0;
+    if (std::sscanf(frames.c_str(), "%llu:%llu%c", &first, &last, &tail) != 2 || first > last)
+      return fail(frames, "--frames must be FIRST:LAST with FIRST <= LAST, e.g. 0:99");
+    request.frames = {static_cast<std::size_t>(first), static_cast<std::size_t>(last)};
+  }
+  storey::renderer::parse_egl_platform(egl, &request.egl.platform);
+  request.interpolation = interpolation == "linear"
+                              ? storey::renderer::PathInterpolation::kAsAuthored
+                              : storey::renderer::PathInterpolation::kSmooth;
+  if (unlit) request.render.shading = storey::renderer::Shading::kUnlit;
+  request.output.directory = output;
+  request.output.video = video;
+  request.output.color = !no_color;
+  if (output.empty() && video.empty())
+    return fail(input, "nothing to write: give -o DIR for images or --video FILE.mp4");
+  if (!video.empty() && std::filesystem::path(video).extension() != ".mp4")
+    return fail(video, "the video must be an .mp4 file");
+  auto bar = std::make_unique<storey::ProgressBar>("storey render",
+                                                   storey::ProgressBar::terminal_attached());
+  request.progress = [&](double f) { bar->update("frames", f); };
+  storey::DiagnosticList diagnostics;
+  storey::renderer::WalkthroughReport result;
+  const bool ok = storey::renderer::render_walkthrough(request, &result, diagnostics);
+  bar.reset();  // the bar's line is cleared before anything is printed
+  if (!ok) return report(diagnostics);
+  report(diagnostics);  // warnings
+  std::fprintf(stderr, "rendered %zu of %zu frames at %dx%d in %.2f s (%.1f frames/s) on %s\n",
+               result.frames, result.total_frames, width, height, result.seconds,
+               result.seconds > 0 ? result.frames / result.seconds : 0.0, result.device.c_str());
+  return 0;
+}
+
 int run(int argc, char** argv);
 
 int main(int argc, char** argv) {
@@ -166,6 +212,54 @@ int run(int argc, char** argv) {
   CLI::App* kinds = app.add_subcommand("kinds", "List the element kinds and their parameters");
   kinds->add_flag("--markdown", kinds_markdown,
                   "print the parameter tables of docs/scene-language.md");
+
+  storey::renderer::WalkthroughRequest render_request;
+  std::string render_input, render_size = "1280x720", render_frames, render_egl = "auto",
+                            render_interpolation = "smooth", render_output, render_video;
+  bool render_unlit = false, render_no_color = false;
+  CLI::App* render = app.add_subcommand(
+      "render", "Render a .glb, .gltf or scene script off-screen: images, depth, labels, video");
+  render->add_option("FILE", render_input, ".glb, .gltf or scene script")->required();
+  render->add_option("--view", render_request.view, "a view (glTF camera) by name");
+  render->add_option("--path", render_request.path, "a path (camera animation) by name");
+  render->add_option("--trajectory", render_request.trajectory,
+                     "trajectory file: 'timestamp x y z yaw pitch roll' lines (s, m, deg)");
+  render->add_option("--compare", render_request.compare,
+                     "side by side: lines 'IMAGE x y z yaw pitch roll'; writes real | rendered");
+  render->add_option("--size", render_size, "image size WxH")->capture_default_str();
+  render->add_option("-o,--output", render_output, "directory for the frames");
+  render->add_option("--video", render_video, "MP4 video (H.264, yuv420p)");
+  render->add_flag("--depth", render_request.output.depth,
+                   "depth images: 16-bit PNG in mm and float TIFF in m");
+  render->add_flag("--labels", render_request.output.labels,
+                   "label images: a colour per element kind (legend in labels.json)");
+  render->add_flag("--no-color", render_no_color,
+                   "write no colour PNGs (only depth, labels or video)");
+  render->add_option("--frames", render_frames, "frames FIRST:LAST of the walkthrough, inclusive");
+  render->add_option("--fps", render_request.fps, "frame rate of paths and trajectories")
+      ->check(CLI::Range(0.01, 1000.0));
+  render
+      ->add_option("--fov", render_request.fov,
+                   "vertical field of view (deg) for trajectories and --compare")
+      ->check(CLI::Range(1.0, 179.0))
+      ->capture_default_str();
+  render->add_flag("--unlit", render_unlit, "base colours only, no lighting");
+  render->add_flag("--shadows", render_request.render.shadows, "sun shadows");
+  render->add_option("--msaa", render_request.render.msaa, "samples per pixel for colour (1: off)")
+      ->check(CLI::Range(1, 16))
+      ->capture_default_str();
+  render->add_option("--egl", render_egl, "EGL platform: auto, surfaceless (Mesa) or device")
+      ->check(CLI::IsMember({"auto", "surfaceless", "device"}))
+      ->capture_default_str();
+  render
+      ->add_option("--interpolation", render_interpolation,
+                   "smooth (C1 spline through the keys) or linear (as the glTF says)")
+      ->check(CLI::IsMember({"smooth", "linear"}))
+      ->capture_default_str();
+  render
+      ->add_option("--threads", render_request.output.threads,
+                   "image encoding threads (0: cores - 1)")
+      ->check(CLI::Range(0, 256));
 
   try {
     app.parse(argc, argv);
@@ -262,6 +356,11 @@ int run(int argc, char** argv) {
     std::string error;
     if (!storey::script::export_mesh(glb, export_output, &error)) return fail(export_output, error);
     return 0;
+  }
+  if (*render) {
+    return run_render(render_request, render_input, render_size, render_frames, render_egl,
+                      render_interpolation, render_output, render_video, render_unlit,
+                      render_no_color);
   }
   if (*kinds) {
     if (kinds_markdown) {

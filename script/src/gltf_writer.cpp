@@ -685,8 +685,8 @@ std::vector<CameraKey> camera_keys(const Scene& scene, const Element& e) {
       CameraKey k;
       k.time = pose.items[0].number - t0;
       k.position = {pose.items[1].number, pose.items[2].number, pose.items[3].number};
-      k.orientation = look_rotation(direction(pose.items[4].number, -pose.items[5].number),
-                                    pose.items[6].number);
+      k.orientation = robot_camera_orientation(pose.items[4].number, pose.items[5].number,
+                                               pose.items[6].number);
       keys.push_back(k);
     }
     make_continuous(keys);
@@ -715,6 +715,10 @@ std::vector<CameraKey> camera_keys(const Scene& scene, const Element& e) {
   }
   make_continuous(keys);
   return keys;
+}
+
+Eigen::Quaterniond robot_camera_orientation(double yaw, double pitch, double roll) {
+  return look_rotation(direction(yaw, -pitch), roll);
 }
 
 std::optional<GltfAsset> compile_scene(const Scene& scene, const CompileOptions& options,

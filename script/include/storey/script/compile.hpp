@@ -54,5 +54,9 @@ struct CameraKey {
   Eigen::Quaterniond orientation = Eigen::Quaterniond::Identity();  // camera looks along -z, y up
 };
 std::vector<CameraKey> camera_keys(const Scene& scene, const Element& view_or_path);
+// The camera orientation of a robot pose in a z-up world (radians; REP-103: pitch positive
+// nose down, roll about the viewing direction); the camera looks along the robot's x axis.
+// Trajectory poses become camera keys through this.
+Eigen::Quaterniond robot_camera_orientation(double yaw, double pitch, double roll);
 
 }  // namespace storey::script

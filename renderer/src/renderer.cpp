@@ -1,0 +1,620 @@
+#include "storey/renderer/renderer.hpp"
+
+#define GL_GLEXT_PROTOTYPES
+#include <GL/glcorearb.h>
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstring>
+
+#include "shaders.hpp"
+
+namespace storey::renderer {
+namespace {
+
+using Eigen::Matrix4d;
+using Eigen::Matrix4f;
+using Eigen::Vector3d;
+
+constexpr int kInstanceFloats = 20;  // mat4 + label colour
+
+GLuint compile_shader(GLenum type, const char* source, std::string* error) {
+  GLuint shader = glCreateShader(type);
+  glShaderSource(shader, 1, &source, nullptr);
+  glCompileShader(shader);
+  GLint ok = 0;
+  glGetShaderiv(shader, GL_COMPILE_STATUS, &ok);
+  if (!ok) {
+    char log[4096] = {0};
+    glGetShaderInfoLog(shader, sizeof log, nullptr, log);
+    *error = fmt::format("shader does not compile: {}", log);
+    glDeleteShader(shader);
+    return 0;
+  }
+  return shader;
+}
+
+GLuint link_program(const char* vertex, const char* fragment, std::string* error) {
+  const GLuint vs = compile_shader(GL_VERTEX_SHADER, vertex, error);
+  if (vs == 0) return 0;
+  const GLuint fs = compile_shader(GL_FRAGMENT_SHADER, fragment, error);
+  if (fs == 0) {
+    glDeleteShader(vs);
+    return 0;
+  }
+  GLuint program = glCreateProgram();
+  glAttachShader(program, vs);
+  glAttachShader(program, fs);
+  glLinkProgram(program);
+  glDeleteShader(vs);
+  glDeleteShader(fs);
+  GLint ok = 0;
+  glGetProgramiv(program, GL_LINK_STATUS, &ok);
+  if (!ok) {
+    char log[4096] = {0};
+    glGetProgramInfoLog(program, sizeof log, nullptr, log);
+    *error = fmt::format("shader program does not link: {}", log);
+    glDeleteProgram(program);
+    return 0;
+  }
+  return program;
+}
+
+std::uint32_t fnv1a(std::string_view s) {
+  std::uint32_t h = 2166136261u;
+  for (char c : s) {
+    h ^= static_cast<std::uint8_t>(c);
+    h *= 16777619u;
+  }
+  return h;
+}
+
+}  // namespace
+
+Eigen::Matrix<std::uint8_t, 3, 1> label_color(std::string_view kind) {
+  struct Entry {
+    std::string_view kind;
+    std::uint8_t r, g, b;
+  };
+  static constexpr Entry kTable[] = {
+      {"other", 128, 128, 128},    {"level", 64, 64, 64},    {"floor", 140, 100, 60},
+      {"ceiling", 220, 220, 160},  {"wall", 230, 25, 75},    {"door", 60, 180, 75},
+      {"window", 0, 130, 200},     {"stairs", 245, 130, 48}, {"ramp", 145, 30, 180},
+      {"step", 70, 240, 240},      {"column", 240, 50, 230}, {"box", 210, 245, 60},
+      {"desk", 250, 190, 212},     {"table", 0, 128, 128},   {"chair", 220, 190, 255},
+      {"cabinet", 170, 110, 40},   {"shelf", 255, 250, 200}, {"model", 128, 0, 0},
+      {"obstacle", 170, 255, 195}, {"view", 128, 128, 0},    {"path", 255, 215, 180}};
+  for (const Entry& e : kTable)
+    if (e.kind == kind) return {e.r, e.g, e.b};
+  const std::uint32_t h = fnv1a(kind);
+  // Bright enough never to be black: each channel in 48..255.
+  return {static_cast<std::uint8_t>(48 + (h & 0xff) % 208),
+          static_cast<std::uint8_t>(48 + (h >> 8 & 0xff) % 208),
+          static_cast<std::uint8_t>(48 + (h >> 16 & 0xff) % 208)};
+}
+
+struct Renderer::Impl {
+  struct Draw {
+    int material = -1;
+    GLint base_vertex = 0;
+    std::size_t index_offset = 0;  // bytes
+    GLsizei index_count = 0;
+    std::size_t first_instance = 0;
+    GLsizei instance_count = 0;
+    Eigen::Vector3f centre = Eigen::Vector3f::Zero();  // blend draws: world centre
+  };
+  struct Slot {
+    std::array<GLuint, 3> pbo = {0, 0, 0};
+    GLsync fence = nullptr;
+    std::size_t frame = 0;
+    bool busy = false;
+  };
+  struct Uniforms {
+    GLint view, projection, uv_transform, texture, shadow_map, has_texture, base_color, alpha_mode,
+        alpha_cutoff, unlit, shade, metallic, roughness, emissive, camera, sun_direction, sun_color,
+        sky_color, ground_color, shadows, light_matrix;
+  };
+
+  const Model* model = nullptr;
+  std::vector<Material> materials;  // the model's, plus the glTF default material at the end
+  GLuint program = 0, shadow_program = 0;
+  Uniforms u{};
+  GLuint vao = 0, vertex_buffer = 0, index_buffer = 0, instance_buffer = 0;
+  std::vector<GLuint> textures;
+  std::vector<Draw> opaque, blend;
+  GLuint fbo = 0, color_rb = 0, depth_rb = 0, linear_depth_rb = 0, label_rb = 0;
+  GLuint ms_fbo = 0, ms_color_rb = 0, ms_depth_rb = 0;
+  GLuint shadow_fbo = 0, shadow_texture = 0;
+  Matrix4f light_matrix = Matrix4f::Identity();
+  std::vector<Slot> slots;
+  std::size_t draw_calls = 0;
+
+  ~Impl() {
+    for (Slot& s : slots) {
+      if (s.fence) glDeleteSync(s.fence);
+      glDeleteBuffers(3, s.pbo.data());
+    }
+    if (!textures.empty()) glDeleteTextures(static_cast<GLsizei>(textures.size()), textures.data());
+    GLuint buffers[] = {vertex_buffer, index_buffer, instance_buffer};
+    glDeleteBuffers(3, buffers);
+    glDeleteVertexArrays(1, &vao);
+    GLuint rbs[] = {color_rb, depth_rb, linear_depth_rb, label_rb, ms_color_rb, ms_depth_rb};
+    glDeleteRenderbuffers(6, rbs);
+    GLuint fbos[] = {fbo, ms_fbo, shadow_fbo};
+    glDeleteFramebuffers(3, fbos);
+    glDeleteTextures(1, &shadow_texture);
+    glDeleteProgram(program);
+    glDeleteProgram(shadow_program);
+  }
+
+  void draw_list(const std::vector<Draw>& draws, Shading shading, bool shade);
+  const Material& material(int index) const {
+    return materials[index < 0 ? materials.size() - 1 : static_cast<std::size_t>(index)];
+  }
+};
+
+Renderer::Renderer(const RenderOptions& options) : options_(options), impl_(new Impl) {}
+Renderer::~Renderer() = default;
+
+std::size_t Renderer::draw_calls_per_frame() const {
+  return impl_->draw_calls;
+}
+
+std::unique_ptr<Renderer> Renderer::create(const Model& model, const RenderOptions& options,
+                                           std::string* error) {
+  if (glGetString(GL_VERSION) == nullptr) {
+    *error = "no current OpenGL context";
+    return nullptr;
+  }
+  GLint max_size = 0, max_samples = 0, max_texture = 0;
+  glGetIntegerv(GL_MAX_RENDERBUFFER_SIZE, &max_size);
+  glGetIntegerv(GL_MAX_SAMPLES, &max_samples);
+  glGetIntegerv(GL_MAX_TEXTURE_SIZE, &max_texture);
+  if (options.width < 1 || options.height < 1 || options.width > max_size ||
+      options.height > max_size) {
+    *error =
+        fmt::format("image size {}x{} is outside 1..{}", options.width, options.height, max_size);
+    return nullptr;
+  }
+  std::unique_ptr<Renderer> r(new Renderer(options));
+  r->options_.msaa = std::clamp(options.msaa, 1, std::max(max_samples, 1));
+  r->options_.frames_in_flight = std::clamp(options.frames_in_flight, 1, 8);
+  Impl& m = *r->impl_;
+  m.model = &model;
+  m.materials = model.materials;
+  Material fallback;  // glTF's default material
+  m.materials.push_back(fallback);
+
+  m.program = link_program(detail::kSceneVertexShader, detail::kSceneFragmentShader, error);
+  if (m.program == 0) return nullptr;
+  m.shadow_program =
+      link_program(detail::kShadowVertexShader, detail::kShadowFragmentShader, error);
+  if (m.shadow_program == 0) return nullptr;
+  auto loc = [&](const char* name) { return glGetUniformLocation(m.program, name); };
+  m.u = {loc("u_view"),         loc("u_projection"),  loc("u_uv_transform"), loc("u_texture"),
+         loc("u_shadow_map"),   loc("u_has_texture"), loc("u_base_color"),   loc("u_alpha_mode"),
+         loc("u_alpha_cutoff"), loc("u_unlit"),       loc("u_shade"),        loc("u_metallic"),
+         loc("u_roughness"),    loc("u_emissive"),    loc("u_camera"),       loc("u_sun_direction"),
+         loc("u_sun_color"),    loc("u_sky_color"),   loc("u_ground_color"), loc("u_shadows"),
+         loc("u_light_matrix")};
+
+  // Textures: sRGB, mipmapped unless the sampler says otherwise.
+  for (const Texture& t : model.textures) {
+    if (t.width > max_texture || t.height > max_texture) {
+      *error = fmt::format("a {}x{} texture is larger than this GPU's {} pixels", t.width, t.height,
+                           max_texture);
+      return nullptr;
+    }
+    GLuint id = 0;
+    glGenTextures(1, &id);
+    glBindTexture(GL_TEXTURE_2D, id);
+    glPixelStorei(GL_UNPACK_ALIGNMENT, 1);
+    glTexImage2D(GL_TEXTURE_2D, 0, GL_SRGB8_ALPHA8, t.width, t.height, 0, GL_RGBA, GL_UNSIGNED_BYTE,
+                 t.rgba.data());
+    const GLint min_filter = t.min_filter ? t.min_filter : GL_LINEAR_MIPMAP_LINEAR;
+    const GLint mag_filter = t.mag_filter ? t.mag_filter : GL_LINEAR;
+    if (min_filter != GL_NEAREST && min_filter != GL_LINEAR) glGenerateMipmap(GL_TEXTURE_2D);
+    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, min_filter);
+    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, mag_filter);
+    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_S, t.wrap_s);
+    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_T, t.wrap_t);
+    m.textures.push_back(id);
+  }
+
+  // One vertex and one index buffer for every primitive; instances grouped by primitive.
+  std::vector<float> vertices;
+  std::vector<std::uint32_t> indices;
+  std::vector<GLint> base_vertex(model.primitives.size());
+  std::vector<std::size_t> index_offset(model.primitives.size());
+  for (std::size_t p = 0; p < model.primitives.size(); ++p) {
+    const Primitive& prim = model.primitives[p];
+    base_vertex[p] = static_cast<GLint>(vertices.size() / Primitive::kFloatsPerVertex);
+    index_offset[p] = indices.size() * sizeof(std::uint32_t);
+    vertices.insert(vertices.end(), prim.vertices.begin(), prim.vertices.end());
+    indices.insert(indices.end(), prim.indices.begin(), prim.indices.end());
+  }
+  std::vector<std::vector<std::size_t>> by_primitive(model.primitives.size());
+  for (std::size_t i = 0; i < model.instances.size(); ++i)
+    by_primitive[static_cast<std::size_t>(model.instances[i].primitive)].push_back(i);
+  std::vector<float> instance_data;
+  instance_data.reserve(model.instances.size() * kInstanceFloats);
+  auto push_instance = [&](const Instance& inst) {
+    instance_data.insert(instance_data.end(), inst.world.data(), inst.world.data() + 16);
+    const auto c = label_color(model.kinds[static_cast<std::size_t>(inst.kind)]);
+    instance_data.insert(instance_data.end(), {c[0] / 255.0f, c[1] / 255.0f, c[2] / 255.0f, 1.0f});
+  };
+  for (std::size_t p = 0; p < model.primitives.size(); ++p) {
+    if (by_primitive[p].empty()) continue;
+    const Primitive& prim = model.primitives[p];
+    Impl::Draw d;
+    d.material = prim.material;
+    d.base_vertex = base_vertex[p];
+    d.index_offset = index_offset[p];
+    d.index_count = static_cast<GLsizei>(prim.indices.size());
+    if (m.material(prim.material).alpha_mode == AlphaMode::kBlend) {
+      for (std::size_t i : by_primitive[p]) {
+        const Instance& inst = model.instances[i];
+        d.first_instance = instance_data.size() / kInstanceFloats;
+        d.instance_count = 1;
+        d.centre = (inst.world * prim.bounds.center().homogeneous()).hnormalized();
+        push_instance(inst);
+        m.blend.push_back(d);
+      }
+    } else {
+      d.first_instance = instance_data.size() / kInstanceFloats;
+      d.instance_count = static_cast<GLsizei>(by_primitive[p].size());
+      for (std::size_t i : by_primitive[p]) push_instance(model.instances[i]);
+      m.opaque.push_back(d);
+    }
+  }
+  std::stable_sort(m.opaque.begin(), m.opaque.end(), [](const Impl::Draw& a, const Impl::Draw& b) {
+    return a.material < b.material;
+  });
+  m.draw_calls = m.opaque.size() + m.blend.size();
+
+  glGenVertexArrays(1, &m.vao);
+  glBindVertexArray(m.vao);
+  GLuint buffers[3];
+  glGenBuffers(3, buffers);
+  m.vertex_buffer = buffers[0];
+  m.index_buffer = buffers[1];
+  m.instance_buffer = buffers[2];
+  glBindBuffer(GL_ARRAY_BUFFER, m.vertex_buffer);
+  glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(vertices.size() * sizeof(float)),
+               vertices.data(), GL_STATIC_DRAW);
+  constexpr GLsizei stride = Primitive::kFloatsPerVertex * sizeof(float);
+  const int sizes[] = {3, 3, 2, 4};
+  std::size_t offset = 0;
+  for (GLuint a = 0; a < 4; ++a) {
+    glEnableVertexAttribArray(a);
+    glVertexAttribPointer(a, sizes[a], GL_FLOAT, GL_FALSE, stride,
+                          reinterpret_cast<const void*>(offset));
+    offset += static_cast<std::size_t>(sizes[a]) * sizeof(float);
+  }
+  glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, m.index_buffer);
+  glBufferData(GL_ELEMENT_ARRAY_BUFFER,
+               static_cast<GLsizeiptr>(indices.size() * sizeof(std::uint32_t)), indices.data(),
+               GL_STATIC_DRAW);
+  glBindBuffer(GL_ARRAY_BUFFER, m.instance_buffer);
+  glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(instance_data.size() * sizeof(float)),
+               instance_data.data(), GL_STATIC_DRAW);
+  for (GLuint a = 4; a <= 8; ++a) {
+    glEnableVertexAttribArray(a);
+    glVertexAttribDivisor(a, 1);
+  }
+
+  // Framebuffers: colour, linear depth and labels at one sample; colour multisampled apart.
+  const RenderOptions& o = r->options_;
+  auto renderbuffer = [&](GLenum format, int samples) {
+    GLuint id = 0;
+    glGenRenderbuffers(1, &id);
+    glBindRenderbuffer(GL_RENDERBUFFER, id);
+    if (samples > 1)
+      glRenderbufferStorageMultisample(GL_RENDERBUFFER, samples, format, o.width, o.height);
+    else
+      glRenderbufferStorage(GL_RENDERBUFFER, format, o.width, o.height);
+    return id;
+  };
+  glGenFramebuffers(1, &m.fbo);
+  glBindFramebuffer(GL_FRAMEBUFFER, m.fbo);
+  m.color_rb = renderbuffer(GL_RGBA8, 1);
+  m.linear_depth_rb = renderbuffer(GL_R32F, 1);
+  m.label_rb = renderbuffer(GL_RGBA8, 1);
+  m.depth_rb = renderbuffer(GL_DEPTH_COMPONENT32F, 1);
+  glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER, m.color_rb);
+  glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT1, GL_RENDERBUFFER,
+                            m.linear_depth_rb);
+  glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT2, GL_RENDERBUFFER, m.label_rb);
+  glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_RENDERBUFFER, m.depth_rb);
+  if (glCheckFramebufferStatus(GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE) {
+    *error = "the off-screen framebuffer is incomplete";
+    return nullptr;
+  }
+  if (o.msaa > 1 && o.color) {
+    glGenFramebuffers(1, &m.ms_fbo);
+    glBindFramebuffer(GL_FRAMEBUFFER, m.ms_fbo);
+    m.ms_color_rb = renderbuffer(GL_RGBA8, o.msaa);
+    m.ms_depth_rb = renderbuffer(GL_DEPTH_COMPONENT32F, o.msaa);
+    glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER, m.ms_color_rb);
+    glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_RENDERBUFFER, m.ms_depth_rb);
+    if (glCheckFramebufferStatus(GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE) {
+      *error = "the multisampled framebuffer is incomplete";
+      return nullptr;
+    }
+  }
+
+  // Read-back ring.
+  m.slots.resize(static_cast<std::size_t>(o.frames_in_flight));
+  const auto pixels = static_cast<GLsizeiptr>(o.width) * o.height * 4;
+  for (Impl::Slot& s : m.slots) {
+    glGenBuffers(3, s.pbo.data());
+    for (GLuint pbo : s.pbo) {
+      glBindBuffer(GL_PIXEL_PACK_BUFFER, pbo);
+      glBufferData(GL_PIXEL_PACK_BUFFER, pixels, nullptr, GL_STREAM_READ);
+    }
+  }
+  glBindBuffer(GL_PIXEL_PACK_BUFFER, 0);
+
+  // Sun shadows: one shadow map for the static model, fitted to its bounds.
+  const Vector3d sun = (z_up_to_gltf().block<3, 3>(0, 0) * o.sun).normalized();
+  if (o.shadows && o.shading == Shading::kLit && !model.bounds.isEmpty()) {
+    const int size = std::min(4096, max_texture);
+    glGenTextures(1, &m.shadow_texture);
+    glBindTexture(GL_TEXTURE_2D, m.shadow_texture);
+    glTexImage2D(GL_TEXTURE_2D, 0, GL_DEPTH_COMPONENT32F, size, size, 0, GL_DEPTH_COMPONENT,
+                 GL_FLOAT, nullptr);
+    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_LINEAR);
+    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
+    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
+    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
+    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_COMPARE_MODE, GL_COMPARE_REF_TO_TEXTURE);
+    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_COMPARE_FUNC, GL_LEQUAL);
+    glGenFramebuffers(1, &m.shadow_fbo);
+    glBindFramebuffer(GL_FRAMEBUFFER, m.shadow_fbo);
+    glFramebufferTexture2D(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_TEXTURE_2D, m.shadow_texture, 0);
+    glDrawBuffer(GL_NONE);
+    glReadBuffer(GL_NONE);
+    const Vector3d centre = model.bounds.center().cast<double>();
+    const double radius = std::max(static_cast<double>(model.bounds.diagonal().norm()) / 2.0, 1e-3);
+    Camera light;
+    light.perspective = false;
+    light.ymag = radius;
+    light.znear = 0.0;
+    light.zfar = 2.0 * radius;
+    const Vector3d z = sun;
+    const Vector3d up = std::abs(z.y()) > 0.99 ? Vector3d::UnitZ() : Vector3d::UnitY();
+    const Vector3d x = up.cross(z).normalized(), y = z.cross(x);
+    light.world.block<3, 1>(0, 0) = x;
+    light.world.block<3, 1>(0, 1) = y;
+    light.world.block<3, 1>(0, 2) = z;
+    light.world.block<3, 1>(0, 3) = centre + z * radius;
+    m.light_matrix = (light.projection(1.0) * light.view()).cast<float>();
+    glViewport(0, 0, size, size);
+    glClear(GL_DEPTH_BUFFER_BIT);
+    glEnable(GL_DEPTH_TEST);
+    glEnable(GL_POLYGON_OFFSET_FILL);
+    glPolygonOffset(2.0f, 4.0f);
+    glUseProgram(m.shadow_program);
+    glUniformMatrix4fv(glGetUniformLocation(m.shadow_program, "u_light_matrix"), 1, GL_FALSE,
+                       m.light_matrix.data());
+    glBindBuffer(GL_ARRAY_BUFFER, m.instance_buffer);
+    for (const Impl::Draw& d : m.opaque) {
+      for (GLuint c = 0; c < 4; ++c)
+        glVertexAttribPointer(4 + c, 4, GL_FLOAT, GL_FALSE, kInstanceFloats * sizeof(float),
+                              reinterpret_cast<const void*>(
+                                  (d.first_instance * kInstanceFloats + c * 4) * sizeof(float)));
+      glDrawElementsInstancedBaseVertex(GL_TRIANGLES, d.index_count, GL_UNSIGNED_INT,
+                                        reinterpret_cast<const void*>(d.index_offset),
+                                        d.instance_count, d.base_vertex);
+    }
+    glDisable(GL_POLYGON_OFFSET_FILL);
+  }
+
+  glUseProgram(m.program);
+  glUniform1i(m.u.texture, 0);
+  glUniform1i(m.u.shadow_map, 1);
+  glUniform1i(m.u.shadows, m.shadow_texture != 0);
+  glUniformMatrix4fv(m.u.light_matrix, 1, GL_FALSE, m.light_matrix.data());
+  const Eigen::Vector3f sun_f = sun.cast<float>();
+  glUniform3fv(m.u.sun_direction, 1, sun_f.data());
+  glUniform3f(m.u.sun_color, 2.6f, 2.5f, 2.35f);
+  glUniform3f(m.u.sky_color, 0.55f, 0.6f, 0.68f);
+  glUniform3f(m.u.ground_color, 0.3f, 0.28f, 0.26f);
+  glActiveTexture(GL_TEXTURE1);
+  glBindTexture(GL_TEXTURE_2D, m.shadow_texture);
+  glActiveTexture(GL_TEXTURE0);
+  if (glGetError() == GL_OUT_OF_MEMORY) {
+    *error = "the GPU has not enough memory for this model";
+    return nullptr;
+  }
+  return r;
+}
+
+void Renderer::Impl::draw_list(const std::vector<Draw>& draws, Shading shading, bool shade) {
+  Impl& m = *this;
+  int bound_material = -2;
+  for (const Draw& d : draws) {
+    if (d.material != bound_material) {
+      const Material& mat = m.material(d.material);
+      glUniform4fv(m.u.base_color, 1, mat.base_color.data());
+      const bool textured = mat.base_color_texture >= 0;
+      glUniform1i(m.u.has_texture, textured);
+      if (textured)
+        glBindTexture(GL_TEXTURE_2D, m.textures[static_cast<std::size_t>(mat.base_color_texture)]);
+      glUniformMatrix3fv(m.u.uv_transform, 1, GL_FALSE, mat.uv_transform.data());
+      glUniform1i(m.u.alpha_mode, static_cast<int>(mat.alpha_mode));
+      glUniform1f(m.u.alpha_cutoff, mat.alpha_cutoff);
+      glUniform1i(m.u.unlit, mat.unlit || shading == Shading::kUnlit);
+      glUniform1i(m.u.shade, shade);
+      glUniform1f(m.u.metallic, mat.metallic);
+      glUniform1f(m.u.roughness, mat.roughness);
+      glUniform3fv(m.u.emissive, 1, mat.emissive.data());
+      if (mat.double_sided)
+        glDisable(GL_CULL_FACE);
+      else
+        glEnable(GL_CULL_FACE);
+      bound_material = d.material;
+    }
+    for (GLuint c = 0; c < 5; ++c)
+      glVertexAttribPointer(4 + c, 4, GL_FLOAT, GL_FALSE, kInstanceFloats * sizeof(float),
+                            reinterpret_cast<const void*>(
+                                (d.first_instance * kInstanceFloats + c * 4) * sizeof(float)));
+    glDrawElementsInstancedBaseVertex(GL_TRIANGLES, d.index_count, GL_UNSIGNED_INT,
+                                      reinterpret_cast<const void*>(d.index_offset),
+                                      d.instance_count, d.base_vertex);
+  }
+}
+
+void Renderer::render(const std::vector<Camera>& cameras, std::size_t first_index,
+                      const std::function<void(Frame&&)>& sink) {
+  Impl& m = *impl_;
+  const RenderOptions& o = options_;
+  const bool aux = o.depth || o.labels;
+  const double aspect = static_cast<double>(o.width) / o.height;
+  const std::size_t pixels = static_cast<std::size_t>(o.width) * static_cast<std::size_t>(o.height);
+  glBindVertexArray(m.vao);
+  glBindBuffer(GL_ARRAY_BUFFER, m.instance_buffer);
+  glUseProgram(m.program);
+  glViewport(0, 0, o.width, o.height);
+  glEnable(GL_DEPTH_TEST);
+  glDepthFunc(GL_LESS);
+  glCullFace(GL_BACK);
+  glFrontFace(GL_CCW);
+
+  auto draw_scene = [&](const Camera& camera, bool shade) {
+    glDepthMask(GL_TRUE);
+    glDisable(GL_BLEND);
+    m.draw_list(m.opaque, o.shading, shade);
+    if (m.blend.empty()) return;
+    // Back to front by the distance of each instance's centre.
+    const Eigen::Vector3f eye = camera.position().cast<float>();
+    std::vector<Impl::Draw> sorted = m.blend;
+    std::stable_sort(sorted.begin(), sorted.end(), [&](const Impl::Draw& a, const Impl::Draw& b) {
+      return (a.centre - eye).squaredNorm() > (b.centre - eye).squaredNorm();
+    });
+    glEnable(GL_BLEND);
+    glBlendFuncSeparate(GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA, GL_ONE, GL_ONE_MINUS_SRC_ALPHA);
+    glDepthMask(GL_FALSE);
+    m.draw_list(sorted, o.shading, shade);
+    glDepthMask(GL_TRUE);
+    glDisable(GL_BLEND);
+  };
+
+  const GLfloat background[] = {o.background.x(), o.background.y(), o.background.z(), 1.0f};
+  const GLfloat zero[] = {0, 0, 0, 0};
+  auto draw_frame = [&](const Camera& camera) {
+    const Matrix4f view = camera.view().cast<float>();
+    const Matrix4f projection = camera.projection(aspect).cast<float>();
+    const Eigen::Vector3f eye = camera.position().cast<float>();
+    glUniformMatrix4fv(m.u.view, 1, GL_FALSE, view.data());
+    glUniformMatrix4fv(m.u.projection, 1, GL_FALSE, projection.data());
+    glUniform3fv(m.u.camera, 1, eye.data());
+    if (m.ms_fbo != 0) {
+      glBindFramebuffer(GL_FRAMEBUFFER, m.ms_fbo);
+      const GLenum buffers[] = {GL_COLOR_ATTACHMENT0};
+      glDrawBuffers(1, buffers);
+      glClearBufferfv(GL_COLOR, 0, background);
+      glClear(GL_DEPTH_BUFFER_BIT);
+      draw_scene(camera, true);
+      glBindFramebuffer(GL_READ_FRAMEBUFFER, m.ms_fbo);
+      glBindFramebuffer(GL_DRAW_FRAMEBUFFER, m.fbo);
+      glDrawBuffers(1, buffers);
+      glBlitFramebuffer(0, 0, o.width, o.height, 0, 0, o.width, o.height, GL_COLOR_BUFFER_BIT,
+                        GL_NEAREST);
+      if (!aux) return;
+      glBindFramebuffer(GL_FRAMEBUFFER, m.fbo);
+      const GLenum aux_buffers[] = {GL_NONE, GL_COLOR_ATTACHMENT1, GL_COLOR_ATTACHMENT2};
+      glDrawBuffers(3, aux_buffers);
+      glClearBufferfv(GL_COLOR, 1, zero);
+      glClearBufferfv(GL_COLOR, 2, zero);
+      glClear(GL_DEPTH_BUFFER_BIT);
+      draw_scene(camera, false);
+      return;
+    }
+    glBindFramebuffer(GL_FRAMEBUFFER, m.fbo);
+    const GLenum none = GL_NONE;
+    const GLenum buffers[] = {o.color ? GLenum{GL_COLOR_ATTACHMENT0} : none,
+                              o.depth ? GLenum{GL_COLOR_ATTACHMENT1} : none,
+                              o.labels ? GLenum{GL_COLOR_ATTACHMENT2} : none};
+    glDrawBuffers(3, buffers);
+    if (o.color) glClearBufferfv(GL_COLOR, 0, background);
+    if (o.depth) glClearBufferfv(GL_COLOR, 1, zero);
+    if (o.labels) glClearBufferfv(GL_COLOR, 2, zero);
+    glClear(GL_DEPTH_BUFFER_BIT);
+    draw_scene(camera, o.color);
+  };
+
+  auto collect = [&](Impl::Slot& slot) {
+    glClientWaitSync(slot.fence, GL_SYNC_FLUSH_COMMANDS_BIT, 60'000'000'000ull);
+    glDeleteSync(slot.fence);
+    slot.fence = nullptr;
+    slot.busy = false;
+    Frame frame;
+    frame.index = slot.frame;
+    frame.width = o.width;
+    frame.height = o.height;
+    const std::size_t row = static_cast<std::size_t>(o.width) * 4;
+    auto copy_flipped = [&](GLuint pbo, std::uint8_t* out) {
+      glBindBuffer(GL_PIXEL_PACK_BUFFER, pbo);
+      const auto* data = static_cast<const std::uint8_t*>(glMapBufferRange(
+          GL_PIXEL_PACK_BUFFER, 0, static_cast<GLsizeiptr>(pixels * 4), GL_MAP_READ_BIT));
+      if (data == nullptr) return;
+      for (int y = 0; y < o.height; ++y)
+        std::memcpy(out + static_cast<std::size_t>(y) * row,
+                    data + static_cast<std::size_t>(o.height - 1 - y) * row, row);
+      glUnmapBuffer(GL_PIXEL_PACK_BUFFER);
+    };
+    if (o.color) {
+      frame.color.resize(pixels * 4);
+      copy_flipped(slot.pbo[0], frame.color.data());
+    }
+    if (o.depth) {
+      frame.depth.resize(pixels);
+      copy_flipped(slot.pbo[1], reinterpret_cast<std::uint8_t*>(frame.depth.data()));
+    }
+    if (o.labels) {
+      frame.labels.resize(pixels * 4);
+      copy_flipped(slot.pbo[2], frame.labels.data());
+    }
+    glBindBuffer(GL_PIXEL_PACK_BUFFER, 0);
+    sink(std::move(frame));
+  };
+
+  const std::size_t ring = m.slots.size();
+  for (std::size_t i = 0; i < cameras.size(); ++i) {
+    Impl::Slot& slot = m.slots[i % ring];
+    if (slot.busy) collect(slot);
+    draw_frame(cameras[i]);
+    glBindFramebuffer(GL_READ_FRAMEBUFFER, m.fbo);
+    const std::array<bool, 3> wanted = {o.color, o.depth, o.labels};
+    for (int b = 0; b < 3; ++b) {
+      if (!wanted[static_cast<std::size_t>(b)]) continue;
+      glReadBuffer(static_cast<GLenum>(GL_COLOR_ATTACHMENT0 + b));
+      glBindBuffer(GL_PIXEL_PACK_BUFFER, slot.pbo[static_cast<std::size_t>(b)]);
+      if (b == 1)
+        glReadPixels(0, 0, o.width, o.height, GL_RED, GL_FLOAT, nullptr);
+      else
+        glReadPixels(0, 0, o.width, o.height, GL_RGBA, GL_UNSIGNED_BYTE, nullptr);
+    }
+    glBindBuffer(GL_PIXEL_PACK_BUFFER, 0);
+    slot.fence = glFenceSync(GL_SYNC_GPU_COMMANDS_COMPLETE, 0);
+    slot.frame = first_index + i;
+    slot.busy = true;
+    glFlush();
+  }
+  const std::size_t n = cameras.size();
+  for (std::size_t i = n > ring ? n - ring : 0; i < n; ++i) {
+    Impl::Slot& slot = m.slots[i % ring];
+    if (slot.busy) collect(slot);
+  }
+}
+
+Frame Renderer::render_one(const Camera& camera) {
+  Frame result;
+  render({camera}, 0, [&](Frame&& f) { result = std::move(f); });
+  return result;
+}
+
+}  // namespace storey::renderer
