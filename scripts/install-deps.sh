@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
-# Installs what storey needs on Debian 12 (as root): compilers, libraries, Node.js for the
-# Khronos glTF-Validator. Installs only what is missing; safe to run again.
+# Installs what storey needs on Debian 12 (as root): compilers, libraries, Mesa's EGL and
+# llvmpipe for rendering without a display, Node.js for the Khronos glTF-Validator. Installs only what is missing; safe to run again.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -8,6 +8,7 @@ packages=(
   build-essential cmake ccache pkg-config clang clang-format libclang-rt-14-dev
   libeigen3-dev libassimp-dev libtinygltf-dev libstb-dev libglm-dev libglu1-mesa-dev libegl-dev
   libcli11-dev libspdlog-dev libfmt-dev libyaml-cpp-dev nlohmann-json3-dev libgtest-dev
+  libopengl-dev libegl-mesa0 libgl1-mesa-dri libopencv-dev
 )
 missing=()
 for p in "${packages[@]}"; do

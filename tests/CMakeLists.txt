@@ -29,6 +29,12 @@ storey_test(script_test
   LIBS storey::script assimp::assimp TinyGLTF::TinyGLTF nlohmann_json::nlohmann_json fmt::fmt
   INCLUDES ${PROJECT_SOURCE_DIR}/script/src)
 
+storey_test(renderer_test
+  SOURCES renderer/egl_context_test.cpp renderer/model_test.cpp renderer/camera_test.cpp
+          renderer/renderer_test.cpp renderer/frame_writer_test.cpp renderer/reference_test.cpp
+  LIBS storey::renderer nlohmann_json::nlohmann_json opencv_core opencv_imgproc
+       opencv_imgcodecs opencv_videoio fmt::fmt)
+
 storey_test(cli_test
   SOURCES cli/cli_test.cpp
   LIBS storey::core fmt::fmt)
@@ -72,6 +78,7 @@ if(STOREY_CLANG_FORMAT)
   file(GLOB_RECURSE storey_sources CONFIGURE_DEPENDS
     ${PROJECT_SOURCE_DIR}/core/*.cpp ${PROJECT_SOURCE_DIR}/core/*.hpp
     ${PROJECT_SOURCE_DIR}/script/*.cpp ${PROJECT_SOURCE_DIR}/script/*.hpp
+    ${PROJECT_SOURCE_DIR}/renderer/*.cpp ${PROJECT_SOURCE_DIR}/renderer/*.hpp
     ${PROJECT_SOURCE_DIR}/cli/*.cpp ${PROJECT_SOURCE_DIR}/cli/*.hpp
     ${PROJECT_SOURCE_DIR}/tests/*.cpp ${PROJECT_SOURCE_DIR}/tests/*.hpp
     ${PROJECT_SOURCE_DIR}/bench/*.cpp)

@@ -153,7 +153,6 @@ std::unique_ptr<EglContext> EglContext::create(const EglOptions& options, std::s
     }
     if (!eglBindAPI(EGL_OPENGL_API)) {
       fail("eglBindAPI(OpenGL)");
-      eglTerminate(candidate.display);
       continue;
     }
     const EGLint config_attributes[] = {EGL_SURFACE_TYPE,
@@ -176,7 +175,6 @@ std::unique_ptr<EglContext> EglContext::create(const EglOptions& options, std::s
         configs < 1) {
       if (!no_config) {
         fail("eglChooseConfig");
-        eglTerminate(candidate.display);
         continue;
       }
       config = nullptr;  // EGL_NO_CONFIG_KHR
@@ -192,13 +190,11 @@ std::unique_ptr<EglContext> EglContext::create(const EglOptions& options, std::s
         eglCreateContext(candidate.display, config, EGL_NO_CONTEXT, context_attributes);
     if (context == EGL_NO_CONTEXT) {
       fail("eglCreateContext(OpenGL 3.3 core)");
-      eglTerminate(candidate.display);
       continue;
     }
     if (!eglMakeCurrent(candidate.display, EGL_NO_SURFACE, EGL_NO_SURFACE, context)) {
       fail("eglMakeCurrent without a surface");
       eglDestroyContext(candidate.display, context);
-      eglTerminate(candidate.display);
       continue;
     }
     std::unique_ptr<EglContext> result(new EglContext());
@@ -216,11 +212,17 @@ std::unique_ptr<EglContext> EglContext::create(const EglOptions& options, std::s
   return nullptr;
 }
 
+bool EglContext::make_current() {
+  return eglMakeCurrent(display_, EGL_NO_SURFACE, EGL_NO_SURFACE, context_) == EGL_TRUE;
+}
+
 EglContext::~EglContext() {
   if (display_ == nullptr) return;
-  eglMakeCurrent(display_, EGL_NO_SURFACE, EGL_NO_SURFACE, EGL_NO_CONTEXT);
+  if (eglGetCurrentContext() == context_)
+    eglMakeCurrent(display_, EGL_NO_SURFACE, EGL_NO_SURFACE, EGL_NO_CONTEXT);
   if (context_ != nullptr) eglDestroyContext(display_, context_);
-  eglTerminate(display_);
+  // No eglTerminate: an EGL display is one per platform and device, shared by every context
+  // on it, and terminating it would end the others too.
 }
 
 }  // namespace storey::renderer

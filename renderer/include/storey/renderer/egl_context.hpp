@@ -23,12 +23,15 @@ struct EglOptions {
 
 class EglContext {
  public:
-  // A current context, or nullptr with *error saying what failed (no EGL, no device, no
-  // OpenGL 3.3). The context is current on the calling thread for its lifetime.
+  // A context made current, or nullptr with *error saying what failed (no EGL, no device, no
+  // OpenGL 3.3). Destroying it releases it from the thread where it is current.
   static std::unique_ptr<EglContext> create(const EglOptions& options, std::string* error);
   ~EglContext();
   EglContext(const EglContext&) = delete;
   EglContext& operator=(const EglContext&) = delete;
+
+  // Makes this context current on the calling thread (another context may have been since).
+  bool make_current();
 
   // "surfaceless" or "device", as chosen.
   const std::string& platform() const { return platform_; }
