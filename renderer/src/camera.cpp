@@ -272,6 +272,13 @@ std::optional<std::vector<script::CameraKey>> read_trajectory(const std::string&
                       "line breaks");
     return std::nullopt;
   }
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(path, ec)) {
+    diagnostics.error({path, 0, 0}, std::filesystem::exists(path, ec)
+                                        ? "cannot open: not a regular file"
+                                        : "cannot open: No such file or directory");
+    return std::nullopt;
+  }
   const std::string absolute = std::filesystem::absolute(path).lexically_normal().string();
   const std::string source = fmt::format("navigate path trajectory file=\"{}\"\n", absolute);
   std::optional<script::Scene> scene =

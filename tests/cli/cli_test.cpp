@@ -18,9 +18,9 @@ struct CommandResult {
   std::string output;  // stdout and stderr together
 };
 
-CommandResult run(const std::string& args) {
+CommandResult run_with_env(const std::string& env, const std::string& args) {
   CommandResult r;
-  const std::string command = std::string(STOREY_BINARY) + " " + args + " 2>&1";
+  const std::string command = env + " " + std::string(STOREY_BINARY) + " " + args + " 2>&1";
   FILE* pipe = ::popen(command.c_str(), "r");
   if (pipe == nullptr) return r;
   std::array<char, 4096> buffer{};
@@ -30,6 +30,10 @@ CommandResult run(const std::string& args) {
   const int status = ::pclose(pipe);
   r.status = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
   return r;
+}
+
+CommandResult run(const std::string& args) {
+  return run_with_env("", args);
 }
 
 fs::path temp_dir(const std::string& name) {
@@ -46,7 +50,7 @@ void write(const fs::path& path, const std::string& text) {
 
 TEST(Cli, VersionAndHelp) {
   EXPECT_EQ(run("--version").output, "storey " STOREY_VERSION "\n");
-  for (const char* sub : {"compile", "check", "fmt", "export", "kinds"}) {
+  for (const char* sub : {"compile", "check", "fmt", "export", "kinds", "render"}) {
     const CommandResult r = run(std::string(sub) + " --help");
     EXPECT_EQ(r.status, 0) << sub;
     EXPECT_NE(r.output.find("Usage"), std::string::npos) << sub;
@@ -236,6 +240,128 @@ TEST(Cli, PrintConfigReadsBackAndConfigErrorsHaveLines) {
                 "bad.yaml:3:3: error: unknown limit 'max_elemnts' (did you mean 'max_elements'?)"),
             std::string::npos)
       << bad.output;
+}
+
+}  // namespace
+
+namespace {
+
+const char* kRenderScene =
+    "add floor f points=[(0, 0), (6, 0), (6, 4), (0, 4)]\n"
+    "add wall w from=(0, 4) to=(6, 4)\n"
+    "navigate view v at=(3, 0.5, 1.6) look_at=(3, 4, 1)\n"
+    "navigate path p speed=1 fps=4 points=[(1, 1), (5, 1)]\n";
+
+std::size_t count_files(const fs::path& dir, const std::string& prefix) {
+  std::size_t n = 0;
+  for (const auto& e : fs::directory_iterator(dir))
+    if (e.path().filename().string().rfind(prefix, 0) == 0) ++n;
+  return n;
+}
+
+TEST(CliRender, RendersAViewWithDepthAndLabels) {
+  const auto dir = temp_dir("render_view");
+  write(dir / "a.scene", kRenderScene);
+  const CommandResult r =
+      run("render " + (dir / "a.scene").string() + " --view v --size 64x48 --depth --labels -o " +
+          (dir / "out").string());
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("rendered 1 of 1 frames at 64x48"), std::string::npos) << r.output;
+  for (const char* f : {"frame_000000.png", "depth_000000.png", "depth_000000.tiff",
+                        "labels_000000.png", "labels.json"})
+    EXPECT_TRUE(fs::exists(dir / "out" / f)) << f;
+}
+
+TEST(CliRender, AFrameRangeRendersExactlyThoseFramesOfAPath) {
+  const auto dir = temp_dir("render_range");
+  write(dir / "a.scene", kRenderScene);
+  // 4 m at 1 m/s and 4 fps: frames 0..16. Two machines could split them so.
+  CommandResult r = run("render " + (dir / "a.scene").string() +
+                        " --path p --size 32x24 --frames 3:7 -o " + (dir / "out").string());
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("rendered 5 of 17 frames"), std::string::npos) << r.output;
+  EXPECT_EQ(count_files(dir / "out", "frame_"), 5u);
+  EXPECT_TRUE(fs::exists(dir / "out" / "frame_000003.png"));
+  EXPECT_TRUE(fs::exists(dir / "out" / "frame_000007.png"));
+  r = run("render " + (dir / "a.scene").string() + " --path p --size 32x24 --frames 8:16 -o " +
+          (dir / "out").string());
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_EQ(count_files(dir / "out", "frame_"), 14u);
+  r = run("render " + (dir / "a.scene").string() + " --path p --size 32x24 --frames 10:17 -o " +
+          (dir / "out").string());
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.output.find("frames 10:17 are outside this walkthrough's 0:16"), std::string::npos)
+      << r.output;
+}
+
+TEST(CliRender, WritesAVideoWithoutImages) {
+  const auto dir = temp_dir("render_video");
+  write(dir / "a.scene", kRenderScene);
+  const CommandResult r = run("render " + (dir / "a.scene").string() +
+                              " --path p --size 64x48 --video " + (dir / "walk.mp4").string());
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_GT(fs::file_size(dir / "walk.mp4"), 0u);
+  EXPECT_EQ(count_files(dir, "."), 0u);  // no temporary file left
+}
+
+TEST(CliRender, BadInputIsOneErrorLineAndStatus2) {
+  const auto dir = temp_dir("render_errors");
+  write(dir / "a.scene", kRenderScene);
+  write(dir / "corrupt.glb", "glTF garbage");
+  write(dir / "blocker", "a file where a directory should be");
+  struct Case {
+    std::string args, expected;
+  };
+  const std::string scene = (dir / "a.scene").string();
+  const std::vector<Case> cases = {
+      {(dir / "missing.glb").string() + " -o " + (dir / "o").string(), "missing.glb: error:"},
+      {(dir / "corrupt.glb").string() + " -o " + (dir / "o").string(),
+       "corrupt.glb: error: not a readable glTF 2.0 GLB"},
+      {scene + " --view nope -o " + (dir / "o").string(), "no view 'nope'"},
+      {scene + " --size 12 -o " + (dir / "o").string(), "--size must be WxH"},
+      {scene + " -o " + (dir / "blocker" / "x").string(), "cannot create the output directory"},
+      {scene + " --video " + (dir / "nodir" / "v.mp4").string(), "v.mp4: error: cannot write"},
+      {scene + " --video " + (dir / "v.avi").string(), "v.avi: error: the video must be an .mp4"},
+      {scene + " --trajectory " + (dir / "none.txt").string() + " -o " + (dir / "o").string(),
+       "none.txt"},
+      {scene, "nothing to write"},
+      {scene + " --egl x11 -o " + (dir / "o").string(), "--egl"},
+  };
+  for (const Case& c : cases) {
+    const CommandResult r = run("render " + c.args);
+    EXPECT_EQ(r.status, 2) << c.args << "\n" << r.output;
+    EXPECT_NE(r.output.find(c.expected), std::string::npos) << c.args << "\n" << r.output;
+    EXPECT_EQ(r.output.find("Segmentation"), std::string::npos);
+  }
+  EXPECT_FALSE(fs::exists(dir / "nodir"));
+  // No EGL at all: GLVND finds no vendor library.
+  const CommandResult no_egl = run_with_env("__EGL_VENDOR_LIBRARY_FILENAMES=/nonexistent.json",
+                                            "render " + scene + " -o " + (dir / "o").string());
+  EXPECT_EQ(no_egl.status, 2) << no_egl.output;
+  EXPECT_NE(no_egl.output.find("egl: error: "), std::string::npos) << no_egl.output;
+}
+
+TEST(CliRender, SideBySideWritesRealNextToRendered) {
+  const auto dir = temp_dir("render_compare");
+  write(dir / "a.scene", kRenderScene);
+  // A "real" image: a rendering of the same view, then the comparison list naming it.
+  CommandResult r = run("render " + (dir / "a.scene").string() + " --view v --size 40x30 -o " +
+                        (dir / "real").string());
+  ASSERT_EQ(r.status, 0) << r.output;
+  write(dir / "poses.txt",
+        "# image x y z yaw pitch roll\nreal/frame_000000.png 3 0.5 1.6 90 10 0\n"
+        "real/frame_000000.png 3 0.5 1.6 90 -10 0\n");
+  r = run("render " + (dir / "a.scene").string() + " --compare " + (dir / "poses.txt").string() +
+          " --size 40x30 -o " + (dir / "side").string());
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_EQ(count_files(dir / "side", "frame_"), 2u);
+  write(dir / "bad.txt", "real/frame_000000.png 3 0.5\n");
+  r = run("render " + (dir / "a.scene").string() + " --compare " + (dir / "bad.txt").string() +
+          " -o " + (dir / "side").string());
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.output.find("bad.txt:1:1: error: expected 'IMAGE x y z yaw pitch roll'"),
+            std::string::npos)
+      << r.output;
 }
 
 }  // namespace
