@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
-# The main job: installs what is missing, builds storey, and compiles every example building
-# (examples/NAME/NAME.scene) into out/NAME.glb.
+# The main job: installs what is missing, builds storey, compiles every example building
+# (examples/NAME/NAME.scene) into out/NAME.glb, renders its start view into out/NAME/ (colour,
+# depth and labels, off-screen through EGL) and its paths into out/NAME-PATH.mp4.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 # ccache (when installed) then hits across clones of the repository in other folders.
@@ -14,4 +15,10 @@ for dir in examples/*/; do
   [ -f "$dir/$name.scene" ] || continue
   ./build/cli/storey compile "$dir/$name.scene" -o "out/$name.glb"
   echo "out/$name.glb ($(stat -c %s "out/$name.glb") bytes)"
+  ./build/cli/storey render "out/$name.glb" --size 1280x720 --depth --labels -o "out/$name"
+  for path in $(sed -n 's/^navigate path \([A-Za-z_][A-Za-z0-9_]*\).*/\1/p' "$dir"/*.scene); do
+    ./build/cli/storey render "out/$name.glb" --path "$path" --size 640x360 --no-color \
+      --video "out/$name-$path.mp4"
+    echo "out/$name-$path.mp4 ($(stat -c %s "out/$name-$path.mp4") bytes)"
+  done
 done

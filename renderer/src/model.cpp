@@ -783,6 +783,19 @@ std::optional<Model> load_model_from_memory(std::string_view bytes,
                                             DiagnosticList& diagnostics) {
   tinygltf::TinyGLTF loader;
   loader.SetImageLoader(decode_image, nullptr);
+  if (!options.external_files) {
+    tinygltf::FsCallbacks closed{};
+    closed.FileExists = [](const std::string&, void*) { return false; };
+    closed.ExpandFilePath = [](const std::string& p, void*) { return p; };
+    closed.ReadWholeFile = [](std::vector<unsigned char>*, std::string* err, const std::string& p,
+                              void*) {
+      if (err) *err += "external file '" + p + "' is not allowed\n";
+      return false;
+    };
+    closed.WriteWholeFile = [](std::string*, const std::string&, const std::vector<unsigned char>&,
+                               void*) { return false; };
+    loader.SetFsCallbacks(closed);
+  }
   tinygltf::Model gltf;
   std::string err, warn;
   if (bytes.size() > 0xffffffffu) {

@@ -116,6 +116,9 @@ struct Model {
 struct LoadModelOptions {
   // The glTF scene to load; -1: the file's default scene (or scene 0).
   int scene = -1;
+  // Whether URIs may name files (beside the .gltf, or anywhere); false allows only data URIs
+  // and the GLB's own buffer, for input that is not trusted.
+  bool external_files = true;
 };
 
 // Loads a .glb or .gltf (by content, not by name) with external, embedded or data-URI buffers
