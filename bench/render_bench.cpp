@@ -70,7 +70,8 @@ int main(int argc, char** argv) {
   }
   const fs::path dir = fs::temp_directory_path() / "storey_render_bench";
   fs::create_directories(dir);
-  const fs::path generated = write_generated.empty() ? dir / "generated.scene" : write_generated;
+  const fs::path generated =
+      write_generated.empty() ? dir / "generated.scene" : fs::path(write_generated);
   std::string why;
   if (!storey::write_file_atomically(generated, storey::bench::generated_building(elements),
                                      &why)) {

@@ -425,6 +425,20 @@ class Loader {
           out.kind = n.extras.Get("kind").Get<std::string>();
         if (n.extras.Has("start") && n.extras.Get("start").IsBool())
           out.start = n.extras.Get("start").Get<bool>();
+        if (n.extras.Has("merged_ranges") && n.extras.Get("merged_ranges").IsArray() &&
+            !out.kind.empty()) {
+          const tinygltf::Value& ranges = n.extras.Get("merged_ranges");
+          for (std::size_t r = 0; r < ranges.ArrayLen(); ++r) {
+            const tinygltf::Value& v = ranges.Get(static_cast<int>(r));
+            if (!v.IsObject()) continue;
+            const double mesh = number(v.Get("mesh"), -1), prim = number(v.Get("primitive"), -1);
+            const double first = number(v.Get("first_index"), -1);
+            const double count = number(v.Get("index_count"), -1);
+            if (mesh < 0 || prim < 0 || first < 0 || count < 0) continue;
+            merged_ranges_[{static_cast<int>(mesh), static_cast<int>(prim)}].push_back(
+                {static_cast<std::size_t>(first), static_cast<std::size_t>(count), out.kind});
+          }
+        }
         if (n.extras.Has("params") && n.extras.Get("params").IsObject() &&
             n.extras.Get("params").Has("fps"))
           out.fps = number(n.extras.Get("params").Get("fps"), 0.0);
@@ -513,7 +527,7 @@ class Loader {
     const tinygltf::Mesh& m = gltf_.meshes[static_cast<std::size_t>(mesh)];
     for (std::size_t k = 0; k < m.primitives.size(); ++k) {
       Primitive p;
-      if (convert_primitive(m, k, &p)) {
+      if (convert_primitive(m, mesh, k, &p)) {
         list.push_back(static_cast<int>(model_.primitives.size()));
         model_.primitives.push_back(std::move(p));
       }
@@ -521,7 +535,8 @@ class Loader {
     return list;
   }
 
-  bool convert_primitive(const tinygltf::Mesh& mesh, std::size_t k, Primitive* out) {
+  bool convert_primitive(const tinygltf::Mesh& mesh, int mesh_index, std::size_t k,
+                         Primitive* out) {
     const tinygltf::Primitive& p = mesh.primitives[k];
     const std::string what = fmt::format("mesh '{}' primitive {}", mesh.name, k);
     if (p.mode != TINYGLTF_MODE_TRIANGLES && p.mode != TINYGLTF_MODE_TRIANGLE_STRIP &&
@@ -587,13 +602,26 @@ class Loader {
     if (col.size() != n * 4) col.clear();
     if (uv.size() != n * 2) uv.clear();
     const bool flat = nrm.size() != n * 3;  // no normals: flat shading, as the spec says
+    // storey's merged layout: element nodes name index ranges of this primitive.
+    std::vector<float> vertex_kind;
+    if (auto it = merged_ranges_.find({mesh_index, static_cast<int>(k)});
+        it != merged_ranges_.end() && p.mode != TINYGLTF_MODE_TRIANGLE_STRIP &&
+        p.mode != TINYGLTF_MODE_TRIANGLE_FAN) {
+      vertex_kind.assign(n, 0.0f);
+      for (const MergedRange& r : it->second) {
+        const auto kind = static_cast<float>(kind_index(r.kind) + 1);
+        for (std::size_t i = r.first; i < r.first + r.count && i < indices.size(); ++i)
+          vertex_kind[indices[i]] = kind;
+      }
+    }
     auto emit = [&](std::size_t v, const Eigen::Vector3f& normal) {
       out->vertices.insert(
           out->vertices.end(),
           {pos[v * 3], pos[v * 3 + 1], pos[v * 3 + 2], normal.x(), normal.y(), normal.z(),
            uv.empty() ? 0.0f : uv[v * 2], uv.empty() ? 0.0f : uv[v * 2 + 1],
            col.empty() ? 1.0f : col[v * 4], col.empty() ? 1.0f : col[v * 4 + 1],
-           col.empty() ? 1.0f : col[v * 4 + 2], col.empty() ? 1.0f : col[v * 4 + 3]});
+           col.empty() ? 1.0f : col[v * 4 + 2], col.empty() ? 1.0f : col[v * 4 + 3],
+           vertex_kind.empty() ? 0.0f : vertex_kind[v]});
       out->bounds.extend(Eigen::Vector3f(pos[v * 3], pos[v * 3 + 1], pos[v * 3 + 2]));
     };
     if (flat) {
@@ -667,6 +695,11 @@ class Loader {
   std::vector<int> texcoord_;  // per material: the TEXCOORD set of its base colour texture
   std::vector<bool> visited_;
   std::map<int, std::vector<int>> mesh_cache_;
+  struct MergedRange {
+    std::size_t first = 0, count = 0;
+    std::string kind;
+  };
+  std::map<std::pair<int, int>, std::vector<MergedRange>> merged_ranges_;  // (mesh, primitive)
 };
 
 // Samples one channel at time t into a vector of 3 or 4 values.

@@ -285,11 +285,12 @@ std::unique_ptr<Renderer> Renderer::create(const Model& model, const RenderOptio
   glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(vertices.size() * sizeof(float)),
                vertices.data(), GL_STATIC_DRAW);
   constexpr GLsizei stride = Primitive::kFloatsPerVertex * sizeof(float);
-  const int sizes[] = {3, 3, 2, 4};
+  const int sizes[] = {3, 3, 2, 4, 1};
+  const GLuint locations[] = {0, 1, 2, 3, 9};
   std::size_t offset = 0;
-  for (GLuint a = 0; a < 4; ++a) {
-    glEnableVertexAttribArray(a);
-    glVertexAttribPointer(a, sizes[a], GL_FLOAT, GL_FALSE, stride,
+  for (std::size_t a = 0; a < 5; ++a) {
+    glEnableVertexAttribArray(locations[a]);
+    glVertexAttribPointer(locations[a], sizes[a], GL_FLOAT, GL_FALSE, stride,
                           reinterpret_cast<const void*>(offset));
     offset += static_cast<std::size_t>(sizes[a]) * sizeof(float);
   }
@@ -413,6 +414,15 @@ std::unique_ptr<Renderer> Renderer::create(const Model& model, const RenderOptio
   }
 
   glUseProgram(m.program);
+  // Kinds of vertices (storey's merged layout) are looked up in a palette.
+  std::vector<float> palette;
+  for (std::size_t k = 0; k < model.kinds.size() && k < 128; ++k) {
+    const auto c = label_color(model.kinds[k]);
+    palette.insert(palette.end(), {c[0] / 255.0f, c[1] / 255.0f, c[2] / 255.0f});
+  }
+  if (!palette.empty())
+    glUniform3fv(glGetUniformLocation(m.program, "u_palette"),
+                 static_cast<GLsizei>(palette.size() / 3), palette.data());
   glUniform1i(m.u.texture, 0);
   glUniform1i(m.u.shadow_map, 1);
   glUniform1i(m.u.shadows, m.shadow_texture != 0);

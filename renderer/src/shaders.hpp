@@ -10,6 +10,8 @@ layout(location = 2) in vec2 a_uv;
 layout(location = 3) in vec4 a_color;
 layout(location = 4) in mat4 a_model;  // per instance, locations 4..7
 layout(location = 8) in vec4 a_label;  // per instance
+layout(location = 9) in float a_kind;  // per vertex: palette index + 1, 0 for the instance's
+uniform vec3 u_palette[128];
 uniform mat4 u_view;
 uniform mat4 u_projection;
 uniform mat3 u_uv_transform;
@@ -29,7 +31,8 @@ void main() {
   v_world = world.xyz;
   v_uv = (u_uv_transform * vec3(a_uv, 1.0)).xy;
   v_color = a_color;
-  v_label = a_label;
+  int kind = int(a_kind + 0.5);
+  v_label = kind > 0 && kind <= 128 ? vec4(u_palette[kind - 1], 1.0) : a_label;
   vec4 eye = u_view * world;
   v_depth = -eye.z;
   gl_Position = u_projection * eye;

@@ -84,6 +84,30 @@ TEST(Renderer, LabelsAreTheKindColoursAndBlackForNothing) {
   EXPECT_NE(label_color("something new"), (Eigen::Matrix<std::uint8_t, 3, 1>(0, 0, 0)));
 }
 
+TEST(Renderer, LabelsOfTheMergedLayoutComeFromTheElementRanges) {
+  testing::context();
+  const std::string script =
+      std::string(kWallScene) + "add floor f points=[(0, -6), (3, -6), (3, 6), (0, 6)]\n";
+  for (auto layout : {script::GltfLayout::kElements, script::GltfLayout::kMerged}) {
+    auto m = testing::model_from_script(script, layout);
+    ASSERT_TRUE(m);
+    RenderOptions o;
+    o.width = 64;
+    o.height = 48;
+    o.labels = true;
+    std::string error;
+    auto r = Renderer::create(*m, o, &error);
+    ASSERT_TRUE(r) << error;
+    const Frame f = r->render_one(view(*m, "v"));
+    auto colour = [&](int x, int y) {
+      const std::size_t i = at(f, x, y) * 4;
+      return Eigen::Matrix<std::uint8_t, 3, 1>(f.labels[i], f.labels[i + 1], f.labels[i + 2]);
+    };
+    EXPECT_EQ(colour(32, 20), label_color("wall"));
+    EXPECT_EQ(colour(32, 46), label_color("floor"));
+  }
+}
+
 TEST(Renderer, UnlitColourIsTheBaseColourAndTheBackgroundIsAsGiven) {
   RenderOptions o;
   o.width = 64;

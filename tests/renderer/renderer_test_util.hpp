@@ -29,13 +29,16 @@ inline EglContext* context() {
   return context.get();
 }
 
-inline std::optional<Model> model_from_script(const std::string& source) {
+inline std::optional<Model> model_from_script(
+    const std::string& source, script::GltfLayout layout = script::GltfLayout::kElements) {
   DiagnosticList diagnostics;
   std::optional<script::Scene> scene =
       script::load_scene_from_string(source, "test.scene", {}, diagnostics);
   EXPECT_TRUE(scene) << diagnostics.to_string();
   if (!scene) return std::nullopt;
-  std::optional<script::GltfAsset> asset = script::compile_scene(*scene, {}, diagnostics);
+  script::CompileOptions options;
+  options.layout = layout;
+  std::optional<script::GltfAsset> asset = script::compile_scene(*scene, options, diagnostics);
   EXPECT_TRUE(asset) << diagnostics.to_string();
   if (!asset) return std::nullopt;
   std::optional<Model> model =

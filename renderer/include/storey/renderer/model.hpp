@@ -41,9 +41,11 @@ struct Material {
   bool unlit = false;  // KHR_materials_unlit
 };
 
-// Triangles with interleaved vertices: position (3), normal (3), uv (2), colour (4).
+// Triangles with interleaved vertices: position (3), normal (3), uv (2), colour (4), and the
+// vertex's own kind as Model::kinds index + 1 (0: the instance's kind). Vertices have kinds of
+// their own in storey's merged layout, where one mesh holds many elements.
 struct Primitive {
-  static constexpr int kFloatsPerVertex = 12;
+  static constexpr int kFloatsPerVertex = 13;
   std::vector<float> vertices;
   std::vector<std::uint32_t> indices;
   int material = -1;  // -1: the glTF default material
