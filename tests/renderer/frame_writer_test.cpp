@@ -103,6 +103,15 @@ TEST(FrameWriter, WritesAnH264VideoOnlyWhenFinished) {
   const std::string name{static_cast<char>(code & 0xff), static_cast<char>(code >> 8 & 0xff),
                          static_cast<char>(code >> 16 & 0xff), static_cast<char>(code >> 24)};
   EXPECT_TRUE(name == "avc1" || name == "h264" || name == "H264") << name;
+  // yuv420p: the avcC box's profile is Baseline, Main, Extended or High (4:2:0 only), not High
+  // 4:2:2 (122) or High 4:4:4 (244).
+  std::string why;
+  const std::optional<std::string> bytes = read_file(o.video, &why);
+  ASSERT_TRUE(bytes) << why;
+  const std::size_t avcc = bytes->find("avcC");
+  ASSERT_NE(avcc, std::string::npos);
+  const int profile = static_cast<unsigned char>((*bytes)[avcc + 5]);
+  EXPECT_TRUE(profile == 66 || profile == 77 || profile == 88 || profile == 100) << profile;
 }
 
 TEST(FrameWriter, UnwritablePlacesAreClearErrors) {
