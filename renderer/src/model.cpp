@@ -95,6 +95,29 @@ class Loader {
                         components));
       return false;
     }
+    // Counts are checked against the data before anything is allocated: an accessor cannot
+    // have more elements than its buffer view has bytes, and one without a view (all zeros,
+    // perhaps made sparse) is limited.
+    constexpr std::size_t kMaxElementsWithoutData = std::size_t{1} << 24;
+    if (a.bufferView >= 0) {
+      const int buffer = valid_index(a.bufferView, gltf_.bufferViews)
+                             ? gltf_.bufferViews[static_cast<std::size_t>(a.bufferView)].buffer
+                             : -1;
+      if (!valid_index(buffer, gltf_.buffers) ||
+          a.count > gltf_.buffers[static_cast<std::size_t>(buffer)].data.size()) {
+        error(fmt::format("{}: accessor {} has more elements than its buffer view holds", what,
+                          index));
+        return false;
+      }
+    } else if (a.count > kMaxElementsWithoutData) {
+      error(fmt::format("{}: accessor {} has {} elements and no data", what, index, a.count));
+      return false;
+    }
+    if (a.sparse.isSparse &&
+        (a.sparse.count < 0 || static_cast<std::size_t>(a.sparse.count) > a.count)) {
+      error(fmt::format("{}: accessor {} has a bad sparse count", what, index));
+      return false;
+    }
     out->assign(a.count * static_cast<std::size_t>(components), 0.0f);
     if (a.bufferView >= 0 && !read_view(a.bufferView, a.byteOffset, a.componentType, a.normalized,
                                         a.count, components, out->data(), what))
@@ -145,6 +168,11 @@ class Loader {
     const std::size_t element =
         static_cast<std::size_t>(size) * static_cast<std::size_t>(components);
     const std::size_t stride = view.byteStride ? view.byteStride : element;
+    if (view.byteOffset > data.size() || offset > data.size() ||
+        (count > 0 && count - 1 > data.size() / stride)) {  // before sums can overflow
+      error(fmt::format("{}: accessor data runs past the end of buffer view {}", what, view_index));
+      return false;
+    }
     const std::size_t begin = view.byteOffset + offset;
     const std::size_t needed = count == 0 ? 0 : stride * (count - 1) + element;
     if (begin + needed > view.byteOffset + view.byteLength || begin + needed > data.size()) {
@@ -226,6 +254,11 @@ class Loader {
         gltf_.buffers[static_cast<std::size_t>(view.buffer)].data;
     const int size = tinygltf::GetComponentSizeInBytes(static_cast<std::uint32_t>(a.componentType));
     const std::size_t stride = view.byteStride ? view.byteStride : static_cast<std::size_t>(size);
+    if (view.byteOffset > data.size() || a.byteOffset > data.size() ||
+        (a.count > 0 && a.count - 1 > data.size() / stride)) {  // before sums can overflow
+      error(fmt::format("indices: accessor {} runs past the end of its buffer view", index));
+      return false;
+    }
     const std::size_t begin = view.byteOffset + a.byteOffset;
     const std::size_t needed =
         a.count == 0 ? 0 : stride * (a.count - 1) + static_cast<std::size_t>(size);

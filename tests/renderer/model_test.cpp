@@ -155,6 +155,12 @@ TEST(Model, MissingCorruptAndTruncatedFilesAreErrors) {
   DiagnosticList d4;
   EXPECT_FALSE(load_model_from_memory(broken, ".", "short.gltf", {}, d4));
   EXPECT_NE(d4.to_string().find("short.gltf: error:"), std::string::npos) << d4.to_string();
+  // A count so large that stride * count would overflow: an error, not a huge allocation.
+  std::string huge = quad_gltf();
+  huge.replace(huge.find("\"count\": 4"), 10, "\"count\": 4611686018427387904");
+  DiagnosticList d5;
+  EXPECT_FALSE(load_model_from_memory(huge, ".", "huge.gltf", {}, d5));
+  EXPECT_NE(d5.to_string().find("huge.gltf: error:"), std::string::npos) << d5.to_string();
 }
 
 TEST(Model, AMissingTextureIsAnError) {
