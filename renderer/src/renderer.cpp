@@ -426,6 +426,18 @@ std::unique_ptr<Renderer> Renderer::create(const Model& model, const RenderOptio
   glUniform1i(m.u.texture, 0);
   glUniform1i(m.u.shadow_map, 1);
   glUniform1i(m.u.shadows, m.shadow_texture != 0);
+  if (m.shadow_texture == 0) {
+    // Without shadows the shadow sampler still gets a depth texture with comparison, so that
+    // its unit is complete and of the right type on every driver.
+    glGenTextures(1, &m.shadow_texture);
+    glBindTexture(GL_TEXTURE_2D, m.shadow_texture);
+    const float far = 1.0f;
+    glTexImage2D(GL_TEXTURE_2D, 0, GL_DEPTH_COMPONENT32F, 1, 1, 0, GL_DEPTH_COMPONENT, GL_FLOAT,
+                 &far);
+    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
+    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
+    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_COMPARE_MODE, GL_COMPARE_REF_TO_TEXTURE);
+  }
   glUniformMatrix4fv(m.u.light_matrix, 1, GL_FALSE, m.light_matrix.data());
   const Eigen::Vector3f sun_f = sun.cast<float>();
   glUniform3fv(m.u.sun_direction, 1, sun_f.data());
