@@ -53,10 +53,12 @@ pkg_check_modules(OPENGL REQUIRED IMPORTED_TARGET opengl)
 find_package(TinyGLTF REQUIRED)
 find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs videoio)
 find_package(Threads REQUIRED)
+find_package(embree 3 REQUIRED)
 
 add_subdirectory(core)
 add_subdirectory(script)
 add_subdirectory(renderer)
+add_subdirectory(sim)
 add_subdirectory(cli)
 
 if(STOREY_BUILD_TESTS)

@@ -16,6 +16,7 @@
 #include "storey/script/format.hpp"
 #include "storey/script/scene.hpp"
 #include "storey/script/schema.hpp"
+#include "storey/sim/simulate.hpp"
 
 namespace {
 
@@ -261,6 +262,23 @@ int run(int argc, char** argv) {
                    "image encoding threads (0: cores - 1)")
       ->check(CLI::Range(0, 256));
 
+  storey::sim::SimulateRequest sim_request;
+  std::string sim_world, sim_output, sim_config;
+  bool sim_no_stereo = false, sim_print_config = false;
+  CLI::App* simulate = app.add_subcommand(
+      "simulate", "Drive a robot through a world along a path and write the dataset it records");
+  simulate->add_option("WORLD", sim_world, "the world, a scene script");
+  simulate->add_option("--path", sim_request.path, "a navigate path of the world");
+  simulate->add_option("-o,--output", sim_output, "the dataset directory");
+  simulate->add_option("--seed", sim_request.seed, "seed of every random draw")
+      ->capture_default_str();
+  simulate->add_option("--config", sim_config, "YAML file of robot and sensor settings");
+  simulate->add_flag("--print-config", sim_print_config, "print the effective settings and exit");
+  simulate->add_flag("--no-stereo", sim_no_stereo, "no stereo camera (no rendering)");
+  simulate
+      ->add_option("--egl", render_egl, "EGL platform for the camera: auto, surfaceless, device")
+      ->check(CLI::IsMember({"auto", "surfaceless", "device"}));
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -355,6 +373,39 @@ int run(int argc, char** argv) {
     }
     std::string error;
     if (!storey::script::export_mesh(glb, export_output, &error)) return fail(export_output, error);
+    return 0;
+  }
+  if (*simulate) {
+    storey::DiagnosticList diagnostics;
+    if (!sim_config.empty() &&
+        !storey::sim::read_sim_settings(sim_config, &sim_request.settings, diagnostics))
+      return report(diagnostics);
+    if (sim_print_config) {
+      std::fputs(storey::sim::format_sim_settings(sim_request.settings).c_str(), stdout);
+      return 0;
+    }
+    if (sim_world.empty() || sim_request.path.empty() || sim_output.empty()) {
+      std::fprintf(stderr, "storey simulate: error: WORLD, --path and -o are required\n");
+      return kInputError;
+    }
+    sim_request.world = sim_world;
+    sim_request.output = sim_output;
+    sim_request.stereo = !sim_no_stereo;
+    storey::renderer::parse_egl_platform(render_egl, &sim_request.egl.platform);
+    auto bar = std::make_unique<storey::ProgressBar>("storey simulate",
+                                                     storey::ProgressBar::terminal_attached());
+    sim_request.progress = [&](double f) { bar->update(f < 0.8 ? "driving" : "stereo", f); };
+    storey::sim::SimulateReport result;
+    const bool ok = storey::sim::simulate(sim_request, &result, diagnostics);
+    bar.reset();
+    if (!ok) return report(diagnostics);
+    report(diagnostics);
+    std::fprintf(stderr,
+                 "simulated %.1f s (%.1f m): %zu scans, %zu IMU readings, %zu stereo frames, "
+                 "%.1f MB, in %.1f s (%.1f simulated s per s)\n",
+                 result.simulated_seconds, result.path_length, result.laser_scans,
+                 result.imu_readings, result.stereo_frames, result.bytes / 1e6, result.wall_seconds,
+                 result.simulated_seconds / std::max(result.wall_seconds, 1e-9));
     return 0;
   }
   if (*render) {

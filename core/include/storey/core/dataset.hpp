@@ -1,0 +1,113 @@
+// The dataset format (docs/dataset-format.md): what a robot run records, as files that other
+// tools read. Laser and odometry are CARMEN log lines (FLASER, ODOM), the IMU a CSV file, the
+// stereo camera PNG pairs with a CSV of timestamps, and the calibration and the manifest YAML.
+// Writers give the same bytes for the same data; readers report file:line errors.
+#pragma once
+
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "storey/core/diagnostic.hpp"
+
+namespace storey {
+
+// A planar pose: x, y in metres, theta in radians.
+struct Pose2 {
+  double x = 0.0, y = 0.0, theta = 0.0;
+};
+
+// A 6-DOF pose: position in metres, roll, pitch, yaw in radians (z-y-x order, REP-103).
+struct Pose3 {
+  double x = 0.0, y = 0.0, z = 0.0, roll = 0.0, pitch = 0.0, yaw = 0.0;
+};
+
+// CARMEN FLASER: 180 (or n) ranges over 180 degrees starting at -90 degrees, 1 degree apart,
+// with the laser's pose and the robot's odometry pose at the time of the scan.
+struct LaserScan {
+  double timestamp = 0.0;
+  std::vector<double> ranges;  // m
+  Pose2 laser;                 // laser pose in the odometry frame
+  Pose2 odometry;              // robot pose by odometry
+};
+
+// CARMEN ODOM: the robot's pose by odometry, with translational and rotational velocity.
+struct OdometryReading {
+  double timestamp = 0.0;
+  Pose2 pose;
+  double tv = 0.0, rv = 0.0, accel = 0.0;  // m/s, rad/s, m/s^2
+};
+
+// imu.csv: orientation (rad) and the accelerometer's specific force in the robot frame (m/s^2).
+struct ImuReading {
+  double timestamp = 0.0;
+  double roll = 0.0, pitch = 0.0, yaw = 0.0;
+  double ax = 0.0, ay = 0.0, az = 0.0;
+};
+
+// stereo/frames.csv: one stereo frame, the left colour image and its disparity (16-bit PNG of
+// disparity x 256, 0 invalid), paths relative to the dataset directory.
+struct StereoFrame {
+  double timestamp = 0.0;
+  std::string left, disparity;
+};
+
+struct CameraCalibration {
+  int width = 640, height = 480;
+  double fx = 400.0, fy = 400.0, cx = 319.5, cy = 239.5;  // pixels
+  double baseline = 0.09;                                 // m
+  Pose3 camera_to_robot;  // the left camera in the robot frame (x forward, z up); the camera
+                          // looks along its x axis, pitched by the pose's pitch (REP-103)
+};
+
+struct Calibration {
+  CameraCalibration camera;
+  Pose3 laser_to_robot;           // the laser in the robot frame
+  double laser_max_range = 30.0;  // m; readings at max range mean no return
+};
+
+// A recording's truth (simulated sets): 6-DOF poses and the level at every sensor time.
+struct TruthSample {
+  double timestamp = 0.0;
+  Pose3 pose;
+  std::string level;
+};
+
+struct Dataset {
+  std::string name;  // free text
+  std::vector<LaserScan> laser;
+  std::vector<OdometryReading> odometry;
+  std::vector<ImuReading> imu;
+  std::vector<StereoFrame> stereo;
+  Calibration calibration;
+  std::vector<TruthSample> truth;  // empty for a real recording
+  unsigned long long seed = 0;     // simulated sets: the seed they were made with
+};
+
+// Text of the files. Numbers are printed with fixed precision so that the same data gives the
+// same bytes.
+std::string format_carmen_log(const Dataset& dataset);  // laser.clf
+std::string format_imu_csv(const Dataset& dataset);     // imu.csv
+std::string format_stereo_csv(const Dataset& dataset);  // stereo/frames.csv
+std::string format_calibration_yaml(const Calibration& calibration);
+std::string format_truth_csv(const Dataset& dataset);  // truth/poses.csv
+std::string format_dataset_yaml(const Dataset& dataset);
+
+// Readers. Each returns false with file:line diagnostics; lines of other CARMEN messages
+// (PARAM, ROBOTLASER1, ...) are skipped by read_carmen_log.
+bool read_carmen_log(const std::filesystem::path& path, Dataset* dataset,
+                     DiagnosticList& diagnostics);
+bool read_imu_csv(const std::filesystem::path& path, Dataset* dataset, DiagnosticList& diagnostics);
+bool read_stereo_csv(const std::filesystem::path& path, Dataset* dataset,
+                     DiagnosticList& diagnostics);
+bool read_calibration_yaml(const std::filesystem::path& path, Calibration* calibration,
+                           DiagnosticList& diagnostics);
+bool read_truth_csv(const std::filesystem::path& path, Dataset* dataset,
+                    DiagnosticList& diagnostics);
+
+// A whole dataset directory: dataset.yaml says which files are there.
+std::optional<Dataset> read_dataset(const std::filesystem::path& directory,
+                                    DiagnosticList& diagnostics);
+
+}  // namespace storey

@@ -1,0 +1,345 @@
+#include "storey/core/dataset.hpp"
+
+#include <fmt/format.h>
+#include <yaml-cpp/yaml.h>
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+
+#include "storey/core/file_io.hpp"
+
+namespace storey {
+namespace {
+
+constexpr double kDegree = 3.14159265358979323846 / 180.0;
+
+// Fixed precision, and never "-0.000000".
+std::string num(double v, int digits = 6) {
+  std::string s = fmt::format("{:.{}f}", v, digits);
+  if (s.find_first_not_of("-0.") == std::string::npos && s[0] == '-') s.erase(0, 1);
+  return s;
+}
+
+std::string pose3_yaml(const Pose3& p) {
+  return fmt::format("{{x: {}, y: {}, z: {}, roll: {}, pitch: {}, yaw: {}}}", num(p.x), num(p.y),
+                     num(p.z), num(p.roll / kDegree), num(p.pitch / kDegree), num(p.yaw / kDegree));
+}
+
+// Splits a line into fields (spaces, tabs or commas).
+std::vector<std::string> fields(const std::string& line, char separator) {
+  std::vector<std::string> out;
+  std::string field;
+  std::istringstream in(line);
+  if (separator == ' ') {
+    while (in >> field) out.push_back(field);
+  } else {
+    while (std::getline(in, field, separator)) out.push_back(field);
+  }
+  return out;
+}
+
+bool to_number(const std::string& text, double* value) {
+  try {
+    std::size_t used = 0;
+    *value = std::stod(text, &used);
+    return used == text.size() && std::isfinite(*value);
+  } catch (...) {
+    return false;
+  }
+}
+
+// Calls per_line(line_number, text) for each line that is not blank or a comment.
+template <typename F>
+bool each_line(const std::filesystem::path& path, DiagnosticList& diagnostics, F per_line) {
+  std::string why;
+  const std::optional<std::string> text = read_file(path, &why);
+  if (!text) {
+    diagnostics.error({path.string(), 0, 0}, why);
+    return false;
+  }
+  std::istringstream lines(*text);
+  std::string line;
+  std::uint32_t number = 0;
+  bool ok = true;
+  while (std::getline(lines, line)) {
+    ++number;
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    const std::size_t first = line.find_first_not_of(" \t");
+    if (first == std::string::npos || line[first] == '#') continue;
+    if (!per_line(number, line)) ok = false;
+    if (diagnostics.error_count() > 50) return false;
+  }
+  return ok;
+}
+
+Pose3 read_pose3(const YAML::Node& n) {
+  Pose3 p;
+  p.x = n["x"].as<double>(0.0);
+  p.y = n["y"].as<double>(0.0);
+  p.z = n["z"].as<double>(0.0);
+  p.roll = n["roll"].as<double>(0.0) * kDegree;
+  p.pitch = n["pitch"].as<double>(0.0) * kDegree;
+  p.yaw = n["yaw"].as<double>(0.0) * kDegree;
+  return p;
+}
+
+}  // namespace
+
+std::string format_carmen_log(const Dataset& d) {
+  std::string out =
+      "# storey dataset: laser and odometry in CARMEN format (m, rad, s)\n"
+      "# FLASER num_readings [range_readings] x y theta odom_x odom_y odom_theta ipc_timestamp "
+      "ipc_hostname logger_timestamp\n"
+      "# ODOM x y theta tv rv accel ipc_timestamp ipc_hostname logger_timestamp\n";
+  std::size_t o = 0, l = 0;
+  while (o < d.odometry.size() || l < d.laser.size()) {
+    const bool odom = l >= d.laser.size() ||
+                      (o < d.odometry.size() && d.odometry[o].timestamp <= d.laser[l].timestamp);
+    if (odom) {
+      const OdometryReading& r = d.odometry[o++];
+      out += fmt::format("ODOM {} {} {} {} {} {} {} storey {}\n", num(r.pose.x), num(r.pose.y),
+                         num(r.pose.theta), num(r.tv), num(r.rv), num(r.accel), num(r.timestamp),
+                         num(r.timestamp));
+    } else {
+      const LaserScan& s = d.laser[l++];
+      out += fmt::format("FLASER {}", s.ranges.size());
+      for (double r : s.ranges) out += " " + num(r, 3);
+      out += fmt::format(" {} {} {} {} {} {} {} storey {}\n", num(s.laser.x), num(s.laser.y),
+                         num(s.laser.theta), num(s.odometry.x), num(s.odometry.y),
+                         num(s.odometry.theta), num(s.timestamp), num(s.timestamp));
+    }
+  }
+  return out;
+}
+
+std::string format_imu_csv(const Dataset& d) {
+  std::string out = "timestamp,roll_deg,pitch_deg,yaw_deg,ax,ay,az\n";
+  for (const ImuReading& r : d.imu)
+    out +=
+        fmt::format("{},{},{},{},{},{},{}\n", num(r.timestamp), num(r.roll / kDegree),
+                    num(r.pitch / kDegree), num(r.yaw / kDegree), num(r.ax), num(r.ay), num(r.az));
+  return out;
+}
+
+std::string format_stereo_csv(const Dataset& d) {
+  std::string out = "timestamp,left,disparity\n";
+  for (const StereoFrame& f : d.stereo)
+    out += fmt::format("{},{},{}\n", num(f.timestamp), f.left, f.disparity);
+  return out;
+}
+
+std::string format_truth_csv(const Dataset& d) {
+  std::string out = "timestamp,x,y,z,roll_deg,pitch_deg,yaw_deg,level\n";
+  for (const TruthSample& s : d.truth)
+    out += fmt::format("{},{},{},{},{},{},{},{}\n", num(s.timestamp), num(s.pose.x), num(s.pose.y),
+                       num(s.pose.z), num(s.pose.roll / kDegree), num(s.pose.pitch / kDegree),
+                       num(s.pose.yaw / kDegree), s.level);
+  return out;
+}
+
+std::string format_calibration_yaml(const Calibration& c) {
+  const CameraCalibration& k = c.camera;
+  return fmt::format(
+      "# storey calibration: metres and degrees; poses in the robot frame (x forward, z up)\n"
+      "camera:\n"
+      "  width: {}\n  height: {}\n  fx: {}\n  fy: {}\n  cx: {}\n  cy: {}\n"
+      "  baseline: {}\n"
+      "  camera_to_robot: {}\n"
+      "laser_to_robot: {}\n"
+      "laser_max_range: {}\n",
+      k.width, k.height, num(k.fx), num(k.fy), num(k.cx), num(k.cy), num(k.baseline),
+      pose3_yaml(k.camera_to_robot), pose3_yaml(c.laser_to_robot), num(c.laser_max_range));
+}
+
+std::string format_dataset_yaml(const Dataset& d) {
+  std::string out = fmt::format(
+      "# storey dataset (docs/dataset-format.md)\n"
+      "format: storey-dataset-1\n"
+      "name: \"{}\"\n"
+      "laser: laser.clf\n"
+      "imu: imu.csv\n"
+      "stereo: stereo/frames.csv\n"
+      "calibration: calib.yaml\n"
+      "counts: {{laser: {}, odometry: {}, imu: {}, stereo: {}}}\n",
+      d.name, d.laser.size(), d.odometry.size(), d.imu.size(), d.stereo.size());
+  if (!d.truth.empty())
+    out += fmt::format(
+        "simulated: {{seed: {}}}\n"
+        "truth: {{poses: truth/poses.csv, world: truth/world.glb, script: truth/world.scene}}\n",
+        d.seed);
+  return out;
+}
+
+bool read_carmen_log(const std::filesystem::path& path, Dataset* d, DiagnosticList& diagnostics) {
+  const std::string file = path.string();
+  return each_line(path, diagnostics, [&](std::uint32_t line, const std::string& text) {
+    const std::vector<std::string> f = fields(text, ' ');
+    auto bad = [&](const std::string& what) {
+      diagnostics.error({file, line, 1}, what);
+      return false;
+    };
+    std::vector<double> v;
+    auto numbers = [&](std::size_t from, std::size_t count) {
+      v.clear();
+      for (std::size_t i = from; i < from + count; ++i) {
+        double x = 0;
+        if (i >= f.size() || !to_number(f[i], &x)) return false;
+        v.push_back(x);
+      }
+      return true;
+    };
+    if (f[0] == "ODOM") {
+      if (f.size() < 10 || !numbers(1, 7))
+        return bad("ODOM needs x y theta tv rv accel ipc_timestamp ipc_hostname logger_timestamp");
+      OdometryReading r;
+      r.pose = {v[0], v[1], v[2]};
+      r.tv = v[3];
+      r.rv = v[4];
+      r.accel = v[5];
+      r.timestamp = v[6];
+      d->odometry.push_back(r);
+      return true;
+    }
+    if (f[0] == "FLASER") {
+      double n = 0;
+      if (f.size() < 2 || !to_number(f[1], &n) || n < 0 || n > 100000 || n != std::floor(n))
+        return bad("FLASER needs the number of readings");
+      const auto count = static_cast<std::size_t>(n);
+      if (f.size() < 2 + count + 9 || !numbers(2, count))
+        return bad(fmt::format("FLASER with {} readings needs {} fields, not {}", count, count + 11,
+                               f.size()));
+      LaserScan s;
+      s.ranges = v;
+      if (!numbers(2 + count, 7)) return bad("FLASER: bad pose or timestamp after the readings");
+      s.laser = {v[0], v[1], v[2]};
+      s.odometry = {v[3], v[4], v[5]};
+      s.timestamp = v[6];
+      d->laser.push_back(std::move(s));
+      return true;
+    }
+    return true;  // other CARMEN messages
+  });
+}
+
+bool read_imu_csv(const std::filesystem::path& path, Dataset* d, DiagnosticList& diagnostics) {
+  bool header = true;
+  return each_line(path, diagnostics, [&](std::uint32_t line, const std::string& text) {
+    if (header) {
+      header = false;
+      if (text.rfind("timestamp", 0) == 0) return true;
+    }
+    const std::vector<std::string> f = fields(text, ',');
+    double v[7];
+    for (std::size_t i = 0; i < 7; ++i)
+      if (f.size() != 7 || !to_number(f[i], &v[i])) {
+        diagnostics.error({path.string(), line, 1},
+                          "expected timestamp,roll_deg,pitch_deg,yaw_deg,ax,ay,az");
+        return false;
+      }
+    d->imu.push_back({v[0], v[1] * kDegree, v[2] * kDegree, v[3] * kDegree, v[4], v[5], v[6]});
+    return true;
+  });
+}
+
+bool read_stereo_csv(const std::filesystem::path& path, Dataset* d, DiagnosticList& diagnostics) {
+  bool header = true;
+  return each_line(path, diagnostics, [&](std::uint32_t line, const std::string& text) {
+    if (header) {
+      header = false;
+      if (text.rfind("timestamp", 0) == 0) return true;
+    }
+    const std::vector<std::string> f = fields(text, ',');
+    double t = 0;
+    if (f.size() != 3 || !to_number(f[0], &t) || f[1].empty() || f[2].empty()) {
+      diagnostics.error({path.string(), line, 1}, "expected timestamp,left,disparity");
+      return false;
+    }
+    d->stereo.push_back({t, f[1], f[2]});
+    return true;
+  });
+}
+
+bool read_truth_csv(const std::filesystem::path& path, Dataset* d, DiagnosticList& diagnostics) {
+  bool header = true;
+  return each_line(path, diagnostics, [&](std::uint32_t line, const std::string& text) {
+    if (header) {
+      header = false;
+      if (text.rfind("timestamp", 0) == 0) return true;
+    }
+    const std::vector<std::string> f = fields(text, ',');
+    double v[7];
+    for (std::size_t i = 0; i < 7; ++i)
+      if (f.size() != 8 || !to_number(f[i], &v[i])) {
+        diagnostics.error({path.string(), line, 1},
+                          "expected timestamp,x,y,z,roll_deg,pitch_deg,yaw_deg,level");
+        return false;
+      }
+    d->truth.push_back(
+        {v[0], {v[1], v[2], v[3], v[4] * kDegree, v[5] * kDegree, v[6] * kDegree}, f[7]});
+    return true;
+  });
+}
+
+bool read_calibration_yaml(const std::filesystem::path& path, Calibration* c,
+                           DiagnosticList& diagnostics) {
+  try {
+    const YAML::Node root = YAML::LoadFile(path.string());
+    const YAML::Node cam = root["camera"];
+    if (!cam) {
+      diagnostics.error({path.string(), 0, 0}, "no 'camera' section");
+      return false;
+    }
+    c->camera.width = cam["width"].as<int>(640);
+    c->camera.height = cam["height"].as<int>(480);
+    c->camera.fx = cam["fx"].as<double>();
+    c->camera.fy = cam["fy"].as<double>();
+    c->camera.cx = cam["cx"].as<double>();
+    c->camera.cy = cam["cy"].as<double>();
+    c->camera.baseline = cam["baseline"].as<double>();
+    c->camera.camera_to_robot = read_pose3(cam["camera_to_robot"]);
+    c->laser_to_robot = read_pose3(root["laser_to_robot"]);
+    c->laser_max_range = root["laser_max_range"].as<double>(30.0);
+    return true;
+  } catch (const YAML::Exception& e) {
+    diagnostics.error({path.string(), static_cast<std::uint32_t>(e.mark.line + 1),
+                       static_cast<std::uint32_t>(e.mark.column + 1)},
+                      e.msg);
+    return false;
+  }
+}
+
+std::optional<Dataset> read_dataset(const std::filesystem::path& dir, DiagnosticList& diagnostics) {
+  Dataset d;
+  const std::filesystem::path manifest = dir / "dataset.yaml";
+  YAML::Node root;
+  try {
+    root = YAML::LoadFile(manifest.string());
+  } catch (const YAML::BadFile&) {
+    diagnostics.error({manifest.string(), 0, 0}, "cannot open: not a storey dataset directory");
+    return std::nullopt;
+  } catch (const YAML::Exception& e) {
+    diagnostics.error({manifest.string(), static_cast<std::uint32_t>(e.mark.line + 1),
+                       static_cast<std::uint32_t>(e.mark.column + 1)},
+                      e.msg);
+    return std::nullopt;
+  }
+  d.name = root["name"].as<std::string>("");
+  if (root["simulated"]) d.seed = root["simulated"]["seed"].as<unsigned long long>(0);
+  auto file = [&](const char* key, const char* fallback) {
+    return dir / (root[key] ? root[key].as<std::string>() : std::string(fallback));
+  };
+  bool ok = read_carmen_log(file("laser", "laser.clf"), &d, diagnostics);
+  if (root["imu"]) ok = read_imu_csv(file("imu", "imu.csv"), &d, diagnostics) && ok;
+  if (root["stereo"])
+    ok = read_stereo_csv(file("stereo", "stereo/frames.csv"), &d, diagnostics) && ok;
+  if (root["calibration"])
+    ok =
+        read_calibration_yaml(file("calibration", "calib.yaml"), &d.calibration, diagnostics) && ok;
+  if (root["truth"] && root["truth"]["poses"])
+    ok = read_truth_csv(dir / root["truth"]["poses"].as<std::string>(), &d, diagnostics) && ok;
+  if (!ok) return std::nullopt;
+  return d;
+}
+
+}  // namespace storey

@@ -1,0 +1,75 @@
+// Every setting of the simulated robot and its sensors, with the defaults of the papers'
+// Pioneer 3 (a SICK laser, an XSens IMU, a Videre stereo head). Read from a YAML file whose
+// keys are the names below (docs/dataset-format.md#simulator-settings); metres, seconds and
+// degrees in the file.
+#pragma once
+
+#include <filesystem>
+#include <string>
+
+#include "storey/core/dataset.hpp"
+#include "storey/core/diagnostic.hpp"
+
+namespace storey::sim {
+
+struct RobotSettings {
+  double speed = 0.3;         // m/s, when the path gives none
+  double turn_rate = 0.6;     // rad/s, at most
+  double acceleration = 0.5;  // m/s^2, at most
+  double track_length = 0.7;  // m: the robot rests on tracks of this length...
+  double track_gauge = 0.38;  // m: ...this far apart
+  double max_climb = 0.25;    // m: a higher step ahead is a wall
+  double rate = 100.0;        // Hz, the internal simulation step
+};
+
+struct LaserSettings {
+  double rate = 10.0;         // Hz
+  int readings = 180;         // over 180 deg, from -90 deg, one degree apart
+  double max_range = 30.0;    // m: no return reads this
+  double range_sigma = 0.01;  // m, Gaussian
+  double dropout = 0.002;     // probability that a reading is lost (reads max_range)
+};
+
+struct OdometrySettings {
+  double translation_sigma = 0.02;  // per sqrt(m): std of the distance error over 1 m
+  double rotation_sigma = 0.02;     // per sqrt(rad) of turning
+  double drift_per_metre = 0.005;   // rad per m driven, a systematic heading drift
+  double scale = 1.01;              // wheel radius error: distances read 1 % long
+};
+
+struct ImuSettings {
+  double rate = 10.0;               // Hz
+  double angle_sigma = 0.003;       // rad (about 0.2 deg)
+  double angle_bias_sigma = 0.005;  // rad, a constant per run drawn from N(0, this)
+  double yaw_drift = 0.0002;        // rad/s, the heading's drift
+  double accel_sigma = 0.02;        // m/s^2
+  double accel_bias_sigma = 0.01;   // m/s^2, a constant per run and axis
+};
+
+struct StereoSettings {
+  double rate = 1.0;               // Hz
+  double disparity_sigma = 0.1;    // pixels, Gaussian
+  double min_disparity = 0.5;      // pixels; below: invalid (too far)
+  double max_disparity = 96.0;     // pixels; above: invalid (too near)
+  double texture_threshold = 3.0;  // mean grey gradient (levels per pixel) over a 9x9 window
+                                   // below which stereo matching fails (a hole)
+};
+
+struct SimSettings {
+  RobotSettings robot;
+  LaserSettings laser;
+  OdometrySettings odometry;
+  ImuSettings imu;
+  StereoSettings stereo;
+  Calibration calibration = default_calibration();
+
+  static Calibration default_calibration();
+};
+
+// Reads settings over the defaults; file:line errors for unknown keys and bad values.
+bool read_sim_settings(const std::filesystem::path& path, SimSettings* settings,
+                       DiagnosticList& diagnostics);
+// The settings as YAML, every key present (read_sim_settings reads it back).
+std::string format_sim_settings(const SimSettings& settings);
+
+}  // namespace storey::sim
