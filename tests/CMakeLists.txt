@@ -18,7 +18,7 @@ function(storey_test name)
 endfunction()
 
 storey_test(core_test
-  SOURCES core/diagnostic_test.cpp core/file_io_test.cpp
+  SOURCES core/diagnostic_test.cpp core/file_io_test.cpp core/dataset_test.cpp
   LIBS storey::core)
 
 storey_test(script_test
@@ -34,6 +34,10 @@ storey_test(renderer_test
           renderer/renderer_test.cpp renderer/frame_writer_test.cpp renderer/reference_test.cpp
   LIBS storey::renderer nlohmann_json::nlohmann_json opencv_core opencv_imgproc
        opencv_imgcodecs opencv_videoio fmt::fmt)
+
+storey_test(sim_test
+  SOURCES sim/sim_test.cpp
+  LIBS storey::sim opencv_core opencv_imgcodecs fmt::fmt)
 
 storey_test(cli_test
   SOURCES cli/cli_test.cpp
@@ -79,6 +83,7 @@ if(STOREY_CLANG_FORMAT)
     ${PROJECT_SOURCE_DIR}/core/*.cpp ${PROJECT_SOURCE_DIR}/core/*.hpp
     ${PROJECT_SOURCE_DIR}/script/*.cpp ${PROJECT_SOURCE_DIR}/script/*.hpp
     ${PROJECT_SOURCE_DIR}/renderer/*.cpp ${PROJECT_SOURCE_DIR}/renderer/*.hpp
+    ${PROJECT_SOURCE_DIR}/sim/*.cpp ${PROJECT_SOURCE_DIR}/sim/*.hpp
     ${PROJECT_SOURCE_DIR}/cli/*.cpp ${PROJECT_SOURCE_DIR}/cli/*.hpp
     ${PROJECT_SOURCE_DIR}/tests/*.cpp ${PROJECT_SOURCE_DIR}/tests/*.hpp
     ${PROJECT_SOURCE_DIR}/bench/*.cpp)

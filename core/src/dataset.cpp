@@ -158,11 +158,12 @@ std::string format_dataset_yaml(const Dataset& d) {
       "format: storey-dataset-1\n"
       "name: \"{}\"\n"
       "laser: laser.clf\n"
-      "imu: imu.csv\n"
-      "stereo: stereo/frames.csv\n"
+      "{}{}"
       "calibration: calib.yaml\n"
       "counts: {{laser: {}, odometry: {}, imu: {}, stereo: {}}}\n",
-      d.name, d.laser.size(), d.odometry.size(), d.imu.size(), d.stereo.size());
+      d.name, d.imu.empty() ? "" : "imu: imu.csv\n",
+      d.stereo.empty() ? "" : "stereo: stereo/frames.csv\n", d.laser.size(), d.odometry.size(),
+      d.imu.size(), d.stereo.size());
   if (!d.truth.empty())
     out += fmt::format(
         "simulated: {{seed: {}}}\n"

@@ -224,7 +224,7 @@ class Simulation {
     std::string best;
     double best_z = -1e18;
     for (const auto& [id, lz] : levels_)
-      if (lz <= z + 0.1 && lz > best_z) {
+      if (lz <= z + 0.02 && lz > best_z) {  // the highest level the robot is on or above
         best = id;
         best_z = lz;
       }

@@ -1,0 +1,235 @@
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <opencv2/imgcodecs.hpp>
+
+#include "storey/core/dataset.hpp"
+#include "storey/core/file_io.hpp"
+#include "storey/sim/simulate.hpp"
+
+namespace storey::sim {
+namespace {
+
+namespace fs = std::filesystem;
+constexpr double kDegree = 3.14159265358979323846 / 180.0;
+
+// A 20 x 10 m floor, a wall along x = 5 (its face toward the robot at x = 4.9), and a path.
+const char* kRoom =
+    "add floor f points=[(-5, -5), (15, -5), (15, 5), (-5, 5)]\n"
+    "add wall w from=(5, -5) to=(5, 5) thickness=0.2 material=brick\n"
+    "navigate path p speed=0.3 points=[(0, 0), (1, 0)]\n";
+
+struct SimRun {
+  bool ok = false;
+  DiagnosticList diagnostics;
+  std::optional<Dataset> dataset;
+  fs::path dir;
+};
+
+SimRun simulate_world(const std::string& name, const std::string& script, SimSettings settings = {},
+                      bool stereo = false, unsigned long long seed = 1) {
+  SimRun run;
+  const fs::path base = fs::temp_directory_path() / ("storey_sim_" + name);
+  fs::remove_all(base);
+  fs::create_directories(base);
+  std::string why;
+  EXPECT_TRUE(write_file_atomically(base / "world.scene", script, &why));
+  SimulateRequest r;
+  r.world = base / "world.scene";
+  r.path = "p";
+  r.output = base / "run";
+  r.seed = seed;
+  r.settings = settings;
+  r.stereo = stereo;
+  SimulateReport report;
+  run.ok = simulate(r, &report, run.diagnostics);
+  run.dir = r.output;
+  if (run.ok) run.dataset = read_dataset(r.output, run.diagnostics);
+  return run;
+}
+
+SimSettings noiseless() {
+  SimSettings s;
+  s.laser.range_sigma = 0;
+  s.laser.dropout = 0;
+  s.odometry = {0, 0, 0, 1.0};
+  s.imu.angle_sigma = s.imu.angle_bias_sigma = s.imu.yaw_drift = 0;
+  s.imu.accel_sigma = s.imu.accel_bias_sigma = 0;
+  return s;
+}
+
+TEST(Simulator, LaserRaysHitTheWallWhereGeometrySays) {
+  SimRun run = simulate_world("laser", kRoom, noiseless());
+  ASSERT_TRUE(run.ok && run.dataset) << run.diagnostics.to_string();
+  const LaserScan& first = run.dataset->laser.front();
+  ASSERT_EQ(first.ranges.size(), 180u);
+  // The laser is 0.15 m ahead of the robot at x = 0, 0.3 m up: the wall's face at x = 4.9 is
+  // 4.75 m ahead, and a reading at angle a sees it at 4.75 / cos(a).
+  for (int i = 45; i < 135; i += 5) {
+    const double a = (-90.0 + i) * kDegree;
+    EXPECT_NEAR(first.ranges[static_cast<std::size_t>(i)], 4.75 / std::cos(a), 0.002) << i;
+  }
+  // Readings along the wall's length (beyond 5 m of floor to the sides): max range or the
+  // room's other walls; never shorter than the wall allows.
+  EXPECT_GE(first.ranges[0], 4.0);
+}
+
+TEST(Simulator, GlassIsNotSeenByTheLaser) {
+  const std::string script =
+      std::string(kRoom) + "add box pane at=(3, 0) size=(0.05, 4, 2) material=glass\n";
+  SimRun run = simulate_world("glass", script, noiseless());
+  ASSERT_TRUE(run.ok && run.dataset) << run.diagnostics.to_string();
+  EXPECT_NEAR(run.dataset->laser.front().ranges[90], 4.75, 0.002);
+}
+
+TEST(Simulator, TheImuPitchShowsAFiveCentimetreStep) {
+  const std::string script =
+      "add level upper z=0 height=3\nadd level lower z=-0.05 height=3\n"
+      "add floor a level=upper points=[(-2, -2), (2, -2), (2, 2), (-2, 2)]\n"
+      "add floor b level=lower points=[(2, -2), (6, -2), (6, 2), (2, 2)]\n"
+      "navigate path p level=upper speed=0.3 points=[(0, 0), (4, 0)]\n";
+  SimRun run = simulate_world("step", script, noiseless());
+  ASSERT_TRUE(run.ok && run.dataset) << run.diagnostics.to_string();
+  double largest = 0, before = 0;
+  for (const ImuReading& m : run.dataset->imu) {
+    largest = std::max(largest, std::abs(m.pitch));
+    if (m.timestamp < 3.0) before = std::max(before, std::abs(m.pitch));
+  }
+  EXPECT_GT(largest, 3.0 * kDegree);  // nose down over the edge
+  EXPECT_LT(before, 0.1 * kDegree);
+  EXPECT_EQ(run.dataset->truth.front().level, "upper");
+  EXPECT_EQ(run.dataset->truth.back().level, "lower");
+  EXPECT_NEAR(run.dataset->truth.back().pose.z, -0.05, 1e-4);
+}
+
+TEST(Simulator, OdometryDriftHasTheConfiguredStatistics) {
+  SimSettings s = noiseless();
+  s.odometry.translation_sigma = 0.05;
+  s.odometry.scale = 1.02;
+  const std::string script =
+      "add floor f points=[(-5, -5), (40, -5), (40, 5), (-5, 5)]\n"
+      "navigate path p speed=0.3 points=[(0, 0), (30, 0)]\n";
+  SimRun run = simulate_world("odometry", script, s);
+  ASSERT_TRUE(run.ok && run.dataset) << run.diagnostics.to_string();
+  const auto& o = run.dataset->odometry;
+  const auto& t = run.dataset->truth;
+  ASSERT_EQ(o.size(), t.size());
+  // Per step: measured distance = scale x true distance + N(0, sigma^2 x true distance).
+  double sum = 0, sum2 = 0;
+  int n = 0;
+  for (std::size_t i = 1; i < o.size(); ++i) {
+    const double truth = std::hypot(t[i].pose.x - t[i - 1].pose.x, t[i].pose.y - t[i - 1].pose.y);
+    if (truth < 0.02) continue;
+    const double measured =
+        std::hypot(o[i].pose.x - o[i - 1].pose.x, o[i].pose.y - o[i - 1].pose.y);
+    const double z =
+        (measured - s.odometry.scale * truth) / (s.odometry.translation_sigma * std::sqrt(truth));
+    sum += z;
+    sum2 += z * z;
+    ++n;
+  }
+  ASSERT_GT(n, 500);
+  const double mean = sum / n, sd = std::sqrt(sum2 / n - mean * mean);
+  EXPECT_NEAR(mean, 0.0, 0.15);
+  EXPECT_NEAR(sd, 1.0, 0.1);
+  // Over the whole run the scale error dominates: 2 % of 30 m.
+  EXPECT_NEAR(o.back().pose.x - t.back().pose.x, 0.02 * 30, 0.2);
+}
+
+TEST(Simulator, StereoDisparityIsFocalTimesBaselineOverDepth) {
+  SimSettings s = noiseless();
+  s.stereo.disparity_sigma = 0;
+  const std::string script =
+      "add floor f points=[(-5, -5), (15, -5), (15, 5), (-5, 5)]\n"
+      "add wall w from=(2, -5) to=(2, 5) thickness=0.2 material=brick\n"
+      "navigate path p speed=0.3 points=[(0, 0), (0.3, 0)]\n";
+  SimRun run = simulate_world("stereo", script, s, true);
+  ASSERT_TRUE(run.ok && run.dataset) << run.diagnostics.to_string();
+  ASSERT_GE(run.dataset->stereo.size(), 1u);
+  const StereoFrame& frame = run.dataset->stereo.front();
+  cv::Mat disparity = cv::imread((run.dir / frame.disparity).string(), cv::IMREAD_UNCHANGED);
+  ASSERT_EQ(disparity.type(), CV_16UC1);
+  cv::Mat left = cv::imread((run.dir / frame.left).string());
+  ASSERT_EQ(left.cols, 640);
+  // The optical axis meets the wall's face (x = 1.9) from the camera at x = 0.15, 1 m up,
+  // pitched 25 deg down: along the axis, z = 1.75 / cos(25 deg).
+  const CameraCalibration& cam = run.dataset->calibration.camera;
+  const double z = 1.75 / std::cos(25 * kDegree);
+  const double expected = cam.fx * cam.baseline / z;
+  int valid = 0;
+  for (int y = 235; y < 245; ++y)
+    for (int x = 315; x < 325; ++x) {
+      const std::uint16_t raw = disparity.at<std::uint16_t>(y, x);
+      if (raw == 0) continue;
+      ++valid;
+      EXPECT_NEAR(raw / 256.0, expected, 0.1) << x << "," << y;
+    }
+  EXPECT_GT(valid, 50);
+  // The left band, seen by no right image, is invalid.
+  EXPECT_EQ(disparity.at<std::uint16_t>(240, 2), 0);
+}
+
+TEST(Simulator, TheSameSeedGivesTheSameBytes) {
+  SimRun a = simulate_world("seed_a", kRoom, {}, false, 42);
+  SimRun b = simulate_world("seed_b", kRoom, {}, false, 42);
+  SimRun c = simulate_world("seed_c", kRoom, {}, false, 43);
+  ASSERT_TRUE(a.ok && b.ok && c.ok);
+  std::string why;
+  EXPECT_EQ(read_file(a.dir / "laser.clf", &why), read_file(b.dir / "laser.clf", &why));
+  EXPECT_EQ(read_file(a.dir / "imu.csv", &why), read_file(b.dir / "imu.csv", &why));
+  EXPECT_NE(read_file(a.dir / "laser.clf", &why), read_file(c.dir / "laser.clf", &why));
+}
+
+TEST(Simulator, BadWorldsAreClearErrorsAndLeaveNoDataset) {
+  const std::string no_floor =
+      "add floor f points=[(-1, -1), (1, -1), (1, 1), (-1, 1)]\n"
+      "navigate path p points=[(0, 0), (3, 0)]\n";
+  SimRun a = simulate_world("no_floor", no_floor);
+  EXPECT_FALSE(a.ok);
+  EXPECT_NE(a.diagnostics.to_string().find("path 'p': no floor under the robot"), std::string::npos)
+      << a.diagnostics.to_string();
+  EXPECT_FALSE(fs::exists(a.dir));
+  const std::string through_wall =
+      "add floor f points=[(-5, -5), (15, -5), (15, 5), (-5, 5)]\n"
+      "add wall w from=(5, -5) to=(5, 5)\nnavigate path p points=[(0, 0), (8, 0)]\n";
+  SimRun b = simulate_world("wall", through_wall);
+  EXPECT_FALSE(b.ok);
+  EXPECT_NE(b.diagnostics.to_string().find("runs into wall 'w'"), std::string::npos)
+      << b.diagnostics.to_string();
+  EXPECT_FALSE(fs::exists(b.dir));
+  SimRun c = simulate_world("syntax", "add wal w\n");
+  EXPECT_FALSE(c.ok);
+  EXPECT_NE(c.diagnostics.to_string().find("world.scene:1:5: error:"), std::string::npos)
+      << c.diagnostics.to_string();
+  // No temporary directory is left beside the output either.
+  for (const char* name : {"no_floor", "wall"})
+    for (const auto& e :
+         fs::directory_iterator(fs::temp_directory_path() / ("storey_sim_" + std::string(name))))
+      EXPECT_EQ(e.path().filename().string().find(".partial"), std::string::npos) << e.path();
+}
+
+TEST(SimSettings, ReadBackWhatIsPrintedAndRejectUnknownKeys) {
+  SimSettings s;
+  s.laser.range_sigma = 0.03;
+  s.imu.yaw_drift = 0.001;
+  const fs::path dir = fs::temp_directory_path() / "storey_sim_settings";
+  fs::create_directories(dir);
+  std::string why;
+  ASSERT_TRUE(write_file_atomically(dir / "s.yaml", format_sim_settings(s), &why));
+  SimSettings back;
+  DiagnosticList d;
+  ASSERT_TRUE(read_sim_settings(dir / "s.yaml", &back, d)) << d.to_string();
+  EXPECT_NEAR(back.laser.range_sigma, 0.03, 1e-9);
+  EXPECT_NEAR(back.imu.yaw_drift, 0.001, 1e-6);
+  EXPECT_EQ(format_sim_settings(back), format_sim_settings(s));
+  ASSERT_TRUE(write_file_atomically(dir / "bad.yaml", "laser:\n  rnage_sigma: 0.1\n", &why));
+  DiagnosticList bad;
+  EXPECT_FALSE(read_sim_settings(dir / "bad.yaml", &back, bad));
+  EXPECT_NE(bad.to_string().find("bad.yaml:2:3: error: unknown setting 'laser.rnage_sigma'"),
+            std::string::npos)
+      << bad.to_string();
+}
+
+}  // namespace
+}  // namespace storey::sim
