@@ -50,7 +50,7 @@ void write(const fs::path& path, const std::string& text) {
 
 TEST(Cli, VersionAndHelp) {
   EXPECT_EQ(run("--version").output, "storey " STOREY_VERSION "\n");
-  for (const char* sub : {"compile", "check", "fmt", "export", "kinds", "render"}) {
+  for (const char* sub : {"compile", "check", "fmt", "export", "kinds", "render", "simulate"}) {
     const CommandResult r = run(std::string(sub) + " --help");
     EXPECT_EQ(r.status, 0) << sub;
     EXPECT_NE(r.output.find("Usage"), std::string::npos) << sub;
@@ -362,6 +362,59 @@ TEST(CliRender, SideBySideWritesRealNextToRendered) {
   EXPECT_NE(r.output.find("bad.txt:1:1: error: expected 'IMAGE x y z yaw pitch roll'"),
             std::string::npos)
       << r.output;
+}
+
+}  // namespace
+
+namespace {
+
+TEST(CliSimulate, WritesADatasetAndReportsBadInput) {
+  const auto dir = temp_dir("simulate");
+  write(dir / "w.scene",
+        "add floor f points=[(-5, -5), (5, -5), (5, 5), (-5, 5)]\n"
+        "navigate path p points=[(0, 0), (1, 0)]\n");
+  CommandResult r = run("simulate " + (dir / "w.scene").string() + " --path p --seed 3 -o " +
+                        (dir / "run").string());
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("simulated"), std::string::npos) << r.output;
+  for (const char* f :
+       {"dataset.yaml", "laser.clf", "imu.csv", "calib.yaml", "settings.yaml", "stereo/frames.csv",
+        "truth/poses.csv", "truth/world.glb", "truth/world.scene"})
+    EXPECT_TRUE(fs::exists(dir / "run" / f)) << f;
+  // Again over the same dataset: replaced.
+  r = run("simulate " + (dir / "w.scene").string() + " --path p --no-stereo -o " +
+          (dir / "run").string());
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_FALSE(fs::exists(dir / "run" / "stereo"));
+  fs::create_directories(dir / "other");
+  write(dir / "other" / "keep.txt", "a user's file");
+  struct Case {
+    std::string args, expected;
+  };
+  const std::vector<Case> cases = {
+      {(dir / "missing.scene").string() + " --path p -o " + (dir / "x").string(),
+       "missing.scene: error:"},
+      {(dir / "w.scene").string() + " --path nope -o " + (dir / "x").string(),
+       "no path 'nope' (the paths are: p)"},
+      {(dir / "w.scene").string() + " --path p -o " + (dir / "other").string(),
+       "exists and is not a storey dataset"},
+      {(dir / "w.scene").string() + " --path p -o " + (dir / "no" / "such" / "run").string(),
+       "its parent directory does not exist"},
+      {(dir / "w.scene").string() + " -o " + (dir / "x").string(), "--path and -o are required"},
+  };
+  for (const Case& c : cases) {
+    const CommandResult bad = run("simulate " + c.args);
+    EXPECT_EQ(bad.status, 2) << c.args << "\n" << bad.output;
+    EXPECT_NE(bad.output.find(c.expected), std::string::npos) << c.args << "\n" << bad.output;
+  }
+  EXPECT_TRUE(fs::exists(dir / "other" / "keep.txt"));
+  EXPECT_FALSE(fs::exists(dir / "x"));
+  // --print-config is read back by --config.
+  r = run("simulate --print-config");
+  ASSERT_EQ(r.status, 0);
+  write(dir / "s.yaml", r.output);
+  EXPECT_EQ(run("simulate --config " + (dir / "s.yaml").string() + " --print-config").output,
+            r.output);
 }
 
 }  // namespace

@@ -1,5 +1,6 @@
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <opencv2/imgcodecs.hpp>
@@ -229,6 +230,58 @@ TEST(SimSettings, ReadBackWhatIsPrintedAndRejectUnknownKeys) {
   EXPECT_NE(bad.to_string().find("bad.yaml:2:3: error: unknown setting 'laser.rnage_sigma'"),
             std::string::npos)
       << bad.to_string();
+}
+
+}  // namespace
+}  // namespace storey::sim
+
+namespace storey::sim {
+namespace {
+
+// The example worlds' simulator paths drive from end to end (without the camera, for time).
+TEST(ExampleWorlds, EveryPathIsDrivenThroughItsLevels) {
+  struct Case {
+    const char* world;
+    const char* path;
+    std::vector<std::string> levels;  // in the order first visited
+    double min_seconds, max_seconds;
+  };
+  const std::vector<Case> cases = {
+      {"examples/test-site/test-site.scene", "survey", {"lab", "corridor", "street"}, 720, 840},
+      {"examples/two-storey/two-storey.scene", "tour", {"ground", "terrace", "upper"}, 200, 400},
+      {"examples/office/office.scene", "patrol", {"office"}, 400, 700},
+  };
+  for (const Case& c : cases) {
+    SCOPED_TRACE(c.world);
+    const fs::path out = fs::temp_directory_path() / "storey_sim_examples" / c.path;
+    fs::create_directories(out.parent_path());
+    SimulateRequest r;
+    r.world = fs::path(STOREY_SOURCE_DIR) / c.world;
+    r.path = c.path;
+    r.output = out;
+    r.stereo = false;
+    SimulateReport report;
+    DiagnosticList d;
+    ASSERT_TRUE(simulate(r, &report, d)) << d.to_string();
+    EXPECT_GE(report.simulated_seconds, c.min_seconds);
+    EXPECT_LE(report.simulated_seconds, c.max_seconds);
+    std::optional<Dataset> data = read_dataset(out, d);
+    ASSERT_TRUE(data) << d.to_string();
+    std::vector<std::string> seen;
+    std::size_t returns = 0;
+    for (const TruthSample& t : data->truth) {
+      if (seen.empty() || seen.back() != t.level) {
+        if (std::find(seen.begin(), seen.end(), t.level) != seen.end()) ++returns;
+        seen.push_back(t.level);
+      }
+    }
+    for (const std::string& level : c.levels) {
+      EXPECT_NE(std::find(seen.begin(), seen.end(), level), seen.end()) << level;
+    }
+    if (c.levels.size() > 1) {
+      EXPECT_GT(returns, 0u);  // a level visited again: the loop case
+    }
+  }
 }
 
 }  // namespace
