@@ -2,9 +2,14 @@
 #   build/bench/compile_bench     scene scripts to .glb, 1k to 100k elements
 #   build/bench/render_bench      frames per second of the renderer
 #   bash bench/render_bench.sh    the renderer beside three.js in headless Chromium
+#   build/bench/sim_bench         simulated seconds per wall second, dataset sizes
 add_executable(compile_bench compile_bench.cpp)
 target_link_libraries(compile_bench PRIVATE storey::script fmt::fmt storey_build_flags)
 
 add_executable(render_bench render_bench.cpp)
 target_link_libraries(render_bench PRIVATE storey::renderer fmt::fmt storey_build_flags)
 target_compile_definitions(render_bench PRIVATE STOREY_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+add_executable(sim_bench sim_bench.cpp)
+target_link_libraries(sim_bench PRIVATE storey::sim storey_build_flags)
+target_compile_definitions(sim_bench PRIVATE STOREY_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
