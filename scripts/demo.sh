@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # The main job: installs what is missing, builds storey, compiles every example building
 # (examples/NAME/NAME.scene) into out/NAME.glb, renders its start view into out/NAME/ (colour,
-# depth and labels, off-screen through EGL) and its paths into out/NAME-PATH.mp4.
+# depth and labels, off-screen through EGL) and its paths into out/NAME-PATH.mp4, and drives
+# the simulated robot through the test site's 13-minute survey into the dataset out/survey/.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 # ccache (when installed) then hits across clones of the repository in other folders.
@@ -22,3 +23,5 @@ for dir in examples/*/; do
     echo "out/$name-$path.mp4 ($(stat -c %s "out/$name-$path.mp4") bytes)"
   done
 done
+./build/cli/storey simulate examples/test-site/test-site.scene --path survey -o out/survey
+echo "out/survey/ ($(du -sh out/survey | cut -f1)): the dataset a robot would record (docs/dataset-format.md)"
