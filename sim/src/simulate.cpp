@@ -520,7 +520,7 @@ bool simulate(const SimulateRequest& request, SimulateReport* report, Diagnostic
     }
   } cleanup{temporary};
   fs::remove_all(temporary, ec);
-  if (!fs::create_directories(temporary / "truth", ec)) {
+  if (!fs::create_directories(temporary / "truth" / "floor_textures", ec)) {
     diagnostics.error({out.string(), 0, 0},
                       fmt::format("cannot create the dataset: {}", ec.message()));
     return false;
@@ -555,6 +555,26 @@ bool simulate(const SimulateRequest& request, SimulateReport* report, Diagnostic
       !write("truth/poses.csv", format_truth_csv(d)) || !write("truth/world.glb", glb) ||
       !write("truth/levels.yaml", levels_yaml) || !write("dataset.yaml", format_dataset_yaml(d)))
     return false;
+  // The floor textures, as images (they are also inside world.glb).
+  std::vector<bool> written(model->materials.size(), false);
+  for (const renderer::Instance& inst : model->instances) {
+    if (model->kinds[static_cast<std::size_t>(inst.kind)] != "floor") continue;
+    const int m = model->primitives[static_cast<std::size_t>(inst.primitive)].material;
+    if (m < 0 || written[static_cast<std::size_t>(m)]) continue;
+    written[static_cast<std::size_t>(m)] = true;
+    const renderer::Material& material = model->materials[static_cast<std::size_t>(m)];
+    if (material.base_color_texture < 0) continue;
+    const renderer::Texture& t =
+        model->textures[static_cast<std::size_t>(material.base_color_texture)];
+    cv::Mat rgba(t.height, t.width, CV_8UC4, const_cast<std::uint8_t*>(t.rgba.data())), bgr;
+    cv::cvtColor(rgba, bgr, cv::COLOR_RGBA2BGR);
+    std::vector<std::uint8_t> png;
+    const std::string name = material.name.empty() ? fmt::format("material{}", m) : material.name;
+    if (!cv::imencode(".png", bgr, png) ||
+        !write(fs::path("truth") / "floor_textures" / (name + ".png"),
+               std::string(reinterpret_cast<const char*>(png.data()), png.size())))
+      return false;
+  }
   // The world's scripts (the main one and those beside it, which it may include).
   for (const auto& e : fs::directory_iterator(
            request.world.parent_path().empty() ? fs::path(".") : request.world.parent_path())) {
