@@ -215,7 +215,6 @@ class Simulation {
       if (r_.progress && states_.size() % 200 == 0)
         r_.progress(0.8 * driven / std::max(total, 1e-9));
     }
-    // Come to rest.
     path_length_ = driven;
     return true;
   }
@@ -276,7 +275,6 @@ class Simulation {
         odom.y += d_meas * std::sin(mid);
         odom.theta = wrap(odom.theta + th_meas);
       }
-      const double dt_tick = previous ? st.t - previous->t : 0.1;
       OdometryReading o;
       o.timestamp = st.t;
       o.pose = odom;
@@ -307,9 +305,8 @@ class Simulation {
       }
       d->laser.push_back(std::move(scan));
       previous = &st;
-      (void)dt_tick;
-      // IMU at its own rate (a multiple of the simulation step).
     }
+    // IMU at its own rate (a multiple of the simulation step).
     for (std::size_t i = 0; i < states_.size(); i += imu_step) {
       const State& st = states_[i];
       const State& a = states_[i >= imu_step ? i - imu_step : 0];
