@@ -73,6 +73,32 @@ bool each_line(const std::filesystem::path& path, DiagnosticList& diagnostics, F
   return ok;
 }
 
+// Rows of a CSV file with the header `columns` (the header line is optional): each row must
+// have as many fields as the header names, non-empty, the first `numbers` of them numbers.
+template <typename F>
+bool each_csv_row(const std::filesystem::path& path, DiagnosticList& diagnostics,
+                  const std::string& columns, std::size_t numbers, F per_row) {
+  const std::size_t count = fields(columns, ',').size();
+  bool first = true;
+  return each_line(path, diagnostics, [&](std::uint32_t line, const std::string& text) {
+    if (first) {
+      first = false;
+      if (text.rfind("timestamp", 0) == 0) return true;
+    }
+    const std::vector<std::string> f = fields(text, ',');
+    std::vector<double> v(numbers);
+    bool ok = f.size() == count;
+    for (std::size_t i = 0; ok && i < count; ++i)
+      ok = !f[i].empty() && (i >= numbers || to_number(f[i], &v[i]));
+    if (!ok) {
+      diagnostics.error({path.string(), line, 1}, "expected " + columns);
+      return false;
+    }
+    per_row(f, v);
+    return true;
+  });
+}
+
 Pose3 read_pose3(const YAML::Node& n) {
   Pose3 p;
   p.x = n["x"].as<double>(0.0);
@@ -224,62 +250,28 @@ bool read_carmen_log(const std::filesystem::path& path, Dataset* d, DiagnosticLi
 }
 
 bool read_imu_csv(const std::filesystem::path& path, Dataset* d, DiagnosticList& diagnostics) {
-  bool header = true;
-  return each_line(path, diagnostics, [&](std::uint32_t line, const std::string& text) {
-    if (header) {
-      header = false;
-      if (text.rfind("timestamp", 0) == 0) return true;
-    }
-    const std::vector<std::string> f = fields(text, ',');
-    double v[7];
-    for (std::size_t i = 0; i < 7; ++i)
-      if (f.size() != 7 || !to_number(f[i], &v[i])) {
-        diagnostics.error({path.string(), line, 1},
-                          "expected timestamp,roll_deg,pitch_deg,yaw_deg,ax,ay,az");
-        return false;
-      }
-    d->imu.push_back({v[0], v[1] * kDegree, v[2] * kDegree, v[3] * kDegree, v[4], v[5], v[6]});
-    return true;
-  });
+  return each_csv_row(
+      path, diagnostics, "timestamp,roll_deg,pitch_deg,yaw_deg,ax,ay,az", 7,
+      [&](const std::vector<std::string>& f, const std::vector<double>& v) {
+        (void)f;
+        d->imu.push_back({v[0], v[1] * kDegree, v[2] * kDegree, v[3] * kDegree, v[4], v[5], v[6]});
+      });
 }
 
 bool read_stereo_csv(const std::filesystem::path& path, Dataset* d, DiagnosticList& diagnostics) {
-  bool header = true;
-  return each_line(path, diagnostics, [&](std::uint32_t line, const std::string& text) {
-    if (header) {
-      header = false;
-      if (text.rfind("timestamp", 0) == 0) return true;
-    }
-    const std::vector<std::string> f = fields(text, ',');
-    double t = 0;
-    if (f.size() != 3 || !to_number(f[0], &t) || f[1].empty() || f[2].empty()) {
-      diagnostics.error({path.string(), line, 1}, "expected timestamp,left,disparity");
-      return false;
-    }
-    d->stereo.push_back({t, f[1], f[2]});
-    return true;
-  });
+  return each_csv_row(path, diagnostics, "timestamp,left,disparity", 1,
+                      [&](const std::vector<std::string>& f, const std::vector<double>& v) {
+                        d->stereo.push_back({v[0], f[1], f[2]});
+                      });
 }
 
 bool read_truth_csv(const std::filesystem::path& path, Dataset* d, DiagnosticList& diagnostics) {
-  bool header = true;
-  return each_line(path, diagnostics, [&](std::uint32_t line, const std::string& text) {
-    if (header) {
-      header = false;
-      if (text.rfind("timestamp", 0) == 0) return true;
-    }
-    const std::vector<std::string> f = fields(text, ',');
-    double v[7];
-    for (std::size_t i = 0; i < 7; ++i)
-      if (f.size() != 8 || !to_number(f[i], &v[i])) {
-        diagnostics.error({path.string(), line, 1},
-                          "expected timestamp,x,y,z,roll_deg,pitch_deg,yaw_deg,level");
-        return false;
-      }
-    d->truth.push_back(
-        {v[0], {v[1], v[2], v[3], v[4] * kDegree, v[5] * kDegree, v[6] * kDegree}, f[7]});
-    return true;
-  });
+  return each_csv_row(
+      path, diagnostics, "timestamp,x,y,z,roll_deg,pitch_deg,yaw_deg,level", 7,
+      [&](const std::vector<std::string>& f, const std::vector<double>& v) {
+        d->truth.push_back(
+            {v[0], {v[1], v[2], v[3], v[4] * kDegree, v[5] * kDegree, v[6] * kDegree}, f[7]});
+      });
 }
 
 bool read_calibration_yaml(const std::filesystem::path& path, Calibration* c,
