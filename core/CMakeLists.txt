@@ -9,6 +9,6 @@ target_include_directories(storey_core PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_compile_definitions(storey_core PUBLIC STOREY_VERSION="${PROJECT_VERSION}")
-target_link_libraries(storey_core PUBLIC Eigen3::Eigen fmt::fmt PRIVATE storey_build_flags yaml-cpp)
+target_link_libraries(storey_core PUBLIC Eigen3::Eigen fmt::fmt PRIVATE storey_build_flags yaml-cpp ZLIB::ZLIB)
 install(TARGETS storey_core EXPORT storeyTargets)
 install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})

@@ -8,7 +8,7 @@ packages=(
   build-essential cmake ccache pkg-config clang clang-format libclang-rt-14-dev
   libeigen3-dev libassimp-dev libtinygltf-dev libstb-dev libglm-dev libglu1-mesa-dev libegl-dev
   libcli11-dev libspdlog-dev libfmt-dev libyaml-cpp-dev nlohmann-json3-dev libgtest-dev
-  libopengl-dev libegl-mesa0 libgl1-mesa-dri libopencv-dev libembree-dev
+  libopengl-dev libegl-mesa0 libgl1-mesa-dri libopencv-dev libembree-dev zlib1g-dev
 )
 missing=()
 for p in "${packages[@]}"; do

@@ -77,23 +77,99 @@ TEST(Dataset, RoundTripsThroughTheReaders) {
   EXPECT_EQ(format_imu_csv(*back), format_imu_csv(d));
 }
 
-TEST(Dataset, MalformedLinesAreReportedWithTheirNumbers) {
+TEST(Dataset, MalformedLinesAreSkippedWithTheirNumbers) {
   const fs::path dir = fs::temp_directory_path() / "storey_dataset_bad";
   fs::create_directories(dir);
   std::string why;
   ASSERT_TRUE(write_file_atomically(
       dir / "bad.clf",
-      "# comment\nPARAM robot_width 0.5\nODOM 0 0 0 0 0 0 1.0 host 1.0\nFLASER 3 1.0 2.0\n", &why));
+      "# comment\nPARAM robot_width 0.5 host 0\nODOM 0 0 0 0 0 0 1.0 host 1.0\n"
+      "FLASER 3 1.0 2.0\n"
+      "FLASER 3 1.0 nan -2 0 0 0 0 0 0 2.0 host 2.0\n"
+      "FLASER 3 1.0 1.0 1.0 0 0 0 0 0 0 1.5 host 1.5\n"
+      "NEFF 1 2 3\n",
+      &why));
   Dataset d;
   DiagnosticList diagnostics;
-  EXPECT_FALSE(read_carmen_log(dir / "bad.clf", &d, diagnostics));
-  EXPECT_NE(diagnostics.to_string().find("bad.clf:4:1: error: FLASER with 3 readings"),
+  ASSERT_TRUE(read_carmen_log(dir / "bad.clf", &d, diagnostics)) << diagnostics.to_string();
+  const std::string text = diagnostics.to_string();
+  EXPECT_NE(text.find("bad.clf:4:1: warning: skipped: FLASER with 3 readings needs 14 fields"),
             std::string::npos)
-      << diagnostics.to_string();
+      << text;
+  EXPECT_NE(text.find("bad.clf:6:1: warning: timestamp 1.500 is earlier"), std::string::npos)
+      << text;
+  EXPECT_NE(text.find("2 readings were NaN or not positive"), std::string::npos) << text;
+  ASSERT_EQ(d.laser.size(), 2u);
+  EXPECT_EQ(d.laser[0].ranges, (std::vector<double>{1.0, 0.0, 0.0}));
+  ASSERT_EQ(d.parameters.size(), 1u);
+  EXPECT_EQ(d.parameters[0].first, "robot_width");
   EXPECT_EQ(d.odometry.size(), 1u);
+  // A log without any scan is an error; so is a missing dataset.
+  ASSERT_TRUE(write_file_atomically(dir / "empty.clf", "ODOM 0 0 0 0 0 0 1.0 host 1.0\n", &why));
+  DiagnosticList empty;
+  EXPECT_FALSE(read_carmen_log(dir / "empty.clf", &d, empty));
+  EXPECT_NE(empty.to_string().find("empty.clf: error: no laser scans"), std::string::npos);
   DiagnosticList missing;
   EXPECT_FALSE(read_dataset(dir / "nothing", missing));
   EXPECT_NE(missing.to_string().find("dataset.yaml: error:"), std::string::npos);
+}
+
+TEST(Dataset, ReadsRobotLaserAndRawLaserMessages) {
+  const fs::path dir = fs::temp_directory_path() / "storey_dataset_robotlaser";
+  fs::create_directories(dir);
+  std::string why;
+  // ROBOTLASER1: type, start, fov, resolution, max range, accuracy, remission mode, 3 ranges,
+  // 0 remissions, laser pose, robot pose, tv, rv, 3 safety values, timestamps.
+  ASSERT_TRUE(write_file_atomically(
+      dir / "r.clf",
+      "ROBOTLASER1 0 -1.5708 3.1416 0.0175 81.9 0.01 0 3 1.5 1.6 1.7 0 0.1 0.2 0.3 0.0 0.2 0.3 "
+      "0 0 0.5 0.5 0 12.5 host 12.5\n"
+      "RAWLASER2 0 -0.5 1.0 0.5 30 0.01 0 3 2.0 2.0 2.0 2 10 20 13.0 host 13.0\n",
+      &why));
+  Dataset d;
+  DiagnosticList diagnostics;
+  ASSERT_TRUE(read_carmen_log(dir / "r.clf", &d, diagnostics)) << diagnostics.to_string();
+  ASSERT_EQ(d.laser.size(), 2u);
+  EXPECT_EQ(d.laser[0].sensor, "ROBOTLASER1");
+  EXPECT_NEAR(d.laser[0].angle(2), -1.5708 + 2 * 0.0175, 1e-9);
+  EXPECT_NEAR(d.laser[0].max_range, 81.9, 1e-9);
+  EXPECT_NEAR(d.laser[0].laser.x, 0.1, 1e-9);
+  EXPECT_NEAR(d.laser[0].odometry.theta, 0.3, 1e-9);
+  EXPECT_NEAR(d.laser[0].timestamp, 12.5, 1e-9);
+  EXPECT_EQ(d.laser[1].sensor, "RAWLASER2");
+  EXPECT_FALSE(d.laser[1].has_pose);
+  EXPECT_EQ(d.laser[1].remissions, (std::vector<double>{10, 20}));
+}
+
+// The shared CARMEN logs: the Intel lab (plain), ACES and Freiburg 079 (gzip).
+TEST(Dataset, ReadsTheSharedCarmenLogs) {
+  const fs::path data = STOREY_SHARED_DATA;
+  if (!fs::exists(data / "carmen/intel-raw.clf"))
+    GTEST_SKIP() << data << "/carmen is missing (../shared/data is needed)";
+  struct Case {
+    const char* file;
+    std::size_t scans, odometry, parameters, readings;
+  };
+  for (const Case& c : {Case{"carmen/intel-raw.clf", 910, 0, 0, 180},
+                        Case{"carmen/aces-corrected.log.gz", 440, 7814, 4, 180},
+                        Case{"carmen/freiburg-079-corrected.log.gz", 4791, 9725, 187, 360}}) {
+    SCOPED_TRACE(c.file);
+    Dataset d;
+    DiagnosticList diagnostics;
+    ASSERT_TRUE(read_carmen_log(data / c.file, &d, diagnostics)) << diagnostics.to_string();
+    EXPECT_EQ(d.laser.size(), c.scans);
+    EXPECT_EQ(d.odometry.size(), c.odometry);
+    EXPECT_EQ(d.parameters.size(), c.parameters);
+    EXPECT_EQ(d.laser.front().ranges.size(), c.readings);
+  }
+  // The Intel log's four scans whose timestamps go back are reported, and kept.
+  Dataset intel;
+  DiagnosticList diagnostics;
+  ASSERT_TRUE(read_carmen_log(data / "carmen/intel-raw.clf", &intel, diagnostics));
+  std::size_t earlier = 0;
+  for (const Diagnostic& m : diagnostics.items())
+    if (m.message.find("is earlier than the line before") != std::string::npos) ++earlier;
+  EXPECT_EQ(earlier, 4u);
 }
 
 }  // namespace

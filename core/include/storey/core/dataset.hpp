@@ -23,13 +23,27 @@ struct Pose3 {
   double x = 0.0, y = 0.0, z = 0.0, roll = 0.0, pitch = 0.0, yaw = 0.0;
 };
 
-// CARMEN FLASER: 180 (or n) ranges over 180 degrees starting at -90 degrees, 1 degree apart,
-// with the laser's pose and the robot's odometry pose at the time of the scan.
+// A laser scan from a CARMEN log: FLASER and RLASER (n ranges over 180 degrees from -90
+// degrees), ROBOTLASER1 and RAWLASER1..4 (which state their angles and maximum range). Ranges
+// are in metres; a reading that is not a positive number in the log is kept as 0 (invalid).
 struct LaserScan {
+  std::string sensor = "FLASER";  // the message: FLASER, RLASER, ROBOTLASER1, RAWLASER1..4
   double timestamp = 0.0;
-  std::vector<double> ranges;  // m
-  Pose2 laser;                 // laser pose in the odometry frame
-  Pose2 odometry;              // robot pose by odometry
+  std::vector<double> ranges;                // m
+  std::vector<double> remissions;            // ROBOTLASER1 and RAWLASER only
+  double start_angle = -1.5707963267948966;  // rad, reading 0, in the laser's frame
+  double angular_resolution = 0.0;           // rad between readings; 0: pi / ranges.size()
+  double max_range = 0.0;                    // m, 0: not stated (FLASER, RLASER)
+  bool has_pose = true;                      // RAWLASER messages carry no pose
+  Pose2 laser;                               // laser pose in the odometry frame
+  Pose2 odometry;                            // robot pose by odometry
+
+  double angle(std::size_t i) const {
+    const double step = angular_resolution > 0.0
+                            ? angular_resolution
+                            : 3.14159265358979323846 / static_cast<double>(ranges.size());
+    return start_angle + step * static_cast<double>(i);
+  }
 };
 
 // CARMEN ODOM: the robot's pose by odometry, with translational and rotational velocity.
@@ -81,8 +95,9 @@ struct Dataset {
   std::vector<ImuReading> imu;
   std::vector<StereoFrame> stereo;
   Calibration calibration;
-  std::vector<TruthSample> truth;  // empty for a real recording
-  unsigned long long seed = 0;     // simulated sets: the seed they were made with
+  std::vector<TruthSample> truth;                               // empty for a real recording
+  std::vector<std::pair<std::string, std::string>> parameters;  // CARMEN PARAM lines
+  unsigned long long seed = 0;  // simulated sets: the seed they were made with
 };
 
 // Text of the files. Numbers are printed with fixed precision so that the same data gives the
@@ -94,8 +109,11 @@ std::string format_calibration_yaml(const Calibration& calibration);
 std::string format_truth_csv(const Dataset& dataset);  // truth/poses.csv
 std::string format_dataset_yaml(const Dataset& dataset);
 
-// Readers. Each returns false with file:line diagnostics; lines of other CARMEN messages
-// (PARAM, ROBOTLASER1, ...) are skipped by read_carmen_log.
+// Readers. Each returns false with file:line diagnostics.
+// read_carmen_log reads plain or gzip-compressed logs (by content): FLASER, RLASER, ROBOTLASER1,
+// RAWLASER1..4, ODOM and PARAM. It skips other messages; a malformed line is skipped with a
+// warning that gives its line, as are timestamps that go backwards and ranges that are NaN or
+// not positive (kept as 0). It fails only on a file it cannot read or one with no laser scans.
 bool read_carmen_log(const std::filesystem::path& path, Dataset* dataset,
                      DiagnosticList& diagnostics);
 bool read_imu_csv(const std::filesystem::path& path, Dataset* dataset, DiagnosticList& diagnostics);
