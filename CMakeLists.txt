@@ -60,6 +60,7 @@ add_subdirectory(core)
 add_subdirectory(script)
 add_subdirectory(renderer)
 add_subdirectory(sim)
+add_subdirectory(slam)
 add_subdirectory(cli)
 
 if(STOREY_BUILD_TESTS)

@@ -17,6 +17,7 @@
 #include "storey/script/scene.hpp"
 #include "storey/script/schema.hpp"
 #include "storey/sim/simulate.hpp"
+#include "storey/slam/evaluation.hpp"
 
 namespace {
 
@@ -279,6 +280,21 @@ int run(int argc, char** argv) {
       ->add_option("--egl", render_egl, "EGL platform for the camera: auto, surfaceless, device")
       ->check(CLI::IsMember({"auto", "surfaceless", "device"}));
 
+  std::string eval_relations, eval_trajectory, eval_log;
+  double eval_tolerance = 0.011;
+  CLI::App* eval = app.add_subcommand("eval", "Measure a stage's output against ground truth");
+  eval->require_subcommand(1);
+  CLI::App* eval_slam = eval->add_subcommand(
+      "slam", "Relative-pose errors of a trajectory (Kuemmerle et al. 2009) against relations");
+  eval_slam
+      ->add_option("--relations", eval_relations, "relations file (t1 t2 dx dy dz roll pitch yaw)")
+      ->required();
+  eval_slam->add_option("--trajectory", eval_trajectory, "trajectory: lines 'timestamp x y theta'");
+  eval_slam->add_option("--log", eval_log,
+                        "a CARMEN log whose odometry poses are the trajectory (the baseline)");
+  eval_slam->add_option("--tolerance", eval_tolerance, "seconds within which times match")
+      ->capture_default_str();
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -373,6 +389,40 @@ int run(int argc, char** argv) {
     }
     std::string error;
     if (!storey::script::export_mesh(glb, export_output, &error)) return fail(export_output, error);
+    return 0;
+  }
+  if (*eval_slam) {
+    storey::DiagnosticList diagnostics;
+    std::vector<storey::slam::Relation> relations;
+    std::vector<storey::slam::TimedPose> trajectory;
+    if ((eval_trajectory.empty()) == (eval_log.empty())) {
+      std::fprintf(stderr, "storey eval slam: error: give one of --trajectory and --log\n");
+      return kInputError;
+    }
+    if (!storey::slam::read_relations(eval_relations, &relations, diagnostics))
+      return report(diagnostics);
+    if (!eval_trajectory.empty()) {
+      if (!storey::slam::read_trajectory_2d(eval_trajectory, &trajectory, diagnostics))
+        return report(diagnostics);
+    } else {
+      storey::Dataset log;
+      if (!storey::read_carmen_log(eval_log, &log, diagnostics)) return report(diagnostics);
+      trajectory = storey::slam::odometry_trajectory(log);
+    }
+    report(diagnostics);  // warnings of the log reader
+    const storey::slam::RelationErrors e =
+        storey::slam::relation_errors(trajectory, relations, eval_tolerance);
+    constexpr double kDeg = 180.0 / 3.14159265358979323846;
+    std::printf("relations evaluated: %zu of %zu\n", e.evaluated, e.total);
+    std::printf("translation (m):     mean %.4f  std %.4f  median %.4f\n", e.translation_mean,
+                e.translation_std, e.translation_median);
+    std::printf("rotation (deg):      mean %.3f  std %.3f  median %.3f\n", e.rotation_mean * kDeg,
+                e.rotation_std * kDeg, e.rotation_median * kDeg);
+    if (e.evaluated == 0) {
+      std::fprintf(stderr, "%s: error: no relation has both its times on poses of the trajectory\n",
+                   eval_relations.c_str());
+      return kInputError;
+    }
     return 0;
   }
   if (*simulate) {

@@ -39,6 +39,10 @@ storey_test(sim_test
   SOURCES sim/sim_test.cpp
   LIBS storey::sim opencv_core opencv_imgcodecs fmt::fmt)
 
+storey_test(slam_test
+  SOURCES slam/evaluation_test.cpp
+  LIBS storey::slam)
+
 storey_test(cli_test
   SOURCES cli/cli_test.cpp
   LIBS storey::core fmt::fmt)
@@ -84,6 +88,7 @@ if(STOREY_CLANG_FORMAT)
     ${PROJECT_SOURCE_DIR}/script/*.cpp ${PROJECT_SOURCE_DIR}/script/*.hpp
     ${PROJECT_SOURCE_DIR}/renderer/*.cpp ${PROJECT_SOURCE_DIR}/renderer/*.hpp
     ${PROJECT_SOURCE_DIR}/sim/*.cpp ${PROJECT_SOURCE_DIR}/sim/*.hpp
+    ${PROJECT_SOURCE_DIR}/slam/*.cpp ${PROJECT_SOURCE_DIR}/slam/*.hpp
     ${PROJECT_SOURCE_DIR}/cli/*.cpp ${PROJECT_SOURCE_DIR}/cli/*.hpp
     ${PROJECT_SOURCE_DIR}/tests/*.cpp ${PROJECT_SOURCE_DIR}/tests/*.hpp
     ${PROJECT_SOURCE_DIR}/bench/*.cpp)

@@ -50,7 +50,8 @@ void write(const fs::path& path, const std::string& text) {
 
 TEST(Cli, VersionAndHelp) {
   EXPECT_EQ(run("--version").output, "storey " STOREY_VERSION "\n");
-  for (const char* sub : {"compile", "check", "fmt", "export", "kinds", "render", "simulate"}) {
+  for (const char* sub :
+       {"compile", "check", "fmt", "export", "kinds", "render", "simulate", "eval"}) {
     const CommandResult r = run(std::string(sub) + " --help");
     EXPECT_EQ(r.status, 0) << sub;
     EXPECT_NE(r.output.find("Usage"), std::string::npos) << sub;
@@ -415,6 +416,27 @@ TEST(CliSimulate, WritesADatasetAndReportsBadInput) {
   write(dir / "s.yaml", r.output);
   EXPECT_EQ(run("simulate --config " + (dir / "s.yaml").string() + " --print-config").output,
             r.output);
+}
+
+}  // namespace
+
+namespace {
+
+TEST(CliEval, SlamRelationsOfATrajectory) {
+  const auto dir = temp_dir("eval");
+  write(dir / "t.txt", "# t x y theta\n10 0 0 0\n11 1 0 0\n12 2 0 0\n");
+  write(dir / "r.relations", "10 11 1 0 0 0 0 0\n11 12 1.2 0 0 0 0 0\n");
+  CommandResult r = run("eval slam --relations " + (dir / "r.relations").string() +
+                        " --trajectory " + (dir / "t.txt").string());
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("relations evaluated: 2 of 2"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("mean 0.1000"), std::string::npos) << r.output;
+  r = run("eval slam --relations " + (dir / "missing").string() + " --trajectory " +
+          (dir / "t.txt").string());
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.output.find("missing: error:"), std::string::npos) << r.output;
+  r = run("eval slam --relations " + (dir / "r.relations").string());
+  EXPECT_EQ(r.status, 2);
 }
 
 }  // namespace

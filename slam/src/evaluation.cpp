@@ -1,0 +1,157 @@
+#include "storey/slam/evaluation.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+
+#include "storey/core/file_io.hpp"
+
+namespace storey::slam {
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+double wrap(double a) {
+  return std::remainder(a, 2.0 * kPi);
+}
+
+// a^-1 * b for planar poses.
+Pose2 between(const Pose2& a, const Pose2& b) {
+  const double c = std::cos(a.theta), s = std::sin(a.theta);
+  const double dx = b.x - a.x, dy = b.y - a.y;
+  return {c * dx + s * dy, -s * dx + c * dy, wrap(b.theta - a.theta)};
+}
+
+// Numbers of each non-comment line, with file:line errors when a line has too few.
+template <typename F>
+bool each_numbers_line(const std::filesystem::path& path, std::size_t count, const char* expected,
+                       DiagnosticList& diagnostics, F per_line) {
+  std::string why;
+  const std::optional<std::string> text = read_file(path, &why);
+  if (!text) {
+    diagnostics.error({path.string(), 0, 0}, why);
+    return false;
+  }
+  std::istringstream lines(*text);
+  std::string line;
+  std::uint32_t number = 0;
+  bool ok = true;
+  while (std::getline(lines, line)) {
+    ++number;
+    const std::size_t hash = line.find('#');
+    if (hash != std::string::npos) line.resize(hash);
+    std::istringstream in(line);
+    std::vector<double> v;
+    double x = 0;
+    while (v.size() < count && in >> x) v.push_back(x);
+    if (v.empty() && line.find_first_not_of(" \t\r") == std::string::npos) continue;
+    if (v.size() < count ||
+        std::any_of(v.begin(), v.end(), [](double d) { return !std::isfinite(d); })) {
+      diagnostics.error({path.string(), number, 1}, fmt::format("expected '{}'", expected));
+      ok = false;
+      if (diagnostics.error_count() > 20) return false;
+      continue;
+    }
+    per_line(v);
+  }
+  return ok;
+}
+
+double median(std::vector<double> v) {
+  if (v.empty()) return 0.0;
+  const std::size_t mid = v.size() / 2;
+  std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(mid), v.end());
+  if (v.size() % 2 == 1) return v[mid];
+  const double upper = v[mid];
+  return (upper + *std::max_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(mid))) / 2;
+}
+
+void mean_std(const std::vector<double>& v, double* mean, double* sd) {
+  if (v.empty()) return;
+  double sum = 0, sum2 = 0;
+  for (double x : v) sum += x;
+  *mean = sum / static_cast<double>(v.size());
+  for (double x : v) sum2 += (x - *mean) * (x - *mean);
+  *sd = std::sqrt(sum2 / static_cast<double>(v.size()));
+}
+
+}  // namespace
+
+bool read_relations(const std::filesystem::path& path, std::vector<Relation>* relations,
+                    DiagnosticList& diagnostics) {
+  return each_numbers_line(path, 8, "t1 t2 dx dy dz roll pitch yaw", diagnostics,
+                           [&](const std::vector<double>& v) {
+                             relations->push_back({v[0], v[1], {v[2], v[3], v[7]}});
+                           });
+}
+
+bool read_trajectory_2d(const std::filesystem::path& path, std::vector<TimedPose>* trajectory,
+                        DiagnosticList& diagnostics) {
+  return each_numbers_line(path, 4, "timestamp x y theta", diagnostics,
+                           [&](const std::vector<double>& v) {
+                             trajectory->push_back({v[0], {v[1], v[2], v[3]}});
+                           });
+}
+
+std::string format_trajectory_2d(const std::vector<TimedPose>& trajectory) {
+  std::string out = "# timestamp x y theta (s, m, rad)\n";
+  for (const TimedPose& p : trajectory)
+    out +=
+        fmt::format("{:.6f} {:.6f} {:.6f} {:.6f}\n", p.timestamp, p.pose.x, p.pose.y, p.pose.theta);
+  return out;
+}
+
+std::vector<TimedPose> odometry_trajectory(const Dataset& log) {
+  std::vector<TimedPose> out;
+  for (const LaserScan& s : log.laser)
+    if (s.has_pose) out.push_back({s.timestamp, s.odometry});
+  return out;
+}
+
+RelationErrors relation_errors(const std::vector<TimedPose>& trajectory,
+                               const std::vector<Relation>& relations, double tolerance) {
+  RelationErrors r;
+  r.total = relations.size();
+  std::vector<std::size_t> order(trajectory.size());
+  for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
+  std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
+    return trajectory[a].timestamp < trajectory[b].timestamp;
+  });
+  // The pose nearest in time, if within the tolerance.
+  auto find = [&](double t) -> long {
+    auto it = std::lower_bound(order.begin(), order.end(), t, [&](std::size_t i, double value) {
+      return trajectory[i].timestamp < value;
+    });
+    long best = -1;
+    double best_dt = tolerance;
+    for (auto c : {it, it == order.begin() ? it : it - 1}) {
+      if (c == order.end()) continue;
+      const double dt = std::abs(trajectory[*c].timestamp - t);
+      if (dt <= best_dt) {
+        best_dt = dt;
+        best = static_cast<long>(*c);
+      }
+    }
+    return best;
+  };
+  std::vector<double> translation, rotation;
+  for (const Relation& rel : relations) {
+    const long a = find(rel.t1), b = find(rel.t2);
+    if (a < 0 || b < 0 || a == b) continue;
+    const Pose2 estimated = between(trajectory[static_cast<std::size_t>(a)].pose,
+                                    trajectory[static_cast<std::size_t>(b)].pose);
+    const Pose2 error = between(rel.delta, estimated);
+    translation.push_back(std::hypot(error.x, error.y));
+    rotation.push_back(std::abs(error.theta));
+  }
+  r.evaluated = translation.size();
+  mean_std(translation, &r.translation_mean, &r.translation_std);
+  mean_std(rotation, &r.rotation_mean, &r.rotation_std);
+  r.translation_median = median(translation);
+  r.rotation_median = median(rotation);
+  return r;
+}
+
+}  // namespace storey::slam

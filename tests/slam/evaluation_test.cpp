@@ -1,0 +1,100 @@
+#include "storey/slam/evaluation.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+
+#include "storey/core/file_io.hpp"
+
+namespace storey::slam {
+namespace {
+
+namespace fs = std::filesystem;
+
+// A square walked at 1 m per second, and its exact relations between consecutive poses.
+std::vector<TimedPose> square() {
+  std::vector<TimedPose> t;
+  const double pi = 3.14159265358979323846;
+  for (int i = 0; i < 8; ++i)
+    t.push_back(
+        {100.0 + i, {double(i % 4 == 1 || i % 4 == 2), double(i % 4 >= 2), (i % 4) * pi / 2}});
+  return t;
+}
+
+TEST(RelationErrors, AnExactTrajectoryHasNoError) {
+  const std::vector<TimedPose> t = square();
+  std::vector<Relation> relations;
+  for (std::size_t i = 0; i + 1 < t.size(); ++i) {
+    const Pose2 a = t[i].pose, b = t[i + 1].pose;
+    const double c = std::cos(a.theta), s = std::sin(a.theta);
+    relations.push_back({t[i].timestamp,
+                         t[i + 1].timestamp,
+                         {c * (b.x - a.x) + s * (b.y - a.y), -s * (b.x - a.x) + c * (b.y - a.y),
+                          std::remainder(b.theta - a.theta, 2 * 3.14159265358979323846)}});
+  }
+  relations.push_back({50.0, 100.0, {0, 0, 0}});  // a time with no pose: not evaluated
+  const RelationErrors e = relation_errors(t, relations);
+  EXPECT_EQ(e.total, 8u);
+  EXPECT_EQ(e.evaluated, 7u);
+  EXPECT_NEAR(e.translation_mean, 0.0, 1e-12);
+  EXPECT_NEAR(e.rotation_mean, 0.0, 1e-12);
+  // Each estimated step 10 cm too long along x: a 0.1 m error on every relation.
+  std::vector<TimedPose> stretched;
+  Pose2 pose{0, 0, 0};
+  for (std::size_t i = 0; i < t.size(); ++i) {
+    stretched.push_back({t[i].timestamp + 0.005, pose});  // within the 11 ms tolerance
+    if (i + 1 < t.size()) {
+      const Pose2& d = relations[i].delta;
+      const double c = std::cos(pose.theta), s = std::sin(pose.theta);
+      const double dx = d.x + 0.1;
+      pose = {pose.x + c * dx - s * d.y, pose.y + s * dx + c * d.y, pose.theta + d.theta};
+    }
+  }
+  const RelationErrors s = relation_errors(stretched, relations);
+  EXPECT_EQ(s.evaluated, 7u);
+  EXPECT_NEAR(s.translation_mean, 0.1, 1e-9);
+  EXPECT_NEAR(s.translation_median, 0.1, 1e-9);
+  EXPECT_NEAR(s.translation_std, 0.0, 1e-9);
+  EXPECT_EQ(relation_errors(stretched, relations, 0.001).evaluated, 0u);
+}
+
+TEST(RelationErrors, TheIntelRawOdometryGivesTheBenchmarksFigures) {
+  const fs::path data = STOREY_SHARED_DATA;
+  if (!fs::exists(data / "relations/intel.relations"))
+    GTEST_SKIP() << data << "/relations is missing (../shared/data is needed)";
+  std::vector<Relation> relations;
+  DiagnosticList d;
+  ASSERT_TRUE(read_relations(data / "relations/intel.relations", &relations, d)) << d.to_string();
+  EXPECT_EQ(relations.size(), 2984u);
+  Dataset log;
+  ASSERT_TRUE(read_carmen_log(data / "carmen/intel-raw.clf", &log, d)) << d.to_string();
+  const RelationErrors e = relation_errors(odometry_trajectory(log), relations);
+  // 119 relations fall on two scans of this log; odometry alone is about 6.5 m off on average.
+  EXPECT_EQ(e.evaluated, 119u);
+  EXPECT_NEAR(e.translation_mean, 6.50, 0.01);
+}
+
+TEST(Trajectory2d, RoundTripsAndReportsBadLines) {
+  const fs::path dir = fs::temp_directory_path() / "storey_slam_eval";
+  fs::create_directories(dir);
+  std::string why;
+  const std::vector<TimedPose> t = square();
+  ASSERT_TRUE(write_file_atomically(dir / "t.txt", format_trajectory_2d(t), &why));
+  std::vector<TimedPose> back;
+  DiagnosticList d;
+  ASSERT_TRUE(read_trajectory_2d(dir / "t.txt", &back, d)) << d.to_string();
+  ASSERT_EQ(back.size(), t.size());
+  EXPECT_NEAR(back[3].pose.theta, t[3].pose.theta, 1e-6);
+  ASSERT_TRUE(write_file_atomically(dir / "bad.relations", "1 2 0 0 0 0 0 0\n3 4 0.5\n", &why));
+  std::vector<Relation> relations;
+  DiagnosticList bad;
+  EXPECT_FALSE(read_relations(dir / "bad.relations", &relations, bad));
+  EXPECT_NE(
+      bad.to_string().find("bad.relations:2:1: error: expected 't1 t2 dx dy dz roll pitch yaw'"),
+      std::string::npos)
+      << bad.to_string();
+}
+
+}  // namespace
+}  // namespace storey::slam
