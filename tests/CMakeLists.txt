@@ -19,6 +19,7 @@ endfunction()
 
 storey_test(core_test
   SOURCES core/diagnostic_test.cpp core/file_io_test.cpp core/dataset_test.cpp
+          core/occupancy_grid_test.cpp
   LIBS storey::core)
 
 storey_test(script_test
