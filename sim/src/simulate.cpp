@@ -124,7 +124,6 @@ class Simulation {
           side_z[side] = a.y() + side_slope[side] * (0.0 - a.x());
         }
       }
-      if (hull.size() == 1) side_z[side] = hull.front().y();
     }
     st->position.z() = (side_z[0] + side_z[1]) / 2;
     st->pitch = -std::atan((side_slope[0] + side_slope[1]) / 2);  // REP-103: nose up negative
@@ -132,8 +131,8 @@ class Simulation {
     return true;
   }
 
-  // Whether the robot would run into something: a surface ahead at half a metre above its
-  // tracks, or a rise ahead higher than it can climb.
+  // Whether the robot would run into something: a surface just ahead of its middle or its
+  // tracks, low or high, or a rise ahead higher than it can climb.
   bool blocked(const State& st, std::string* why) const {
     const Matrix3d R = st.R();
     const double reach = s_.robot.track_length / 2 + 0.05;
