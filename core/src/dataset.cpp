@@ -2,7 +2,6 @@
 
 #include <fmt/format.h>
 #include <yaml-cpp/yaml.h>
-#include <zlib.h>
 
 #include <algorithm>
 #include <cmath>
@@ -51,61 +50,6 @@ bool to_number(const std::string& text, double* value) {
 }
 
 // Calls per_line(line_number, text) for each line that is not blank or a comment.
-// The file's text, decompressed if it is gzip (by its first two bytes).
-std::optional<std::string> read_text(const std::filesystem::path& path, std::string* why) {
-  std::optional<std::string> bytes = read_file(path, why);
-  if (!bytes || bytes->size() < 2 || static_cast<unsigned char>((*bytes)[0]) != 0x1f ||
-      static_cast<unsigned char>((*bytes)[1]) != 0x8b)
-    return bytes;
-  gzFile gz = gzopen(path.c_str(), "rb");
-  if (gz == nullptr) {
-    *why = "cannot open the compressed file";
-    return std::nullopt;
-  }
-  std::string text;
-  char buffer[1 << 16];
-  int got = 0;
-  while ((got = gzread(gz, buffer, sizeof buffer)) > 0) {
-    text.append(buffer, static_cast<std::size_t>(got));
-    if (text.size() > (std::size_t{4} << 30)) {
-      gzclose(gz);
-      *why = "more than 4 GiB when decompressed";
-      return std::nullopt;
-    }
-  }
-  int code = Z_OK;
-  const char* message = gzerror(gz, &code);
-  gzclose(gz);
-  if (got < 0 || (code != Z_OK && code != Z_STREAM_END)) {
-    *why = std::string("corrupt or truncated gzip data: ") + (message ? message : "?");
-    return std::nullopt;
-  }
-  return text;
-}
-
-template <typename F>
-bool each_line(const std::filesystem::path& path, DiagnosticList& diagnostics, F per_line) {
-  std::string why;
-  const std::optional<std::string> text = read_text(path, &why);
-  if (!text) {
-    diagnostics.error({path.string(), 0, 0}, why);
-    return false;
-  }
-  std::istringstream lines(*text);
-  std::string line;
-  std::uint32_t number = 0;
-  bool ok = true;
-  while (std::getline(lines, line)) {
-    ++number;
-    if (!line.empty() && line.back() == '\r') line.pop_back();
-    const std::size_t first = line.find_first_not_of(" \t");
-    if (first == std::string::npos || line[first] == '#') continue;
-    if (!per_line(number, line)) ok = false;
-    if (diagnostics.error_count() > 50) return false;
-  }
-  return ok;
-}
-
 // Rows of a CSV file with the header `columns` (the header line is optional): each row must
 // have as many fields as the header names, non-empty, the first `numbers` of them numbers.
 template <typename F>
@@ -113,7 +57,7 @@ bool each_csv_row(const std::filesystem::path& path, DiagnosticList& diagnostics
                   const std::string& columns, std::size_t numbers, F per_row) {
   const std::size_t count = fields(columns, ',').size();
   bool first = true;
-  return each_line(path, diagnostics, [&](std::uint32_t line, const std::string& text) {
+  return for_each_line(path, diagnostics, [&](std::uint32_t line, const std::string& text) {
     if (first) {
       first = false;
       if (text.rfind("timestamp", 0) == 0) return true;
@@ -239,126 +183,128 @@ bool read_carmen_log(const std::filesystem::path& path, Dataset* d, DiagnosticLi
     if (++warnings <= 20) diagnostics.warning({file, line, 1}, what);
   };
   const std::size_t scans_before = d->laser.size();
-  const bool read = each_line(path, diagnostics, [&](std::uint32_t line, const std::string& text) {
-    const std::vector<std::string> f = fields(text, ' ');
-    auto skip = [&](const std::string& what) {
-      warn(line, "skipped: " + what);
-      return true;
-    };
-    // Fields from..from+count as numbers.
-    std::vector<double> v;
-    auto numbers = [&](std::size_t from, std::size_t count) {
-      v.clear();
-      for (std::size_t i = from; i < from + count; ++i) {
-        double x = 0;
-        if (i >= f.size() || !to_number(f[i], &x)) return false;
-        v.push_back(x);
-      }
-      return true;
-    };
-    // n ranges from field `from`; NaN and values that are not positive are kept as 0.
-    auto ranges = [&](std::size_t from, std::size_t n, std::vector<double>* out) {
-      if (from + n > f.size()) return false;
-      for (std::size_t i = from; i < from + n; ++i) {
-        double x = 0;
-        try {
-          x = std::stod(f[i]);
-        } catch (...) {
-          return false;
+  const bool read =
+      for_each_line(path, diagnostics, [&](std::uint32_t line, const std::string& text) {
+        const std::vector<std::string> f = fields(text, ' ');
+        auto skip = [&](const std::string& what) {
+          warn(line, "skipped: " + what);
+          return true;
+        };
+        // Fields from..from+count as numbers.
+        std::vector<double> v;
+        auto numbers = [&](std::size_t from, std::size_t count) {
+          v.clear();
+          for (std::size_t i = from; i < from + count; ++i) {
+            double x = 0;
+            if (i >= f.size() || !to_number(f[i], &x)) return false;
+            v.push_back(x);
+          }
+          return true;
+        };
+        // n ranges from field `from`; NaN and values that are not positive are kept as 0.
+        auto ranges = [&](std::size_t from, std::size_t n, std::vector<double>* out) {
+          if (from + n > f.size()) return false;
+          for (std::size_t i = from; i < from + n; ++i) {
+            double x = 0;
+            try {
+              x = std::stod(f[i]);
+            } catch (...) {
+              return false;
+            }
+            if (!(x > 0.0) || !std::isfinite(x)) {
+              x = 0.0;
+              ++invalid_ranges;
+            }
+            out->push_back(x);
+          }
+          return true;
+        };
+        auto count_at = [&](std::size_t i, std::size_t* n) {
+          double x = 0;
+          if (i >= f.size() || !to_number(f[i], &x) || x < 0 || x > 100000 || x != std::floor(x))
+            return false;
+          *n = static_cast<std::size_t>(x);
+          return true;
+        };
+        auto stamp = [&](double t) {
+          if (t < last_time && ++backwards <= 5)
+            warn(line, fmt::format("timestamp {:.3f} is earlier than the line before ({:.3f})", t,
+                                   last_time));
+          last_time = std::max(last_time, t);
+        };
+        const std::string& type = f[0];
+        if (type == "ODOM") {
+          if (f.size() < 10 || !numbers(1, 7))
+            return skip(
+                "ODOM needs x y theta tv rv accel ipc_timestamp ipc_hostname logger_timestamp");
+          OdometryReading r;
+          r.pose = {v[0], v[1], v[2]};
+          r.tv = v[3];
+          r.rv = v[4];
+          r.accel = v[5];
+          r.timestamp = v[6];
+          stamp(r.timestamp);
+          d->odometry.push_back(r);
+          return true;
         }
-        if (!(x > 0.0) || !std::isfinite(x)) {
-          x = 0.0;
-          ++invalid_ranges;
+        if (type == "FLASER" || type == "RLASER") {
+          std::size_t n = 0;
+          if (!count_at(1, &n)) return skip(type + " needs the number of readings");
+          LaserScan s;
+          s.sensor = type;
+          if (f.size() < 2 + n + 9 || !ranges(2, n, &s.ranges))
+            return skip(fmt::format("{} with {} readings needs {} fields, not {}", type, n, n + 11,
+                                    f.size()));
+          if (!numbers(2 + n, 7)) return skip(type + ": bad pose or timestamp after the readings");
+          s.laser = {v[0], v[1], v[2]};
+          s.odometry = {v[3], v[4], v[5]};
+          s.timestamp = v[6];
+          if (n == 0) return skip(type + " without readings");
+          stamp(s.timestamp);
+          d->laser.push_back(std::move(s));
+          return true;
         }
-        out->push_back(x);
-      }
-      return true;
-    };
-    auto count_at = [&](std::size_t i, std::size_t* n) {
-      double x = 0;
-      if (i >= f.size() || !to_number(f[i], &x) || x < 0 || x > 100000 || x != std::floor(x))
-        return false;
-      *n = static_cast<std::size_t>(x);
-      return true;
-    };
-    auto stamp = [&](double t) {
-      if (t < last_time && ++backwards <= 5)
-        warn(line, fmt::format("timestamp {:.3f} is earlier than the line before ({:.3f})", t,
-                               last_time));
-      last_time = std::max(last_time, t);
-    };
-    const std::string& type = f[0];
-    if (type == "ODOM") {
-      if (f.size() < 10 || !numbers(1, 7))
-        return skip("ODOM needs x y theta tv rv accel ipc_timestamp ipc_hostname logger_timestamp");
-      OdometryReading r;
-      r.pose = {v[0], v[1], v[2]};
-      r.tv = v[3];
-      r.rv = v[4];
-      r.accel = v[5];
-      r.timestamp = v[6];
-      stamp(r.timestamp);
-      d->odometry.push_back(r);
-      return true;
-    }
-    if (type == "FLASER" || type == "RLASER") {
-      std::size_t n = 0;
-      if (!count_at(1, &n)) return skip(type + " needs the number of readings");
-      LaserScan s;
-      s.sensor = type;
-      if (f.size() < 2 + n + 9 || !ranges(2, n, &s.ranges))
-        return skip(
-            fmt::format("{} with {} readings needs {} fields, not {}", type, n, n + 11, f.size()));
-      if (!numbers(2 + n, 7)) return skip(type + ": bad pose or timestamp after the readings");
-      s.laser = {v[0], v[1], v[2]};
-      s.odometry = {v[3], v[4], v[5]};
-      s.timestamp = v[6];
-      if (n == 0) return skip(type + " without readings");
-      stamp(s.timestamp);
-      d->laser.push_back(std::move(s));
-      return true;
-    }
-    const bool robot = type == "ROBOTLASER1";
-    const bool raw =
-        type.size() == 9 && type.rfind("RAWLASER", 0) == 0 && type[8] >= '1' && type[8] <= '4';
-    if (robot || raw) {
-      // laser_type start_angle fov resolution max_range accuracy remission_mode n ranges
-      // num_remissions remissions [laser pose, robot pose, tv rv, safety x 3] ipc_timestamp …
-      LaserScan s;
-      s.sensor = type;
-      std::size_t n = 0, m = 0;
-      if (!numbers(1, 6) || !count_at(8, &n))
-        return skip(type + ": bad header before the readings");
-      s.start_angle = v[1];
-      s.angular_resolution = v[3];
-      s.max_range = v[4];
-      if (!ranges(9, n, &s.ranges) || !count_at(9 + n, &m) || !numbers(10 + n, m))
-        return skip(fmt::format("{}: expected {} readings and the remissions", type, n));
-      s.remissions = v;
-      std::size_t at = 10 + n + m;
-      if (robot) {
-        if (!numbers(at, 11)) return skip("ROBOTLASER1: bad poses after the readings");
-        s.laser = {v[0], v[1], v[2]};
-        s.odometry = {v[3], v[4], v[5]};
-        at += 11;
-      } else {
-        s.has_pose = false;
-      }
-      if (f.size() < at + 3 || !numbers(at, 1))
-        return skip(type + ": no timestamp after the readings");
-      s.timestamp = v[0];
-      if (n == 0) return skip(type + " without readings");
-      stamp(s.timestamp);
-      d->laser.push_back(std::move(s));
-      return true;
-    }
-    if (type == "PARAM") {
-      if (f.size() < 3) return skip("PARAM needs a name and a value");
-      d->parameters.push_back({f[1], f[2]});
-      return true;
-    }
-    return true;  // other CARMEN messages (NEFF, TRUEPOS, ...)
-  });
+        const bool robot = type == "ROBOTLASER1";
+        const bool raw =
+            type.size() == 9 && type.rfind("RAWLASER", 0) == 0 && type[8] >= '1' && type[8] <= '4';
+        if (robot || raw) {
+          // laser_type start_angle fov resolution max_range accuracy remission_mode n ranges
+          // num_remissions remissions [laser pose, robot pose, tv rv, safety x 3] ipc_timestamp …
+          LaserScan s;
+          s.sensor = type;
+          std::size_t n = 0, m = 0;
+          if (!numbers(1, 6) || !count_at(8, &n))
+            return skip(type + ": bad header before the readings");
+          s.start_angle = v[1];
+          s.angular_resolution = v[3];
+          s.max_range = v[4];
+          if (!ranges(9, n, &s.ranges) || !count_at(9 + n, &m) || !numbers(10 + n, m))
+            return skip(fmt::format("{}: expected {} readings and the remissions", type, n));
+          s.remissions = v;
+          std::size_t at = 10 + n + m;
+          if (robot) {
+            if (!numbers(at, 11)) return skip("ROBOTLASER1: bad poses after the readings");
+            s.laser = {v[0], v[1], v[2]};
+            s.odometry = {v[3], v[4], v[5]};
+            at += 11;
+          } else {
+            s.has_pose = false;
+          }
+          if (f.size() < at + 3 || !numbers(at, 1))
+            return skip(type + ": no timestamp after the readings");
+          s.timestamp = v[0];
+          if (n == 0) return skip(type + " without readings");
+          stamp(s.timestamp);
+          d->laser.push_back(std::move(s));
+          return true;
+        }
+        if (type == "PARAM") {
+          if (f.size() < 3) return skip("PARAM needs a name and a value");
+          d->parameters.push_back({f[1], f[2]});
+          return true;
+        }
+        return true;  // other CARMEN messages (NEFF, TRUEPOS, ...)
+      });
   if (!read) return false;
   if (invalid_ranges > 0)
     diagnostics.warning({file, 0, 0}, fmt::format("{} readings were NaN or not positive; they are "

@@ -4,10 +4,12 @@
 #include <fmt/format.h>
 #include <sys/stat.h>
 #include <unistd.h>
+#include <zlib.h>
 
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
+#include <sstream>
 #include <system_error>
 
 namespace storey {
@@ -118,6 +120,60 @@ bool write_file_atomically(const std::filesystem::path& path, std::string_view b
                            std::string* error) {
   AtomicFileWriter writer(path);
   return writer.open(error) && writer.write(bytes, error) && writer.commit(error);
+}
+
+std::optional<std::string> read_text_file(const std::filesystem::path& path, std::string* why) {
+  std::optional<std::string> bytes = read_file(path, why);
+  if (!bytes || bytes->size() < 2 || static_cast<unsigned char>((*bytes)[0]) != 0x1f ||
+      static_cast<unsigned char>((*bytes)[1]) != 0x8b)
+    return bytes;
+  gzFile gz = gzopen(path.c_str(), "rb");
+  if (gz == nullptr) {
+    *why = "cannot open the compressed file";
+    return std::nullopt;
+  }
+  std::string text;
+  char buffer[1 << 16];
+  int got = 0;
+  while ((got = gzread(gz, buffer, sizeof buffer)) > 0) {
+    text.append(buffer, static_cast<std::size_t>(got));
+    if (text.size() > (std::size_t{4} << 30)) {
+      gzclose(gz);
+      *why = "more than 4 GiB when decompressed";
+      return std::nullopt;
+    }
+  }
+  int code = Z_OK;
+  const char* message = gzerror(gz, &code);
+  gzclose(gz);
+  if (got < 0 || (code != Z_OK && code != Z_STREAM_END)) {
+    *why = std::string("corrupt or truncated gzip data: ") + (message ? message : "?");
+    return std::nullopt;
+  }
+  return text;
+}
+
+bool for_each_line(const std::filesystem::path& path, DiagnosticList& diagnostics,
+                   const std::function<bool(std::uint32_t, const std::string&)>& per_line) {
+  std::string why;
+  const std::optional<std::string> text = read_text_file(path, &why);
+  if (!text) {
+    diagnostics.error({path.string(), 0, 0}, why);
+    return false;
+  }
+  std::istringstream lines(*text);
+  std::string line;
+  std::uint32_t number = 0;
+  bool ok = true;
+  while (std::getline(lines, line)) {
+    ++number;
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    const std::size_t first = line.find_first_not_of(" \t");
+    if (first == std::string::npos || line[first] == '#') continue;
+    if (!per_line(number, line)) ok = false;
+    if (diagnostics.error_count() > 50) return false;
+  }
+  return ok;
 }
 
 }  // namespace storey

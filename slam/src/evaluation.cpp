@@ -24,39 +24,24 @@ Pose2 between(const Pose2& a, const Pose2& b) {
   return {c * dx + s * dy, -s * dx + c * dy, wrap(b.theta - a.theta)};
 }
 
-// Numbers of each non-comment line, with file:line errors when a line has too few.
+// The first `count` numbers of each line (a '#' starts a comment), with file:line errors when a
+// line has fewer.
 template <typename F>
 bool each_numbers_line(const std::filesystem::path& path, std::size_t count, const char* expected,
                        DiagnosticList& diagnostics, F per_line) {
-  std::string why;
-  const std::optional<std::string> text = read_file(path, &why);
-  if (!text) {
-    diagnostics.error({path.string(), 0, 0}, why);
-    return false;
-  }
-  std::istringstream lines(*text);
-  std::string line;
-  std::uint32_t number = 0;
-  bool ok = true;
-  while (std::getline(lines, line)) {
-    ++number;
-    const std::size_t hash = line.find('#');
-    if (hash != std::string::npos) line.resize(hash);
-    std::istringstream in(line);
+  return for_each_line(path, diagnostics, [&](std::uint32_t number, const std::string& text) {
+    std::istringstream in(text.substr(0, text.find('#')));
     std::vector<double> v;
     double x = 0;
     while (v.size() < count && in >> x) v.push_back(x);
-    if (v.empty() && line.find_first_not_of(" \t\r") == std::string::npos) continue;
     if (v.size() < count ||
         std::any_of(v.begin(), v.end(), [](double d) { return !std::isfinite(d); })) {
       diagnostics.error({path.string(), number, 1}, fmt::format("expected '{}'", expected));
-      ok = false;
-      if (diagnostics.error_count() > 20) return false;
-      continue;
+      return false;
     }
     per_line(v);
-  }
-  return ok;
+    return true;
+  });
 }
 
 double median(std::vector<double> v) {

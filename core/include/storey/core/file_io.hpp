@@ -2,15 +2,28 @@
 // renamed over it only when complete, so that a failed run leaves no partial output behind.
 #pragma once
 
+#include <cstdint>
 #include <filesystem>
+#include <functional>
 #include <optional>
 #include <string>
 #include <string_view>
+
+#include "storey/core/diagnostic.hpp"
 
 namespace storey {
 
 // The file's bytes, or std::nullopt with *error set to a sentence saying why.
 std::optional<std::string> read_file(const std::filesystem::path& path, std::string* error);
+
+// The text of a file, decompressed when it is gzip-compressed (told by its first two bytes).
+std::optional<std::string> read_text_file(const std::filesystem::path& path, std::string* error);
+
+// Calls per_line(line number, text) for each line of a text file (plain or gzip) that is neither
+// blank nor a '#' comment, without a trailing '\r'. False when the file cannot be read (an
+// error in diagnostics) or per_line returned false for a line; stops after 50 errors.
+bool for_each_line(const std::filesystem::path& path, DiagnosticList& diagnostics,
+                   const std::function<bool(std::uint32_t, const std::string&)>& per_line);
 
 class AtomicFileWriter {
  public:
