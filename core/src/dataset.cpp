@@ -1,13 +1,13 @@
 #include "storey/core/dataset.hpp"
 
 #include <fmt/format.h>
-#include <yaml-cpp/yaml.h>
 
 #include <algorithm>
 #include <cmath>
 #include <sstream>
 
 #include "storey/core/file_io.hpp"
+#include "yaml_file.hpp"
 
 namespace storey {
 namespace {
@@ -347,8 +347,11 @@ bool read_truth_csv(const std::filesystem::path& path, Dataset* d, DiagnosticLis
 
 bool read_calibration_yaml(const std::filesystem::path& path, Calibration* c,
                            DiagnosticList& diagnostics) {
+  const std::optional<YAML::Node> loaded =
+      detail::load_yaml(path, diagnostics, "cannot open: No such file or directory");
+  if (!loaded) return false;
   try {
-    const YAML::Node root = YAML::LoadFile(path.string());
+    const YAML::Node& root = *loaded;
     const YAML::Node cam = root["camera"];
     if (!cam) {
       diagnostics.error({path.string(), 0, 0}, "no 'camera' section");
@@ -376,18 +379,10 @@ bool read_calibration_yaml(const std::filesystem::path& path, Calibration* c,
 std::optional<Dataset> read_dataset(const std::filesystem::path& dir, DiagnosticList& diagnostics) {
   Dataset d;
   const std::filesystem::path manifest = dir / "dataset.yaml";
-  YAML::Node root;
-  try {
-    root = YAML::LoadFile(manifest.string());
-  } catch (const YAML::BadFile&) {
-    diagnostics.error({manifest.string(), 0, 0}, "cannot open: not a storey dataset directory");
-    return std::nullopt;
-  } catch (const YAML::Exception& e) {
-    diagnostics.error({manifest.string(), static_cast<std::uint32_t>(e.mark.line + 1),
-                       static_cast<std::uint32_t>(e.mark.column + 1)},
-                      e.msg);
-    return std::nullopt;
-  }
+  const std::optional<YAML::Node> loaded =
+      detail::load_yaml(manifest, diagnostics, "cannot open: not a storey dataset directory");
+  if (!loaded) return std::nullopt;
+  const YAML::Node& root = *loaded;
   d.name = root["name"].as<std::string>("");
   if (root["simulated"]) d.seed = root["simulated"]["seed"].as<unsigned long long>(0);
   auto file = [&](const char* key, const char* fallback) {

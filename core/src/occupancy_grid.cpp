@@ -1,7 +1,6 @@
 #include "storey/core/occupancy_grid.hpp"
 
 #include <fmt/format.h>
-#include <yaml-cpp/yaml.h>
 
 #include <Eigen/Geometry>
 #include <algorithm>
@@ -9,6 +8,7 @@
 #include <sstream>
 
 #include "storey/core/file_io.hpp"
+#include "yaml_file.hpp"
 
 namespace storey {
 namespace {
@@ -124,18 +124,10 @@ bool write_map(const OccupancyGrid& grid, const std::filesystem::path& yaml, std
 
 std::optional<OccupancyGrid> read_map(const std::filesystem::path& yaml,
                                       DiagnosticList& diagnostics) {
-  YAML::Node root;
-  try {
-    root = YAML::LoadFile(yaml.string());
-  } catch (const YAML::BadFile&) {
-    diagnostics.error({yaml.string(), 0, 0}, "cannot open: No such file or directory");
-    return std::nullopt;
-  } catch (const YAML::Exception& e) {
-    diagnostics.error({yaml.string(), static_cast<std::uint32_t>(e.mark.line + 1),
-                       static_cast<std::uint32_t>(e.mark.column + 1)},
-                      e.msg);
-    return std::nullopt;
-  }
+  const std::optional<YAML::Node> loaded =
+      detail::load_yaml(yaml, diagnostics, "cannot open: No such file or directory");
+  if (!loaded) return std::nullopt;
+  const YAML::Node& root = *loaded;
   double resolution = 0, ox = 0, oy = 0, occupied = kOccupiedThreshold, free = kFreeThreshold;
   std::string image;
   int negate = 0;

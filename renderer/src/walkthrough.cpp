@@ -25,52 +25,44 @@ bool is_gltf(const std::filesystem::path& path) {
 // Reads 'IMAGE x y z yaw pitch roll' lines.
 bool read_compare_file(const std::filesystem::path& file, double fov, std::vector<Camera>* cameras,
                        std::vector<std::filesystem::path>* images, DiagnosticList& diagnostics) {
-  std::string why;
-  const std::optional<std::string> text = read_file(file, &why);
-  if (!text) {
-    diagnostics.error({file.string(), 0, 0}, why);
-    return false;
-  }
-  std::istringstream lines(*text);
-  std::string line;
-  std::uint32_t number = 0;
   const Eigen::Matrix4d to_gltf = z_up_to_gltf();
-  while (std::getline(lines, line)) {
-    ++number;
-    const std::size_t hash = line.find('#');
-    if (hash != std::string::npos) line.resize(hash);
-    std::istringstream fields(line);
-    std::string image;
-    if (!(fields >> image)) continue;
-    double v[6];
-    for (double& x : v)
-      if (!(fields >> x) || !std::isfinite(x)) {
-        diagnostics.error({file.string(), number, 1},
-                          "expected 'IMAGE x y z yaw pitch roll' (m and degrees)");
-        return false;
-      }
-    std::string extra;
-    if (fields >> extra) {
-      diagnostics.error({file.string(), number, 1},
-                        fmt::format("unexpected '{}' after the pose", extra));
-      return false;
-    }
-    std::filesystem::path path = image;
-    if (path.is_relative()) path = file.parent_path() / path;
-    if (!std::filesystem::is_regular_file(path)) {
-      diagnostics.error({file.string(), number, 1},
-                        fmt::format("image '{}' does not exist", path.string()));
-      return false;
-    }
-    Eigen::Affine3d pose = Eigen::Affine3d::Identity();
-    pose.translate(Eigen::Vector3d(v[0], v[1], v[2]));
-    pose.rotate(script::robot_camera_orientation(v[3] * kDegree, v[4] * kDegree, v[5] * kDegree));
-    Camera c;
-    c.world = to_gltf * pose.matrix();
-    c.yfov = fov * kDegree;
-    cameras->push_back(c);
-    images->push_back(path);
-  }
+  const bool ok =
+      for_each_line(file, diagnostics, [&](std::uint32_t number, const std::string& line) {
+        std::istringstream fields(line.substr(0, line.find('#')));
+        std::string image;
+        if (!(fields >> image)) return true;
+        double v[6];
+        for (double& x : v)
+          if (!(fields >> x) || !std::isfinite(x)) {
+            diagnostics.error({file.string(), number, 1},
+                              "expected 'IMAGE x y z yaw pitch roll' (m and degrees)");
+            return false;
+          }
+        std::string extra;
+        if (fields >> extra) {
+          diagnostics.error({file.string(), number, 1},
+                            fmt::format("unexpected '{}' after the pose", extra));
+          return false;
+        }
+        std::filesystem::path path = image;
+        if (path.is_relative()) path = file.parent_path() / path;
+        if (!std::filesystem::is_regular_file(path)) {
+          diagnostics.error({file.string(), number, 1},
+                            fmt::format("image '{}' does not exist", path.string()));
+          return false;
+        }
+        Eigen::Affine3d pose = Eigen::Affine3d::Identity();
+        pose.translate(Eigen::Vector3d(v[0], v[1], v[2]));
+        pose.rotate(
+            script::robot_camera_orientation(v[3] * kDegree, v[4] * kDegree, v[5] * kDegree));
+        Camera c;
+        c.world = to_gltf * pose.matrix();
+        c.yfov = fov * kDegree;
+        cameras->push_back(c);
+        images->push_back(path);
+        return true;
+      });
+  if (!ok) return false;
   if (cameras->empty()) {
     diagnostics.error({file.string(), 0, 0}, "no image poses");
     return false;

@@ -1,0 +1,32 @@
+// Loading a YAML file with errors as diagnostics (core's readers of calibration, manifests and
+// maps share it).
+#pragma once
+
+#include <yaml-cpp/yaml.h>
+
+#include <filesystem>
+#include <optional>
+#include <string>
+
+#include "storey/core/diagnostic.hpp"
+
+namespace storey::detail {
+
+// The file's root node; nullopt with "path: error: <missing>" when it cannot be opened, or
+// "path:line:col: error: ..." when it is not valid YAML.
+inline std::optional<YAML::Node> load_yaml(const std::filesystem::path& path,
+                                           DiagnosticList& diagnostics,
+                                           const std::string& missing) {
+  try {
+    return YAML::LoadFile(path.string());
+  } catch (const YAML::BadFile&) {
+    diagnostics.error({path.string(), 0, 0}, missing);
+  } catch (const YAML::Exception& e) {
+    diagnostics.error({path.string(), static_cast<std::uint32_t>(e.mark.line + 1),
+                       static_cast<std::uint32_t>(e.mark.column + 1)},
+                      e.msg);
+  }
+  return std::nullopt;
+}
+
+}  // namespace storey::detail
