@@ -6,9 +6,12 @@
 #include <Eigen/Geometry>
 #include <chrono>
 #include <cmath>
+#include <deque>
+#include <future>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <random>
+#include <thread>
 
 #include "storey/core/dataset.hpp"
 #include "storey/core/file_io.hpp"
@@ -361,54 +364,76 @@ class Simulation {
       cameras.push_back(c);
       times.push_back(st.t);
     }
-    std::mt19937_64 rng(r_.seed * 1000003ull + 4);
-    std::normal_distribution<double> normal(0.0, 1.0);
-    bool ok = true;
+    // Each frame is made into its two images on a worker, a few frames at a time, while the
+    // renderer goes on; each frame's noise has its own seed, so the order workers finish in
+    // changes nothing.
     fs::create_directories(dir / "stereo");
-    renderer->render(cameras, 0, [&](renderer::Frame&& f) {
-      if (!ok) return;
-      const cv::Mat rgba(f.height, f.width, CV_8UC4, f.color.data());
-      cv::Mat bgr, grey, gx, gy, magnitude, texture;
-      cv::cvtColor(rgba, bgr, cv::COLOR_RGBA2BGR);
-      cv::cvtColor(bgr, grey, cv::COLOR_BGR2GRAY);
-      cv::Sobel(grey, gx, CV_32F, 1, 0, 3, 0.25);
-      cv::Sobel(grey, gy, CV_32F, 0, 1, 3, 0.25);
-      cv::magnitude(gx, gy, magnitude);
-      cv::blur(magnitude, texture, cv::Size(9, 9));
-      cv::Mat disparity(f.height, f.width, CV_16UC1, cv::Scalar(0));
-      const double fb = cam.fx * cam.baseline;
-      for (int y = 0; y < f.height; ++y) {
-        auto* out = disparity.ptr<std::uint16_t>(y);
-        const float* t = texture.ptr<float>(y);
-        for (int x = 0; x < f.width; ++x) {
-          const float z = f.depth[static_cast<std::size_t>(y) * static_cast<std::size_t>(f.width) +
-                                  static_cast<std::size_t>(x)];
-          const double noise = s_.stereo.disparity_sigma * normal(rng);
-          if (z <= 0.0f || t[x] < s_.stereo.texture_threshold) continue;
-          const double dsp = fb / z + noise;
-          if (dsp < s_.stereo.min_disparity || dsp > s_.stereo.max_disparity || x - dsp < 0)
-            continue;
-          out[x] = static_cast<std::uint16_t>(std::lround(dsp * 256.0));
-        }
-      }
-      const std::string left = fmt::format("stereo/left_{:06d}.png", f.index);
-      const std::string disp = fmt::format("stereo/disparity_{:06d}.png", f.index);
-      std::vector<std::uint8_t> bytes;
-      std::string why_write;
-      for (const auto& [name, image] : {std::pair{left, bgr}, std::pair{disp, disparity}}) {
-        if (!cv::imencode(".png", image, bytes) ||
-            !write_file_atomically(
-                dir / name,
-                std::string_view(reinterpret_cast<const char*>(bytes.data()), bytes.size()),
-                &why_write)) {
-          ok = fail(fmt::format("cannot write {}: {}", name, why_write));
-          return;
-        }
-      }
-      d->stereo.push_back({times[f.index], left, disp});
-      if (r_.progress) r_.progress(0.8 + 0.2 * static_cast<double>(f.index + 1) / cameras.size());
+    d->stereo.assign(cameras.size(), {});
+    const std::size_t workers = std::max<std::size_t>(
+        1, std::thread::hardware_concurrency() > 1 ? std::thread::hardware_concurrency() - 1 : 1);
+    std::deque<std::future<std::string>> pending;
+    std::string error;
+    auto finish_oldest = [&] {
+      const std::string e = pending.front().get();
+      pending.pop_front();
+      if (error.empty()) error = e;
+    };
+    std::size_t done = 0;
+    renderer->render(cameras, 0, [&](renderer::Frame&& frame) {
+      if (pending.size() >= workers) finish_oldest();
+      pending.push_back(std::async(
+          std::launch::async, [this, &dir, &cam, d, &times, f = std::move(frame)]() mutable {
+            return stereo_frame(f, cam, dir, times[f.index], &d->stereo[f.index]);
+          }));
+      ++done;
+      if (r_.progress) r_.progress(0.8 + 0.2 * static_cast<double>(done) / cameras.size());
     });
-    return ok;
+    while (!pending.empty()) finish_oldest();
+    if (!error.empty()) return fail(error);
+    return true;
+  }
+
+  // The left image and the disparity of one rendered frame, written as PNGs; an error or "".
+  std::string stereo_frame(const renderer::Frame& f, const CameraCalibration& cam,
+                           const fs::path& dir, double time, StereoFrame* out) const {
+    std::mt19937_64 rng(r_.seed * 1000003ull + 4 + 7919ull * (f.index + 1));
+    std::normal_distribution<double> normal(0.0, 1.0);
+    const cv::Mat rgba(f.height, f.width, CV_8UC4, const_cast<std::uint8_t*>(f.color.data()));
+    cv::Mat bgr, grey, gx, gy, magnitude, texture;
+    cv::cvtColor(rgba, bgr, cv::COLOR_RGBA2BGR);
+    cv::cvtColor(bgr, grey, cv::COLOR_BGR2GRAY);
+    cv::Sobel(grey, gx, CV_32F, 1, 0, 3, 0.25);
+    cv::Sobel(grey, gy, CV_32F, 0, 1, 3, 0.25);
+    cv::magnitude(gx, gy, magnitude);
+    cv::blur(magnitude, texture, cv::Size(9, 9));
+    cv::Mat disparity(f.height, f.width, CV_16UC1, cv::Scalar(0));
+    const double fb = cam.fx * cam.baseline;
+    for (int y = 0; y < f.height; ++y) {
+      auto* row = disparity.ptr<std::uint16_t>(y);
+      const float* t = texture.ptr<float>(y);
+      for (int x = 0; x < f.width; ++x) {
+        const float z = f.depth[static_cast<std::size_t>(y) * static_cast<std::size_t>(f.width) +
+                                static_cast<std::size_t>(x)];
+        const double noise = s_.stereo.disparity_sigma * normal(rng);
+        if (z <= 0.0f || t[x] < s_.stereo.texture_threshold) continue;
+        const double dsp = fb / z + noise;
+        if (dsp < s_.stereo.min_disparity || dsp > s_.stereo.max_disparity || x - dsp < 0) continue;
+        row[x] = static_cast<std::uint16_t>(std::lround(dsp * 256.0));
+      }
+    }
+    const std::string left = fmt::format("stereo/left_{:06d}.png", f.index);
+    const std::string disp = fmt::format("stereo/disparity_{:06d}.png", f.index);
+    std::vector<std::uint8_t> bytes;
+    std::string why;
+    for (const auto& [name, image] : {std::pair{left, bgr}, std::pair{disp, disparity}}) {
+      if (!cv::imencode(".png", image, bytes) ||
+          !write_file_atomically(
+              dir / name,
+              std::string_view(reinterpret_cast<const char*>(bytes.data()), bytes.size()), &why))
+        return fmt::format("cannot write {}: {}", name, why);
+    }
+    *out = {time, left, disp};
+    return "";
   }
 
   bool fail(const std::string& message, const std::string& where = "") {

@@ -172,14 +172,20 @@ TEST(Simulator, StereoDisparityIsFocalTimesBaselineOverDepth) {
 }
 
 TEST(Simulator, TheSameSeedGivesTheSameBytes) {
-  SimRun a = simulate_world("seed_a", kRoom, {}, false, 42);
-  SimRun b = simulate_world("seed_b", kRoom, {}, false, 42);
+  SimRun a = simulate_world("seed_a", kRoom, {}, true, 42);
+  SimRun b = simulate_world("seed_b", kRoom, {}, true, 42);
   SimRun c = simulate_world("seed_c", kRoom, {}, false, 43);
   ASSERT_TRUE(a.ok && b.ok && c.ok);
   std::string why;
   EXPECT_EQ(read_file(a.dir / "laser.clf", &why), read_file(b.dir / "laser.clf", &why));
   EXPECT_EQ(read_file(a.dir / "imu.csv", &why), read_file(b.dir / "imu.csv", &why));
   EXPECT_NE(read_file(a.dir / "laser.clf", &why), read_file(c.dir / "laser.clf", &why));
+  // Stereo frames are made on worker threads, each with its own noise seed: still the same.
+  ASSERT_FALSE(a.dataset->stereo.empty());
+  for (const StereoFrame& f : a.dataset->stereo) {
+    EXPECT_EQ(read_file(a.dir / f.disparity, &why), read_file(b.dir / f.disparity, &why));
+    EXPECT_EQ(read_file(a.dir / f.left, &why), read_file(b.dir / f.left, &why));
+  }
 }
 
 TEST(Simulator, BadWorldsAreClearErrorsAndLeaveNoDataset) {
