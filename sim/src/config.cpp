@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 #include <yaml-cpp/yaml.h>
 
+#include <cmath>
 #include <functional>
 #include <map>
 
@@ -18,6 +19,7 @@ struct Key {
   const char* name;
   double factor;
   std::function<double&(SimSettings&)> field;
+  bool any_sign = false;  // positions and angles may be negative
 };
 
 const std::vector<Key>& keys() {
@@ -61,6 +63,33 @@ const std::vector<Key>& keys() {
        [](SimSettings& s) -> double& { return s.stereo.max_disparity; }},
       {"stereo", "texture_threshold", 1.0,
        [](SimSettings& s) -> double& { return s.stereo.texture_threshold; }},
+      // The camera (its image size is camera.width and camera.height) and the sensor mounts.
+      {"camera", "fx", 1.0, [](SimSettings& s) -> double& { return s.calibration.camera.fx; }},
+      {"camera", "fy", 1.0, [](SimSettings& s) -> double& { return s.calibration.camera.fy; }},
+      {"camera", "cx", 1.0, [](SimSettings& s) -> double& { return s.calibration.camera.cx; }},
+      {"camera", "cy", 1.0, [](SimSettings& s) -> double& { return s.calibration.camera.cy; }},
+      {"camera", "baseline", 1.0,
+       [](SimSettings& s) -> double& { return s.calibration.camera.baseline; }},
+      {"camera", "mount_x", 1.0,
+       [](SimSettings& s) -> double& { return s.calibration.camera.camera_to_robot.x; }, true},
+      {"camera", "mount_y", 1.0,
+       [](SimSettings& s) -> double& { return s.calibration.camera.camera_to_robot.y; }, true},
+      {"camera", "mount_z", 1.0,
+       [](SimSettings& s) -> double& { return s.calibration.camera.camera_to_robot.z; }, true},
+      {"camera", "mount_roll_deg", kDegree,
+       [](SimSettings& s) -> double& { return s.calibration.camera.camera_to_robot.roll; }, true},
+      {"camera", "mount_pitch_deg", kDegree,
+       [](SimSettings& s) -> double& { return s.calibration.camera.camera_to_robot.pitch; }, true},
+      {"camera", "mount_yaw_deg", kDegree,
+       [](SimSettings& s) -> double& { return s.calibration.camera.camera_to_robot.yaw; }, true},
+      {"laser_mount", "x", 1.0,
+       [](SimSettings& s) -> double& { return s.calibration.laser_to_robot.x; }, true},
+      {"laser_mount", "y", 1.0,
+       [](SimSettings& s) -> double& { return s.calibration.laser_to_robot.y; }, true},
+      {"laser_mount", "z", 1.0,
+       [](SimSettings& s) -> double& { return s.calibration.laser_to_robot.z; }, true},
+      {"laser_mount", "yaw_deg", kDegree,
+       [](SimSettings& s) -> double& { return s.calibration.laser_to_robot.yaw; }, true},
   };
   return list;
 }
@@ -124,16 +153,26 @@ bool read_sim_settings(const std::filesystem::path& path, SimSettings* s,
       const Key* found = nullptr;
       for (const Key& k : keys())
         if (name == k.section && key == k.name) found = &k;
-      if (name == "laser" && key == "readings") {
+      // The whole numbers: laser.readings, camera.width and camera.height.
+      int* whole = name == "laser" && key == "readings"  ? &s->laser.readings
+                   : name == "camera" && key == "width"  ? &s->calibration.camera.width
+                   : name == "camera" && key == "height" ? &s->calibration.camera.height
+                                                         : nullptr;
+      if (whole != nullptr) {
+        const int limit = key == "readings" ? 3600 : 8192;
+        int v = 0;
         try {
-          s->laser.readings = entry.second.as<int>();
+          v = entry.second.as<int>();
         } catch (const YAML::Exception&) {
-          ok = false;
+          v = 0;
         }
-        if (s->laser.readings < 1 || s->laser.readings > 3600) {
-          diagnostics.error(at(entry.second), "laser.readings must be 1..3600");
+        if (v < 1 || v > limit) {
+          diagnostics.error(at(entry.second), fmt::format("'{}.{}' must be a whole number in 1..{}",
+                                                          name, key, limit));
           ok = false;
+          continue;
         }
+        *whole = v;
         continue;
       }
       if (found == nullptr) {
@@ -149,7 +188,8 @@ bool read_sim_settings(const std::filesystem::path& path, SimSettings* s,
         ok = false;
         continue;
       }
-      if (!(v >= 0.0) || (std::string(key) == "rate" && v <= 0.0)) {
+      if (!std::isfinite(v) || (!found->any_sign && !(v >= 0.0)) ||
+          (std::string(key) == "rate" && v <= 0.0)) {
         diagnostics.error(at(entry.second),
                           fmt::format("'{}.{}' must be {}", name, key,
                                       std::string(key) == "rate" ? "positive" : "0 or more"));
@@ -159,10 +199,14 @@ bool read_sim_settings(const std::filesystem::path& path, SimSettings* s,
       found->field(*s) = v * found->factor;
     }
   }
-  if (s->robot.speed <= 0) {
-    diagnostics.error({file, 0, 0}, "robot.speed must be positive");
-    ok = false;
-  }
+  for (const auto& [value, what] :
+       {std::pair{s->robot.speed, "robot.speed"}, std::pair{s->calibration.camera.fx, "camera.fx"},
+        std::pair{s->calibration.camera.fy, "camera.fy"},
+        std::pair{s->calibration.camera.baseline, "camera.baseline"}})
+    if (!(value > 0)) {
+      diagnostics.error({file, 0, 0}, fmt::format("{} must be positive", what));
+      ok = false;
+    }
   return ok;
 }
 
@@ -175,6 +219,9 @@ std::string format_sim_settings(const SimSettings& settings) {
       section = k.section;
       out += section + ":\n";
       if (section == "laser") out += fmt::format("  readings: {}\n", s.laser.readings);
+      if (section == "camera")
+        out += fmt::format("  width: {}\n  height: {}\n", s.calibration.camera.width,
+                           s.calibration.camera.height);
     }
     out += fmt::format("  {}: {}\n", k.name, num(k.field(s) / k.factor));
   }

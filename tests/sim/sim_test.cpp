@@ -74,6 +74,12 @@ TEST(Simulator, LaserRaysHitTheWallWhereGeometrySays) {
   // Readings along the wall's length (beyond 5 m of floor to the sides): max range or the
   // room's other walls; never shorter than the wall allows.
   EXPECT_GE(first.ranges[0], 4.0);
+  // The laser mounted 10 cm further forward sees the wall 10 cm nearer.
+  SimSettings forward = noiseless();
+  forward.calibration.laser_to_robot.x = 0.25;
+  SimRun moved = simulate_world("laser_mount", kRoom, forward);
+  ASSERT_TRUE(moved.ok && moved.dataset) << moved.diagnostics.to_string();
+  EXPECT_NEAR(moved.dataset->laser.front().ranges[90], 4.65, 0.002);
 }
 
 TEST(Simulator, GlassIsNotSeenByTheLaser) {
@@ -230,6 +236,23 @@ TEST(SimSettings, ReadBackWhatIsPrintedAndRejectUnknownKeys) {
   EXPECT_NEAR(back.laser.range_sigma, 0.03, 1e-9);
   EXPECT_NEAR(back.imu.yaw_drift, 0.001, 1e-6);
   EXPECT_EQ(format_sim_settings(back), format_sim_settings(s));
+  // The camera and the laser mounts are settings too.
+  ASSERT_TRUE(write_file_atomically(
+      dir / "mounts.yaml",
+      "camera:\n  width: 320\n  mount_pitch_deg: 40\n  mount_y: -0.045\nlaser_mount:\n  z: 0.5\n",
+      &why));
+  SimSettings mounts;
+  DiagnosticList m;
+  ASSERT_TRUE(read_sim_settings(dir / "mounts.yaml", &mounts, m)) << m.to_string();
+  EXPECT_EQ(mounts.calibration.camera.width, 320);
+  EXPECT_NEAR(mounts.calibration.camera.camera_to_robot.pitch, 40 * kDegree, 1e-9);
+  EXPECT_NEAR(mounts.calibration.camera.camera_to_robot.y, -0.045, 1e-9);
+  EXPECT_NEAR(mounts.calibration.laser_to_robot.z, 0.5, 1e-9);
+  ASSERT_TRUE(write_file_atomically(dir / "fx.yaml", "camera:\n  baseline: 0\n", &why));
+  DiagnosticList fx;
+  EXPECT_FALSE(read_sim_settings(dir / "fx.yaml", &mounts, fx));
+  EXPECT_NE(fx.to_string().find("camera.baseline must be positive"), std::string::npos)
+      << fx.to_string();
   ASSERT_TRUE(write_file_atomically(dir / "bad.yaml", "laser:\n  rnage_sigma: 0.1\n", &why));
   DiagnosticList bad;
   EXPECT_FALSE(read_sim_settings(dir / "bad.yaml", &back, bad));
