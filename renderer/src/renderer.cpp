@@ -150,6 +150,17 @@ struct Renderer::Impl {
   }
 
   void draw_list(const std::vector<Draw>& draws, Shading shading, bool shade);
+  // Points the per-instance attributes (matrix at 4..7, label at 8) at the draw's instances
+  // and draws them.
+  static void issue(const Draw& d) {
+    for (GLuint c = 0; c < 5; ++c)
+      glVertexAttribPointer(4 + c, 4, GL_FLOAT, GL_FALSE, kInstanceFloats * sizeof(float),
+                            reinterpret_cast<const void*>(
+                                (d.first_instance * kInstanceFloats + c * 4) * sizeof(float)));
+    glDrawElementsInstancedBaseVertex(GL_TRIANGLES, d.index_count, GL_UNSIGNED_INT,
+                                      reinterpret_cast<const void*>(d.index_offset),
+                                      d.instance_count, d.base_vertex);
+  }
   const Material& material(int index) const {
     return materials[index < 0 ? materials.size() - 1 : static_cast<std::size_t>(index)];
   }
@@ -402,13 +413,7 @@ std::unique_ptr<Renderer> Renderer::create(const Model& model, const RenderOptio
                        m.light_matrix.data());
     glBindBuffer(GL_ARRAY_BUFFER, m.instance_buffer);
     for (const Impl::Draw& d : m.opaque) {
-      for (GLuint c = 0; c < 4; ++c)
-        glVertexAttribPointer(4 + c, 4, GL_FLOAT, GL_FALSE, kInstanceFloats * sizeof(float),
-                              reinterpret_cast<const void*>(
-                                  (d.first_instance * kInstanceFloats + c * 4) * sizeof(float)));
-      glDrawElementsInstancedBaseVertex(GL_TRIANGLES, d.index_count, GL_UNSIGNED_INT,
-                                        reinterpret_cast<const void*>(d.index_offset),
-                                        d.instance_count, d.base_vertex);
+      Impl::issue(d);
     }
     glDisable(GL_POLYGON_OFFSET_FILL);
   }
@@ -479,13 +484,7 @@ void Renderer::Impl::draw_list(const std::vector<Draw>& draws, Shading shading, 
         glEnable(GL_CULL_FACE);
       bound_material = d.material;
     }
-    for (GLuint c = 0; c < 5; ++c)
-      glVertexAttribPointer(4 + c, 4, GL_FLOAT, GL_FALSE, kInstanceFloats * sizeof(float),
-                            reinterpret_cast<const void*>(
-                                (d.first_instance * kInstanceFloats + c * 4) * sizeof(float)));
-    glDrawElementsInstancedBaseVertex(GL_TRIANGLES, d.index_count, GL_UNSIGNED_INT,
-                                      reinterpret_cast<const void*>(d.index_offset),
-                                      d.instance_count, d.base_vertex);
+    issue(d);
   }
 }
 
