@@ -842,6 +842,36 @@ Eigen::Matrix4d node_world(const Model& model, int node, const Animation* animat
   return world;
 }
 
+namespace {
+
+std::uint32_t read_le32(std::string_view bytes, std::size_t at) {
+  std::uint32_t v = 0;
+  for (int i = 3; i >= 0; --i)
+    v = (v << 8) | static_cast<unsigned char>(bytes[at + static_cast<std::size_t>(i)]);
+  return v;
+}
+
+// The GLB container's header and chunk lengths, checked before tinygltf reads them: its own
+// check of the BIN chunk forgets the chunk's 8-byte header and lets a buffer be copied from past
+// the end of the input.
+std::optional<std::string> glb_container_error(std::string_view bytes) {
+  if (bytes.size() < 20) return "shorter than a GLB header and a JSON chunk header";
+  if (read_le32(bytes, 4) != 2) return fmt::format("GLB version {}, not 2", read_le32(bytes, 4));
+  const std::uint64_t length = read_le32(bytes, 8);
+  if (length > bytes.size())
+    return fmt::format("the header says {} bytes, the file has {}", length, bytes.size());
+  const std::uint64_t json_end = 20ull + read_le32(bytes, 12);
+  if (read_le32(bytes, 16) != 0x4E4F534Au) return "the first chunk is not JSON";
+  if (json_end > length) return "the JSON chunk runs past the end of the file";
+  if (json_end == length) return std::nullopt;
+  if (json_end + 8 > length) return "a chunk header is cut short";
+  const std::uint64_t bin_end = json_end + 8 + read_le32(bytes, static_cast<std::size_t>(json_end));
+  if (bin_end > length) return "the BIN chunk runs past the end of the file";
+  return std::nullopt;
+}
+
+}  // namespace
+
 std::optional<Model> load_model_from_memory(std::string_view bytes,
                                             const std::filesystem::path& base_directory,
                                             const std::string& name,
@@ -869,6 +899,12 @@ std::optional<Model> load_model_from_memory(std::string_view bytes,
     return std::nullopt;
   }
   const bool binary = bytes.size() >= 4 && bytes.substr(0, 4) == "glTF";
+  if (binary) {
+    if (const std::optional<std::string> why = glb_container_error(bytes)) {
+      diagnostics.error({name, 0, 0}, "not a readable glTF 2.0 GLB: " + *why);
+      return std::nullopt;
+    }
+  }
   const std::string base = base_directory.string();
   const bool ok =
       binary ? loader.LoadBinaryFromMemory(&gltf, &err, &warn,

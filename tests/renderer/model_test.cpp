@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <fmt/format.h>
+#include <cstdint>
 #include <filesystem>
 #include <fstream>
 #include <set>
@@ -130,6 +132,59 @@ TEST(Model, UnlitAndTextureTransformAreRead) {
   EXPECT_EQ(m->materials[0].alpha_mode, AlphaMode::kMask);
   EXPECT_FLOAT_EQ(m->materials[0].alpha_cutoff, 0.25f);
   EXPECT_TRUE(m->materials[0].double_sided);
+}
+
+namespace {
+
+void append_le32(std::string* out, std::uint32_t v) {
+  for (int i = 0; i < 4; ++i) out->push_back(static_cast<char>((v >> (8 * i)) & 0xffu));
+}
+
+// A GLB whose BIN chunk claims `claimed` bytes but carries `carried`.
+std::string glb_with_bin_chunk(std::uint32_t claimed, std::uint32_t carried) {
+  std::string json =
+      fmt::format(R"({{"asset":{{"version":"2.0"}},"buffers":[{{"byteLength":{}}}]}})", claimed);
+  while (json.size() % 4 != 0) json.push_back(' ');
+  std::string glb = "glTF";
+  append_le32(&glb, 2);
+  append_le32(&glb, static_cast<std::uint32_t>(12 + 8 + json.size() + 8 + carried));
+  append_le32(&glb, static_cast<std::uint32_t>(json.size()));
+  append_le32(&glb, 0x4E4F534Au);
+  glb += json;
+  append_le32(&glb, claimed);
+  append_le32(&glb, 0x004E4942u);
+  glb.append(carried, '\0');
+  return glb;
+}
+
+}  // namespace
+
+TEST(Model, GlbChunksThatRunPastTheFileAreErrors) {
+  // A BIN chunk 8 bytes longer than the file: tinygltf's own check misses this one.
+  DiagnosticList d;
+  EXPECT_FALSE(load_model_from_memory(glb_with_bin_chunk(16, 8), ".", "short.glb", {}, d));
+  EXPECT_NE(d.to_string().find("short.glb: error: not a readable glTF 2.0 GLB: the BIN chunk runs "
+                               "past the end of the file"),
+            std::string::npos)
+      << d.to_string();
+  // The same file, whole, loads (an empty model is still a model).
+  DiagnosticList whole;
+  load_model_from_memory(glb_with_bin_chunk(16, 16), ".", "whole.glb", {}, whole);
+  EXPECT_EQ(whole.to_string().find("BIN chunk"), std::string::npos) << whole.to_string();
+  // A header that claims more bytes than there are, and a cut chunk header.
+  std::string longer = glb_with_bin_chunk(16, 16);
+  longer[8] = static_cast<char>(0x7f);
+  DiagnosticList d2;
+  EXPECT_FALSE(load_model_from_memory(longer, ".", "long.glb", {}, d2));
+  EXPECT_NE(d2.to_string().find("the header says"), std::string::npos) << d2.to_string();
+  std::string cut = glb_with_bin_chunk(16, 16);
+  cut.resize(cut.size() - 16 - 4);
+  cut[8] = static_cast<char>(cut.size() & 0xff);
+  cut[9] = static_cast<char>((cut.size() >> 8) & 0xff);
+  DiagnosticList d3;
+  EXPECT_FALSE(load_model_from_memory(cut, ".", "cut.glb", {}, d3));
+  EXPECT_NE(d3.to_string().find("a chunk header is cut short"), std::string::npos)
+      << d3.to_string();
 }
 
 TEST(Model, MissingCorruptAndTruncatedFilesAreErrors) {
