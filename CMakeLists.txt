@@ -55,6 +55,7 @@ find_package(TinyGLTF REQUIRED)
 find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs videoio)
 find_package(Threads REQUIRED)
 find_package(embree 3 REQUIRED)
+find_package(Ceres 2 REQUIRED)
 
 add_subdirectory(core)
 add_subdirectory(script)

@@ -3,6 +3,7 @@
 #   build/bench/render_bench      frames per second of the renderer
 #   bash bench/render_bench.sh    the renderer beside three.js in headless Chromium
 #   build/bench/sim_bench         simulated seconds per wall second, dataset sizes
+#   build/bench/slam_bench        2D SLAM on the Intel log: relation errors, speed, memory
 add_executable(compile_bench compile_bench.cpp)
 target_link_libraries(compile_bench PRIVATE storey::script fmt::fmt storey_build_flags)
 
@@ -13,3 +14,7 @@ target_compile_definitions(render_bench PRIVATE STOREY_SOURCE_DIR="${PROJECT_SOU
 add_executable(sim_bench sim_bench.cpp)
 target_link_libraries(sim_bench PRIVATE storey::sim storey_build_flags)
 target_compile_definitions(sim_bench PRIVATE STOREY_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+add_executable(slam_bench slam_bench.cpp)
+target_link_libraries(slam_bench PRIVATE storey::slam fmt::fmt storey_build_flags)
+target_compile_definitions(slam_bench PRIVATE STOREY_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

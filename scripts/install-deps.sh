@@ -9,6 +9,7 @@ packages=(
   libeigen3-dev libassimp-dev libtinygltf-dev libstb-dev libglm-dev libglu1-mesa-dev libegl-dev
   libcli11-dev libspdlog-dev libfmt-dev libyaml-cpp-dev nlohmann-json3-dev libgtest-dev
   libopengl-dev libegl-mesa0 libgl1-mesa-dri libopencv-dev libembree-dev zlib1g-dev
+  libceres-dev
 )
 missing=()
 for p in "${packages[@]}"; do

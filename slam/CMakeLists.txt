@@ -1,10 +1,14 @@
 add_library(storey_slam
-  src/evaluation.cpp)
+  src/evaluation.cpp
+  src/options.cpp
+  src/probability_grid.cpp
+  src/scan_matching.cpp
+  src/slam_2d.cpp)
 add_library(storey::slam ALIAS storey_slam)
 set_target_properties(storey_slam PROPERTIES EXPORT_NAME slam)
 target_include_directories(storey_slam PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-target_link_libraries(storey_slam PUBLIC storey::core PRIVATE storey_build_flags fmt::fmt)
+target_link_libraries(storey_slam PUBLIC storey::core PRIVATE storey_build_flags fmt::fmt Ceres::ceres yaml-cpp)
 install(TARGETS storey_slam EXPORT storeyTargets)
 install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})

@@ -41,7 +41,7 @@ storey_test(sim_test
   LIBS storey::sim opencv_core opencv_imgcodecs fmt::fmt)
 
 storey_test(slam_test
-  SOURCES slam/evaluation_test.cpp
+  SOURCES slam/evaluation_test.cpp slam/scan_matching_test.cpp slam/slam_2d_test.cpp
   LIBS storey::slam)
 
 storey_test(cli_test

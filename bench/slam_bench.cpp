@@ -1,0 +1,82 @@
+// 2D SLAM on real logs: the relation errors of Kuemmerle et al. 2009 on the Intel log, seconds
+// of data mapped per wall second, peak memory. Prints figures; never fails on time.
+#include <fmt/format.h>
+#include <sys/resource.h>
+
+#include <chrono>
+#include <cstdlib>
+#include <filesystem>
+
+#include "storey/core/dataset.hpp"
+#include "storey/core/file_io.hpp"
+#include "storey/slam/evaluation.hpp"
+#include "storey/slam/options.hpp"
+#include "storey/slam/slam_2d.hpp"
+
+namespace fs = std::filesystem;
+using namespace storey;
+
+// slam_bench [SETTINGS.yaml [TRAJECTORY_OUT]]: the settings of storey map --config, defaults
+// without.
+int main(int argc, char** argv) {
+  const fs::path data = fs::path(STOREY_SOURCE_DIR) / ".." / "shared" / "data";
+  const fs::path log_path = data / "carmen" / "intel-raw.clf";
+  if (!fs::exists(log_path)) {
+    fmt::print("slam_bench: {} is absent; nothing to measure\n", log_path.string());
+    return 0;
+  }
+  DiagnosticList d;
+  Dataset log;
+  std::vector<slam::Relation> relations;
+  if (!read_carmen_log(log_path, &log, d) ||
+      !slam::read_relations(data / "relations" / "intel.relations", &relations, d)) {
+    fmt::print(stderr, "{}", d.to_string());
+    return 1;
+  }
+  if (const char* a = std::getenv("STOREY_BENCH_FOV")) {
+    for (LaserScan& l : log.laser) {
+      l.angular_resolution = std::atof(a) * 3.14159265358979323846 / 180.0 / (l.ranges.size() - 1);
+      l.start_angle = -0.5 * std::atof(a) * 3.14159265358979323846 / 180.0;
+    }
+  }
+  const double duration = log.laser.back().timestamp - log.laser.front().timestamp;
+  const auto start = std::chrono::steady_clock::now();
+  slam::SlamStatistics stats;
+  slam::Slam2dOptions options;
+  if (argc > 1 && !slam::read_slam_options(argv[1], &options, d)) {
+    fmt::print(stderr, "{}", d.to_string());
+    return 2;
+  }
+  const slam::TimedTrajectory t = slam::run_slam_2d(log, options, &stats, nullptr, 0.05);
+  const double seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  std::vector<slam::TimedPose> trajectory;
+  for (std::size_t i = 0; i < t.poses.size(); ++i)
+    trajectory.push_back({t.timestamps[i], t.poses[i].to_pose()});
+  if (argc > 2) {
+    std::string why;
+    if (!write_file_atomically(argv[2], slam::format_trajectory_2d(trajectory), &why))
+      fmt::print(stderr, "{}\n", why);
+  }
+  const slam::RelationErrors e = slam::relation_errors(trajectory, relations);
+  const slam::RelationErrors odo = slam::relation_errors(slam::odometry_trajectory(log), relations);
+  rusage usage{};
+  getrusage(RUSAGE_SELF, &usage);
+  constexpr double kDeg = 180.0 / 3.14159265358979323846;
+  fmt::print("intel-raw.clf: {} scans, {:.0f} s of data, {} relations evaluated of {}\n",
+             log.laser.size(), duration, e.evaluated, e.total);
+  fmt::print("{:<14} {:>10} {:>10} {:>10} {:>10} {:>9} {:>10} {:>8}\n", "", "mean m", "std m",
+             "median m", "rot deg", "wall s", "x realtime", "peak MB");
+  fmt::print("{:<14} {:>10.4f} {:>10.4f} {:>10.4f} {:>10.3f} {:>9} {:>10} {:>8}\n", "odometry",
+             odo.translation_mean, odo.translation_std, odo.translation_median,
+             odo.rotation_mean * kDeg, "-", "-", "-");
+  fmt::print("{:<14} {:>10.4f} {:>10.4f} {:>10.4f} {:>10.3f} {:>9.2f} {:>10.0f} {:>8.1f}\n",
+             "storey slam", e.translation_mean, e.translation_std, e.translation_median,
+             e.rotation_mean * kDeg, seconds, duration / seconds,
+             static_cast<double>(usage.ru_maxrss) / 1024.0);
+  fmt::print("{:<14} {:>10.4f} {:>10} {:>10.4f} {:>10.3f} {:>9} {:>10} {:>8}\n", "GMapping (30)",
+             0.058, "-", 0.030, 1.2, "69", "38", "304");
+  fmt::print("{} submaps, {} loop searches, {} loop closures, {} optimisations\n", stats.submaps,
+             stats.loop_searches, stats.loop_closures, stats.optimizations);
+  return 0;
+}

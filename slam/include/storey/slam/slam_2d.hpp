@@ -1,0 +1,121 @@
+// 2D SLAM of one level, after Cartographer (Hess et al. 2016): local SLAM matches each scan
+// against the active submap (correlative search, then least squares) and inserts it; global SLAM
+// searches every finished submap for loop closures by branch and bound and optimises the sparse
+// pose graph of scans and submaps with Ceres.
+#pragma once
+
+#include <cstddef>
+#include <functional>
+#include <memory>
+#include <vector>
+
+#include "storey/core/dataset.hpp"
+#include "storey/core/occupancy_grid.hpp"
+#include "storey/slam/probability_grid.hpp"
+#include "storey/slam/rigid2.hpp"
+#include "storey/slam/scan_matching.hpp"
+
+namespace storey::slam {
+
+struct ScanFilterOptions {
+  double min_range = 0.05;               // m; shorter readings are dropped (the robot itself)
+  double max_range = 30.0;               // m; longer readings are rays with no return
+  double missing_data_ray_length = 5.0;  // m; how far a ray with no return clears the grid
+  double voxel_size = 0.025;             // m; matching uses one point per voxel
+};
+
+struct LocalSlamOptions {
+  int scans_per_submap = 30;  // each submap holds this many scans; two overlap at any time
+  ProbabilityGridOptions grid;
+  CorrelativeSearchOptions search{0.3, 0.35, 0.0, 0.02};  // around the odometry's prediction
+  int branch_and_bound_depth = 5;
+  int precompute_every = 1;  // the search's grids are made anew after this many scans
+  LeastSquaresMatchOptions refine;
+  // The odometry motion model (Thrun et al., Probabilistic Robotics, 5.4): the prediction's
+  // standard deviations grow with the distance and the angle odometry reports.
+  double translation_sigma = 0.02;             // m, at rest
+  double translation_sigma_per_metre = 0.2;    // m per metre driven
+  double translation_sigma_per_radian = 0.05;  // m per radian turned
+  double rotation_sigma = 0.005;               // rad, at rest
+  double rotation_sigma_per_radian = 0.1;      // rad per radian turned
+  double rotation_sigma_per_metre = 0.05;      // rad per metre driven
+  double motion_penalty = 0.002;  // correlative score lost per squared sigma from the prediction
+  double prior_weight = 0.1;      // least squares: the pull to the prediction per sigma
+};
+
+struct LoopClosureOptions {
+  double max_distance = 15.0;  // m; submaps whose centre is further from the scan are skipped
+  CorrelativeSearchOptions search{4.0, 0.52, 0.55, 0.02};
+  int branch_and_bound_depth = 7;  // precomputed grids of 1 .. 2^(depth-1) cells
+  int sample_every = 1;            // try one scan in this many against each finished submap
+  LeastSquaresMatchOptions refine{20.0, 10.0, 1.0, 20};
+  double cache_mb = 48.0;  // MiB of precomputed grids kept for reuse
+};
+
+struct PoseGraphOptions {
+  int optimize_every_n_scans = 30;
+  double consecutive_translation_sigma = 0.05;  // m; local SLAM's motion between two scans
+  double consecutive_rotation_sigma = 0.01;     // rad
+  double submap_translation_sigma = 0.05;       // m; a scan's pose in the submap it was added to
+  double submap_rotation_sigma = 0.01;          // rad
+  double loop_translation_sigma = 0.05;         // m; a loop closure's
+  double loop_rotation_sigma = 0.01;            // rad
+  double huber_scale = 1.0;  // in sigmas: loop closures further off than this count linearly
+  int max_iterations = 50;
+};
+
+struct Slam2dOptions {
+  ScanFilterOptions filter;
+  LocalSlamOptions local;
+  LoopClosureOptions loop;
+  PoseGraphOptions graph;
+};
+
+struct SlamStatistics {
+  std::size_t scans = 0, submaps = 0;
+  std::size_t loop_searches = 0, loop_closures = 0, optimizations = 0;
+  std::size_t empty_scans = 0;  // scans with no usable reading (kept with odometry's motion)
+};
+
+class Slam2d {
+ public:
+  explicit Slam2d(const Slam2dOptions& options);
+  ~Slam2d();
+  Slam2d(const Slam2d&) = delete;
+  Slam2d& operator=(const Slam2d&) = delete;
+
+  // One scan: its readings, the robot's odometry pose, the laser's pose in the robot frame.
+  void add_scan(const LaserScan& scan, const Rigid2& odometry, const Rigid2& laser_in_robot);
+  // Searches what is left for loop closures and optimises the whole graph once more.
+  void finish();
+
+  // The robot's pose at each scan, in the map frame (the first scan's pose is the origin).
+  std::vector<Rigid2> trajectory() const;
+  // The occupancy grid of every scan at its optimised pose.
+  OccupancyGrid occupancy_grid(double resolution) const;
+  const SlamStatistics& statistics() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+// The laser pose each scan was taken from, in its robot frame (odometry^-1 laser), and the
+// robot's odometry pose; scans with no pose in the log take odometry from ODOM messages.
+struct ScanInput {
+  const LaserScan* scan = nullptr;
+  Rigid2 odometry, laser_in_robot;
+};
+std::vector<ScanInput> scan_inputs(const Dataset& log);
+
+struct TimedTrajectory {
+  std::vector<double> timestamps;
+  std::vector<Rigid2> poses;
+};
+
+// Maps a whole log: `progress` is told the number of scans done.
+TimedTrajectory run_slam_2d(const Dataset& log, const Slam2dOptions& options,
+                            SlamStatistics* statistics, OccupancyGrid* map, double map_resolution,
+                            const std::function<void(std::size_t)>& progress = {});
+
+}  // namespace storey::slam

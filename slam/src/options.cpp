@@ -1,0 +1,372 @@
+#include "storey/slam/options.hpp"
+
+#include <fmt/format.h>
+#include <yaml-cpp/yaml.h>
+
+#include <cmath>
+#include <functional>
+#include <limits>
+
+namespace storey::slam {
+namespace {
+
+constexpr double kDegree = 3.14159265358979323846 / 180.0;
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+struct Ref {
+  double* real;
+  int* whole;
+};
+
+// One setting: its place in the file, its unit factor (file value x factor = internal value),
+// its range in file units, and where it lives.
+struct Key {
+  const char* section;
+  const char* name;
+  double factor;
+  double min, max;
+  bool integer;
+  std::function<Ref(Slam2dOptions&)> field;
+  const char* comment;
+};
+
+const std::vector<Key>& keys() {
+  static const std::vector<Key> list = {
+      {"filter", "min_range", 1, 0, kInf, false,
+       [](Slam2dOptions& o) {
+         return Ref{&o.filter.min_range, nullptr};
+       },
+       "m; shorter readings are dropped (the robot itself)"},
+      {"filter", "max_range", 1, 0.1, kInf, false,
+       [](Slam2dOptions& o) {
+         return Ref{&o.filter.max_range, nullptr};
+       },
+       "m; longer readings (and the laser's own maximum) are rays with no return"},
+      {"filter", "missing_data_ray_length", 1, 0, kInf, false,
+       [](Slam2dOptions& o) {
+         return Ref{&o.filter.missing_data_ray_length, nullptr};
+       },
+       "m; how far a ray with no return clears the grid"},
+      {"filter", "voxel_size", 1, 0, 1, false,
+       [](Slam2dOptions& o) {
+         return Ref{&o.filter.voxel_size, nullptr};
+       },
+       "m; scan matching uses one point per voxel of this size"},
+      {"submaps", "resolution", 1, 0.005, 1, false,
+       [](Slam2dOptions& o) {
+         return Ref{&o.local.grid.resolution, nullptr};
+       },
+       "m per cell"},
+      {"submaps", "hit_probability", 1, 0.5, 0.99, false,
+       [](Slam2dOptions& o) {
+         return Ref{&o.local.grid.hit_probability, nullptr};
+       },
+       "a cell at a laser return (Cartographer: 0.55)"},
+      {"submaps", "miss_probability", 1, 0.01, 0.5, false,
+       [](Slam2dOptions& o) {
+         return Ref{&o.local.grid.miss_probability, nullptr};
+       },
+       "a cell a ray passes through (Cartographer: 0.49)"},
+      {"submaps", "min_probability", 1, 0.01, 0.5, false,
+       [](Slam2dOptions& o) {
+         return Ref{&o.local.grid.min_probability, nullptr};
+       },
+       "probabilities are kept within [min, max]"},
+      {"submaps", "max_probability", 1, 0.5, 0.99, false,
+       [](Slam2dOptions& o) {
+         return Ref{&o.local.grid.max_probability, nullptr};
+       },
+       ""},
+      {"submaps", "scans_per_submap", 1, 2, 100000, true,
+       [](Slam2dOptions& o) {
+         return Ref{nullptr, &o.local.scans_per_submap};
+       },
+       "scans in each submap; a new one starts when the newest is half full"},
+      {"local_matching", "linear_window", 1, 0, 10, false,
+       [](Slam2dOptions& o) {
+         return Ref{&o.local.search.linear_window, nullptr};
+       },
+       "m; the correlative search covers +- this around odometry's prediction"},
+      {"local_matching", "angular_window_deg", kDegree, 0, 180, false,
+       [](Slam2dOptions& o) {
+         return Ref{&o.local.search.angular_window, nullptr};
+       },
+       "deg; and +- this in heading"},
+      {"local_matching", "angular_step_range", 1, 0.1, kInf, false,
+       [](Slam2dOptions& o) {
+         return Ref{&o.local.search.angular_step_range, nullptr};
+       },
+       "m; the heading step moves a point this far by one cell (nearer points keep it finer)"},
+      {"local_matching", "max_angular_step_deg", kDegree, 0.01, 10, false,
+       [](Slam2dOptions& o) {
+         return Ref{&o.local.search.max_angular_step, nullptr};
+       },
+       "deg; the heading step, also kept below one cell at the farthest point"},
+      {"local_matching", "branch_and_bound_depth", 1, 1, 12, true,
+       [](Slam2dOptions& o) {
+         return Ref{nullptr, &o.local.branch_and_bound_depth};
+       },
+       "precomputed grids of 1 .. 2^(depth-1) cells for the search"},
+      {"local_matching", "precompute_every", 1, 1, 1000, true,
+       [](Slam2dOptions& o) {
+         return Ref{nullptr, &o.local.precompute_every};
+       },
+       "the search's grids are made anew after this many scans (the refinement reads the "
+       "live submap)"},
+      {"local_matching", "occupied_space_weight", 1, 0, kInf, false,
+       [](Slam2dOptions& o) {
+         return Ref{&o.local.refine.occupied_space_weight, nullptr};
+       },
+       "least squares: the weight of the grid under the points"},
+      {"local_matching", "translation_sigma", 1, 1e-4, kInf, false,
+       [](Slam2dOptions& o) {
+         return Ref{&o.local.translation_sigma, nullptr};
+       },
+       "m; odometry's translation error at rest (motion model)"},
+      {"local_matching", "translation_sigma_per_metre", 1, 0, kInf, false,
+       [](Slam2dOptions& o) {
+         return Ref{&o.local.translation_sigma_per_metre, nullptr};
+       },
+       "m per metre driven"},
+      {"local_matching", "translation_sigma_per_radian", 1, 0, kInf, false,
+       [](Slam2dOptions& o) {
+         return Ref{&o.local.translation_sigma_per_radian, nullptr};
+       },
+       "m per radian turned"},
+      {"local_matching", "rotation_sigma_deg", kDegree, 1e-4, kInf, false,
+       [](Slam2dOptions& o) {
+         return Ref{&o.local.rotation_sigma, nullptr};
+       },
+       "deg; odometry's heading error at rest"},
+      {"local_matching", "rotation_sigma_per_radian", 1, 0, kInf, false,
+       [](Slam2dOptions& o) {
+         return Ref{&o.local.rotation_sigma_per_radian, nullptr};
+       },
+       "rad per radian turned"},
+      {"local_matching", "rotation_sigma_per_metre", 1, 0, kInf, false,
+       [](Slam2dOptions& o) {
+         return Ref{&o.local.rotation_sigma_per_metre, nullptr};
+       },
+       "rad per metre driven"},
+      {"local_matching", "motion_penalty", 1, 0, kInf, false,
+       [](Slam2dOptions& o) {
+         return Ref{&o.local.motion_penalty, nullptr};
+       },
+       "correlative score lost per squared sigma away from odometry's prediction"},
+      {"local_matching", "prior_weight", 1, 0, kInf, false,
+       [](Slam2dOptions& o) {
+         return Ref{&o.local.prior_weight, nullptr};
+       },
+       "least squares: the pull towards the prediction, per sigma"},
+      {"loop_closure", "max_distance", 1, 0, kInf, false,
+       [](Slam2dOptions& o) {
+         return Ref{&o.loop.max_distance, nullptr};
+       },
+       "m; submaps whose centre is further from a scan are not searched"},
+      {"loop_closure", "linear_window", 1, 0, 100, false,
+       [](Slam2dOptions& o) {
+         return Ref{&o.loop.search.linear_window, nullptr};
+       },
+       "m; the branch-and-bound search covers +- this"},
+      {"loop_closure", "angular_window_deg", kDegree, 0, 180, false,
+       [](Slam2dOptions& o) {
+         return Ref{&o.loop.search.angular_window, nullptr};
+       },
+       "deg; and +- this in heading"},
+      {"loop_closure", "angular_step_range", 1, 0.1, kInf, false,
+       [](Slam2dOptions& o) {
+         return Ref{&o.loop.search.angular_step_range, nullptr};
+       },
+       "m; the heading step moves a point this far by one cell (nearer points keep it finer)"},
+      {"loop_closure", "max_angular_step_deg", kDegree, 0.01, 10, false,
+       [](Slam2dOptions& o) {
+         return Ref{&o.loop.search.max_angular_step, nullptr};
+       },
+       "deg; the heading step, also kept below one cell at the farthest point"},
+      {"loop_closure", "min_score", 1, 0, 1, false,
+       [](Slam2dOptions& o) {
+         return Ref{&o.loop.search.min_score, nullptr};
+       },
+       "mean probability under the scan's points for a loop closure (Cartographer: 0.55)"},
+      {"loop_closure", "branch_and_bound_depth", 1, 1, 12, true,
+       [](Slam2dOptions& o) {
+         return Ref{nullptr, &o.loop.branch_and_bound_depth};
+       },
+       "precomputed grids of 1 .. 2^(depth-1) cells"},
+      {"loop_closure", "sample_every", 1, 1, 100000, true,
+       [](Slam2dOptions& o) {
+         return Ref{nullptr, &o.loop.sample_every};
+       },
+       "one scan in this many is searched against each finished submap"},
+      {"loop_closure", "occupied_space_weight", 1, 0, kInf, false,
+       [](Slam2dOptions& o) {
+         return Ref{&o.loop.refine.occupied_space_weight, nullptr};
+       },
+       "least squares refinement of a match"},
+      {"loop_closure", "translation_weight", 1, 0, kInf, false,
+       [](Slam2dOptions& o) {
+         return Ref{&o.loop.refine.translation_weight, nullptr};
+       },
+       ""},
+      {"loop_closure", "rotation_weight", 1, 0, kInf, false,
+       [](Slam2dOptions& o) {
+         return Ref{&o.loop.refine.rotation_weight, nullptr};
+       },
+       ""},
+      {"loop_closure", "cache_mb", 1, 1, 100000, false,
+       [](Slam2dOptions& o) {
+         return Ref{&o.loop.cache_mb, nullptr};
+       },
+       "MiB of precomputed grids kept for reuse"},
+      {"pose_graph", "optimize_every_n_scans", 1, 1, 100000, true,
+       [](Slam2dOptions& o) {
+         return Ref{nullptr, &o.graph.optimize_every_n_scans};
+       },
+       "the graph is optimised after this many new scans"},
+      {"pose_graph", "consecutive_translation_sigma", 1, 1e-6, kInf, false,
+       [](Slam2dOptions& o) {
+         return Ref{&o.graph.consecutive_translation_sigma, nullptr};
+       },
+       "m; local SLAM's motion between two scans"},
+      {"pose_graph", "consecutive_rotation_sigma_deg", kDegree, 1e-6, kInf, false,
+       [](Slam2dOptions& o) {
+         return Ref{&o.graph.consecutive_rotation_sigma, nullptr};
+       },
+       "deg"},
+      {"pose_graph", "submap_translation_sigma", 1, 1e-6, kInf, false,
+       [](Slam2dOptions& o) {
+         return Ref{&o.graph.submap_translation_sigma, nullptr};
+       },
+       "m; a scan's pose in the submaps it was added to"},
+      {"pose_graph", "submap_rotation_sigma_deg", kDegree, 1e-6, kInf, false,
+       [](Slam2dOptions& o) {
+         return Ref{&o.graph.submap_rotation_sigma, nullptr};
+       },
+       "deg"},
+      {"pose_graph", "loop_translation_sigma", 1, 1e-6, kInf, false,
+       [](Slam2dOptions& o) {
+         return Ref{&o.graph.loop_translation_sigma, nullptr};
+       },
+       "m; a loop closure's"},
+      {"pose_graph", "loop_rotation_sigma_deg", kDegree, 1e-6, kInf, false,
+       [](Slam2dOptions& o) {
+         return Ref{&o.graph.loop_rotation_sigma, nullptr};
+       },
+       "deg"},
+      {"pose_graph", "huber_scale", 1, 1e-6, kInf, false,
+       [](Slam2dOptions& o) {
+         return Ref{&o.graph.huber_scale, nullptr};
+       },
+       "sigmas; loop closures further off than this count linearly"},
+      {"pose_graph", "max_iterations", 1, 1, 100000, true,
+       [](Slam2dOptions& o) {
+         return Ref{nullptr, &o.graph.max_iterations};
+       },
+       "Ceres iterations per optimisation (twice this for the final one)"},
+  };
+  return list;
+}
+
+std::string num(double v) {
+  std::string s = fmt::format("{:.6f}", v);
+  while (s.back() == '0') s.pop_back();
+  if (s.back() == '.') s.pop_back();
+  return s == "-0" ? "0" : s;
+}
+
+}  // namespace
+
+bool read_slam_options(const std::filesystem::path& path, Slam2dOptions* options,
+                       DiagnosticList& diagnostics) {
+  const std::string file = path.string();
+  YAML::Node root;
+  try {
+    root = YAML::LoadFile(file);
+  } catch (const YAML::BadFile&) {
+    diagnostics.error({file, 0, 0}, "cannot open: No such file or directory");
+    return false;
+  } catch (const YAML::Exception& e) {
+    diagnostics.error({file, static_cast<std::uint32_t>(e.mark.line + 1),
+                       static_cast<std::uint32_t>(e.mark.column + 1)},
+                      e.msg);
+    return false;
+  }
+  const auto where = [&](const YAML::Node& n) {
+    return SourceLocation{file, static_cast<std::uint32_t>(n.Mark().line + 1),
+                          static_cast<std::uint32_t>(n.Mark().column + 1)};
+  };
+  if (!root.IsMap() && !root.IsNull()) {
+    diagnostics.error({file, 1, 1},
+                      "expected sections filter, submaps, local_matching, loop_closure, "
+                      "pose_graph");
+    return false;
+  }
+  bool ok = true;
+  for (const auto& section : root) {
+    const std::string name = section.first.as<std::string>();
+    if (!section.second.IsMap()) {
+      diagnostics.error(where(section.first), fmt::format("'{}' must be a section", name));
+      ok = false;
+      continue;
+    }
+    for (const auto& entry : section.second) {
+      const std::string key = entry.first.as<std::string>();
+      const Key* found = nullptr;
+      for (const Key& k : keys())
+        if (name == k.section && key == k.name) found = &k;
+      if (found == nullptr) {
+        diagnostics.error(where(entry.first), fmt::format("unknown setting '{}.{}'", name, key));
+        ok = false;
+        continue;
+      }
+      double v = 0;
+      bool number = true;
+      try {
+        v = entry.second.as<double>();
+      } catch (const YAML::Exception&) {
+        number = false;
+      }
+      if (!number || !std::isfinite(v) || v < found->min || v > found->max ||
+          (found->integer && v != std::floor(v))) {
+        const std::string range =
+            found->max == kInf ? fmt::format("at least {}", num(found->min))
+                               : fmt::format("in {} .. {}", num(found->min), num(found->max));
+        diagnostics.error(where(entry.second),
+                          fmt::format("'{}.{}' must be {} {}", name, key,
+                                      found->integer ? "a whole number" : "a number", range));
+        ok = false;
+        continue;
+      }
+      const Ref ref = found->field(*options);
+      if (ref.whole != nullptr)
+        *ref.whole = static_cast<int>(v);
+      else
+        *ref.real = v * found->factor;
+    }
+  }
+  if (ok && options->local.grid.min_probability >= options->local.grid.max_probability) {
+    diagnostics.error({file, 0, 0}, "submaps.min_probability must be below max_probability");
+    ok = false;
+  }
+  return ok;
+}
+
+std::string format_slam_options(const Slam2dOptions& options) {
+  Slam2dOptions o = options;
+  std::string out = "# storey map settings (storey map --config FILE); units in each comment\n";
+  std::string section;
+  for (const Key& k : keys()) {
+    if (section != k.section) {
+      section = k.section;
+      out += section + ":\n";
+    }
+    const Ref ref = k.field(o);
+    const double v = ref.whole != nullptr ? *ref.whole : *ref.real / k.factor;
+    out += fmt::format("  {}: {}", k.name, num(v));
+    if (*k.comment) out += fmt::format("  # {}", k.comment);
+    out += "\n";
+  }
+  return out;
+}
+
+}  // namespace storey::slam

@@ -1,0 +1,125 @@
+#include "storey/slam/probability_grid.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace storey::slam {
+namespace {
+
+float odds(double p) {
+  return static_cast<float>(p / (1.0 - p));
+}
+
+}  // namespace
+
+ProbabilityGrid::ProbabilityGrid(const ProbabilityGridOptions& options)
+    : options_(options),
+      hit_odds_(odds(options.hit_probability)),
+      miss_odds_(odds(options.miss_probability)) {}
+
+Eigen::Vector2i ProbabilityGrid::cell_of(const Eigen::Vector2d& p) const {
+  return {static_cast<int>(std::floor(p.x() / options_.resolution)),
+          static_cast<int>(std::floor(p.y() / options_.resolution))};
+}
+
+void ProbabilityGrid::grow_to_include(const Eigen::Vector2i& lo, const Eigen::Vector2i& hi) {
+  if (!empty() && (lo.array() >= min_cell_.array()).all() &&
+      (hi.array() < (min_cell_ + size_).array()).all())
+    return;
+  // Grow with a margin so that a robot moving on does not copy the grid at every scan.
+  constexpr int kMargin = 16;
+  Eigen::Vector2i new_min = lo.array() - kMargin, new_max = hi.array() + kMargin;
+  if (!empty()) {
+    new_min = new_min.cwiseMin(min_cell_);
+    new_max = new_max.cwiseMax(min_cell_ + size_ - Eigen::Vector2i::Ones());
+  }
+  const Eigen::Vector2i new_size = new_max - new_min + Eigen::Vector2i::Ones();
+  std::vector<float> cells(
+      static_cast<std::size_t>(new_size.x()) * static_cast<std::size_t>(new_size.y()), 0.0f);
+  std::vector<std::uint32_t> stamp(cells.size(), 0);
+  for (int y = 0; y < size_.y(); ++y) {
+    const std::size_t from = static_cast<std::size_t>(y) * static_cast<std::size_t>(size_.x());
+    const std::size_t to = static_cast<std::size_t>(y + min_cell_.y() - new_min.y()) *
+                               static_cast<std::size_t>(new_size.x()) +
+                           static_cast<std::size_t>(min_cell_.x() - new_min.x());
+    std::copy_n(cells_.begin() + static_cast<std::ptrdiff_t>(from), size_.x(),
+                cells.begin() + static_cast<std::ptrdiff_t>(to));
+    std::copy_n(stamp_.begin() + static_cast<std::ptrdiff_t>(from), size_.x(),
+                stamp.begin() + static_cast<std::ptrdiff_t>(to));
+  }
+  cells_ = std::move(cells);
+  stamp_ = std::move(stamp);
+  min_cell_ = new_min;
+  size_ = new_size;
+}
+
+void ProbabilityGrid::update(const Eigen::Vector2i& cell, float odds_factor, float first_value) {
+  const int x = cell.x() - min_cell_.x(), y = cell.y() - min_cell_.y();
+  const std::size_t at = static_cast<std::size_t>(y) * static_cast<std::size_t>(size_.x()) +
+                         static_cast<std::size_t>(x);
+  if (stamp_[at] == scan_) return;
+  stamp_[at] = scan_;
+  float& p = cells_[at];
+  if (p == 0.0f) {
+    p = first_value;
+    if (known_++ == 0) known_min_ = known_max_ = cell;
+    known_min_ = known_min_.cwiseMin(cell);
+    known_max_ = known_max_.cwiseMax(cell);
+    return;
+  }
+  const float o = p / (1.0f - p) * odds_factor;
+  p = std::clamp(o / (1.0f + o), static_cast<float>(options_.min_probability),
+                 static_cast<float>(options_.max_probability));
+}
+
+// The cells a ray crosses before its end cell (Amanatides and Woo's traversal), each a miss.
+void ProbabilityGrid::cast(const Eigen::Vector2d& from, const Eigen::Vector2d& to) {
+  const double r = options_.resolution;
+  Eigen::Vector2i cell = cell_of(from);
+  const Eigen::Vector2i end = cell_of(to);
+  const Eigen::Vector2d d = to - from;
+  int step[2];
+  double t_max[2], t_delta[2];
+  for (int a = 0; a < 2; ++a) {
+    step[a] = d[a] > 0 ? 1 : (d[a] < 0 ? -1 : 0);
+    if (step[a] == 0) {
+      t_max[a] = t_delta[a] = std::numeric_limits<double>::infinity();
+      continue;
+    }
+    const double boundary = (cell[a] + (step[a] > 0 ? 1 : 0)) * r;
+    t_max[a] = (boundary - from[a]) / d[a];
+    t_delta[a] = r / std::abs(d[a]);
+  }
+  const float miss = static_cast<float>(options_.miss_probability);
+  const int limit = std::abs(end.x() - cell.x()) + std::abs(end.y() - cell.y());
+  for (int n = 0; n < limit && cell != end; ++n) {
+    update(cell, miss_odds_, miss);
+    const int a = t_max[0] < t_max[1] ? 0 : 1;
+    cell[a] += step[a];
+    t_max[a] += t_delta[a];
+  }
+}
+
+void ProbabilityGrid::insert(const Eigen::Vector2d& origin,
+                             const std::vector<Eigen::Vector2d>& hits,
+                             const std::vector<Eigen::Vector2d>& misses) {
+  Eigen::Vector2i lo = cell_of(origin), hi = lo;
+  for (const auto* set : {&hits, &misses})
+    for (const Eigen::Vector2d& p : *set) {
+      const Eigen::Vector2i c = cell_of(p);
+      lo = lo.cwiseMin(c);
+      hi = hi.cwiseMax(c);
+    }
+  grow_to_include(lo, hi);
+  ++scan_;
+  const float hit = static_cast<float>(options_.hit_probability);
+  for (const Eigen::Vector2d& p : hits) update(cell_of(p), hit_odds_, hit);
+  for (const Eigen::Vector2d& p : hits) cast(origin, p);
+  const float miss = static_cast<float>(options_.miss_probability);
+  for (const Eigen::Vector2d& p : misses) {
+    cast(origin, p);
+    update(cell_of(p), miss_odds_, miss);
+  }
+}
+
+}  // namespace storey::slam

@@ -1,0 +1,325 @@
+#include "storey/slam/scan_matching.hpp"
+
+#include <ceres/ceres.h>
+#include <ceres/cubic_interpolation.h>
+
+#include <algorithm>
+#include <cmath>
+
+namespace storey::slam {
+namespace {
+
+struct Candidate {
+  int angle = 0, x = 0, y = 0;  // angle index, cell offsets
+  double score = 0.0;           // an upper bound of the scores of the poses it covers
+};
+
+bool by_score(const Candidate& a, const Candidate& b) {
+  if (a.score != b.score) return a.score > b.score;
+  // Equal scores: the smallest move wins, so that the result does not depend on sort order.
+  const int ma = std::abs(a.x) + std::abs(a.y) + std::abs(a.angle);
+  const int mb = std::abs(b.x) + std::abs(b.y) + std::abs(b.angle);
+  if (ma != mb) return ma < mb;
+  return std::tie(a.angle, a.x, a.y) < std::tie(b.angle, b.x, b.y);
+}
+
+class Search {
+ public:
+  Search(const PrecomputationGrids& grids, std::vector<std::vector<Eigen::Vector2i>> cells,
+         std::vector<double> angle_penalty, int window, double cell_penalty)
+      : grids_(grids),
+        cells_(std::move(cells)),
+        angle_penalty_(std::move(angle_penalty)),
+        window_(window),
+        cell_penalty_(cell_penalty),
+        lo_(grids.min_probability()),
+        scale_((grids.max_probability() - grids.min_probability()) /
+               (255.0 * static_cast<double>(cells_.front().size()))) {}
+
+  // The bound over the 2^h x 2^h offsets from (c.x, c.y): the largest mean probability less
+  // the smallest motion penalty among them.
+  double score(int h, const Candidate& c) const {
+    std::int64_t sum = 0;
+    for (const Eigen::Vector2i& p : cells_[static_cast<std::size_t>(c.angle)])
+      sum += grids_.value(h, p.x() + c.x, p.y() + c.y);
+    const int w = 1 << h;
+    const auto nearest = [w](int o) { return o > 0 ? o : (o + w - 1 < 0 ? o + w - 1 : 0); };
+    const double dx = nearest(c.x), dy = nearest(c.y);
+    return lo_ + scale_ * static_cast<double>(sum) - cell_penalty_ * (dx * dx + dy * dy) -
+           angle_penalty_[static_cast<std::size_t>(c.angle)];
+  }
+
+  Candidate branch_and_bound(std::vector<Candidate>& candidates, int h, double min_score,
+                             bool* found) {
+    if (h == 0) {
+      *found = candidates.front().score > min_score;
+      return candidates.front();
+    }
+    Candidate best;
+    best.score = min_score;
+    *found = false;
+    const int half = 1 << (h - 1);
+    std::vector<Candidate> children;
+    for (const Candidate& c : candidates) {
+      if (c.score <= best.score) break;
+      children.clear();
+      for (int dx : {0, half})
+        for (int dy : {0, half}) {
+          Candidate child{c.angle, c.x + dx, c.y + dy, 0.0};
+          if (child.x > window_ || child.y > window_) continue;
+          child.score = score(h - 1, child);
+          children.push_back(child);
+        }
+      std::sort(children.begin(), children.end(), by_score);
+      bool child_found = false;
+      const Candidate b = branch_and_bound(children, h - 1, best.score, &child_found);
+      if (child_found && b.score > best.score) {
+        best = b;
+        *found = true;
+      }
+    }
+    return best;
+  }
+
+ private:
+  const PrecomputationGrids& grids_;
+  std::vector<std::vector<Eigen::Vector2i>> cells_;
+  std::vector<double> angle_penalty_;
+  int window_;
+  double cell_penalty_, lo_, scale_;
+};
+
+// The grid as ceres::BiCubicInterpolator reads it: the cost 1 - p at each cell centre, the
+// largest cost for unknown cells and beyond the edges.
+class CostGrid {
+ public:
+  enum { DATA_DIMENSION = 1 };
+  explicit CostGrid(const ProbabilityGrid& grid)
+      : grid_(grid), max_cost_(1.0 - grid.options().min_probability) {}
+  void GetValue(int row, int col, double* f) const {
+    const float p = grid_.probability(col, row);
+    *f = p == 0.0f ? max_cost_ : 1.0 - p;
+  }
+
+ private:
+  const ProbabilityGrid& grid_;
+  double max_cost_;
+};
+
+struct OccupiedSpaceCost {
+  OccupiedSpaceCost(const ceres::BiCubicInterpolator<CostGrid>& interpolator,
+                    const PointCloud& points, double weight, double resolution)
+      : interpolator_(interpolator), points_(points), weight_(weight), inv_r_(1.0 / resolution) {}
+
+  template <typename T>
+  bool operator()(const T* const pose, T* residual) const {
+    using std::cos;
+    using std::sin;
+    const T c = cos(pose[2]), s = sin(pose[2]);
+    for (std::size_t i = 0; i < points_.size(); ++i) {
+      const T x = c * points_[i].x() - s * points_[i].y() + pose[0];
+      const T y = s * points_[i].x() + c * points_[i].y() + pose[1];
+      // Cell (i, j) has its value at its centre, (i + 0.5) r.
+      interpolator_.Evaluate(y * inv_r_ - 0.5, x * inv_r_ - 0.5, &residual[i]);
+      residual[i] *= weight_;
+    }
+    return true;
+  }
+
+  const ceres::BiCubicInterpolator<CostGrid>& interpolator_;
+  const PointCloud& points_;
+  double weight_, inv_r_;
+};
+
+struct PriorCost {
+  PriorCost(double x, double y, double theta, double translation_weight, double rotation_weight)
+      : x_(x), y_(y), theta_(theta), tw_(translation_weight), rw_(rotation_weight) {}
+  template <typename T>
+  bool operator()(const T* const pose, T* residual) const {
+    residual[0] = tw_ * (pose[0] - x_);
+    residual[1] = tw_ * (pose[1] - y_);
+    residual[2] = rw_ * (pose[2] - theta_);
+    return true;
+  }
+  double x_, y_, theta_, tw_, rw_;
+};
+
+}  // namespace
+
+PrecomputationGrids::PrecomputationGrids(const ProbabilityGrid& grid, int depth) {
+  rebuild(grid, depth);
+}
+
+void PrecomputationGrids::rebuild(const ProbabilityGrid& grid, int depth) {
+  resolution_ = grid.resolution();
+  min_probability_ = grid.options().min_probability;
+  max_probability_ = grid.options().max_probability;
+  // Only the box of known cells: a submap grid has room to grow around it.
+  min_cell_ = grid.known_min();
+  levels_.resize(static_cast<std::size_t>(std::max(depth, 1)));
+  const int width = grid.known_cells() ? grid.known_max().x() - min_cell_.x() + 1 : 0;
+  const int height = grid.known_cells() ? grid.known_max().y() - min_cell_.y() + 1 : 0;
+  const float lo = static_cast<float>(min_probability_);
+  const float scale = 255.0f / static_cast<float>(max_probability_ - min_probability_);
+  Level& base = levels_[0];
+  base.offset = 0;
+  base.width = width;
+  base.height = height;
+  base.cells.resize(static_cast<std::size_t>(width) * static_cast<std::size_t>(height));
+  const std::vector<float>& cells = grid.cells();
+  const int stride = grid.size().x();
+  const Eigen::Vector2i from = min_cell_ - grid.min_cell();
+  for (int y = 0; y < height; ++y) {
+    const float* in = cells.data() + static_cast<std::size_t>(y + from.y()) * stride + from.x();
+    std::uint8_t* out = base.cells.data() + static_cast<std::size_t>(y) * width;
+    for (int x = 0; x < width; ++x) {
+      const float p = in[x];
+      out[x] = p == 0.0f
+                   ? 0
+                   : static_cast<std::uint8_t>(std::clamp((p - lo) * scale + 0.5f, 0.0f, 255.0f));
+    }
+  }
+  // Level h from level h - 1 (half = 2^(h-1)): in level coordinates,
+  // P_h(x, y) = max of P_(h-1) at (x - half | x, y - half | y), 0 outside; first along rows.
+  std::vector<std::uint8_t> rows;
+  for (int h = 1; h < depth; ++h) {
+    const Level& prev = levels_[static_cast<std::size_t>(h - 1)];
+    const int w = 1 << h, half = w / 2;
+    Level& l = levels_[static_cast<std::size_t>(h)];
+    l.offset = w - 1;
+    l.width = width + w - 1;
+    l.height = height + w - 1;
+    rows.resize(static_cast<std::size_t>(l.width) * static_cast<std::size_t>(prev.height));
+    for (int y = 0; y < prev.height; ++y) {
+      const std::uint8_t* in = prev.cells.data() + static_cast<std::size_t>(y) * prev.width;
+      std::uint8_t* out = rows.data() + static_cast<std::size_t>(y) * l.width;
+      for (int x = 0; x < l.width; ++x) {
+        const std::uint8_t a = x - half >= 0 && x - half < prev.width ? in[x - half] : 0;
+        const std::uint8_t b = x < prev.width ? in[x] : 0;
+        out[x] = std::max(a, b);
+      }
+    }
+    l.cells.resize(static_cast<std::size_t>(l.width) * static_cast<std::size_t>(l.height));
+    for (int y = 0; y < l.height; ++y) {
+      std::uint8_t* out = l.cells.data() + static_cast<std::size_t>(y) * l.width;
+      const bool has_a = y - half >= 0 && y - half < prev.height, has_b = y < prev.height;
+      const std::uint8_t* a =
+          has_a ? rows.data() + static_cast<std::size_t>(y - half) * l.width : nullptr;
+      const std::uint8_t* b = has_b ? rows.data() + static_cast<std::size_t>(y) * l.width : nullptr;
+      if (a && b)
+        for (int x = 0; x < l.width; ++x) out[x] = std::max(a[x], b[x]);
+      else if (a || b)
+        std::copy_n(a ? a : b, l.width, out);
+      else
+        std::fill_n(out, l.width, std::uint8_t{0});
+    }
+  }
+}
+
+std::size_t PrecomputationGrids::bytes() const {
+  std::size_t n = 0;
+  for (const Level& l : levels_) n += l.cells.size();
+  return n;
+}
+
+std::optional<CorrelativeMatch> match_correlative(const PrecomputationGrids& grids,
+                                                  const PointCloud& points, const Rigid2& initial,
+                                                  const CorrelativeSearchOptions& options) {
+  if (points.empty()) return std::nullopt;
+  const double r = grids.resolution();
+  double far = r;
+  for (const Eigen::Vector2d& p : points) far = std::max(far, p.norm());
+  far = std::min(far, std::max(r, options.angular_step_range));
+  const double step = std::min(options.max_angular_step,
+                               std::acos(std::clamp(1.0 - r * r / (2.0 * far * far), -1.0, 1.0)));
+  const int n_angles = static_cast<int>(std::ceil(options.angular_window / step));
+  const int window = static_cast<int>(std::ceil(options.linear_window / r));
+  std::vector<std::vector<Eigen::Vector2i>> cells;
+  std::vector<double> angles;
+  for (int k = -n_angles; k <= n_angles; ++k) {
+    const double theta = initial.theta() + k * step;
+    angles.push_back(theta);
+    const Rigid2 pose(initial.translation(), theta);
+    std::vector<Eigen::Vector2i> c;
+    c.reserve(points.size());
+    for (const Eigen::Vector2d& p : points) {
+      const Eigen::Vector2d w = pose * p;
+      c.emplace_back(static_cast<int>(std::floor(w.x() / r)) - grids.min_cell().x(),
+                     static_cast<int>(std::floor(w.y() / r)) - grids.min_cell().y());
+    }
+    cells.push_back(std::move(c));
+  }
+  std::vector<double> angle_penalty;
+  for (int k = -n_angles; k <= n_angles; ++k) {
+    const double a = k * step / options.rotation_sigma;
+    angle_penalty.push_back(options.motion_penalty * a * a);
+  }
+  const double cell = r / options.translation_sigma;
+  Search search(grids, std::move(cells), std::move(angle_penalty), window,
+                options.motion_penalty * cell * cell);
+  const int top = grids.depth() - 1;
+  const int w = 1 << top;
+  std::vector<Candidate> candidates;
+  for (int a = 0; a < static_cast<int>(angles.size()); ++a)
+    for (int x = -window; x <= window; x += w)
+      for (int y = -window; y <= window; y += w) {
+        Candidate c{a, x, y, 0.0};
+        c.score = search.score(top, c);
+        candidates.push_back(c);
+      }
+  std::sort(candidates.begin(), candidates.end(), by_score);
+  bool found = false;
+  const Candidate best = search.branch_and_bound(candidates, top, options.min_score - 1e-9, &found);
+  if (!found) return std::nullopt;
+  CorrelativeMatch m;
+  m.pose = Rigid2(initial.translation() + Eigen::Vector2d(best.x, best.y) * r,
+                  angles[static_cast<std::size_t>(best.angle)]);
+  m.score = best.score;
+  return m;
+}
+
+Rigid2 refine_match(const ProbabilityGrid& grid, const PointCloud& points, const Rigid2& initial,
+                    const Rigid2& target, const LeastSquaresMatchOptions& options) {
+  if (points.empty()) return initial;
+  double pose[3] = {initial.x(), initial.y(), initial.theta()};
+  const CostGrid cost_grid(grid);
+  const ceres::BiCubicInterpolator<CostGrid> interpolator(cost_grid);
+  ceres::Problem::Options problem_options;
+  problem_options.enable_fast_removal = false;
+  ceres::Problem problem(problem_options);
+  const double weight =
+      options.occupied_space_weight / std::sqrt(static_cast<double>(points.size()));
+  problem.AddResidualBlock(
+      new ceres::AutoDiffCostFunction<OccupiedSpaceCost, ceres::DYNAMIC, 3>(
+          new OccupiedSpaceCost(interpolator, points, weight, grid.resolution()),
+          static_cast<int>(points.size())),
+      nullptr, pose);
+  // The prior's angle is unwrapped next to the start so that the residual stays small.
+  const double target_theta = initial.theta() + normalize_angle(target.theta() - initial.theta());
+  problem.AddResidualBlock(new ceres::AutoDiffCostFunction<PriorCost, 3, 3>(
+                               new PriorCost(target.x(), target.y(), target_theta,
+                                             options.translation_weight, options.rotation_weight)),
+                           nullptr, pose);
+  ceres::Solver::Options solver;
+  solver.linear_solver_type = ceres::DENSE_QR;
+  solver.max_num_iterations = options.max_iterations;
+  solver.num_threads = 1;
+  solver.logging_type = ceres::SILENT;
+  solver.minimizer_progress_to_stdout = false;
+  ceres::Solver::Summary summary;
+  ceres::Solve(solver, &problem, &summary);
+  return Rigid2(pose[0], pose[1], pose[2]);
+}
+
+double match_score(const ProbabilityGrid& grid, const PointCloud& points, const Rigid2& pose) {
+  if (points.empty()) return 0.0;
+  double sum = 0.0;
+  for (const Eigen::Vector2d& p : points) {
+    const Eigen::Vector2i c = grid.cell_of(pose * p);
+    const float v = grid.probability(c.x(), c.y());
+    sum += v == 0.0f ? grid.options().min_probability : v;
+  }
+  return sum / static_cast<double>(points.size());
+}
+
+}  // namespace storey::slam

@@ -1,0 +1,419 @@
+#include "storey/slam/slam_2d.hpp"
+
+#include <ceres/ceres.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <list>
+#include <map>
+#include <unordered_map>
+
+namespace storey::slam {
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+struct Submap {
+  Rigid2 local;   // the submap's frame in local SLAM's frame (a translation only)
+  Rigid2 global;  // and in the map frame, optimised
+  ProbabilityGrid grid;
+  int inserted = 0;
+  bool finished = false;
+  Eigen::Vector2d centre_sum = Eigen::Vector2d::Zero();  // of its scans' local positions
+  std::vector<std::size_t> nodes;
+
+  explicit Submap(const ProbabilityGridOptions& o) : grid(o) {}
+  Eigen::Vector2d local_centre() const {
+    return nodes.empty() ? local.translation() : Eigen::Vector2d(centre_sum / nodes.size());
+  }
+};
+
+struct Node {
+  Rigid2 local, global;
+  PointCloud points;  // matching points, robot frame
+  std::vector<std::size_t> submaps;
+  std::size_t matched_submap = 0;
+  bool empty = false;
+};
+
+struct Constraint {
+  std::size_t submap, node;
+  Rigid2 relative;  // the node's pose in the submap's frame
+  bool loop;
+};
+
+// The residual of a relative pose between a submap and a node, in sigmas.
+struct RelativePoseCost {
+  RelativePoseCost(const Rigid2& relative, double translation_sigma, double rotation_sigma)
+      : x_(relative.x()),
+        y_(relative.y()),
+        theta_(relative.theta()),
+        it_(1.0 / translation_sigma),
+        ir_(1.0 / rotation_sigma) {}
+  template <typename T>
+  bool operator()(const T* const a, const T* const b, T* residual) const {
+    using std::cos;
+    using std::sin;
+    const T c = cos(a[2]), s = sin(a[2]);
+    const T dx = b[0] - a[0], dy = b[1] - a[1];
+    residual[0] = it_ * (c * dx + s * dy - x_);
+    residual[1] = it_ * (-s * dx + c * dy - y_);
+    T d = b[2] - a[2] - theta_;
+    // Wrap into (-pi, pi]; the angle is well inside at a solution.
+    while (d > T(kPi)) d -= T(2.0 * kPi);
+    while (d < T(-kPi)) d += T(2.0 * kPi);
+    residual[2] = ir_ * d;
+    return true;
+  }
+  double x_, y_, theta_, it_, ir_;
+};
+
+PointCloud voxel_filter(const PointCloud& points, double size) {
+  if (size <= 0.0) return points;
+  std::unordered_map<std::uint64_t, bool> seen;
+  seen.reserve(points.size() * 2);
+  PointCloud out;
+  for (const Eigen::Vector2d& p : points) {
+    const auto ix = static_cast<std::int64_t>(std::floor(p.x() / size));
+    const auto iy = static_cast<std::int64_t>(std::floor(p.y() / size));
+    const std::uint64_t key =
+        (static_cast<std::uint64_t>(ix) << 32) ^ (static_cast<std::uint64_t>(iy) & 0xffffffffu);
+    if (seen.emplace(key, true).second) out.push_back(p);
+  }
+  return out;
+}
+
+}  // namespace
+
+struct Slam2d::Impl {
+  Slam2dOptions options;
+  std::vector<std::unique_ptr<Submap>> submaps;
+  std::vector<std::size_t> active;  // indices of the (at most two) submaps being built
+  std::vector<Node> nodes;
+  std::vector<Constraint> constraints;
+  std::vector<Rigid2> odometry;
+  SlamStatistics stats;
+  std::size_t since_optimization = 0;
+  std::unique_ptr<PrecomputationGrids> local_grids;  // of the submap scans are matched against
+  std::size_t local_grids_submap = 0;
+  int local_grids_age = 0;
+  // Precomputed grids of finished submaps, most recently used first.
+  std::list<std::pair<std::size_t, std::unique_ptr<PrecomputationGrids>>> cache;
+  std::size_t cache_bytes = 0;
+  // Scans taken in the laser frame are stored for the final map: hits and misses, robot frame.
+  struct Rays {
+    Eigen::Vector2d origin;
+    PointCloud hits, misses;
+  };
+  std::vector<Rays> rays;
+
+  explicit Impl(const Slam2dOptions& o) : options(o) {}
+
+  // The map frame from local SLAM's frame, as the newest optimisation left it.
+  Rigid2 global_from_local() const {
+    if (nodes.empty()) return {};
+    const Node& n = nodes.back();
+    const Submap& s = *submaps[n.matched_submap];
+    return s.global * s.local.inverse();
+  }
+
+  const PrecomputationGrids& precomputed(std::size_t submap) {
+    for (auto it = cache.begin(); it != cache.end(); ++it)
+      if (it->first == submap) {
+        cache.splice(cache.begin(), cache, it);
+        return *cache.front().second;
+      }
+    auto grids = std::make_unique<PrecomputationGrids>(submaps[submap]->grid,
+                                                       options.loop.branch_and_bound_depth);
+    cache_bytes += grids->bytes();
+    cache.emplace_front(submap, std::move(grids));
+    while (cache.size() > 1 &&
+           static_cast<double>(cache_bytes) > options.loop.cache_mb * 1048576.0) {
+      cache_bytes -= cache.back().second->bytes();
+      cache.pop_back();
+    }
+    return *cache.front().second;
+  }
+
+  void try_loop_closure(std::size_t submap, std::size_t node) {
+    const Submap& s = *submaps[submap];
+    const Node& n = nodes[node];
+    if (n.empty || n.points.empty()) return;
+    if (std::find(n.submaps.begin(), n.submaps.end(), submap) != n.submaps.end()) return;
+    if (options.loop.sample_every > 1 && node % static_cast<std::size_t>(options.loop.sample_every))
+      return;
+    const Eigen::Vector2d centre = s.global * (s.local.inverse() * s.local_centre());
+    if ((centre - n.global.translation()).norm() > options.loop.max_distance) return;
+    // The node's pose in the submap's grid frame (local SLAM's frame when the submap was built).
+    const Rigid2 initial = s.local * s.global.inverse() * n.global;
+    ++stats.loop_searches;
+    const std::optional<CorrelativeMatch> m =
+        match_correlative(precomputed(submap), n.points, initial, options.loop.search);
+    if (!m) return;
+    const Rigid2 refined = refine_match(s.grid, n.points, m->pose, m->pose, options.loop.refine);
+    if (match_score(s.grid, n.points, refined) < options.loop.search.min_score) return;
+    constraints.push_back({submap, node, s.local.inverse() * refined, true});
+    ++stats.loop_closures;
+  }
+
+  void optimize(int max_iterations) {
+    if (nodes.empty()) return;
+    std::vector<std::array<double, 3>> node_params(nodes.size()), submap_params(submaps.size());
+    for (std::size_t i = 0; i < nodes.size(); ++i)
+      node_params[i] = {nodes[i].global.x(), nodes[i].global.y(), nodes[i].global.theta()};
+    for (std::size_t i = 0; i < submaps.size(); ++i)
+      submap_params[i] = {submaps[i]->global.x(), submaps[i]->global.y(),
+                          submaps[i]->global.theta()};
+    // Angles unwrapped along the chain so that residuals need no large wraps.
+    ceres::Problem problem;
+    const PoseGraphOptions& g = options.graph;
+    for (const Constraint& c : constraints) {
+      const double ts = c.loop ? g.loop_translation_sigma : g.submap_translation_sigma;
+      const double rs = c.loop ? g.loop_rotation_sigma : g.submap_rotation_sigma;
+      problem.AddResidualBlock(new ceres::AutoDiffCostFunction<RelativePoseCost, 3, 3, 3>(
+                                   new RelativePoseCost(c.relative, ts, rs)),
+                               c.loop ? new ceres::HuberLoss(g.huber_scale) : nullptr,
+                               submap_params[c.submap].data(), node_params[c.node].data());
+    }
+    for (std::size_t i = 1; i < nodes.size(); ++i) {
+      const Rigid2 relative = nodes[i - 1].local.inverse() * nodes[i].local;
+      problem.AddResidualBlock(
+          new ceres::AutoDiffCostFunction<RelativePoseCost, 3, 3, 3>(new RelativePoseCost(
+              relative, g.consecutive_translation_sigma, g.consecutive_rotation_sigma)),
+          nullptr, node_params[i - 1].data(), node_params[i].data());
+    }
+    problem.SetParameterBlockConstant(submap_params[0].data());
+    ceres::Solver::Options solver;
+    solver.linear_solver_type = ceres::SPARSE_NORMAL_CHOLESKY;
+    solver.max_num_iterations = max_iterations;
+    solver.num_threads = 1;
+    solver.logging_type = ceres::SILENT;
+    ceres::Solver::Summary summary;
+    ceres::Solve(solver, &problem, &summary);
+    for (std::size_t i = 0; i < nodes.size(); ++i)
+      nodes[i].global = Rigid2(node_params[i][0], node_params[i][1], node_params[i][2]);
+    for (std::size_t i = 0; i < submaps.size(); ++i)
+      submaps[i]->global = Rigid2(submap_params[i][0], submap_params[i][1], submap_params[i][2]);
+    ++stats.optimizations;
+  }
+
+  void finish_submap(std::size_t index) {
+    Submap& s = *submaps[index];
+    s.finished = true;
+    // Every earlier scan not in it is a candidate for a loop closure with it.
+    for (std::size_t node = 0; node < nodes.size(); ++node) try_loop_closure(index, node);
+  }
+
+  void add(const LaserScan& scan, const Rigid2& odom, const Rigid2& laser_in_robot) {
+    const ScanFilterOptions& f = options.filter;
+    Rays r;
+    r.origin = laser_in_robot.translation();
+    for (std::size_t i = 0; i < scan.ranges.size(); ++i) {
+      const double range = scan.ranges[i];
+      if (!std::isfinite(range) || range < f.min_range) continue;
+      const double a = scan.angle(i);
+      const Eigen::Vector2d dir(std::cos(a), std::sin(a));
+      const double max_range =
+          scan.max_range > 0.0 ? std::min(scan.max_range, f.max_range) : f.max_range;
+      if (range >= max_range)
+        r.misses.push_back(laser_in_robot * (dir * f.missing_data_ray_length));
+      else
+        r.hits.push_back(laser_in_robot * (dir * range));
+    }
+    Node node;
+    node.points = voxel_filter(r.hits, f.voxel_size);
+    node.empty = node.points.empty();
+    // Prediction: the last pose moved by odometry's motion since.
+    Rigid2 predicted;
+    if (!nodes.empty()) predicted = nodes.back().local * (odometry.back().inverse() * odom);
+    odometry.push_back(odom);
+    if (node.empty) ++stats.empty_scans;
+
+    if (submaps.empty()) {
+      node.local = predicted;
+    } else {
+      const std::size_t m = active.front();
+      const Submap& s = *submaps[m];
+      Rigid2 pose = predicted;
+      if (!node.empty) {
+        const LocalSlamOptions& l = options.local;
+        const Rigid2 motion = odometry[odometry.size() - 2].inverse() * odom;
+        const double dist = motion.translation().norm(), turn = std::abs(motion.theta());
+        CorrelativeSearchOptions search = l.search;
+        search.min_score = -std::numeric_limits<double>::infinity();
+        search.translation_sigma = l.translation_sigma + l.translation_sigma_per_metre * dist +
+                                   l.translation_sigma_per_radian * turn;
+        search.rotation_sigma = l.rotation_sigma + l.rotation_sigma_per_radian * turn +
+                                l.rotation_sigma_per_metre * dist;
+        search.motion_penalty = l.motion_penalty;
+        // The search's grids may be a few scans old; the refinement below reads the live grid.
+        if (!local_grids || local_grids_submap != m || ++local_grids_age >= l.precompute_every) {
+          if (local_grids)
+            local_grids->rebuild(s.grid, l.branch_and_bound_depth);
+          else
+            local_grids = std::make_unique<PrecomputationGrids>(s.grid, l.branch_and_bound_depth);
+          local_grids_submap = m;
+          local_grids_age = 0;
+        }
+        const std::optional<CorrelativeMatch> match =
+            match_correlative(*local_grids, node.points, predicted, search);
+        if (match) pose = match->pose;
+        LeastSquaresMatchOptions refine = l.refine;
+        refine.translation_weight = l.prior_weight / search.translation_sigma;
+        refine.rotation_weight = l.prior_weight / search.rotation_sigma;
+        pose = refine_match(s.grid, node.points, pose, predicted, refine);
+      }
+      node.local = pose;
+    }
+    // Submaps: start one at the first scan and whenever the newest is half full.
+    if (submaps.empty() || submaps[active.back()]->inserted >= options.local.scans_per_submap / 2) {
+      auto s = std::make_unique<Submap>(options.local.grid);
+      s->local = Rigid2(node.local.translation(), 0.0);
+      s->global = global_from_local() * s->local;
+      if (nodes.empty()) s->global = s->local;
+      submaps.push_back(std::move(s));
+      active.push_back(submaps.size() - 1);
+      ++stats.submaps;
+    }
+    node.matched_submap = active.front();
+    const Rigid2 g = global_from_local();
+    const std::size_t index = nodes.size();
+    // The map frame for this node through the submap it was matched against.
+    {
+      const Submap& s = *submaps[node.matched_submap];
+      node.global = nodes.empty() ? node.local : s.global * s.local.inverse() * node.local;
+    }
+    (void)g;
+    std::vector<Eigen::Vector2d> hits, misses;
+    hits.reserve(r.hits.size());
+    misses.reserve(r.misses.size());
+    for (const Eigen::Vector2d& p : r.hits) hits.push_back(node.local * p);
+    for (const Eigen::Vector2d& p : r.misses) misses.push_back(node.local * p);
+    const Eigen::Vector2d origin = node.local * r.origin;
+    for (std::size_t a : active) {
+      Submap& s = *submaps[a];
+      s.grid.insert(origin, hits, misses);
+      ++s.inserted;
+      s.nodes.push_back(index);
+      s.centre_sum += node.local.translation();
+      node.submaps.push_back(a);
+      constraints.push_back({a, index, s.local.inverse() * node.local, false});
+    }
+    nodes.push_back(std::move(node));
+    rays.push_back(std::move(r));
+    ++stats.scans;
+    // The older active submap is full: finished, searched for loop closures.
+    if (submaps[active.front()]->inserted >= options.local.scans_per_submap) {
+      const std::size_t done = active.front();
+      active.erase(active.begin());
+      finish_submap(done);
+    }
+    for (std::size_t s = 0; s < submaps.size(); ++s)
+      if (submaps[s]->finished) try_loop_closure(s, index);
+    if (++since_optimization >= static_cast<std::size_t>(options.graph.optimize_every_n_scans)) {
+      since_optimization = 0;
+      optimize(options.graph.max_iterations);
+    }
+  }
+};
+
+Slam2d::Slam2d(const Slam2dOptions& options) : impl_(std::make_unique<Impl>(options)) {}
+Slam2d::~Slam2d() = default;
+
+void Slam2d::add_scan(const LaserScan& scan, const Rigid2& odometry, const Rigid2& laser_in_robot) {
+  impl_->add(scan, odometry, laser_in_robot);
+}
+
+void Slam2d::finish() {
+  // Loop closures against the submaps still being built, then the final optimisation.
+  for (std::size_t a : std::vector<std::size_t>(impl_->active)) {
+    if (impl_->submaps[a]->nodes.size() < 2) continue;
+    impl_->finish_submap(a);
+  }
+  impl_->active.clear();
+  impl_->optimize(impl_->options.graph.max_iterations * 2);
+}
+
+std::vector<Rigid2> Slam2d::trajectory() const {
+  std::vector<Rigid2> out;
+  out.reserve(impl_->nodes.size());
+  for (const Node& n : impl_->nodes) out.push_back(n.global);
+  return out;
+}
+
+OccupancyGrid Slam2d::occupancy_grid(double resolution) const {
+  Eigen::Vector2d lo(0, 0), hi(0, 0);
+  bool any = false;
+  for (std::size_t i = 0; i < impl_->nodes.size(); ++i) {
+    const Rigid2& pose = impl_->nodes[i].global;
+    for (const auto* set : {&impl_->rays[i].hits, &impl_->rays[i].misses})
+      for (const Eigen::Vector2d& p : *set) {
+        const Eigen::Vector2d w = pose * p;
+        lo = any ? lo.cwiseMin(w) : w;
+        hi = any ? hi.cwiseMax(w) : w;
+        any = true;
+      }
+  }
+  const double margin = 1.0;
+  lo.array() -= margin;
+  hi.array() += margin;
+  OccupancyGrid grid(resolution, lo, static_cast<int>(std::ceil((hi.x() - lo.x()) / resolution)),
+                     static_cast<int>(std::ceil((hi.y() - lo.y()) / resolution)));
+  for (std::size_t i = 0; i < impl_->nodes.size(); ++i) {
+    const Rigid2& pose = impl_->nodes[i].global;
+    const Eigen::Vector2d origin = pose * impl_->rays[i].origin;
+    for (const Eigen::Vector2d& p : impl_->rays[i].hits) grid.add_ray(origin, pose * p, true);
+    for (const Eigen::Vector2d& p : impl_->rays[i].misses) grid.add_ray(origin, pose * p, false);
+  }
+  return grid;
+}
+
+const SlamStatistics& Slam2d::statistics() const {
+  return impl_->stats;
+}
+
+std::vector<ScanInput> scan_inputs(const Dataset& log) {
+  std::vector<ScanInput> out;
+  out.reserve(log.laser.size());
+  std::size_t o = 0;
+  for (const LaserScan& scan : log.laser) {
+    ScanInput in;
+    in.scan = &scan;
+    if (scan.has_pose) {
+      in.odometry = Rigid2::from_pose(scan.odometry);
+      in.laser_in_robot = in.odometry.inverse() * Rigid2::from_pose(scan.laser);
+    } else if (!log.odometry.empty()) {
+      // The ODOM reading nearest in time (logs carry them at a higher rate than scans).
+      while (o + 1 < log.odometry.size() &&
+             std::abs(log.odometry[o + 1].timestamp - scan.timestamp) <=
+                 std::abs(log.odometry[o].timestamp - scan.timestamp))
+        ++o;
+      in.odometry = Rigid2::from_pose(log.odometry[o].pose);
+      const Pose3& l = log.calibration.laser_to_robot;
+      in.laser_in_robot = Rigid2(l.x, l.y, l.yaw);
+    }
+    out.push_back(in);
+  }
+  return out;
+}
+
+TimedTrajectory run_slam_2d(const Dataset& log, const Slam2dOptions& options,
+                            SlamStatistics* statistics, OccupancyGrid* map, double map_resolution,
+                            const std::function<void(std::size_t)>& progress) {
+  Slam2d slam(options);
+  TimedTrajectory out;
+  std::size_t done = 0;
+  for (const ScanInput& in : scan_inputs(log)) {
+    slam.add_scan(*in.scan, in.odometry, in.laser_in_robot);
+    out.timestamps.push_back(in.scan->timestamp);
+    if (progress) progress(++done);
+  }
+  slam.finish();
+  out.poses = slam.trajectory();
+  if (statistics) *statistics = slam.statistics();
+  if (map) *map = slam.occupancy_grid(map_resolution);
+  return out;
+}
+
+}  // namespace storey::slam

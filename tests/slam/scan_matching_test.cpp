@@ -1,0 +1,111 @@
+#include "storey/slam/scan_matching.hpp"
+
+#include <gtest/gtest.h>
+
+#include "slam_test_util.hpp"
+
+namespace storey::slam {
+namespace {
+
+PointCloud points_of(const LaserScan& scan) {
+  PointCloud p;
+  for (std::size_t i = 0; i < scan.ranges.size(); ++i)
+    if (scan.ranges[i] < scan.max_range)
+      p.emplace_back(scan.ranges[i] * std::cos(scan.angle(i)),
+                     scan.ranges[i] * std::sin(scan.angle(i)));
+  return p;
+}
+
+ProbabilityGrid grid_of(const std::vector<test::Segment>& room, const Rigid2& at) {
+  ProbabilityGrid grid{ProbabilityGridOptions{}};
+  const PointCloud p = points_of(test::scan_at(room, at));
+  PointCloud hits;
+  for (const Eigen::Vector2d& q : p) hits.push_back(at * q);
+  for (int i = 0; i < 10; ++i) grid.insert(at.translation(), hits, {});
+  return grid;
+}
+
+TEST(ProbabilityGrid, HitsBecomeLikelyOccupiedAndRaysLikelyFree) {
+  ProbabilityGrid grid{ProbabilityGridOptions{}};
+  for (int i = 0; i < 5; ++i) grid.insert({0, 0}, {{2.0, 0.01}}, {{0.01, 1.0}});
+  const Eigen::Vector2i hit = grid.cell_of({2.0, 0.01});
+  EXPECT_GT(grid.probability(hit.x(), hit.y()), 0.6f);
+  const Eigen::Vector2i free = grid.cell_of({1.0, 0.01});
+  EXPECT_LT(grid.probability(free.x(), free.y()), 0.46f);
+  const Eigen::Vector2i cleared = grid.cell_of({0.01, 0.5});
+  EXPECT_LT(grid.probability(cleared.x(), cleared.y()), 0.46f);
+  EXPECT_EQ(grid.probability(-100, -100), 0.0f);  // never seen
+  // Probabilities stay within the bounds however often a cell is hit.
+  for (int i = 0; i < 100; ++i) grid.insert({0, 0}, {{2.0, 0.01}}, {});
+  EXPECT_LE(grid.probability(hit.x(), hit.y()), 0.9f + 1e-6f);
+}
+
+TEST(ProbabilityGrid, GrowsToHoldFarScans) {
+  ProbabilityGrid grid{ProbabilityGridOptions{}};
+  grid.insert({0, 0}, {{1, 1}}, {});
+  grid.insert({50, -30}, {{52, -31}}, {});
+  const Eigen::Vector2i a = grid.cell_of({1, 1}), b = grid.cell_of({52, -31});
+  EXPECT_GT(grid.probability(a.x(), a.y()), 0.5f);
+  EXPECT_GT(grid.probability(b.x(), b.y()), 0.5f);
+}
+
+TEST(PrecomputationGrids, LevelsBoundTheCellsTheyCover) {
+  const auto room = test::test_room();
+  const ProbabilityGrid grid = grid_of(room, Rigid2(0, 0, 0));
+  const PrecomputationGrids pre(grid, 4);
+  ASSERT_EQ(pre.depth(), 4);
+  const Eigen::Vector2i size = grid.size();
+  for (int y = 0; y < size.y(); y += 7)
+    for (int x = 0; x < size.x(); x += 5) {
+      int best = 0;
+      for (int dy = 0; dy < 8; ++dy)
+        for (int dx = 0; dx < 8; ++dx) best = std::max<int>(best, pre.value(0, x + dx, y + dy));
+      ASSERT_EQ(pre.value(3, x, y), best) << x << "," << y;
+    }
+}
+
+TEST(CorrelativeScanMatcher, FindsThePoseWithinTheWindow) {
+  const auto room = test::test_room();
+  const ProbabilityGrid grid = grid_of(room, Rigid2(0, 0, 0));
+  const PrecomputationGrids pre(grid, 6);
+  const Rigid2 truth(0.42, -0.23, 0.12);
+  const PointCloud points = points_of(test::scan_at(room, truth));
+  CorrelativeSearchOptions o;
+  o.linear_window = 0.6;
+  o.angular_window = 0.3;
+  const auto m = match_correlative(pre, points, Rigid2(0.2, 0.0, 0.0), o);
+  ASSERT_TRUE(m);
+  EXPECT_NEAR(m->pose.x(), truth.x(), 0.05);
+  EXPECT_NEAR(m->pose.y(), truth.y(), 0.05);
+  EXPECT_NEAR(m->pose.theta(), truth.theta(), 0.01);
+  EXPECT_GT(m->score, 0.6);
+  // Refinement reaches the pose to well under a cell.
+  LeastSquaresMatchOptions lo;
+  lo.translation_weight = lo.rotation_weight = 0.1;
+  const Rigid2 r = refine_match(grid, points, m->pose, m->pose, lo);
+  EXPECT_NEAR(r.x(), truth.x(), 0.01);
+  EXPECT_NEAR(r.y(), truth.y(), 0.01);
+  EXPECT_NEAR(r.theta(), truth.theta(), 0.003);
+  // A threshold above what any pose reaches: no match.
+  o.min_score = 0.95;
+  EXPECT_FALSE(match_correlative(pre, points, Rigid2(0.2, 0.0, 0.0), o));
+}
+
+TEST(CorrelativeScanMatcher, BranchAndBoundEqualsExhaustiveSearch) {
+  const auto room = test::test_room();
+  const ProbabilityGrid grid = grid_of(room, Rigid2(0, 0, 0));
+  const PointCloud points = points_of(test::scan_at(room, Rigid2(-0.31, 0.17, -0.05)));
+  CorrelativeSearchOptions o;
+  o.linear_window = 0.4;
+  o.angular_window = 0.1;
+  const auto fast = match_correlative(PrecomputationGrids(grid, 6), points, Rigid2(), o);
+  const auto slow = match_correlative(PrecomputationGrids(grid, 1), points, Rigid2(), o);
+  ASSERT_TRUE(fast && slow);
+  EXPECT_DOUBLE_EQ(fast->score, slow->score);
+  EXPECT_NEAR(fast->pose.x(), slow->pose.x(), 1e-9);
+  EXPECT_NEAR(fast->pose.y(), slow->pose.y(), 1e-9);
+  EXPECT_NEAR(fast->pose.theta(), slow->pose.theta(), 1e-9);
+}
+
+}  // namespace
+}  // namespace storey::slam

@@ -1,0 +1,102 @@
+#include "storey/slam/slam_2d.hpp"
+
+#include <gtest/gtest.h>
+
+#include <random>
+
+#include "slam_test_util.hpp"
+
+namespace storey::slam {
+namespace {
+
+// A drive around the test room: forward steps and turns on the spot, as the Intel log has.
+std::vector<Rigid2> room_drive() {
+  std::vector<Rigid2> poses;
+  Rigid2 p(0.0, 0.0, 0.0);
+  const auto go = [&](int steps, double step, double turn) {
+    for (int i = 0; i < steps; ++i) {
+      p = p * Rigid2(step, 0.0, turn);
+      poses.push_back(p);
+    }
+  };
+  go(1, 0.0, 0.0);
+  go(14, 0.5, 0.0);  // east along y = 0 to x = 7
+  go(3, 0.0, 0.52);  // turn left on the spot
+  go(3, 0.5, 0.0);
+  go(3, 0.0, 0.52);  // facing west
+  go(12, 0.5, 0.0);
+  go(3, 0.0, 0.52);  // facing south
+  go(2, 0.5, 0.0);
+  go(3, 0.0, 0.52);  // east again: a loop
+  go(6, 0.5, 0.0);
+  return poses;
+}
+
+struct Drive {
+  std::vector<LaserScan> scans;
+  std::vector<Rigid2> truth, odometry;
+};
+
+Drive simulate(double translation_noise, double rotation_noise, double fov, unsigned seed) {
+  Drive d;
+  d.truth = room_drive();
+  std::mt19937 rng(seed);
+  std::normal_distribution<double> n(0.0, 1.0);
+  Rigid2 odo = d.truth.front();
+  for (std::size_t i = 0; i < d.truth.size(); ++i) {
+    if (i > 0) {
+      const Rigid2 step = d.truth[i - 1].inverse() * d.truth[i];
+      const double len = step.translation().norm();
+      odo = odo * Rigid2(step.x() * (1.0 + translation_noise * n(rng)),
+                         step.y() + translation_noise * len * n(rng),
+                         step.theta() + rotation_noise * (std::abs(step.theta()) + len) * n(rng));
+    }
+    d.odometry.push_back(odo);
+    const int beams = static_cast<int>(std::lround(fov / (3.14159265358979323846 / 180.0)));
+    LaserScan s = test::scan_at(test::test_room(), d.truth[i], 20.0, 360);
+    // Keep the front `fov` of the 360-degree scan.
+    LaserScan front;
+    front.max_range = s.max_range;
+    front.angular_resolution = s.angular_resolution;
+    front.start_angle = -0.5 * fov;
+    for (int b = 0; b < beams; ++b)
+      front.ranges.push_back(s.ranges[static_cast<std::size_t>((180 - beams / 2 + b + 360) % 360)]);
+    front.timestamp = static_cast<double>(i);
+    d.scans.push_back(front);
+  }
+  return d;
+}
+
+double worst_relative_error(const std::vector<Rigid2>& estimate, const std::vector<Rigid2>& truth) {
+  double worst = 0.0;
+  for (std::size_t i = 1; i < truth.size(); ++i) {
+    const Rigid2 e =
+        (truth[i - 1].inverse() * truth[i]).inverse() * (estimate[i - 1].inverse() * estimate[i]);
+    worst = std::max(worst, e.translation().norm());
+  }
+  return worst;
+}
+
+double worst_absolute_error(const std::vector<Rigid2>& estimate, const std::vector<Rigid2>& truth) {
+  double worst = 0.0;
+  for (std::size_t i = 0; i < truth.size(); ++i)
+    worst = std::max(worst, (estimate[i].translation() - truth[i].translation()).norm());
+  return worst;
+}
+
+TEST(Slam2d, FollowsADriveWithNoisyOdometry) {
+  const Drive d = simulate(0.1, 0.1, 3.14159265358979323846, 7);
+  Slam2dOptions o;
+  Slam2d slam(o);
+  for (std::size_t i = 0; i < d.scans.size(); ++i)
+    slam.add_scan(d.scans[i], d.odometry[i], Rigid2());
+  slam.finish();
+  const std::vector<Rigid2> t = slam.trajectory();
+  ASSERT_EQ(t.size(), d.truth.size());
+  EXPECT_LT(worst_relative_error(t, d.truth), 0.02);
+  EXPECT_LT(worst_absolute_error(t, d.truth), 0.05);
+  EXPECT_GT(worst_absolute_error(d.odometry, d.truth), 0.3);  // odometry alone is far off
+}
+
+}  // namespace
+}  // namespace storey::slam
