@@ -4,7 +4,6 @@
 #include <sys/resource.h>
 
 #include <chrono>
-#include <cstdlib>
 #include <filesystem>
 
 #include "storey/core/dataset.hpp"
@@ -32,12 +31,6 @@ int main(int argc, char** argv) {
       !slam::read_relations(data / "relations" / "intel.relations", &relations, d)) {
     fmt::print(stderr, "{}", d.to_string());
     return 1;
-  }
-  if (const char* a = std::getenv("STOREY_BENCH_FOV")) {
-    for (LaserScan& l : log.laser) {
-      l.angular_resolution = std::atof(a) * 3.14159265358979323846 / 180.0 / (l.ranges.size() - 1);
-      l.start_angle = -0.5 * std::atof(a) * 3.14159265358979323846 / 180.0;
-    }
   }
   const double duration = log.laser.back().timestamp - log.laser.front().timestamp;
   const auto start = std::chrono::steady_clock::now();
@@ -76,7 +69,11 @@ int main(int argc, char** argv) {
              static_cast<double>(usage.ru_maxrss) / 1024.0);
   fmt::print("{:<14} {:>10.4f} {:>10} {:>10.4f} {:>10.3f} {:>9} {:>10} {:>8}\n", "GMapping (30)",
              0.058, "-", 0.030, 1.2, "69", "38", "304");
-  fmt::print("{} submaps, {} loop searches, {} loop closures, {} optimisations\n", stats.submaps,
-             stats.loop_searches, stats.loop_closures, stats.optimizations);
+  fmt::print(
+      "{} submaps, {} loop searches ({} by branch and bound), {} loop closures ({} dropped as "
+      "outliers), {} "
+      "optimisations\n",
+      stats.submaps, stats.loop_searches, stats.loop_full_searches, stats.loop_closures,
+      stats.rejected_loop_closures, stats.optimizations);
   return 0;
 }

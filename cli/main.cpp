@@ -18,6 +18,8 @@
 #include "storey/script/schema.hpp"
 #include "storey/sim/simulate.hpp"
 #include "storey/slam/evaluation.hpp"
+#include "storey/slam/mapping.hpp"
+#include "storey/slam/options.hpp"
 
 namespace {
 
@@ -280,6 +282,20 @@ int run(int argc, char** argv) {
       ->add_option("--egl", render_egl, "EGL platform for the camera: auto, surfaceless, device")
       ->check(CLI::IsMember({"auto", "surfaceless", "device"}));
 
+  std::string map_input, map_output, map_config;
+  bool map_print_config = false;
+  storey::slam::MappingOptions map_options;
+  CLI::App* mapper = app.add_subcommand(
+      "map", "SLAM: the multi-level occupancy map and trajectory of a recording");
+  mapper->add_option("INPUT", map_input,
+                     "a dataset directory (storey simulate's) or a CARMEN log (one level)");
+  mapper->add_option("-o,--output", map_output, "the map directory");
+  mapper->add_option("--config", map_config, "YAML file of SLAM settings (see --print-config)");
+  mapper->add_flag("--print-config", map_print_config, "print the effective settings and exit");
+  mapper->add_option("--resolution", map_options.map_resolution, "m per cell of the written maps")
+      ->check(CLI::Range(0.005, 1.0))
+      ->capture_default_str();
+
   std::string eval_relations, eval_trajectory, eval_log;
   double eval_tolerance = 0.011;
   CLI::App* eval = app.add_subcommand("eval", "Measure a stage's output against ground truth");
@@ -456,6 +472,46 @@ int run(int argc, char** argv) {
                  result.simulated_seconds, result.path_length, result.laser_scans,
                  result.imu_readings, result.stereo_frames, result.bytes / 1e6, result.wall_seconds,
                  result.simulated_seconds / std::max(result.wall_seconds, 1e-9));
+    return 0;
+  }
+  if (*mapper) {
+    storey::DiagnosticList diagnostics;
+    if (!map_config.empty() &&
+        !storey::slam::read_slam_options(map_config, &map_options.slam, diagnostics))
+      return report(diagnostics);
+    if (map_print_config) {
+      std::fputs(storey::slam::format_slam_options(map_options.slam).c_str(), stdout);
+      return 0;
+    }
+    if (map_input.empty() || map_output.empty()) {
+      std::fprintf(stderr, "storey map: error: INPUT and -o are required\n");
+      return kInputError;
+    }
+    std::optional<storey::Dataset> recording;
+    std::error_code ec;
+    if (std::filesystem::is_directory(map_input, ec)) {
+      recording = storey::read_dataset(map_input, diagnostics);
+    } else {
+      storey::Dataset log;
+      if (storey::read_carmen_log(map_input, &log, diagnostics)) recording = std::move(log);
+    }
+    if (!recording) return report(diagnostics);
+    if (recording->name.empty()) recording->name = map_input;
+    auto bar = std::make_unique<storey::ProgressBar>("storey map",
+                                                     storey::ProgressBar::terminal_attached());
+    storey::slam::MappingReport result;
+    const std::optional<storey::slam::MultiLevelMap> map = storey::slam::map_recording(
+        *recording, map_options, diagnostics, &result, [&](double f) { bar->update("scans", f); });
+    bar.reset();
+    if (!map || !storey::slam::write_multi_level_map(*map, map_output, diagnostics))
+      return report(diagnostics);
+    report(diagnostics);
+    std::fprintf(stderr,
+                 "mapped %zu scans (%.0f s of data) into %zu level(s): %zu submaps, %zu loop "
+                 "closures, in %.2f s (%.0fx real time)\n",
+                 result.slam.scans, result.data_seconds, map->levels.size(), result.slam.submaps,
+                 result.slam.loop_closures - result.slam.rejected_loop_closures,
+                 result.wall_seconds, result.data_seconds / std::max(result.wall_seconds, 1e-9));
     return 0;
   }
   if (*render) {

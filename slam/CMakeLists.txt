@@ -1,5 +1,7 @@
 add_library(storey_slam
   src/evaluation.cpp
+  src/level_maps.cpp
+  src/mapping.cpp
   src/options.cpp
   src/probability_grid.cpp
   src/scan_matching.cpp
@@ -9,6 +11,7 @@ set_target_properties(storey_slam PROPERTIES EXPORT_NAME slam)
 target_include_directories(storey_slam PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-target_link_libraries(storey_slam PUBLIC storey::core PRIVATE storey_build_flags fmt::fmt Ceres::ceres yaml-cpp)
+target_link_libraries(storey_slam PUBLIC storey::core PRIVATE storey_build_flags fmt::fmt Ceres::ceres yaml-cpp opencv_core opencv_imgproc opencv_imgcodecs
+  opencv_video)
 install(TARGETS storey_slam EXPORT storeyTargets)
 install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})

@@ -41,12 +41,12 @@ storey_test(sim_test
   LIBS storey::sim opencv_core opencv_imgcodecs fmt::fmt)
 
 storey_test(slam_test
-  SOURCES slam/evaluation_test.cpp slam/scan_matching_test.cpp slam/slam_2d_test.cpp
+  SOURCES slam/evaluation_test.cpp slam/scan_matching_test.cpp slam/slam_2d_test.cpp slam/options_test.cpp slam/level_maps_test.cpp
   LIBS storey::slam)
 
 storey_test(cli_test
   SOURCES cli/cli_test.cpp
-  LIBS storey::core fmt::fmt)
+  LIBS storey::core storey::slam fmt::fmt)
 add_dependencies(cli_test storey)
 
 # Writes the ```scene blocks of a markdown file as files (for the validator test below).

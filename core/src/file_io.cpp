@@ -176,4 +176,46 @@ bool for_each_line(const std::filesystem::path& path, DiagnosticList& diagnostic
   return ok;
 }
 
+StagingDirectory::StagingDirectory(std::filesystem::path target) : target_(std::move(target)) {
+  const std::filesystem::path parent =
+      target_.has_parent_path() ? target_.parent_path() : std::filesystem::path(".");
+  std::string name = target_.filename().string();
+  if (name.empty()) name = target_.parent_path().filename().string();  // "out/"
+  temporary_ = parent / fmt::format(".{}.{}.partial", name, ::getpid());
+}
+
+StagingDirectory::~StagingDirectory() {
+  std::error_code ec;
+  if (!committed_) std::filesystem::remove_all(temporary_, ec);
+}
+
+bool StagingDirectory::open(std::string* error) {
+  std::error_code ec;
+  const std::filesystem::path parent = temporary_.parent_path();
+  if (!std::filesystem::is_directory(parent, ec)) {
+    *error = "its parent directory does not exist";
+    return false;
+  }
+  std::filesystem::remove_all(temporary_, ec);
+  if (!std::filesystem::create_directories(temporary_, ec)) {
+    *error = fmt::format("cannot create a directory beside it: {}", ec.message());
+    return false;
+  }
+  return true;
+}
+
+bool StagingDirectory::commit(std::string* error) {
+  std::error_code ec;
+  std::filesystem::path target = target_;
+  if (target.filename().empty()) target = target.parent_path();
+  std::filesystem::remove_all(target, ec);
+  std::filesystem::rename(temporary_, target, ec);
+  if (ec) {
+    *error = fmt::format("cannot move the output into place: {}", ec.message());
+    return false;
+  }
+  committed_ = true;
+  return true;
+}
+
 }  // namespace storey

@@ -16,6 +16,7 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 struct Ref {
   double* real;
   int* whole;
+  bool* flag = nullptr;  // written and read as true / false
 };
 
 // One setting: its place in the file, its unit factor (file value x factor = internal value),
@@ -198,6 +199,27 @@ const std::vector<Key>& keys() {
          return Ref{nullptr, &o.loop.sample_every};
        },
        "one scan in this many is searched against each finished submap"},
+      {"loop_closure", "min_scan_gap", 1, 0, 1000000, true,
+       [](Slam2dOptions& o) {
+         return Ref{nullptr, &o.loop.min_scan_gap};
+       },
+       "scans; a submap holding a scan nearer than this in the recording is not searched"},
+      {"loop_closure", "quick_accept_margin", 1, -1, 1, false,
+       [](Slam2dOptions& o) {
+         return Ref{&o.loop.quick_accept_margin, nullptr};
+       },
+       "least squares from the estimate first: a score this much above min_score is a loop "
+       "closure without the search (negative: always search)"},
+      {"loop_closure", "quick_max_move", 1, 0, kInf, false,
+       [](Slam2dOptions& o) {
+         return Ref{&o.loop.quick_max_move, nullptr};
+       },
+       "m; as long as least squares moved the estimate no further than this"},
+      {"loop_closure", "require_free_space", 1, 0, 1, true,
+       [](Slam2dOptions& o) {
+         return Ref{nullptr, nullptr, &o.loop.require_free_space};
+       },
+       "search only submaps that saw the scan's place as free space"},
       {"loop_closure", "occupied_space_weight", 1, 0, kInf, false,
        [](Slam2dOptions& o) {
          return Ref{&o.loop.refine.occupied_space_weight, nullptr};
@@ -258,6 +280,11 @@ const std::vector<Key>& keys() {
          return Ref{&o.graph.huber_scale, nullptr};
        },
        "sigmas; loop closures further off than this count linearly"},
+      {"pose_graph", "loop_outlier_sigmas", 1, 0, kInf, false,
+       [](Slam2dOptions& o) {
+         return Ref{&o.graph.loop_outlier_sigmas, nullptr};
+       },
+       "sigmas; loop closures left further off after an optimisation are dropped (0: never)"},
       {"pose_graph", "max_iterations", 1, 1, 100000, true,
        [](Slam2dOptions& o) {
          return Ref{nullptr, &o.graph.max_iterations};
@@ -319,6 +346,20 @@ bool read_slam_options(const std::filesystem::path& path, Slam2dOptions* options
         ok = false;
         continue;
       }
+      const Ref target = found->field(*options);
+      if (target.flag != nullptr) {
+        bool b = false;
+        try {
+          b = entry.second.as<bool>();
+        } catch (const YAML::Exception&) {
+          diagnostics.error(where(entry.second),
+                            fmt::format("'{}.{}' must be true or false", name, key));
+          ok = false;
+          continue;
+        }
+        *target.flag = b;
+        continue;
+      }
       double v = 0;
       bool number = true;
       try {
@@ -361,8 +402,12 @@ std::string format_slam_options(const Slam2dOptions& options) {
       out += section + ":\n";
     }
     const Ref ref = k.field(o);
-    const double v = ref.whole != nullptr ? *ref.whole : *ref.real / k.factor;
-    out += fmt::format("  {}: {}", k.name, num(v));
+    if (ref.flag != nullptr) {
+      out += fmt::format("  {}: {}", k.name, *ref.flag ? "true" : "false");
+    } else {
+      const double v = ref.whole != nullptr ? *ref.whole : *ref.real / k.factor;
+      out += fmt::format("  {}: {}", k.name, num(v));
+    }
     if (*k.comment) out += fmt::format("  # {}", k.comment);
     out += "\n";
   }

@@ -53,6 +53,24 @@ void ProbabilityGrid::grow_to_include(const Eigen::Vector2i& lo, const Eigen::Ve
   size_ = new_size;
 }
 
+void ProbabilityGrid::finish() {
+  stamp_.clear();
+  stamp_.shrink_to_fit();
+  if (known_ == 0) return;
+  const Eigen::Vector2i size = known_max_ - known_min_ + Eigen::Vector2i::Ones();
+  std::vector<float> cells(static_cast<std::size_t>(size.x()) * static_cast<std::size_t>(size.y()));
+  for (int y = 0; y < size.y(); ++y) {
+    const std::size_t from = static_cast<std::size_t>(y + known_min_.y() - min_cell_.y()) *
+                                 static_cast<std::size_t>(size_.x()) +
+                             static_cast<std::size_t>(known_min_.x() - min_cell_.x());
+    std::copy_n(cells_.begin() + static_cast<std::ptrdiff_t>(from), size.x(),
+                cells.begin() + static_cast<std::ptrdiff_t>(y) * size.x());
+  }
+  cells_ = std::move(cells);
+  min_cell_ = known_min_;
+  size_ = size;
+}
+
 void ProbabilityGrid::update(const Eigen::Vector2i& cell, float odds_factor, float first_value) {
   const int x = cell.x() - min_cell_.x(), y = cell.y() - min_cell_.y();
   const std::size_t at = static_cast<std::size_t>(y) * static_cast<std::size_t>(size_.x()) +
@@ -111,6 +129,7 @@ void ProbabilityGrid::insert(const Eigen::Vector2d& origin,
       hi = hi.cwiseMax(c);
     }
   grow_to_include(lo, hi);
+  if (stamp_.size() != cells_.size()) stamp_.assign(cells_.size(), 0);  // after finish()
   ++scan_;
   const float hit = static_cast<float>(options_.hit_probability);
   for (const Eigen::Vector2d& p : hits) update(cell_of(p), hit_odds_, hit);

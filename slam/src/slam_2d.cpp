@@ -41,6 +41,7 @@ struct Constraint {
   std::size_t submap, node;
   Rigid2 relative;  // the node's pose in the submap's frame
   bool loop;
+  bool rejected = false;  // a loop closure the rest of the graph disagrees with
 };
 
 // The residual of a relative pose between a submap and a node, in sigmas.
@@ -143,16 +144,44 @@ struct Slam2d::Impl {
     if (std::find(n.submaps.begin(), n.submaps.end(), submap) != n.submaps.end()) return;
     if (options.loop.sample_every > 1 && node % static_cast<std::size_t>(options.loop.sample_every))
       return;
+    // Submaps built just before or after the scan are tied to it through local SLAM already.
+    const auto gap = static_cast<long>(options.loop.min_scan_gap);
+    const auto first = static_cast<long>(s.nodes.front()), last = static_cast<long>(s.nodes.back());
+    const auto at = static_cast<long>(node);
+    if (at + gap > first && at < last + gap) return;
     const Eigen::Vector2d centre = s.global * (s.local.inverse() * s.local_centre());
     if ((centre - n.global.translation()).norm() > options.loop.max_distance) return;
     // The node's pose in the submap's grid frame (local SLAM's frame when the submap was built).
     const Rigid2 initial = s.local * s.global.inverse() * n.global;
+    // Only where the robot stands in space the submap saw free: elsewhere (another room within
+    // max_distance) a search would only fail, and failing searches cost the most.
+    if (options.loop.require_free_space) {
+      bool inside = false;
+      const double step = 0.5 * options.loop.search.linear_window;
+      for (const Eigen::Vector2d& d :
+           {Eigen::Vector2d(0, 0), Eigen::Vector2d(step, 0), Eigen::Vector2d(-step, 0),
+            Eigen::Vector2d(0, step), Eigen::Vector2d(0, -step)}) {
+        const Eigen::Vector2i c = s.grid.cell_of(initial.translation() + d);
+        const float p = s.grid.probability(c.x(), c.y());
+        inside = inside || (p > 0.0f && p < 0.5f);
+      }
+      if (!inside) return;
+    }
     ++stats.loop_searches;
-    const std::optional<CorrelativeMatch> m =
-        match_correlative(precomputed(submap), n.points, initial, options.loop.search);
-    if (!m) return;
-    const Rigid2 refined = refine_match(s.grid, n.points, m->pose, m->pose, options.loop.refine);
-    if (match_score(s.grid, n.points, refined) < options.loop.search.min_score) return;
+    // Where the graph already agrees with the submap, least squares from the estimate finds the
+    // match; a clearly good score there spares the branch-and-bound search.
+    Rigid2 refined = refine_match(s.grid, n.points, initial, initial, options.loop.refine);
+    const double quick = match_score(s.grid, n.points, refined);
+    const LoopClosureOptions& lo = options.loop;
+    if (lo.quick_accept_margin < 0.0 || quick < lo.search.min_score + lo.quick_accept_margin ||
+        (refined.translation() - initial.translation()).norm() > lo.quick_max_move) {
+      ++stats.loop_full_searches;
+      const std::optional<CorrelativeMatch> m =
+          match_correlative(precomputed(submap), n.points, initial, lo.search);
+      if (!m) return;
+      refined = refine_match(s.grid, n.points, m->pose, m->pose, lo.refine);
+      if (match_score(s.grid, n.points, refined) < lo.search.min_score) return;
+    }
     constraints.push_back({submap, node, s.local.inverse() * refined, true});
     ++stats.loop_closures;
   }
@@ -169,6 +198,7 @@ struct Slam2d::Impl {
     ceres::Problem problem;
     const PoseGraphOptions& g = options.graph;
     for (const Constraint& c : constraints) {
+      if (c.rejected) continue;
       const double ts = c.loop ? g.loop_translation_sigma : g.submap_translation_sigma;
       const double rs = c.loop ? g.loop_rotation_sigma : g.submap_rotation_sigma;
       problem.AddResidualBlock(new ceres::AutoDiffCostFunction<RelativePoseCost, 3, 3, 3>(
@@ -198,9 +228,36 @@ struct Slam2d::Impl {
     ++stats.optimizations;
   }
 
+  // Loop closures left further off than loop_outlier_sigmas after an optimisation are wrong
+  // matches (a corridor that looks like another); they are dropped and the graph solved again.
+  void optimize_rejecting_outliers(int max_iterations) {
+    optimize(max_iterations);
+    const PoseGraphOptions& g = options.graph;
+    if (g.loop_outlier_sigmas <= 0.0) return;
+    for (int round = 0; round < 3; ++round) {
+      std::size_t rejected = 0;
+      for (Constraint& c : constraints) {
+        if (!c.loop || c.rejected) continue;
+        const Submap& s = *submaps[c.submap];
+        const Rigid2 e = c.relative.inverse() * (s.global.inverse() * nodes[c.node].global);
+        const double t = e.translation().norm() / g.loop_translation_sigma;
+        const double r = e.theta() / g.loop_rotation_sigma;
+        if (std::sqrt(t * t + r * r) > g.loop_outlier_sigmas) {
+          c.rejected = true;
+          ++rejected;
+        }
+      }
+      stats.rejected_loop_closures += rejected;
+      if (rejected == 0) return;
+      optimize(max_iterations);
+    }
+  }
+
   void finish_submap(std::size_t index) {
     Submap& s = *submaps[index];
     s.finished = true;
+    s.grid.finish();
+    if (local_grids_submap == index) local_grids.reset();
     // Every earlier scan not in it is a candidate for a loop closure with it.
     for (std::size_t node = 0; node < nodes.size(); ++node) try_loop_closure(index, node);
   }
@@ -313,7 +370,7 @@ struct Slam2d::Impl {
       if (submaps[s]->finished) try_loop_closure(s, index);
     if (++since_optimization >= static_cast<std::size_t>(options.graph.optimize_every_n_scans)) {
       since_optimization = 0;
-      optimize(options.graph.max_iterations);
+      optimize_rejecting_outliers(options.graph.max_iterations);
     }
   }
 };
@@ -332,7 +389,7 @@ void Slam2d::finish() {
     impl_->finish_submap(a);
   }
   impl_->active.clear();
-  impl_->optimize(impl_->options.graph.max_iterations * 2);
+  impl_->optimize_rejecting_outliers(impl_->options.graph.max_iterations * 2);
 }
 
 std::vector<Rigid2> Slam2d::trajectory() const {

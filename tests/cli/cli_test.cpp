@@ -7,6 +7,12 @@
 #include <filesystem>
 #include <string>
 
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <optional>
+
+#include "../slam/slam_test_util.hpp"
 #include "storey/core/file_io.hpp"
 
 namespace {
@@ -51,7 +57,7 @@ void write(const fs::path& path, const std::string& text) {
 TEST(Cli, VersionAndHelp) {
   EXPECT_EQ(run("--version").output, "storey " STOREY_VERSION "\n");
   for (const char* sub :
-       {"compile", "check", "fmt", "export", "kinds", "render", "simulate", "eval"}) {
+       {"compile", "check", "fmt", "export", "kinds", "render", "simulate", "map", "eval"}) {
     const CommandResult r = run(std::string(sub) + " --help");
     EXPECT_EQ(r.status, 0) << sub;
     EXPECT_NE(r.output.find("Usage"), std::string::npos) << sub;
@@ -440,3 +446,80 @@ TEST(CliEval, SlamRelationsOfATrajectory) {
 }
 
 }  // namespace
+
+// A CARMEN log drawn in the test: the slam tests' room, a drive east and back, exact odometry.
+std::string room_log(int scans) {
+  std::string log = "# a drive in the test room\n";
+  for (int i = 0; i < scans; ++i) {
+    const double x = i < scans / 2 ? 0.25 * i : 0.25 * (scans - 1 - i);
+    const double theta = i < scans / 2 ? 0.0 : 3.14159265358979323846;
+    const storey::slam::Rigid2 pose(x, 0.3, theta);
+    storey::LaserScan full =
+        storey::slam::test::scan_at(storey::slam::test::test_room(), pose, 20.0, 360);
+    log += "FLASER 180";
+    for (int b = 0; b < 180; ++b) log += fmt::format(" {:.3f}", full.ranges[90 + b]);
+    log += fmt::format(" {0:.4f} {1:.4f} {2:.4f} {0:.4f} {1:.4f} {2:.4f} {3:.3f} test {3:.3f}\n",
+                       pose.x(), pose.y(), pose.theta(), 100.0 + i);
+  }
+  return log;
+}
+
+TEST(CliMap, MapsACarmenLogIntoALevelDirectory) {
+  const fs::path dir = temp_dir("map");
+  write(dir / "room.clf", room_log(40));
+  const CommandResult r =
+      run("map " + (dir / "room.clf").string() + " -o " + (dir / "maps").string());
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("mapped 40 scans"), std::string::npos) << r.output;
+  for (const char* f :
+       {"levels.yaml", "level_0.yaml", "level_0.pgm", "level_0_trajectory.png", "trajectory.txt"})
+    EXPECT_TRUE(fs::exists(dir / "maps" / f)) << f;
+  std::string why;
+  const std::optional<std::string> trajectory =
+      storey::read_file(dir / "maps" / "trajectory.txt", &why);
+  ASSERT_TRUE(trajectory);
+  EXPECT_EQ(std::count(trajectory->begin(), trajectory->end(), '\n'), 41);  // and the header
+  // Run again over the earlier output: replaced whole.
+  EXPECT_EQ(run("map " + (dir / "room.clf").string() + " -o " + (dir / "maps").string()).status, 0);
+  // No hidden partial directory is left beside it.
+  for (const auto& e : fs::directory_iterator(dir))
+    EXPECT_EQ(e.path().filename().string().find(".maps."), std::string::npos) << e.path();
+}
+
+TEST(CliMap, BadInputIsAnErrorWithStatus2AndNoOutput) {
+  const fs::path dir = temp_dir("map_bad");
+  write(dir / "empty.clf", "# nothing\n");
+  CommandResult r = run("map " + (dir / "empty.clf").string() + " -o " + (dir / "out").string());
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_NE(r.output.find("empty.clf: error: no laser scans"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(dir / "out"));
+  r = run("map " + (dir / "missing.clf").string() + " -o " + (dir / "out").string());
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_NE(r.output.find("missing.clf: error:"), std::string::npos) << r.output;
+  // An output directory that holds something else is not overwritten.
+  write(dir / "room.clf", room_log(12));
+  fs::create_directories(dir / "keep");
+  write(dir / "keep" / "precious.txt", "mine");
+  r = run("map " + (dir / "room.clf").string() + " -o " + (dir / "keep").string());
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_NE(r.output.find("is not a storey map directory"), std::string::npos) << r.output;
+  EXPECT_TRUE(fs::exists(dir / "keep" / "precious.txt"));
+  // Settings out of range point at their line and column.
+  write(dir / "bad.yaml", "submaps:\n  resolution: -1\n");
+  r = run("map " + (dir / "room.clf").string() + " -o " + (dir / "out").string() + " --config " +
+          (dir / "bad.yaml").string());
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.output.find("bad.yaml:2:15: error: 'submaps.resolution' must be a number in"),
+            std::string::npos)
+      << r.output;
+}
+
+TEST(CliMap, PrintConfigReadsBack) {
+  const fs::path dir = temp_dir("map_config");
+  const CommandResult printed = run("map --print-config");
+  ASSERT_EQ(printed.status, 0) << printed.output;
+  EXPECT_NE(printed.output.find("loop_closure:"), std::string::npos);
+  write(dir / "all.yaml", printed.output);
+  const CommandResult again = run("map --print-config --config " + (dir / "all.yaml").string());
+  EXPECT_EQ(again.output, printed.output);
+}

@@ -45,6 +45,27 @@ class AtomicFileWriter {
   bool committed_ = false;
 };
 
+// A directory of outputs made whole or not at all: files go into a hidden sibling
+// (".NAME.PID.partial"), which commit() moves into place over any old NAME; without a commit the
+// destructor removes it, so a failed run leaves no partial directory.
+class StagingDirectory {
+ public:
+  explicit StagingDirectory(std::filesystem::path target);
+  ~StagingDirectory();
+  StagingDirectory(const StagingDirectory&) = delete;
+  StagingDirectory& operator=(const StagingDirectory&) = delete;
+
+  // Creates the hidden directory; false with `error` set when it cannot.
+  bool open(std::string* error);
+  const std::filesystem::path& path() const { return temporary_; }
+  bool commit(std::string* error);
+
+ private:
+  std::filesystem::path target_;
+  std::filesystem::path temporary_;
+  bool committed_ = false;
+};
+
 // Writes bytes to path through an AtomicFileWriter.
 bool write_file_atomically(const std::filesystem::path& path, std::string_view bytes,
                            std::string* error);

@@ -45,6 +45,9 @@ class ProbabilityGrid {
                   static_cast<std::size_t>(x)];
   }
 
+  // No more scans will come: the grid shrinks to its known cells and drops what insertion needs.
+  void finish();
+
   // One scan from the laser at `origin`: `hits` are returns, `misses` the ends of rays that came
   // back with nothing (cleared but not marked). Each cell changes at most once per scan, a hit
   // winning over a miss.

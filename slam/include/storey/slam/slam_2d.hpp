@@ -44,23 +44,32 @@ struct LocalSlamOptions {
 };
 
 struct LoopClosureOptions {
-  double max_distance = 15.0;  // m; submaps whose centre is further from the scan are skipped
-  CorrelativeSearchOptions search{4.0, 0.52, 0.55, 0.02};
-  int branch_and_bound_depth = 7;  // precomputed grids of 1 .. 2^(depth-1) cells
-  int sample_every = 1;            // try one scan in this many against each finished submap
+  double max_distance = 10.0;  // m; submaps whose centre is further from the scan are skipped
+  // +- 2 m, +- 30 deg, score 0.55 (Cartographer's min_score), the heading step set by 10 m.
+  CorrelativeSearchOptions search{2.0, 0.52, 0.55, 0.02, 10.0};
+  int branch_and_bound_depth = 5;  // precomputed grids of 1 .. 2^(depth-1) cells
+  int sample_every = 3;            // try one scan in this many against each finished submap
+  int min_scan_gap = 30;  // submaps with a scan nearer than this in the recording are skipped
+  // Least squares from the graph's estimate first: a score this much above min_score, reached
+  // within quick_max_move, is a loop closure without the search (a negative margin: always
+  // search).
+  double quick_accept_margin = 0.1;
+  double quick_max_move = 0.3;     // m
+  bool require_free_space = true;  // search only submaps that saw the scan's place as free
   LeastSquaresMatchOptions refine{20.0, 10.0, 1.0, 20};
-  double cache_mb = 48.0;  // MiB of precomputed grids kept for reuse
+  double cache_mb = 24.0;  // MiB of precomputed grids kept for reuse
 };
 
 struct PoseGraphOptions {
   int optimize_every_n_scans = 30;
-  double consecutive_translation_sigma = 0.05;  // m; local SLAM's motion between two scans
-  double consecutive_rotation_sigma = 0.01;     // rad
-  double submap_translation_sigma = 0.05;       // m; a scan's pose in the submap it was added to
-  double submap_rotation_sigma = 0.01;          // rad
-  double loop_translation_sigma = 0.05;         // m; a loop closure's
-  double loop_rotation_sigma = 0.01;            // rad
+  double consecutive_translation_sigma = 0.1;  // m; local SLAM's motion between two scans
+  double consecutive_rotation_sigma = 0.026;   // rad (1.5 deg)
+  double submap_translation_sigma = 0.1;       // m; a scan's pose in the submaps it was added to
+  double submap_rotation_sigma = 0.026;        // rad
+  double loop_translation_sigma = 0.05;        // m; a loop closure's
+  double loop_rotation_sigma = 0.01;           // rad
   double huber_scale = 1.0;  // in sigmas: loop closures further off than this count linearly
+  double loop_outlier_sigmas = 0.0;  // loop closures left further off are dropped (0: never)
   int max_iterations = 50;
 };
 
@@ -74,6 +83,8 @@ struct Slam2dOptions {
 struct SlamStatistics {
   std::size_t scans = 0, submaps = 0;
   std::size_t loop_searches = 0, loop_closures = 0, optimizations = 0;
+  std::size_t rejected_loop_closures = 0;  // found, then dropped as outliers
+  std::size_t loop_full_searches = 0;      // loop searches that needed branch and bound
   std::size_t empty_scans = 0;  // scans with no usable reading (kept with odometry's motion)
 };
 

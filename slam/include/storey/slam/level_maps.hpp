@@ -1,0 +1,45 @@
+// The SLAM stage's output: one occupancy map per level, each level's place in the building
+// (z, and the 4-DOF transform dx dy dz dtheta that aligns it with the first), and the
+// trajectory with the level of every scan.
+#pragma once
+
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "storey/core/diagnostic.hpp"
+#include "storey/core/occupancy_grid.hpp"
+#include "storey/slam/evaluation.hpp"
+
+namespace storey::slam {
+
+struct LevelAlignment {
+  double dx = 0.0, dy = 0.0, dz = 0.0, dtheta = 0.0;  // m, rad: level frame -> building frame
+};
+
+struct LevelMap {
+  std::string id;  // "0", "1", ...
+  double z = 0.0;  // m, the floor's height
+  LevelAlignment transform;
+  OccupancyGrid grid{0.05, {0.0, 0.0}, 1, 1};
+  std::size_t scans = 0;
+};
+
+struct MultiLevelMap {
+  std::vector<LevelMap> levels;
+  std::vector<TimedPose> trajectory;  // in each scan's level frame
+  std::vector<std::size_t> level_of;  // per trajectory entry, an index into levels
+};
+
+// MAPS/levels.yaml, MAPS/level_ID.{pgm,yaml} (map_server), MAPS/level_ID_trajectory.png (the
+// trajectory drawn over the map) and MAPS/trajectory.txt ("timestamp x y theta level"). The
+// directory is made whole or not at all; an existing MAPS must be an earlier output.
+bool write_multi_level_map(const MultiLevelMap& map, const std::filesystem::path& directory,
+                           DiagnosticList& diagnostics);
+
+// Reads MAPS/levels.yaml and the level maps it names.
+std::optional<MultiLevelMap> read_multi_level_map(const std::filesystem::path& directory,
+                                                  DiagnosticList& diagnostics);
+
+}  // namespace storey::slam

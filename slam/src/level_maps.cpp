@@ -1,0 +1,174 @@
+#include "storey/slam/level_maps.hpp"
+
+#include <fmt/format.h>
+#include <yaml-cpp/yaml.h>
+
+#include <algorithm>
+#include <cmath>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+#include <sstream>
+
+#include "storey/core/file_io.hpp"
+
+namespace storey::slam {
+namespace fs = std::filesystem;
+namespace {
+
+// The map in grey (occupied dark, free white, unknown mid-grey), the level's trajectory in red
+// from a green start to a blue end; small maps are scaled up so that the path stays visible.
+std::vector<unsigned char> trajectory_image(const LevelMap& level,
+                                            const std::vector<TimedPose>& poses) {
+  const OccupancyGrid& g = level.grid;
+  cv::Mat image(g.height(), g.width(), CV_8UC3);
+  for (int row = 0; row < g.height(); ++row)
+    for (int col = 0; col < g.width(); ++col) {
+      const float l = g.log_odds(col, row);
+      const unsigned char v = l == 0.0f ? 205 : (l > 0.0f ? 0 : 254);
+      image.at<cv::Vec3b>(g.height() - 1 - row, col) = cv::Vec3b(v, v, v);
+    }
+  const int scale = std::max(1, 800 / std::max(1, std::max(g.width(), g.height())));
+  if (scale > 1) cv::resize(image, image, cv::Size(), scale, scale, cv::INTER_NEAREST);
+  const auto pixel = [&](const Pose2& p) {
+    return cv::Point(
+        static_cast<int>((p.x - g.origin().x()) / g.resolution() * scale),
+        static_cast<int>((g.height() - (p.y - g.origin().y()) / g.resolution()) * scale));
+  };
+  for (std::size_t i = 1; i < poses.size(); ++i)
+    cv::line(image, pixel(poses[i - 1].pose), pixel(poses[i].pose), cv::Scalar(0, 0, 220),
+             std::max(1, scale), cv::LINE_AA);
+  if (!poses.empty()) {
+    cv::circle(image, pixel(poses.front().pose), 4 * std::max(1, scale), cv::Scalar(0, 180, 0),
+               cv::FILLED, cv::LINE_AA);
+    cv::circle(image, pixel(poses.back().pose), 4 * std::max(1, scale), cv::Scalar(220, 0, 0),
+               cv::FILLED, cv::LINE_AA);
+  }
+  std::vector<unsigned char> png;
+  cv::imencode(".png", image, png);
+  return png;
+}
+
+std::string num(double v) {
+  return fmt::format("{:.6f}", v);
+}
+
+}  // namespace
+
+bool write_multi_level_map(const MultiLevelMap& map, const fs::path& directory,
+                           DiagnosticList& diagnostics) {
+  const std::string where = directory.string();
+  std::error_code ec;
+  if (fs::exists(directory, ec) &&
+      (!fs::is_directory(directory, ec) ||
+       (!fs::is_empty(directory, ec) && !fs::exists(directory / "levels.yaml", ec)))) {
+    diagnostics.error({where, 0, 0},
+                      "exists and is not a storey map directory; choose another directory");
+    return false;
+  }
+  StagingDirectory stage(directory);
+  std::string why;
+  if (!stage.open(&why)) {
+    diagnostics.error({where, 0, 0}, why);
+    return false;
+  }
+  const auto fail = [&](const std::string& message) {
+    diagnostics.error({where, 0, 0}, message);
+    return false;
+  };
+  std::string levels =
+      "# storey levels: each level's floor height and its 4-DOF alignment\n"
+      "levels:\n";
+  for (std::size_t i = 0; i < map.levels.size(); ++i) {
+    const LevelMap& l = map.levels[i];
+    const std::string name = "level_" + l.id;
+    if (!write_map(l.grid, stage.path() / (name + ".yaml"), &why)) return fail(why);
+    std::vector<TimedPose> poses;
+    for (std::size_t k = 0; k < map.trajectory.size(); ++k)
+      if (map.level_of[k] == i) poses.push_back(map.trajectory[k]);
+    const std::vector<unsigned char> png = trajectory_image(l, poses);
+    if (!write_file_atomically(
+            stage.path() / (name + "_trajectory.png"),
+            std::string_view(reinterpret_cast<const char*>(png.data()), png.size()), &why))
+      return fail(why);
+    levels += fmt::format(
+        "  - id: \"{}\"\n    z: {}\n    transform: {{dx: {}, dy: {}, dz: {}, dtheta: {}}}\n"
+        "    map: {}.yaml\n    scans: {}\n",
+        l.id, num(l.z), num(l.transform.dx), num(l.transform.dy), num(l.transform.dz),
+        num(l.transform.dtheta), name, poses.size());
+  }
+  if (!write_file_atomically(stage.path() / "levels.yaml", levels, &why)) return fail(why);
+  std::string trajectory = "# timestamp x y theta level (s, m, rad; in the level's frame)\n";
+  for (std::size_t k = 0; k < map.trajectory.size(); ++k) {
+    const TimedPose& p = map.trajectory[k];
+    trajectory += fmt::format("{:.6f} {:.6f} {:.6f} {:.6f} {}\n", p.timestamp, p.pose.x, p.pose.y,
+                              p.pose.theta, map.levels[map.level_of[k]].id);
+  }
+  if (!write_file_atomically(stage.path() / "trajectory.txt", trajectory, &why)) return fail(why);
+  if (!stage.commit(&why)) return fail(why);
+  return true;
+}
+
+std::optional<MultiLevelMap> read_multi_level_map(const fs::path& directory,
+                                                  DiagnosticList& diagnostics) {
+  const fs::path file = directory / "levels.yaml";
+  YAML::Node root;
+  try {
+    root = YAML::LoadFile(file.string());
+  } catch (const YAML::BadFile&) {
+    diagnostics.error({file.string(), 0, 0}, "cannot open: No such file or directory");
+    return std::nullopt;
+  } catch (const YAML::Exception& e) {
+    diagnostics.error({file.string(), static_cast<std::uint32_t>(e.mark.line + 1),
+                       static_cast<std::uint32_t>(e.mark.column + 1)},
+                      e.msg);
+    return std::nullopt;
+  }
+  MultiLevelMap out;
+  try {
+    for (const YAML::Node& n : root["levels"]) {
+      LevelMap l;
+      l.id = n["id"].as<std::string>();
+      l.z = n["z"].as<double>();
+      const YAML::Node t = n["transform"];
+      l.transform = {t["dx"].as<double>(), t["dy"].as<double>(), t["dz"].as<double>(),
+                     t["dtheta"].as<double>()};
+      l.scans = n["scans"].as<std::size_t>();
+      const std::optional<OccupancyGrid> grid =
+          read_map(directory / n["map"].as<std::string>(), diagnostics);
+      if (!grid) return std::nullopt;
+      l.grid = *grid;
+      out.levels.push_back(std::move(l));
+    }
+  } catch (const YAML::Exception& e) {
+    diagnostics.error({file.string(), static_cast<std::uint32_t>(e.mark.line + 1),
+                       static_cast<std::uint32_t>(e.mark.column + 1)},
+                      "expected levels: a list of {id, z, transform, map, scans}");
+    return std::nullopt;
+  }
+  if (!read_trajectory_2d(directory / "trajectory.txt", &out.trajectory, diagnostics))
+    return std::nullopt;
+  // The level column.
+  bool ok = true;
+  for_each_line(directory / "trajectory.txt", diagnostics,
+                [&](std::uint32_t number, const std::string& text) {
+                  std::istringstream in(text.substr(0, text.find('#')));
+                  double v[4];
+                  std::string level;
+                  if (!(in >> v[0] >> v[1] >> v[2] >> v[3])) return true;
+                  in >> level;
+                  const auto it = std::find_if(out.levels.begin(), out.levels.end(),
+                                               [&](const LevelMap& l) { return l.id == level; });
+                  if (it == out.levels.end()) {
+                    diagnostics.error({(directory / "trajectory.txt").string(), number, 1},
+                                      fmt::format("unknown level '{}'", level));
+                    ok = false;
+                    return false;
+                  }
+                  out.level_of.push_back(static_cast<std::size_t>(it - out.levels.begin()));
+                  return true;
+                });
+  if (!ok) return std::nullopt;
+  return out;
+}
+
+}  // namespace storey::slam
