@@ -501,15 +501,24 @@ int run(int argc, char** argv) {
                                                      storey::ProgressBar::terminal_attached());
     storey::slam::MappingReport result;
     const std::optional<storey::slam::MultiLevelMap> map = storey::slam::map_recording(
-        *recording, map_options, diagnostics, &result, [&](double f) { bar->update("scans", f); });
+        *recording, map_options, diagnostics, &result, [&](double f) { bar->update("scans", f); },
+        std::filesystem::is_directory(map_input, ec) ? std::filesystem::path(map_input)
+                                                     : std::filesystem::path());
     bar.reset();
     if (!map || !storey::slam::write_multi_level_map(*map, map_output, diagnostics))
       return report(diagnostics);
     report(diagnostics);
+    for (const storey::slam::Transition& t : result.transitions)
+      std::fprintf(stderr,
+                   "transition %.1f-%.1f s: level %zu -> %zu, dz %+.3f m over %d stereo frames "
+                   "(%d pairs by IMU and odometry)\n",
+                   t.start, t.end, t.from_level, t.to_level, t.motion.translation().z(), t.frames,
+                   t.fallback_pairs);
     std::fprintf(stderr,
-                 "mapped %zu scans (%.0f s of data) into %zu level(s): %zu submaps, %zu loop "
-                 "closures, in %.2f s (%.0fx real time)\n",
-                 result.slam.scans, result.data_seconds, map->levels.size(), result.slam.submaps,
+                 "mapped %zu scans (%.0f s of data, %zu transitions) into %zu level(s): %zu "
+                 "submaps, %zu loop closures, in %.2f s (%.0fx real time)\n",
+                 result.slam.scans, result.data_seconds, result.transitions.size(),
+                 map->levels.size(), result.slam.submaps,
                  result.slam.loop_closures - result.slam.rejected_loop_closures,
                  result.wall_seconds, result.data_seconds / std::max(result.wall_seconds, 1e-9));
     return 0;

@@ -2,14 +2,100 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <map>
+#include <memory>
 
 namespace storey::slam {
+namespace {
+
+// The robot's odometry pose at time t, interpolated between scans (their poses are in order).
+Rigid2 odometry_at(const std::vector<ScanInput>& inputs, double t) {
+  if (inputs.empty()) return {};
+  if (t <= inputs.front().scan->timestamp) return inputs.front().odometry;
+  for (std::size_t i = 1; i < inputs.size(); ++i) {
+    const double t0 = inputs[i - 1].scan->timestamp, t1 = inputs[i].scan->timestamp;
+    if (t > t1) continue;
+    const double f = t1 > t0 ? (t - t0) / (t1 - t0) : 0.0;
+    const Rigid2 a = inputs[i - 1].odometry, b = inputs[i].odometry;
+    const Rigid2 d = a.inverse() * b;
+    return a * Rigid2(d.translation() * f, d.theta() * f);
+  }
+  return inputs.back().odometry;
+}
+
+Eigen::Isometry3d planar(const Rigid2& r) {
+  Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
+  t.linear() = rotation_rpy(0, 0, r.theta());
+  t.translation() = Eigen::Vector3d(r.x(), r.y(), 0.0);
+  return t;
+}
+
+double yaw_of(const Eigen::Matrix3d& r) {
+  return std::atan2(r(1, 0), r(0, 0));
+}
+
+const ImuReading* imu_at(const std::vector<ImuReading>& imu, double t) {
+  const ImuReading* best = nullptr;
+  for (const ImuReading& r : imu)
+    if (best == nullptr || std::abs(r.timestamp - t) < std::abs(best->timestamp - t)) best = &r;
+  return best;
+}
+
+// The motion between two times from odometry (in the plane) and the IMU's pitch (the climb
+// along the distance driven): what is left when a stereo frame is missing.
+Eigen::Isometry3d dead_reckoning(const std::vector<ScanInput>& inputs,
+                                 const std::vector<ImuReading>& imu, double t0, double t1) {
+  const Rigid2 d = odometry_at(inputs, t0).inverse() * odometry_at(inputs, t1);
+  double sum = 0.0;
+  int n = 0;
+  for (const ImuReading& r : imu)
+    if (r.timestamp >= t0 && r.timestamp <= t1) {
+      sum += std::sin(r.pitch);
+      ++n;
+    }
+  const double climb = n > 0 ? -d.translation().norm() * sum / n : 0.0;  // pitch down: nose down
+  Eigen::Isometry3d m = planar(d);
+  m.translation().z() = climb;
+  return m;
+}
+
+}  // namespace
+
+std::vector<Transition> detect_transitions(const std::vector<ImuReading>& imu,
+                                           const TransitionOptions& options) {
+  std::vector<Transition> out;
+  for (const ImuReading& r : imu) {
+    if (std::abs(r.pitch) <= options.pitch_threshold) continue;
+    if (!out.empty() && r.timestamp - out.back().end <= options.join_gap) {
+      out.back().end = r.timestamp;
+    } else {
+      Transition t;
+      t.start = t.end = r.timestamp;
+      out.push_back(t);
+    }
+  }
+  for (Transition& t : out) {
+    t.start -= options.margin;
+    t.end += options.margin;
+  }
+  // Widening may make neighbours touch: join them.
+  std::vector<Transition> joined;
+  for (const Transition& t : out) {
+    if (!joined.empty() && t.start <= joined.back().end)
+      joined.back().end = t.end;
+    else
+      joined.push_back(t);
+  }
+  return joined;
+}
 
 std::optional<MultiLevelMap> map_recording(const Dataset& recording, const MappingOptions& options,
                                            DiagnosticList& diagnostics, MappingReport* report,
-                                           const std::function<void(double)>& progress) {
+                                           const std::function<void(double)>& progress,
+                                           const std::filesystem::path& dataset_directory) {
   const auto start = std::chrono::steady_clock::now();
   std::string name = recording.name;
   if (name.empty()) name.assign("recording");
@@ -17,8 +103,6 @@ std::optional<MultiLevelMap> map_recording(const Dataset& recording, const Mappi
     diagnostics.error({name, 0, 0}, "no laser scans to map");
     return std::nullopt;
   }
-  // Scans out of time order are mapped in the order recorded, with a warning: the motion
-  // between them still comes from odometry.
   std::size_t backwards = 0;
   for (std::size_t i = 1; i < recording.laser.size(); ++i)
     if (recording.laser[i].timestamp < recording.laser[i - 1].timestamp) ++backwards;
@@ -27,31 +111,259 @@ std::optional<MultiLevelMap> map_recording(const Dataset& recording, const Mappi
                         fmt::format("{} scan(s) have a timestamp earlier than the scan before; "
                                     "mapped in the order recorded",
                                     backwards));
-  Slam2d slam(options.slam);
   const std::vector<ScanInput> inputs = scan_inputs(recording);
-  MultiLevelMap out;
+
+  // 1) Transitions from the IMU; 2) the motion through each by visual odometry.
+  std::vector<Transition> transitions =
+      recording.imu.empty() ? std::vector<Transition>{}
+                            : detect_transitions(recording.imu, options.transitions);
+  const Eigen::Isometry3d camera = camera_in_robot(recording.calibration.camera);
+  const auto attitude_at = [&](double t) {
+    Eigen::Isometry3d a = Eigen::Isometry3d::Identity();
+    if (const ImuReading* r = imu_at(recording.imu, t))
+      a.linear() = rotation_rpy(r->roll, r->pitch, 0.0);
+    return a;
+  };
+  std::size_t missing_frames = 0;
+  for (Transition& tr : transitions) {
+    // The frames from the last at or before the start to the first at or after the end.
+    std::vector<const StereoFrame*> frames;
+    for (const StereoFrame& f : recording.stereo) {
+      if (f.timestamp <= tr.start)
+        frames.assign(1, &f);
+      else if (f.timestamp < tr.end)
+        frames.push_back(&f);
+      else {
+        frames.push_back(&f);
+        break;
+      }
+    }
+    const bool bracketed = frames.size() >= 2 && frames.front()->timestamp <= tr.start &&
+                           frames.back()->timestamp >= tr.end;
+    Eigen::Isometry3d motion = Eigen::Isometry3d::Identity();
+    if (!bracketed) {
+      motion = dead_reckoning(inputs, recording.imu, tr.start, tr.end);
+      tr.fallback_pairs = 1;
+    } else {
+      // Odometry from the start to the first frame and from the last frame to the end (on the
+      // level floor), stereo in between.
+      motion = planar(odometry_at(inputs, tr.start).inverse() *
+                      odometry_at(inputs, frames.front()->timestamp));
+      std::optional<StereoImage> previous = read_stereo_image(dataset_directory, *frames[0]);
+      for (std::size_t k = 1; k < frames.size(); ++k) {
+        std::optional<StereoImage> next = read_stereo_image(dataset_directory, *frames[k]);
+        std::optional<StereoMotion> m;
+        if (previous && next)
+          m = stereo_motion(*previous, *next, recording.calibration.camera,
+                            options.visual_odometry);
+        else
+          ++missing_frames;
+        // A stereo motion that odometry contradicts (few features, a turn on the spot blurring
+        // the view) is not used.
+        const Eigen::Isometry3d odo =
+            dead_reckoning(inputs, recording.imu, frames[k - 1]->timestamp, frames[k]->timestamp);
+        Eigen::Isometry3d robot = Eigen::Isometry3d::Identity();
+        if (m) {
+          // In levelled frames (the IMU's roll and pitch taken out at both ends), as the
+          // IMU-and-odometry motion is, so that the two kinds compose along the chain.
+          robot = attitude_at(frames[k - 1]->timestamp) * camera * m->camera_motion *
+                  camera.inverse() * attitude_at(frames[k]->timestamp).inverse();
+          const double tolerance =
+              options.levels.odometry_agreement +
+              options.levels.odometry_agreement_per_metre * odo.translation().head<2>().norm();
+          const double turn = std::abs(yaw_of(robot.linear()) - yaw_of(odo.linear()));
+          if ((robot.translation().head<2>() - odo.translation().head<2>()).norm() > tolerance ||
+              std::abs(robot.translation().z() - odo.translation().z()) >
+                  options.levels.vertical_agreement ||
+              turn > 0.2)
+            m.reset();
+        }
+        if (m) {
+          motion = motion * robot;
+        } else {
+          motion = motion * odo;
+          ++tr.fallback_pairs;
+        }
+        previous = std::move(next);
+      }
+      motion = motion * planar(odometry_at(inputs, frames.back()->timestamp).inverse() *
+                               odometry_at(inputs, tr.end));
+      tr.frames = static_cast<int>(frames.size());
+    }
+    tr.motion = motion;
+  }
+  if (missing_frames > 0)
+    diagnostics.warning({name, 0, 0},
+                        fmt::format("{} stereo frame(s) of a transition are missing or unreadable; "
+                                    "their motion comes from the IMU and odometry",
+                                    missing_frames));
+
+  // 3) 1D SLAM on z: a level after each transition, merged with the nearest known level; each
+  // level's height and its variance are fused over its visits (the first level is z = 0).
+  const LevelOptions& lo = options.levels;
+  std::vector<double> level_z = {0.0}, level_var = {0.0};
+  std::size_t current = 0;
+  double var = 0.0;  // of the running z
+  for (Transition& tr : transitions) {
+    tr.from_level = current;
+    const double dz = tr.motion.translation().z();
+    const double step = lo.dz_sigma + lo.dz_sigma_per_metre * std::abs(dz);
+    const double z = level_z[current] + dz;
+    var += step * step;
+    std::size_t nearest = level_z.size();
+    for (std::size_t k = 0; k < level_z.size(); ++k) {
+      const double gate = std::max(lo.merge_distance, 3.0 * std::sqrt(var + level_var[k]));
+      if (std::abs(level_z[k] - z) <= gate &&
+          (nearest == level_z.size() || std::abs(level_z[k] - z) < std::abs(level_z[nearest] - z)))
+        nearest = k;
+    }
+    if (nearest == level_z.size()) {
+      level_z.push_back(z);
+      level_var.push_back(var);
+    } else if (level_var[nearest] > 0.0) {
+      const double w = level_var[nearest] / (level_var[nearest] + var);
+      level_z[nearest] += w * (z - level_z[nearest]);
+      level_var[nearest] = level_var[nearest] * var / (level_var[nearest] + var);
+    }
+    tr.to_level = nearest == level_z.size() ? level_z.size() - 1 : nearest;
+    current = tr.to_level;
+    var = level_var[current];
+  }
+
+  // 4) 2D SLAM per level; scans inside a transition are left out (the laser sees the steps).
+  std::vector<std::unique_ptr<Slam2d>> slams;
+  for (std::size_t k = 0; k < level_z.size(); ++k)
+    slams.push_back(std::make_unique<Slam2d>(options.slam));
+  std::vector<std::vector<std::size_t>> scans_of(level_z.size());
+  std::size_t level = 0, next_transition = 0;
+  constexpr std::size_t kNone = static_cast<std::size_t>(-1);
+  std::size_t entered = kNone;  // the transition just passed, until its first scan
   for (std::size_t i = 0; i < inputs.size(); ++i) {
-    slam.add_scan(*inputs[i].scan, inputs[i].odometry, inputs[i].laser_in_robot);
+    const double t = inputs[i].scan->timestamp;
+    while (next_transition < transitions.size() && t > transitions[next_transition].end) {
+      level = transitions[next_transition].to_level;
+      entered = next_transition;
+      ++next_transition;
+    }
+    const bool inside =
+        next_transition < transitions.size() && t >= transitions[next_transition].start;
+    if (!inside) {
+      if (entered != kNone) {
+        // Re-initialised from the level left: its last pose moved by the transition's motion.
+        const Transition& tr = transitions[entered];
+        const std::vector<std::size_t>& from = scans_of[tr.from_level];
+        if (!from.empty()) {
+          const Rigid2 last = slams[tr.from_level]->trajectory().back();
+          const Rigid2 last_odometry = inputs[from.back()].odometry;
+          // From the last scan of the old level to the transition's start, by odometry.
+          const Rigid2 before = last * (last_odometry.inverse() * odometry_at(inputs, tr.start));
+          const Rigid2 through(tr.motion.translation().head<2>(), yaw_of(tr.motion.linear()));
+          const Rigid2 after = odometry_at(inputs, tr.end).inverse() * inputs[i].odometry;
+          const double frames =
+              std::max(1, tr.frames) *
+              (tr.fallback_pairs > 0 ? options.levels.fallback_sigma_factor : 1.0);
+          slams[level]->set_next_pose(before * through * after,
+                                      options.levels.translation_sigma_per_frame * frames,
+                                      options.levels.rotation_sigma_per_frame * frames);
+        }
+        entered = kNone;
+      }
+      slams[level]->add_scan(*inputs[i].scan, inputs[i].odometry, inputs[i].laser_in_robot);
+      scans_of[level].push_back(i);
+    }
     if (progress) progress(0.95 * static_cast<double>(i + 1) / static_cast<double>(inputs.size()));
   }
-  slam.finish();
-  const std::vector<Rigid2> poses = slam.trajectory();
-  for (std::size_t i = 0; i < poses.size(); ++i) {
-    out.trajectory.push_back({inputs[i].scan->timestamp, poses[i].to_pose()});
-    out.level_of.push_back(0);
+  for (auto& s : slams) s->finish();
+
+  // 5) Alignment: all levels were mapped in the first level's frame, placed through the
+  // transitions; what the graphs moved since is measured per transition and averaged.
+  MultiLevelMap out;
+  std::vector<std::vector<Rigid2>> poses(level_z.size());
+  for (std::size_t k = 0; k < level_z.size(); ++k) poses[k] = slams[k]->trajectory();
+  std::vector<LevelAlignment> alignment(level_z.size());
+  std::vector<bool> aligned(level_z.size(), false);
+  aligned[0] = true;
+  for (int pass = 0; pass < static_cast<int>(level_z.size()); ++pass) {
+    for (std::size_t k = 1; k < level_z.size(); ++k) {
+      if (aligned[k]) continue;
+      double sx = 0, sy = 0, ss = 0, sc = 0;
+      int n = 0;
+      for (std::size_t ti = 0; ti < transitions.size(); ++ti) {
+        const Transition& tr = transitions[ti];
+        if (tr.to_level != k || !aligned[tr.from_level] || tr.from_level == k) continue;
+        // The last scan of the old level before, the first of the new one after.
+        const auto last_before = [&](std::size_t lv, double t) -> std::optional<std::size_t> {
+          std::optional<std::size_t> r;
+          for (std::size_t j = 0; j < scans_of[lv].size(); ++j)
+            if (inputs[scans_of[lv][j]].scan->timestamp <= t) r = j;
+          return r;
+        };
+        const auto first_after = [&](std::size_t lv, double t) -> std::optional<std::size_t> {
+          for (std::size_t j = 0; j < scans_of[lv].size(); ++j)
+            if (inputs[scans_of[lv][j]].scan->timestamp >= t) return j;
+          return std::nullopt;
+        };
+        const auto a = last_before(tr.from_level, tr.start);
+        const auto b = first_after(k, tr.end);
+        if (!a || !b) continue;
+        const LevelAlignment& f = alignment[tr.from_level];
+        const Rigid2 from_frame(f.dx, f.dy, f.dtheta);
+        const Rigid2 pa = poses[tr.from_level][*a], pb = poses[k][*b];
+        const Rigid2 before = pa * (inputs[scans_of[tr.from_level][*a]].odometry.inverse() *
+                                    odometry_at(inputs, tr.start));
+        const Rigid2 through(tr.motion.translation().head<2>(), yaw_of(tr.motion.linear()));
+        const Rigid2 after =
+            odometry_at(inputs, tr.end).inverse() * inputs[scans_of[k][*b]].odometry;
+        const Rigid2 t = from_frame * before * through * after * pb.inverse();
+        sx += t.x();
+        sy += t.y();
+        ss += std::sin(t.theta());
+        sc += std::cos(t.theta());
+        ++n;
+      }
+      if (n == 0) continue;
+      alignment[k] = {sx / n, sy / n, 0.0, std::atan2(ss, sc)};
+      aligned[k] = true;
+    }
   }
-  LevelMap level;
-  level.id = "0";
-  level.grid = slam.occupancy_grid(options.map_resolution);
-  level.scans = poses.size();
-  out.levels.push_back(std::move(level));
-  if (slam.statistics().empty_scans > 0)
+  SlamStatistics total;
+  for (std::size_t k = 0; k < level_z.size(); ++k) {
+    LevelMap l;
+    l.id = std::to_string(k);
+    l.z = level_z[k];
+    l.transform = alignment[k];
+    l.transform.dz = level_z[k];
+    l.grid = slams[k]->occupancy_grid(options.map_resolution);
+    l.scans = scans_of[k].size();
+    out.levels.push_back(std::move(l));
+    const SlamStatistics& s = slams[k]->statistics();
+    total.scans += s.scans;
+    total.submaps += s.submaps;
+    total.loop_searches += s.loop_searches;
+    total.loop_full_searches += s.loop_full_searches;
+    total.loop_closures += s.loop_closures;
+    total.rejected_loop_closures += s.rejected_loop_closures;
+    total.optimizations += s.optimizations;
+    total.empty_scans += s.empty_scans;
+  }
+  // The trajectory in scan order, each pose in its level's frame.
+  std::vector<std::size_t> at(level_z.size(), 0);
+  std::vector<std::pair<std::size_t, std::size_t>> order;  // (scan, level)
+  for (std::size_t k = 0; k < level_z.size(); ++k)
+    for (std::size_t i : scans_of[k]) order.emplace_back(i, k);
+  std::sort(order.begin(), order.end());
+  for (const auto& [i, k] : order) {
+    out.trajectory.push_back({inputs[i].scan->timestamp, poses[k][at[k]++].to_pose()});
+    out.level_of.push_back(k);
+  }
+  if (total.empty_scans > 0)
     diagnostics.warning({name, 0, 0},
                         fmt::format("{} scan(s) had no usable reading; their poses follow odometry",
-                                    slam.statistics().empty_scans));
+                                    total.empty_scans));
   if (progress) progress(1.0);
   if (report) {
-    report->slam = slam.statistics();
+    report->slam = total;
+    report->transitions = transitions;
     report->data_seconds = recording.laser.back().timestamp - recording.laser.front().timestamp;
     report->wall_seconds =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();

@@ -53,6 +53,21 @@ const std::vector<Key>& keys() {
          return Ref{&o.filter.voxel_size, nullptr};
        },
        "m; scan matching uses one point per voxel of this size"},
+      {"filter", "min_node_distance", 1, 0, kInf, false,
+       [](Slam2dOptions& o) {
+         return Ref{&o.filter.min_node_distance, nullptr};
+       },
+       "m; a scan joins the map when the robot moved this far since the last one that did"},
+      {"filter", "min_node_angle_deg", kDegree, 0, 360, false,
+       [](Slam2dOptions& o) {
+         return Ref{&o.filter.min_node_angle, nullptr};
+       },
+       "deg; or turned this much"},
+      {"filter", "max_node_interval", 1, 0, kInf, false,
+       [](Slam2dOptions& o) {
+         return Ref{&o.filter.max_node_interval, nullptr};
+       },
+       "s; or this long passed (others are matched for their pose only)"},
       {"submaps", "resolution", 1, 0.005, 1, false,
        [](Slam2dOptions& o) {
          return Ref{&o.local.grid.resolution, nullptr};
@@ -281,14 +296,10 @@ const std::vector<Key>& keys() {
        },
        "sigmas; loop closures further off than this count linearly"},
       {"pose_graph", "loop_outlier_sigmas", 1, 0, kInf, false,
-       [](Slam2dOptions& o) {
-         return Ref{&o.graph.loop_outlier_sigmas, nullptr};
-       },
+       [](Slam2dOptions& o) { return Ref{&o.graph.loop_outlier_sigmas, nullptr}; },
        "sigmas; loop closures left further off after an optimisation are dropped (0: never)"},
       {"pose_graph", "max_iterations", 1, 1, 100000, true,
-       [](Slam2dOptions& o) {
-         return Ref{nullptr, &o.graph.max_iterations};
-       },
+       [](Slam2dOptions& o) { return Ref{nullptr, &o.graph.max_iterations}; },
        "Ceres iterations per optimisation (twice this for the final one)"},
   };
   return list;

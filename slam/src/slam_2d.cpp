@@ -7,6 +7,7 @@
 #include <limits>
 #include <list>
 #include <map>
+#include <optional>
 #include <unordered_map>
 
 namespace storey::slam {
@@ -35,6 +36,8 @@ struct Node {
   std::vector<std::size_t> submaps;
   std::size_t matched_submap = 0;
   bool empty = false;
+  // Placed by set_next_pose: its motion from the scan before is known only to these.
+  double entry_translation_sigma = 0.0, entry_rotation_sigma = 0.0;
 };
 
 struct Constraint {
@@ -93,8 +96,19 @@ struct Slam2d::Impl {
   std::vector<std::size_t> active;  // indices of the (at most two) submaps being built
   std::vector<Node> nodes;
   std::vector<Constraint> constraints;
-  std::vector<Rigid2> odometry;
+  Rigid2 last_local, last_odometry;  // the last scan's, node or not
+  double last_node_time = 0.0;
+  struct ScanRef {
+    std::size_t node;  // the node the scan is, or rides on
+    Rigid2 relative;   // its pose in that node's frame
+  };
+  std::vector<ScanRef> scan_refs;  // one per scan added
   SlamStatistics stats;
+  struct Hint {
+    Rigid2 pose;
+    double translation_sigma, rotation_sigma;
+  };
+  std::optional<Hint> hint;
   std::size_t since_optimization = 0;
   std::unique_ptr<PrecomputationGrids> local_grids;  // of the submap scans are matched against
   std::size_t local_grids_submap = 0;
@@ -208,9 +222,11 @@ struct Slam2d::Impl {
     }
     for (std::size_t i = 1; i < nodes.size(); ++i) {
       const Rigid2 relative = nodes[i - 1].local.inverse() * nodes[i].local;
+      const bool entry = nodes[i].entry_translation_sigma > 0.0;
       problem.AddResidualBlock(
           new ceres::AutoDiffCostFunction<RelativePoseCost, 3, 3, 3>(new RelativePoseCost(
-              relative, g.consecutive_translation_sigma, g.consecutive_rotation_sigma)),
+              relative, entry ? nodes[i].entry_translation_sigma : g.consecutive_translation_sigma,
+              entry ? nodes[i].entry_rotation_sigma : g.consecutive_rotation_sigma)),
           nullptr, node_params[i - 1].data(), node_params[i].data());
     }
     problem.SetParameterBlockConstant(submap_params[0].data());
@@ -283,8 +299,17 @@ struct Slam2d::Impl {
     node.empty = node.points.empty();
     // Prediction: the last pose moved by odometry's motion since.
     Rigid2 predicted;
-    if (!nodes.empty()) predicted = nodes.back().local * (odometry.back().inverse() * odom);
-    odometry.push_back(odom);
+    const std::optional<Hint> entry = hint;
+    hint.reset();
+    if (entry) {
+      predicted = global_from_local().inverse() * entry->pose;
+      node.entry_translation_sigma = entry->translation_sigma;
+      node.entry_rotation_sigma = entry->rotation_sigma;
+    } else if (!nodes.empty()) {
+      predicted = last_local * (last_odometry.inverse() * odom);
+    }
+    const Rigid2 previous_odometry = nodes.empty() ? odom : last_odometry;
+    last_odometry = odom;
     if (node.empty) ++stats.empty_scans;
 
     if (submaps.empty()) {
@@ -295,7 +320,7 @@ struct Slam2d::Impl {
       Rigid2 pose = predicted;
       if (!node.empty) {
         const LocalSlamOptions& l = options.local;
-        const Rigid2 motion = odometry[odometry.size() - 2].inverse() * odom;
+        const Rigid2 motion = previous_odometry.inverse() * odom;
         const double dist = motion.translation().norm(), turn = std::abs(motion.theta());
         CorrelativeSearchOptions search = l.search;
         search.min_score = -std::numeric_limits<double>::infinity();
@@ -304,6 +329,13 @@ struct Slam2d::Impl {
         search.rotation_sigma = l.rotation_sigma + l.rotation_sigma_per_radian * turn +
                                 l.rotation_sigma_per_metre * dist;
         search.motion_penalty = l.motion_penalty;
+        if (entry) {
+          // Visual odometry's uncertainty replaces odometry's, and the window spreads with it.
+          search.translation_sigma = entry->translation_sigma;
+          search.rotation_sigma = entry->rotation_sigma;
+          search.linear_window = std::max(search.linear_window, 3.0 * entry->translation_sigma);
+          search.angular_window = std::max(search.angular_window, 3.0 * entry->rotation_sigma);
+        }
         // The search's grids may be a few scans old; the refinement below reads the live grid.
         if (!local_grids || local_grids_submap != m || ++local_grids_age >= l.precompute_every) {
           if (local_grids)
@@ -323,6 +355,19 @@ struct Slam2d::Impl {
       }
       node.local = pose;
     }
+    last_local = node.local;
+    // The motion filter: a scan close to the last node rides on it.
+    if (!nodes.empty() && !entry) {
+      const Rigid2 rel = nodes.back().local.inverse() * node.local;
+      if (rel.translation().norm() < f.min_node_distance &&
+          std::abs(rel.theta()) < f.min_node_angle &&
+          scan.timestamp - last_node_time < f.max_node_interval) {
+        scan_refs.push_back({nodes.size() - 1, rel});
+        return;
+      }
+    }
+    last_node_time = scan.timestamp;
+    scan_refs.push_back({nodes.size(), Rigid2()});
     // Submaps: start one at the first scan and whenever the newest is half full.
     if (submaps.empty() || submaps[active.back()]->inserted >= options.local.scans_per_submap / 2) {
       auto s = std::make_unique<Submap>(options.local.grid);
@@ -334,14 +379,12 @@ struct Slam2d::Impl {
       ++stats.submaps;
     }
     node.matched_submap = active.front();
-    const Rigid2 g = global_from_local();
     const std::size_t index = nodes.size();
     // The map frame for this node through the submap it was matched against.
     {
       const Submap& s = *submaps[node.matched_submap];
       node.global = nodes.empty() ? node.local : s.global * s.local.inverse() * node.local;
     }
-    (void)g;
     std::vector<Eigen::Vector2d> hits, misses;
     hits.reserve(r.hits.size());
     misses.reserve(r.misses.size());
@@ -382,6 +425,10 @@ void Slam2d::add_scan(const LaserScan& scan, const Rigid2& odometry, const Rigid
   impl_->add(scan, odometry, laser_in_robot);
 }
 
+void Slam2d::set_next_pose(const Rigid2& pose, double translation_sigma, double rotation_sigma) {
+  impl_->hint = Impl::Hint{pose, std::max(translation_sigma, 1e-3), std::max(rotation_sigma, 1e-4)};
+}
+
 void Slam2d::finish() {
   // Loop closures against the submaps still being built, then the final optimisation.
   for (std::size_t a : std::vector<std::size_t>(impl_->active)) {
@@ -394,8 +441,9 @@ void Slam2d::finish() {
 
 std::vector<Rigid2> Slam2d::trajectory() const {
   std::vector<Rigid2> out;
-  out.reserve(impl_->nodes.size());
-  for (const Node& n : impl_->nodes) out.push_back(n.global);
+  out.reserve(impl_->scan_refs.size());
+  for (const Impl::ScanRef& r : impl_->scan_refs)
+    out.push_back(impl_->nodes[r.node].global * r.relative);
   return out;
 }
 

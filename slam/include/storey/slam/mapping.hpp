@@ -8,25 +8,74 @@
 #include "storey/core/diagnostic.hpp"
 #include "storey/slam/level_maps.hpp"
 #include "storey/slam/slam_2d.hpp"
+#include "storey/slam/visual_odometry.hpp"
 
 namespace storey::slam {
 
+// Plane-to-plane transitions from the IMU (Iocchi et al., IV.A): a threshold on the pitch.
+struct TransitionOptions {
+  double pitch_threshold = 0.035;  // rad (2 deg); |pitch| above it: between two planes
+  double join_gap = 1.0;           // s; excursions closer than this are one transition
+  double margin = 0.5;             // s; a transition starts and ends this much wider
+};
+
+// 1D SLAM on z (IV.D): a level at each transition, merged with a known one within this.
+struct LevelOptions {
+  // A level reached again is the nearest known one within max(merge_distance, 3 sigma) of the
+  // z measured, sigma the spread of both estimates; each transition adds
+  // (dz_sigma + dz_sigma_per_metre |dz|) to the spread, and a merge fuses the two estimates.
+  double merge_distance = 0.025;     // m (the test site's corridor is 5 cm below the lab)
+  double dz_sigma = 0.01;            // m per transition
+  double dz_sigma_per_metre = 0.04;  // m per metre climbed
+  // Uncertainty of a re-entered level's first pose, per stereo frame of the transition.
+  double translation_sigma_per_frame = 0.03;  // m
+  double rotation_sigma_per_frame = 0.01;     // rad
+  double fallback_sigma_factor = 4.0;         // IMU and odometry instead of stereo: this much wider
+  // A frame pair's stereo motion is used only within this of odometry's, in the plane, and
+  // within vertical_agreement of the IMU's climb.
+  double odometry_agreement = 0.1;            // m
+  double odometry_agreement_per_metre = 0.3;  // m per metre driven
+  double vertical_agreement = 0.01;           // m
+};
+
 struct MappingOptions {
   Slam2dOptions slam;
+  TransitionOptions transitions;
+  LevelOptions levels;
+  VisualOdometryOptions visual_odometry;
   double map_resolution = 0.05;  // m per cell of the written maps
 };
 
+// One transition between planes and the motion measured through it.
+struct Transition {
+  double start = 0.0, end = 0.0;                             // s
+  Eigen::Isometry3d motion = Eigen::Isometry3d::Identity();  // robot at start -> at end
+  int frames = 0;                                            // stereo frames chained
+  int fallback_pairs = 0;  // frame pairs measured by IMU and odometry instead
+  std::size_t from_level = 0, to_level = 0;
+};
+
+// The intervals of a recording's IMU readings with |pitch| above the threshold, joined and
+// widened.
+std::vector<Transition> detect_transitions(const std::vector<ImuReading>& imu,
+                                           const TransitionOptions& options);
+
 struct MappingReport {
-  SlamStatistics slam;
+  SlamStatistics slam;  // summed over the levels
+  std::vector<Transition> transitions;
   double wall_seconds = 0.0;
   double data_seconds = 0.0;  // from the first scan to the last
 };
 
-// `progress(fraction)` is called as scans are mapped. Warnings (scans with no usable reading,
-// timestamps going backwards) go to diagnostics; nullopt with an error when nothing can be
-// mapped.
+// A recording with IMU readings is cut at its transitions into levels (1D SLAM on z, the motion
+// through each transition by stereo visual odometry read from `dataset_directory`), each
+// level mapped by its own 2D SLAM and aligned with the 4 parameters dx dy dz dtheta; without IMU
+// readings it is one level. `progress(fraction)` is called as scans are mapped. Warnings (scans
+// with no usable reading, timestamps going backwards) go to diagnostics; nullopt with an error when
+// nothing can be mapped.
 std::optional<MultiLevelMap> map_recording(const Dataset& recording, const MappingOptions& options,
                                            DiagnosticList& diagnostics, MappingReport* report,
-                                           const std::function<void(double)>& progress = {});
+                                           const std::function<void(double)>& progress = {},
+                                           const std::filesystem::path& dataset_directory = {});
 
 }  // namespace storey::slam

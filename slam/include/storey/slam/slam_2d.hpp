@@ -22,6 +22,12 @@ struct ScanFilterOptions {
   double max_range = 30.0;               // m; longer readings are rays with no return
   double missing_data_ray_length = 5.0;  // m; how far a ray with no return clears the grid
   double voxel_size = 0.025;             // m; matching uses one point per voxel
+  // Cartographer's motion filter: a scan joins the map (submaps, pose graph) only when the
+  // robot moved this far or turned this much since the last that did, or this long passed;
+  // the others are matched for their pose and ride on the last scan that joined.
+  double min_node_distance = 0.2;  // m
+  double min_node_angle = 0.05;    // rad
+  double max_node_interval = 5.0;  // s
 };
 
 struct LocalSlamOptions {
@@ -81,7 +87,7 @@ struct Slam2dOptions {
 };
 
 struct SlamStatistics {
-  std::size_t scans = 0, submaps = 0;
+  std::size_t scans = 0, submaps = 0;  // scans that joined the map (the motion filter's)
   std::size_t loop_searches = 0, loop_closures = 0, optimizations = 0;
   std::size_t rejected_loop_closures = 0;  // found, then dropped as outliers
   std::size_t loop_full_searches = 0;      // loop searches that needed branch and bound
@@ -97,6 +103,10 @@ class Slam2d {
 
   // One scan: its readings, the robot's odometry pose, the laser's pose in the robot frame.
   void add_scan(const LaserScan& scan, const Rigid2& odometry, const Rigid2& laser_in_robot);
+  // The next scan's pose in the map frame is `pose` give or take the sigmas, whatever odometry
+  // says: a level entered again after a transition, placed by visual odometry. The first scan
+  // given a pose puts the map frame there.
+  void set_next_pose(const Rigid2& pose, double translation_sigma, double rotation_sigma);
   // Searches what is left for loop closures and optimises the whole graph once more.
   void finish();
 
