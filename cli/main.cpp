@@ -18,6 +18,7 @@
 #include "storey/script/schema.hpp"
 #include "storey/sim/simulate.hpp"
 #include "storey/slam/evaluation.hpp"
+#include "storey/slam/level_maps.hpp"
 #include "storey/slam/mapping.hpp"
 #include "storey/slam/options.hpp"
 
@@ -302,9 +303,12 @@ int run(int argc, char** argv) {
   eval->require_subcommand(1);
   CLI::App* eval_slam = eval->add_subcommand(
       "slam", "Relative-pose errors of a trajectory (Kuemmerle et al. 2009) against relations");
-  eval_slam
-      ->add_option("--relations", eval_relations, "relations file (t1 t2 dx dy dz roll pitch yaw)")
-      ->required();
+  std::string eval_truth, eval_maps;
+  eval_slam->add_option("--relations", eval_relations,
+                        "relations file (t1 t2 dx dy dz roll pitch yaw)");
+  eval_slam->add_option("--truth", eval_truth,
+                        "a simulated dataset, whose truth/ is the reference");
+  eval_slam->add_option("--maps", eval_maps, "storey map's output, measured against --truth");
   eval_slam->add_option("--trajectory", eval_trajectory, "trajectory: lines 'timestamp x y theta'");
   eval_slam->add_option("--log", eval_log,
                         "a CARMEN log whose odometry poses are the trajectory (the baseline)");
@@ -407,8 +411,33 @@ int run(int argc, char** argv) {
     if (!storey::script::export_mesh(glb, export_output, &error)) return fail(export_output, error);
     return 0;
   }
+  if (*eval_slam && !eval_truth.empty()) {
+    storey::DiagnosticList diagnostics;
+    if (eval_maps.empty()) {
+      std::fprintf(stderr, "storey eval slam: error: --truth needs --maps\n");
+      return kInputError;
+    }
+    const std::optional<storey::Dataset> run = storey::read_dataset(eval_truth, diagnostics);
+    if (!run) return report(diagnostics);
+    if (run->truth.empty()) return fail(eval_truth, "has no truth/poses.csv (not a simulated run)");
+    const std::optional<storey::slam::MultiLevelMap> map =
+        storey::slam::read_multi_level_map(eval_maps, diagnostics);
+    if (!map) return report(diagnostics);
+    const storey::slam::TruthErrors e = storey::slam::truth_errors(*map, run->truth);
+    std::printf("levels found: %zu (truth: %zu)\n", e.levels, e.truth_levels);
+    std::printf("%-6s %-12s %8s %10s %10s %10s\n", "level", "truth level", "poses", "ATE rmse m",
+                "ATE max m", "z error m");
+    for (const storey::slam::LevelError& l : e.per_level)
+      std::printf("%-6s %-12s %8zu %10.4f %10.4f %+10.4f\n", l.id.c_str(), l.truth_level.c_str(),
+                  l.poses, l.ate_rmse, l.ate_max, l.z_error);
+    return 0;
+  }
   if (*eval_slam) {
     storey::DiagnosticList diagnostics;
+    if (eval_relations.empty()) {
+      std::fprintf(stderr, "storey eval slam: error: give --relations, or --truth and --maps\n");
+      return kInputError;
+    }
     std::vector<storey::slam::Relation> relations;
     std::vector<storey::slam::TimedPose> trajectory;
     if ((eval_trajectory.empty()) == (eval_log.empty())) {
@@ -516,9 +545,9 @@ int run(int argc, char** argv) {
                    t.fallback_pairs);
     std::fprintf(stderr,
                  "mapped %zu scans (%.0f s of data, %zu transitions) into %zu level(s): %zu "
-                 "submaps, %zu loop closures, in %.2f s (%.0fx real time)\n",
-                 result.slam.scans, result.data_seconds, result.transitions.size(),
-                 map->levels.size(), result.slam.submaps,
+                 "in the graphs, %zu submaps, %zu loop closures, in %.2f s (%.0fx real time)\n",
+                 map->trajectory.size(), result.data_seconds, result.transitions.size(),
+                 map->levels.size(), result.slam.scans, result.slam.submaps,
                  result.slam.loop_closures - result.slam.rejected_loop_closures,
                  result.wall_seconds, result.data_seconds / std::max(result.wall_seconds, 1e-9));
     return 0;

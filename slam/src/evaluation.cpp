@@ -1,5 +1,10 @@
 #include "storey/slam/evaluation.hpp"
 
+#include <Eigen/Geometry>
+#include <map>
+
+#include "storey/slam/level_maps.hpp"
+
 #include <fmt/format.h>
 
 #include <algorithm>
@@ -137,6 +142,81 @@ RelationErrors relation_errors(const std::vector<TimedPose>& trajectory,
   r.translation_median = median(translation);
   r.rotation_median = median(rotation);
   return r;
+}
+
+TruthErrors truth_errors(const MultiLevelMap& map, const std::vector<TruthSample>& truth) {
+  TruthErrors out;
+  out.levels = map.levels.size();
+  std::vector<std::string> names;
+  for (const TruthSample& t : truth)
+    if (std::find(names.begin(), names.end(), t.level) == names.end()) names.push_back(t.level);
+  out.truth_levels = names.size();
+  // Truth by time (both come from the same clock in a simulated run).
+  std::vector<std::size_t> order(truth.size());
+  for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
+  std::sort(order.begin(), order.end(),
+            [&](std::size_t a, std::size_t b) { return truth[a].timestamp < truth[b].timestamp; });
+  const auto find = [&](double t) -> const TruthSample* {
+    const auto it = std::lower_bound(order.begin(), order.end(), t, [&](std::size_t i, double v) {
+      return truth[i].timestamp < v - 1e-3;
+    });
+    if (it == order.end() || std::abs(truth[*it].timestamp - t) > 1e-3) return nullptr;
+    return &truth[*it];
+  };
+  double z0 = 0.0;
+  for (std::size_t k = 0; k < map.levels.size(); ++k) {
+    LevelError e;
+    e.id = map.levels[k].id;
+    std::vector<Eigen::Vector2d> ours, theirs;
+    std::vector<double> z;
+    std::map<std::string, std::size_t> votes;
+    for (std::size_t i = 0; i < map.trajectory.size(); ++i) {
+      if (map.level_of[i] != k) continue;
+      const TruthSample* t = find(map.trajectory[i].timestamp);
+      if (t == nullptr) continue;
+      ours.emplace_back(map.trajectory[i].pose.x, map.trajectory[i].pose.y);
+      theirs.emplace_back(t->pose.x, t->pose.y);
+      z.push_back(t->pose.z);
+      ++votes[t->level];
+    }
+    e.poses = ours.size();
+    std::size_t best = 0;
+    for (const auto& [name, n] : votes)
+      if (n > best) {
+        best = n;
+        e.truth_level = name;
+      }
+    if (ours.size() >= 2) {
+      // The best rotation and translation in the plane, in closed form (Umeyama's without
+      // scale): centroids, then the angle of sum(cross) over sum(dot) of the centred points.
+      Eigen::Vector2d ca = Eigen::Vector2d::Zero(), cb = Eigen::Vector2d::Zero();
+      for (std::size_t i = 0; i < ours.size(); ++i) {
+        ca += ours[i];
+        cb += theirs[i];
+      }
+      ca /= static_cast<double>(ours.size());
+      cb /= static_cast<double>(ours.size());
+      double dot = 0.0, cross = 0.0;
+      for (std::size_t i = 0; i < ours.size(); ++i) {
+        const Eigen::Vector2d p = ours[i] - ca, q = theirs[i] - cb;
+        dot += p.dot(q);
+        cross += p.x() * q.y() - p.y() * q.x();
+      }
+      const Eigen::Rotation2Dd r(std::atan2(cross, dot));
+      double sum = 0.0;
+      for (std::size_t i = 0; i < ours.size(); ++i) {
+        const double d = (r * (ours[i] - ca) + cb - theirs[i]).norm();
+        sum += d * d;
+        e.ate_max = std::max(e.ate_max, d);
+      }
+      e.ate_rmse = std::sqrt(sum / static_cast<double>(ours.size()));
+    }
+    const double truth_z = median(z);
+    if (k == 0) z0 = truth_z;
+    e.z_error = map.levels[k].z - (truth_z - z0);
+    out.per_level.push_back(e);
+  }
+  return out;
 }
 
 }  // namespace storey::slam

@@ -45,4 +45,21 @@ struct RelationErrors {
 RelationErrors relation_errors(const std::vector<TimedPose>& trajectory,
                                const std::vector<Relation>& relations, double tolerance = 0.011);
 
+// Against a simulated run's truth: per level found, the truth level most of its scans were on,
+// its absolute trajectory error after the best rigid fit in the plane (Sturm et al. 2012's
+// ATE), and its height error against the median truth height of those scans (relative to the
+// first level, as the map's heights are).
+struct LevelError {
+  std::string id, truth_level;
+  std::size_t poses = 0;
+  double ate_rmse = 0.0, ate_max = 0.0;  // m
+  double z_error = 0.0;                  // m
+};
+struct TruthErrors {
+  std::size_t levels = 0, truth_levels = 0;
+  std::vector<LevelError> per_level;
+};
+struct MultiLevelMap;
+TruthErrors truth_errors(const MultiLevelMap& map, const std::vector<TruthSample>& truth);
+
 }  // namespace storey::slam
