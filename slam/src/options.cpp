@@ -32,276 +32,303 @@ struct Key {
 };
 
 const std::vector<Key>& keys() {
-  static const std::vector<Key> list = {
-      {"filter", "min_range", 1, 0, kInf, false,
-       [](Slam2dOptions& o) {
-         return Ref{&o.filter.min_range, nullptr};
-       },
-       "m; shorter readings are dropped (the robot itself)"},
-      {"filter", "max_range", 1, 0.1, kInf, false,
-       [](Slam2dOptions& o) {
-         return Ref{&o.filter.max_range, nullptr};
-       },
-       "m; longer readings (and the laser's own maximum) are rays with no return"},
-      {"filter", "missing_data_ray_length", 1, 0, kInf, false,
-       [](Slam2dOptions& o) {
-         return Ref{&o.filter.missing_data_ray_length, nullptr};
-       },
-       "m; how far a ray with no return clears the grid"},
-      {"filter", "voxel_size", 1, 0, 1, false,
-       [](Slam2dOptions& o) {
-         return Ref{&o.filter.voxel_size, nullptr};
-       },
-       "m; scan matching uses one point per voxel of this size"},
-      {"filter", "min_node_distance", 1, 0, kInf, false,
-       [](Slam2dOptions& o) {
-         return Ref{&o.filter.min_node_distance, nullptr};
-       },
-       "m; a scan joins the map when the robot moved this far since the last one that did"},
-      {"filter", "min_node_angle_deg", kDegree, 0, 360, false,
-       [](Slam2dOptions& o) {
-         return Ref{&o.filter.min_node_angle, nullptr};
-       },
-       "deg; or turned this much"},
-      {"filter", "max_node_interval", 1, 0, kInf, false,
-       [](Slam2dOptions& o) {
-         return Ref{&o.filter.max_node_interval, nullptr};
-       },
-       "s; or this long passed (others are matched for their pose only)"},
-      {"submaps", "resolution", 1, 0.005, 1, false,
-       [](Slam2dOptions& o) {
-         return Ref{&o.local.grid.resolution, nullptr};
-       },
-       "m per cell"},
-      {"submaps", "hit_probability", 1, 0.5, 0.99, false,
-       [](Slam2dOptions& o) {
-         return Ref{&o.local.grid.hit_probability, nullptr};
-       },
-       "a cell at a laser return (Cartographer: 0.55)"},
-      {"submaps", "miss_probability", 1, 0.01, 0.5, false,
-       [](Slam2dOptions& o) {
-         return Ref{&o.local.grid.miss_probability, nullptr};
-       },
-       "a cell a ray passes through (Cartographer: 0.49)"},
-      {"submaps", "min_probability", 1, 0.01, 0.5, false,
-       [](Slam2dOptions& o) {
-         return Ref{&o.local.grid.min_probability, nullptr};
-       },
-       "probabilities are kept within [min, max]"},
-      {"submaps", "max_probability", 1, 0.5, 0.99, false,
-       [](Slam2dOptions& o) {
-         return Ref{&o.local.grid.max_probability, nullptr};
-       },
-       ""},
-      {"submaps", "scans_per_submap", 1, 2, 100000, true,
-       [](Slam2dOptions& o) {
-         return Ref{nullptr, &o.local.scans_per_submap};
-       },
-       "scans in each submap; a new one starts when the newest is half full"},
-      {"local_matching", "linear_window", 1, 0, 10, false,
-       [](Slam2dOptions& o) {
-         return Ref{&o.local.search.linear_window, nullptr};
-       },
-       "m; the correlative search covers +- this around odometry's prediction"},
-      {"local_matching", "angular_window_deg", kDegree, 0, 180, false,
-       [](Slam2dOptions& o) {
-         return Ref{&o.local.search.angular_window, nullptr};
-       },
-       "deg; and +- this in heading"},
-      {"local_matching", "angular_step_range", 1, 0.1, kInf, false,
-       [](Slam2dOptions& o) {
-         return Ref{&o.local.search.angular_step_range, nullptr};
-       },
-       "m; the heading step moves a point this far by one cell (nearer points keep it finer)"},
-      {"local_matching", "max_angular_step_deg", kDegree, 0.01, 10, false,
-       [](Slam2dOptions& o) {
-         return Ref{&o.local.search.max_angular_step, nullptr};
-       },
-       "deg; the heading step, also kept below one cell at the farthest point"},
-      {"local_matching", "branch_and_bound_depth", 1, 1, 12, true,
-       [](Slam2dOptions& o) {
-         return Ref{nullptr, &o.local.branch_and_bound_depth};
-       },
-       "precomputed grids of 1 .. 2^(depth-1) cells for the search"},
-      {"local_matching", "precompute_every", 1, 1, 1000, true,
-       [](Slam2dOptions& o) {
-         return Ref{nullptr, &o.local.precompute_every};
-       },
-       "the search's grids are made anew after this many scans (the refinement reads the "
-       "live submap)"},
-      {"local_matching", "occupied_space_weight", 1, 0, kInf, false,
-       [](Slam2dOptions& o) {
-         return Ref{&o.local.refine.occupied_space_weight, nullptr};
-       },
-       "least squares: the weight of the grid under the points"},
-      {"local_matching", "translation_sigma", 1, 1e-4, kInf, false,
-       [](Slam2dOptions& o) {
-         return Ref{&o.local.translation_sigma, nullptr};
-       },
-       "m; odometry's translation error at rest (motion model)"},
-      {"local_matching", "translation_sigma_per_metre", 1, 0, kInf, false,
-       [](Slam2dOptions& o) {
-         return Ref{&o.local.translation_sigma_per_metre, nullptr};
-       },
-       "m per metre driven"},
-      {"local_matching", "translation_sigma_per_radian", 1, 0, kInf, false,
-       [](Slam2dOptions& o) {
-         return Ref{&o.local.translation_sigma_per_radian, nullptr};
-       },
-       "m per radian turned"},
-      {"local_matching", "rotation_sigma_deg", kDegree, 1e-4, kInf, false,
-       [](Slam2dOptions& o) {
-         return Ref{&o.local.rotation_sigma, nullptr};
-       },
-       "deg; odometry's heading error at rest"},
-      {"local_matching", "rotation_sigma_per_radian", 1, 0, kInf, false,
-       [](Slam2dOptions& o) {
-         return Ref{&o.local.rotation_sigma_per_radian, nullptr};
-       },
-       "rad per radian turned"},
-      {"local_matching", "rotation_sigma_per_metre", 1, 0, kInf, false,
-       [](Slam2dOptions& o) {
-         return Ref{&o.local.rotation_sigma_per_metre, nullptr};
-       },
-       "rad per metre driven"},
-      {"local_matching", "motion_penalty", 1, 0, kInf, false,
-       [](Slam2dOptions& o) {
-         return Ref{&o.local.motion_penalty, nullptr};
-       },
-       "correlative score lost per squared sigma away from odometry's prediction"},
-      {"local_matching", "prior_weight", 1, 0, kInf, false,
-       [](Slam2dOptions& o) {
-         return Ref{&o.local.prior_weight, nullptr};
-       },
-       "least squares: the pull towards the prediction, per sigma"},
-      {"loop_closure", "max_distance", 1, 0, kInf, false,
-       [](Slam2dOptions& o) {
-         return Ref{&o.loop.max_distance, nullptr};
-       },
-       "m; submaps whose centre is further from a scan are not searched"},
-      {"loop_closure", "linear_window", 1, 0, 100, false,
-       [](Slam2dOptions& o) {
-         return Ref{&o.loop.search.linear_window, nullptr};
-       },
-       "m; the branch-and-bound search covers +- this"},
-      {"loop_closure", "angular_window_deg", kDegree, 0, 180, false,
-       [](Slam2dOptions& o) {
-         return Ref{&o.loop.search.angular_window, nullptr};
-       },
-       "deg; and +- this in heading"},
-      {"loop_closure", "angular_step_range", 1, 0.1, kInf, false,
-       [](Slam2dOptions& o) {
-         return Ref{&o.loop.search.angular_step_range, nullptr};
-       },
-       "m; the heading step moves a point this far by one cell (nearer points keep it finer)"},
-      {"loop_closure", "max_angular_step_deg", kDegree, 0.01, 10, false,
-       [](Slam2dOptions& o) {
-         return Ref{&o.loop.search.max_angular_step, nullptr};
-       },
-       "deg; the heading step, also kept below one cell at the farthest point"},
-      {"loop_closure", "min_score", 1, 0, 1, false,
-       [](Slam2dOptions& o) {
-         return Ref{&o.loop.search.min_score, nullptr};
-       },
-       "mean probability under the scan's points for a loop closure (Cartographer: 0.55)"},
-      {"loop_closure", "branch_and_bound_depth", 1, 1, 12, true,
-       [](Slam2dOptions& o) {
-         return Ref{nullptr, &o.loop.branch_and_bound_depth};
-       },
-       "precomputed grids of 1 .. 2^(depth-1) cells"},
-      {"loop_closure", "sample_every", 1, 1, 100000, true,
-       [](Slam2dOptions& o) {
-         return Ref{nullptr, &o.loop.sample_every};
-       },
-       "one scan in this many is searched against each finished submap"},
-      {"loop_closure", "min_scan_gap", 1, 0, 1000000, true,
-       [](Slam2dOptions& o) {
-         return Ref{nullptr, &o.loop.min_scan_gap};
-       },
-       "scans; a submap holding a scan nearer than this in the recording is not searched"},
-      {"loop_closure", "quick_accept_margin", 1, -1, 1, false,
-       [](Slam2dOptions& o) {
-         return Ref{&o.loop.quick_accept_margin, nullptr};
-       },
-       "least squares from the estimate first: a score this much above min_score is a loop "
-       "closure without the search (negative: always search)"},
-      {"loop_closure", "quick_max_move", 1, 0, kInf, false,
-       [](Slam2dOptions& o) {
-         return Ref{&o.loop.quick_max_move, nullptr};
-       },
-       "m; as long as least squares moved the estimate no further than this"},
-      {"loop_closure", "require_free_space", 1, 0, 1, true,
-       [](Slam2dOptions& o) {
-         return Ref{nullptr, nullptr, &o.loop.require_free_space};
-       },
-       "search only submaps that saw the scan's place as free space"},
-      {"loop_closure", "occupied_space_weight", 1, 0, kInf, false,
-       [](Slam2dOptions& o) {
-         return Ref{&o.loop.refine.occupied_space_weight, nullptr};
-       },
-       "least squares refinement of a match"},
-      {"loop_closure", "translation_weight", 1, 0, kInf, false,
-       [](Slam2dOptions& o) {
-         return Ref{&o.loop.refine.translation_weight, nullptr};
-       },
-       ""},
-      {"loop_closure", "rotation_weight", 1, 0, kInf, false,
-       [](Slam2dOptions& o) {
-         return Ref{&o.loop.refine.rotation_weight, nullptr};
-       },
-       ""},
-      {"loop_closure", "cache_mb", 1, 1, 100000, false,
-       [](Slam2dOptions& o) {
-         return Ref{&o.loop.cache_mb, nullptr};
-       },
-       "MiB of precomputed grids kept for reuse"},
-      {"pose_graph", "optimize_every_n_scans", 1, 1, 100000, true,
-       [](Slam2dOptions& o) {
-         return Ref{nullptr, &o.graph.optimize_every_n_scans};
-       },
-       "the graph is optimised after this many new scans"},
-      {"pose_graph", "consecutive_translation_sigma", 1, 1e-6, kInf, false,
-       [](Slam2dOptions& o) {
-         return Ref{&o.graph.consecutive_translation_sigma, nullptr};
-       },
-       "m; local SLAM's motion between two scans"},
-      {"pose_graph", "consecutive_rotation_sigma_deg", kDegree, 1e-6, kInf, false,
-       [](Slam2dOptions& o) {
-         return Ref{&o.graph.consecutive_rotation_sigma, nullptr};
-       },
-       "deg"},
-      {"pose_graph", "submap_translation_sigma", 1, 1e-6, kInf, false,
-       [](Slam2dOptions& o) {
-         return Ref{&o.graph.submap_translation_sigma, nullptr};
-       },
-       "m; a scan's pose in the submaps it was added to"},
-      {"pose_graph", "submap_rotation_sigma_deg", kDegree, 1e-6, kInf, false,
-       [](Slam2dOptions& o) {
-         return Ref{&o.graph.submap_rotation_sigma, nullptr};
-       },
-       "deg"},
-      {"pose_graph", "loop_translation_sigma", 1, 1e-6, kInf, false,
-       [](Slam2dOptions& o) {
-         return Ref{&o.graph.loop_translation_sigma, nullptr};
-       },
-       "m; a loop closure's"},
-      {"pose_graph", "loop_rotation_sigma_deg", kDegree, 1e-6, kInf, false,
-       [](Slam2dOptions& o) {
-         return Ref{&o.graph.loop_rotation_sigma, nullptr};
-       },
-       "deg"},
-      {"pose_graph", "huber_scale", 1, 1e-6, kInf, false,
-       [](Slam2dOptions& o) {
-         return Ref{&o.graph.huber_scale, nullptr};
-       },
-       "sigmas; loop closures further off than this count linearly"},
-      {"pose_graph", "loop_outlier_sigmas", 1, 0, kInf, false,
-       [](Slam2dOptions& o) { return Ref{&o.graph.loop_outlier_sigmas, nullptr}; },
-       "sigmas; loop closures left further off after an optimisation are dropped (0: never)"},
-      {"pose_graph", "max_iterations", 1, 1, 100000, true,
-       [](Slam2dOptions& o) { return Ref{nullptr, &o.graph.max_iterations}; },
-       "Ceres iterations per optimisation (twice this for the final one)"},
-  };
+  static const std::
+      vector<Key>
+          list =
+              {
+                  {"filter", "min_range", 1, 0, kInf, false,
+                   [](Slam2dOptions& o) {
+                     return Ref{&o.filter.min_range, nullptr};
+                   },
+                   "m; shorter readings are dropped (the robot itself)"},
+                  {"filter", "max_range", 1, 0.1, kInf, false,
+                   [](Slam2dOptions& o) {
+                     return Ref{&o.filter.max_range, nullptr};
+                   },
+                   "m; longer readings (and the laser's own maximum) are rays with no return"},
+                  {"filter", "missing_data_ray_length", 1, 0, kInf, false,
+                   [](Slam2dOptions& o) {
+                     return Ref{&o.filter.missing_data_ray_length, nullptr};
+                   },
+                   "m; how far a ray with no return clears the grid"},
+                  {"filter", "voxel_size", 1, 0, 1, false,
+                   [](Slam2dOptions& o) {
+                     return Ref{&o.filter.voxel_size, nullptr};
+                   },
+                   "m; scan matching uses one point per voxel of this size"},
+                  {"filter", "min_node_distance", 1, 0, kInf, false,
+                   [](Slam2dOptions& o) {
+                     return Ref{&o.filter.min_node_distance, nullptr};
+                   },
+                   "m; a scan joins the map when the robot moved this far since the last one that "
+                   "did"},
+                  {"filter", "min_node_angle_deg", kDegree, 0, 360, false,
+                   [](Slam2dOptions& o) {
+                     return Ref{&o.filter.min_node_angle, nullptr};
+                   },
+                   "deg; or turned this much"},
+                  {"filter", "max_node_interval", 1, 0, kInf, false,
+                   [](Slam2dOptions& o) {
+                     return Ref{&o.filter.max_node_interval, nullptr};
+                   },
+                   "s; or this long passed (others are matched for their pose only)"},
+                  {"submaps", "resolution", 1, 0.005, 1, false,
+                   [](Slam2dOptions& o) {
+                     return Ref{&o.local.grid.resolution, nullptr};
+                   },
+                   "m per cell"},
+                  {"submaps", "hit_probability", 1, 0.5, 0.99, false,
+                   [](Slam2dOptions& o) {
+                     return Ref{&o.local.grid.hit_probability, nullptr};
+                   },
+                   "a cell at a laser return (Cartographer: 0.55)"},
+                  {"submaps", "miss_probability", 1, 0.01, 0.5, false,
+                   [](Slam2dOptions& o) {
+                     return Ref{&o.local.grid.miss_probability, nullptr};
+                   },
+                   "a cell a ray passes through (Cartographer: 0.49)"},
+                  {"submaps", "min_probability", 1, 0.01, 0.5, false,
+                   [](Slam2dOptions& o) {
+                     return Ref{&o.local.grid.min_probability, nullptr};
+                   },
+                   "probabilities are kept within [min, max]"},
+                  {"submaps", "max_probability", 1, 0.5, 0.99, false,
+                   [](Slam2dOptions& o) {
+                     return Ref{&o.local.grid.max_probability, nullptr};
+                   },
+                   ""},
+                  {"submaps", "scans_per_submap", 1, 2, 100000, true,
+                   [](Slam2dOptions& o) {
+                     return Ref{nullptr, &o.local.scans_per_submap};
+                   },
+                   "scans in each submap; a new one starts when the newest is half full"},
+                  {"local_matching", "linear_window", 1, 0, 10, false,
+                   [](Slam2dOptions& o) {
+                     return Ref{&o.local.search.linear_window, nullptr};
+                   },
+                   "m; the correlative search covers +- this around odometry's prediction"},
+                  {"local_matching", "angular_window_deg", kDegree, 0, 180, false,
+                   [](Slam2dOptions& o) {
+                     return Ref{&o.local.search.angular_window, nullptr};
+                   },
+                   "deg; and +- this in heading"},
+                  {"local_matching", "angular_step_range", 1, 0.1, kInf, false,
+                   [](Slam2dOptions& o) {
+                     return Ref{&o.local.search.angular_step_range, nullptr};
+                   },
+                   "m; the heading step moves a point this far by one cell (nearer points keep it "
+                   "finer)"},
+                  {"local_matching", "max_angular_step_deg", kDegree, 0.01, 10, false,
+                   [](Slam2dOptions& o) {
+                     return Ref{&o.local.search.max_angular_step, nullptr};
+                   },
+                   "deg; the heading step, also kept below one cell at the farthest point"},
+                  {"local_matching", "branch_and_bound_depth", 1, 1, 12, true,
+                   [](Slam2dOptions& o) {
+                     return Ref{nullptr, &o.local.branch_and_bound_depth};
+                   },
+                   "precomputed grids of 1 .. 2^(depth-1) cells for the search"},
+                  {"local_matching", "precompute_every", 1, 1, 1000, true,
+                   [](Slam2dOptions& o) {
+                     return Ref{nullptr, &o.local.precompute_every};
+                   },
+                   "the search's grids are made anew after this many scans (the refinement reads "
+                   "the "
+                   "live submap)"},
+                  {"local_matching", "occupied_space_weight", 1, 0, kInf, false,
+                   [](Slam2dOptions& o) {
+                     return Ref{&o.local.refine.occupied_space_weight, nullptr};
+                   },
+                   "least squares: the weight of the grid under the points"},
+                  {"local_matching", "translation_sigma", 1, 1e-4, kInf, false,
+                   [](Slam2dOptions& o) {
+                     return Ref{&o.local.translation_sigma, nullptr};
+                   },
+                   "m; odometry's translation error at rest (motion model)"},
+                  {"local_matching", "translation_sigma_per_metre", 1, 0, kInf, false,
+                   [](Slam2dOptions& o) {
+                     return Ref{&o.local.translation_sigma_per_metre, nullptr};
+                   },
+                   "m per metre driven"},
+                  {"local_matching", "translation_sigma_per_radian", 1, 0, kInf, false,
+                   [](Slam2dOptions& o) {
+                     return Ref{&o.local.translation_sigma_per_radian, nullptr};
+                   },
+                   "m per radian turned"},
+                  {"local_matching", "rotation_sigma_deg", kDegree, 1e-4, kInf, false,
+                   [](Slam2dOptions& o) {
+                     return Ref{&o.local.rotation_sigma, nullptr};
+                   },
+                   "deg; odometry's heading error at rest"},
+                  {"local_matching", "rotation_sigma_per_radian", 1, 0, kInf, false,
+                   [](Slam2dOptions& o) {
+                     return Ref{&o.local.rotation_sigma_per_radian, nullptr};
+                   },
+                   "rad per radian turned"},
+                  {"local_matching", "rotation_sigma_per_metre", 1, 0, kInf, false,
+                   [](Slam2dOptions& o) {
+                     return Ref{&o.local.rotation_sigma_per_metre, nullptr};
+                   },
+                   "rad per metre driven"},
+                  {"local_matching", "motion_penalty", 1, 0, kInf, false,
+                   [](Slam2dOptions& o) {
+                     return Ref{&o.local.motion_penalty, nullptr};
+                   },
+                   "correlative score lost per squared sigma away from odometry's prediction"},
+                  {"local_matching", "prior_weight", 1, 0, kInf, false,
+                   [](Slam2dOptions& o) {
+                     return Ref{&o.local.prior_weight, nullptr};
+                   },
+                   "least squares: the pull towards the prediction, per sigma"},
+                  {"local_matching", "degenerate_conditioning", 1, 0, 1, false,
+                   [](Slam2dOptions& o) {
+                     return Ref{&o.local.degenerate_conditioning, nullptr};
+                   },
+                   "scans whose normals' smaller/larger eigenvalue ratio is below this see one "
+                   "straight wall"},
+                  {"local_matching", "degenerate_prior_weight", 1, 0, kInf, false,
+                   [](Slam2dOptions& o) {
+                     return Ref{&o.local.degenerate_prior_weight, nullptr};
+                   },
+                   "least squares: their pull towards the prediction, per sigma"},
+                  {"loop_closure", "max_distance", 1, 0, kInf, false,
+                   [](Slam2dOptions& o) {
+                     return Ref{&o.loop.max_distance, nullptr};
+                   },
+                   "m; submaps whose centre is further from a scan are not searched"},
+                  {"loop_closure", "linear_window", 1, 0, 100, false,
+                   [](Slam2dOptions& o) {
+                     return Ref{&o.loop.search.linear_window, nullptr};
+                   },
+                   "m; the branch-and-bound search covers +- this"},
+                  {"loop_closure", "angular_window_deg", kDegree, 0, 180, false,
+                   [](Slam2dOptions& o) {
+                     return Ref{&o.loop.search.angular_window, nullptr};
+                   },
+                   "deg; and +- this in heading"},
+                  {"loop_closure", "angular_step_range", 1, 0.1, kInf, false,
+                   [](Slam2dOptions& o) {
+                     return Ref{&o.loop.search.angular_step_range, nullptr};
+                   },
+                   "m; the heading step moves a point this far by one cell (nearer points keep it "
+                   "finer)"},
+                  {"loop_closure", "max_angular_step_deg", kDegree, 0.01, 10, false,
+                   [](Slam2dOptions& o) {
+                     return Ref{&o.loop.search.max_angular_step, nullptr};
+                   },
+                   "deg; the heading step, also kept below one cell at the farthest point"},
+                  {"loop_closure", "min_score", 1, 0, 1, false,
+                   [](Slam2dOptions& o) {
+                     return Ref{&o.loop.search.min_score, nullptr};
+                   },
+                   "mean probability under the scan's points for a loop closure (Cartographer: "
+                   "0.55)"},
+                  {"loop_closure", "branch_and_bound_depth", 1, 1, 12, true,
+                   [](Slam2dOptions& o) {
+                     return Ref{nullptr, &o.loop.branch_and_bound_depth};
+                   },
+                   "precomputed grids of 1 .. 2^(depth-1) cells"},
+                  {"loop_closure", "sample_every", 1, 1, 100000, true,
+                   [](Slam2dOptions& o) {
+                     return Ref{nullptr, &o.loop.sample_every};
+                   },
+                   "one scan in this many is searched against each finished submap"},
+                  {"loop_closure", "min_scan_gap", 1, 0, 1000000, true,
+                   [](Slam2dOptions& o) {
+                     return Ref{nullptr, &o.loop.min_scan_gap};
+                   },
+                   "scans; a submap holding a scan nearer than this in the recording is not "
+                   "searched"},
+                  {"loop_closure", "quick_accept_margin", 1, -1, 1, false,
+                   [](Slam2dOptions& o) {
+                     return Ref{&o.loop.quick_accept_margin, nullptr};
+                   },
+                   "least squares from the estimate first: a score this much above min_score is a "
+                   "loop "
+                   "closure without the search (negative: always search)"},
+                  {"loop_closure", "quick_max_move", 1, 0, kInf, false,
+                   [](Slam2dOptions& o) {
+                     return Ref{&o.loop.quick_max_move, nullptr};
+                   },
+                   "m; as long as least squares moved the estimate no further than this"},
+                  {"loop_closure", "require_free_space", 1, 0, 1, true,
+                   [](Slam2dOptions& o) {
+                     return Ref{nullptr, nullptr, &o.loop.require_free_space};
+                   },
+                   "search only submaps that saw the scan's place as free space"},
+                  {"loop_closure", "min_conditioning", 1, 0, 1, false,
+                   [](Slam2dOptions& o) {
+                     return Ref{&o.loop.min_conditioning, nullptr};
+                   },
+                   "scans whose normals' smaller/larger eigenvalue ratio is below this (one "
+                   "straight wall) "
+                   "close no loops"},
+                  {"loop_closure", "occupied_space_weight", 1, 0, kInf, false,
+                   [](Slam2dOptions& o) {
+                     return Ref{&o.loop.refine.occupied_space_weight, nullptr};
+                   },
+                   "least squares refinement of a match"},
+                  {"loop_closure", "translation_weight", 1, 0, kInf, false,
+                   [](Slam2dOptions& o) {
+                     return Ref{&o.loop.refine.translation_weight, nullptr};
+                   },
+                   ""},
+                  {"loop_closure", "rotation_weight", 1, 0, kInf, false,
+                   [](Slam2dOptions& o) {
+                     return Ref{&o.loop.refine.rotation_weight, nullptr};
+                   },
+                   ""},
+                  {"loop_closure", "cache_mb", 1, 1, 100000, false,
+                   [](Slam2dOptions& o) {
+                     return Ref{&o.loop.cache_mb, nullptr};
+                   },
+                   "MiB of precomputed grids kept for reuse"},
+                  {"pose_graph", "optimize_every_n_scans", 1, 1, 100000, true,
+                   [](Slam2dOptions& o) {
+                     return Ref{nullptr, &o.graph.optimize_every_n_scans};
+                   },
+                   "the graph is optimised after this many new scans"},
+                  {"pose_graph", "consecutive_translation_sigma", 1, 1e-6, kInf, false,
+                   [](Slam2dOptions& o) {
+                     return Ref{&o.graph.consecutive_translation_sigma, nullptr};
+                   },
+                   "m; local SLAM's motion between two scans"},
+                  {"pose_graph", "consecutive_rotation_sigma_deg", kDegree, 1e-6, kInf, false,
+                   [](Slam2dOptions& o) {
+                     return Ref{&o.graph.consecutive_rotation_sigma, nullptr};
+                   },
+                   "deg"},
+                  {"pose_graph", "submap_translation_sigma", 1, 1e-6, kInf, false,
+                   [](Slam2dOptions& o) {
+                     return Ref{&o.graph.submap_translation_sigma, nullptr};
+                   },
+                   "m; a scan's pose in the submaps it was added to"},
+                  {"pose_graph", "submap_rotation_sigma_deg", kDegree, 1e-6, kInf, false,
+                   [](Slam2dOptions& o) {
+                     return Ref{&o.graph.submap_rotation_sigma, nullptr};
+                   },
+                   "deg"},
+                  {"pose_graph", "loop_translation_sigma", 1, 1e-6, kInf, false,
+                   [](Slam2dOptions& o) {
+                     return Ref{&o.graph.loop_translation_sigma, nullptr};
+                   },
+                   "m; a loop closure's"},
+                  {"pose_graph", "loop_rotation_sigma_deg", kDegree, 1e-6, kInf, false,
+                   [](Slam2dOptions& o) {
+                     return Ref{&o.graph.loop_rotation_sigma, nullptr};
+                   },
+                   "deg"},
+                  {"pose_graph", "huber_scale", 1, 1e-6, kInf, false,
+                   [](Slam2dOptions& o) { return Ref{&o.graph.huber_scale, nullptr}; },
+                   "sigmas; loop closures further off than this count linearly"},
+                  {"pose_graph", "loop_outlier_sigmas", 1, 0, kInf, false,
+                   [](Slam2dOptions& o) { return Ref{&o.graph.loop_outlier_sigmas, nullptr}; },
+                   "sigmas; loop closures left further off after an optimisation are dropped (0: "
+                   "never)"},
+                  {"pose_graph", "max_iterations", 1, 1, 100000, true,
+                   [](Slam2dOptions& o) { return Ref{nullptr, &o.graph.max_iterations}; },
+                   "Ceres iterations per optimisation (twice this for the final one)"},
+              };
   return list;
 }
 

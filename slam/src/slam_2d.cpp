@@ -2,6 +2,8 @@
 
 #include <ceres/ceres.h>
 
+#include <Eigen/Eigenvalues>
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -36,6 +38,7 @@ struct Node {
   std::vector<std::size_t> submaps;
   std::size_t matched_submap = 0;
   bool empty = false;
+  double conditioning = 1.0;  // scan_conditioning of its returns
   // Placed by set_next_pose: its motion from the scan before is known only to these.
   double entry_translation_sigma = 0.0, entry_rotation_sigma = 0.0;
 };
@@ -72,6 +75,22 @@ struct RelativePoseCost {
   }
   double x_, y_, theta_, it_, ir_;
 };
+
+// How well a scan fixes a pose in the plane: the smaller over the larger eigenvalue of the sum
+// of n n^T over its points' normals (from their neighbours in the scan). Near 0 the scan sees
+// one straight wall, along which any shift matches as well (a corridor without ends, a facade).
+double scan_conditioning(const PointCloud& hits) {
+  Eigen::Matrix2d sum = Eigen::Matrix2d::Zero();
+  for (std::size_t i = 1; i + 1 < hits.size(); ++i) {
+    const Eigen::Vector2d d = hits[i + 1] - hits[i - 1];
+    if (d.norm() < 1e-6 || d.norm() > 0.5) continue;  // a gap is no surface
+    const Eigen::Vector2d n(-d.y() / d.norm(), d.x() / d.norm());
+    sum += n * n.transpose();
+  }
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> eig(sum);
+  const double hi = eig.eigenvalues()(1);
+  return hi > 0.0 ? eig.eigenvalues()(0) / hi : 0.0;
+}
 
 PointCloud voxel_filter(const PointCloud& points, double size) {
   if (size <= 0.0) return points;
@@ -155,6 +174,7 @@ struct Slam2d::Impl {
     const Submap& s = *submaps[submap];
     const Node& n = nodes[node];
     if (n.empty || n.points.empty()) return;
+    if (n.conditioning < options.loop.min_conditioning) return;
     if (std::find(n.submaps.begin(), n.submaps.end(), submap) != n.submaps.end()) return;
     if (options.loop.sample_every > 1 && node % static_cast<std::size_t>(options.loop.sample_every))
       return;
@@ -296,6 +316,7 @@ struct Slam2d::Impl {
     }
     Node node;
     node.points = voxel_filter(r.hits, f.voxel_size);
+    node.conditioning = scan_conditioning(r.hits);
     node.empty = node.points.empty();
     // Prediction: the last pose moved by odometry's motion since.
     Rigid2 predicted;
@@ -349,8 +370,12 @@ struct Slam2d::Impl {
             match_correlative(*local_grids, node.points, predicted, search);
         if (match) pose = match->pose;
         LeastSquaresMatchOptions refine = l.refine;
-        refine.translation_weight = l.prior_weight / search.translation_sigma;
-        refine.rotation_weight = l.prior_weight / search.rotation_sigma;
+        // A scan that sees one straight wall leaves the motion along it to odometry.
+        const double prior = node.conditioning < l.degenerate_conditioning
+                                 ? l.degenerate_prior_weight
+                                 : l.prior_weight;
+        refine.translation_weight = prior / search.translation_sigma;
+        refine.rotation_weight = prior / search.rotation_sigma;
         pose = refine_match(s.grid, node.points, pose, predicted, refine);
       }
       node.local = pose;

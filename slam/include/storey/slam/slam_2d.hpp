@@ -47,6 +47,10 @@ struct LocalSlamOptions {
   double rotation_sigma_per_metre = 0.05;      // rad per metre driven
   double motion_penalty = 0.002;  // correlative score lost per squared sigma from the prediction
   double prior_weight = 0.1;      // least squares: the pull to the prediction per sigma
+  // Scans whose normals all point one way (scan_conditioning below this: a facade, a corridor
+  // without ends) are pulled to the prediction with degenerate_prior_weight instead.
+  double degenerate_conditioning = 0.0;
+  double degenerate_prior_weight = 1.0;
 };
 
 struct LoopClosureOptions {
@@ -62,6 +66,9 @@ struct LoopClosureOptions {
   double quick_accept_margin = 0.1;
   double quick_max_move = 0.3;     // m
   bool require_free_space = true;  // search only submaps that saw the scan's place as free
+  // Scans that fix the pose poorly (one straight wall: scan_conditioning below this) close no
+  // loops: they would slide along the wall.
+  double min_conditioning = 0.0;
   LeastSquaresMatchOptions refine{20.0, 10.0, 1.0, 20};
   double cache_mb = 24.0;  // MiB of precomputed grids kept for reuse
 };
