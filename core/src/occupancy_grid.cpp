@@ -8,7 +8,7 @@
 #include <sstream>
 
 #include "storey/core/file_io.hpp"
-#include "yaml_file.hpp"
+#include "storey/core/yaml_file.hpp"
 
 namespace storey {
 namespace {

@@ -1,5 +1,7 @@
 #include "storey/sim/config.hpp"
 
+#include "storey/core/yaml_file.hpp"
+
 #include <fmt/format.h>
 #include <yaml-cpp/yaml.h>
 
@@ -120,18 +122,10 @@ Calibration SimSettings::default_calibration() {
 bool read_sim_settings(const std::filesystem::path& path, SimSettings* s,
                        DiagnosticList& diagnostics) {
   const std::string file = path.string();
-  YAML::Node root;
-  try {
-    root = YAML::LoadFile(file);
-  } catch (const YAML::BadFile&) {
-    diagnostics.error({file, 0, 0}, "cannot open: No such file or directory");
-    return false;
-  } catch (const YAML::Exception& e) {
-    diagnostics.error({file, static_cast<std::uint32_t>(e.mark.line + 1),
-                       static_cast<std::uint32_t>(e.mark.column + 1)},
-                      e.msg);
-    return false;
-  }
+  const std::optional<YAML::Node> loaded =
+      detail::load_yaml(path, diagnostics, "cannot open: No such file or directory");
+  if (!loaded) return false;
+  const YAML::Node& root = *loaded;
   if (!root.IsMap() && !root.IsNull()) {
     diagnostics.error({file, 1, 1}, "expected sections robot, laser, odometry, imu, stereo");
     return false;

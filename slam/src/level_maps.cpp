@@ -10,6 +10,7 @@
 #include <sstream>
 
 #include "storey/core/file_io.hpp"
+#include "storey/core/yaml_file.hpp"
 
 namespace storey::slam {
 namespace fs = std::filesystem;
@@ -111,18 +112,10 @@ bool write_multi_level_map(const MultiLevelMap& map, const fs::path& directory,
 std::optional<MultiLevelMap> read_multi_level_map(const fs::path& directory,
                                                   DiagnosticList& diagnostics) {
   const fs::path file = directory / "levels.yaml";
-  YAML::Node root;
-  try {
-    root = YAML::LoadFile(file.string());
-  } catch (const YAML::BadFile&) {
-    diagnostics.error({file.string(), 0, 0}, "cannot open: No such file or directory");
-    return std::nullopt;
-  } catch (const YAML::Exception& e) {
-    diagnostics.error({file.string(), static_cast<std::uint32_t>(e.mark.line + 1),
-                       static_cast<std::uint32_t>(e.mark.column + 1)},
-                      e.msg);
-    return std::nullopt;
-  }
+  const std::optional<YAML::Node> loaded =
+      detail::load_yaml(file, diagnostics, "cannot open: No such file or directory");
+  if (!loaded) return std::nullopt;
+  const YAML::Node& root = *loaded;
   MultiLevelMap out;
   try {
     for (const YAML::Node& n : root["levels"]) {

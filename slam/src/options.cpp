@@ -1,5 +1,7 @@
 #include "storey/slam/options.hpp"
 
+#include "storey/core/yaml_file.hpp"
+
 #include <fmt/format.h>
 #include <yaml-cpp/yaml.h>
 
@@ -344,18 +346,10 @@ std::string num(double v) {
 bool read_slam_options(const std::filesystem::path& path, Slam2dOptions* options,
                        DiagnosticList& diagnostics) {
   const std::string file = path.string();
-  YAML::Node root;
-  try {
-    root = YAML::LoadFile(file);
-  } catch (const YAML::BadFile&) {
-    diagnostics.error({file, 0, 0}, "cannot open: No such file or directory");
-    return false;
-  } catch (const YAML::Exception& e) {
-    diagnostics.error({file, static_cast<std::uint32_t>(e.mark.line + 1),
-                       static_cast<std::uint32_t>(e.mark.column + 1)},
-                      e.msg);
-    return false;
-  }
+  const std::optional<YAML::Node> loaded =
+      detail::load_yaml(path, diagnostics, "cannot open: No such file or directory");
+  if (!loaded) return false;
+  const YAML::Node& root = *loaded;
   const auto where = [&](const YAML::Node& n) {
     return SourceLocation{file, static_cast<std::uint32_t>(n.Mark().line + 1),
                           static_cast<std::uint32_t>(n.Mark().column + 1)};

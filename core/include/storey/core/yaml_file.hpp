@@ -1,5 +1,6 @@
-// Loading a YAML file with errors as diagnostics (core's readers of calibration, manifests and
-// maps share it).
+// Loading a YAML file with errors as diagnostics: every reader of a YAML file (calibration,
+// manifests, maps, the simulator's and SLAM's settings, level maps) shares it. Include it only
+// where yaml-cpp is linked.
 #pragma once
 
 #include <yaml-cpp/yaml.h>
