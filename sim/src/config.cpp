@@ -96,13 +96,6 @@ const std::vector<Key>& keys() {
   return list;
 }
 
-std::string num(double v) {
-  std::string s = fmt::format("{:.6f}", v);
-  while (s.back() == '0') s.pop_back();
-  if (s.back() == '.') s.pop_back();
-  return s == "-0" ? "0" : s;
-}
-
 }  // namespace
 
 Calibration SimSettings::default_calibration() {
@@ -217,7 +210,7 @@ std::string format_sim_settings(const SimSettings& settings) {
         out += fmt::format("  width: {}\n  height: {}\n", s.calibration.camera.width,
                            s.calibration.camera.height);
     }
-    out += fmt::format("  {}: {}\n", k.name, num(k.field(s) / k.factor));
+    out += fmt::format("  {}: {}\n", k.name, detail::yaml_number(k.field(s) / k.factor));
   }
   return out;
 }

@@ -334,13 +334,6 @@ const std::vector<Key>& keys() {
   return list;
 }
 
-std::string num(double v) {
-  std::string s = fmt::format("{:.6f}", v);
-  while (s.back() == '0') s.pop_back();
-  if (s.back() == '.') s.pop_back();
-  return s == "-0" ? "0" : s;
-}
-
 }  // namespace
 
 bool read_slam_options(const std::filesystem::path& path, Slam2dOptions* options,
@@ -401,9 +394,10 @@ bool read_slam_options(const std::filesystem::path& path, Slam2dOptions* options
       }
       if (!number || !std::isfinite(v) || v < found->min || v > found->max ||
           (found->integer && v != std::floor(v))) {
-        const std::string range =
-            found->max == kInf ? fmt::format("at least {}", num(found->min))
-                               : fmt::format("in {} .. {}", num(found->min), num(found->max));
+        const std::string range = found->max == kInf
+                                      ? fmt::format("at least {}", detail::yaml_number(found->min))
+                                      : fmt::format("in {} .. {}", detail::yaml_number(found->min),
+                                                    detail::yaml_number(found->max));
         diagnostics.error(where(entry.second),
                           fmt::format("'{}.{}' must be {} {}", name, key,
                                       found->integer ? "a whole number" : "a number", range));
@@ -438,7 +432,7 @@ std::string format_slam_options(const Slam2dOptions& options) {
       out += fmt::format("  {}: {}", k.name, *ref.flag ? "true" : "false");
     } else {
       const double v = ref.whole != nullptr ? *ref.whole : *ref.real / k.factor;
-      out += fmt::format("  {}: {}", k.name, num(v));
+      out += fmt::format("  {}: {}", k.name, detail::yaml_number(v));
     }
     if (*k.comment) out += fmt::format("  # {}", k.comment);
     out += "\n";

@@ -3,6 +3,7 @@
 // where yaml-cpp is linked.
 #pragma once
 
+#include <fmt/format.h>
 #include <yaml-cpp/yaml.h>
 
 #include <filesystem>
@@ -28,6 +29,14 @@ inline std::optional<YAML::Node> load_yaml(const std::filesystem::path& path,
                       e.msg);
   }
   return std::nullopt;
+}
+
+// A number as a settings file prints it: at most 6 decimals, no trailing zeros, never "-0".
+inline std::string yaml_number(double v) {
+  std::string s = fmt::format("{:.6f}", v);
+  while (s.back() == '0') s.pop_back();
+  if (s.back() == '.') s.pop_back();
+  return s == "-0" ? "0" : s;
 }
 
 }  // namespace storey::detail
