@@ -70,10 +70,9 @@ int main(int argc, char** argv) {
   fmt::print("{:<14} {:>10.4f} {:>10} {:>10.4f} {:>10.3f} {:>9} {:>10} {:>8}\n", "GMapping (30)",
              0.058, "-", 0.030, 1.2, "69", "38", "304");
   fmt::print(
-      "{} submaps, {} loop searches ({} by branch and bound), {} loop closures ({} dropped as "
-      "outliers), {} "
-      "optimisations\n",
-      stats.submaps, stats.loop_searches, stats.loop_full_searches, stats.loop_closures,
-      stats.rejected_loop_closures, stats.optimizations);
+      "{} submaps, {} loop searches ({} by branch and bound, {} ambiguous), {} loop closures ({} "
+      "dropped as outliers), {} optimisations\n",
+      stats.submaps, stats.loop_searches, stats.loop_full_searches, stats.ambiguous_loop_closures,
+      stats.loop_closures, stats.rejected_loop_closures, stats.optimizations);
   return 0;
 }

@@ -1,10 +1,21 @@
 # storey map settings for the test site's simulated survey (storey map out/survey -o maps
-# --config examples/test-site/slam.yaml). The street level sees one long facade: its scans fix
-# no position along it, so there the prediction (good simulated odometry) holds the pose, and
-# such scans close no loops. The Intel log, whose odometry is poor and whose corridors look
-# alike to this measure, maps best without (the defaults).
+# --config examples/test-site/slam.yaml). The street level sees one long facade and the
+# corridor two long walls: their scans fix no position along them, so there the prediction
+# (good simulated odometry) holds the pose, and such scans close no loops. A loop closure must
+# also be unique (no shifted pose scoring nearly as well) and within what the graph can have
+# drifted since the last one. Local SLAM is good here, so the graph holds its scans' poses
+# tightly. The Intel log, whose odometry is poor and whose corridors look alike to these
+# measures, maps best without (the defaults).
 local_matching:
   degenerate_conditioning: 0.2
   degenerate_prior_weight: 1
 loop_closure:
   min_conditioning: 0.2
+  ambiguity_radius: 0.3
+  ambiguity_margin: 0.02
+  max_correction: 0.3
+pose_graph:
+  consecutive_translation_sigma: 0.02
+  consecutive_rotation_sigma_deg: 0.3
+  submap_translation_sigma: 0.02
+  submap_rotation_sigma_deg: 0.3

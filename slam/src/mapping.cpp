@@ -11,6 +11,8 @@
 namespace storey::slam {
 namespace {
 
+constexpr double kPi = 3.14159265358979323846;
+
 // The robot's odometry pose at time t, interpolated between scans (their poses are in order).
 Rigid2 odometry_at(const std::vector<ScanInput>& inputs, double t) {
   if (inputs.empty()) return {};
@@ -60,6 +62,21 @@ Eigen::Isometry3d dead_reckoning(const std::vector<ScanInput>& inputs,
   Eigen::Isometry3d m = planar(d);
   m.translation().z() = climb;
   return m;
+}
+
+// The IMU's heading at time t: the circular mean of its readings within `window`; nullopt
+// with none there.
+std::optional<double> imu_yaw_at(const std::vector<ImuReading>& imu, double t, double window) {
+  double s = 0.0, c = 0.0;
+  int n = 0;
+  for (const ImuReading& r : imu)
+    if (std::abs(r.timestamp - t) <= window) {
+      s += std::sin(r.yaw);
+      c += std::cos(r.yaw);
+      ++n;
+    }
+  if (n == 0) return std::nullopt;
+  return std::atan2(s, c);
 }
 
 }  // namespace
@@ -190,6 +207,38 @@ std::optional<MultiLevelMap> map_recording(const Dataset& recording, const Mappi
                                odometry_at(inputs, tr.end));
       tr.frames = static_cast<int>(frames.size());
     }
+    // The turn: stereo's, odometry's and the IMU's, each weighted by its variance. Both ends are
+    // on level floors, so what is left of the rotation is a turn about z.
+    const LevelOptions& lo = options.levels;
+    const Rigid2 odometry_motion =
+        odometry_at(inputs, tr.start).inverse() * odometry_at(inputs, tr.end);
+    const double odometry_sigma = lo.odometry_yaw_sigma + lo.odometry_yaw_sigma_per_metre *
+                                                              odometry_motion.translation().norm();
+    const int pairs = std::max(0, tr.frames - 1);
+    const int visual_pairs = tr.frames > 0 ? pairs - tr.fallback_pairs : 0;
+    // The chain's variance: its stereo pairs, and its fallback pairs as their share of
+    // odometry's.
+    const double chain_var =
+        visual_pairs * lo.visual_yaw_sigma_per_pair * lo.visual_yaw_sigma_per_pair +
+        (pairs - visual_pairs) * odometry_sigma * odometry_sigma / std::max(1, pairs);
+    double sum_w = 0.0, sum = 0.0;
+    const double chain_yaw = yaw_of(motion.linear());
+    const auto add = [&](double yaw, double var) {
+      // Unwrapped next to the chain's turn.
+      const double y = chain_yaw + std::remainder(yaw - chain_yaw, 2.0 * kPi);
+      sum += y / var;
+      sum_w += 1.0 / var;
+    };
+    if (visual_pairs > 0) add(chain_yaw, chain_var);
+    add(odometry_motion.theta(), odometry_sigma * odometry_sigma);
+    if (lo.imu_yaw_sigma > 0.0) {
+      const std::optional<double> a = imu_yaw_at(recording.imu, tr.start, lo.imu_yaw_window);
+      const std::optional<double> b = imu_yaw_at(recording.imu, tr.end, lo.imu_yaw_window);
+      if (a && b) add(*b - *a, lo.imu_yaw_sigma * lo.imu_yaw_sigma);
+    }
+    const double yaw = sum / sum_w;
+    motion.linear() = rotation_rpy(0.0, 0.0, yaw);
+    tr.yaw_sigma = 1.0 / std::sqrt(sum_w);
     tr.motion = motion;
   }
   if (missing_frames > 0)
@@ -264,7 +313,7 @@ std::optional<MultiLevelMap> map_recording(const Dataset& recording, const Mappi
               (tr.fallback_pairs > 0 ? options.levels.fallback_sigma_factor : 1.0);
           slams[level]->set_next_pose(before * through * after,
                                       options.levels.translation_sigma_per_frame * frames,
-                                      options.levels.rotation_sigma_per_frame * frames);
+                                      tr.yaw_sigma);
         }
         entered = kNone;
       }
@@ -341,6 +390,7 @@ std::optional<MultiLevelMap> map_recording(const Dataset& recording, const Mappi
     total.submaps += s.submaps;
     total.loop_searches += s.loop_searches;
     total.loop_full_searches += s.loop_full_searches;
+    total.ambiguous_loop_closures += s.ambiguous_loop_closures;
     total.loop_closures += s.loop_closures;
     total.rejected_loop_closures += s.rejected_loop_closures;
     total.optimizations += s.optimizations;

@@ -193,6 +193,16 @@ const std::vector<Key>& keys() {
                      return Ref{&o.local.degenerate_prior_weight, nullptr};
                    },
                    "least squares: their pull towards the prediction, per sigma"},
+                  {"local_matching", "restart_submaps_on_entry", 1, 0, 1, true,
+                   [](Slam2dOptions& o) {
+                     return Ref{nullptr, nullptr, &o.local.restart_submaps_on_entry};
+                   },
+                   "a level entered again starts new submaps at its entry pose"},
+                  {"local_matching", "min_scans_to_match", 1, 1, 1000, true,
+                   [](Slam2dOptions& o) {
+                     return Ref{nullptr, &o.local.min_scans_to_match};
+                   },
+                   "scans are matched against a submap once it holds this many (before: odometry)"},
                   {"loop_closure", "max_distance", 1, 0, kInf, false,
                    [](Slam2dOptions& o) {
                      return Ref{&o.loop.max_distance, nullptr};
@@ -225,6 +235,33 @@ const std::vector<Key>& keys() {
                    },
                    "mean probability under the scan's points for a loop closure (Cartographer: "
                    "0.55)"},
+                  {"loop_closure", "max_correction", 1, 0, kInf, false,
+                   [](Slam2dOptions& o) {
+                     return Ref{&o.loop.max_correction, nullptr};
+                   },
+                   "m; a loop closure moves a scan at most this plus the drift of both ends since "
+                   "their last loop closures (0: no limit)"},
+                  {"loop_closure", "drift_per_metre", 1, 0, kInf, false,
+                   [](Slam2dOptions& o) {
+                     return Ref{&o.loop.drift_per_metre, nullptr};
+                   },
+                   "m per metre driven since the last loop closure"},
+                  {"loop_closure", "drift_per_radian", 1, 0, kInf, false,
+                   [](Slam2dOptions& o) {
+                     return Ref{&o.loop.drift_per_radian, nullptr};
+                   },
+                   "m per radian turned since the last loop closure"},
+                  {"loop_closure", "ambiguity_radius", 1, 0, kInf, false,
+                   [](Slam2dOptions& o) {
+                     return Ref{&o.loop.search.ambiguity_radius, nullptr};
+                   },
+                   "m; the uniqueness test: a match with another pose further than this that "
+                   "scores within ambiguity_margin is no loop closure (0: no test)"},
+                  {"loop_closure", "ambiguity_margin", 1, 0, 1, false,
+                   [](Slam2dOptions& o) {
+                     return Ref{&o.loop.search.ambiguity_margin, nullptr};
+                   },
+                   "score; how much worse every pose away from the match must be"},
                   {"loop_closure", "branch_and_bound_depth", 1, 1, 12, true,
                    [](Slam2dOptions& o) {
                      return Ref{nullptr, &o.loop.branch_and_bound_depth};
@@ -271,19 +308,13 @@ const std::vector<Key>& keys() {
                    },
                    "least squares refinement of a match"},
                   {"loop_closure", "translation_weight", 1, 0, kInf, false,
-                   [](Slam2dOptions& o) {
-                     return Ref{&o.loop.refine.translation_weight, nullptr};
-                   },
+                   [](Slam2dOptions& o) { return Ref{&o.loop.refine.translation_weight, nullptr}; },
                    ""},
                   {"loop_closure", "rotation_weight", 1, 0, kInf, false,
-                   [](Slam2dOptions& o) {
-                     return Ref{&o.loop.refine.rotation_weight, nullptr};
-                   },
+                   [](Slam2dOptions& o) { return Ref{&o.loop.refine.rotation_weight, nullptr}; },
                    ""},
                   {"loop_closure", "cache_mb", 1, 1, 100000, false,
-                   [](Slam2dOptions& o) {
-                     return Ref{&o.loop.cache_mb, nullptr};
-                   },
+                   [](Slam2dOptions& o) { return Ref{&o.loop.cache_mb, nullptr}; },
                    "MiB of precomputed grids kept for reuse"},
                   {"pose_graph", "optimize_every_n_scans", 1, 1, 100000, true,
                    [](Slam2dOptions& o) {

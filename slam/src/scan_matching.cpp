@@ -49,10 +49,22 @@ class Search {
            angle_penalty_[static_cast<std::size_t>(c.angle)];
   }
 
+  // Offsets within `radius` cells of (x, y), at any angle, are left out of later searches.
+  void exclude(int x, int y, double radius) {
+    exclude_x_ = x;
+    exclude_y_ = y;
+    exclude_r2_ = radius * radius;
+  }
+
   Candidate branch_and_bound(std::vector<Candidate>& candidates, int h, double min_score,
                              bool* found) {
     if (h == 0) {
-      *found = candidates.front().score > min_score;
+      for (const Candidate& c : candidates) {
+        if (excluded(c, 0)) continue;
+        *found = c.score > min_score;
+        return c;
+      }
+      *found = false;
       return candidates.front();
     }
     Candidate best;
@@ -62,6 +74,7 @@ class Search {
     std::vector<Candidate> children;
     for (const Candidate& c : candidates) {
       if (c.score <= best.score) break;
+      if (excluded(c, h)) continue;
       children.clear();
       for (int dx : {0, half})
         for (int dy : {0, half}) {
@@ -82,11 +95,22 @@ class Search {
   }
 
  private:
+  // Whether every offset of the 2^h x 2^h square from (c.x, c.y) is excluded.
+  bool excluded(const Candidate& c, int h) const {
+    if (exclude_r2_ < 0.0) return false;
+    const int w = (1 << h) - 1;
+    const double fx = std::max(std::abs(c.x - exclude_x_), std::abs(c.x + w - exclude_x_));
+    const double fy = std::max(std::abs(c.y - exclude_y_), std::abs(c.y + w - exclude_y_));
+    return fx * fx + fy * fy <= exclude_r2_;
+  }
+
   const PrecomputationGrids& grids_;
   std::vector<std::vector<Eigen::Vector2i>> cells_;
   std::vector<double> angle_penalty_;
   int window_;
   double cell_penalty_, lo_, scale_;
+  int exclude_x_ = 0, exclude_y_ = 0;
+  double exclude_r2_ = -1.0;
 };
 
 // The grid as ceres::BiCubicInterpolator reads it: the cost 1 - p at each cell centre, the
@@ -275,6 +299,18 @@ std::optional<CorrelativeMatch> match_correlative(const PrecomputationGrids& gri
   m.pose = Rigid2(initial.translation() + Eigen::Vector2d(best.x, best.y) * r,
                   angles[static_cast<std::size_t>(best.angle)]);
   m.score = best.score;
+  if (options.ambiguity_radius > 0.0) {
+    // The best pose away from the match: a second one nearly as good (a corridor shifted along
+    // itself, a row of like doors) makes the match ambiguous.
+    search.exclude(best.x, best.y, options.ambiguity_radius / r);
+    bool second_found = false;
+    const Candidate second = search.branch_and_bound(
+        candidates, top, best.score - options.ambiguity_margin - 1e-9, &second_found);
+    if (second_found) {
+      m.ambiguous = true;
+      m.second_score = second.score;
+    }
+  }
   return m;
 }
 

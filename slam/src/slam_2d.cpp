@@ -39,8 +39,13 @@ struct Node {
   std::size_t matched_submap = 0;
   bool empty = false;
   double conditioning = 1.0;  // scan_conditioning of its returns
+  double time = 0.0;
+  // How far (m) its pose may be off the map already built: odometry's drift since the last
+  // loop closure, or a level entry's uncertainty.
+  double drift = 0.0;
   // Placed by set_next_pose: its motion from the scan before is known only to these.
   double entry_translation_sigma = 0.0, entry_rotation_sigma = 0.0;
+  Rigid2 entry_pose;  // and its pose in the map frame that the hint gave
 };
 
 struct Constraint {
@@ -68,6 +73,27 @@ struct RelativePoseCost {
     residual[1] = it_ * (-s * dx + c * dy - y_);
     T d = b[2] - a[2] - theta_;
     // Wrap into (-pi, pi]; the angle is well inside at a solution.
+    while (d > T(kPi)) d -= T(2.0 * kPi);
+    while (d < T(-kPi)) d += T(2.0 * kPi);
+    residual[2] = ir_ * d;
+    return true;
+  }
+  double x_, y_, theta_, it_, ir_;
+};
+
+// The residual of a pose from a fixed one in the map frame, in sigmas.
+struct PosePriorCost {
+  PosePriorCost(const Rigid2& pose, double translation_sigma, double rotation_sigma)
+      : x_(pose.x()),
+        y_(pose.y()),
+        theta_(pose.theta()),
+        it_(1.0 / translation_sigma),
+        ir_(1.0 / rotation_sigma) {}
+  template <typename T>
+  bool operator()(const T* const p, T* residual) const {
+    residual[0] = it_ * (p[0] - x_);
+    residual[1] = it_ * (p[1] - y_);
+    T d = p[2] - theta_;
     while (d > T(kPi)) d -= T(2.0 * kPi);
     while (d < T(-kPi)) d += T(2.0 * kPi);
     residual[2] = ir_ * d;
@@ -128,6 +154,7 @@ struct Slam2d::Impl {
     double translation_sigma, rotation_sigma;
   };
   std::optional<Hint> hint;
+  double drift = 0.0;  // of the newest node (Node::drift)
   std::size_t since_optimization = 0;
   std::unique_ptr<PrecomputationGrids> local_grids;  // of the submap scans are matched against
   std::size_t local_grids_submap = 0;
@@ -207,17 +234,28 @@ struct Slam2d::Impl {
     Rigid2 refined = refine_match(s.grid, n.points, initial, initial, options.loop.refine);
     const double quick = match_score(s.grid, n.points, refined);
     const LoopClosureOptions& lo = options.loop;
+    // The graph can be this far off between the two: a match further away is a false one.
+    const double plausible = lo.max_correction + n.drift + nodes[s.nodes.back()].drift;
     if (lo.quick_accept_margin < 0.0 || quick < lo.search.min_score + lo.quick_accept_margin ||
         (refined.translation() - initial.translation()).norm() > lo.quick_max_move) {
       ++stats.loop_full_searches;
+      CorrelativeSearchOptions search = lo.search;
+      if (lo.max_correction > 0.0) search.linear_window = std::min(search.linear_window, plausible);
       const std::optional<CorrelativeMatch> m =
-          match_correlative(precomputed(submap), n.points, initial, lo.search);
+          match_correlative(precomputed(submap), n.points, initial, search);
       if (!m) return;
+      if (m->ambiguous) {
+        ++stats.ambiguous_loop_closures;
+        return;
+      }
       refined = refine_match(s.grid, n.points, m->pose, m->pose, lo.refine);
       if (match_score(s.grid, n.points, refined) < lo.search.min_score) return;
     }
     constraints.push_back({submap, node, s.local.inverse() * refined, true});
     ++stats.loop_closures;
+    // The map now holds the newest scans where this closure put them.
+    if (node + 1 == nodes.size() || (!s.nodes.empty() && s.nodes.back() + 1 == nodes.size()))
+      drift = 0.0;
   }
 
   void optimize(int max_iterations) {
@@ -241,12 +279,20 @@ struct Slam2d::Impl {
                                submap_params[c.submap].data(), node_params[c.node].data());
     }
     for (std::size_t i = 1; i < nodes.size(); ++i) {
-      const Rigid2 relative = nodes[i - 1].local.inverse() * nodes[i].local;
-      const bool entry = nodes[i].entry_translation_sigma > 0.0;
+      const Node& n = nodes[i];
+      if (n.entry_translation_sigma > 0.0) {
+        // A level entered again: where the hint put it, not tied to the scan before (which was
+        // taken before the robot left the level).
+        problem.AddResidualBlock(
+            new ceres::AutoDiffCostFunction<PosePriorCost, 3, 3>(
+                new PosePriorCost(n.entry_pose, n.entry_translation_sigma, n.entry_rotation_sigma)),
+            nullptr, node_params[i].data());
+        continue;
+      }
+      const Rigid2 relative = nodes[i - 1].local.inverse() * n.local;
       problem.AddResidualBlock(
           new ceres::AutoDiffCostFunction<RelativePoseCost, 3, 3, 3>(new RelativePoseCost(
-              relative, entry ? nodes[i].entry_translation_sigma : g.consecutive_translation_sigma,
-              entry ? nodes[i].entry_rotation_sigma : g.consecutive_rotation_sigma)),
+              relative, g.consecutive_translation_sigma, g.consecutive_rotation_sigma)),
           nullptr, node_params[i - 1].data(), node_params[i].data());
     }
     problem.SetParameterBlockConstant(submap_params[0].data());
@@ -317,6 +363,7 @@ struct Slam2d::Impl {
     Node node;
     node.points = voxel_filter(r.hits, f.voxel_size);
     node.conditioning = scan_conditioning(r.hits);
+    node.time = scan.timestamp;
     node.empty = node.points.empty();
     // Prediction: the last pose moved by odometry's motion since.
     Rigid2 predicted;
@@ -326,14 +373,32 @@ struct Slam2d::Impl {
       predicted = global_from_local().inverse() * entry->pose;
       node.entry_translation_sigma = entry->translation_sigma;
       node.entry_rotation_sigma = entry->rotation_sigma;
+      node.entry_pose = entry->pose;
     } else if (!nodes.empty()) {
       predicted = last_local * (last_odometry.inverse() * odom);
     }
     const Rigid2 previous_odometry = nodes.empty() ? odom : last_odometry;
     last_odometry = odom;
     if (node.empty) ++stats.empty_scans;
+    // A level entered again: the submaps being built lie where the robot left the level, so
+    // they are finished (and become loop closure candidates) and new ones start at the hint.
+    if (entry && options.local.restart_submaps_on_entry) {
+      for (std::size_t a : std::vector<std::size_t>(active))
+        if (submaps[a]->nodes.size() >= 2) finish_submap(a);
+      active.clear();
+      local_grids.reset();
+    }
 
-    if (submaps.empty()) {
+    // A map of a scan or two holds its few far returns cells apart: a scan taken a few
+    // centimetres on, matched against it, snaps back to the pose the map's scan was taken from,
+    // the motion filter then keeps it out, and the robot would seem to stand still. So the first
+    // scans of a map (of a level entered again) that odometry puts closer than the motion
+    // filter's distance keep odometry's motion and all join the map.
+    const bool young =
+        active.empty() ||
+        (submaps[active.front()]->inserted < options.local.min_scans_to_match &&
+         (previous_odometry.inverse() * odom).translation().norm() < f.min_node_distance);
+    if (young) {
       node.local = predicted;
     } else {
       const std::size_t m = active.front();
@@ -382,7 +447,7 @@ struct Slam2d::Impl {
     }
     last_local = node.local;
     // The motion filter: a scan close to the last node rides on it.
-    if (!nodes.empty() && !entry) {
+    if (!nodes.empty() && !entry && !young) {
       const Rigid2 rel = nodes.back().local.inverse() * node.local;
       if (rel.translation().norm() < f.min_node_distance &&
           std::abs(rel.theta()) < f.min_node_angle &&
@@ -393,8 +458,16 @@ struct Slam2d::Impl {
     }
     last_node_time = scan.timestamp;
     scan_refs.push_back({nodes.size(), Rigid2()});
+    if (entry) {
+      drift = 3.0 * entry->translation_sigma;
+    } else if (!nodes.empty()) {
+      const Rigid2 rel = nodes.back().local.inverse() * node.local;
+      drift += options.loop.drift_per_metre * rel.translation().norm() +
+               options.loop.drift_per_radian * std::abs(rel.theta());
+    }
+    node.drift = drift;
     // Submaps: start one at the first scan and whenever the newest is half full.
-    if (submaps.empty() || submaps[active.back()]->inserted >= options.local.scans_per_submap / 2) {
+    if (active.empty() || submaps[active.back()]->inserted >= options.local.scans_per_submap / 2) {
       auto s = std::make_unique<Submap>(options.local.grid);
       s->local = Rigid2(node.local.translation(), 0.0);
       s->global = global_from_local() * s->local;

@@ -29,8 +29,15 @@ struct LevelOptions {
   double dz_sigma_per_metre = 0.04;  // m per metre climbed
   // Uncertainty of a re-entered level's first pose, per stereo frame of the transition.
   double translation_sigma_per_frame = 0.03;  // m
-  double rotation_sigma_per_frame = 0.01;     // rad
   double fallback_sigma_factor = 4.0;         // IMU and odometry instead of stereo: this much wider
+  // The turn through a transition is the mean of three measurements weighted by these: the
+  // stereo chain's (per frame pair), odometry's and the IMU's heading change (the mean of its
+  // readings within imu_yaw_window of either end).
+  double visual_yaw_sigma_per_pair = 0.01;     // rad
+  double odometry_yaw_sigma = 0.003;           // rad
+  double odometry_yaw_sigma_per_metre = 0.01;  // rad per metre driven
+  double imu_yaw_sigma = 0.005;                // rad; 0: the IMU's heading is not used
+  double imu_yaw_window = 0.25;                // s
   // A frame pair's stereo motion is used only within this of odometry's, in the plane, and
   // within vertical_agreement of the IMU's climb.
   double odometry_agreement = 0.1;            // m
@@ -52,6 +59,7 @@ struct Transition {
   Eigen::Isometry3d motion = Eigen::Isometry3d::Identity();  // robot at start -> at end
   int frames = 0;                                            // stereo frames chained
   int fallback_pairs = 0;  // frame pairs measured by IMU and odometry instead
+  double yaw_sigma = 0.0;  // rad; of the turn in `motion`
   std::size_t from_level = 0, to_level = 0;
 };
 

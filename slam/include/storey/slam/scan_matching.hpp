@@ -61,11 +61,17 @@ struct CorrelativeSearchOptions {
   double motion_penalty = 0.0;
   double translation_sigma = 1.0;  // m
   double rotation_sigma = 1.0;     // rad
+  // The uniqueness test (0: none): a match is ambiguous when a pose further than
+  // ambiguity_radius from it, at any heading, scores within ambiguity_margin of it.
+  double ambiguity_radius = 0.0;  // m
+  double ambiguity_margin = 0.0;  // score
 };
 
 struct CorrelativeMatch {
-  Rigid2 pose;         // the scan's pose in the grid's frame
-  double score = 0.0;  // mean probability under the points, 0.1 .. 0.9, less the motion penalty
+  Rigid2 pose;             // the scan's pose in the grid's frame
+  double score = 0.0;      // mean probability under the points, 0.1 .. 0.9, less the motion penalty
+  bool ambiguous = false;  // the uniqueness test failed: another pose scores about as well
+  double second_score = 0.0;  // that pose's score, when ambiguous
 };
 
 // The best pose within the window around `initial` whose score is at least min_score.

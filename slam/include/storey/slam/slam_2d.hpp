@@ -51,6 +51,12 @@ struct LocalSlamOptions {
   // without ends) are pulled to the prediction with degenerate_prior_weight instead.
   double degenerate_conditioning = 0.0;
   double degenerate_prior_weight = 1.0;
+  // A level entered again (set_next_pose) starts new submaps there instead of matching against
+  // the ones left where the robot last was on it.
+  bool restart_submaps_on_entry = true;
+  // Scans are matched against a submap once it holds this many; until then they keep odometry's
+  // motion and all join the map.
+  int min_scans_to_match = 5;
 };
 
 struct LoopClosureOptions {
@@ -69,6 +75,14 @@ struct LoopClosureOptions {
   // Scans that fix the pose poorly (one straight wall: scan_conditioning below this) close no
   // loops: they would slide along the wall.
   double min_conditioning = 0.0;
+  // A loop closure may move a scan from the graph's estimate by max_correction plus the drift
+  // both ends gathered since their last loop closures (drift_per_metre of the way driven,
+  // drift_per_radian of the turns; three sigmas of a level entry's uncertainty): a match
+  // further off is a false one (a corridor shifted along itself). The search window shrinks to
+  // it. 0: no limit.
+  double max_correction = 0.0;    // m
+  double drift_per_metre = 0.1;   // m per metre
+  double drift_per_radian = 0.1;  // m per radian
   LeastSquaresMatchOptions refine{20.0, 10.0, 1.0, 20};
   double cache_mb = 24.0;  // MiB of precomputed grids kept for reuse
 };
@@ -96,8 +110,9 @@ struct Slam2dOptions {
 struct SlamStatistics {
   std::size_t scans = 0, submaps = 0;  // scans that joined the map (the motion filter's)
   std::size_t loop_searches = 0, loop_closures = 0, optimizations = 0;
-  std::size_t rejected_loop_closures = 0;  // found, then dropped as outliers
-  std::size_t loop_full_searches = 0;      // loop searches that needed branch and bound
+  std::size_t rejected_loop_closures = 0;   // found, then dropped as outliers
+  std::size_t loop_full_searches = 0;       // loop searches that needed branch and bound
+  std::size_t ambiguous_loop_closures = 0;  // matches dropped by the uniqueness test
   std::size_t empty_scans = 0;  // scans with no usable reading (kept with odometry's motion)
 };
 
