@@ -3,6 +3,7 @@ add_library(storey_core
   src/diagnostic.cpp
   src/file_io.cpp
   src/occupancy_grid.cpp
+  src/odometry_noise.cpp
   src/progress.cpp)
 add_library(storey::core ALIAS storey_core)
 set_target_properties(storey_core PROPERTIES EXPORT_NAME core)

@@ -267,15 +267,10 @@ class Simulation {
       if (previous != nullptr) {
         const double dd = (st.position - previous->position).norm();
         const double dth = wrap(st.yaw - previous->yaw);
-        const double d_meas = s_.odometry.scale * dd +
-                              s_.odometry.translation_sigma * std::sqrt(dd) * normal(odom_rng);
-        const double th_meas =
-            dth + s_.odometry.rotation_sigma * std::sqrt(std::abs(dth)) * normal(odom_rng) +
-            s_.odometry.drift_per_metre * dd;
-        const double mid = odom.theta + th_meas / 2;
-        odom.x += d_meas * std::cos(mid);
-        odom.y += d_meas * std::sin(mid);
-        odom.theta = wrap(odom.theta + th_meas);
+        const double n_translation = normal(odom_rng);
+        const double n_rotation = normal(odom_rng);
+        // Along a smooth arc the robot moves half the turn off its heading.
+        odom = advance_odometry(odom, dd, dth / 2.0, dth, s_.odometry, n_translation, n_rotation);
       }
       OdometryReading o;
       o.timestamp = st.t;

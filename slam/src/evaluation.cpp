@@ -144,6 +144,37 @@ RelationErrors relation_errors(const std::vector<TimedPose>& trajectory,
   return r;
 }
 
+PlanarAte planar_ate(const std::vector<Eigen::Vector2d>& estimate,
+                     const std::vector<Eigen::Vector2d>& truth) {
+  PlanarAte out;
+  const std::size_t n = std::min(estimate.size(), truth.size());
+  if (n < 2) return out;
+  // The best rotation and translation in the plane, in closed form (Umeyama's without scale):
+  // centroids, then the angle of sum(cross) over sum(dot) of the centred points.
+  Eigen::Vector2d ca = Eigen::Vector2d::Zero(), cb = Eigen::Vector2d::Zero();
+  for (std::size_t i = 0; i < n; ++i) {
+    ca += estimate[i];
+    cb += truth[i];
+  }
+  ca /= static_cast<double>(n);
+  cb /= static_cast<double>(n);
+  double dot = 0.0, cross = 0.0;
+  for (std::size_t i = 0; i < n; ++i) {
+    const Eigen::Vector2d p = estimate[i] - ca, q = truth[i] - cb;
+    dot += p.dot(q);
+    cross += p.x() * q.y() - p.y() * q.x();
+  }
+  const Eigen::Rotation2Dd r(std::atan2(cross, dot));
+  double sum = 0.0;
+  for (std::size_t i = 0; i < n; ++i) {
+    const double d = (r * (estimate[i] - ca) + cb - truth[i]).norm();
+    sum += d * d;
+    out.max = std::max(out.max, d);
+  }
+  out.rmse = std::sqrt(sum / static_cast<double>(n));
+  return out;
+}
+
 TruthErrors truth_errors(const MultiLevelMap& map, const std::vector<TruthSample>& truth) {
   TruthErrors out;
   out.levels = map.levels.size();
@@ -186,31 +217,9 @@ TruthErrors truth_errors(const MultiLevelMap& map, const std::vector<TruthSample
         best = n;
         e.truth_level = name;
       }
-    if (ours.size() >= 2) {
-      // The best rotation and translation in the plane, in closed form (Umeyama's without
-      // scale): centroids, then the angle of sum(cross) over sum(dot) of the centred points.
-      Eigen::Vector2d ca = Eigen::Vector2d::Zero(), cb = Eigen::Vector2d::Zero();
-      for (std::size_t i = 0; i < ours.size(); ++i) {
-        ca += ours[i];
-        cb += theirs[i];
-      }
-      ca /= static_cast<double>(ours.size());
-      cb /= static_cast<double>(ours.size());
-      double dot = 0.0, cross = 0.0;
-      for (std::size_t i = 0; i < ours.size(); ++i) {
-        const Eigen::Vector2d p = ours[i] - ca, q = theirs[i] - cb;
-        dot += p.dot(q);
-        cross += p.x() * q.y() - p.y() * q.x();
-      }
-      const Eigen::Rotation2Dd r(std::atan2(cross, dot));
-      double sum = 0.0;
-      for (std::size_t i = 0; i < ours.size(); ++i) {
-        const double d = (r * (ours[i] - ca) + cb - theirs[i]).norm();
-        sum += d * d;
-        e.ate_max = std::max(e.ate_max, d);
-      }
-      e.ate_rmse = std::sqrt(sum / static_cast<double>(ours.size()));
-    }
+    const PlanarAte ate = planar_ate(ours, theirs);
+    e.ate_rmse = ate.rmse;
+    e.ate_max = ate.max;
     const double truth_z = median(z);
     if (k == 0) z0 = truth_z;
     e.z_error = map.levels[k].z - (truth_z - z0);

@@ -156,16 +156,23 @@ struct OccupiedSpaceCost {
 };
 
 struct PriorCost {
-  PriorCost(double x, double y, double theta, double translation_weight, double rotation_weight)
-      : x_(x), y_(y), theta_(theta), tw_(translation_weight), rw_(rotation_weight) {}
+  PriorCost(double x, double y, double theta, const LeastSquaresMatchOptions& o)
+      : x_(x),
+        y_(y),
+        theta_(theta),
+        tw_(o.translation_weight),
+        rw_(o.rotation_weight),
+        dx_(o.weak_direction.x() * o.weak_direction_weight),
+        dy_(o.weak_direction.y() * o.weak_direction_weight) {}
   template <typename T>
   bool operator()(const T* const pose, T* residual) const {
     residual[0] = tw_ * (pose[0] - x_);
     residual[1] = tw_ * (pose[1] - y_);
     residual[2] = rw_ * (pose[2] - theta_);
+    residual[3] = dx_ * (pose[0] - x_) + dy_ * (pose[1] - y_);
     return true;
   }
-  double x_, y_, theta_, tw_, rw_;
+  double x_, y_, theta_, tw_, rw_, dx_, dy_;
 };
 
 }  // namespace
@@ -332,9 +339,8 @@ Rigid2 refine_match(const ProbabilityGrid& grid, const PointCloud& points, const
       nullptr, pose);
   // The prior's angle is unwrapped next to the start so that the residual stays small.
   const double target_theta = initial.theta() + normalize_angle(target.theta() - initial.theta());
-  problem.AddResidualBlock(new ceres::AutoDiffCostFunction<PriorCost, 3, 3>(
-                               new PriorCost(target.x(), target.y(), target_theta,
-                                             options.translation_weight, options.rotation_weight)),
+  problem.AddResidualBlock(new ceres::AutoDiffCostFunction<PriorCost, 4, 3>(
+                               new PriorCost(target.x(), target.y(), target_theta, options)),
                            nullptr, pose);
   ceres::Solver::Options solver;
   solver.linear_solver_type = ceres::DENSE_QR;

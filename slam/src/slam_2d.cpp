@@ -38,7 +38,8 @@ struct Node {
   std::vector<std::size_t> submaps;
   std::size_t matched_submap = 0;
   bool empty = false;
-  double conditioning = 1.0;  // scan_conditioning of its returns
+  double conditioning = 1.0;                           // scan_conditioning of its returns
+  Eigen::Vector2d weakest = Eigen::Vector2d::UnitX();  // the direction it fixes least
   double time = 0.0;
   // How far (m) its pose may be off the map already built: odometry's drift since the last
   // loop closure, or a level entry's uncertainty.
@@ -105,7 +106,8 @@ struct PosePriorCost {
 // How well a scan fixes a pose in the plane: the smaller over the larger eigenvalue of the sum
 // of n n^T over its points' normals (from their neighbours in the scan). Near 0 the scan sees
 // one straight wall, along which any shift matches as well (a corridor without ends, a facade).
-double scan_conditioning(const PointCloud& hits) {
+// `weakest` (if given) is told the direction, in the robot frame, that the scan fixes least.
+double scan_conditioning(const PointCloud& hits, Eigen::Vector2d* weakest = nullptr) {
   Eigen::Matrix2d sum = Eigen::Matrix2d::Zero();
   for (std::size_t i = 1; i + 1 < hits.size(); ++i) {
     const Eigen::Vector2d d = hits[i + 1] - hits[i - 1];
@@ -114,6 +116,7 @@ double scan_conditioning(const PointCloud& hits) {
     sum += n * n.transpose();
   }
   const Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> eig(sum);
+  if (weakest) *weakest = eig.eigenvectors().col(0);
   const double hi = eig.eigenvalues()(1);
   return hi > 0.0 ? eig.eigenvalues()(0) / hi : 0.0;
 }
@@ -362,7 +365,7 @@ struct Slam2d::Impl {
     }
     Node node;
     node.points = voxel_filter(r.hits, f.voxel_size);
-    node.conditioning = scan_conditioning(r.hits);
+    node.conditioning = scan_conditioning(r.hits, &node.weakest);
     node.time = scan.timestamp;
     node.empty = node.points.empty();
     // Prediction: the last pose moved by odometry's motion since.
@@ -435,12 +438,18 @@ struct Slam2d::Impl {
             match_correlative(*local_grids, node.points, predicted, search);
         if (match) pose = match->pose;
         LeastSquaresMatchOptions refine = l.refine;
-        // A scan that sees one straight wall leaves the motion along it to odometry.
-        const double prior = node.conditioning < l.degenerate_conditioning
-                                 ? l.degenerate_prior_weight
-                                 : l.prior_weight;
-        refine.translation_weight = prior / search.translation_sigma;
-        refine.rotation_weight = prior / search.rotation_sigma;
+        refine.translation_weight = l.prior_weight / search.translation_sigma;
+        refine.rotation_weight = l.prior_weight / search.rotation_sigma;
+        if (node.conditioning < l.degenerate_conditioning) {
+          // A scan that sees straight walls one way (a corridor) leaves the motion along them
+          // to odometry: the search's shift that way is undone, and least squares pulls to the
+          // prediction along them with the degenerate weight.
+          const Eigen::Vector2d along = Eigen::Rotation2Dd(predicted.theta()) * node.weakest;
+          const Eigen::Vector2d shift = pose.translation() - predicted.translation();
+          pose = Rigid2(pose.translation() - along * along.dot(shift), pose.theta());
+          refine.weak_direction = along;
+          refine.weak_direction_weight = l.degenerate_prior_weight / search.translation_sigma;
+        }
         pose = refine_match(s.grid, node.points, pose, predicted, refine);
       }
       node.local = pose;

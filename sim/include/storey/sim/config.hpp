@@ -9,6 +9,7 @@
 
 #include "storey/core/dataset.hpp"
 #include "storey/core/diagnostic.hpp"
+#include "storey/core/odometry_noise.hpp"
 
 namespace storey::sim {
 
@@ -30,12 +31,8 @@ struct LaserSettings {
   double dropout = 0.002;     // probability that a reading is lost (reads max_range)
 };
 
-struct OdometrySettings {
-  double translation_sigma = 0.02;  // per sqrt(m): std of the distance error over 1 m
-  double rotation_sigma = 0.02;     // per sqrt(rad) of turning
-  double drift_per_metre = 0.005;   // rad per m driven, a systematic heading drift
-  double scale = 1.01;              // wheel radius error: distances read 1 % long
-};
+// The odometry error model (storey/core/odometry_noise.hpp).
+using OdometrySettings = OdometryNoise;
 
 struct ImuSettings {
   double rate = 10.0;               // Hz

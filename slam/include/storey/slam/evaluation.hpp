@@ -2,6 +2,7 @@
 // the accuracy of SLAM algorithms") against a relations file, as the SLAM benchmark reports it.
 #pragma once
 
+#include <Eigen/Core>
 #include <filesystem>
 #include <string>
 #include <vector>
@@ -44,6 +45,14 @@ struct RelationErrors {
 // (x1^-1 x2) against the relation's: its translation's length and its rotation's magnitude.
 RelationErrors relation_errors(const std::vector<TimedPose>& trajectory,
                                const std::vector<Relation>& relations, double tolerance = 0.011);
+
+// The absolute trajectory error (Sturm et al. 2012) of positions paired by index, after the
+// rigid motion in the plane that fits them best.
+struct PlanarAte {
+  double rmse = 0.0, max = 0.0;  // m
+};
+PlanarAte planar_ate(const std::vector<Eigen::Vector2d>& estimate,
+                     const std::vector<Eigen::Vector2d>& truth);
 
 // Against a simulated run's truth: per level found, the truth level most of its scans were on,
 // its absolute trajectory error after the best rigid fit in the plane (Sturm et al. 2012's

@@ -84,6 +84,9 @@ struct LeastSquaresMatchOptions {
   double translation_weight = 10.0;    // on the distance from the start (Cartographer: 10)
   double rotation_weight = 40.0;       // on the heading change (Cartographer: 40)
   int max_iterations = 20;
+  // And on the distance from the target along one direction only (a corridor's).
+  Eigen::Vector2d weak_direction = Eigen::Vector2d::Zero();
+  double weak_direction_weight = 0.0;
 };
 
 // Refines `initial` by least squares; `target` is where the translation and rotation weights
