@@ -44,6 +44,10 @@ storey_test(slam_test
   SOURCES slam/evaluation_test.cpp slam/scan_matching_test.cpp slam/slam_2d_test.cpp slam/options_test.cpp slam/level_maps_test.cpp
   LIBS storey::slam)
 
+storey_test(mapping_test
+  SOURCES slam/mapping_test.cpp
+  LIBS storey::slam storey::sim)
+
 storey_test(cli_test
   SOURCES cli/cli_test.cpp
   LIBS storey::core storey::slam fmt::fmt)

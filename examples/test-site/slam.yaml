@@ -1,12 +1,17 @@
 # storey map settings for the test site's simulated survey (storey map out/survey -o maps
 # --config examples/test-site/slam.yaml). The street level sees one long facade and the
 # corridor two long walls: their scans fix no position along them, so there the prediction
-# (good simulated odometry) holds the pose, and such scans close no loops. A loop closure must
-# also be unique (no shifted pose scoring nearly as well) and within what the graph can have
-# drifted since the last one. Local SLAM is good here, so the graph holds its scans' poses
-# tightly. The Intel log, whose odometry is poor and whose corridors look alike to these
-# measures, maps best without (the defaults).
+# (good simulated odometry) holds the pose along the walls, and such scans close no loops. A
+# loop closure must also be unique (no shifted pose scoring nearly as well) and within what the
+# graph can have drifted since the last one. The prediction turns with the IMU's heading, so
+# its rotation is trusted more than odometry's would be (facing the open street the scans hold
+# too few returns to fix the heading), and local SLAM is good here, so the graph holds its
+# scans' poses tightly. The Intel log, whose odometry is poor and whose corridors look alike to
+# these measures, maps best without (the defaults).
 local_matching:
+  rotation_sigma_per_radian: 0.01
+  rotation_sigma_per_metre: 0.005
+  prior_weight: 0.3
   degenerate_conditioning: 0.2
   degenerate_prior_weight: 1
 loop_closure:

@@ -128,7 +128,31 @@ std::optional<MultiLevelMap> map_recording(const Dataset& recording, const Mappi
                         fmt::format("{} scan(s) have a timestamp earlier than the scan before; "
                                     "mapped in the order recorded",
                                     backwards));
-  const std::vector<ScanInput> inputs = scan_inputs(recording);
+  std::vector<ScanInput> inputs = scan_inputs(recording);
+  if (options.imu_heading && !recording.imu.empty()) {
+    // Odometry's motion between scans with the IMU's turn; the IMU's heading read at each scan
+    // from its two readings around it.
+    std::size_t k = 0;
+    const auto yaw_at = [&](double t) {
+      while (k + 1 < recording.imu.size() && recording.imu[k + 1].timestamp <= t) ++k;
+      const ImuReading& a = recording.imu[k];
+      if (k + 1 >= recording.imu.size() || t <= a.timestamp) return a.yaw;
+      const ImuReading& b = recording.imu[k + 1];
+      const double f = (t - a.timestamp) / std::max(1e-9, b.timestamp - a.timestamp);
+      return a.yaw + f * std::remainder(b.yaw - a.yaw, 2.0 * kPi);
+    };
+    Rigid2 fused = inputs.empty() ? Rigid2() : inputs.front().odometry;
+    Rigid2 previous_odometry = fused;
+    double previous_yaw = inputs.empty() ? 0.0 : yaw_at(inputs.front().scan->timestamp);
+    for (std::size_t i = 1; i < inputs.size(); ++i) {
+      const double yaw = yaw_at(inputs[i].scan->timestamp);
+      const Rigid2 step = previous_odometry.inverse() * inputs[i].odometry;
+      previous_odometry = inputs[i].odometry;
+      fused = fused * Rigid2(step.translation(), std::remainder(yaw - previous_yaw, 2.0 * kPi));
+      previous_yaw = yaw;
+      inputs[i].odometry = fused;
+    }
+  }
 
   // 1) Transitions from the IMU; 2) the motion through each by visual odometry.
   std::vector<Transition> transitions =

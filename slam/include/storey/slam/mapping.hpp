@@ -51,6 +51,9 @@ struct MappingOptions {
   LevelOptions levels;
   VisualOdometryOptions visual_odometry;
   double map_resolution = 0.05;  // m per cell of the written maps
+  // The IMU's heading (a gyro's, which drifts far less than wheels do on turns) replaces
+  // odometry's turns between scans; odometry keeps the distances.
+  bool imu_heading = true;
 };
 
 // One transition between planes and the motion measured through it.

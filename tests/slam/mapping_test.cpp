@@ -1,0 +1,128 @@
+// The SLAM stage end to end on a simulated run: the test site's building, a short tour from the
+// laboratory down to the street and back up to the office, mapped with the test site's settings.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+
+#include "storey/core/dataset.hpp"
+#include "storey/core/file_io.hpp"
+#include "storey/sim/simulate.hpp"
+#include "storey/slam/evaluation.hpp"
+#include "storey/slam/mapping.hpp"
+#include "storey/slam/options.hpp"
+
+namespace storey::slam {
+namespace {
+
+namespace fs = std::filesystem;
+
+// Lab -> corridor -> street -> corridor again -> office (the lab level again): five visits of
+// three levels, two of them to a level already known.
+const char* kTour =
+    "include \"building.scene\"\n"
+    "change office_door open=90\n"
+    "navigate path tour level=lab eye=1.0 pitch=-25 fps=2 points=[\n"
+    "  (2, 7), (3.15, 6.6), (3.15, 3.6), (14, 3.6), (14, 1), (11, 1), (11, 0.9), (14, 0.9),\n"
+    "  (14, 3.6), (12, 3.6), (12, 6.2), (16.8, 6.2), (16.8, 8),\n"
+    "]\n";
+
+struct TourRun {
+  fs::path dir;
+  std::optional<Dataset> dataset;
+};
+
+// Simulated once for the tests below.
+const TourRun& tour() {
+  static const TourRun run = [] {
+    TourRun r;
+    const fs::path base = fs::temp_directory_path() / "storey_mapping_tour";
+    fs::remove_all(base);
+    fs::create_directories(base);
+    const fs::path site = fs::path(STOREY_SOURCE_DIR) / "examples" / "test-site";
+    fs::copy_file(site / "building.scene", base / "building.scene");
+    fs::copy_file(site / "materials.scene", base / "materials.scene");
+    std::string why;
+    EXPECT_TRUE(write_file_atomically(base / "tour.scene", kTour, &why)) << why;
+    sim::SimulateRequest request;
+    request.world = base / "tour.scene";
+    request.path = "tour";
+    request.output = base / "run";
+    sim::SimulateReport report;
+    DiagnosticList d;
+    EXPECT_TRUE(sim::simulate(request, &report, d)) << d.to_string();
+    r.dir = request.output;
+    r.dataset = read_dataset(r.dir, d);
+    EXPECT_TRUE(r.dataset) << d.to_string();
+    return r;
+  }();
+  return run;
+}
+
+MappingOptions test_site_options() {
+  MappingOptions options;
+  DiagnosticList d;
+  EXPECT_TRUE(read_slam_options(
+      fs::path(STOREY_SOURCE_DIR) / "examples" / "test-site" / "slam.yaml", &options.slam, d))
+      << d.to_string();
+  return options;
+}
+
+TEST(MapRecording, FindsTheThreeLevelsTheirHeightsAndMapsEachWithinFiveCentimetres) {
+  const TourRun& run = tour();
+  ASSERT_TRUE(run.dataset);
+  DiagnosticList d;
+  MappingReport report;
+  const std::optional<MultiLevelMap> map =
+      map_recording(*run.dataset, test_site_options(), d, &report, {}, run.dir);
+  ASSERT_TRUE(map) << d.to_string();
+  EXPECT_FALSE(d.has_errors()) << d.to_string();
+  // Down the step, down the stair, up the stair, up the step: at least those four.
+  EXPECT_GE(report.transitions.size(), 4u);
+  const TruthErrors e = truth_errors(*map, run.dataset->truth);
+  EXPECT_EQ(e.truth_levels, 3u);
+  ASSERT_EQ(e.levels, 3u) << "the corridor and the lab, visited again, are merged";
+  std::vector<std::string> seen;
+  for (const LevelError& l : e.per_level) {
+    SCOPED_TRACE(l.truth_level);
+    seen.push_back(l.truth_level);
+    EXPECT_LT(l.ate_rmse, 0.05);
+    // The target is 1 cm; stereo and the IMU both read the 5 cm step to the corridor
+    // about 1 cm short on this tour (the survey: 5 mm), which the street inherits.
+    EXPECT_LT(std::abs(l.z_error), 0.015);
+  }
+  std::sort(seen.begin(), seen.end());
+  EXPECT_EQ(seen, (std::vector<std::string>{"corridor", "lab", "street"}));
+  // The last scan, in the office, is on the level of the first, in the laboratory.
+  EXPECT_EQ(map->level_of.front(), map->level_of.back());
+}
+
+TEST(MapRecording, AMissingStereoFrameFallsBackToImuAndOdometryWithAWarning) {
+  const TourRun& run = tour();
+  ASSERT_TRUE(run.dataset);
+  // The frames of the stair down (it starts at y = 3 from the corridor at y = 3.6) are gone.
+  Dataset damaged = *run.dataset;
+  std::size_t removed = 0;
+  for (StereoFrame& f : damaged.stereo) {
+    const auto truth =
+        std::find_if(damaged.truth.begin(), damaged.truth.end(),
+                     [&](const TruthSample& t) { return t.timestamp >= f.timestamp; });
+    if (truth != damaged.truth.end() && truth->pose.z < -0.1 && truth->pose.z > -0.9) {
+      f.left = "stereo/missing_left.png";
+      ++removed;
+    }
+  }
+  ASSERT_GT(removed, 0u);
+  DiagnosticList d;
+  MappingReport report;
+  const std::optional<MultiLevelMap> map =
+      map_recording(damaged, test_site_options(), d, &report, {}, run.dir);
+  ASSERT_TRUE(map) << d.to_string();
+  EXPECT_NE(d.to_string().find("stereo frame(s) of a transition are missing"), std::string::npos)
+      << d.to_string();
+  const TruthErrors e = truth_errors(*map, damaged.truth);
+  EXPECT_EQ(e.levels, 3u);
+  for (const LevelError& l : e.per_level) EXPECT_LT(std::abs(l.z_error), 0.05) << l.truth_level;
+}
+
+}  // namespace
+}  // namespace storey::slam
