@@ -20,7 +20,7 @@ endfunction()
 storey_test(core_test
   SOURCES core/diagnostic_test.cpp core/file_io_test.cpp core/dataset_test.cpp
           core/occupancy_grid_test.cpp
-  LIBS storey::core)
+  LIBS storey::core ZLIB::ZLIB)
 
 storey_test(script_test
   SOURCES script/lexer_test.cpp script/parser_test.cpp script/checker_test.cpp

@@ -122,7 +122,8 @@ bool write_file_atomically(const std::filesystem::path& path, std::string_view b
   return writer.open(error) && writer.write(bytes, error) && writer.commit(error);
 }
 
-std::optional<std::string> read_text_file(const std::filesystem::path& path, std::string* why) {
+std::optional<std::string> read_text_file(const std::filesystem::path& path, std::string* why,
+                                          bool* truncated) {
   std::optional<std::string> bytes = read_file(path, why);
   if (!bytes || bytes->size() < 2 || static_cast<unsigned char>((*bytes)[0]) != 0x1f ||
       static_cast<unsigned char>((*bytes)[1]) != 0x8b)
@@ -144,11 +145,14 @@ std::optional<std::string> read_text_file(const std::filesystem::path& path, std
     }
   }
   int code = Z_OK;
-  const char* message = gzerror(gz, &code);
+  gzerror(gz, &code);
   gzclose(gz);
   if (got < 0 || (code != Z_OK && code != Z_STREAM_END)) {
-    *why = std::string("corrupt or truncated gzip data: ") + (message ? message : "?");
-    return std::nullopt;
+    // zlib's own message is not always readable by then: say it in words.
+    *why = code == Z_BUF_ERROR ? std::string("the compressed data end early (a truncated file)")
+                               : fmt::format("corrupt gzip data (zlib error {})", code);
+    if (truncated == nullptr || text.empty()) return std::nullopt;
+    *truncated = true;
   }
   return text;
 }
@@ -156,11 +160,14 @@ std::optional<std::string> read_text_file(const std::filesystem::path& path, std
 bool for_each_line(const std::filesystem::path& path, DiagnosticList& diagnostics,
                    const std::function<bool(std::uint32_t, const std::string&)>& per_line) {
   std::string why;
-  const std::optional<std::string> text = read_text_file(path, &why);
+  bool truncated = false;
+  const std::optional<std::string> text = read_text_file(path, &why, &truncated);
   if (!text) {
     diagnostics.error({path.string(), 0, 0}, why);
     return false;
   }
+  if (truncated)
+    diagnostics.warning({path.string(), 0, 0}, why + "; the lines decompressed before it are read");
   std::istringstream lines(*text);
   std::string line;
   std::uint32_t number = 0;

@@ -514,6 +514,60 @@ TEST(CliMap, BadInputIsAnErrorWithStatus2AndNoOutput) {
       << r.output;
 }
 
+TEST(CliMap, DamagedLogsAreMappedWithWarnings) {
+  const fs::path dir = temp_dir("map_damaged");
+  std::vector<std::string> lines;
+  {
+    const std::string log = room_log(40);
+    std::size_t start = 0;
+    for (std::size_t end; (end = log.find('\n', start)) != std::string::npos; start = end + 1)
+      lines.push_back(log.substr(start, end - start));
+  }
+  // Scan 10: NaN and negative readings; scan 20: no reading at all; scan 31 before scan 30;
+  // the last line cut short, as a log is when the robot's disk filled up.
+  const auto replace_ranges = [&](std::size_t line, const std::string& with) {
+    std::string& l = lines[line];
+    const std::size_t first = l.find(' ', l.find(' ') + 1);  // after "FLASER 180"
+    for (int i = 0; i < 3; ++i) {
+      const std::size_t end = l.find(' ', first + 1);
+      l.replace(first + 1, end - first - 1, with);
+    }
+  };
+  replace_ranges(11, "nan");
+  replace_ranges(11, "-1.000");
+  {
+    std::string& l = lines[21];
+    std::vector<std::string> fields;
+    std::size_t a = 0;
+    for (std::size_t b; (b = l.find(' ', a)) != std::string::npos; a = b + 1)
+      fields.push_back(l.substr(a, b - a));
+    fields.push_back(l.substr(a));
+    for (int i = 2; i < 182; ++i) fields[static_cast<std::size_t>(i)] = "0";
+    l.clear();
+    for (const std::string& f : fields) l += (l.empty() ? "" : " ") + f;
+  }
+  std::swap(lines[31], lines[32]);
+  lines.back() = lines.back().substr(0, lines.back().size() / 2);
+  std::string text;
+  for (const std::string& l : lines) text += l + "\n";
+  text.pop_back();  // and no newline at the end
+  write(dir / "damaged.clf", text);
+  const CommandResult r =
+      run("map " + (dir / "damaged.clf").string() + " -o " + (dir / "maps").string());
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("damaged.clf:41:1: warning: skipped"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("NaN or not positive"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("damaged.clf:33:1: warning: timestamp"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("1 scan(s) had no usable reading"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("mapped 39 scans"), std::string::npos) << r.output;
+  std::string why;
+  const std::optional<std::string> trajectory =
+      storey::read_file(dir / "maps" / "trajectory.txt", &why);
+  ASSERT_TRUE(trajectory);
+  EXPECT_EQ(std::count(trajectory->begin(), trajectory->end(), '\n'), 40);
+  EXPECT_EQ(trajectory->find("nan"), std::string::npos);
+}
+
 TEST(CliMap, PrintConfigReadsBack) {
   const fs::path dir = temp_dir("map_config");
   const CommandResult printed = run("map --print-config");

@@ -3,6 +3,7 @@
 
 #include <gtest/gtest.h>
 #include <sys/stat.h>
+#include <zlib.h>
 
 #include <filesystem>
 
@@ -35,6 +36,40 @@ TEST(FileIo, ReadingADirectoryIsAnError) {
   std::string error;
   EXPECT_FALSE(read_file(temp_dir("dir"), &error));
   EXPECT_NE(error.find("directory"), std::string::npos);
+}
+
+TEST(FileIo, ATruncatedGzipFileGivesAWarningAndItsLinesUpToThere) {
+  const auto dir = temp_dir("gzip");
+  std::string text;
+  for (int i = 0; i < 2000; ++i) text += "line " + std::to_string(i) + " of a log\n";
+  gzFile gz = gzopen((dir / "whole.gz").c_str(), "wb");
+  ASSERT_NE(gz, nullptr);
+  ASSERT_EQ(gzwrite(gz, text.data(), static_cast<unsigned>(text.size())),
+            static_cast<int>(text.size()));
+  gzclose(gz);
+  std::string why;
+  const std::optional<std::string> bytes = read_file(dir / "whole.gz", &why);
+  ASSERT_TRUE(bytes);
+  ASSERT_TRUE(write_file_atomically(dir / "cut.gz", bytes->substr(0, bytes->size() / 2), &why));
+  EXPECT_EQ(read_text_file(dir / "whole.gz", &why), text);
+  // Without a place to say so, a truncated file is an error.
+  EXPECT_FALSE(read_text_file(dir / "cut.gz", &why));
+  EXPECT_EQ(why, "the compressed data end early (a truncated file)");
+  DiagnosticList diagnostics;
+  int lines = 0;
+  EXPECT_TRUE(for_each_line(dir / "cut.gz", diagnostics,
+                            [&](std::uint32_t number, const std::string& line) {
+                              EXPECT_EQ(static_cast<int>(number), lines + 1);
+                              EXPECT_FALSE(line.empty());
+                              ++lines;
+                              return true;
+                            }));
+  EXPECT_GT(lines, 10);
+  EXPECT_LT(lines, 2000);
+  EXPECT_FALSE(diagnostics.has_errors()) << diagnostics.to_string();
+  EXPECT_NE(diagnostics.to_string().find("cut.gz: warning: the compressed data end early"),
+            std::string::npos)
+      << diagnostics.to_string();
 }
 
 TEST(AtomicFileWriter, LeavesNothingBehindWithoutCommit) {

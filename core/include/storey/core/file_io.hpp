@@ -17,11 +17,15 @@ namespace storey {
 std::optional<std::string> read_file(const std::filesystem::path& path, std::string* error);
 
 // The text of a file, decompressed when it is gzip-compressed (told by its first two bytes).
-std::optional<std::string> read_text_file(const std::filesystem::path& path, std::string* error);
+// Compressed data that end early are an error, unless `truncated` is given: then it is set and
+// the text decompressed up to there is returned.
+std::optional<std::string> read_text_file(const std::filesystem::path& path, std::string* error,
+                                          bool* truncated = nullptr);
 
 // Calls per_line(line number, text) for each line of a text file (plain or gzip) that is neither
 // blank nor a '#' comment, without a trailing '\r'. False when the file cannot be read (an
-// error in diagnostics) or per_line returned false for a line; stops after 50 errors.
+// error in diagnostics) or per_line returned false for a line; stops after 50 errors. A gzip
+// file that ends early gives a warning, and its lines up to there are read.
 bool for_each_line(const std::filesystem::path& path, DiagnosticList& diagnostics,
                    const std::function<bool(std::uint32_t, const std::string&)>& per_line);
 
