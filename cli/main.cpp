@@ -293,9 +293,13 @@ int run(int argc, char** argv) {
   mapper->add_option("-o,--output", map_output, "the map directory");
   mapper->add_option("--config", map_config, "YAML file of SLAM settings (see --print-config)");
   mapper->add_flag("--print-config", map_print_config, "print the effective settings and exit");
-  mapper->add_option("--resolution", map_options.map_resolution, "m per cell of the written maps")
-      ->check(CLI::Range(0.005, 1.0))
-      ->capture_default_str();
+  double map_resolution = map_options.map_resolution;
+  CLI::Option* map_resolution_option =
+      mapper
+          ->add_option("--resolution", map_resolution,
+                       "m per cell of the written maps (over the settings' mapping.map_resolution)")
+          ->check(CLI::Range(0.005, 1.0))
+          ->capture_default_str();
 
   std::string eval_relations, eval_trajectory, eval_log;
   double eval_tolerance = 0.011;
@@ -506,10 +510,11 @@ int run(int argc, char** argv) {
   if (*mapper) {
     storey::DiagnosticList diagnostics;
     if (!map_config.empty() &&
-        !storey::slam::read_slam_options(map_config, &map_options.slam, diagnostics))
+        !storey::slam::read_mapping_options(map_config, &map_options, diagnostics))
       return report(diagnostics);
+    if (map_resolution_option->count() > 0) map_options.map_resolution = map_resolution;
     if (map_print_config) {
-      std::fputs(storey::slam::format_slam_options(map_options.slam).c_str(), stdout);
+      std::fputs(storey::slam::format_mapping_options(map_options).c_str(), stdout);
       return 0;
     }
     if (map_input.empty() || map_output.empty()) {

@@ -102,7 +102,7 @@ std::optional<StereoMotion> stereo_motion(const StereoImage& a, const StereoImag
         in.push_back(i);
     return in;
   };
-  std::mt19937 rng(options.seed);
+  std::mt19937 rng(static_cast<std::uint32_t>(options.seed));
   std::uniform_int_distribution<int> pick(0, n - 1);
   std::vector<int> best;
   for (int it = 0; it < options.ransac_iterations; ++it) {

@@ -61,8 +61,8 @@ const TourRun& tour() {
 MappingOptions test_site_options() {
   MappingOptions options;
   DiagnosticList d;
-  EXPECT_TRUE(read_slam_options(
-      fs::path(STOREY_SOURCE_DIR) / "examples" / "test-site" / "slam.yaml", &options.slam, d))
+  EXPECT_TRUE(read_mapping_options(
+      fs::path(STOREY_SOURCE_DIR) / "examples" / "test-site" / "slam.yaml", &options, d))
       << d.to_string();
   return options;
 }

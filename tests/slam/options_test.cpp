@@ -20,20 +20,38 @@ fs::path write_yaml(const std::string& name, const std::string& text) {
 }
 
 TEST(SlamOptions, PrintedSettingsReadBackToTheSameValues) {
-  Slam2dOptions changed;
-  changed.local.scans_per_submap = 12;
-  changed.local.search.angular_window = 0.4;
-  changed.loop.require_free_space = false;
-  changed.graph.loop_rotation_sigma = 0.02;
-  const std::string text = format_slam_options(changed);
-  Slam2dOptions read;
+  MappingOptions changed;
+  changed.slam.local.scans_per_submap = 12;
+  changed.slam.local.search.angular_window = 0.4;
+  changed.slam.loop.require_free_space = false;
+  changed.slam.graph.loop_rotation_sigma = 0.02;
+  changed.transitions.pitch_threshold = 0.05;
+  changed.levels.merge_distance = 0.04;
+  changed.visual_odometry.max_features = 150;
+  changed.map_resolution = 0.1;
+  changed.imu_heading = false;
+  const std::string text = format_mapping_options(changed);
+  MappingOptions read;
   DiagnosticList d;
-  ASSERT_TRUE(read_slam_options(write_yaml("all.yaml", text), &read, d)) << d.to_string();
-  EXPECT_EQ(read.local.scans_per_submap, 12);
-  EXPECT_NEAR(read.local.search.angular_window, 0.4, 1e-6);
-  EXPECT_FALSE(read.loop.require_free_space);
-  EXPECT_NEAR(read.graph.loop_rotation_sigma, 0.02, 1e-6);
-  EXPECT_EQ(format_slam_options(read), text);
+  ASSERT_TRUE(read_mapping_options(write_yaml("all.yaml", text), &read, d)) << d.to_string();
+  EXPECT_EQ(read.slam.local.scans_per_submap, 12);
+  EXPECT_NEAR(read.slam.local.search.angular_window, 0.4, 1e-6);
+  EXPECT_FALSE(read.slam.loop.require_free_space);
+  EXPECT_NEAR(read.slam.graph.loop_rotation_sigma, 0.02, 1e-6);
+  EXPECT_NEAR(read.transitions.pitch_threshold, 0.05, 1e-6);
+  EXPECT_DOUBLE_EQ(read.levels.merge_distance, 0.04);
+  EXPECT_EQ(read.visual_odometry.max_features, 150);
+  EXPECT_DOUBLE_EQ(read.map_resolution, 0.1);
+  EXPECT_FALSE(read.imu_heading);
+  EXPECT_EQ(format_mapping_options(read), text);
+  // Every section is printed, each once.
+  for (const char* section :
+       {"filter:", "submaps:", "local_matching:", "loop_closure:", "pose_graph:", "transitions:",
+        "levels:", "visual_odometry:", "mapping:"}) {
+    const std::size_t at = text.find(std::string("\n") + section + "\n");
+    EXPECT_NE(at, std::string::npos) << section;
+    EXPECT_EQ(text.find(std::string("\n") + section + "\n", at + 1), std::string::npos) << section;
+  }
 }
 
 TEST(SlamOptions, AFileNamesOnlyWhatItChanges) {

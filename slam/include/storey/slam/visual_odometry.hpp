@@ -23,7 +23,7 @@ struct VisualOdometryOptions {
   double min_inlier_distance = 0.03;   // m; matches within max(this, 3 sigma_z) are inliers
   int ransac_iterations = 300;
   int min_inliers = 8;
-  unsigned seed = 1;  // RANSAC's draws, for the same result on every run
+  int seed = 1;  // RANSAC's draws, for the same result on every run
 };
 
 // A stereo frame's left image in grey and its disparity in pixels (0: none).
