@@ -1,9 +1,8 @@
 # storey map settings for the test site's simulated survey (storey map out/survey -o maps
 # --config examples/test-site/slam.yaml). The street level sees one long facade and the
 # corridor two long walls: their scans fix no position along them, so there the prediction
-# (good simulated odometry) holds the pose along the walls, and such scans close no loops. A
-# loop closure must also be unique (no shifted pose scoring nearly as well) and within what the
-# graph can have drifted since the last one. The prediction turns with the IMU's heading, so
+# (good simulated odometry) holds the pose along the walls, and such scans close no loops. The
+# prediction turns with the IMU's heading, so
 # its rotation is trusted more than odometry's would be (facing the open street the scans hold
 # too few returns to fix the heading), and local SLAM is good here, so the graph holds its
 # scans' poses tightly. The Intel log, whose odometry is poor and whose corridors look alike to
@@ -16,9 +15,6 @@ local_matching:
   degenerate_prior_weight: 1
 loop_closure:
   min_conditioning: 0.2
-  ambiguity_radius: 0.3
-  ambiguity_margin: 0.02
-  max_correction: 0.3
 pose_graph:
   consecutive_translation_sigma: 0.02
   consecutive_rotation_sigma_deg: 0.3

@@ -61,8 +61,9 @@ struct LocalSlamOptions {
 
 struct LoopClosureOptions {
   double max_distance = 10.0;  // m; submaps whose centre is further from the scan are skipped
-  // +- 2 m, +- 30 deg, score 0.55 (Cartographer's min_score), the heading step set by 10 m.
-  CorrelativeSearchOptions search{2.0, 0.52, 0.55, 0.02, 10.0};
+  // +- 2 m, +- 30 deg, score 0.55 (Cartographer's min_score), the heading step set by 10 m;
+  // the uniqueness test: no pose further than 0.3 m from the match within 0.02 of its score.
+  CorrelativeSearchOptions search{2.0, 0.52, 0.55, 0.02, 10.0, 0.0, 1.0, 1.0, 0.3, 0.02};
   int branch_and_bound_depth = 5;  // precomputed grids of 1 .. 2^(depth-1) cells
   int sample_every = 3;            // try one scan in this many against each finished submap
   int min_scan_gap = 30;  // submaps with a scan nearer than this in the recording are skipped
@@ -80,7 +81,7 @@ struct LoopClosureOptions {
   // drift_per_radian of the turns; three sigmas of a level entry's uncertainty): a match
   // further off is a false one (a corridor shifted along itself). The search window shrinks to
   // it. 0: no limit.
-  double max_correction = 0.0;    // m
+  double max_correction = 0.3;    // m
   double drift_per_metre = 0.1;   // m per metre
   double drift_per_radian = 0.1;  // m per radian
   LeastSquaresMatchOptions refine{20.0, 10.0, 1.0, 20};
