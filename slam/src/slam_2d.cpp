@@ -82,25 +82,17 @@ struct RelativePoseCost {
   double x_, y_, theta_, it_, ir_;
 };
 
-// The residual of a pose from a fixed one in the map frame, in sigmas.
+// The residual of a pose from a fixed one in the map frame, in sigmas: the relative pose from
+// the map's origin.
 struct PosePriorCost {
   PosePriorCost(const Rigid2& pose, double translation_sigma, double rotation_sigma)
-      : x_(pose.x()),
-        y_(pose.y()),
-        theta_(pose.theta()),
-        it_(1.0 / translation_sigma),
-        ir_(1.0 / rotation_sigma) {}
+      : relative_(pose, translation_sigma, rotation_sigma) {}
   template <typename T>
   bool operator()(const T* const p, T* residual) const {
-    residual[0] = it_ * (p[0] - x_);
-    residual[1] = it_ * (p[1] - y_);
-    T d = p[2] - theta_;
-    while (d > T(kPi)) d -= T(2.0 * kPi);
-    while (d < T(-kPi)) d += T(2.0 * kPi);
-    residual[2] = ir_ * d;
-    return true;
+    const T origin[3] = {T(0), T(0), T(0)};
+    return relative_(origin, p, residual);
   }
-  double x_, y_, theta_, it_, ir_;
+  RelativePoseCost relative_;
 };
 
 // How well a scan fixes a pose in the plane: the smaller over the larger eigenvalue of the sum
