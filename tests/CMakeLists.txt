@@ -19,7 +19,7 @@ endfunction()
 
 storey_test(core_test
   SOURCES core/diagnostic_test.cpp core/file_io_test.cpp core/dataset_test.cpp
-          core/occupancy_grid_test.cpp
+          core/occupancy_grid_test.cpp core/odometry_noise_test.cpp
   LIBS storey::core ZLIB::ZLIB)
 
 storey_test(script_test

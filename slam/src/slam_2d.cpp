@@ -40,13 +40,13 @@ struct Node {
   bool empty = false;
   double conditioning = 1.0;                           // scan_conditioning of its returns
   Eigen::Vector2d weakest = Eigen::Vector2d::UnitX();  // the direction it fixes least
-  double time = 0.0;
   // How far (m) its pose may be off the map already built: odometry's drift since the last
   // loop closure, or a level entry's uncertainty.
   double drift = 0.0;
-  // Placed by set_next_pose: its motion from the scan before is known only to these.
+  // Placed by set_next_pose: held in the graph at entry_pose (the map frame) by these sigmas,
+  // instead of by its motion from the scan before.
   double entry_translation_sigma = 0.0, entry_rotation_sigma = 0.0;
-  Rigid2 entry_pose;  // and its pose in the map frame that the hint gave
+  Rigid2 entry_pose;
 };
 
 struct Constraint {
@@ -358,7 +358,6 @@ struct Slam2d::Impl {
     Node node;
     node.points = voxel_filter(r.hits, f.voxel_size);
     node.conditioning = scan_conditioning(r.hits, &node.weakest);
-    node.time = scan.timestamp;
     node.empty = node.points.empty();
     // Prediction: the last pose moved by odometry's motion since.
     Rigid2 predicted;

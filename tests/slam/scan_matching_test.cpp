@@ -91,6 +91,71 @@ TEST(CorrelativeScanMatcher, FindsThePoseWithinTheWindow) {
   EXPECT_FALSE(match_correlative(pre, points, Rigid2(0.2, 0.0, 0.0), o));
 }
 
+// A corridor 2 m wide and 60 m long, as a submap sees it after scans every 10 cm along 10 m
+// of it: two continuous walls (the ends lie beyond the laser's 20 m).
+std::vector<test::Segment> corridor() {
+  return {{{-30.025, -0.975}, {30.025, -0.975}}, {{-30.025, 1.025}, {30.025, 1.025}}};
+}
+ProbabilityGrid corridor_grid() {
+  ProbabilityGrid grid{ProbabilityGridOptions{}};
+  for (int k = -50; k <= 50; ++k) {
+    const Rigid2 at(0.1 * k, 0, 0);
+    PointCloud hits;
+    for (const Eigen::Vector2d& q : points_of(test::scan_at(corridor(), at)))
+      hits.push_back(at * q);
+    grid.insert(at.translation(), hits, {});
+  }
+  return grid;
+}
+
+TEST(CorrelativeScanMatcher, TheUniquenessTestFlagsACorridorButNotARoom) {
+  // A scan from the corridor's middle sees the two walls only, and matches itself shifted
+  // along them as well.
+  CorrelativeSearchOptions o;
+  o.linear_window = 1.0;
+  o.angular_window = 0.1;
+  o.ambiguity_radius = 0.3;
+  o.ambiguity_margin = 0.02;
+  {
+    const PrecomputationGrids pre(corridor_grid(), 6);
+    const auto m =
+        match_correlative(pre, points_of(test::scan_at(corridor(), Rigid2(0.1, 0, 0))), {}, o);
+    ASSERT_TRUE(m);
+    EXPECT_TRUE(m->ambiguous);
+    EXPECT_GT(m->second_score, m->score - o.ambiguity_margin);
+  }
+  {
+    const auto room = test::test_room();
+    const ProbabilityGrid grid = grid_of(room, Rigid2(0, 0, 0));
+    const PrecomputationGrids pre(grid, 6);
+    const Rigid2 truth(0.42, -0.23, 0.05);
+    const auto m = match_correlative(pre, points_of(test::scan_at(room, truth)), {}, o);
+    ASSERT_TRUE(m);
+    EXPECT_FALSE(m->ambiguous);
+    EXPECT_NEAR(m->pose.x(), truth.x(), 0.05);
+    EXPECT_NEAR(m->pose.y(), truth.y(), 0.05);
+  }
+}
+
+TEST(LeastSquaresMatch, AWeakDirectionPriorHoldsOnlyThatDirection) {
+  // In the corridor, least squares finds the offset across it from the scan, and the prior
+  // along it sets x.
+  const ProbabilityGrid grid = corridor_grid();
+  const PointCloud points = points_of(test::scan_at(corridor(), Rigid2(0, 0.04, 0)));
+  LeastSquaresMatchOptions lo;
+  lo.translation_weight = lo.rotation_weight = 0.01;
+  lo.weak_direction = Eigen::Vector2d::UnitX();
+  lo.weak_direction_weight = 100.0;
+  // From x = 0.3, which the walls do not fix, to the target's x = 0; y from the scan.
+  const Rigid2 start(0.3, 0.0, 0.0), target(0.0, 0.0, 0.0);
+  const Rigid2 r = refine_match(grid, points, start, target, lo);
+  EXPECT_NEAR(r.x(), 0.0, 0.01);
+  EXPECT_NEAR(r.y(), 0.04, 0.015);
+  // Without it, nothing moves x.
+  lo.weak_direction_weight = 0.0;
+  EXPECT_NEAR(refine_match(grid, points, start, target, lo).x(), 0.3, 0.02);
+}
+
 TEST(CorrelativeScanMatcher, BranchAndBoundEqualsExhaustiveSearch) {
   const auto room = test::test_room();
   const ProbabilityGrid grid = grid_of(room, Rigid2(0, 0, 0));
