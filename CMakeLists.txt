@@ -26,8 +26,10 @@ add_library(storey_build_flags INTERFACE)
 target_compile_options(storey_build_flags INTERFACE -Wall -Wextra -Wpedantic
   $<$<BOOL:${STOREY_WERROR}>:-Werror>)
 if(STOREY_SANITIZE)
+  # -O1 as the sanitizers' documentation advises: a Debug build's -O0 makes the SLAM tests (Ceres
+  # autodiff, Eigen) some 70 times slower than RelWithDebInfo.
   target_compile_options(storey_build_flags INTERFACE -fsanitize=address,undefined
-    -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+    -fno-omit-frame-pointer -fno-sanitize-recover=undefined -O1)
   target_link_options(storey_build_flags INTERFACE -fsanitize=address,undefined)
 endif()
 if(STOREY_FUZZ)

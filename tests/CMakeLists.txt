@@ -6,7 +6,10 @@ set(STOREY_SHARED_DATA "${PROJECT_SOURCE_DIR}/../shared/data")
 
 # One executable per module; the private headers of a module are visible to its own tests.
 function(storey_test name)
-  cmake_parse_arguments(T "" "" "SOURCES;LIBS;INCLUDES" ${ARGN})
+  cmake_parse_arguments(T "" "TIMEOUT" "SOURCES;LIBS;INCLUDES" ${ARGN})
+  if(NOT T_TIMEOUT)
+    set(T_TIMEOUT 300)
+  endif()
   add_executable(${name} ${T_SOURCES})
   target_link_libraries(${name} PRIVATE ${T_LIBS} GTest::gtest_main storey_build_flags)
   target_include_directories(${name} PRIVATE ${T_INCLUDES})
@@ -14,7 +17,7 @@ function(storey_test name)
     STOREY_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     STOREY_SHARED_DATA="${STOREY_SHARED_DATA}"
     STOREY_BINARY="$<TARGET_FILE:storey>")
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT ${T_TIMEOUT})
 endfunction()
 
 storey_test(core_test
@@ -44,9 +47,11 @@ storey_test(slam_test
   SOURCES slam/evaluation_test.cpp slam/scan_matching_test.cpp slam/slam_2d_test.cpp slam/options_test.cpp slam/level_maps_test.cpp
   LIBS storey::slam)
 
+# Simulates a tour, then maps it: seconds in RelWithDebInfo, minutes under the sanitizers.
 storey_test(mapping_test
   SOURCES slam/mapping_test.cpp
-  LIBS storey::slam storey::sim)
+  LIBS storey::slam storey::sim
+  TIMEOUT 900)
 
 storey_test(cli_test
   SOURCES cli/cli_test.cpp
