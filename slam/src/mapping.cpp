@@ -129,6 +129,9 @@ std::optional<MultiLevelMap> map_recording(const Dataset& recording, const Mappi
                                     "mapped in the order recorded",
                                     backwards));
   std::vector<ScanInput> inputs = scan_inputs(recording);
+  // Odometry as the wheels read it: its turn through a transition is one of the three measured
+  // (the IMU's is another), so it must not be the IMU's heading below.
+  const std::vector<ScanInput> wheels = inputs;
   if (options.imu_heading && !recording.imu.empty()) {
     // Odometry's motion between scans with the IMU's turn; the IMU's heading read at each scan
     // from its two readings around it.
@@ -235,7 +238,7 @@ std::optional<MultiLevelMap> map_recording(const Dataset& recording, const Mappi
     // on level floors, so what is left of the rotation is a turn about z.
     const LevelOptions& lo = options.levels;
     const Rigid2 odometry_motion =
-        odometry_at(inputs, tr.start).inverse() * odometry_at(inputs, tr.end);
+        odometry_at(wheels, tr.start).inverse() * odometry_at(wheels, tr.end);
     const double odometry_sigma = lo.odometry_yaw_sigma + lo.odometry_yaw_sigma_per_metre *
                                                               odometry_motion.translation().norm();
     const int pairs = std::max(0, tr.frames - 1);
