@@ -1,6 +1,7 @@
 // The SLAM stage end to end on a simulated run: the test site's building, a short tour from the
 // laboratory down to the street and back up to the office, mapped with the test site's settings.
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <filesystem>
 
@@ -36,7 +37,9 @@ struct TourRun {
 const TourRun& tour() {
   static const TourRun run = [] {
     TourRun r;
-    const fs::path base = fs::temp_directory_path() / "storey_mapping_tour";
+    // One directory per process: ctest runs the tests below side by side, each simulating.
+    const fs::path base =
+        fs::temp_directory_path() / ("storey_mapping_tour_" + std::to_string(::getpid()));
     fs::remove_all(base);
     fs::create_directories(base);
     const fs::path site = fs::path(STOREY_SOURCE_DIR) / "examples" / "test-site";
