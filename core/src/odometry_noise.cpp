@@ -27,12 +27,12 @@ void add_odometry_noise(Dataset* log, const OdometryNoise& noise, std::uint64_t 
   std::mt19937_64 rng(seed);
   std::normal_distribution<double> normal(0.0, 1.0);
   Pose2 odometry;  // starts at 0, 0, 0 as a robot's does
-  const Pose2* previous = nullptr;
+  bool first = true;
   Pose2 previous_truth;
   for (LaserScan& scan : log->laser) {
     if (!scan.has_pose) continue;
     const Pose2 truth = scan.odometry;
-    if (previous != nullptr) {
+    if (!first) {
       const double distance = std::hypot(truth.x - previous_truth.x, truth.y - previous_truth.y);
       const double turn = wrap(truth.theta - previous_truth.theta);
       const double direction =
@@ -54,7 +54,7 @@ void add_odometry_noise(Dataset* log, const OdometryNoise& noise, std::uint64_t 
     scan.laser = {odometry.x + oc * lx - os * ly, odometry.y + os * lx + oc * ly,
                   wrap(odometry.theta + lt)};
     previous_truth = truth;
-    previous = &scan.odometry;
+    first = false;
   }
   log->odometry.clear();
 }
