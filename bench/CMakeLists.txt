@@ -5,6 +5,7 @@
 #   build/bench/sim_bench         simulated seconds per wall second, dataset sizes
 #   build/bench/slam_bench        2D SLAM on the Intel log: relation errors, speed, memory
 #   build/bench/slam_noise_bench  2D SLAM on ACES and Freiburg 079 with odometry noise: ATE
+#   build/bench/vo_bench          stereo visual odometry through a simulated run's transitions
 add_executable(compile_bench compile_bench.cpp)
 target_link_libraries(compile_bench PRIVATE storey::script fmt::fmt storey_build_flags)
 
@@ -23,3 +24,7 @@ target_compile_definitions(slam_bench PRIVATE STOREY_SOURCE_DIR="${PROJECT_SOURC
 add_executable(slam_noise_bench slam_noise_bench.cpp)
 target_link_libraries(slam_noise_bench PRIVATE storey::slam fmt::fmt storey_build_flags)
 target_compile_definitions(slam_noise_bench PRIVATE STOREY_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+add_executable(vo_bench vo_bench.cpp)
+target_link_libraries(vo_bench PRIVATE storey::slam fmt::fmt storey_build_flags)
+target_compile_definitions(vo_bench PRIVATE STOREY_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -45,6 +45,7 @@ storey_test(sim_test
 
 storey_test(slam_test
   SOURCES slam/evaluation_test.cpp slam/scan_matching_test.cpp slam/slam_2d_test.cpp slam/options_test.cpp slam/level_maps_test.cpp
+          slam/visual_odometry_test.cpp
   LIBS storey::slam)
 
 # Simulates a tour, then maps it: seconds in RelWithDebInfo, minutes under the sanitizers.

@@ -79,7 +79,22 @@ std::optional<double> imu_yaw_at(const std::vector<ImuReading>& imu, double t, d
   return std::atan2(s, c);
 }
 
+Eigen::Isometry3d attitude_at(const std::vector<ImuReading>& imu, double t) {
+  Eigen::Isometry3d a = Eigen::Isometry3d::Identity();
+  if (const ImuReading* r = imu_at(imu, t)) a.linear() = rotation_rpy(r->roll, r->pitch, 0.0);
+  return a;
+}
+
 }  // namespace
+
+Eigen::Isometry3d predicted_camera_motion(const std::vector<ScanInput>& inputs,
+                                          const std::vector<ImuReading>& imu,
+                                          const CameraCalibration& camera, double t0, double t1) {
+  const Eigen::Isometry3d c = camera_in_robot(camera);
+  // The inverse of the levelled robot motion a stereo pair gives (below).
+  return c.inverse() * attitude_at(imu, t0).inverse() * dead_reckoning(inputs, imu, t0, t1) *
+         attitude_at(imu, t1) * c;
+}
 
 std::vector<Transition> detect_transitions(const std::vector<ImuReading>& imu,
                                            const TransitionOptions& options) {
@@ -162,12 +177,6 @@ std::optional<MultiLevelMap> map_recording(const Dataset& recording, const Mappi
       recording.imu.empty() ? std::vector<Transition>{}
                             : detect_transitions(recording.imu, options.transitions);
   const Eigen::Isometry3d camera = camera_in_robot(recording.calibration.camera);
-  const auto attitude_at = [&](double t) {
-    Eigen::Isometry3d a = Eigen::Isometry3d::Identity();
-    if (const ImuReading* r = imu_at(recording.imu, t))
-      a.linear() = rotation_rpy(r->roll, r->pitch, 0.0);
-    return a;
-  };
   std::size_t missing_frames = 0;
   for (Transition& tr : transitions) {
     // The frames from the last at or before the start to the first at or after the end.
@@ -193,15 +202,20 @@ std::optional<MultiLevelMap> map_recording(const Dataset& recording, const Mappi
       // level floor), stereo in between.
       motion = planar(odometry_at(inputs, tr.start).inverse() *
                       odometry_at(inputs, frames.front()->timestamp));
-      std::optional<StereoImage> previous = read_stereo_image(dataset_directory, *frames[0]);
+      std::vector<std::optional<StereoImage>> images;
+      for (const StereoFrame* f : frames) {
+        images.push_back(read_stereo_image(dataset_directory, *f));
+        if (!images.back()) ++missing_frames;
+      }
+      std::vector<Eigen::Isometry3d> predictions;
+      for (std::size_t k = 1; k < frames.size(); ++k)
+        predictions.push_back(
+            predicted_camera_motion(inputs, recording.imu, recording.calibration.camera,
+                                    frames[k - 1]->timestamp, frames[k]->timestamp));
+      std::vector<std::optional<StereoMotion>> stereo = sequence_motion(
+          images, recording.calibration.camera, options.visual_odometry, predictions);
       for (std::size_t k = 1; k < frames.size(); ++k) {
-        std::optional<StereoImage> next = read_stereo_image(dataset_directory, *frames[k]);
-        std::optional<StereoMotion> m;
-        if (previous && next)
-          m = stereo_motion(*previous, *next, recording.calibration.camera,
-                            options.visual_odometry);
-        else
-          ++missing_frames;
+        std::optional<StereoMotion>& m = stereo[k - 1];
         // A stereo motion that odometry contradicts (few features, a turn on the spot blurring
         // the view) is not used.
         const Eigen::Isometry3d odo =
@@ -210,8 +224,8 @@ std::optional<MultiLevelMap> map_recording(const Dataset& recording, const Mappi
         if (m) {
           // In levelled frames (the IMU's roll and pitch taken out at both ends), as the
           // IMU-and-odometry motion is, so that the two kinds compose along the chain.
-          robot = attitude_at(frames[k - 1]->timestamp) * camera * m->camera_motion *
-                  camera.inverse() * attitude_at(frames[k]->timestamp).inverse();
+          robot = attitude_at(recording.imu, frames[k - 1]->timestamp) * camera * m->camera_motion *
+                  camera.inverse() * attitude_at(recording.imu, frames[k]->timestamp).inverse();
           const double tolerance =
               options.levels.odometry_agreement +
               options.levels.odometry_agreement_per_metre * odo.translation().head<2>().norm();
@@ -228,7 +242,6 @@ std::optional<MultiLevelMap> map_recording(const Dataset& recording, const Mappi
           motion = motion * odo;
           ++tr.fallback_pairs;
         }
-        previous = std::move(next);
       }
       motion = motion * planar(odometry_at(inputs, frames.back()->timestamp).inverse() *
                                odometry_at(inputs, tr.end));

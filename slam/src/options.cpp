@@ -451,12 +451,16 @@ const std::vector<Key>& keys() {
                    [](MappingOptions& o) {
                      return Ref{&o.visual_odometry.disparity_sigma, nullptr};
                    },
-                   "pixels; the disparity's error, for the depth-dependent inlier threshold"},
-                  {"visual_odometry", "min_inlier_distance", 1, 0, kInf, false,
+                   "pixels; the disparity's error"},
+                  {"visual_odometry", "inlier_pixels", 1, 0.01, kInf, false,
+                   [](MappingOptions& o) { return Ref{&o.visual_odometry.inlier_pixels, nullptr}; },
+                   "pixels; a match the motion moves this near where frame b sees it (and its "
+                   "disparity within 3 disparity_sigma) is an inlier"},
+                  {"visual_odometry", "max_rotation_error_deg", kDegree, 0, kInf, false,
                    [](MappingOptions& o) {
-                     return Ref{&o.visual_odometry.min_inlier_distance, nullptr};
+                     return Ref{&o.visual_odometry.max_rotation_error, nullptr};
                    },
-                   "m; a match within max(this, 3 sigma_z) of the motion is an inlier"},
+                   "deg; RANSAC's motions turn this near dead reckoning's prediction"},
                   {"visual_odometry", "ransac_iterations", 1, 1, 1000000, true,
                    [](MappingOptions& o) {
                      return Ref{nullptr, &o.visual_odometry.ransac_iterations};
@@ -468,6 +472,20 @@ const std::vector<Key>& keys() {
                   {"visual_odometry", "seed", 1, 0, 2147483647, true,
                    [](MappingOptions& o) { return Ref{nullptr, &o.visual_odometry.seed}; },
                    "RANSAC's draws, for the same result on every run"},
+                  {"visual_odometry", "bundle_window", 1, 0, 1000, true,
+                   [](MappingOptions& o) { return Ref{nullptr, &o.visual_odometry.bundle_window}; },
+                   "frames per window of the bundle adjustment (0 or 1: frame pairs only)"},
+                  {"visual_odometry", "pixel_sigma", 1, 1e-6, kInf, false,
+                   [](MappingOptions& o) { return Ref{&o.visual_odometry.pixel_sigma, nullptr}; },
+                   "pixels; a tracked feature's position error in bundle adjustment"},
+                  {"visual_odometry", "outlier_sigmas", 1, 0.1, kInf, false,
+                   [](MappingOptions&
+                          o) { return Ref{&o.visual_odometry.outlier_sigmas, nullptr}; },
+                   "sightings further off are dropped and the window solved again"},
+                  {"visual_odometry", "bundle_iterations", 1, 1, 1000, true,
+                   [](MappingOptions&
+                          o) { return Ref{nullptr, &o.visual_odometry.bundle_iterations}; },
+                   "Ceres iterations per window"},
                   {"mapping", "map_resolution", 1, 0.001, 10, false,
                    [](MappingOptions& o) { return Ref{&o.map_resolution, nullptr}; },
                    "m per cell of the written maps"},

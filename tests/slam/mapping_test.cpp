@@ -98,9 +98,10 @@ TEST(MapRecording, FindsTheThreeLevelsTheirHeightsAndMapsEachWithinFiveCentimetr
     SCOPED_TRACE(l.truth_level);
     seen.push_back(l.truth_level);
     EXPECT_LT(l.ate_rmse, 0.05);
-    // The target is 1 cm, met on the survey (5 mm, 2 mm); here stereo and the IMU
-    // read the stair down 3 cm short (the corridor: 4 mm), and the street keeps that.
-    EXPECT_LT(std::abs(l.z_error), 0.04);
+    // The target is 1 cm, met on the survey (3 mm, 7 mm); here the half-size camera
+    // finds too few features on 5 of the stair's 8 frame pairs, and IMU and odometry read it
+    // short (the street: 1.1 cm, the corridor 6 mm).
+    EXPECT_LT(std::abs(l.z_error), 0.02);
   }
   std::sort(seen.begin(), seen.end());
   EXPECT_EQ(seen, (std::vector<std::string>{"corridor", "lab", "street"}));

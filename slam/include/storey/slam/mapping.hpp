@@ -42,7 +42,7 @@ struct LevelOptions {
   // within vertical_agreement of the IMU's climb.
   double odometry_agreement = 0.1;            // m
   double odometry_agreement_per_metre = 0.3;  // m per metre driven
-  double vertical_agreement = 0.01;           // m
+  double vertical_agreement = 0.03;           // m
 };
 
 struct MappingOptions {
@@ -70,6 +70,13 @@ struct Transition {
 // widened.
 std::vector<Transition> detect_transitions(const std::vector<ImuReading>& imu,
                                            const TransitionOptions& options);
+
+// The camera's motion (optical frame) between two times as dead reckoning predicts it:
+// odometry's motion in the plane, the IMU's pitch along the distance driven for the climb, and
+// the IMU's roll and pitch at both ends. Visual odometry starts from it through a transition.
+Eigen::Isometry3d predicted_camera_motion(const std::vector<ScanInput>& inputs,
+                                          const std::vector<ImuReading>& imu,
+                                          const CameraCalibration& camera, double t0, double t1);
 
 struct MappingReport {
   SlamStatistics slam;  // summed over the levels
