@@ -201,7 +201,8 @@ std::optional<RigidFit> fit_rigid_motion(const std::vector<Eigen::Vector3d>& p0,
   return out;
 }
 
-// One sighting of a tracked feature: its frame, pixel and disparity (0: none there).
+// One sighting of a tracked feature: its frame, pixel and disparity (0: none there; RANSAC's
+// inliers all have one).
 struct Sighting {
   int frame = 0;
   double u = 0.0, v = 0.0, disparity = 0.0;
@@ -212,8 +213,7 @@ struct Sighting {
 using Track = std::vector<Sighting>;
 
 // Reprojection of a point (world frame) into a camera (world -> camera as angle-axis and
-// translation): the left image's pixel, and the disparity when the sighting has one.
-template <int kResiduals>
+// translation): the left image's pixel and the disparity, each over its sigma.
 struct StereoReprojectionCost {
   double u, v, disparity, fx, fy, cx, cy, fb, pixel_sigma, disparity_sigma;
   template <typename T>
@@ -226,7 +226,7 @@ struct StereoReprojectionCost {
     if (!(p[2] > T(1e-3))) return false;  // behind the camera: not a step Ceres may take
     residual[0] = (T(fx) * p[0] / p[2] + T(cx) - T(u)) / T(pixel_sigma);
     residual[1] = (T(fy) * p[1] / p[2] + T(cy) - T(v)) / T(pixel_sigma);
-    if constexpr (kResiduals == 3) residual[2] = (T(fb) / p[2] - T(disparity)) / T(disparity_sigma);
+    residual[2] = (T(fb) / p[2] - T(disparity)) / T(disparity_sigma);
     return true;
   }
 };
@@ -259,10 +259,10 @@ std::vector<std::optional<StereoMotion>> track_and_fit(
       for (std::size_t t : active)
         from.emplace_back(static_cast<float>((*tracks)[t].back().u),
                           static_cast<float>((*tracks)[t].back().v));
+      const Eigen::Isometry3d* prediction =
+          predictions.empty() ? nullptr : &predictions[static_cast<std::size_t>(k - 1)];
       std::vector<unsigned char> status;
-      track_features(previous, *image, from, camera, options,
-                     predictions.empty() ? nullptr : &predictions[static_cast<std::size_t>(k - 1)],
-                     &to, &status);
+      track_features(previous, *image, from, camera, options, prediction, &to, &status);
       std::vector<std::size_t> followed;
       for (std::size_t i = 0; i < active.size(); ++i) {
         if (!status[i] || to[i].x < 0 || to[i].y < 0 || to[i].x > image->grey.cols - 1 ||
@@ -289,8 +289,6 @@ std::vector<std::optional<StereoMotion>> track_and_fit(
         }
       }
       active.clear();
-      const Eigen::Isometry3d* prediction =
-          predictions.empty() ? nullptr : &predictions[static_cast<std::size_t>(k - 1)];
       const std::optional<Eigen::Isometry3d> points_motion =
           prediction ? std::optional<Eigen::Isometry3d>(prediction->inverse()) : std::nullopt;
       if (std::optional<RigidFit> fit = fit_rigid_motion(
@@ -300,17 +298,9 @@ std::vector<std::optional<StereoMotion>> track_and_fit(
         m.matches = static_cast<int>(p0.size());
         m.inliers = static_cast<int>(fit->inliers.size());
         motions[static_cast<std::size_t>(k - 1)] = m;
-        // Outliers (a feature that slid along an edge, a moving thing) end at the frame before.
-        std::vector<bool> inlier(p0.size(), false);
-        for (int i : fit->inliers) inlier[static_cast<std::size_t>(i)] = true;
-        std::vector<bool> outlier(tracks->size(), false);
-        for (std::size_t i = 0; i < of.size(); ++i)
-          if (!inlier[i]) outlier[of[i]] = true;
-        for (std::size_t t : followed) {
-          if (outlier[t]) (*tracks)[t].pop_back();
-        }
-        // The inliers go on; a track without a disparity at either end, which RANSAC could
-        // not check, ends here.
+        // Only the inliers go on: an outlier (a feature that slid along an edge, a moving
+        // thing) or a track without a disparity at either end, which RANSAC could not check,
+        // ends here, and only sightings RANSAC took are adjusted.
         for (int i : fit->inliers) {
           Track& track = (*tracks)[of[static_cast<std::size_t>(i)]];
           track[track.size() - 2].inlier = true;
@@ -365,8 +355,8 @@ std::vector<Eigen::Isometry3d> bundle_adjust(
       const Eigen::Vector3d t = to_camera.translation();
       cameras[static_cast<std::size_t>(k - a)] = {r.x(), r.y(), r.z(), t.x(), t.y(), t.z()};
     }
-    // The tracks seen at least twice in the window, each with a point from its first sighting
-    // there that has a disparity.
+    // The tracks seen at least twice in the window (sightings RANSAC took, each with a
+    // disparity), each with a point from its first sighting there.
     struct Feature {
       Track* track;
       Eigen::Vector3d point;
@@ -377,10 +367,9 @@ std::vector<Eigen::Isometry3d> bundle_adjust(
       const Sighting* anchor = nullptr;
       for (const Sighting& s : track) {
         if (s.frame < a || s.frame > w || s.rejected || !s.inlier) continue;
-        ++seen;
-        if (!anchor && s.disparity > 0.0) anchor = &s;
+        if (seen++ == 0) anchor = &s;
       }
-      if (seen < 2 || !anchor) continue;
+      if (seen < 2) continue;
       const double z = fb / anchor->disparity;
       const Eigen::Vector3d local((anchor->u - camera.cx) * z / camera.fx,
                                   (anchor->v - camera.cy) * z / camera.fy, z);
@@ -394,25 +383,20 @@ std::vector<Eigen::Isometry3d> bundle_adjust(
         for (Sighting& s : *f.track) {
           if (s.frame < a || s.frame > w || s.rejected || !s.inlier) continue;
           double* cam = cameras[static_cast<std::size_t>(s.frame - a)].data();
-          ceres::ResidualBlockId id;
-          if (s.disparity > 0.0) {
-            using Cost = StereoReprojectionCost<3>;
-            id = problem.AddResidualBlock(
-                new ceres::AutoDiffCostFunction<Cost, 3, 6, 3>(
-                    new Cost{s.u, s.v, s.disparity, camera.fx, camera.fy, camera.cx, camera.cy, fb,
-                             options.pixel_sigma, options.disparity_sigma}),
-                new ceres::HuberLoss(1.0), cam, f.point.data());
-          } else {
-            using Cost = StereoReprojectionCost<2>;
-            id = problem.AddResidualBlock(
-                new ceres::AutoDiffCostFunction<Cost, 2, 6, 3>(
-                    new Cost{s.u, s.v, 0.0, camera.fx, camera.fy, camera.cx, camera.cy, fb,
-                             options.pixel_sigma, options.disparity_sigma}),
-                new ceres::HuberLoss(1.0), cam, f.point.data());
-          }
+          const ceres::ResidualBlockId id = problem.AddResidualBlock(
+              new ceres::AutoDiffCostFunction<StereoReprojectionCost, 3, 6, 3>(
+                  new StereoReprojectionCost{s.u, s.v, s.disparity, camera.fx, camera.fy, camera.cx,
+                                             camera.cy, fb, options.pixel_sigma,
+                                             options.disparity_sigma}),
+              new ceres::HuberLoss(1.0), cam, f.point.data());
           blocks.emplace_back(&s, id);
         }
-      problem.SetParameterBlockConstant(cameras.front().data());
+      // The earliest camera of the window that sees a feature is held (the gauge).
+      for (std::array<double, 6>& c : cameras)
+        if (problem.HasParameterBlock(c.data())) {
+          problem.SetParameterBlockConstant(c.data());
+          break;
+        }
       ceres::Solver::Options solver;
       solver.linear_solver_type = ceres::DENSE_SCHUR;
       solver.max_num_iterations = options.bundle_iterations;
@@ -426,8 +410,7 @@ std::vector<Eigen::Isometry3d> bundle_adjust(
         double cost = 0.0;
         double residual[3] = {0.0, 0.0, 0.0};
         if (!problem.EvaluateResidualBlock(id, false, &cost, residual, nullptr)) continue;
-        const int count = s->disparity > 0.0 ? 3 : 2;
-        for (int i = 0; i < count; ++i)
+        for (int i = 0; i < 3; ++i)
           if (std::abs(residual[i]) > options.outlier_sigmas) {
             s->rejected = true;
             dropped = true;
