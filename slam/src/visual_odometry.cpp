@@ -470,22 +470,20 @@ std::optional<StereoMotion> stereo_motion(const StereoImage& a, const StereoImag
 std::vector<std::optional<StereoMotion>> sequence_motion(
     const std::vector<std::optional<StereoImage>>& frames, const CameraCalibration& camera,
     const VisualOdometryOptions& options, const std::vector<Eigen::Isometry3d>& predictions) {
-  const auto prediction = [&](std::size_t pair) {
-    return predictions.size() > pair ? &predictions[pair] : nullptr;
-  };
+  // One prediction a pair, or none at all.
+  const bool predicted = !frames.empty() && predictions.size() + 1 == frames.size();
+  const std::vector<Eigen::Isometry3d> none;
   if (options.bundle_window < 2) {
     std::vector<std::optional<StereoMotion>> motions(frames.size() > 0 ? frames.size() - 1 : 0);
     for (std::size_t k = 1; k < frames.size(); ++k)
       if (frames[k - 1] && frames[k])
-        motions[k - 1] =
-            stereo_motion(*frames[k - 1], *frames[k], camera, options, prediction(k - 1));
+        motions[k - 1] = stereo_motion(*frames[k - 1], *frames[k], camera, options,
+                                       predicted ? &predictions[k - 1] : nullptr);
     return motions;
   }
   std::vector<Track> tracks;
-  std::vector<std::optional<StereoMotion>> motions = track_and_fit(
-      frames, camera, options,
-      predictions.size() + 1 == frames.size() ? predictions : std::vector<Eigen::Isometry3d>{},
-      &tracks);
+  std::vector<std::optional<StereoMotion>> motions =
+      track_and_fit(frames, camera, options, predicted ? predictions : none, &tracks);
   // Each run of consecutive pairs with a motion is adjusted on its own.
   const int pairs = static_cast<int>(motions.size());
   for (int first = 0; first < pairs;) {

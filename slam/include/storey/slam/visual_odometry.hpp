@@ -34,8 +34,8 @@ struct VisualOdometryOptions {
   int seed = 1;  // RANSAC's draws, for the same result on every run
   // Windowed bundle adjustment over a sequence of frames (the papers' future work): features are
   // tracked from frame to frame, and each window of this many frames is solved again by Ceres
-  // on the reprojection and disparity errors of every feature it sees, its first frame held.
-  // 0 or 1: frame pairs only.
+  // on the reprojection and disparity errors of every feature it sees, its earliest camera
+  // that sees one held. 0 or 1: frame pairs only.
   int bundle_window = 5;
   double pixel_sigma = 0.5;     // pixels; KLT's position error, the Huber scale with it
   double outlier_sigmas = 3.0;  // observations further off are dropped and the window solved again
@@ -72,7 +72,8 @@ std::optional<StereoMotion> stereo_motion(const StereoImage& a, const StereoImag
 // `bundle_window` of 2 or more, features are tracked through the sequence (lost ones replaced
 // by new corners), each pair's motion is found by the RANSAC of `stereo_motion` and then
 // refined by bundle adjustment over sliding windows of consecutive pairs that have a motion;
-// otherwise each pair is `stereo_motion`. `predictions` (empty, or one per pair) start KLT.
+// otherwise each pair is `stereo_motion`. `predictions` (one per pair; any other count: none)
+// start KLT and bound RANSAC.
 std::vector<std::optional<StereoMotion>> sequence_motion(
     const std::vector<std::optional<StereoImage>>& frames, const CameraCalibration& camera,
     const VisualOdometryOptions& options, const std::vector<Eigen::Isometry3d>& predictions = {});
