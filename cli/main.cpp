@@ -429,11 +429,12 @@ int run(int argc, char** argv) {
     if (!map) return report(diagnostics);
     const storey::slam::TruthErrors e = storey::slam::truth_errors(*map, run->truth);
     std::printf("levels found: %zu (truth: %zu)\n", e.levels, e.truth_levels);
-    std::printf("%-6s %-12s %8s %10s %10s %10s\n", "level", "truth level", "poses", "ATE rmse m",
-                "ATE max m", "z error m");
+    std::printf("%-6s %-12s %8s %10s %10s %11s %11s %10s\n", "level", "truth level", "poses",
+                "ATE rmse m", "ATE max m", "RPE/1m m", "RPE/1m deg", "z error m");
     for (const storey::slam::LevelError& l : e.per_level)
-      std::printf("%-6s %-12s %8zu %10.4f %10.4f %+10.4f\n", l.id.c_str(), l.truth_level.c_str(),
-                  l.poses, l.ate_rmse, l.ate_max, l.z_error);
+      std::printf("%-6s %-12s %8zu %10.4f %10.4f %11.4f %11.3f %+10.4f\n", l.id.c_str(),
+                  l.truth_level.c_str(), l.poses, l.ate_rmse, l.ate_max, l.rpe.translation_rmse,
+                  l.rpe.rotation_rmse * 180.0 / 3.14159265358979323846, l.z_error);
     return 0;
   }
   if (*eval_slam) {

@@ -175,6 +175,48 @@ PlanarAte planar_ate(const std::vector<Eigen::Vector2d>& estimate,
   return out;
 }
 
+PlanarRpe planar_rpe(const std::vector<Pose2>& estimate, const std::vector<Pose2>& truth,
+                     double delta, const std::vector<std::size_t>& segment) {
+  PlanarRpe out;
+  const std::size_t n = std::min(estimate.size(), truth.size());
+  const auto same_run = [&](std::size_t i, std::size_t j) {
+    return segment.size() < n || segment[i] == segment[j];
+  };
+  // The motion from a to b in a's frame.
+  const auto relative = [](const Pose2& a, const Pose2& b, Eigen::Vector2d* t, double* turn) {
+    const double c = std::cos(a.theta), s = std::sin(a.theta);
+    const double dx = b.x - a.x, dy = b.y - a.y;
+    *t = Eigen::Vector2d(c * dx + s * dy, -s * dx + c * dy);
+    *turn = std::remainder(b.theta - a.theta, 2.0 * kPi);
+  };
+  // The true path's length from the first pose to each.
+  std::vector<double> along(n, 0.0);
+  for (std::size_t i = 1; i < n; ++i)
+    along[i] = along[i - 1] + std::hypot(truth[i].x - truth[i - 1].x, truth[i].y - truth[i - 1].y);
+  double sum_t = 0.0, sum_r = 0.0;
+  std::size_t j = 0;
+  for (std::size_t i = 0; i + 1 < n; ++i) {
+    j = std::max(j, i);
+    // (Within a nanometre: ten steps of 0.1 m are a metre.)
+    const double far = delta - 1e-9;
+    while (j + 1 < n && along[j] - along[i] < far && same_run(i, j + 1)) ++j;
+    if (along[j] - along[i] < far || !same_run(i, j)) continue;
+    Eigen::Vector2d te, tt;
+    double re = 0.0, rt = 0.0;
+    relative(estimate[i], estimate[j], &te, &re);
+    relative(truth[i], truth[j], &tt, &rt);
+    const double dr = std::remainder(re - rt, 2.0 * kPi);
+    sum_t += (te - tt).squaredNorm();
+    sum_r += dr * dr;
+    ++out.pairs;
+  }
+  if (out.pairs > 0) {
+    out.translation_rmse = std::sqrt(sum_t / static_cast<double>(out.pairs));
+    out.rotation_rmse = std::sqrt(sum_r / static_cast<double>(out.pairs));
+  }
+  return out;
+}
+
 TruthErrors truth_errors(const MultiLevelMap& map, const std::vector<TruthSample>& truth) {
   TruthErrors out;
   out.levels = map.levels.size();
@@ -199,14 +241,22 @@ TruthErrors truth_errors(const MultiLevelMap& map, const std::vector<TruthSample
     LevelError e;
     e.id = map.levels[k].id;
     std::vector<Eigen::Vector2d> ours, theirs;
+    std::vector<Pose2> our_poses, their_poses;
+    std::vector<std::size_t> visit;  // a new one each time the trajectory comes back
     std::vector<double> z;
     std::map<std::string, std::size_t> votes;
+    std::size_t visits = 0, previous = 0;
     for (std::size_t i = 0; i < map.trajectory.size(); ++i) {
       if (map.level_of[i] != k) continue;
       const TruthSample* t = find(map.trajectory[i].timestamp);
       if (t == nullptr) continue;
+      if (!our_poses.empty() && i != previous + 1) ++visits;
+      previous = i;
       ours.emplace_back(map.trajectory[i].pose.x, map.trajectory[i].pose.y);
       theirs.emplace_back(t->pose.x, t->pose.y);
+      our_poses.push_back(map.trajectory[i].pose);
+      their_poses.push_back({t->pose.x, t->pose.y, t->pose.yaw});
+      visit.push_back(visits);
       z.push_back(t->pose.z);
       ++votes[t->level];
     }
@@ -220,6 +270,7 @@ TruthErrors truth_errors(const MultiLevelMap& map, const std::vector<TruthSample
     const PlanarAte ate = planar_ate(ours, theirs);
     e.ate_rmse = ate.rmse;
     e.ate_max = ate.max;
+    e.rpe = planar_rpe(our_poses, their_poses, 1.0, visit);
     const double truth_z = median(z);
     if (k == 0) z0 = truth_z;
     e.z_error = map.levels[k].z - (truth_z - z0);

@@ -96,5 +96,71 @@ TEST(Trajectory2d, RoundTripsAndReportsBadLines) {
       << bad.to_string();
 }
 
+// A square of 4 m sides driven in 10 cm steps.
+std::vector<Pose2> square_path() {
+  std::vector<Pose2> out;
+  Pose2 p;
+  for (int side = 0; side < 4; ++side) {
+    for (int k = 0; k < 40; ++k) {
+      out.push_back(p);
+      p.x += 0.1 * std::cos(p.theta);
+      p.y += 0.1 * std::sin(p.theta);
+    }
+    p.theta += 3.14159265358979323846 / 2.0;
+  }
+  return out;
+}
+
+TEST(PlanarRpe, AnExactTrajectoryHasNoErrorAndEveryPoseAMetreFromTheEndIsPaired) {
+  const std::vector<Pose2> truth = square_path();
+  const PlanarRpe e = planar_rpe(truth, truth, 1.0);
+  // 160 poses; the last ten (less than 1 m from the end) have no partner.
+  EXPECT_EQ(e.pairs, 150u);
+  EXPECT_NEAR(e.translation_rmse, 0.0, 1e-12);
+  EXPECT_NEAR(e.rotation_rmse, 0.0, 1e-12);
+}
+
+TEST(PlanarRpe, ATooLongStepAndAHeadingDriftShowAsTheirErrorPerMetre) {
+  // 10 m straight on in 10 cm steps.
+  std::vector<Pose2> truth;
+  for (int i = 0; i <= 100; ++i) truth.push_back({0.1 * i, 0.0, 0.0});
+  // Odometry that reads each 10 cm as 10.2 cm: 2 cm per metre.
+  std::vector<Pose2> estimate = truth;
+  for (Pose2& p : estimate) p.x *= 1.02;
+  PlanarRpe e = planar_rpe(estimate, truth, 1.0);
+  EXPECT_EQ(e.pairs, 91u);
+  EXPECT_NEAR(e.translation_rmse, 0.02, 1e-9);
+  EXPECT_NEAR(e.rotation_rmse, 0.0, 1e-12);
+  // The whole path turned and moved (another map frame): no relative error.
+  for (std::size_t i = 0; i < truth.size(); ++i) {
+    const double c = std::cos(0.3), s = std::sin(0.3);
+    estimate[i] = {c * truth[i].x + 2.0, s * truth[i].x - 1.0, truth[i].theta + 0.3};
+  }
+  e = planar_rpe(estimate, truth, 1.0);
+  EXPECT_NEAR(e.translation_rmse, 0.0, 1e-9);
+  EXPECT_NEAR(e.rotation_rmse, 0.0, 1e-9);
+  // A heading that drifts 0.01 rad a step, positions right: 0.1 rad per metre.
+  for (std::size_t i = 0; i < truth.size(); ++i)
+    estimate[i] = {truth[i].x, truth[i].y, 0.01 * static_cast<double>(i)};
+  e = planar_rpe(estimate, truth, 1.0);
+  EXPECT_NEAR(e.rotation_rmse, 0.1, 1e-9);
+}
+
+TEST(PlanarRpe, PosesOfTwoVisitsAreNotPairedAcross) {
+  std::vector<Pose2> truth = square_path();
+  std::vector<std::size_t> visit(truth.size(), 0);
+  // The second half is a later visit, its estimate shifted by 5 m (another pass, another
+  // drift): pairs across the cut would carry the shift.
+  std::vector<Pose2> estimate = truth;
+  for (std::size_t i = 80; i < truth.size(); ++i) {
+    visit[i] = 1;
+    estimate[i].x += 5.0;
+  }
+  const PlanarRpe cut = planar_rpe(estimate, truth, 1.0, visit);
+  EXPECT_EQ(cut.pairs, 140u);  // ten poses at the end of each visit have no partner
+  EXPECT_NEAR(cut.translation_rmse, 0.0, 1e-9);
+  EXPECT_GT(planar_rpe(estimate, truth, 1.0).translation_rmse, 1.0);
+}
+
 }  // namespace
 }  // namespace storey::slam

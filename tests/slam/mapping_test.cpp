@@ -98,6 +98,9 @@ TEST(MapRecording, FindsTheThreeLevelsTheirHeightsAndMapsEachWithinFiveCentimetr
     SCOPED_TRACE(l.truth_level);
     seen.push_back(l.truth_level);
     EXPECT_LT(l.ate_rmse, 0.05);
+    EXPECT_GT(l.rpe.pairs, 100u);
+    EXPECT_LT(l.rpe.translation_rmse, 0.05);  // per metre driven
+    EXPECT_LT(l.rpe.rotation_rmse, 0.02);
     // The target is 1 cm, met on the survey (3 mm, 7 mm); here the half-size camera
     // finds too few features on 5 of the stair's 8 frame pairs, and IMU and odometry read it
     // short (the street: 1.1 cm, the corridor 6 mm).

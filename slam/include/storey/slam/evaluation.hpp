@@ -54,14 +54,28 @@ struct PlanarAte {
 PlanarAte planar_ate(const std::vector<Eigen::Vector2d>& estimate,
                      const std::vector<Eigen::Vector2d>& truth);
 
+// The relative pose error (Sturm et al. 2012's RPE) over `delta` metres of the true path: for
+// each pose, the first later one at least that far along the truth, and the error of the
+// estimated motion between the two (in the first's frame) against the true motion. Poses are
+// paired by index, `segment` (same size; may be empty) cuts them into runs that are not
+// paired across (visits of a level).
+struct PlanarRpe {
+  std::size_t pairs = 0;
+  double translation_rmse = 0.0;  // m
+  double rotation_rmse = 0.0;     // rad
+};
+PlanarRpe planar_rpe(const std::vector<Pose2>& estimate, const std::vector<Pose2>& truth,
+                     double delta, const std::vector<std::size_t>& segment = {});
+
 // Against a simulated run's truth: per level found, the truth level most of its scans were on,
 // its absolute trajectory error after the best rigid fit in the plane (Sturm et al. 2012's
-// ATE), and its height error against the median truth height of those scans (relative to the
-// first level, as the map's heights are).
+// ATE), its relative pose error over 1 m, and its height error against the median truth height of
+// those scans (relative to the first level, as the map's heights are).
 struct LevelError {
   std::string id, truth_level;
   std::size_t poses = 0;
   double ate_rmse = 0.0, ate_max = 0.0;  // m
+  PlanarRpe rpe;                         // over 1 m of the true path, within each visit
   double z_error = 0.0;                  // m
 };
 struct TruthErrors {
