@@ -1,7 +1,9 @@
 // Stereo visual odometry over the frames of a level transition (Iocchi et al., "Building
 // multi-level planar maps integrating LRF, stereo vision and IMU sensors", IV.B): KLT features
 // tracked from one left image to the next, 3D points from the disparity and the calibration,
-// RANSAC over triplets of matches for the rigid motion, least squares on the inliers.
+// RANSAC over triplets of matches for the rigid motion, least squares on the inliers; beyond
+// the paper (its future work), a windowed bundle adjustment with Ceres over the frames, and
+// KLT and RANSAC started from dead reckoning's prediction.
 #pragma once
 
 #include <Eigen/Geometry>
