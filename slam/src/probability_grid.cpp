@@ -15,7 +15,26 @@ float odds(double p) {
 ProbabilityGrid::ProbabilityGrid(const ProbabilityGridOptions& options)
     : options_(options),
       hit_odds_(odds(options.hit_probability)),
-      miss_odds_(odds(options.miss_probability)) {}
+      miss_odds_(odds(options.miss_probability)),
+      min_(static_cast<float>(options.min_probability)),
+      step_(static_cast<float>((options.max_probability - options.min_probability) / 65534.0)) {}
+
+std::uint16_t ProbabilityGrid::encode(float p) const {
+  if (p == 0.0f) return 0;
+  const float v = std::round((p - min_) / step_);
+  return static_cast<std::uint16_t>(1.0f + std::clamp(v, 0.0f, 65534.0f));
+}
+
+void ProbabilityGrid::copy_row(int i, int j, int count, float* out) const {
+  const std::size_t at =
+      static_cast<std::size_t>(j - min_cell_.y()) * static_cast<std::size_t>(size_.x()) +
+      static_cast<std::size_t>(i - min_cell_.x());
+  if (finished_.empty()) {
+    std::copy_n(cells_.begin() + static_cast<std::ptrdiff_t>(at), count, out);
+  } else {
+    for (int k = 0; k < count; ++k) out[k] = decode(finished_[at + static_cast<std::size_t>(k)]);
+  }
+}
 
 Eigen::Vector2i ProbabilityGrid::cell_of(const Eigen::Vector2d& p) const {
   return {static_cast<int>(std::floor(p.x() / options_.resolution)),
@@ -54,6 +73,7 @@ void ProbabilityGrid::grow_to_include(const Eigen::Vector2i& lo, const Eigen::Ve
 }
 
 void ProbabilityGrid::finish() {
+  if (!finished_.empty()) return;  // finished already
   stamp_.clear();
   stamp_.shrink_to_fit();
   if (known_ == 0) return;
@@ -66,7 +86,10 @@ void ProbabilityGrid::finish() {
     std::copy_n(cells_.begin() + static_cast<std::ptrdiff_t>(from), size.x(),
                 cells.begin() + static_cast<std::ptrdiff_t>(y) * size.x());
   }
-  cells_ = std::move(cells);
+  finished_.resize(cells.size());
+  for (std::size_t i = 0; i < cells.size(); ++i) finished_[i] = encode(cells[i]);
+  cells_.clear();
+  cells_.shrink_to_fit();
   min_cell_ = known_min_;
   size_ = size;
 }
@@ -128,8 +151,15 @@ void ProbabilityGrid::insert(const Eigen::Vector2d& origin,
       lo = lo.cwiseMin(c);
       hi = hi.cwiseMax(c);
     }
+  if (!finished_.empty()) {  // after finish(): back to floats
+    cells_.resize(finished_.size());
+    for (std::size_t i = 0; i < finished_.size(); ++i) cells_[i] = decode(finished_[i]);
+    finished_.clear();
+    finished_.shrink_to_fit();
+  }
+  // After finish() the stamps are gone: new ones before growing, which copies them.
+  if (stamp_.size() != cells_.size()) stamp_.assign(cells_.size(), 0);
   grow_to_include(lo, hi);
-  if (stamp_.size() != cells_.size()) stamp_.assign(cells_.size(), 0);  // after finish()
   ++scan_;
   const float hit = static_cast<float>(options_.hit_probability);
   for (const Eigen::Vector2d& p : hits) update(cell_of(p), hit_odds_, hit);

@@ -197,14 +197,12 @@ void PrecomputationGrids::rebuild(const ProbabilityGrid& grid, int depth) {
   base.width = width;
   base.height = height;
   base.cells.resize(static_cast<std::size_t>(width) * static_cast<std::size_t>(height));
-  const std::vector<float>& cells = grid.cells();
-  const int stride = grid.size().x();
-  const Eigen::Vector2i from = min_cell_ - grid.min_cell();
+  std::vector<float> row(static_cast<std::size_t>(width));
   for (int y = 0; y < height; ++y) {
-    const float* in = cells.data() + static_cast<std::size_t>(y + from.y()) * stride + from.x();
+    grid.copy_row(min_cell_.x(), min_cell_.y() + y, width, row.data());
     std::uint8_t* out = base.cells.data() + static_cast<std::size_t>(y) * width;
     for (int x = 0; x < width; ++x) {
-      const float p = in[x];
+      const float p = row[static_cast<std::size_t>(x)];
       out[x] = p == 0.0f
                    ? 0
                    : static_cast<std::uint8_t>(std::clamp((p - lo) * scale + 0.5f, 0.0f, 255.0f));

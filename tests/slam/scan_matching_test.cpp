@@ -49,6 +49,40 @@ TEST(ProbabilityGrid, GrowsToHoldFarScans) {
   EXPECT_GT(grid.probability(b.x(), b.y()), 0.5f);
 }
 
+TEST(ProbabilityGrid, AFinishedGridKeepsItsProbabilitiesInSixteenBitsAndTakesScansAgain) {
+  const auto room = test::test_room();
+  ProbabilityGrid grid = grid_of(room, Rigid2(0, 0, 0));
+  const ProbabilityGrid before = grid;
+  grid.finish();
+  grid.finish();  // twice is once
+  // Cropped to the known cells, every one within a 16-bit step of what it was.
+  EXPECT_EQ(grid.min_cell(), before.known_min());
+  EXPECT_EQ(grid.size(), before.known_max() - before.known_min() + Eigen::Vector2i::Ones());
+  std::size_t known = 0;
+  for (int j = before.min_cell().y(); j < before.min_cell().y() + before.size().y(); ++j)
+    for (int i = before.min_cell().x(); i < before.min_cell().x() + before.size().x(); ++i) {
+      const float p = before.probability(i, j);
+      if (p == 0.0f) {
+        EXPECT_EQ(grid.probability(i, j), 0.0f);
+        continue;
+      }
+      ++known;
+      EXPECT_NEAR(grid.probability(i, j), p, 1e-5f);
+    }
+  EXPECT_EQ(known, before.known_cells());
+  std::vector<float> row(static_cast<std::size_t>(grid.size().x()));
+  grid.copy_row(grid.min_cell().x(), grid.min_cell().y() + 3, grid.size().x(), row.data());
+  for (int k = 0; k < grid.size().x(); ++k)
+    EXPECT_EQ(row[static_cast<std::size_t>(k)],
+              grid.probability(grid.min_cell().x() + k, grid.min_cell().y() + 3));
+  // A scan after finish: the grid grows again and the hit counts.
+  grid.insert({0, 0}, {{30.0, 0.01}}, {});
+  const Eigen::Vector2i far = grid.cell_of({30.0, 0.01});
+  EXPECT_GT(grid.probability(far.x(), far.y()), 0.6f);
+  const Eigen::Vector2i near = before.known_min();
+  EXPECT_NEAR(grid.probability(near.x(), near.y()), before.probability(near.x(), near.y()), 1e-5f);
+}
+
 TEST(PrecomputationGrids, LevelsBoundTheCellsTheyCover) {
   const auto room = test::test_room();
   const ProbabilityGrid grid = grid_of(room, Rigid2(0, 0, 0));

@@ -30,8 +30,8 @@ class ProbabilityGrid {
   const Eigen::Vector2i& size() const { return size_; }
   bool empty() const { return size_.x() == 0; }
   std::size_t known_cells() const { return known_; }
-  // Row by row from min_cell, size.x() to a row; 0 unknown.
-  const std::vector<float>& cells() const { return cells_; }
+  // `count` cells of row j from column i (within the grid) into `out`: probability() of each.
+  void copy_row(int i, int j, int count, float* out) const;
   // The smallest box of cells holding every known cell: [known_min, known_max]; empty when
   // known_cells() is 0.
   const Eigen::Vector2i& known_min() const { return known_min_; }
@@ -41,11 +41,14 @@ class ProbabilityGrid {
   float probability(int i, int j) const {
     const int x = i - min_cell_.x(), y = j - min_cell_.y();
     if (x < 0 || y < 0 || x >= size_.x() || y >= size_.y()) return 0.0f;
-    return cells_[static_cast<std::size_t>(y) * static_cast<std::size_t>(size_.x()) +
-                  static_cast<std::size_t>(x)];
+    const std::size_t at = static_cast<std::size_t>(y) * static_cast<std::size_t>(size_.x()) +
+                           static_cast<std::size_t>(x);
+    return finished_.empty() ? cells_[at] : decode(finished_[at]);
   }
 
-  // No more scans will come: the grid shrinks to its known cells and drops what insertion needs.
+  // No more scans will come: the grid shrinks to its known cells, drops what insertion needs
+  // and keeps its probabilities in 16 bits (steps of 1.2e-5 over [min, max]), half the memory
+  // of a finished submap. A scan inserted after that expands them again.
   void finish();
 
   // One scan from the laser at `origin`: `hits` are returns, `misses` the ends of rays that came
@@ -58,16 +61,22 @@ class ProbabilityGrid {
   void grow_to_include(const Eigen::Vector2i& lo, const Eigen::Vector2i& hi);
   void update(const Eigen::Vector2i& cell, float odds_factor, float first_value);
   void cast(const Eigen::Vector2d& from, const Eigen::Vector2d& to);
+  float decode(std::uint16_t v) const {
+    return v == 0 ? 0.0f : min_ + static_cast<float>(v - 1) * step_;
+  }
+  std::uint16_t encode(float p) const;
 
   ProbabilityGridOptions options_;
   Eigen::Vector2i min_cell_ = Eigen::Vector2i::Zero();
   Eigen::Vector2i size_ = Eigen::Vector2i::Zero();
-  std::vector<float> cells_;
-  std::vector<std::uint32_t> stamp_;  // the scan that last changed a cell
+  std::vector<float> cells_;             // row by row from min_cell; 0 unknown
+  std::vector<std::uint16_t> finished_;  // the same after finish(), 0 unknown, 1..65535
+  std::vector<std::uint32_t> stamp_;     // the scan that last changed a cell
   std::uint32_t scan_ = 0;
   std::size_t known_ = 0;
   Eigen::Vector2i known_min_ = Eigen::Vector2i::Zero(), known_max_ = Eigen::Vector2i::Zero();
   float hit_odds_, miss_odds_;
+  float min_, step_;  // of the 16-bit values
 };
 
 }  // namespace storey::slam
