@@ -320,9 +320,7 @@ std::vector<std::optional<StereoMotion>> track_and_fit(
                    cv::Point(static_cast<int>(std::lround((*tracks)[t].back().u)),
                              static_cast<int>(std::lround((*tracks)[t].back().v))),
                    static_cast<int>(std::ceil(options.min_feature_distance)), cv::Scalar(0), -1);
-      std::vector<cv::Point2f> corners;
-      corners = detect_corners(image->grey, wanted, mask, options);
-      for (const cv::Point2f& c : corners) {
+      for (const cv::Point2f& c : detect_corners(image->grey, wanted, mask, options)) {
         tracks->push_back({sighting_at(c)});
         active.push_back(tracks->size() - 1);
       }
@@ -437,8 +435,8 @@ std::optional<StereoMotion> stereo_motion(const StereoImage& a, const StereoImag
                                           const CameraCalibration& camera,
                                           const VisualOdometryOptions& options,
                                           const Eigen::Isometry3d* prediction) {
-  std::vector<cv::Point2f> corners;
-  corners = detect_corners(a.grey, options.max_features, cv::Mat(), options);
+  const std::vector<cv::Point2f> corners =
+      detect_corners(a.grey, options.max_features, cv::Mat(), options);
   if (corners.size() < 3) return std::nullopt;
   std::vector<cv::Point2f> tracked;
   std::vector<unsigned char> status;
