@@ -85,15 +85,29 @@ Eigen::Isometry3d attitude_at(const std::vector<ImuReading>& imu, double t) {
   return a;
 }
 
+// A camera's motion (optical frame, `camera` its pose on the robot) and the robot's motion in
+// levelled frames, the IMU's attitude at either end taken out: each from the other.
+Eigen::Isometry3d camera_motion_of(const Eigen::Isometry3d& levelled,
+                                   const Eigen::Isometry3d& attitude0,
+                                   const Eigen::Isometry3d& attitude1,
+                                   const Eigen::Isometry3d& camera) {
+  return camera.inverse() * attitude0.inverse() * levelled * attitude1 * camera;
+}
+
+Eigen::Isometry3d levelled_motion_of(const Eigen::Isometry3d& camera_motion,
+                                     const Eigen::Isometry3d& attitude0,
+                                     const Eigen::Isometry3d& attitude1,
+                                     const Eigen::Isometry3d& camera) {
+  return attitude0 * camera * camera_motion * camera.inverse() * attitude1.inverse();
+}
+
 }  // namespace
 
 Eigen::Isometry3d predicted_camera_motion(const std::vector<ScanInput>& inputs,
                                           const std::vector<ImuReading>& imu,
                                           const CameraCalibration& camera, double t0, double t1) {
-  const Eigen::Isometry3d c = camera_in_robot(camera);
-  // The inverse of the levelled robot motion a stereo pair gives (below).
-  return c.inverse() * attitude_at(imu, t0).inverse() * dead_reckoning(inputs, imu, t0, t1) *
-         attitude_at(imu, t1) * c;
+  return camera_motion_of(dead_reckoning(inputs, imu, t0, t1), attitude_at(imu, t0),
+                          attitude_at(imu, t1), camera_in_robot(camera));
 }
 
 std::vector<Transition> detect_transitions(const std::vector<ImuReading>& imu,
@@ -207,25 +221,29 @@ std::optional<MultiLevelMap> map_recording(const Dataset& recording, const Mappi
         images.push_back(read_stereo_image(dataset_directory, *f));
         if (!images.back()) ++missing_frames;
       }
-      std::vector<Eigen::Isometry3d> predictions;
-      for (std::size_t k = 1; k < frames.size(); ++k)
+      // Dead reckoning between each two frames, and the IMU's attitude at each: the prediction
+      // that stereo starts from and the check of what it finds.
+      std::vector<Eigen::Isometry3d> attitudes, reckoned, predictions;
+      for (const StereoFrame* f : frames)
+        attitudes.push_back(attitude_at(recording.imu, f->timestamp));
+      for (std::size_t k = 1; k < frames.size(); ++k) {
+        reckoned.push_back(
+            dead_reckoning(inputs, recording.imu, frames[k - 1]->timestamp, frames[k]->timestamp));
         predictions.push_back(
-            predicted_camera_motion(inputs, recording.imu, recording.calibration.camera,
-                                    frames[k - 1]->timestamp, frames[k]->timestamp));
+            camera_motion_of(reckoned.back(), attitudes[k - 1], attitudes[k], camera));
+      }
       std::vector<std::optional<StereoMotion>> stereo = sequence_motion(
           images, recording.calibration.camera, options.visual_odometry, predictions);
       for (std::size_t k = 1; k < frames.size(); ++k) {
         std::optional<StereoMotion>& m = stereo[k - 1];
         // A stereo motion that odometry contradicts (few features, a turn on the spot blurring
         // the view) is not used.
-        const Eigen::Isometry3d odo =
-            dead_reckoning(inputs, recording.imu, frames[k - 1]->timestamp, frames[k]->timestamp);
+        const Eigen::Isometry3d& odo = reckoned[k - 1];
         Eigen::Isometry3d robot = Eigen::Isometry3d::Identity();
         if (m) {
           // In levelled frames (the IMU's roll and pitch taken out at both ends), as the
           // IMU-and-odometry motion is, so that the two kinds compose along the chain.
-          robot = attitude_at(recording.imu, frames[k - 1]->timestamp) * camera * m->camera_motion *
-                  camera.inverse() * attitude_at(recording.imu, frames[k]->timestamp).inverse();
+          robot = levelled_motion_of(m->camera_motion, attitudes[k - 1], attitudes[k], camera);
           const double tolerance =
               options.levels.odometry_agreement +
               options.levels.odometry_agreement_per_metre * odo.translation().head<2>().norm();
