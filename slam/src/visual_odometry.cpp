@@ -212,6 +212,12 @@ struct Sighting {
 
 using Track = std::vector<Sighting>;
 
+// The 3D point (optical frame) of a sighting that has a disparity.
+Eigen::Vector3d point_of(const Sighting& s, const CameraCalibration& camera) {
+  const double z = camera.fx * camera.baseline / s.disparity;
+  return {(s.u - camera.cx) * z / camera.fx, (s.v - camera.cy) * z / camera.fy, z};
+}
+
 // Reprojection of a point (world frame) into a camera (world -> camera as angle-axis and
 // translation): the left image's pixel and the disparity, each over its sigma.
 struct StereoReprojectionCost {
@@ -278,11 +284,8 @@ std::vector<std::optional<StereoMotion>> track_and_fit(
         const Track& track = (*tracks)[t];
         const Sighting& a = track[track.size() - 2];
         const Sighting& b = track.back();
-        Eigen::Vector3d x0, x1;
-        if (point_at(previous, cv::Point2f(static_cast<float>(a.u), static_cast<float>(a.v)),
-                     camera, options.min_disparity, &x0) &&
-            point_at(*image, cv::Point2f(static_cast<float>(b.u), static_cast<float>(b.v)), camera,
-                     options.min_disparity, &x1)) {
+        if (a.disparity > 0.0 && b.disparity > 0.0) {
+          const Eigen::Vector3d x0 = point_of(a, camera), x1 = point_of(b, camera);
           p0.push_back(x0);
           p1.push_back(x1);
           of.push_back(t);
@@ -368,10 +371,8 @@ std::vector<Eigen::Isometry3d> bundle_adjust(
         if (seen++ == 0) anchor = &s;
       }
       if (seen < 2) continue;
-      const double z = fb / anchor->disparity;
-      const Eigen::Vector3d local((anchor->u - camera.cx) * z / camera.fx,
-                                  (anchor->v - camera.cy) * z / camera.fy, z);
-      features.push_back({&track, pose[static_cast<std::size_t>(anchor->frame - first)] * local});
+      features.push_back({&track, pose[static_cast<std::size_t>(anchor->frame - first)] *
+                                      point_of(*anchor, camera)});
     }
     if (features.empty()) continue;
     for (int pass = 0; pass < 2; ++pass) {
