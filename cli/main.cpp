@@ -25,6 +25,7 @@
 namespace {
 
 constexpr int kInputError = 2;
+constexpr double kDegreesPerRadian = 180.0 / 3.14159265358979323846;
 
 int report(const storey::DiagnosticList& diagnostics) {
   std::fputs(diagnostics.to_string().c_str(), stderr);
@@ -70,7 +71,7 @@ std::string range_text(const storey::script::ParamSpec& p) {
   }
   if (p.min < -1e299 && p.max > 1e299) return "";
   const bool angle = p.type == ParamType::kAngle;
-  const double f = angle ? 180.0 / 3.14159265358979323846 : 1.0;
+  const double f = angle ? kDegreesPerRadian : 1.0;
   const char* unit = p.type == ParamType::kLength || p.type == ParamType::kPoint2 ||
                              p.type == ParamType::kPoint3 || p.type == ParamType::kSize2 ||
                              p.type == ParamType::kSize3 || p.type == ParamType::kPolygon ||
@@ -434,7 +435,7 @@ int run(int argc, char** argv) {
     for (const storey::slam::LevelError& l : e.per_level)
       std::printf("%-6s %-12s %8zu %10.4f %10.4f %11.4f %11.3f %+10.4f\n", l.id.c_str(),
                   l.truth_level.c_str(), l.poses, l.ate_rmse, l.ate_max, l.rpe.translation_rmse,
-                  l.rpe.rotation_rmse * 180.0 / 3.14159265358979323846, l.z_error);
+                  l.rpe.rotation_rmse * kDegreesPerRadian, l.z_error);
     return 0;
   }
   if (*eval_slam) {
@@ -462,12 +463,12 @@ int run(int argc, char** argv) {
     report(diagnostics);  // warnings of the log reader
     const storey::slam::RelationErrors e =
         storey::slam::relation_errors(trajectory, relations, eval_tolerance);
-    constexpr double kDeg = 180.0 / 3.14159265358979323846;
     std::printf("relations evaluated: %zu of %zu\n", e.evaluated, e.total);
     std::printf("translation (m):     mean %.4f  std %.4f  median %.4f\n", e.translation_mean,
                 e.translation_std, e.translation_median);
-    std::printf("rotation (deg):      mean %.3f  std %.3f  median %.3f\n", e.rotation_mean * kDeg,
-                e.rotation_std * kDeg, e.rotation_median * kDeg);
+    std::printf("rotation (deg):      mean %.3f  std %.3f  median %.3f\n",
+                e.rotation_mean * kDegreesPerRadian, e.rotation_std * kDegreesPerRadian,
+                e.rotation_median * kDegreesPerRadian);
     if (e.evaluated == 0) {
       std::fprintf(stderr, "%s: error: no relation has both its times on poses of the trajectory\n",
                    eval_relations.c_str());
