@@ -74,5 +74,8 @@ int main(int argc, char** argv) {
       "dropped as outliers), {} optimisations\n",
       stats.submaps, stats.loop_searches, stats.loop_full_searches, stats.ambiguous_loop_closures,
       stats.loop_closures, stats.rejected_loop_closures, stats.optimizations);
+  fmt::print(
+      "motion model calibrated to {:.3f} (translation) and {:.3f} (rotation) of its sigmas\n",
+      stats.translation_sigma_scale, stats.rotation_sigma_scale);
   return 0;
 }

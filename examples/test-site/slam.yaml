@@ -8,6 +8,7 @@
 # scans' poses tightly. The Intel log, whose odometry is poor and whose corridors look alike to
 # these measures, maps best without (the defaults).
 local_matching:
+  calibration_window: 0
   rotation_sigma_per_radian: 0.01
   rotation_sigma_per_metre: 0.005
   prior_weight: 0.3

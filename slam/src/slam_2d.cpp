@@ -151,6 +151,10 @@ struct Slam2d::Impl {
   std::optional<Hint> hint;
   double drift = 0.0;  // of the newest node (Node::drift)
   std::size_t since_optimization = 0;
+  // The motion model's calibration (LocalSlamOptions::calibration_window): odometry's recent
+  // errors in configured sigmas, oldest first, and the scales they give.
+  std::vector<double> translation_errors, rotation_errors;
+  double translation_scale = 1.0, rotation_scale = 1.0;
   std::unique_ptr<PrecomputationGrids> local_grids;  // of the submap scans are matched against
   std::size_t local_grids_submap = 0;
   int local_grids_age = 0;
@@ -330,6 +334,42 @@ struct Slam2d::Impl {
     }
   }
 
+  // Odometry's error on a scan that fixes its pose: the prediction against the laser's own
+  // match (least squares from `matched` with no pull to the prediction), in configured sigmas.
+  void calibrate(const ProbabilityGrid& grid, const PointCloud& points, const Rigid2& matched,
+                 const Rigid2& predicted, double translation_sigma, double rotation_sigma) {
+    const LocalSlamOptions& l = options.local;
+    LeastSquaresMatchOptions free = l.refine;
+    free.translation_weight = 0.0;
+    free.rotation_weight = 0.0;
+    free.max_iterations = 10;
+    const Rigid2 laser = refine_match(grid, points, matched, matched, free);
+    const auto push = [&](std::vector<double>& errors, double e) {
+      if (errors.size() >= static_cast<std::size_t>(l.calibration_window))
+        errors.erase(errors.begin());
+      errors.push_back(e);
+    };
+    push(translation_errors,
+         (laser.translation() - predicted.translation()).norm() / translation_sigma);
+    push(rotation_errors,
+         std::abs(normalize_angle(laser.theta() - predicted.theta())) / rotation_sigma);
+    if (translation_errors.size() < static_cast<std::size_t>(l.calibration_min_scans)) return;
+    // The 90th percentiles of the distance in the plane (Rayleigh: 2.146 sigma) and of the
+    // absolute heading error (1.645 sigma) for errors drawn from the model: heavier tails
+    // (wheels slipping on a turn) widen the sigmas more than a median would.
+    const auto percentile = [](std::vector<double> v) {
+      const auto at = v.begin() + static_cast<std::ptrdiff_t>(v.size() * 9 / 10);
+      std::nth_element(v.begin(), at, v.end());
+      return *at;
+    };
+    translation_scale = std::clamp(percentile(translation_errors) / 2.146, l.calibration_min_scale,
+                                   l.calibration_max_scale);
+    rotation_scale = std::clamp(percentile(rotation_errors) / 1.645, l.calibration_min_scale,
+                                l.calibration_max_scale);
+    stats.translation_sigma_scale = translation_scale;
+    stats.rotation_sigma_scale = rotation_scale;
+  }
+
   void finish_submap(std::size_t index) {
     Submap& s = *submaps[index];
     s.finished = true;
@@ -404,10 +444,13 @@ struct Slam2d::Impl {
         const double dist = motion.translation().norm(), turn = std::abs(motion.theta());
         CorrelativeSearchOptions search = l.search;
         search.min_score = -std::numeric_limits<double>::infinity();
-        search.translation_sigma = l.translation_sigma + l.translation_sigma_per_metre * dist +
-                                   l.translation_sigma_per_radian * turn;
-        search.rotation_sigma = l.rotation_sigma + l.rotation_sigma_per_radian * turn +
-                                l.rotation_sigma_per_metre * dist;
+        const double translation_sigma = l.translation_sigma +
+                                         l.translation_sigma_per_metre * dist +
+                                         l.translation_sigma_per_radian * turn;
+        const double rotation_sigma = l.rotation_sigma + l.rotation_sigma_per_radian * turn +
+                                      l.rotation_sigma_per_metre * dist;
+        search.translation_sigma = translation_scale * translation_sigma;
+        search.rotation_sigma = rotation_scale * rotation_sigma;
         search.motion_penalty = l.motion_penalty;
         if (entry) {
           // Visual odometry's uncertainty replaces odometry's, and the window spreads with it.
@@ -442,6 +485,9 @@ struct Slam2d::Impl {
           refine.weak_direction_weight = l.degenerate_prior_weight / search.translation_sigma;
         }
         pose = refine_match(s.grid, node.points, pose, predicted, refine);
+        if (!entry && l.calibration_window > 0 &&
+            node.conditioning >= l.calibration_min_conditioning)
+          calibrate(s.grid, node.points, pose, predicted, translation_sigma, rotation_sigma);
       }
       node.local = pose;
     }

@@ -98,5 +98,38 @@ TEST(Slam2d, FollowsADriveWithNoisyOdometry) {
   EXPECT_GT(worst_absolute_error(d.odometry, d.truth), 0.3);  // odometry alone is far off
 }
 
+// The calibration of the motion model measures odometry against the laser: ten times the
+// odometry error gives several times the scale, good odometry gets sigmas well below the
+// configured ones (0.12 m for a 0.5 m step), and the map stays as good.
+TEST(Slam2d, CalibratesItsMotionModelToTheOdometry) {
+  std::vector<double> scales, rotation_scales;
+  for (double noise : {0.01, 0.1}) {
+    const Drive d = simulate(noise, noise, 3.14159265358979323846, 7);
+    Slam2dOptions o;
+    o.local.calibration_min_scans = 10;
+    o.local.calibration_max_scale = 4.0;
+    Slam2d slam(o);
+    for (std::size_t i = 0; i < d.scans.size(); ++i)
+      slam.add_scan(d.scans[i], d.odometry[i], Rigid2());
+    slam.finish();
+    EXPECT_LT(worst_absolute_error(slam.trajectory(), d.truth), 0.05) << noise;
+    scales.push_back(slam.statistics().translation_sigma_scale);
+    rotation_scales.push_back(slam.statistics().rotation_sigma_scale);
+  }
+  EXPECT_LT(scales[0], 0.25);
+  EXPECT_GT(scales[1], 2.0 * scales[0]);
+  // 10 % of (turn + distance) is 0.05 rad a step, more than the configured 0.03 rad.
+  EXPECT_LT(rotation_scales[0], 0.5);
+  EXPECT_GT(rotation_scales[1], 1.0);
+  // Switched off, the sigmas are the configured ones.
+  const Drive d = simulate(0.01, 0.01, 3.14159265358979323846, 7);
+  Slam2dOptions o;
+  o.local.calibration_window = 0;
+  Slam2d slam(o);
+  for (std::size_t i = 0; i < d.scans.size(); ++i)
+    slam.add_scan(d.scans[i], d.odometry[i], Rigid2());
+  EXPECT_EQ(slam.statistics().translation_sigma_scale, 1.0);
+}
+
 }  // namespace
 }  // namespace storey::slam

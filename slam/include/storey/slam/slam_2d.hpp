@@ -45,12 +45,22 @@ struct LocalSlamOptions {
   double rotation_sigma = 0.005;               // rad, at rest
   double rotation_sigma_per_radian = 0.1;      // rad per radian turned
   double rotation_sigma_per_metre = 0.05;      // rad per metre driven
+  // Calibration of that model from the data: odometry's errors against the laser's own match
+  // (least squares without the prior) over the last `calibration_window` scans that fix their
+  // pose (scan_conditioning at least calibration_min_conditioning) scale the sigmas above by
+  // their median in sigmas, within [calibration_min_scale, calibration_max_scale], once
+  // calibration_min_scans were seen (calibration_window 0: the sigmas as given).
+  int calibration_window = 100;
+  int calibration_min_scans = 20;
+  double calibration_min_conditioning = 0.2;
+  double calibration_min_scale = 0.05;
+  double calibration_max_scale = 1.0;
   double motion_penalty = 0.002;  // correlative score lost per squared sigma from the prediction
   double prior_weight = 0.1;      // least squares: the pull to the prediction per sigma
   // Scans whose normals all point one way (scan_conditioning below this: a facade, a corridor
   // without ends) are pulled to the prediction with degenerate_prior_weight instead.
-  double degenerate_conditioning = 0.0;
-  double degenerate_prior_weight = 1.0;
+  double degenerate_conditioning = 0.2;
+  double degenerate_prior_weight = 10.0;
   // A level entered again (set_next_pose) starts new submaps there instead of matching against
   // the ones left where the robot last was on it.
   bool restart_submaps_on_entry = true;
@@ -115,6 +125,8 @@ struct SlamStatistics {
   std::size_t loop_full_searches = 0;       // loop searches that needed branch and bound
   std::size_t ambiguous_loop_closures = 0;  // matches dropped by the uniqueness test
   std::size_t empty_scans = 0;  // scans with no usable reading (kept with odometry's motion)
+  // The motion model's calibrated scales at the end (1: the sigmas as configured).
+  double translation_sigma_scale = 1.0, rotation_sigma_scale = 1.0;
 };
 
 class Slam2d {
