@@ -77,5 +77,9 @@ int main(int argc, char** argv) {
   fmt::print(
       "motion model calibrated to {:.3f} (translation) and {:.3f} (rotation) of its sigmas\n",
       stats.translation_sigma_scale, stats.rotation_sigma_scale);
+  fmt::print(
+      "seconds: {:.2f} in add_scan, {:.2f} searching loop closures, {:.2f} optimising (these two "
+      "in add_scan and in finish)\n",
+      stats.scan_seconds, stats.loop_seconds, stats.optimization_seconds);
   return 0;
 }

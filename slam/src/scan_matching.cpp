@@ -34,14 +34,35 @@ class Search {
         cell_penalty_(cell_penalty),
         lo_(grids.min_probability()),
         scale_((grids.max_probability() - grids.min_probability()) /
-               (255.0 * static_cast<double>(cells_.front().size()))) {}
+               (255.0 * static_cast<double>(cells_.front().size()))) {
+    for (const std::vector<Eigen::Vector2i>& c : cells_) {
+      Box b{c.front(), c.front()};
+      for (const Eigen::Vector2i& p : c) {
+        b.min = b.min.cwiseMin(p);
+        b.max = b.max.cwiseMax(p);
+      }
+      boxes_.push_back(b);
+    }
+    for (int h = 0; h < grids.depth(); ++h) levels_.push_back(grids.level(h));
+  }
 
   // The bound over the 2^h x 2^h offsets from (c.x, c.y): the largest mean probability less
   // the smallest motion penalty among them.
   double score(int h, const Candidate& c) const {
+    const std::vector<Eigen::Vector2i>& cells = cells_[static_cast<std::size_t>(c.angle)];
+    const PrecomputationGrids::LevelView& l = levels_[static_cast<std::size_t>(h)];
+    const Box& b = boxes_[static_cast<std::size_t>(c.angle)];
+    const int x0 = c.x + l.offset, y0 = c.y + l.offset;
     std::int64_t sum = 0;
-    for (const Eigen::Vector2i& p : cells_[static_cast<std::size_t>(c.angle)])
-      sum += grids_.value(h, p.x() + c.x, p.y() + c.y);
+    if (b.min.x() + x0 >= 0 && b.min.y() + y0 >= 0 && b.max.x() + x0 < l.width &&
+        b.max.y() + y0 < l.height) {
+      // Every point falls inside the grid: no test per point.
+      const std::uint8_t* base = l.cells + static_cast<std::ptrdiff_t>(y0) * l.width + x0;
+      for (const Eigen::Vector2i& p : cells)
+        sum += base[static_cast<std::ptrdiff_t>(p.y()) * l.width + p.x()];
+    } else {
+      for (const Eigen::Vector2i& p : cells) sum += grids_.value(h, p.x() + c.x, p.y() + c.y);
+    }
     const int w = 1 << h;
     const auto nearest = [w](int o) { return o > 0 ? o : (o + w - 1 < 0 ? o + w - 1 : 0); };
     const double dx = nearest(c.x), dy = nearest(c.y);
@@ -104,8 +125,13 @@ class Search {
     return fx * fx + fy * fy <= exclude_r2_;
   }
 
+  struct Box {
+    Eigen::Vector2i min, max;  // of an angle's cells
+  };
   const PrecomputationGrids& grids_;
   std::vector<std::vector<Eigen::Vector2i>> cells_;
+  std::vector<Box> boxes_;
+  std::vector<PrecomputationGrids::LevelView> levels_;
   std::vector<double> angle_penalty_;
   int window_;
   double cell_penalty_, lo_, scale_;

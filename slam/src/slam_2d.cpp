@@ -5,6 +5,7 @@
 #include <Eigen/Eigenvalues>
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <limits>
 #include <list>
@@ -16,6 +17,21 @@ namespace storey::slam {
 namespace {
 
 constexpr double kPi = 3.14159265358979323846;
+
+// Adds the seconds of its life to a total.
+class Stopwatch {
+ public:
+  explicit Stopwatch(double* total) : total_(total), start_(std::chrono::steady_clock::now()) {}
+  ~Stopwatch() {
+    *total_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
+  }
+  Stopwatch(const Stopwatch&) = delete;
+  Stopwatch& operator=(const Stopwatch&) = delete;
+
+ private:
+  double* total_;
+  std::chrono::steady_clock::time_point start_;
+};
 
 struct Submap {
   Rigid2 local;   // the submap's frame in local SLAM's frame (a translation only)
@@ -197,6 +213,7 @@ struct Slam2d::Impl {
   }
 
   void try_loop_closure(std::size_t submap, std::size_t node) {
+    const Stopwatch watch(&stats.loop_seconds);
     const Submap& s = *submaps[submap];
     const Node& n = nodes[node];
     if (n.empty || n.points.empty()) return;
@@ -258,6 +275,7 @@ struct Slam2d::Impl {
   }
 
   void optimize(int max_iterations) {
+    const Stopwatch watch(&stats.optimization_seconds);
     if (nodes.empty()) return;
     std::vector<std::array<double, 3>> node_params(nodes.size()), submap_params(submaps.size());
     for (std::size_t i = 0; i < nodes.size(); ++i)
@@ -566,6 +584,7 @@ Slam2d::Slam2d(const Slam2dOptions& options) : impl_(std::make_unique<Impl>(opti
 Slam2d::~Slam2d() = default;
 
 void Slam2d::add_scan(const LaserScan& scan, const Rigid2& odometry, const Rigid2& laser_in_robot) {
+  const Stopwatch watch(&impl_->stats.scan_seconds);
   impl_->add(scan, odometry, laser_in_robot);
 }
 

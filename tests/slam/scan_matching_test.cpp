@@ -206,5 +206,44 @@ TEST(CorrelativeScanMatcher, BranchAndBoundEqualsExhaustiveSearch) {
   EXPECT_NEAR(fast->pose.theta(), slow->pose.theta(), 1e-9);
 }
 
+// The search reads the grids without a bounds test where all of a candidate's points fall
+// inside them, and with one elsewhere: the best score of a scan's near points (all inside) and
+// of all its points (some beyond the walls' cells, through the doorway) is the checked mean of
+// the cells under them.
+TEST(CorrelativeScanMatcher, ScoresAreTheMeanOfTheCellsUnderThePointsInsideTheGridOrNot) {
+  const auto room = test::test_room();
+  const ProbabilityGrid grid = grid_of(room, Rigid2(0, 0, 0));
+  const PrecomputationGrids grids(grid, 1);
+  const PrecomputationGrids::LevelView l = grids.level(0);
+  const PointCloud all = points_of(test::scan_at(room, Rigid2(-0.31, 0.17, -0.05)));
+  PointCloud near;
+  for (const Eigen::Vector2d& p : all)
+    if (p.norm() < 2.0) near.push_back(p);
+  std::vector<int> outside;
+  for (const PointCloud* points : {static_cast<const PointCloud*>(&near), &all}) {
+    CorrelativeSearchOptions o;
+    o.linear_window = 0.4;
+    o.angular_window = 0.1;
+    const auto m = match_correlative(grids, *points, Rigid2(), o);
+    ASSERT_TRUE(m);
+    double sum = 0.0;
+    outside.push_back(0);
+    for (const Eigen::Vector2d& p : *points) {
+      const Eigen::Vector2d w = m->pose * p;
+      const int x = static_cast<int>(std::floor(w.x() / grid.resolution())) - grids.min_cell().x();
+      const int y = static_cast<int>(std::floor(w.y() / grid.resolution())) - grids.min_cell().y();
+      if (x < 0 || y < 0 || x >= l.width || y >= l.height) ++outside.back();
+      sum += grids.value(0, x, y);
+    }
+    const double expected =
+        grids.min_probability() + (grids.max_probability() - grids.min_probability()) * sum /
+                                      (255.0 * static_cast<double>(points->size()));
+    EXPECT_NEAR(m->score, expected, 1e-12);
+  }
+  EXPECT_GT(near.size(), 20u);
+  EXPECT_EQ(outside[0], 0);
+  EXPECT_GT(outside[1], 0);
+}
+
 }  // namespace
 }  // namespace storey::slam

@@ -38,6 +38,16 @@ class PrecomputationGrids {
     return l.cells[static_cast<std::size_t>(y) * static_cast<std::size_t>(l.width) +
                    static_cast<std::size_t>(x)];
   }
+  // Level h as an array, for the search's inner loop: cell (x, y) counted from min_cell is
+  // cells[(y + offset) * width + x + offset] while 0 <= x + offset < width (and y likewise).
+  struct LevelView {
+    const std::uint8_t* cells;
+    int offset, width, height;
+  };
+  LevelView level(int h) const {
+    const Level& l = levels_[static_cast<std::size_t>(h)];
+    return {l.cells.data(), l.offset, l.width, l.height};
+  }
   std::size_t bytes() const;
 
  private:

@@ -34,7 +34,9 @@ struct LocalSlamOptions {
   int scans_per_submap = 30;  // each submap holds this many scans; two overlap at any time
   ProbabilityGridOptions grid;
   CorrelativeSearchOptions search{0.3, 0.35, 0.0, 0.02};  // around the odometry's prediction
-  int branch_and_bound_depth = 5;
+  // Grids of 1 .. 4 cells: the window is 6 cells each way, and deeper grids only cost their
+  // making at every scan (the search is exact at any depth).
+  int branch_and_bound_depth = 3;
   int precompute_every = 1;  // the search's grids are made anew after this many scans
   LeastSquaresMatchOptions refine;
   // The odometry motion model (Thrun et al., Probabilistic Robotics, 5.4): the prediction's
@@ -73,6 +75,8 @@ struct LoopClosureOptions {
   double max_distance = 10.0;  // m; submaps whose centre is further from the scan are skipped
   // +- 2 m, +- 30 deg, score 0.55 (Cartographer's min_score), the heading step set by 10 m;
   // the uniqueness test: no pose further than 0.3 m from the match within 0.02 of its score.
+  // (A step set by 5 m halves the Intel log's search time, but the test site's survey then
+  // misses loop closures: street ATE 2.2 to 3.1 cm.)
   CorrelativeSearchOptions search{2.0, 0.52, 0.55, 0.02, 10.0, 0.0, 1.0, 1.0, 0.3, 0.02};
   int branch_and_bound_depth = 5;  // precomputed grids of 1 .. 2^(depth-1) cells
   int sample_every = 3;            // try one scan in this many against each finished submap
@@ -127,6 +131,9 @@ struct SlamStatistics {
   std::size_t empty_scans = 0;  // scans with no usable reading (kept with odometry's motion)
   // The motion model's calibrated scales at the end (1: the sigmas as configured).
   double translation_sigma_scale = 1.0, rotation_sigma_scale = 1.0;
+  // Wall seconds: in add_scan in all, searching loop closures (there or at the end), and
+  // optimising the graph.
+  double scan_seconds = 0.0, loop_seconds = 0.0, optimization_seconds = 0.0;
 };
 
 class Slam2d {
