@@ -277,6 +277,22 @@ const std::vector<Key>& keys() {
                  return Ref{&o.slam.loop.drift_per_radian, nullptr};
                },
                "m per radian turned since the last loop closure"},
+              {"loop_closure", "max_heading_correction_deg", kDegree, 0, 180, false,
+               [](MappingOptions& o) {
+                 return Ref{&o.slam.loop.max_heading_correction, nullptr};
+               },
+               "deg; the search covers this plus the heading drift of both ends since their last "
+               "loop closures, within its angular window (0: the whole window)"},
+              {"loop_closure", "heading_drift_per_metre", 1, 0, kInf, false,
+               [](MappingOptions& o) {
+                 return Ref{&o.slam.loop.heading_drift_per_metre, nullptr};
+               },
+               "rad per metre driven since the last loop closure"},
+              {"loop_closure", "heading_drift_per_radian", 1, 0, kInf, false,
+               [](MappingOptions& o) {
+                 return Ref{&o.slam.loop.heading_drift_per_radian, nullptr};
+               },
+               "rad per radian turned since the last loop closure"},
               {"loop_closure", "ambiguity_radius", 1, 0, kInf, false,
                [](MappingOptions& o) {
                  return Ref{&o.slam.loop.search.ambiguity_radius, nullptr};
@@ -299,22 +315,16 @@ const std::vector<Key>& keys() {
                },
                "one scan in this many is searched against each finished submap"},
               {"loop_closure", "min_scan_gap", 1, 0, 1000000, true,
-               [](MappingOptions& o) {
-                 return Ref{nullptr, &o.slam.loop.min_scan_gap};
-               },
+               [](MappingOptions& o) { return Ref{nullptr, &o.slam.loop.min_scan_gap}; },
                "scans; a submap holding a scan nearer than this in the recording is not "
                "searched"},
               {"loop_closure", "quick_accept_margin", 1, -1, 1, false,
-               [](MappingOptions& o) {
-                 return Ref{&o.slam.loop.quick_accept_margin, nullptr};
-               },
+               [](MappingOptions& o) { return Ref{&o.slam.loop.quick_accept_margin, nullptr}; },
                "least squares from the estimate first: a score this much above min_score is a "
                "loop "
                "closure without the search (negative: always search)"},
               {"loop_closure", "quick_max_move", 1, 0, kInf, false,
-               [](MappingOptions& o) {
-                 return Ref{&o.slam.loop.quick_max_move, nullptr};
-               },
+               [](MappingOptions& o) { return Ref{&o.slam.loop.quick_max_move, nullptr}; },
                "m; as long as least squares moved the estimate no further than this"},
               {"loop_closure", "require_free_space", 1, 0, 1, true,
                [](MappingOptions&

@@ -59,6 +59,7 @@ struct Node {
   // How far (m) its pose may be off the map already built: odometry's drift since the last
   // loop closure, or a level entry's uncertainty.
   double drift = 0.0;
+  double heading_drift = 0.0;  // rad, the same for its heading
   // Placed by set_next_pose: held in the graph at entry_pose (the map frame) by these sigmas,
   // instead of by its motion from the scan before.
   double entry_translation_sigma = 0.0, entry_rotation_sigma = 0.0;
@@ -165,7 +166,7 @@ struct Slam2d::Impl {
     double translation_sigma, rotation_sigma;
   };
   std::optional<Hint> hint;
-  double drift = 0.0;  // of the newest node (Node::drift)
+  double drift = 0.0, heading_drift = 0.0;  // of the newest node (Node::drift)
   std::size_t since_optimization = 0;
   // The motion model's calibration (LocalSlamOptions::calibration_window): odometry's recent
   // errors in configured sigmas, oldest first, and the scales they give.
@@ -257,6 +258,10 @@ struct Slam2d::Impl {
       ++stats.loop_full_searches;
       CorrelativeSearchOptions search = lo.search;
       if (lo.max_correction > 0.0) search.linear_window = std::min(search.linear_window, plausible);
+      if (lo.max_heading_correction > 0.0)
+        search.angular_window =
+            std::min(search.angular_window, lo.max_heading_correction + n.heading_drift +
+                                                nodes[s.nodes.back()].heading_drift);
       const std::optional<CorrelativeMatch> m =
           match_correlative(precomputed(submap), n.points, initial, search);
       if (!m) return;
@@ -271,7 +276,7 @@ struct Slam2d::Impl {
     ++stats.loop_closures;
     // The map now holds the newest scans where this closure put them.
     if (node + 1 == nodes.size() || (!s.nodes.empty() && s.nodes.back() + 1 == nodes.size()))
-      drift = 0.0;
+      drift = heading_drift = 0.0;
   }
 
   void optimize(int max_iterations) {
@@ -524,12 +529,16 @@ struct Slam2d::Impl {
     scan_refs.push_back({nodes.size(), Rigid2()});
     if (entry) {
       drift = 3.0 * entry->translation_sigma;
+      heading_drift = 3.0 * entry->rotation_sigma;
     } else if (!nodes.empty()) {
       const Rigid2 rel = nodes.back().local.inverse() * node.local;
       drift += options.loop.drift_per_metre * rel.translation().norm() +
                options.loop.drift_per_radian * std::abs(rel.theta());
+      heading_drift += options.loop.heading_drift_per_metre * rel.translation().norm() +
+                       options.loop.heading_drift_per_radian * std::abs(rel.theta());
     }
     node.drift = drift;
+    node.heading_drift = heading_drift;
     // Submaps: start one at the first scan and whenever the newest is half full.
     if (active.empty() || submaps[active.back()]->inserted >= options.local.scans_per_submap / 2) {
       auto s = std::make_unique<Submap>(options.local.grid);

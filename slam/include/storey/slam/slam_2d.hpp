@@ -98,6 +98,12 @@ struct LoopClosureOptions {
   double max_correction = 0.3;    // m
   double drift_per_metre = 0.1;   // m per metre
   double drift_per_radian = 0.1;  // m per radian
+  // And in heading: the search covers max_heading_correction plus the heading drift of both ends
+  // (heading_drift_per_metre, heading_drift_per_radian; three sigmas of a level entry's), within
+  // its angular window. 0: the whole window.
+  double max_heading_correction = 0.1;     // rad
+  double heading_drift_per_metre = 0.01;   // rad per metre
+  double heading_drift_per_radian = 0.05;  // rad per radian
   LeastSquaresMatchOptions refine{20.0, 10.0, 1.0, 20};
   double cache_mb = 24.0;  // MiB of precomputed grids kept for reuse
 };
