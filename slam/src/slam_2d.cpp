@@ -508,7 +508,7 @@ struct Slam2d::Impl {
           refine.weak_direction_weight = l.degenerate_prior_weight / search.translation_sigma;
         }
         pose = refine_match(s.grid, node.points, pose, predicted, refine);
-        if (!entry && l.calibration_window > 0 &&
+        if (!entry && l.calibration_window > 0 && translation_sigma > 0.0 &&
             node.conditioning >= l.calibration_min_conditioning)
           calibrate(s.grid, node.points, pose, predicted, translation_sigma, rotation_sigma);
       }

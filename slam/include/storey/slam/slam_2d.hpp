@@ -49,9 +49,10 @@ struct LocalSlamOptions {
   double rotation_sigma_per_metre = 0.05;      // rad per metre driven
   // Calibration of that model from the data: odometry's errors against the laser's own match
   // (least squares without the prior) over the last `calibration_window` scans that fix their
-  // pose (scan_conditioning at least calibration_min_conditioning) scale the sigmas above by
-  // their median in sigmas, within [calibration_min_scale, calibration_max_scale], once
-  // calibration_min_scans were seen (calibration_window 0: the sigmas as given).
+  // pose (scan_conditioning at least calibration_min_conditioning) scale the sigmas above: their
+  // 90th percentile in sigmas over that of errors drawn from the model, within
+  // [calibration_min_scale, calibration_max_scale], once calibration_min_scans were seen
+  // (calibration_window 0: the sigmas as given).
   int calibration_window = 100;
   int calibration_min_scans = 20;
   double calibration_min_conditioning = 0.2;
