@@ -772,9 +772,29 @@ Eigen::Vector4d sample(const AnimationChannel& ch, double t) {
   return (1 - u) * value(k, 0) + u * value(k + 1, 0);
 }
 
-// tinygltf's image callback: PNG, JPEG and the other formats OpenCV reads, to RGBA8.
+// tinygltf's image callback: PNG, JPEG and the other formats OpenCV reads, to RGBA8. `model` is
+// the tinygltf::Model being loaded: tinygltf hands an image in a bufferView over without checking
+// that the view lies inside its buffer, so that is checked here (its buffers and views are read
+// before its images).
 bool decode_image(tinygltf::Image* image, const int index, std::string* err, std::string*, int, int,
-                  const unsigned char* bytes, int size, void*) {
+                  const unsigned char* bytes, int size, void* model) {
+  if (image->bufferView >= 0 && model) {
+    const auto& gltf = *static_cast<const tinygltf::Model*>(model);
+    const auto view_index = static_cast<std::size_t>(image->bufferView);
+    const tinygltf::BufferView* view =
+        view_index < gltf.bufferViews.size() ? &gltf.bufferViews[view_index] : nullptr;
+    const tinygltf::Buffer* buffer =
+        view && view->buffer >= 0 && static_cast<std::size_t>(view->buffer) < gltf.buffers.size()
+            ? &gltf.buffers[static_cast<std::size_t>(view->buffer)]
+            : nullptr;
+    if (!buffer || view->byteLength > buffer->data.size() ||
+        view->byteOffset > buffer->data.size() - view->byteLength) {
+      if (err)
+        *err += fmt::format("image {} ('{}'): its bufferView {} lies outside its buffer\n", index,
+                            image->uri.empty() ? image->name : image->uri, image->bufferView);
+      return false;
+    }
+  }
   cv::Mat decoded;
   if (size > 0)
     decoded = cv::imdecode(cv::Mat(1, size, CV_8UC1, const_cast<unsigned char*>(bytes)),
@@ -877,8 +897,9 @@ std::optional<Model> load_model_from_memory(std::string_view bytes,
                                             const std::string& name,
                                             const LoadModelOptions& options,
                                             DiagnosticList& diagnostics) {
+  tinygltf::Model gltf;
   tinygltf::TinyGLTF loader;
-  loader.SetImageLoader(decode_image, nullptr);
+  loader.SetImageLoader(decode_image, &gltf);
   if (!options.external_files) {
     tinygltf::FsCallbacks closed{};
     closed.FileExists = [](const std::string&, void*) { return false; };
@@ -892,7 +913,6 @@ std::optional<Model> load_model_from_memory(std::string_view bytes,
                                void*) { return false; };
     loader.SetFsCallbacks(closed);
   }
-  tinygltf::Model gltf;
   std::string err, warn;
   if (bytes.size() > 0xffffffffu) {
     diagnostics.error({name, 0, 0}, "file is larger than 4 GiB");

@@ -140,10 +140,12 @@ void append_le32(std::string* out, std::uint32_t v) {
   for (int i = 0; i < 4; ++i) out->push_back(static_cast<char>((v >> (8 * i)) & 0xffu));
 }
 
-// A GLB whose BIN chunk claims `claimed` bytes but carries `carried`.
-std::string glb_with_bin_chunk(std::uint32_t claimed, std::uint32_t carried) {
-  std::string json =
-      fmt::format(R"({{"asset":{{"version":"2.0"}},"buffers":[{{"byteLength":{}}}]}})", claimed);
+// A GLB whose BIN chunk claims `claimed` bytes but carries `carried`, its JSON the asset, the
+// buffer and `more` (members of the top-level object, with a leading comma).
+std::string glb_with_bin_chunk(std::uint32_t claimed, std::uint32_t carried,
+                               const std::string& more = "") {
+  std::string json = fmt::format(
+      R"({{"asset":{{"version":"2.0"}},"buffers":[{{"byteLength":{}}}]{}}})", claimed, more);
   while (json.size() % 4 != 0) json.push_back(' ');
   std::string glb = "glTF";
   append_le32(&glb, 2);
@@ -185,6 +187,30 @@ TEST(Model, GlbChunksThatRunPastTheFileAreErrors) {
   EXPECT_FALSE(load_model_from_memory(cut, ".", "cut.glb", {}, d3));
   EXPECT_NE(d3.to_string().find("a chunk header is cut short"), std::string::npos)
       << d3.to_string();
+}
+
+// tinygltf hands an image's bufferView to the decoder without checking it against its buffer:
+// one that runs past the buffer is an error, not a read beyond it (found by fuzz_gltf in CI).
+TEST(Model, AnImageWhoseBufferViewRunsPastItsBufferIsAnError) {
+  const auto glb = [](int offset, int length) {
+    return glb_with_bin_chunk(
+        16, 16,
+        fmt::format(R"(,"bufferViews":[{{"buffer":0,"byteOffset":{},"byteLength":{}}}],)"
+                    R"("images":[{{"bufferView":0,"mimeType":"image/png"}}])",
+                    offset, length));
+  };
+  for (const auto& [offset, length] : {std::pair{8, 100}, std::pair{20, 4}, std::pair{0, 17}}) {
+    DiagnosticList d;
+    EXPECT_FALSE(load_model_from_memory(glb(offset, length), ".", "view.glb", {}, d));
+    EXPECT_NE(d.to_string().find("view.glb: error: not a readable glTF 2.0 GLB: image 0 ('')"
+                                 ": its bufferView 0 lies outside its buffer"),
+              std::string::npos)
+        << d.to_string();
+  }
+  // A view inside the buffer reaches the decoder, which finds no image in 16 zero bytes.
+  DiagnosticList inside;
+  EXPECT_FALSE(load_model_from_memory(glb(0, 16), ".", "view.glb", {}, inside));
+  EXPECT_NE(inside.to_string().find("cannot be decoded"), std::string::npos) << inside.to_string();
 }
 
 TEST(Model, MissingCorruptAndTruncatedFilesAreErrors) {
