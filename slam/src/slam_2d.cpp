@@ -169,9 +169,8 @@ struct Slam2d::Impl {
   double drift = 0.0, heading_drift = 0.0;  // of the newest node (Node::drift)
   std::size_t since_optimization = 0;
   // The motion model's calibration (LocalSlamOptions::calibration_window): odometry's recent
-  // errors in configured sigmas, oldest first, and the scales they give.
+  // errors in configured sigmas, oldest first (the scales they give are in stats).
   std::vector<double> translation_errors, rotation_errors;
-  double translation_scale = 1.0, rotation_scale = 1.0;
   std::unique_ptr<PrecomputationGrids> local_grids;  // of the submap scans are matched against
   std::size_t local_grids_submap = 0;
   int local_grids_age = 0;
@@ -214,7 +213,6 @@ struct Slam2d::Impl {
   }
 
   void try_loop_closure(std::size_t submap, std::size_t node) {
-    const Stopwatch watch(&stats.loop_seconds);
     const Submap& s = *submaps[submap];
     const Node& n = nodes[node];
     if (n.empty || n.points.empty()) return;
@@ -245,6 +243,7 @@ struct Slam2d::Impl {
       }
       if (!inside) return;
     }
+    const Stopwatch watch(&stats.loop_seconds);
     ++stats.loop_searches;
     // Where the graph already agrees with the submap, least squares from the estimate finds the
     // match; a clearly good score there spares the branch-and-bound search.
@@ -385,12 +384,10 @@ struct Slam2d::Impl {
       std::nth_element(v.begin(), at, v.end());
       return *at;
     };
-    translation_scale = std::clamp(percentile(translation_errors) / 2.146, l.calibration_min_scale,
-                                   l.calibration_max_scale);
-    rotation_scale = std::clamp(percentile(rotation_errors) / 1.645, l.calibration_min_scale,
-                                l.calibration_max_scale);
-    stats.translation_sigma_scale = translation_scale;
-    stats.rotation_sigma_scale = rotation_scale;
+    stats.translation_sigma_scale = std::clamp(percentile(translation_errors) / 2.146,
+                                               l.calibration_min_scale, l.calibration_max_scale);
+    stats.rotation_sigma_scale = std::clamp(percentile(rotation_errors) / 1.645,
+                                            l.calibration_min_scale, l.calibration_max_scale);
   }
 
   void finish_submap(std::size_t index) {
@@ -472,8 +469,8 @@ struct Slam2d::Impl {
                                          l.translation_sigma_per_radian * turn;
         const double rotation_sigma = l.rotation_sigma + l.rotation_sigma_per_radian * turn +
                                       l.rotation_sigma_per_metre * dist;
-        search.translation_sigma = translation_scale * translation_sigma;
-        search.rotation_sigma = rotation_scale * rotation_sigma;
+        search.translation_sigma = stats.translation_sigma_scale * translation_sigma;
+        search.rotation_sigma = stats.rotation_sigma_scale * rotation_sigma;
         search.motion_penalty = l.motion_penalty;
         if (entry) {
           // Visual odometry's uncertainty replaces odometry's, and the window spreads with it.
