@@ -4,6 +4,7 @@
 #   bash bench/render_bench.sh    the renderer beside three.js in headless Chromium
 #   build/bench/sim_bench         simulated seconds per wall second, dataset sizes
 #   build/bench/slam_bench        2D SLAM on the Intel log: relation errors, speed, memory
+#   build/bench/slam_relation_audit  the Intel log's scans against its reference relations
 #   build/bench/slam_noise_bench  2D SLAM on ACES and Freiburg 079 with odometry noise: ATE
 #   build/bench/vo_bench          stereo visual odometry through a simulated run's transitions
 add_executable(compile_bench compile_bench.cpp)
@@ -20,6 +21,10 @@ target_compile_definitions(sim_bench PRIVATE STOREY_SOURCE_DIR="${PROJECT_SOURCE
 add_executable(slam_bench slam_bench.cpp)
 target_link_libraries(slam_bench PRIVATE storey::slam fmt::fmt storey_build_flags)
 target_compile_definitions(slam_bench PRIVATE STOREY_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+add_executable(slam_relation_audit slam_relation_audit.cpp)
+target_link_libraries(slam_relation_audit PRIVATE storey::slam fmt::fmt storey_build_flags)
+target_compile_definitions(slam_relation_audit PRIVATE STOREY_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 add_executable(slam_noise_bench slam_noise_bench.cpp)
 target_link_libraries(slam_noise_bench PRIVATE storey::slam fmt::fmt storey_build_flags)

@@ -100,25 +100,22 @@ std::vector<TimedPose> odometry_trajectory(const Dataset& log) {
   return out;
 }
 
-RelationErrors relation_errors(const std::vector<TimedPose>& trajectory,
-                               const std::vector<Relation>& relations, double tolerance) {
-  RelationErrors r;
-  r.total = relations.size();
-  std::vector<std::size_t> order(trajectory.size());
+std::vector<MatchedRelation> match_relations(const std::vector<double>& timestamps,
+                                             const std::vector<Relation>& relations,
+                                             double tolerance) {
+  std::vector<std::size_t> order(timestamps.size());
   for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
-  std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
-    return trajectory[a].timestamp < trajectory[b].timestamp;
-  });
+  std::sort(order.begin(), order.end(),
+            [&](std::size_t a, std::size_t b) { return timestamps[a] < timestamps[b]; });
   // The pose nearest in time, if within the tolerance.
   auto find = [&](double t) -> long {
-    auto it = std::lower_bound(order.begin(), order.end(), t, [&](std::size_t i, double value) {
-      return trajectory[i].timestamp < value;
-    });
+    auto it = std::lower_bound(order.begin(), order.end(), t,
+                               [&](std::size_t i, double value) { return timestamps[i] < value; });
     long best = -1;
     double best_dt = tolerance;
     for (auto c : {it, it == order.begin() ? it : it - 1}) {
       if (c == order.end()) continue;
-      const double dt = std::abs(trajectory[*c].timestamp - t);
+      const double dt = std::abs(timestamps[*c] - t);
       if (dt <= best_dt) {
         best_dt = dt;
         best = static_cast<long>(*c);
@@ -126,13 +123,26 @@ RelationErrors relation_errors(const std::vector<TimedPose>& trajectory,
     }
     return best;
   };
-  std::vector<double> translation, rotation;
-  for (const Relation& rel : relations) {
-    const long a = find(rel.t1), b = find(rel.t2);
+  std::vector<MatchedRelation> out;
+  for (std::size_t i = 0; i < relations.size(); ++i) {
+    const long a = find(relations[i].t1), b = find(relations[i].t2);
     if (a < 0 || b < 0 || a == b) continue;
-    const Pose2 estimated = between(trajectory[static_cast<std::size_t>(a)].pose,
-                                    trajectory[static_cast<std::size_t>(b)].pose);
-    const Pose2 error = between(rel.delta, estimated);
+    out.push_back({i, static_cast<std::size_t>(a), static_cast<std::size_t>(b)});
+  }
+  return out;
+}
+
+RelationErrors relation_errors(const std::vector<TimedPose>& trajectory,
+                               const std::vector<Relation>& relations, double tolerance) {
+  RelationErrors r;
+  r.total = relations.size();
+  std::vector<double> timestamps;
+  timestamps.reserve(trajectory.size());
+  for (const TimedPose& p : trajectory) timestamps.push_back(p.timestamp);
+  std::vector<double> translation, rotation;
+  for (const MatchedRelation& m : match_relations(timestamps, relations, tolerance)) {
+    const Pose2 estimated = between(trajectory[m.first].pose, trajectory[m.second].pose);
+    const Pose2 error = between(relations[m.relation].delta, estimated);
     translation.push_back(std::hypot(error.x, error.y));
     rotation.push_back(std::abs(error.theta));
   }

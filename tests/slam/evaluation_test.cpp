@@ -59,6 +59,29 @@ TEST(RelationErrors, AnExactTrajectoryHasNoError) {
   EXPECT_EQ(relation_errors(stretched, relations, 0.001).evaluated, 0u);
 }
 
+TEST(MatchRelations, PairsEachTimeWithTheNearestPoseAndSkipsRelationsOnOnePose) {
+  // Two poses 10 ms apart (a log printed to 10 ms), then one a second later; unsorted.
+  const std::vector<double> timestamps = {10.0, 9.010, 9.0};
+  const std::vector<Relation> relations = {
+      {9.004, 10.0, {}},   // 9.004 is nearest to 9.0
+      {9.006, 9.999, {}},  // and 9.006 to 9.010
+      {9.004, 9.006, {}},  // two poses, as above
+      {9.0, 9.002, {}},    // both on the pose at 9.0: not evaluated
+      {8.0, 9.0, {}},      // 8.0 has no pose within 11 ms
+  };
+  const std::vector<MatchedRelation> m = match_relations(timestamps, relations);
+  ASSERT_EQ(m.size(), 3u);
+  EXPECT_EQ(m[0].relation, 0u);
+  EXPECT_EQ(m[0].first, 2u);
+  EXPECT_EQ(m[0].second, 0u);
+  EXPECT_EQ(m[1].first, 1u);
+  EXPECT_EQ(m[1].second, 0u);
+  EXPECT_EQ(m[2].relation, 2u);
+  EXPECT_EQ(m[2].first, 2u);
+  EXPECT_EQ(m[2].second, 1u);
+  EXPECT_TRUE(match_relations(timestamps, relations, 0.001).empty());  // 4 ms is too far then
+}
+
 TEST(RelationErrors, TheIntelRawOdometryGivesTheBenchmarksFigures) {
   const fs::path data = STOREY_SHARED_DATA;
   if (!fs::exists(data / "relations/intel.relations"))

@@ -40,9 +40,17 @@ struct RelationErrors {
   double rotation_mean = 0, rotation_std = 0, rotation_median = 0;           // rad
 };
 
-// For each relation whose times both match a pose of the trajectory within `tolerance`
-// seconds (and two different poses), the error of the estimated relative motion
-// (x1^-1 x2) against the relation's: its translation's length and its rotation's magnitude.
+// The relations whose times both match a pose of the trajectory (the nearest in time, within
+// `tolerance` seconds), and two different poses: the relation's index and the two poses'.
+struct MatchedRelation {
+  std::size_t relation = 0, first = 0, second = 0;
+};
+std::vector<MatchedRelation> match_relations(const std::vector<double>& timestamps,
+                                             const std::vector<Relation>& relations,
+                                             double tolerance = 0.011);
+
+// For each relation match_relations pairs with the trajectory, the error of the estimated relative
+// motion (x1^-1 x2) against the relation's: its translation's length and its rotation's magnitude.
 RelationErrors relation_errors(const std::vector<TimedPose>& trajectory,
                                const std::vector<Relation>& relations, double tolerance = 0.011);
 
