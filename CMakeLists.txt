@@ -64,6 +64,7 @@ add_subdirectory(script)
 add_subdirectory(renderer)
 add_subdirectory(sim)
 add_subdirectory(slam)
+add_subdirectory(semantics)
 add_subdirectory(cli)
 
 if(STOREY_BUILD_TESTS)

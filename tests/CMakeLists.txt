@@ -54,6 +54,10 @@ storey_test(mapping_test
   LIBS storey::slam storey::sim
   TIMEOUT 900)
 
+storey_test(semantics_test
+  SOURCES semantics/walls_test.cpp
+  LIBS storey::semantics opencv_core)
+
 storey_test(cli_test
   SOURCES cli/cli_test.cpp
   LIBS storey::core storey::slam fmt::fmt)

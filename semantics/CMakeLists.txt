@@ -1,0 +1,13 @@
+add_library(storey_semantics
+  src/walls.cpp)
+add_library(storey::semantics ALIAS storey_semantics)
+set_target_properties(storey_semantics PROPERTIES EXPORT_NAME semantics)
+target_include_directories(storey_semantics PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+# OpenCV's core is public: the debug images are cv::Mat.
+target_link_libraries(storey_semantics
+  PUBLIC storey::core storey::slam opencv_core
+  PRIVATE storey_build_flags fmt::fmt opencv_imgproc opencv_imgcodecs)
+install(TARGETS storey_semantics EXPORT storeyTargets)
+install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})

@@ -1,0 +1,93 @@
+// Walls from a level's occupancy map, as Iocchi et al. do it (paper 004, section 5, Fig. 2): a
+// threshold on the map, the probabilistic Hough transform, the segments sorted by length with
+// the short ones dropped and those overlapping longer ones suppressed, then close extremities
+// of different walls joined. Beyond the paper: the building's dominant directions from an
+// angle histogram and snapping to them, collinear merging, the wall's thickness from the two
+// faces the laser saw (or its centre line placed behind the one face it saw), and doorways:
+// gaps between two collinear walls the robot could see or drive through.
+#pragma once
+
+#include <Eigen/Core>
+#include <opencv2/core.hpp>
+#include <vector>
+
+#include "storey/core/occupancy_grid.hpp"
+
+namespace storey::semantics {
+
+struct WallSegment {
+  Eigen::Vector2d from = Eigen::Vector2d::Zero(), to = Eigen::Vector2d::Zero();  // centre line, m
+  double thickness = 0.0;  // m, between the faces seen; the default where one face was seen
+  int faces = 1;           // 2: the laser saw both faces (thickness measured)
+  double length() const { return (to - from).norm(); }
+};
+
+// An opening in a wall: `offset` along it from its `from` end to the opening's centre.
+struct Doorway {
+  std::size_t wall = 0;              // index into the walls
+  double offset = 0.0, width = 0.0;  // m
+  bool driven_through = false;       // the trajectory crossed it (else: seen through)
+};
+
+struct WallExtractionOptions {
+  // Step 1: a cell at least this likely occupied is a wall pixel (map_server's occupied_thresh;
+  // the paper: "low intensity pixels represent walls"); at most free_threshold is free space.
+  double occupied_threshold = 0.65;
+  double free_threshold = 0.196;
+  // Step 2, cv::HoughLinesP: one cell and one degree of resolution, this many votes, segments
+  // at least hough_min_length long with gaps of at most hough_max_gap.
+  int hough_votes = 10;
+  double hough_min_length = 0.3;  // m
+  double hough_max_gap = 0.15;    // m
+  // Beyond the paper: segments within snap_tolerance_deg of a dominant direction (the peaks of
+  // the length-weighted angle histogram, and the right angle to the strongest) turn to it about
+  // their middle; a direction holds when it has dominant_min_share of the length (0: no snap).
+  double snap_tolerance_deg = 6.0;
+  double dominant_min_share = 0.1;
+  // Step 3: shorter segments are dropped (chairs, tables: the paper's reason), and each is
+  // enclosed in a rectangle overlap_width wide (the laser's error); one whose rectangle lies
+  // more than max_overlap_ratio inside those of longer kept segments is dropped.
+  double min_segment_length = 0.5;  // m
+  double overlap_width = 0.1;       // m
+  double max_overlap_ratio = 0.5;
+  // Beyond the paper: parallel segments (within merge_angle_deg) whose lines are closer than
+  // merge_offset and whose ends are at most merge_gap apart along them are one wall.
+  double merge_angle_deg = 3.0;
+  double merge_offset = 0.08;  // m
+  double merge_gap = 0.25;     // m
+  // Two faces of one wall: parallel segments min_thickness .. max_thickness apart, overlapping
+  // along half the shorter at least, with no free space between them.
+  double min_thickness = 0.06;  // m
+  double max_thickness = 0.45;  // m
+  // A wall seen from one side only gets this thickness, its centre line behind the face seen.
+  double default_thickness = 0.15;  // m
+  // Step 4: an extremity joins the nearest extremity of another wall within join_distance (the
+  // paper: the length threshold of step 3), at their lines' crossing when they are not
+  // parallel; an extremity that near the side of another wall meets it there (a T junction).
+  double join_distance = 0.5;  // m
+  // Doorways: a gap of door_min_width .. door_max_width between two collinear walls whose cells
+  // the laser saw free, with free space on both sides of the wall line.
+  double door_min_width = 0.6;  // m
+  double door_max_width = 1.6;  // m
+};
+
+// The images of the paper's Fig. 2 (a) to (e), top row first as the map's PGM shows it: the
+// map, the threshold, the Hough segments, those left after the overlap test, and the walls
+// joined (doorways in green, faces in grey, centre lines in colour).
+struct WallDebugImages {
+  cv::Mat map, threshold, hough, suppressed, joined;
+};
+
+struct WallExtraction {
+  std::vector<WallSegment> walls;
+  std::vector<Doorway> doorways;
+  std::vector<double> dominant_directions;  // rad in [0, pi), strongest first
+};
+
+// `trajectory` (the robot's positions on this level, the map's frame; may be empty) marks the
+// doorways driven through.
+WallExtraction extract_walls(const OccupancyGrid& map, const WallExtractionOptions& options,
+                             const std::vector<Eigen::Vector2d>& trajectory = {},
+                             WallDebugImages* debug = nullptr);
+
+}  // namespace storey::semantics

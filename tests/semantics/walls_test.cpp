@@ -1,0 +1,186 @@
+#include "storey/semantics/walls.hpp"
+
+#include <gtest/gtest.h>
+
+#include <Eigen/Geometry>
+#include <cmath>
+#include <functional>
+#include <sstream>
+#include <string>
+
+namespace storey::semantics {
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+struct TruthWall {
+  Eigen::Vector2d from, to;
+  double thickness;
+};
+
+// A map as a laser would leave it: cells inside a wall body next to free space are occupied
+// (the faces it hit), the rest of a body and everything outside the rooms unknown, the rooms
+// free. `inside` says whether a point is in the building's rooms or walls.
+OccupancyGrid paint(const std::vector<TruthWall>& walls,
+                    const std::function<bool(const Eigen::Vector2d&)>& inside,
+                    Eigen::Vector2d origin = {-1.0, -1.0}, int width = 240, int height = 160,
+                    double resolution = 0.05) {
+  OccupancyGrid grid(resolution, origin, width, height);
+  const auto in_wall = [&](const Eigen::Vector2d& p) {
+    for (const TruthWall& w : walls) {
+      const Eigen::Vector2d d = (w.to - w.from).normalized(), n(-d.y(), d.x());
+      const double along = d.dot(p - w.from), across = n.dot(p - w.from);
+      if (along >= 0.0 && along <= (w.to - w.from).norm() && std::abs(across) <= 0.5 * w.thickness)
+        return true;
+    }
+    return false;
+  };
+  std::vector<int> state(static_cast<std::size_t>(width * height), 0);  // 1 free, 2 wall body
+  for (int r = 0; r < height; ++r)
+    for (int c = 0; c < width; ++c) {
+      const Eigen::Vector2d p = grid.centre(c, r);
+      state[static_cast<std::size_t>(r * width + c)] = in_wall(p) ? 2 : inside(p) ? 1 : 0;
+    }
+  const auto at = [&](int c, int r) {
+    return c < 0 || r < 0 || c >= width || r >= height
+               ? 0
+               : state[static_cast<std::size_t>(r * width + c)];
+  };
+  for (int r = 0; r < height; ++r)
+    for (int c = 0; c < width; ++c) {
+      if (at(c, r) == 1) grid.set_log_odds(c, r, -2.0f);
+      if (at(c, r) == 2 &&
+          (at(c - 1, r) == 1 || at(c + 1, r) == 1 || at(c, r - 1) == 1 || at(c, r + 1) == 1))
+        grid.set_log_odds(c, r, 2.0f);
+    }
+  return grid;
+}
+
+// The extracted wall within 5 cm and 5 deg of a truth wall, and how far its ends are.
+const WallSegment* find_wall(const WallExtraction& e, const TruthWall& t, double* end_error) {
+  const Eigen::Vector2d d = (t.to - t.from).normalized(), n(-d.y(), d.x());
+  for (const WallSegment& w : e.walls) {
+    const Eigen::Vector2d wd = (w.to - w.from).normalized();
+    if (std::abs(wd.dot(d)) < std::cos(5.0 * kPi / 180.0)) continue;
+    if (std::abs(n.dot(w.from - t.from)) > 0.05 || std::abs(n.dot(w.to - t.from)) > 0.05) continue;
+    const bool same = wd.dot(d) > 0.0;
+    const Eigen::Vector2d a = same ? w.from : w.to, b = same ? w.to : w.from;
+    const double error = std::max((a - t.from).norm(), (b - t.to).norm());
+    if (error > 0.5) continue;
+    *end_error = error;
+    return &w;
+  }
+  return nullptr;
+}
+
+std::string describe(const WallExtraction& e) {
+  std::ostringstream out;
+  for (const WallSegment& w : e.walls)
+    out << "wall (" << w.from.transpose() << ") -> (" << w.to.transpose() << ") thickness "
+        << w.thickness << " faces " << w.faces << "\n";
+  for (const Doorway& d : e.doorways)
+    out << "doorway in wall " << d.wall << " at " << d.offset << " width " << d.width << "\n";
+  return out.str();
+}
+
+// Two rooms of 5 x 6 m side by side, seen from inside: the outer walls show one face, the
+// partition both, with a 1 m doorway in it.
+struct TwoRooms {
+  std::vector<TruthWall> walls = {{{0, 0}, {10, 0}, 0.15},  {{10, 0}, {10, 6}, 0.15},
+                                  {{10, 6}, {0, 6}, 0.15},  {{0, 6}, {0, 0}, 0.15},
+                                  {{5, 0}, {5, 2.5}, 0.15}, {{5, 3.5}, {5, 6}, 0.15}};
+  OccupancyGrid map = paint(walls, [](const Eigen::Vector2d& p) {
+    return p.x() > 0 && p.x() < 10 && p.y() > 0 && p.y() < 6;
+  });
+};
+
+TEST(WallExtraction, FindsTheWallsOfTwoRoomsWithTheirCornersAndTheDoorwayBetween) {
+  const TwoRooms rooms;
+  WallDebugImages debug;
+  const WallExtraction e = extract_walls(rooms.map, WallExtractionOptions{}, {}, &debug);
+  // Four outer walls and the partition, one wall with its doorway.
+  ASSERT_EQ(e.walls.size(), 5u) << describe(e);
+  const std::vector<TruthWall> expected = {
+      rooms.walls[0], rooms.walls[1], rooms.walls[2], rooms.walls[3], {{5, 0}, {5, 6}, 0.15}};
+  for (const TruthWall& t : expected) {
+    double end_error = 0.0;
+    const WallSegment* w = find_wall(e, t, &end_error);
+    ASSERT_NE(w, nullptr) << "no wall from (" << t.from.transpose() << ") to (" << t.to.transpose()
+                          << ")";
+    // The corners and T junctions joined at the centre lines, within about a cell.
+    EXPECT_LT(end_error, 0.08) << t.from.transpose() << " -> " << t.to.transpose();
+    EXPECT_NEAR(w->thickness, 0.15, 0.06);
+  }
+  ASSERT_EQ(e.doorways.size(), 1u);
+  const WallSegment& partition = e.walls[e.doorways[0].wall];
+  const Eigen::Vector2d centre =
+      partition.from + e.doorways[0].offset * (partition.to - partition.from).normalized();
+  EXPECT_NEAR(centre.x(), 5.0, 0.05);
+  EXPECT_NEAR(centre.y(), 3.0, 0.05);
+  EXPECT_NEAR(e.doorways[0].width, 1.0, 0.1);
+  EXPECT_FALSE(e.doorways[0].driven_through);
+  // The building's two directions.
+  ASSERT_GE(e.dominant_directions.size(), 2u);
+  EXPECT_EQ(debug.map.rows, rooms.map.height());
+  EXPECT_EQ(debug.joined.cols, rooms.map.width());
+}
+
+TEST(WallExtraction, ADoorwayTheTrajectoryCrossesIsDrivenThrough) {
+  const TwoRooms rooms;
+  const WallExtraction e =
+      extract_walls(rooms.map, WallExtractionOptions{}, {{2.0, 3.0}, {8.0, 3.1}});
+  ASSERT_EQ(e.doorways.size(), 1u);
+  EXPECT_TRUE(e.doorways[0].driven_through);
+}
+
+TEST(WallExtraction, SegmentsShorterThanTheMinimumAreNotWalls) {
+  // One room and a 0.4 m by 0.2 m box in it (a chair): the box's faces are too short.
+  const std::vector<TruthWall> walls = {{{0, 0}, {6, 0}, 0.15},
+                                        {{6, 0}, {6, 4}, 0.15},
+                                        {{6, 4}, {0, 4}, 0.15},
+                                        {{0, 4}, {0, 0}, 0.15},
+                                        {{3.0, 2.0}, {3.4, 2.0}, 0.2}};
+  const OccupancyGrid map = paint(walls, [](const Eigen::Vector2d& p) {
+    return p.x() > 0 && p.x() < 6 && p.y() > 0 && p.y() < 4;
+  });
+  const WallExtraction e = extract_walls(map, WallExtractionOptions{});
+  EXPECT_EQ(e.walls.size(), 4u) << describe(e);
+}
+
+TEST(WallExtraction, ARotatedBuildingSnapsToItsOwnDirections) {
+  // The two rooms turned by 20 degrees about the origin.
+  const double a = 20.0 * kPi / 180.0;
+  const Eigen::Rotation2Dd turn(a);
+  TwoRooms rooms;
+  for (TruthWall& w : rooms.walls) {
+    w.from = turn * w.from;
+    w.to = turn * w.to;
+  }
+  const OccupancyGrid map = paint(
+      rooms.walls,
+      [&](const Eigen::Vector2d& p) {
+        const Eigen::Vector2d q = turn.inverse() * p;
+        return q.x() > 0 && q.x() < 10 && q.y() > 0 && q.y() < 6;
+      },
+      {-3.5, -1.0}, 280, 220);
+  const WallExtraction e = extract_walls(map, WallExtractionOptions{});
+  ASSERT_GE(e.dominant_directions.size(), 2u);
+  const double d = e.dominant_directions[0];
+  const double off = std::min(std::abs(std::remainder(d - a, kPi / 2)), kPi / 2);
+  EXPECT_LT(off, 0.5 * kPi / 180.0);
+  EXPECT_EQ(e.walls.size(), 5u);
+  for (const TruthWall& t : {rooms.walls[0], rooms.walls[1], rooms.walls[2], rooms.walls[3]}) {
+    double end_error = 0.0;
+    EXPECT_NE(find_wall(e, t, &end_error), nullptr) << t.from.transpose();
+  }
+}
+
+TEST(WallExtraction, AnEmptyMapHasNoWalls) {
+  const OccupancyGrid map(0.05, {0, 0}, 50, 40);
+  const WallExtraction e = extract_walls(map, WallExtractionOptions{});
+  EXPECT_TRUE(e.walls.empty());
+  EXPECT_TRUE(e.doorways.empty());
+}
+
+}  // namespace
+}  // namespace storey::semantics
