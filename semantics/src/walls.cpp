@@ -85,7 +85,8 @@ double distance_to_line(const Eigen::Vector2d& p, const Segment& s) {
 std::optional<Eigen::Vector2d> crossing(const Segment& s, const Segment& t) {
   const Eigen::Vector2d d = s.b - s.a, e = t.b - t.a;
   const double den = d.x() * e.y() - d.y() * e.x();
-  if (std::abs(den) < 1e-9 * d.norm() * e.norm()) return std::nullopt;
+  if (d.norm() < 1e-9 || e.norm() < 1e-9 || std::abs(den) < 1e-9 * d.norm() * e.norm())
+    return std::nullopt;
   const Eigen::Vector2d w = t.a - s.a;
   const double u = (w.x() * e.y() - w.y() * e.x()) / den;
   return Eigen::Vector2d(s.a + u * d);
@@ -157,6 +158,82 @@ void snap(std::vector<Segment>* segments, const std::vector<double>& directions,
     const double sense = dir.dot(s.b - s.a) >= 0.0 ? 1.0 : -1.0;
     s.a = mid - sense * half * dir;
     s.b = mid + sense * half * dir;
+  }
+}
+
+// Moves a segment across itself onto the mean of the occupied cells within half_width of its
+// line (along its length): a Hough line crossing a band of cells at a slant, once turned to its
+// dominant direction, lies off the band's middle.
+void refit_offset(const Cells& cells, Segment* s, double half_width) {
+  const Eigen::Vector2d n = s->normal(), d = s->direction();
+  const Eigen::Vector2d lo =
+      cells.pixel(s->a.cwiseMin(s->b)).array() - half_width / cells.resolution() - 1.0;
+  const Eigen::Vector2d hi =
+      cells.pixel(s->a.cwiseMax(s->b)).array() + half_width / cells.resolution() + 1.0;
+  double sum = 0.0;
+  int count = 0;
+  for (int r = std::max(0, static_cast<int>(lo.y()));
+       r <= std::min(cells.height() - 1, static_cast<int>(hi.y())); ++r)
+    for (int c = std::max(0, static_cast<int>(lo.x()));
+         c <= std::min(cells.width() - 1, static_cast<int>(hi.x())); ++c) {
+      if (cells.at(c, r) != Cell::kOccupied) continue;
+      const Eigen::Vector2d q = cells.point(c, r) - s->a;
+      const double along = d.dot(q), across = n.dot(q);
+      if (along < 0.0 || along > s->length() || std::abs(across) > half_width) continue;
+      sum += across;
+      ++count;
+    }
+  if (count == 0) return;
+  const Eigen::Vector2d shift = (sum / count) * n;
+  s->a += shift;
+  s->b += shift;
+}
+
+// The direction (in [0, pi)) of the occupied cells within half_width of a segment's line by
+// total least squares, and how many there were.
+std::pair<double, int> fit_direction(const Cells& cells, const Segment& s, double half_width) {
+  const Eigen::Vector2d n = s.normal(), d = s.direction();
+  const Eigen::Vector2d lo =
+      cells.pixel(s.a.cwiseMin(s.b)).array() - half_width / cells.resolution() - 1.0;
+  const Eigen::Vector2d hi =
+      cells.pixel(s.a.cwiseMax(s.b)).array() + half_width / cells.resolution() + 1.0;
+  Eigen::Vector2d mean = Eigen::Vector2d::Zero();
+  Eigen::Matrix2d second = Eigen::Matrix2d::Zero();
+  int count = 0;
+  for (int r = std::max(0, static_cast<int>(lo.y()));
+       r <= std::min(cells.height() - 1, static_cast<int>(hi.y())); ++r)
+    for (int c = std::max(0, static_cast<int>(lo.x()));
+         c <= std::min(cells.width() - 1, static_cast<int>(hi.x())); ++c) {
+      if (cells.at(c, r) != Cell::kOccupied) continue;
+      const Eigen::Vector2d q = cells.point(c, r) - s.a;
+      if (d.dot(q) < 0.0 || d.dot(q) > s.length() || std::abs(n.dot(q)) > half_width) continue;
+      mean += q;
+      second += q * q.transpose();
+      ++count;
+    }
+  if (count < 3) return {s.angle(), 0};
+  mean /= count;
+  const Eigen::Matrix2d cov = second / count - mean * mean.transpose();
+  double t = 0.5 * std::atan2(2.0 * cov(0, 1), cov(0, 0) - cov(1, 1));
+  if (t < 0.0) t += kPi;
+  return {t >= kPi ? t - kPi : t, count};
+}
+
+// The dominant directions refined: the count-weighted mean of the fitted directions of the
+// segments snapped to each.
+void refine_directions(const Cells& cells, const std::vector<Segment>& snapped,
+                       std::vector<double>* directions, double half_width) {
+  for (double& dir : *directions) {
+    double sum = 0.0, weight = 0.0;
+    for (const Segment& s : snapped) {
+      if (line_angle(s.angle(), dir) > 1e-6) continue;
+      const auto [t, count] = fit_direction(cells, s, half_width);
+      const double off = std::remainder(t - dir, kPi);
+      if (count == 0 || std::abs(off) > 2.0 * kDeg) continue;
+      sum += count * off;
+      weight += count;
+    }
+    if (weight > 0.0) dir = std::fmod(dir + sum / weight + kPi, kPi);
   }
 }
 
@@ -259,22 +336,25 @@ double side_free_share(const Cells& cells, const Segment& s, double side, double
   return best;
 }
 
-// The occupied band across the segment at its samples: the mean run of occupied cells through
-// the line, in metres.
+// The occupied band across the segment at its samples: from the line out to each side through
+// cells that are not free (a wall's inside is never seen), the furthest occupied cell, and the
+// mean width between the two, in metres.
 double band_width(const Cells& cells, const Segment& s, double max_width) {
   const double r = cells.resolution();
   double sum = 0.0;
   int count = 0;
   for (double t = 0.1; t <= 0.9; t += 0.1) {
     const Eigen::Vector2d p = s.a + t * (s.b - s.a);
-    int run = cells.at(p) == Cell::kOccupied ? 1 : 0;
-    if (run == 0) continue;
-    for (double side : {1.0, -1.0})
-      for (double d = r; d <= 0.5 * max_width; d += r) {
-        if (cells.at(Eigen::Vector2d(p + side * d * s.normal())) != Cell::kOccupied) break;
-        ++run;
+    if (cells.at(p) == Cell::kFree) continue;
+    std::array<double, 2> reach{-1.0, -1.0};
+    for (int side = 0; side < 2; ++side)
+      for (double d = 0.0; d <= 0.5 * max_width; d += r) {
+        const Cell c = cells.at(Eigen::Vector2d(p + (side ? -d : d) * s.normal()));
+        if (c == Cell::kFree) break;
+        if (c == Cell::kOccupied) reach[static_cast<std::size_t>(side)] = d;
       }
-    sum += run * r;
+    if (reach[0] < 0.0 || reach[1] < 0.0) continue;
+    sum += reach[0] + reach[1] + r;
     ++count;
   }
   return count ? sum / count : r;
@@ -358,9 +438,17 @@ WallExtraction extract_walls(const OccupancyGrid& map, const WallExtractionOptio
     for (int c = 0; c < cells.width(); ++c)
       if (cells.at(c, r) == Cell::kOccupied) binary.at<unsigned char>(r, c) = 255;
 
+  cv::Mat lines_image = binary;
+  if (o.close_gap > 0.0) {
+    const int k = 2 * static_cast<int>(std::ceil(0.5 * o.close_gap / res)) + 1;
+    cv::morphologyEx(binary, lines_image, cv::MORPH_CLOSE,
+                     cv::getStructuringElement(cv::MORPH_RECT, cv::Size(k, k)));
+  }
+
   // Step 2: the probabilistic Hough transform (Kiryati et al. 1991, as OpenCV has it).
   std::vector<cv::Vec4i> lines;
-  cv::HoughLinesP(binary, lines, 1.0, kDeg, std::max(1, o.hough_votes),
+  cv::HoughLinesP(lines_image, lines, 1.0, kDeg,
+                  std::max(3, static_cast<int>(std::lround(o.hough_vote_length / res))),
                   std::max(1.0, o.hough_min_length / res), std::max(0.0, o.hough_max_gap / res));
   std::vector<Segment> hough;
   for (const cv::Vec4i& l : lines) {
@@ -380,7 +468,14 @@ WallExtraction extract_walls(const OccupancyGrid& map, const WallExtractionOptio
   // Beyond the paper: the dominant directions, and snapping to them.
   out.dominant_directions = dominant_directions(hough, o);
   std::vector<Segment> snapped = hough;
+  const double band = 0.75 * std::max(o.overlap_width, res);
   snap(&snapped, out.dominant_directions, o);
+  for (Segment& s : snapped) refit_offset(cells, &s, band);
+  refine_directions(cells, snapped, &out.dominant_directions, band);
+  snapped = hough;
+  snap(&snapped, out.dominant_directions, o);
+  for (Segment& s : snapped) refit_offset(cells, &s, band);
+  std::sort(snapped.begin(), snapped.end(), by_length);
 
   // Step 3: short segments dropped, then the overlap test from the longest down.
   std::vector<Segment> kept;
@@ -395,7 +490,9 @@ WallExtraction extract_walls(const OccupancyGrid& map, const WallExtractionOptio
   }
   const std::vector<Segment> suppressed = kept;
 
-  // Collinear merging: overlapping or nearly touching pieces of one line are one wall.
+  // Hough's ends fall short of the wall's; then collinear merging: overlapping or nearly
+  // touching pieces of one line are one wall.
+  for (Segment& s : kept) extend_ends(cells, &s, o.hough_max_gap);
   const auto collinear = [&](const Segment& s, const Segment& t, double offset) {
     return line_angle(s.angle(), t.angle()) <= o.merge_angle_deg * kDeg &&
            distance_to_line(0.5 * (t.a + t.b), s) <= offset &&
@@ -417,8 +514,6 @@ WallExtraction extract_walls(const OccupancyGrid& map, const WallExtractionOptio
         }
     std::sort(kept.begin(), kept.end(), by_length);
   }
-
-  for (Segment& s : kept) extend_ends(cells, &s, o.hough_max_gap);
 
   // Two faces of one wall: parallel lines a wall's thickness apart, nothing free between.
   {
@@ -543,11 +638,12 @@ WallExtraction extract_walls(const OccupancyGrid& map, const WallExtractionOptio
   const double corner_angle = 30.0 * kDeg;
   for (std::size_t i = 0; i < kept.size(); ++i)
     for (int end = 0; end < 2; ++end) {
+      if (kept[i].length() < res) break;  // pulled to a point by an earlier join
       Eigen::Vector2d& p = end == 0 ? kept[i].a : kept[i].b;
       double best = o.join_distance;
       std::optional<std::pair<std::size_t, int>> nearest;
       for (std::size_t j = 0; j < kept.size(); ++j) {
-        if (j == i) continue;
+        if (j == i || kept[j].length() < res) continue;
         for (int f = 0; f < 2; ++f) {
           const double d = (p - (f == 0 ? kept[j].a : kept[j].b)).norm();
           if (d < best) {
@@ -569,7 +665,9 @@ WallExtraction extract_walls(const OccupancyGrid& map, const WallExtractionOptio
       double best_t = o.join_distance;
       std::optional<Eigen::Vector2d> meet;
       for (std::size_t j = 0; j < kept.size(); ++j) {
-        if (j == i || line_angle(kept[i].angle(), kept[j].angle()) < corner_angle) continue;
+        if (j == i || kept[j].length() < res ||
+            line_angle(kept[i].angle(), kept[j].angle()) < corner_angle)
+          continue;
         const auto x = crossing(kept[i], kept[j]);
         if (!x) continue;
         const double along = kept[j].direction().dot(*x - kept[j].a);

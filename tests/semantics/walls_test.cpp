@@ -171,7 +171,7 @@ TEST(WallExtraction, ARotatedBuildingSnapsToItsOwnDirections) {
   EXPECT_EQ(e.walls.size(), 5u);
   for (const TruthWall& t : {rooms.walls[0], rooms.walls[1], rooms.walls[2], rooms.walls[3]}) {
     double end_error = 0.0;
-    EXPECT_NE(find_wall(e, t, &end_error), nullptr) << t.from.transpose();
+    EXPECT_NE(find_wall(e, t, &end_error), nullptr) << t.from.transpose() << "\n" << describe(e);
   }
 }
 

@@ -34,11 +34,15 @@ struct WallExtractionOptions {
   // the paper: "low intensity pixels represent walls"); at most free_threshold is free space.
   double occupied_threshold = 0.65;
   double free_threshold = 0.196;
-  // Step 2, cv::HoughLinesP: one cell and one degree of resolution, this many votes, segments
-  // at least hough_min_length long with gaps of at most hough_max_gap.
-  int hough_votes = 10;
-  double hough_min_length = 0.3;  // m
-  double hough_max_gap = 0.15;    // m
+  // Beyond the paper: wall pixels closer than close_gap are joined (a morphological closing)
+  // before the transform, so that a wall the laser saw as dots is one line (0: none).
+  double close_gap = 0.1;  // m
+  // Step 2, cv::HoughLinesP: one cell and one degree of resolution, as many votes as cells in
+  // hough_vote_length (at least 3), segments at least hough_min_length long with gaps of at most
+  // hough_max_gap.
+  double hough_vote_length = 0.4;  // m
+  double hough_min_length = 0.3;   // m
+  double hough_max_gap = 0.3;      // m
   // Beyond the paper: segments within snap_tolerance_deg of a dominant direction (the peaks of
   // the length-weighted angle histogram, and the right angle to the strongest) turn to it about
   // their middle; a direction holds when it has dominant_min_share of the length (0: no snap).
