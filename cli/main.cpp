@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstdio>
 #include <iostream>
+#include <opencv2/imgcodecs.hpp>
 
 #include "config.hpp"
 #include "storey/core/file_io.hpp"
@@ -16,6 +17,7 @@
 #include "storey/script/format.hpp"
 #include "storey/script/scene.hpp"
 #include "storey/script/schema.hpp"
+#include "storey/semantics/building.hpp"
 #include "storey/sim/simulate.hpp"
 #include "storey/slam/evaluation.hpp"
 #include "storey/slam/level_maps.hpp"
@@ -159,6 +161,92 @@ int run_render(storey::renderer::WalkthroughRequest request, const std::string& 
   return 0;
 }
 
+// storey extract: the maps (a directory of storey map's, or one map_server map) to a scene
+// script that must load before it is written.
+int run_extract(const std::string& input, const std::string& output, const std::string& debug_dir) {
+  namespace fs = std::filesystem;
+  if (input.empty() || output.empty()) {
+    std::fprintf(stderr, "storey extract: error: INPUT and -o are required\n");
+    return kInputError;
+  }
+  storey::DiagnosticList diagnostics;
+  std::error_code ec;
+  storey::slam::MultiLevelMap maps;
+  if (fs::is_directory(input, ec)) {
+    std::optional<storey::slam::MultiLevelMap> read =
+        storey::slam::read_multi_level_map(input, diagnostics);
+    if (!read) return report(diagnostics);
+    maps = std::move(*read);
+  } else {
+    std::optional<storey::OccupancyGrid> grid = storey::read_map(input, diagnostics);
+    if (!grid) return report(diagnostics);
+    storey::slam::LevelMap level;
+    level.id = "0";
+    level.grid = std::move(*grid);
+    maps.levels.push_back(std::move(level));
+  }
+  const storey::semantics::ExtractionOptions options;
+  std::vector<std::string> image_errors;
+  const auto debug = [&](const std::string& level,
+                         const storey::semantics::WallDebugImages& images) {
+    const std::pair<const char*, const cv::Mat*> steps[] = {
+        {"a_map", &images.map},
+        {"b_threshold", &images.threshold},
+        {"c_hough", &images.hough},
+        {"d_overlaps_removed", &images.suppressed},
+        {"e_joined", &images.joined}};
+    for (const auto& [name, image] : steps) {
+      const fs::path file = fs::path(debug_dir) / fmt::format("level_{}_{}.png", level, name);
+      std::vector<unsigned char> png;
+      std::string why = "cannot encode the image";
+      if (image->empty() || !cv::imencode(".png", *image, png) ||
+          !storey::write_file_atomically(
+              file, std::string_view(reinterpret_cast<const char*>(png.data()), png.size()), &why))
+        image_errors.push_back(file.string() + ": " + why);
+    }
+  };
+  if (!debug_dir.empty()) {
+    fs::create_directories(debug_dir, ec);
+    if (ec) return fail(debug_dir, "cannot create the directory: " + ec.message());
+  }
+  const storey::semantics::Building building = storey::semantics::extract_building(
+      maps, options,
+      debug_dir.empty()
+          ? std::function<void(const std::string&, const storey::semantics::WallDebugImages&)>()
+          : debug);
+  for (const std::string& e : image_errors)
+    std::fprintf(stderr, "%s: error: %s\n", debug_dir.c_str(), e.c_str());
+  std::size_t walls = 0, doors = 0, obstacles = 0, floors = 0;
+  for (const storey::semantics::LevelStructures& l : building.levels) {
+    walls += l.walls.walls.size();
+    doors += l.walls.doorways.size();
+    obstacles += l.obstacles.size();
+    floors += l.floors.size();
+    if (l.walls.walls.empty())
+      diagnostics.warning({input, 0, 0}, fmt::format("level {} has no walls", l.map_id));
+  }
+  if (walls == 0 && floors == 0)
+    return fail(input, "no level holds a wall or a floor: the maps show no free space and no wall");
+  const std::string text =
+      storey::semantics::format_building_scene(building, "building extracted from " + input);
+  // The script is checked as the compiler will read it, in the layout storey fmt gives.
+  std::optional<std::string> formatted = storey::script::format_script(text, output, diagnostics);
+  if (formatted) storey::script::load_scene_from_string(*formatted, output, {}, diagnostics);
+  if (!formatted || diagnostics.has_errors()) {
+    report(diagnostics);
+    std::fprintf(stderr, "%s: error: the extracted script does not load (a bug: please report)\n",
+                 output.c_str());
+    return 1;
+  }
+  std::string why;
+  if (!storey::write_file_atomically(output, *formatted, &why)) return fail(output, why);
+  report(diagnostics);
+  std::fprintf(stderr,
+               "extracted %zu level(s): %zu walls, %zu doorways, %zu floors, %zu obstacles\n",
+               building.levels.size(), walls, doors, floors, obstacles);
+  return image_errors.empty() ? 0 : kInputError;
+}
+
 int run(int argc, char** argv);
 
 int main(int argc, char** argv) {
@@ -283,6 +371,17 @@ int run(int argc, char** argv) {
   simulate
       ->add_option("--egl", render_egl, "EGL platform for the camera: auto, surfaceless, device")
       ->check(CLI::IsMember({"auto", "surfaceless", "device"}));
+
+  std::string extract_input, extract_output, extract_debug;
+  CLI::App* extractor = app.add_subcommand(
+      "extract",
+      "Semantic extraction: walls, doors, floors and obstacles of maps, as a scene script");
+  extractor->add_option("INPUT", extract_input,
+                        "storey map's output directory, or one map_server map (.yaml)");
+  extractor->add_option("-o,--output", extract_output,
+                        "the scene script to write (building.scene)");
+  extractor->add_option("--debug-dir", extract_debug,
+                        "write each level's five wall extraction steps there as PNG images");
 
   std::string map_input, map_output, map_config;
   bool map_print_config = false;
@@ -559,6 +658,7 @@ int run(int argc, char** argv) {
                  result.wall_seconds, result.data_seconds / std::max(result.wall_seconds, 1e-9));
     return 0;
   }
+  if (*extractor) return run_extract(extract_input, extract_output, extract_debug);
   if (*render) {
     return run_render(render_request, render_input, render_size, render_frames, render_egl,
                       render_interpolation, render_output, render_video, render_unlit,

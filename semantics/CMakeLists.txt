@@ -1,4 +1,5 @@
 add_library(storey_semantics
+  src/building.cpp
   src/walls.cpp)
 add_library(storey::semantics ALIAS storey_semantics)
 set_target_properties(storey_semantics PROPERTIES EXPORT_NAME semantics)

@@ -1,0 +1,92 @@
+// The building's structures from the SLAM stage's maps (paper 004, section 5): per level its
+// walls and doorways (walls.hpp), its floors (the free space's outline) and its obstacles (the
+// paper's small columns: occupied cells no wall explains, clustered into boxes), written as a
+// scene script whose ids stay the same when the maps change a little.
+#pragma once
+
+#include <Eigen/Core>
+#include <filesystem>
+#include <functional>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "storey/core/diagnostic.hpp"
+#include "storey/core/occupancy_grid.hpp"
+#include "storey/semantics/walls.hpp"
+#include "storey/slam/level_maps.hpp"
+
+namespace storey::semantics {
+
+struct FloorOptions {
+  double close_gap = 0.2;   // m; free space closer than this is one (speckle, a chair's legs)
+  double min_area = 1.0;    // m^2; smaller free regions are no floor
+  double simplify = 0.075;  // m; the outline's largest deviation from the free space's edge
+};
+
+struct ObstacleOptions {
+  // An occupied cell within wall_margin of a wall's face is the wall's.
+  double wall_margin = 0.1;  // m
+  int min_cells = 2;         // smaller clusters are noise (a single speckle)
+  double cluster_gap = 0.1;  // m; occupied cells this near are one obstacle
+  double height = 1.0;       // m; a 2D laser does not see how tall: this is written
+  double max_size = 2.0;     // m; a longer cluster is clutter along a wall, not an obstacle
+};
+
+struct ExtractionOptions {
+  WallExtractionOptions walls;
+  FloorOptions floors;
+  ObstacleOptions obstacles;
+};
+
+// An outline in the map frame, counter-clockwise.
+using Polygon = std::vector<Eigen::Vector2d>;
+
+struct Obstacle {
+  Eigen::Vector2d centre = Eigen::Vector2d::Zero();
+  Eigen::Vector2d size = Eigen::Vector2d::Zero();  // m, along its yaw and across
+  double yaw = 0.0;                                // rad
+  double height = 0.0;                             // m (ObstacleOptions::height)
+  int cells = 0;
+};
+
+struct LevelStructures {
+  std::string map_id;              // the level's id in levels.yaml ("0", "1", ...)
+  std::string source;              // the map file it came from, for the script's comments
+  double z = 0.0;                  // m
+  slam::LevelAlignment transform;  // the level's frame in the building's
+  WallExtraction walls;            // in the level's frame
+  std::vector<Polygon> floors;
+  std::vector<double> floor_areas;  // m^2
+  std::vector<Obstacle> obstacles;
+};
+
+struct Building {
+  std::vector<LevelStructures> levels;
+};
+
+std::vector<Polygon> free_space_outlines(const OccupancyGrid& map, const FloorOptions& options,
+                                         double free_threshold,
+                                         std::vector<double>* areas = nullptr);
+
+std::vector<Obstacle> find_obstacles(const OccupancyGrid& map, const WallExtraction& walls,
+                                     const ObstacleOptions& options, double occupied_threshold);
+
+// One level's structures; `trajectory` (the robot's positions on it, the map's frame) marks the
+// doorways driven through.
+LevelStructures extract_level(const OccupancyGrid& map, const ExtractionOptions& options,
+                              const std::vector<Eigen::Vector2d>& trajectory = {},
+                              WallDebugImages* debug = nullptr);
+
+// Every level of a map directory (storey map's output); `debug` (may be empty) is given each
+// level's images as they are made.
+Building extract_building(
+    const slam::MultiLevelMap& map, const ExtractionOptions& options,
+    const std::function<void(const std::string& level_id, const WallDebugImages&)>& debug = {});
+
+// The scene script: levels, floors, walls, doors and obstacles in the building's frame, a comment
+// on where each came from. Ids come from where an element is (its level and its middle, to
+// half a metre), so that a small change of the maps keeps them.
+std::string format_building_scene(const Building& building, const std::string& title);
+
+}  // namespace storey::semantics

@@ -1,0 +1,281 @@
+#include "storey/semantics/building.hpp"
+
+#include <fmt/format.h>
+
+#include <Eigen/Geometry>
+#include <algorithm>
+#include <cctype>
+#include <cmath>
+#include <map>
+#include <opencv2/imgproc.hpp>
+
+namespace storey::semantics {
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+// Cells of the map above (or below) a probability, as a mask whose rows are the grid's rows.
+cv::Mat mask_of(const OccupancyGrid& map, bool occupied, double threshold) {
+  cv::Mat out = cv::Mat::zeros(map.height(), map.width(), CV_8U);
+  for (int r = 0; r < map.height(); ++r)
+    for (int c = 0; c < map.width(); ++c) {
+      if (map.log_odds(c, r) == 0.0f) continue;
+      const double p = map.probability(c, r);
+      if (occupied ? p >= threshold : p <= threshold) out.at<unsigned char>(r, c) = 255;
+    }
+  return out;
+}
+
+cv::Mat square(double size, double resolution) {
+  const int k = 2 * static_cast<int>(std::ceil(0.5 * size / resolution)) + 1;
+  return cv::getStructuringElement(cv::MORPH_RECT, cv::Size(k, k));
+}
+
+// A map-frame point in (fractional) cells of the map, and back.
+cv::Point2f to_cells(const OccupancyGrid& map, const Eigen::Vector2d& p) {
+  const Eigen::Vector2d q = (p - map.centre(0, 0)) / map.resolution();
+  return {static_cast<float>(q.x()), static_cast<float>(q.y())};
+}
+
+}  // namespace
+
+std::vector<Polygon> free_space_outlines(const OccupancyGrid& map, const FloorOptions& o,
+                                         double free_threshold, std::vector<double>* areas) {
+  cv::Mat free = mask_of(map, false, free_threshold);
+  if (o.close_gap > 0.0)
+    cv::morphologyEx(free, free, cv::MORPH_CLOSE, square(o.close_gap, map.resolution()));
+  std::vector<std::vector<cv::Point>> contours;
+  cv::findContours(free, contours, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_NONE);
+  const double cell_area = map.resolution() * map.resolution();
+  std::vector<std::pair<double, Polygon>> found;
+  for (const std::vector<cv::Point>& contour : contours) {
+    const double area = (cv::contourArea(contour) + 0.5 * contour.size()) * cell_area;
+    if (area < o.min_area) continue;
+    std::vector<cv::Point> simple;
+    cv::approxPolyDP(contour, simple, std::max(0.5, o.simplify / map.resolution()), true);
+    if (simple.size() < 3) continue;
+    Polygon outline;
+    for (const cv::Point& p : simple) outline.push_back(map.centre(p.x, p.y));
+    double signed_area = 0.0;
+    for (std::size_t i = 0; i < outline.size(); ++i) {
+      const Eigen::Vector2d& a = outline[i];
+      const Eigen::Vector2d& b = outline[(i + 1) % outline.size()];
+      signed_area += a.x() * b.y() - a.y() * b.x();
+    }
+    if (signed_area < 0.0) std::reverse(outline.begin(), outline.end());
+    found.emplace_back(area, std::move(outline));
+  }
+  std::stable_sort(found.begin(), found.end(),
+                   [](const auto& a, const auto& b) { return a.first > b.first; });
+  std::vector<Polygon> out;
+  if (areas) areas->clear();
+  for (auto& [area, outline] : found) {
+    out.push_back(std::move(outline));
+    if (areas) areas->push_back(area);
+  }
+  return out;
+}
+
+std::vector<Obstacle> find_obstacles(const OccupancyGrid& map, const WallExtraction& walls,
+                                     const ObstacleOptions& o, double occupied_threshold) {
+  const double res = map.resolution();
+  const cv::Mat occupied = mask_of(map, true, occupied_threshold);
+  // What the walls explain: each wall's body widened by the margin on both sides.
+  cv::Mat explained = cv::Mat::zeros(occupied.size(), CV_8U);
+  for (const WallSegment& w : walls.walls) {
+    const cv::Point2f a = to_cells(map, w.from), b = to_cells(map, w.to);
+    const int width =
+        std::max(1, static_cast<int>(std::lround((w.thickness + 2.0 * o.wall_margin) / res)));
+    cv::line(
+        explained,
+        cv::Point(static_cast<int>(std::lround(a.x * 16)), static_cast<int>(std::lround(a.y * 16))),
+        cv::Point(static_cast<int>(std::lround(b.x * 16)), static_cast<int>(std::lround(b.y * 16))),
+        cv::Scalar(255), width, cv::LINE_8, 4);
+  }
+  cv::Mat left;
+  cv::bitwise_and(occupied, ~explained, left);
+  cv::Mat joined;
+  cv::dilate(left, joined, square(o.cluster_gap, res));
+  cv::Mat labels;
+  const int count = cv::connectedComponents(joined, labels, 8, CV_32S);
+  std::vector<std::vector<cv::Point2f>> clusters(static_cast<std::size_t>(std::max(count, 1)));
+  for (int r = 0; r < left.rows; ++r)
+    for (int c = 0; c < left.cols; ++c)
+      if (left.at<unsigned char>(r, c))
+        clusters[static_cast<std::size_t>(labels.at<int>(r, c))].emplace_back(
+            static_cast<float>(c), static_cast<float>(r));
+  std::vector<Obstacle> out;
+  for (int label = 1; label < count; ++label) {
+    const std::vector<cv::Point2f>& cells = clusters[static_cast<std::size_t>(label)];
+    if (static_cast<int>(cells.size()) < o.min_cells) continue;
+    const cv::RotatedRect box = cv::minAreaRect(cells);
+    Obstacle ob;
+    // Cells are squares: the box of their centres is one cell short each way.
+    ob.size = Eigen::Vector2d((box.size.width + 1.0) * res, (box.size.height + 1.0) * res);
+    if (std::max(ob.size.x(), ob.size.y()) > o.max_size) continue;
+    ob.centre = map.centre(0, 0) + res * Eigen::Vector2d(box.center.x, box.center.y);
+    ob.yaw = box.angle * kPi / 180.0;
+    // One direction for the same box: the longer side along the yaw, the yaw in (-90, 90] deg.
+    if (ob.size.y() > ob.size.x()) {
+      std::swap(ob.size.x(), ob.size.y());
+      ob.yaw += 0.5 * kPi;
+    }
+    ob.yaw = std::remainder(ob.yaw, kPi);
+    if (ob.yaw <= -0.5 * kPi + 1e-9) ob.yaw += kPi;
+    ob.cells = static_cast<int>(cells.size());
+    ob.height = o.height;
+    out.push_back(ob);
+  }
+  std::sort(out.begin(), out.end(), [](const Obstacle& a, const Obstacle& b) {
+    if (a.centre.x() != b.centre.x()) return a.centre.x() < b.centre.x();
+    return a.centre.y() < b.centre.y();
+  });
+  return out;
+}
+
+LevelStructures extract_level(const OccupancyGrid& map, const ExtractionOptions& options,
+                              const std::vector<Eigen::Vector2d>& trajectory,
+                              WallDebugImages* debug) {
+  LevelStructures level;
+  level.walls = extract_walls(map, options.walls, trajectory, debug);
+  level.floors =
+      free_space_outlines(map, options.floors, options.walls.free_threshold, &level.floor_areas);
+  level.obstacles =
+      find_obstacles(map, level.walls, options.obstacles, options.walls.occupied_threshold);
+  return level;
+}
+
+Building extract_building(
+    const slam::MultiLevelMap& map, const ExtractionOptions& options,
+    const std::function<void(const std::string&, const WallDebugImages&)>& debug) {
+  Building building;
+  for (std::size_t i = 0; i < map.levels.size(); ++i) {
+    const slam::LevelMap& l = map.levels[i];
+    std::vector<Eigen::Vector2d> trajectory;
+    for (std::size_t k = 0; k < map.trajectory.size() && k < map.level_of.size(); ++k)
+      if (map.level_of[k] == i)
+        trajectory.emplace_back(map.trajectory[k].pose.x, map.trajectory[k].pose.y);
+    WallDebugImages images;
+    LevelStructures level = extract_level(l.grid, options, trajectory, debug ? &images : nullptr);
+    level.map_id = l.id;
+    level.source = fmt::format("level_{}.yaml", l.id);
+    level.z = l.z;
+    level.transform = l.transform;
+    if (debug) debug(l.id, images);
+    building.levels.push_back(std::move(level));
+  }
+  return building;
+}
+
+namespace {
+
+// A name made of letters, digits and underscores.
+std::string identifier(const std::string& text) {
+  std::string out;
+  for (char c : text) out += std::isalnum(static_cast<unsigned char>(c)) ? c : '_';
+  return out.empty() ? "x" : out;
+}
+
+// A coordinate to half a metre, in decimetres: 3.02 -> "30", -1.8 -> "m20".
+std::string place(double v) {
+  const long d = 5 * std::lround(v / 0.5);
+  return d < 0 ? fmt::format("m{}", -d) : fmt::format("{}", d);
+}
+
+// A length as the script writes it: centimetres at most, no trailing zeros.
+std::string number(double v) {
+  std::string s = fmt::format("{:.3f}", v);
+  while (s.back() == '0') s.pop_back();
+  if (s.back() == '.') s.pop_back();
+  return s == "-0" ? "0" : s;
+}
+
+std::string point(const Eigen::Vector2d& p) {
+  return fmt::format("({}, {})", number(p.x()), number(p.y()));
+}
+
+// Ids from places, unique within the script: a second element at the same place gets "_2".
+class Ids {
+ public:
+  std::string make(const std::string& stem, const Eigen::Vector2d& at) {
+    const std::string base = fmt::format("{}_{}_{}", stem, place(at.x()), place(at.y()));
+    const int n = ++count_[base];
+    return n == 1 ? base : fmt::format("{}_{}", base, n);
+  }
+
+ private:
+  std::map<std::string, int> count_;
+};
+
+}  // namespace
+
+std::string format_building_scene(const Building& building, const std::string& title) {
+  std::string out;
+  out += fmt::format("# {}\n", title);
+  out +=
+      "# Written by storey extract from the SLAM stage's level maps (paper 004, section 5): walls "
+      "by "
+      "the\n# probabilistic Hough transform, floors from the free space, obstacles from the "
+      "occupied cells no\n# wall explains. Ids come from where an element is, so an edit layer "
+      "that includes this file\n# keeps applying when the maps are extracted again.\n";
+  Ids ids;
+  std::vector<std::string> level_ids;
+  for (const LevelStructures& l : building.levels) {
+    const std::string id = "level_" + identifier(l.map_id);
+    level_ids.push_back(id);
+    out += fmt::format("\nadd level {} z={} name=\"{}\"\n", id, number(l.z), l.map_id);
+  }
+  for (std::size_t i = 0; i < building.levels.size(); ++i) {
+    const LevelStructures& l = building.levels[i];
+    const std::string& level = level_ids[i];
+    const Eigen::Rotation2Dd turn(l.transform.dtheta);
+    const Eigen::Vector2d shift(l.transform.dx, l.transform.dy);
+    const auto building_frame = [&](const Eigen::Vector2d& p) -> Eigen::Vector2d {
+      return turn * p + shift;
+    };
+    const std::string stem = identifier(l.map_id);
+    out += fmt::format("\n# ---- level {} ({}): {} walls, {} doorways, {} obstacles\n", l.map_id,
+                       l.source, l.walls.walls.size(), l.walls.doorways.size(), l.obstacles.size());
+    for (std::size_t f = 0; f < l.floors.size(); ++f) {
+      Eigen::Vector2d centre = Eigen::Vector2d::Zero();
+      for (const Eigen::Vector2d& p : l.floors[f]) centre += building_frame(p);
+      centre /= static_cast<double>(l.floors[f].size());
+      out += fmt::format("# the free space the laser saw, {:.1f} m2\n", l.floor_areas[f]);
+      out += fmt::format("add floor {} level={} points=[", ids.make("floor" + stem, centre), level);
+      for (std::size_t k = 0; k < l.floors[f].size(); ++k)
+        out += fmt::format("{}{}", k ? ", " : "", point(building_frame(l.floors[f][k])));
+      out += "]\n";
+    }
+    std::vector<std::string> wall_ids;
+    for (const WallSegment& w : l.walls.walls) {
+      const Eigen::Vector2d a = building_frame(w.from), b = building_frame(w.to);
+      wall_ids.push_back(ids.make("wall" + stem, 0.5 * (a + b)));
+      out += fmt::format("# {:.2f} m, {}\n", w.length(),
+                         w.faces == 2 ? "both faces seen: thickness measured"
+                                      : "one face seen: the thickness assumed behind it");
+      out += fmt::format("add wall {} level={} from={} to={} thickness={}\n", wall_ids.back(),
+                         level, point(a), point(b), number(w.thickness));
+    }
+    for (const Doorway& d : l.walls.doorways) {
+      const WallSegment& w = l.walls.walls[d.wall];
+      const Eigen::Vector2d centre =
+          building_frame(w.from + d.offset * (w.to - w.from).normalized());
+      out += fmt::format("# a {:.2f} m gap between two walls on one line, {}\n", d.width,
+                         d.driven_through ? "driven through" : "seen through");
+      out += fmt::format("add door {} wall={} offset={} width={} open=90\n",
+                         ids.make("door" + stem, centre), wall_ids[d.wall], number(d.offset),
+                         number(d.width));
+    }
+    for (const Obstacle& ob : l.obstacles) {
+      const Eigen::Vector2d centre = building_frame(ob.centre);
+      out += fmt::format("# {} occupied cells no wall explains\n", ob.cells);
+      out += fmt::format("add column {} level={} at={} size=({}, {}) yaw={} height={}\n",
+                         ids.make("obstacle" + stem, centre), level, point(centre),
+                         number(ob.size.x()), number(ob.size.y()),
+                         number((ob.yaw + l.transform.dtheta) * 180.0 / kPi), number(ob.height));
+    }
+  }
+  return out;
+}
+
+}  // namespace storey::semantics
