@@ -18,6 +18,7 @@
 #include "storey/script/scene.hpp"
 #include "storey/script/schema.hpp"
 #include "storey/semantics/building.hpp"
+#include "storey/semantics/evaluation.hpp"
 #include "storey/sim/simulate.hpp"
 #include "storey/slam/evaluation.hpp"
 #include "storey/slam/level_maps.hpp"
@@ -247,6 +248,48 @@ int run_extract(const std::string& input, const std::string& output, const std::
   return image_errors.empty() ? 0 : kInputError;
 }
 
+// storey eval semantics: recall and precision by length of the walls, their ends, the doorways.
+int run_eval_semantics(const std::string& truth, const std::string& maps_dir,
+                       const std::string& scene_path) {
+  if (truth.empty() || maps_dir.empty() || scene_path.empty()) {
+    std::fprintf(stderr,
+                 "storey eval semantics: error: --truth, --maps and --scene are required\n");
+    return kInputError;
+  }
+  storey::DiagnosticList diagnostics;
+  const std::optional<storey::Dataset> run = storey::read_dataset(truth, diagnostics);
+  if (!run) return report(diagnostics);
+  if (run->truth.empty()) return fail(truth, "has no truth/poses.csv (not a simulated run)");
+  const std::filesystem::path world = std::filesystem::path(truth) / "truth" / "world.scene";
+  const std::optional<storey::script::Scene> truth_scene =
+      storey::script::load_scene(world, {}, diagnostics);
+  const std::optional<storey::script::Scene> extracted =
+      storey::script::load_scene(scene_path, {}, diagnostics);
+  const std::optional<storey::slam::MultiLevelMap> maps =
+      storey::slam::read_multi_level_map(maps_dir, diagnostics);
+  if (!truth_scene || !extracted || !maps) return report(diagnostics);
+  storey::semantics::SemanticEvaluationOptions options;
+  options.laser_height = run->calibration.laser_to_robot.z;
+  const storey::semantics::SemanticErrors e =
+      storey::semantics::evaluate_semantics(*extracted, *truth_scene, *maps, run->truth, options);
+  std::printf("maps aligned to the truth within %.3f m rms\n", e.alignment_rmse);
+  std::printf("%-6s %-12s %12s %12s %9s %14s %12s %10s\n", "level", "truth level", "truth seen m",
+              "recalled m", "recall", "extracted m", "matched m", "precision");
+  for (const storey::semantics::LevelSemanticErrors& l : e.per_level)
+    std::printf("%-6s %-12s %12.2f %12.2f %8.1f%% %14.2f %12.2f %9.1f%%\n", l.level.c_str(),
+                l.truth_level.c_str(), l.truth_seen_length, l.recalled_length,
+                100.0 * l.recalled_length / std::max(l.truth_seen_length, 1e-9), l.extracted_length,
+                l.precise_length, 100.0 * l.precise_length / std::max(l.extracted_length, 1e-9));
+  std::printf("walls: recall %.1f%%, precision %.1f%% by length (within %.0f cm and %.0f deg)\n",
+              100.0 * e.recall(), 100.0 * e.precision(), 100.0 * options.distance,
+              options.angle_deg);
+  std::printf("wall ends: %zu within 0.5 m of a truth wall's end, %.3f m from it on average\n",
+              e.endpoints, e.endpoint_error_mean);
+  std::printf("doorways: %zu of %zu seen found (within %.1f m), centres %.3f m off on average\n",
+              e.doors_found, e.truth_doors_seen, options.door_distance, e.door_centre_error_mean);
+  return 0;
+}
+
 int run(int argc, char** argv);
 
 int main(int argc, char** argv) {
@@ -419,6 +462,14 @@ int run(int argc, char** argv) {
   eval_slam->add_option("--tolerance", eval_tolerance, "seconds within which times match")
       ->capture_default_str();
 
+  CLI::App* eval_semantics = eval->add_subcommand(
+      "semantics", "Walls and doorways of an extracted building against a simulated world");
+  std::string sem_truth, sem_maps, sem_scene;
+  eval_semantics->add_option("--truth", sem_truth,
+                             "the simulated dataset (its truth/ holds the world and the poses)");
+  eval_semantics->add_option("--maps", sem_maps, "the maps the building was extracted from");
+  eval_semantics->add_option("--scene", sem_scene, "storey extract's scene script");
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -515,6 +566,7 @@ int run(int argc, char** argv) {
     if (!storey::script::export_mesh(glb, export_output, &error)) return fail(export_output, error);
     return 0;
   }
+  if (*eval_semantics) return run_eval_semantics(sem_truth, sem_maps, sem_scene);
   if (*eval_slam && !eval_truth.empty()) {
     storey::DiagnosticList diagnostics;
     if (eval_maps.empty()) {

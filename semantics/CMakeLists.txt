@@ -1,5 +1,6 @@
 add_library(storey_semantics
   src/building.cpp
+  src/evaluation.cpp
   src/walls.cpp)
 add_library(storey::semantics ALIAS storey_semantics)
 set_target_properties(storey_semantics PROPERTIES EXPORT_NAME semantics)
@@ -8,7 +9,7 @@ target_include_directories(storey_semantics PUBLIC
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 # OpenCV's core is public: the debug images are cv::Mat.
 target_link_libraries(storey_semantics
-  PUBLIC storey::core storey::slam opencv_core
+  PUBLIC storey::core storey::slam storey::script opencv_core
   PRIVATE storey_build_flags fmt::fmt opencv_imgproc opencv_imgcodecs)
 install(TARGETS storey_semantics EXPORT storeyTargets)
 install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})

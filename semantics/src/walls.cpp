@@ -1,8 +1,11 @@
 #include "storey/semantics/walls.hpp"
 
+#include <Eigen/Geometry>
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <functional>
+#include <map>
 #include <numeric>
 #include <opencv2/imgproc.hpp>
 #include <optional>
@@ -683,9 +686,37 @@ WallExtraction extract_walls(const OccupancyGrid& map, const WallExtractionOptio
       if (meet) p = *meet;
     }
 
-  for (const Segment& s : kept) {
-    if (s.length() < res) continue;
-    out.walls.push_back({s.a, s.b, s.thickness, s.faces});
+  kept.erase(
+      std::remove_if(kept.begin(), kept.end(), [&](const Segment& s) { return s.length() < res; }),
+      kept.end());
+  // Structures: walls whose ends touch another wall (within two cells) are one.
+  std::vector<std::size_t> parent(kept.size());
+  std::iota(parent.begin(), parent.end(), 0);
+  const std::function<std::size_t(std::size_t)> root = [&](std::size_t i) {
+    return parent[i] == i ? i : parent[i] = root(parent[i]);
+  };
+  const auto near_segment = [&](const Eigen::Vector2d& p, const Segment& s) {
+    const double t = std::clamp(s.direction().dot(p - s.a), 0.0, s.length());
+    return (s.a + t * s.direction() - p).norm() <= 2.0 * res;
+  };
+  for (std::size_t i = 0; i < kept.size(); ++i)
+    for (std::size_t j = 0; j < kept.size(); ++j)
+      if (i != j && (near_segment(kept[i].a, kept[j]) || near_segment(kept[i].b, kept[j])))
+        parent[root(i)] = root(j);
+  std::map<std::size_t, std::pair<double, Eigen::AlignedBox2d>> structures;
+  for (std::size_t i = 0; i < kept.size(); ++i) {
+    auto& [length, box] = structures[root(i)];
+    length += kept[i].length();
+    box.extend(kept[i].a);
+    box.extend(kept[i].b);
+  }
+  for (std::size_t i = 0; i < kept.size(); ++i) {
+    const auto& [length, box] = structures[root(i)];
+    if (length < o.min_structure_length && box.sizes().maxCoeff() <= o.max_furniture_size) {
+      ++out.furniture_segments;
+      continue;
+    }
+    out.walls.push_back({kept[i].a, kept[i].b, kept[i].thickness, kept[i].faces});
   }
   for (const Gap& g : gaps) {
     const Eigen::Vector2d centre = 0.5 * (g.a + g.b);

@@ -69,6 +69,11 @@ struct WallExtractionOptions {
   // paper: the length threshold of step 3), at their lines' crossing when they are not
   // parallel; an extremity that near the side of another wall meets it there (a T junction).
   double join_distance = 0.5;  // m
+  // Beyond the paper: walls joined to each other (ends that met, T junctions) make a structure;
+  // a structure with less than min_structure_length of walls that fits in a square of
+  // max_furniture_size is furniture (a desk's panels, a bench) and left to the obstacles.
+  double min_structure_length = 4.0;  // m
+  double max_furniture_size = 2.5;    // m
   // Doorways: a gap of door_min_width .. door_max_width between two collinear walls whose cells
   // the laser saw free, with free space on both sides of the wall line.
   double door_min_width = 0.6;  // m
@@ -84,6 +89,7 @@ struct WallDebugImages {
 
 struct WallExtraction {
   std::vector<WallSegment> walls;
+  std::size_t furniture_segments = 0;  // dropped as furniture (WallExtractionOptions)
   std::vector<Doorway> doorways;
   std::vector<double> dominant_directions;  // rad in [0, pi), strongest first
 };

@@ -1,0 +1,59 @@
+// Measuring an extracted building against a simulated world's truth: walls by length (recall
+// and precision within a distance and an angle of the truth's centre lines), their ends, and
+// the doorways. The truth's walls are the vertical structure the laser's plane cuts on each
+// level: wall elements, and the edges of floor slabs thick enough to reach it. The extracted script
+// is in the maps' frame; the run's true poses against the maps' trajectory give the rigid motion to
+// the world's.
+#pragma once
+
+#include <Eigen/Core>
+#include <string>
+#include <vector>
+
+#include "storey/core/dataset.hpp"
+#include "storey/script/scene.hpp"
+#include "storey/slam/level_maps.hpp"
+
+namespace storey::semantics {
+
+struct SemanticEvaluationOptions {
+  double distance = 0.05;  // m; a piece of wall matches within this of the other's centre line
+  double angle_deg = 5.0;  // and this much of its direction
+  double step = 0.05;      // m between the samples taken along every wall
+  // A truth wall counts where the laser saw it: an occupied cell of the level's map within this
+  // of its faces. The laser's plane is laser_height above the level (the robot's calibration).
+  double seen_margin = 0.1;    // m
+  double laser_height = 0.3;   // m
+  double door_distance = 0.3;  // m; an extracted door this near a truth door's centre finds it
+};
+
+struct LevelSemanticErrors {
+  std::string level, truth_level;
+  double truth_seen_length = 0.0;  // m of truth walls the laser saw from this level
+  double recalled_length = 0.0;    // m of those matched by extracted walls
+  double extracted_length = 0.0;   // m of extracted walls
+  double precise_length = 0.0;     // m of those matched by truth walls
+};
+
+struct SemanticErrors {
+  std::vector<LevelSemanticErrors> per_level;
+  double truth_seen_length = 0.0, recalled_length = 0.0;
+  double extracted_length = 0.0, precise_length = 0.0;
+  double recall() const { return truth_seen_length > 0 ? recalled_length / truth_seen_length : 0; }
+  double precision() const { return extracted_length > 0 ? precise_length / extracted_length : 0; }
+  // Ends of extracted walls within 0.5 m of a truth wall's end: how far, on average.
+  std::size_t endpoints = 0;
+  double endpoint_error_mean = 0.0;  // m
+  std::size_t truth_doors_seen = 0, doors_found = 0;
+  double door_centre_error_mean = 0.0;  // m
+  double alignment_rmse = 0.0;          // m, the maps' trajectory against the truth
+};
+
+// `extracted`: storey extract's script; `truth`: the world the run was simulated in;
+// `maps`: the maps it was extracted from; `truth_poses`: the run's truth/poses.csv.
+SemanticErrors evaluate_semantics(const script::Scene& extracted, const script::Scene& truth,
+                                  const slam::MultiLevelMap& maps,
+                                  const std::vector<TruthSample>& truth_poses,
+                                  const SemanticEvaluationOptions& options);
+
+}  // namespace storey::semantics

@@ -1,0 +1,298 @@
+#include "storey/semantics/evaluation.hpp"
+
+#include <Eigen/Geometry>
+#include <algorithm>
+#include <cmath>
+#include <map>
+#include <optional>
+
+namespace storey::semantics {
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+struct Line {
+  Eigen::Vector2d from, to;
+  double thickness = 0.0;
+  double bottom = 0.0, top = 0.0;  // m, absolute
+  std::string id;
+  bool face = false;  // a slab's edge: a face, not a centre line
+  double length() const { return (to - from).norm(); }
+  Eigen::Vector2d direction() const { return (to - from).normalized(); }
+};
+
+double number_of(const script::Element& e, const char* name, double fallback) {
+  const script::Value* v = e.value(name);
+  return v && v->is_number() ? v->number : fallback;
+}
+
+std::optional<Eigen::Vector2d> point_of(const script::Element& e, const char* name) {
+  const script::Value* v = e.value(name);
+  if (!v || !v->is_tuple() || v->items.size() < 2) return std::nullopt;
+  return Eigen::Vector2d(v->items[0].number, v->items[1].number);
+}
+
+double level_z(const script::Scene& scene, const script::Element& e) {
+  const script::Element* level = script::level_element(scene, e);
+  return level ? number_of(*level, "z", 0.0) : 0.0;
+}
+
+// The walls of a scene with their vertical extent; `level` (if not empty) keeps those on it.
+std::vector<Line> walls_of(const script::Scene& scene, const std::string& level = {}) {
+  std::vector<Line> out;
+  for (const script::Element& e : scene.elements()) {
+    if (e.kind() != "wall") continue;
+    if (!level.empty() && script::level_of(scene, e) != level) continue;
+    const auto from = point_of(e, "from"), to = point_of(e, "to");
+    if (!from || !to || (*to - *from).norm() < 1e-6) continue;
+    Line l;
+    l.from = *from;
+    l.to = *to;
+    l.thickness = number_of(e, "thickness", 0.15);
+    l.bottom = level_z(scene, e) + number_of(e, "base", 0.0);
+    l.top = l.bottom + number_of(e, "height", 3.0);
+    l.id = e.id();
+    out.push_back(l);
+  }
+  return out;
+}
+
+// The edges of the floor slabs: a slab as thick as a storey is a wall to the level below it
+// (the test site's corridor stands on a retaining wall seen from the street).
+std::vector<Line> slab_edges_of(const script::Scene& scene) {
+  std::vector<Line> out;
+  for (const script::Element& e : scene.elements()) {
+    if (e.kind() != "floor") continue;
+    const script::Value* points = e.value("points");
+    if (!points || points->items.size() < 3) continue;
+    const double top = level_z(scene, e) + number_of(e, "elevation", 0.0);
+    const double bottom = top - number_of(e, "thickness", 0.1);
+    for (std::size_t i = 0; i < points->items.size(); ++i) {
+      const script::Value& a = points->items[i];
+      const script::Value& b = points->items[(i + 1) % points->items.size()];
+      if (a.items.size() < 2 || b.items.size() < 2) continue;
+      Line l;
+      l.from = Eigen::Vector2d(a.items[0].number, a.items[1].number);
+      l.to = Eigen::Vector2d(b.items[0].number, b.items[1].number);
+      if (l.length() < 1e-6) continue;
+      l.bottom = bottom;
+      l.top = top;
+      l.id = e.id();
+      l.face = true;
+      out.push_back(l);
+    }
+  }
+  return out;
+}
+
+struct Door {
+  Eigen::Vector2d centre;
+  std::string wall;
+};
+
+std::vector<Door> doors_of(const script::Scene& scene) {
+  std::vector<Door> out;
+  for (const script::Element& e : scene.elements()) {
+    if (e.kind() != "door") continue;
+    const script::Value* wall = e.value("wall");
+    if (!wall) continue;
+    const script::Element* w = scene.find(wall->text);
+    if (!w) continue;
+    const auto from = point_of(*w, "from"), to = point_of(*w, "to");
+    if (!from || !to || (*to - *from).norm() < 1e-6) continue;
+    out.push_back({*from + number_of(e, "offset", 0.0) * (*to - *from).normalized(), w->id()});
+  }
+  return out;
+}
+
+// The sample matches a line within the distance and angle, inside its length: at `offset` from
+// it (half a wall's thickness where one is a face and the other a centre line).
+bool matches(const Eigen::Vector2d& p, const Eigen::Vector2d& direction, const Line& l,
+             double offset, const SemanticEvaluationOptions& o) {
+  const Eigen::Vector2d d = l.direction(), n(-d.y(), d.x());
+  if (std::abs(d.dot(direction)) < std::cos(o.angle_deg * kPi / 180.0)) return false;
+  const double along = d.dot(p - l.from);
+  return std::abs(std::abs(n.dot(p - l.from)) - offset) <= o.distance && along >= -o.distance &&
+         along <= l.length() + o.distance;
+}
+
+// Points every `step` along a line, at the middle of each piece.
+std::vector<Eigen::Vector2d> samples(const Line& l, double step) {
+  const int n = std::max(1, static_cast<int>(std::ceil(l.length() / step)));
+  std::vector<Eigen::Vector2d> out;
+  for (int i = 0; i < n; ++i) out.push_back(l.from + (i + 0.5) / n * (l.to - l.from));
+  return out;
+}
+
+}  // namespace
+
+SemanticErrors evaluate_semantics(const script::Scene& extracted, const script::Scene& truth,
+                                  const slam::MultiLevelMap& maps,
+                                  const std::vector<TruthSample>& truth_poses,
+                                  const SemanticEvaluationOptions& o) {
+  SemanticErrors out;
+  // The maps' building frame to the world's: the rigid motion that fits the trajectory to the
+  // true positions at the same times (Umeyama's without scale, in the plane).
+  std::vector<std::pair<Eigen::Vector2d, Eigen::Vector2d>> pairs;
+  std::map<std::size_t, std::map<std::string, int>> truth_levels;  // per map level: votes
+  {
+    std::vector<double> times;
+    for (const TruthSample& t : truth_poses) times.push_back(t.timestamp);
+    for (std::size_t k = 0; k < maps.trajectory.size() && k < maps.level_of.size(); ++k) {
+      const slam::LevelMap& level = maps.levels[maps.level_of[k]];
+      const slam::TimedPose& p = maps.trajectory[k];
+      const auto it = std::lower_bound(times.begin(), times.end(), p.timestamp - 0.05);
+      if (it == times.end() || std::abs(*it - p.timestamp) > 0.05) continue;
+      const TruthSample& t = truth_poses[static_cast<std::size_t>(it - times.begin())];
+      const Eigen::Vector2d b =
+          Eigen::Rotation2Dd(level.transform.dtheta) * Eigen::Vector2d(p.pose.x, p.pose.y) +
+          Eigen::Vector2d(level.transform.dx, level.transform.dy);
+      pairs.emplace_back(b, Eigen::Vector2d(t.pose.x, t.pose.y));
+      ++truth_levels[maps.level_of[k]][t.level];
+    }
+  }
+  Eigen::Vector2d ca = Eigen::Vector2d::Zero(), cb = Eigen::Vector2d::Zero();
+  for (const auto& [a, b] : pairs) {
+    ca += a;
+    cb += b;
+  }
+  if (!pairs.empty()) {
+    ca /= static_cast<double>(pairs.size());
+    cb /= static_cast<double>(pairs.size());
+  }
+  double dot = 0.0, cross = 0.0;
+  for (const auto& [a, b] : pairs) {
+    const Eigen::Vector2d p = a - ca, q = b - cb;
+    dot += p.dot(q);
+    cross += p.x() * q.y() - p.y() * q.x();
+  }
+  const Eigen::Rotation2Dd turn(std::atan2(cross, dot));
+  const auto to_world = [&](const Eigen::Vector2d& p) -> Eigen::Vector2d {
+    return turn * (p - ca) + cb;
+  };
+  const auto to_building = [&](const Eigen::Vector2d& p) -> Eigen::Vector2d {
+    return turn.inverse() * (p - cb) + ca;
+  };
+  double sum = 0.0;
+  for (const auto& [a, b] : pairs) sum += (to_world(a) - b).squaredNorm();
+  out.alignment_rmse = pairs.empty() ? 0.0 : std::sqrt(sum / static_cast<double>(pairs.size()));
+
+  std::vector<Line> truth_walls = walls_of(truth);
+  for (const Line& l : slab_edges_of(truth)) truth_walls.push_back(l);
+  const std::vector<Door> truth_doors = doors_of(truth);
+  std::vector<Door> extracted_doors = doors_of(extracted);
+  for (Door& d : extracted_doors) d.centre = to_world(d.centre);
+  double endpoint_sum = 0.0, door_sum = 0.0;
+
+  for (std::size_t i = 0; i < maps.levels.size(); ++i) {
+    const slam::LevelMap& level = maps.levels[i];
+    LevelSemanticErrors e;
+    e.level = level.id;
+    int votes = 0;
+    for (const auto& [name, count] : truth_levels[i])
+      if (count > votes) {
+        votes = count;
+        e.truth_level = name;
+      }
+    // The truth level's floor, and the truth walls the laser's plane cuts there.
+    double floor = 0.0;
+    if (const script::Element* t = truth.find(e.truth_level)) floor = number_of(*t, "z", 0.0);
+    const double plane = floor + o.laser_height;
+    std::vector<Line> candidates;
+    for (const Line& l : truth_walls)
+      if (l.bottom <= plane && l.top >= plane) candidates.push_back(l);
+    // The extracted walls of this level, in the world's frame.
+    std::string extracted_level;
+    for (const script::Element& el : extracted.elements())
+      if (el.kind() == "level") {
+        const script::Value* name = el.value("name");
+        if (name && name->text == level.id) extracted_level = el.id();
+      }
+    std::vector<Line> found = walls_of(extracted, extracted_level.empty() ? "-" : extracted_level);
+    for (Line& l : found) {
+      l.from = to_world(l.from);
+      l.to = to_world(l.to);
+    }
+    // Seen: an occupied cell of the level's map near the truth wall's faces.
+    const OccupancyGrid& grid = level.grid;
+    const Eigen::Rotation2Dd level_turn(level.transform.dtheta);
+    const Eigen::Vector2d level_shift(level.transform.dx, level.transform.dy);
+    const auto seen = [&](const Eigen::Vector2d& world, double reach) {
+      const Eigen::Vector2d p = level_turn.inverse() * (to_building(world) - level_shift);
+      const Eigen::Vector2i c = grid.cell(p);
+      const int r = static_cast<int>(std::ceil(reach / grid.resolution()));
+      for (int dy = -r; dy <= r; ++dy)
+        for (int dx = -r; dx <= r; ++dx) {
+          const int x = c.x() + dx, y = c.y() + dy;
+          if (!grid.contains(x, y) || grid.log_odds(x, y) <= 0.0f) continue;
+          if ((grid.centre(x, y) - p).norm() <= reach && grid.probability(x, y) >= 0.65)
+            return true;
+        }
+      return false;
+    };
+    for (const Line& t : candidates) {
+      const double piece = t.length() / static_cast<double>(samples(t, o.step).size());
+      for (const Eigen::Vector2d& s : samples(t, o.step)) {
+        if (!seen(s, 0.5 * t.thickness + o.seen_margin)) continue;
+        e.truth_seen_length += piece;
+        for (const Line& f : found)
+          if (matches(s, t.direction(), f, t.face ? 0.5 * f.thickness : 0.0, o)) {
+            e.recalled_length += piece;
+            break;
+          }
+      }
+    }
+    for (const Line& f : found) {
+      const double piece = f.length() / static_cast<double>(samples(f, o.step).size());
+      for (const Eigen::Vector2d& s : samples(f, o.step)) {
+        e.extracted_length += piece;
+        for (const Line& t : candidates)
+          if (matches(s, f.direction(), t, t.face ? 0.5 * f.thickness : 0.0, o)) {
+            e.precise_length += piece;
+            break;
+          }
+      }
+      for (const Eigen::Vector2d& end : {f.from, f.to}) {
+        double best = 0.5;
+        for (const Line& t : candidates)
+          best = std::min({best, (end - t.from).norm(), (end - t.to).norm()});
+        if (best < 0.5) {
+          endpoint_sum += best;
+          ++out.endpoints;
+        }
+      }
+    }
+    // Doors in walls the laser saw from this level, near their opening.
+    std::vector<const Door*> level_doors;
+    for (const Door& d : extracted_doors)
+      for (const Line& f : found)
+        if ((d.centre - f.from).norm() + (d.centre - f.to).norm() <= f.length() + 0.1) {
+          level_doors.push_back(&d);
+          break;
+        }
+    for (const Door& d : truth_doors) {
+      if (std::none_of(candidates.begin(), candidates.end(),
+                       [&](const Line& l) { return l.id == d.wall; }))
+        continue;
+      if (!seen(d.centre, 1.0)) continue;
+      ++out.truth_doors_seen;
+      double best = o.door_distance;
+      for (const Door* x : level_doors) best = std::min(best, (x->centre - d.centre).norm());
+      if (best < o.door_distance) {
+        ++out.doors_found;
+        door_sum += best;
+      }
+    }
+    out.truth_seen_length += e.truth_seen_length;
+    out.recalled_length += e.recalled_length;
+    out.extracted_length += e.extracted_length;
+    out.precise_length += e.precise_length;
+    out.per_level.push_back(e);
+  }
+  out.endpoint_error_mean = out.endpoints ? endpoint_sum / static_cast<double>(out.endpoints) : 0;
+  out.door_centre_error_mean =
+      out.doors_found ? door_sum / static_cast<double>(out.doors_found) : 0.0;
+  return out;
+}
+
+}  // namespace storey::semantics
