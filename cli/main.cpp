@@ -162,6 +162,15 @@ int run_render(storey::renderer::WalkthroughRequest request, const std::string& 
   return 0;
 }
 
+// An image as a PNG file, written whole or not at all.
+bool write_png(const std::filesystem::path& file, const cv::Mat& image, std::string* why) {
+  std::vector<unsigned char> png;
+  *why = "cannot encode the image";
+  return !image.empty() && cv::imencode(".png", image, png) &&
+         storey::write_file_atomically(
+             file, std::string_view(reinterpret_cast<const char*>(png.data()), png.size()), why);
+}
+
 // storey extract: the maps (a directory of storey map's, or one map_server map) to a scene
 // script that must load before it is written.
 int run_extract(const std::string& input, const std::string& output, const std::string& debug_dir) {
@@ -198,11 +207,7 @@ int run_extract(const std::string& input, const std::string& output, const std::
         {"e_joined", &images.joined}};
     for (const auto& [name, image] : steps) {
       const fs::path file = fs::path(debug_dir) / fmt::format("level_{}_{}.png", level, name);
-      std::vector<unsigned char> png;
-      std::string why = "cannot encode the image";
-      if (image->empty() || !cv::imencode(".png", *image, png) ||
-          !storey::write_file_atomically(
-              file, std::string_view(reinterpret_cast<const char*>(png.data()), png.size()), &why))
+      if (std::string why; !write_png(file, *image, &why))
         image_errors.push_back(file.string() + ": " + why);
     }
   };
@@ -250,7 +255,7 @@ int run_extract(const std::string& input, const std::string& output, const std::
 
 // storey eval semantics: recall and precision by length of the walls, their ends, the doorways.
 int run_eval_semantics(const std::string& truth, const std::string& maps_dir,
-                       const std::string& scene_path) {
+                       const std::string& scene_path, const std::string& debug_dir) {
   if (truth.empty() || maps_dir.empty() || scene_path.empty()) {
     std::fprintf(stderr,
                  "storey eval semantics: error: --truth, --maps and --scene are required\n");
@@ -270,8 +275,19 @@ int run_eval_semantics(const std::string& truth, const std::string& maps_dir,
   if (!truth_scene || !extracted || !maps) return report(diagnostics);
   storey::semantics::SemanticEvaluationOptions options;
   options.laser_height = run->calibration.laser_to_robot.z;
-  const storey::semantics::SemanticErrors e =
-      storey::semantics::evaluate_semantics(*extracted, *truth_scene, *maps, run->truth, options);
+  std::vector<storey::semantics::SemanticEvaluationImage> images;
+  const storey::semantics::SemanticErrors e = storey::semantics::evaluate_semantics(
+      *extracted, *truth_scene, *maps, run->truth, options, debug_dir.empty() ? nullptr : &images);
+  if (!debug_dir.empty()) {
+    std::error_code ec;
+    std::filesystem::create_directories(debug_dir, ec);
+    if (ec) return fail(debug_dir, "cannot create the directory: " + ec.message());
+    for (const storey::semantics::SemanticEvaluationImage& i : images) {
+      const std::filesystem::path file =
+          std::filesystem::path(debug_dir) / ("level_" + i.level + "_eval.png");
+      if (std::string why; !write_png(file, i.image, &why)) return fail(file.string(), why);
+    }
+  }
   std::printf("maps aligned to the truth within %.3f m rms\n", e.alignment_rmse);
   std::printf("%-6s %-12s %12s %12s %9s %14s %12s %10s\n", "level", "truth level", "truth seen m",
               "recalled m", "recall", "extracted m", "matched m", "precision");
@@ -469,6 +485,9 @@ int run(int argc, char** argv) {
                              "the simulated dataset (its truth/ holds the world and the poses)");
   eval_semantics->add_option("--maps", sem_maps, "the maps the building was extracted from");
   eval_semantics->add_option("--scene", sem_scene, "storey extract's scene script");
+  std::string sem_debug;
+  eval_semantics->add_option("--debug-dir", sem_debug,
+                             "write an image a level there: matched and missed walls");
 
   try {
     app.parse(argc, argv);
@@ -566,7 +585,7 @@ int run(int argc, char** argv) {
     if (!storey::script::export_mesh(glb, export_output, &error)) return fail(export_output, error);
     return 0;
   }
-  if (*eval_semantics) return run_eval_semantics(sem_truth, sem_maps, sem_scene);
+  if (*eval_semantics) return run_eval_semantics(sem_truth, sem_maps, sem_scene, sem_debug);
   if (*eval_slam && !eval_truth.empty()) {
     storey::DiagnosticList diagnostics;
     if (eval_maps.empty()) {

@@ -55,8 +55,8 @@ storey_test(mapping_test
   TIMEOUT 900)
 
 storey_test(semantics_test
-  SOURCES semantics/walls_test.cpp
-  LIBS storey::semantics opencv_core)
+  SOURCES semantics/walls_test.cpp semantics/building_test.cpp
+  LIBS storey::semantics storey::script opencv_core)
 
 storey_test(cli_test
   SOURCES cli/cli_test.cpp

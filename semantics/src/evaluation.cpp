@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <map>
+#include <opencv2/imgproc.hpp>
 #include <optional>
 
 namespace storey::semantics {
@@ -88,6 +89,7 @@ std::vector<Line> slab_edges_of(const script::Scene& scene) {
 struct Door {
   Eigen::Vector2d centre;
   std::string wall;
+  double width = 0.0;
 };
 
 std::vector<Door> doors_of(const script::Scene& scene) {
@@ -100,7 +102,8 @@ std::vector<Door> doors_of(const script::Scene& scene) {
     if (!w) continue;
     const auto from = point_of(*w, "from"), to = point_of(*w, "to");
     if (!from || !to || (*to - *from).norm() < 1e-6) continue;
-    out.push_back({*from + number_of(e, "offset", 0.0) * (*to - *from).normalized(), w->id()});
+    out.push_back({*from + number_of(e, "offset", 0.0) * (*to - *from).normalized(), w->id(),
+                   number_of(e, "width", 0.9)});
   }
   return out;
 }
@@ -129,8 +132,10 @@ std::vector<Eigen::Vector2d> samples(const Line& l, double step) {
 SemanticErrors evaluate_semantics(const script::Scene& extracted, const script::Scene& truth,
                                   const slam::MultiLevelMap& maps,
                                   const std::vector<TruthSample>& truth_poses,
-                                  const SemanticEvaluationOptions& o) {
+                                  const SemanticEvaluationOptions& o,
+                                  std::vector<SemanticEvaluationImage>* images) {
   SemanticErrors out;
+  if (images) images->clear();
   // The maps' building frame to the world's: the rigid motion that fits the trajectory to the
   // true positions at the same times (Umeyama's without scale, in the plane).
   std::vector<std::pair<Eigen::Vector2d, Eigen::Vector2d>> pairs;
@@ -230,27 +235,65 @@ SemanticErrors evaluate_semantics(const script::Scene& extracted, const script::
         }
       return false;
     };
+    constexpr int kScale = 3;
+    cv::Mat image;
+    const auto pixel = [&](const Eigen::Vector2d& world) {
+      const Eigen::Vector2d p = level_turn.inverse() * (to_building(world) - level_shift);
+      const Eigen::Vector2d q = (p - grid.origin()) / grid.resolution() * kScale;
+      return cv::Point(static_cast<int>(std::lround(q.x())),
+                       static_cast<int>(std::lround(grid.height() * kScale - q.y())));
+    };
+    const auto mark = [&](const Eigen::Vector2d& p, double piece, const cv::Scalar& colour) {
+      if (image.empty()) return;
+      const int r =
+          std::max(1, static_cast<int>(std::lround(0.5 * piece / grid.resolution() * kScale)));
+      cv::circle(image, pixel(p), r, colour, cv::FILLED);
+    };
+    if (images) {
+      image = cv::Mat(grid.height(), grid.width(), CV_8UC3);
+      for (int r = 0; r < grid.height(); ++r)
+        for (int c = 0; c < grid.width(); ++c) {
+          const bool known = grid.log_odds(c, r) != 0.0f;
+          const double p = grid.probability(c, r);
+          const unsigned char v = !known ? 225 : p >= 0.65 ? 120 : p <= 0.196 ? 255 : 225;
+          image.at<cv::Vec3b>(grid.height() - 1 - r, c) = cv::Vec3b(v, v, v);
+        }
+      cv::resize(image, image, {}, kScale, kScale, cv::INTER_NEAREST);
+    }
     for (const Line& t : candidates) {
       const double piece = t.length() / static_cast<double>(samples(t, o.step).size());
       for (const Eigen::Vector2d& s : samples(t, o.step)) {
         if (!seen(s, 0.5 * t.thickness + o.seen_margin)) continue;
         e.truth_seen_length += piece;
+        bool hit = false;
         for (const Line& f : found)
           if (matches(s, t.direction(), f, t.face ? 0.5 * f.thickness : 0.0, o)) {
             e.recalled_length += piece;
+            hit = true;
             break;
           }
+        mark(s, piece, hit ? cv::Scalar(60, 180, 60) : cv::Scalar(40, 40, 230));
       }
     }
     for (const Line& f : found) {
       const double piece = f.length() / static_cast<double>(samples(f, o.step).size());
       for (const Eigen::Vector2d& s : samples(f, o.step)) {
+        // A door's opening is no wall (as the truth's openings are not seen).
+        if (std::any_of(extracted_doors.begin(), extracted_doors.end(), [&](const Door& d) {
+              return d.wall == f.id && (s - d.centre).norm() < 0.5 * d.width;
+            }))
+          continue;
         e.extracted_length += piece;
+        bool hit = false;
         for (const Line& t : candidates)
           if (matches(s, f.direction(), t, t.face ? 0.5 * f.thickness : 0.0, o)) {
             e.precise_length += piece;
+            hit = true;
             break;
           }
+        const Eigen::Vector2d n(-f.direction().y(), f.direction().x());
+        mark(s + n * (2.0 * grid.resolution()), piece,
+             hit ? cv::Scalar(200, 100, 30) : cv::Scalar(0, 140, 255));
       }
       for (const Eigen::Vector2d& end : {f.from, f.to}) {
         double best = 0.5;
@@ -288,6 +331,7 @@ SemanticErrors evaluate_semantics(const script::Scene& extracted, const script::
     out.extracted_length += e.extracted_length;
     out.precise_length += e.precise_length;
     out.per_level.push_back(e);
+    if (images) images->push_back({level.id, image});
   }
   out.endpoint_error_mean = out.endpoints ? endpoint_sum / static_cast<double>(out.endpoints) : 0;
   out.door_centre_error_mean =

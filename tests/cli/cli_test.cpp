@@ -56,8 +56,8 @@ void write(const fs::path& path, const std::string& text) {
 
 TEST(Cli, VersionAndHelp) {
   EXPECT_EQ(run("--version").output, "storey " STOREY_VERSION "\n");
-  for (const char* sub :
-       {"compile", "check", "fmt", "export", "kinds", "render", "simulate", "map", "eval"}) {
+  for (const char* sub : {"compile", "check", "fmt", "export", "kinds", "render", "simulate", "map",
+                          "extract", "eval"}) {
     const CommandResult r = run(std::string(sub) + " --help");
     EXPECT_EQ(r.status, 0) << sub;
     EXPECT_NE(r.output.find("Usage"), std::string::npos) << sub;
@@ -576,4 +576,63 @@ TEST(CliMap, PrintConfigReadsBack) {
   write(dir / "all.yaml", printed.output);
   const CommandResult again = run("map --print-config --config " + (dir / "all.yaml").string());
   EXPECT_EQ(again.output, printed.output);
+}
+
+TEST(CliExtract, AMapServerMapBecomesAScriptThatCompiles) {
+  const fs::path willow = fs::path(STOREY_SHARED_DATA) / "ros-maps/willow/willow-full.yaml";
+  if (!fs::exists(willow)) GTEST_SKIP() << willow << " is missing (../shared/data is needed)";
+  const fs::path dir = temp_dir("extract_willow");
+  CommandResult r = run("extract " + willow.string() + " -o " + (dir / "building.scene").string() +
+                        " --debug-dir " + (dir / "debug").string());
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("extracted 1 level(s):"), std::string::npos) << r.output;
+  for (const char* step : {"a_map", "b_threshold", "c_hough", "d_overlaps_removed", "e_joined"})
+    EXPECT_TRUE(fs::exists(dir / "debug" / fmt::format("level_0_{}.png", step))) << step;
+  r = run("compile " + (dir / "building.scene").string() + " -o " + (dir / "b.glb").string());
+  EXPECT_EQ(r.status, 0) << r.output;
+  // The script is in storey fmt's layout already.
+  r = run("fmt --check " + (dir / "building.scene").string());
+  EXPECT_EQ(r.status, 0) << r.output;
+  // The same map gives the same bytes.
+  const std::string first = *storey::read_file(dir / "building.scene", nullptr);
+  r = run("extract " + willow.string() + " -o " + (dir / "again.scene").string());
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_EQ(*storey::read_file(dir / "again.scene", nullptr), first);
+}
+
+TEST(CliExtract, BadMapsAreErrorsWithStatus2AndNoOutput) {
+  const fs::path dir = temp_dir("extract_bad");
+  // A map with no known cell: nothing sound to write.
+  write(dir / "blank.pgm", "P2\n4 3\n255\n205 205 205 205\n205 205 205 205\n205 205 205 205\n");
+  write(dir / "blank.yaml",
+        "image: blank.pgm\nresolution: 0.05\norigin: [0, 0, 0]\nnegate: 0\noccupied_thresh: "
+        "0.65\nfree_thresh: 0.196\n");
+  CommandResult r =
+      run("extract " + (dir / "blank.yaml").string() + " -o " + (dir / "out.scene").string());
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_NE(r.output.find("blank.yaml: error: no level holds a wall or a floor"), std::string::npos)
+      << r.output;
+  EXPECT_FALSE(fs::exists(dir / "out.scene"));
+  // A missing image, a wrong resolution.
+  write(dir / "noimage.yaml", "image: gone.pgm\nresolution: 0.05\norigin: [0, 0, 0]\n");
+  r = run("extract " + (dir / "noimage.yaml").string() + " -o " + (dir / "out.scene").string());
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_NE(r.output.find("error:"), std::string::npos) << r.output;
+  write(dir / "badres.yaml", "image: blank.pgm\nresolution: -1\norigin: [0, 0, 0]\n");
+  r = run("extract " + (dir / "badres.yaml").string() + " -o " + (dir / "out.scene").string());
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_NE(r.output.find("badres.yaml: error: resolution must be positive"), std::string::npos)
+      << r.output;
+  EXPECT_FALSE(fs::exists(dir / "out.scene"));
+  r = run("extract " + (dir / "missing").string() + " -o " + (dir / "out.scene").string());
+  EXPECT_EQ(r.status, 2) << r.output;
+  r = run("extract " + (dir / "blank.yaml").string());
+  EXPECT_EQ(r.status, 2) << r.output;
+}
+
+TEST(CliEval, SemanticsNeedsTruthMapsAndScene) {
+  const CommandResult r = run("eval semantics --maps x");
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_NE(r.output.find("--truth, --maps and --scene are required"), std::string::npos)
+      << r.output;
 }

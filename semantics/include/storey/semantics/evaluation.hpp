@@ -7,6 +7,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <opencv2/core.hpp>
 #include <string>
 #include <vector>
 
@@ -49,11 +50,20 @@ struct SemanticErrors {
   double alignment_rmse = 0.0;          // m, the maps' trajectory against the truth
 };
 
+// Per level, the map (three pixels a cell, top row first) with the truth's walls the laser saw
+// in green where extracted walls match them and in red where none does, and the extracted
+// walls in blue where they match the truth and in orange where they do not.
+struct SemanticEvaluationImage {
+  std::string level;
+  cv::Mat image;
+};
+
 // `extracted`: storey extract's script; `truth`: the world the run was simulated in;
 // `maps`: the maps it was extracted from; `truth_poses`: the run's truth/poses.csv.
 SemanticErrors evaluate_semantics(const script::Scene& extracted, const script::Scene& truth,
                                   const slam::MultiLevelMap& maps,
                                   const std::vector<TruthSample>& truth_poses,
-                                  const SemanticEvaluationOptions& options);
+                                  const SemanticEvaluationOptions& options,
+                                  std::vector<SemanticEvaluationImage>* images = nullptr);
 
 }  // namespace storey::semantics

@@ -1,0 +1,171 @@
+#include "storey/semantics/building.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <regex>
+#include <set>
+
+#include "painted_map.hpp"
+#include "storey/script/scene.hpp"
+#include "storey/semantics/evaluation.hpp"
+
+namespace storey::semantics {
+namespace {
+
+std::set<std::string> ids_of(const script::Scene& scene, const std::string& kind) {
+  std::set<std::string> out;
+  for (const script::Element& e : scene.elements())
+    if (e.kind() == kind) out.insert(e.id());
+  return out;
+}
+
+std::optional<script::Scene> load(const std::string& text, DiagnosticList& d) {
+  return script::load_scene_from_string(text, "building.scene", {}, d);
+}
+
+TEST(Building, TwoRoomsBecomeAScriptThatLoadsWithFloorWallsDoorAndObstacle) {
+  painted::TwoRooms rooms;
+  // A 0.4 m box in the left room: occupied faces no wall explains.
+  rooms.walls.push_back({{2.0, 2.0}, {2.4, 2.0}, 0.4});
+  const OccupancyGrid map = painted::paint(rooms.walls, rooms.inside);
+  const LevelStructures level = extract_level(map, ExtractionOptions{});
+  ASSERT_EQ(level.walls.walls.size(), 5u);
+  ASSERT_EQ(level.walls.doorways.size(), 1u);
+  // One free region (the rooms joined by the doorway), about 60 m2 less the walls and the box.
+  ASSERT_EQ(level.floors.size(), 1u);
+  EXPECT_NEAR(level.floor_areas[0], 58.0, 2.0);
+  ASSERT_EQ(level.obstacles.size(), 1u);
+  EXPECT_NEAR(level.obstacles[0].centre.x(), 2.2, 0.05);
+  EXPECT_NEAR(level.obstacles[0].centre.y(), 2.0, 0.05);
+  EXPECT_NEAR(level.obstacles[0].size.x(), 0.4, 0.1);
+  EXPECT_NEAR(level.obstacles[0].size.y(), 0.4, 0.1);
+
+  Building building;
+  building.levels.push_back(level);
+  building.levels[0].map_id = "0";
+  building.levels[0].source = "level_0.yaml";
+  const std::string text = format_building_scene(building, "two rooms");
+  DiagnosticList d;
+  const std::optional<script::Scene> scene = load(text, d);
+  ASSERT_TRUE(scene) << d.to_string() << text;
+  EXPECT_EQ(ids_of(*scene, "wall").size(), 5u);
+  EXPECT_EQ(ids_of(*scene, "door").size(), 1u);
+  EXPECT_EQ(ids_of(*scene, "floor").size(), 1u);
+  EXPECT_EQ(ids_of(*scene, "column").size(), 1u);
+  // Every element says where it came from.
+  EXPECT_NE(text.find("one face seen"), std::string::npos);
+  EXPECT_NE(text.find("seen through"), std::string::npos);
+  EXPECT_NE(text.find("occupied cells no wall explains"), std::string::npos);
+}
+
+TEST(Building, IdsStayWhenTheMapChangesALittle) {
+  const painted::TwoRooms rooms;
+  Building a, b;
+  a.levels.push_back(extract_level(rooms.map, ExtractionOptions{}));
+  // The same rooms a cell larger to the east, with a speckle in a room.
+  painted::TwoRooms wider;
+  wider.walls[1] = {{10.05, 0}, {10.05, 6}, 0.15};
+  wider.walls[0].to.x() = 10.05;
+  wider.walls[2].from.x() = 10.05;
+  OccupancyGrid map = painted::paint(wider.walls, [](const Eigen::Vector2d& p) {
+    return p.x() > 0 && p.x() < 10.05 && p.y() > 0 && p.y() < 6;
+  });
+  map.set_log_odds(map.cell({7.0, 4.0}).x(), map.cell({7.0, 4.0}).y(), 2.0f);
+  b.levels.push_back(extract_level(map, ExtractionOptions{}));
+  for (Building* x : {&a, &b}) x->levels[0].map_id = "0";
+  DiagnosticList d;
+  const std::optional<script::Scene> sa = load(format_building_scene(a, "a"), d),
+                                     sb = load(format_building_scene(b, "b"), d);
+  ASSERT_TRUE(sa && sb) << d.to_string();
+  EXPECT_EQ(ids_of(*sa, "wall"), ids_of(*sb, "wall"));
+  EXPECT_EQ(ids_of(*sa, "door"), ids_of(*sb, "door"));
+}
+
+TEST(Building, AnEmptyMapGivesNothing) {
+  const OccupancyGrid map(0.05, {0, 0}, 40, 40);
+  const LevelStructures level = extract_level(map, ExtractionOptions{});
+  EXPECT_TRUE(level.walls.walls.empty());
+  EXPECT_TRUE(level.floors.empty());
+  EXPECT_TRUE(level.obstacles.empty());
+}
+
+// The truth of the two rooms as a world script, and a map directory of the painted map whose
+// frame is the world's turned and shifted (as a SLAM map is: its origin where the robot started).
+struct Evaluated {
+  std::string truth_text =
+      "add level lab z=0\n"
+      "add wall s level=lab from=(0, 0) to=(10, 0) thickness=0.15\n"
+      "add wall e level=lab from=(10, 0) to=(10, 6) thickness=0.15\n"
+      "add wall n level=lab from=(10, 6) to=(0, 6) thickness=0.15\n"
+      "add wall w level=lab from=(0, 6) to=(0, 0) thickness=0.15\n"
+      "add wall mid level=lab from=(5, 0) to=(5, 6) thickness=0.15\n"
+      "add door d wall=mid offset=3 width=1 open=90\n";
+  slam::MultiLevelMap maps;
+  std::vector<TruthSample> truth;
+  Evaluated() {
+    const painted::TwoRooms rooms;
+    slam::LevelMap level;
+    level.id = "0";
+    level.grid = rooms.map;
+    maps.levels.push_back(level);
+    // The robot drives through both rooms; its map frame is the world's.
+    for (int i = 0; i <= 80; ++i) {
+      const double x = 1.0 + 0.1 * i, y = 3.0 + 0.5 * std::sin(0.2 * i);
+      maps.trajectory.push_back({0.1 * i, {x, y, 0.0}});
+      maps.level_of.push_back(0);
+      TruthSample t;
+      t.timestamp = 0.1 * i;
+      t.pose.x = x;
+      t.pose.y = y;
+      t.level = "lab";
+      truth.push_back(t);
+    }
+  }
+};
+
+TEST(SemanticEvaluation, TheExtractedTwoRoomsMatchTheirTruth) {
+  const Evaluated ev;
+  DiagnosticList d;
+  const std::optional<script::Scene> truth = load(ev.truth_text, d);
+  ASSERT_TRUE(truth) << d.to_string();
+  const Building building = extract_building(ev.maps, ExtractionOptions{});
+  const std::optional<script::Scene> extracted = load(format_building_scene(building, "x"), d);
+  ASSERT_TRUE(extracted) << d.to_string();
+  const SemanticErrors e =
+      evaluate_semantics(*extracted, *truth, ev.maps, ev.truth, SemanticEvaluationOptions{});
+  EXPECT_LT(e.alignment_rmse, 1e-9);
+  // The walls' inner faces are what the laser saw: about 31 m of the 32 m of centre lines.
+  EXPECT_GT(e.truth_seen_length, 28.0);
+  EXPECT_GT(e.recall(), 0.95);
+  EXPECT_GT(e.precision(), 0.95);
+  EXPECT_EQ(e.truth_doors_seen, 1u);
+  EXPECT_EQ(e.doors_found, 1u);
+  EXPECT_LT(e.endpoint_error_mean, 0.05);
+}
+
+TEST(SemanticEvaluation, WallsOffByMoreThanTheToleranceDoNotMatch) {
+  const Evaluated ev;
+  DiagnosticList d;
+  const std::optional<script::Scene> truth = load(ev.truth_text, d);
+  // The partition 10 cm off its place, the outer walls right.
+  const std::string shifted =
+      "add level level_0 z=0 name=\"0\"\n"
+      "add wall a level=level_0 from=(0, 0) to=(10, 0) thickness=0.15\n"
+      "add wall b level=level_0 from=(10, 0) to=(10, 6) thickness=0.15\n"
+      "add wall c level=level_0 from=(10, 6) to=(0, 6) thickness=0.15\n"
+      "add wall f level=level_0 from=(0, 6) to=(0, 0) thickness=0.15\n"
+      "add wall g level=level_0 from=(5.1, 0) to=(5.1, 6) thickness=0.15\n";
+  const std::optional<script::Scene> extracted = load(shifted, d);
+  ASSERT_TRUE(truth && extracted) << d.to_string();
+  const SemanticErrors e =
+      evaluate_semantics(*extracted, *truth, ev.maps, ev.truth, SemanticEvaluationOptions{});
+  // 6 m of 38 m of extracted wall is off: precision about 84 %; and the partition's 5 m seen
+  // (beside its doorway) of the about 37 m seen are missed.
+  EXPECT_NEAR(e.precision(), 32.0 / 38.0, 0.02);
+  EXPECT_NEAR(e.recall(), 32.0 / 37.0, 0.02);
+  EXPECT_EQ(e.doors_found, 0u);
+}
+
+}  // namespace
+}  // namespace storey::semantics
