@@ -6,6 +6,7 @@
 #   build/bench/slam_bench        2D SLAM on the Intel log: relation errors, speed, memory
 #   build/bench/slam_relation_audit  the Intel log's scans against its reference relations
 #   build/bench/slam_noise_bench  2D SLAM on ACES and Freiburg 079 with odometry noise: ATE
+#   build/bench/semantics_bench   walls, doorways, floors, obstacles: the survey against its world, real maps
 #   build/bench/vo_bench          stereo visual odometry through a simulated run's transitions
 add_executable(compile_bench compile_bench.cpp)
 target_link_libraries(compile_bench PRIVATE storey::script fmt::fmt storey_build_flags)
@@ -25,6 +26,11 @@ target_compile_definitions(slam_bench PRIVATE STOREY_SOURCE_DIR="${PROJECT_SOURC
 add_executable(slam_relation_audit slam_relation_audit.cpp)
 target_link_libraries(slam_relation_audit PRIVATE storey::slam fmt::fmt storey_build_flags)
 target_compile_definitions(slam_relation_audit PRIVATE STOREY_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+add_executable(semantics_bench semantics_bench.cpp)
+target_link_libraries(semantics_bench PRIVATE storey::semantics storey::script storey::slam fmt::fmt
+  opencv_imgcodecs storey_build_flags)
+target_compile_definitions(semantics_bench PRIVATE STOREY_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 add_executable(slam_noise_bench slam_noise_bench.cpp)
 target_link_libraries(slam_noise_bench PRIVATE storey::slam fmt::fmt storey_build_flags)

@@ -40,10 +40,39 @@ cv::Point2f to_cells(const OccupancyGrid& map, const Eigen::Vector2d& p) {
 }  // namespace
 
 std::vector<Polygon> free_space_outlines(const OccupancyGrid& map, const FloorOptions& o,
-                                         double free_threshold, std::vector<double>* areas) {
+                                         double free_threshold,
+                                         const std::vector<WallSegment>& walls,
+                                         const std::vector<Eigen::Vector2d>& trajectory,
+                                         std::vector<double>* areas) {
   cv::Mat free = mask_of(map, false, free_threshold);
   if (o.close_gap > 0.0)
     cv::morphologyEx(free, free, cv::MORPH_CLOSE, square(o.close_gap, map.resolution()));
+  for (const WallSegment& w : walls) {
+    const cv::Point2f a = to_cells(map, w.from), b = to_cells(map, w.to);
+    const int width = std::max(1, static_cast<int>(std::lround(w.thickness / map.resolution())));
+    cv::line(
+        free,
+        cv::Point(static_cast<int>(std::lround(a.x * 16)), static_cast<int>(std::lround(a.y * 16))),
+        cv::Point(static_cast<int>(std::lround(b.x * 16)), static_cast<int>(std::lround(b.y * 16))),
+        cv::Scalar(0), width, cv::LINE_8, 4);
+  }
+  if (!trajectory.empty()) {
+    // Keep the regions holding a position of the robot.
+    cv::Mat labels;
+    const int count = cv::connectedComponents(free, labels, 4, CV_32S);
+    std::vector<bool> visited(static_cast<std::size_t>(count), false);
+    for (const Eigen::Vector2d& p : trajectory) {
+      const Eigen::Vector2i c = map.cell(p);
+      for (int dy = -2; dy <= 2; ++dy)
+        for (int dx = -2; dx <= 2; ++dx)
+          if (map.contains(c.x() + dx, c.y() + dy))
+            visited[static_cast<std::size_t>(labels.at<int>(c.y() + dy, c.x() + dx))] = true;
+    }
+    for (int r = 0; r < free.rows; ++r)
+      for (int c = 0; c < free.cols; ++c)
+        if (!visited[static_cast<std::size_t>(labels.at<int>(r, c))])
+          free.at<unsigned char>(r, c) = 0;
+  }
   std::vector<std::vector<cv::Point>> contours;
   cv::findContours(free, contours, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_NONE);
   const double cell_area = map.resolution() * map.resolution();
@@ -138,8 +167,8 @@ LevelStructures extract_level(const OccupancyGrid& map, const ExtractionOptions&
                               WallDebugImages* debug) {
   LevelStructures level;
   level.walls = extract_walls(map, options.walls, trajectory, debug);
-  level.floors =
-      free_space_outlines(map, options.floors, options.walls.free_threshold, &level.floor_areas);
+  level.floors = free_space_outlines(map, options.floors, options.walls.free_threshold,
+                                     level.walls.walls, trajectory, &level.floor_areas);
   level.obstacles =
       find_obstacles(map, level.walls, options.obstacles, options.walls.occupied_threshold);
   return level;

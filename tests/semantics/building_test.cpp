@@ -32,9 +32,10 @@ TEST(Building, TwoRoomsBecomeAScriptThatLoadsWithFloorWallsDoorAndObstacle) {
   const LevelStructures level = extract_level(map, ExtractionOptions{});
   ASSERT_EQ(level.walls.walls.size(), 5u);
   ASSERT_EQ(level.walls.doorways.size(), 1u);
-  // One free region (the rooms joined by the doorway), about 60 m2 less the walls and the box.
-  ASSERT_EQ(level.floors.size(), 1u);
-  EXPECT_NEAR(level.floor_areas[0], 58.0, 2.0);
+  // A floor a room: the doorway's wall cuts the free space in two, each 5 x 6 m less the walls.
+  ASSERT_EQ(level.floors.size(), 2u);
+  EXPECT_NEAR(level.floor_areas[0], 28.5, 1.5);
+  EXPECT_NEAR(level.floor_areas[1], 28.5, 1.5);
   ASSERT_EQ(level.obstacles.size(), 1u);
   EXPECT_NEAR(level.obstacles[0].centre.x(), 2.2, 0.05);
   EXPECT_NEAR(level.obstacles[0].centre.y(), 2.0, 0.05);
@@ -51,7 +52,7 @@ TEST(Building, TwoRoomsBecomeAScriptThatLoadsWithFloorWallsDoorAndObstacle) {
   ASSERT_TRUE(scene) << d.to_string() << text;
   EXPECT_EQ(ids_of(*scene, "wall").size(), 5u);
   EXPECT_EQ(ids_of(*scene, "door").size(), 1u);
-  EXPECT_EQ(ids_of(*scene, "floor").size(), 1u);
+  EXPECT_EQ(ids_of(*scene, "floor").size(), 2u);
   EXPECT_EQ(ids_of(*scene, "column").size(), 1u);
   // Every element says where it came from.
   EXPECT_NE(text.find("one face seen"), std::string::npos);
@@ -80,6 +81,14 @@ TEST(Building, IdsStayWhenTheMapChangesALittle) {
   ASSERT_TRUE(sa && sb) << d.to_string();
   EXPECT_EQ(ids_of(*sa, "wall"), ids_of(*sb, "wall"));
   EXPECT_EQ(ids_of(*sa, "door"), ids_of(*sb, "door"));
+}
+
+TEST(Building, WithATrajectoryOnlyTheRoomsDrivenThroughAreFloors) {
+  const painted::TwoRooms rooms;
+  const LevelStructures level =
+      extract_level(rooms.map, ExtractionOptions{}, {{2.0, 3.0}, {3.0, 3.0}});
+  ASSERT_EQ(level.floors.size(), 1u);
+  for (const Eigen::Vector2d& p : level.floors[0]) EXPECT_LT(p.x(), 5.0);
 }
 
 TEST(Building, AnEmptyMapGivesNothing) {

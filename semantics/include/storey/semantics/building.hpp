@@ -65,8 +65,13 @@ struct Building {
   std::vector<LevelStructures> levels;
 };
 
+// The outlines of the free space, cut along the walls (a doorway's wall closes it, so each room
+// is a floor of its own); with a trajectory, only the regions the robot drove through (what it
+// saw through a doorway belongs to the room or level beyond).
 std::vector<Polygon> free_space_outlines(const OccupancyGrid& map, const FloorOptions& options,
                                          double free_threshold,
+                                         const std::vector<WallSegment>& walls = {},
+                                         const std::vector<Eigen::Vector2d>& trajectory = {},
                                          std::vector<double>* areas = nullptr);
 
 std::vector<Obstacle> find_obstacles(const OccupancyGrid& map, const WallExtraction& walls,
