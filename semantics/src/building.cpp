@@ -174,10 +174,98 @@ LevelStructures extract_level(const OccupancyGrid& map, const ExtractionOptions&
   return level;
 }
 
+namespace {
+
+bool inside(const Polygon& polygon, const Eigen::Vector2d& p) {
+  bool in = false;
+  for (std::size_t i = 0, j = polygon.size() - 1; i < polygon.size(); j = i++) {
+    const Eigen::Vector2d &a = polygon[i], &b = polygon[j];
+    if ((a.y() > p.y()) != (b.y() > p.y()) &&
+        p.x() < (b.x() - a.x()) * (p.y() - a.y()) / (b.y() - a.y()) + a.x())
+      in = !in;
+  }
+  return in;
+}
+
+// Whether a wall bounds one of the level's floors: points beside its middle, on either side,
+// inside one.
+bool bounds_a_floor(const WallSegment& w, const LevelStructures& level, double resolution) {
+  const Eigen::Vector2d d = (w.to - w.from).normalized(), n(-d.y(), d.x());
+  // Past the face by a few cells: a floor's outline keeps a cell or two from the wall, and is
+  // simplified.
+  const double off = 0.5 * w.thickness + std::max(0.25, 5.0 * resolution);
+  for (double t = 0.1; t <= 0.9; t += 0.1)
+    for (double side : {1.0, -1.0}) {
+      const Eigen::Vector2d p = w.from + t * (w.to - w.from) + side * off * n;
+      for (const Polygon& f : level.floors)
+        if (inside(f, p)) return true;
+    }
+  return false;
+}
+
+Eigen::Vector2d to_building(const slam::LevelAlignment& a, const Eigen::Vector2d& p) {
+  return Eigen::Rotation2Dd(a.dtheta) * p + Eigen::Vector2d(a.dx, a.dy);
+}
+
+// A wall seen from one level through an opening of another (the laboratory's walls through its
+// doors from the corridor below) bounds none of this level's floors, while the other level has
+// it bounding one of its own: it is the other level's, and dropped here.
+void drop_walls_of_other_levels(Building* building, const std::vector<double>& resolutions) {
+  const std::size_t n = building->levels.size();
+  std::vector<std::vector<bool>> own(n);
+  for (std::size_t i = 0; i < n; ++i)
+    for (const WallSegment& w : building->levels[i].walls.walls)
+      own[i].push_back(bounds_a_floor(w, building->levels[i], resolutions[i]));
+  for (std::size_t i = 0; i < n; ++i) {
+    LevelStructures& l = building->levels[i];
+    std::vector<bool> drop(l.walls.walls.size(), false);
+    for (std::size_t k = 0; k < l.walls.walls.size(); ++k) {
+      if (own[i][k]) continue;
+      const WallSegment& w = l.walls.walls[k];
+      const Eigen::Vector2d a = to_building(l.transform, w.from),
+                            b = to_building(l.transform, w.to);
+      const Eigen::Vector2d d = (b - a).normalized(), nrm(-d.y(), d.x());
+      for (std::size_t j = 0; j < n && !drop[k]; ++j) {
+        if (j == i) continue;
+        const LevelStructures& m = building->levels[j];
+        for (std::size_t q = 0; q < m.walls.walls.size() && !drop[k]; ++q) {
+          if (!own[j][q]) continue;
+          const Eigen::Vector2d c = to_building(m.transform, m.walls.walls[q].from),
+                                e = to_building(m.transform, m.walls.walls[q].to);
+          if (std::abs((e - c).normalized().dot(d)) < std::cos(5.0 * kPi / 180.0)) continue;
+          if (std::abs(nrm.dot(c - a)) > 0.1 || std::abs(nrm.dot(e - a)) > 0.1) continue;
+          const double u = d.dot(c - a), v = d.dot(e - a), length = (b - a).norm();
+          const double overlap = std::min(std::max(u, v), length) - std::max(std::min(u, v), 0.0);
+          drop[k] = overlap >= 0.5 * length;
+        }
+      }
+    }
+    // The walls left, and the doorways in them re-pointed.
+    std::vector<std::size_t> index(l.walls.walls.size(), 0);
+    std::vector<WallSegment> kept;
+    for (std::size_t k = 0; k < l.walls.walls.size(); ++k) {
+      index[k] = kept.size();
+      if (!drop[k]) kept.push_back(l.walls.walls[k]);
+    }
+    std::vector<Doorway> doorways;
+    for (Doorway d : l.walls.doorways) {
+      if (drop[d.wall]) continue;
+      d.wall = index[d.wall];
+      doorways.push_back(d);
+    }
+    l.walls.other_levels_walls += l.walls.walls.size() - kept.size();
+    l.walls.walls = std::move(kept);
+    l.walls.doorways = std::move(doorways);
+  }
+}
+
+}  // namespace
+
 Building extract_building(
     const slam::MultiLevelMap& map, const ExtractionOptions& options,
     const std::function<void(const std::string&, const WallDebugImages&)>& debug) {
   Building building;
+  std::vector<double> resolutions;
   for (std::size_t i = 0; i < map.levels.size(); ++i) {
     const slam::LevelMap& l = map.levels[i];
     std::vector<Eigen::Vector2d> trajectory;
@@ -192,7 +280,9 @@ Building extract_building(
     level.transform = l.transform;
     if (debug) debug(l.id, images);
     building.levels.push_back(std::move(level));
+    resolutions.push_back(l.grid.resolution());
   }
+  drop_walls_of_other_levels(&building, resolutions);
   return building;
 }
 
@@ -291,9 +381,13 @@ std::string format_building_scene(const Building& building, const std::string& t
           building_frame(w.from + d.offset * (w.to - w.from).normalized());
       out += fmt::format("# a {:.2f} m gap between two walls on one line, {}\n", d.width,
                          d.driven_through ? "driven through" : "seen through");
-      out += fmt::format("add door {} wall={} offset={} width={} open=90\n",
+      if (d.leaf_seen)
+        out += fmt::format("# its leaf seen standing open {:.0f} deg from the {} jamb\n",
+                           std::abs(d.open) * 180.0 / kPi, d.hinge_at_end ? "end" : "start");
+      out += fmt::format("add door {} wall={} offset={} width={} open={}{}\n",
                          ids.make("door" + stem, centre), wall_ids[d.wall], number(d.offset),
-                         number(d.width));
+                         number(d.width), d.leaf_seen ? number(d.open * 180.0 / kPi) : "90",
+                         d.leaf_seen && d.hinge_at_end ? " hinge=end" : "");
     }
     for (const Obstacle& ob : l.obstacles) {
       const Eigen::Vector2d centre = building_frame(ob.centre);

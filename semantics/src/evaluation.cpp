@@ -3,6 +3,7 @@
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
+#include <functional>
 #include <map>
 #include <opencv2/imgproc.hpp>
 #include <optional>
@@ -189,93 +190,121 @@ SemanticErrors evaluate_semantics(const script::Scene& extracted, const script::
   for (Door& d : extracted_doors) d.centre = to_world(d.centre);
   double endpoint_sum = 0.0, door_sum = 0.0;
 
+  // Each level: the truth walls its laser plane cuts, its extracted walls in the world's frame,
+  // what its map saw, and its image.
+  struct LevelView {
+    LevelSemanticErrors e;
+    std::vector<bool> cuts;  // per truth wall
+    std::vector<Line> found;
+    std::function<bool(const Eigen::Vector2d&, double)> seen;
+    std::function<void(const Eigen::Vector2d&, double, const cv::Scalar&)> mark;
+    cv::Mat image;
+  };
+  constexpr int kScale = 3;
+  std::vector<LevelView> views(maps.levels.size());
   for (std::size_t i = 0; i < maps.levels.size(); ++i) {
     const slam::LevelMap& level = maps.levels[i];
-    LevelSemanticErrors e;
-    e.level = level.id;
+    LevelView& v = views[i];
+    v.e.level = level.id;
     int votes = 0;
     for (const auto& [name, count] : truth_levels[i])
       if (count > votes) {
         votes = count;
-        e.truth_level = name;
+        v.e.truth_level = name;
       }
-    // The truth level's floor, and the truth walls the laser's plane cuts there.
     double floor = 0.0;
-    if (const script::Element* t = truth.find(e.truth_level)) floor = number_of(*t, "z", 0.0);
+    if (const script::Element* t = truth.find(v.e.truth_level)) floor = number_of(*t, "z", 0.0);
     const double plane = floor + o.laser_height;
-    std::vector<Line> candidates;
-    for (const Line& l : truth_walls)
-      if (l.bottom <= plane && l.top >= plane) candidates.push_back(l);
-    // The extracted walls of this level, in the world's frame.
+    for (const Line& l : truth_walls) v.cuts.push_back(l.bottom <= plane && l.top >= plane);
     std::string extracted_level;
     for (const script::Element& el : extracted.elements())
       if (el.kind() == "level") {
         const script::Value* name = el.value("name");
         if (name && name->text == level.id) extracted_level = el.id();
       }
-    std::vector<Line> found = walls_of(extracted, extracted_level.empty() ? "-" : extracted_level);
-    for (Line& l : found) {
+    v.found = walls_of(extracted, extracted_level.empty() ? "-" : extracted_level);
+    for (Line& l : v.found) {
       l.from = to_world(l.from);
       l.to = to_world(l.to);
     }
-    // Seen: an occupied cell of the level's map near the truth wall's faces.
-    const OccupancyGrid& grid = level.grid;
+    const OccupancyGrid* grid = &level.grid;
     const Eigen::Rotation2Dd level_turn(level.transform.dtheta);
     const Eigen::Vector2d level_shift(level.transform.dx, level.transform.dy);
-    const auto seen = [&](const Eigen::Vector2d& world, double reach) {
-      const Eigen::Vector2d p = level_turn.inverse() * (to_building(world) - level_shift);
-      const Eigen::Vector2i c = grid.cell(p);
-      const int r = static_cast<int>(std::ceil(reach / grid.resolution()));
+    const auto in_map = [=](const Eigen::Vector2d& world) -> Eigen::Vector2d {
+      return level_turn.inverse() * (to_building(world) - level_shift);
+    };
+    // Seen: an occupied cell of the level's map near the truth wall's faces.
+    v.seen = [=](const Eigen::Vector2d& world, double reach) {
+      const Eigen::Vector2d p = in_map(world);
+      const Eigen::Vector2i c = grid->cell(p);
+      const int r = static_cast<int>(std::ceil(reach / grid->resolution()));
       for (int dy = -r; dy <= r; ++dy)
         for (int dx = -r; dx <= r; ++dx) {
           const int x = c.x() + dx, y = c.y() + dy;
-          if (!grid.contains(x, y) || grid.log_odds(x, y) <= 0.0f) continue;
-          if ((grid.centre(x, y) - p).norm() <= reach && grid.probability(x, y) >= 0.65)
+          if (!grid->contains(x, y) || grid->log_odds(x, y) <= 0.0f) continue;
+          if ((grid->centre(x, y) - p).norm() <= reach && grid->probability(x, y) >= 0.65)
             return true;
         }
       return false;
     };
-    constexpr int kScale = 3;
-    cv::Mat image;
-    const auto pixel = [&](const Eigen::Vector2d& world) {
-      const Eigen::Vector2d p = level_turn.inverse() * (to_building(world) - level_shift);
-      const Eigen::Vector2d q = (p - grid.origin()) / grid.resolution() * kScale;
-      return cv::Point(static_cast<int>(std::lround(q.x())),
-                       static_cast<int>(std::lround(grid.height() * kScale - q.y())));
-    };
-    const auto mark = [&](const Eigen::Vector2d& p, double piece, const cv::Scalar& colour) {
-      if (image.empty()) return;
-      const int r =
-          std::max(1, static_cast<int>(std::lround(0.5 * piece / grid.resolution() * kScale)));
-      cv::circle(image, pixel(p), r, colour, cv::FILLED);
-    };
     if (images) {
-      image = cv::Mat(grid.height(), grid.width(), CV_8UC3);
-      for (int r = 0; r < grid.height(); ++r)
-        for (int c = 0; c < grid.width(); ++c) {
-          const bool known = grid.log_odds(c, r) != 0.0f;
-          const double p = grid.probability(c, r);
-          const unsigned char v = !known ? 225 : p >= 0.65 ? 120 : p <= 0.196 ? 255 : 225;
-          image.at<cv::Vec3b>(grid.height() - 1 - r, c) = cv::Vec3b(v, v, v);
+      v.image = cv::Mat(grid->height(), grid->width(), CV_8UC3);
+      for (int r = 0; r < grid->height(); ++r)
+        for (int c = 0; c < grid->width(); ++c) {
+          const bool known = grid->log_odds(c, r) != 0.0f;
+          const double p = grid->probability(c, r);
+          const unsigned char g = !known ? 225 : p >= 0.65 ? 120 : p <= 0.196 ? 255 : 225;
+          v.image.at<cv::Vec3b>(grid->height() - 1 - r, c) = cv::Vec3b(g, g, g);
         }
-      cv::resize(image, image, {}, kScale, kScale, cv::INTER_NEAREST);
+      cv::resize(v.image, v.image, {}, kScale, kScale, cv::INTER_NEAREST);
     }
-    for (const Line& t : candidates) {
-      const double piece = t.length() / static_cast<double>(samples(t, o.step).size());
-      for (const Eigen::Vector2d& s : samples(t, o.step)) {
-        if (!seen(s, 0.5 * t.thickness + o.seen_margin)) continue;
-        e.truth_seen_length += piece;
-        bool hit = false;
-        for (const Line& f : found)
+    cv::Mat* image = &v.image;
+    v.mark = [=](const Eigen::Vector2d& world, double piece, const cv::Scalar& colour) {
+      if (image->empty()) return;
+      const Eigen::Vector2d q = (in_map(world) - grid->origin()) / grid->resolution() * kScale;
+      const int r =
+          std::max(1, static_cast<int>(std::lround(0.5 * piece / grid->resolution() * kScale)));
+      cv::circle(*image,
+                 cv::Point(static_cast<int>(std::lround(q.x())),
+                           static_cast<int>(std::lround(grid->height() * kScale - q.y()))),
+                 r, colour, cv::FILLED);
+    };
+  }
+
+  // Recall over the building: a piece of truth wall any level saw counts once, and is recalled
+  // when a wall extracted on any level whose plane cuts it matches it (a wall seen through a
+  // door from the level below is the upper level's).
+  for (std::size_t w = 0; w < truth_walls.size(); ++w) {
+    const Line& t = truth_walls[w];
+    const double piece = t.length() / static_cast<double>(samples(t, o.step).size());
+    for (const Eigen::Vector2d& s : samples(t, o.step)) {
+      std::vector<std::size_t> seen_by;
+      for (std::size_t i = 0; i < views.size(); ++i)
+        if (views[i].cuts[w] && views[i].seen(s, 0.5 * t.thickness + o.seen_margin))
+          seen_by.push_back(i);
+      if (seen_by.empty()) continue;
+      bool hit = false;
+      for (std::size_t k = 0; k < views.size() && !hit; ++k) {
+        if (!views[k].cuts[w]) continue;
+        for (const Line& f : views[k].found)
           if (matches(s, t.direction(), f, t.face ? 0.5 * f.thickness : 0.0, o)) {
-            e.recalled_length += piece;
             hit = true;
             break;
           }
-        mark(s, piece, hit ? cv::Scalar(60, 180, 60) : cv::Scalar(40, 40, 230));
+      }
+      out.truth_seen_length += piece;
+      if (hit) out.recalled_length += piece;
+      for (std::size_t i : seen_by) {
+        views[i].e.truth_seen_length += piece;
+        if (hit) views[i].e.recalled_length += piece;
+        views[i].mark(s, piece, hit ? cv::Scalar(60, 180, 60) : cv::Scalar(40, 40, 230));
       }
     }
-    for (const Line& f : found) {
+  }
+
+  // Precision and ends, level by level, against the truth walls its plane cuts.
+  for (LevelView& v : views) {
+    for (const Line& f : v.found) {
       const double piece = f.length() / static_cast<double>(samples(f, o.step).size());
       for (const Eigen::Vector2d& s : samples(f, o.step)) {
         // A door's opening is no wall (as the truth's openings are not seen).
@@ -283,55 +312,51 @@ SemanticErrors evaluate_semantics(const script::Scene& extracted, const script::
               return d.wall == f.id && (s - d.centre).norm() < 0.5 * d.width;
             }))
           continue;
-        e.extracted_length += piece;
+        v.e.extracted_length += piece;
         bool hit = false;
-        for (const Line& t : candidates)
-          if (matches(s, f.direction(), t, t.face ? 0.5 * f.thickness : 0.0, o)) {
-            e.precise_length += piece;
-            hit = true;
-            break;
-          }
+        for (std::size_t w = 0; w < truth_walls.size() && !hit; ++w) {
+          const Line& t = truth_walls[w];
+          hit = v.cuts[w] && matches(s, f.direction(), t, t.face ? 0.5 * f.thickness : 0.0, o);
+        }
+        if (hit) v.e.precise_length += piece;
         const Eigen::Vector2d n(-f.direction().y(), f.direction().x());
-        mark(s + n * (2.0 * grid.resolution()), piece,
-             hit ? cv::Scalar(200, 100, 30) : cv::Scalar(0, 140, 255));
+        v.mark(s + n * 0.1, piece, hit ? cv::Scalar(200, 100, 30) : cv::Scalar(0, 140, 255));
       }
       for (const Eigen::Vector2d& end : {f.from, f.to}) {
         double best = 0.5;
-        for (const Line& t : candidates)
-          best = std::min({best, (end - t.from).norm(), (end - t.to).norm()});
+        for (std::size_t w = 0; w < truth_walls.size(); ++w)
+          if (v.cuts[w])
+            best = std::min(
+                {best, (end - truth_walls[w].from).norm(), (end - truth_walls[w].to).norm()});
         if (best < 0.5) {
           endpoint_sum += best;
           ++out.endpoints;
         }
       }
     }
-    // Doors in walls the laser saw from this level, near their opening.
-    std::vector<const Door*> level_doors;
-    for (const Door& d : extracted_doors)
-      for (const Line& f : found)
-        if ((d.centre - f.from).norm() + (d.centre - f.to).norm() <= f.length() + 0.1) {
-          level_doors.push_back(&d);
-          break;
-        }
-    for (const Door& d : truth_doors) {
-      if (std::none_of(candidates.begin(), candidates.end(),
-                       [&](const Line& l) { return l.id == d.wall; }))
-        continue;
-      if (!seen(d.centre, 1.0)) continue;
-      ++out.truth_doors_seen;
-      double best = o.door_distance;
-      for (const Door* x : level_doors) best = std::min(best, (x->centre - d.centre).norm());
-      if (best < o.door_distance) {
-        ++out.doors_found;
-        door_sum += best;
-      }
+    out.extracted_length += v.e.extracted_length;
+    out.precise_length += v.e.precise_length;
+  }
+
+  // Doorways: a truth door in a wall some level's plane cuts, seen near its opening, is found
+  // by an extracted door of any level near its centre.
+  for (const Door& d : truth_doors) {
+    bool seen = false;
+    for (const LevelView& v : views)
+      for (std::size_t w = 0; w < truth_walls.size() && !seen; ++w)
+        seen = v.cuts[w] && truth_walls[w].id == d.wall && v.seen(d.centre, 1.0);
+    if (!seen) continue;
+    ++out.truth_doors_seen;
+    double best = o.door_distance;
+    for (const Door& x : extracted_doors) best = std::min(best, (x.centre - d.centre).norm());
+    if (best < o.door_distance) {
+      ++out.doors_found;
+      door_sum += best;
     }
-    out.truth_seen_length += e.truth_seen_length;
-    out.recalled_length += e.recalled_length;
-    out.extracted_length += e.extracted_length;
-    out.precise_length += e.precise_length;
-    out.per_level.push_back(e);
-    if (images) images->push_back({level.id, image});
+  }
+  for (LevelView& v : views) {
+    out.per_level.push_back(v.e);
+    if (images) images->push_back({v.e.level, v.image});
   }
   out.endpoint_error_mean = out.endpoints ? endpoint_sum / static_cast<double>(out.endpoints) : 0;
   out.door_centre_error_mean =

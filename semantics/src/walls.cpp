@@ -737,8 +737,55 @@ WallExtraction extract_walls(const OccupancyGrid& map, const WallExtractionOptio
     }
     if (!wall) continue;
     const WallSegment& w = out.walls[*wall];
-    out.doorways.push_back(
-        {*wall, (w.to - w.from).normalized().dot(centre - w.from), (g.b - g.a).norm(), g.driven});
+    Doorway d{*wall, (w.to - w.from).normalized().dot(centre - w.from), (g.b - g.a).norm(),
+              g.driven};
+    out.doorways.push_back(d);
+  }
+
+  // Leaves: a wall from a jamb, about as long as the opening, turned from its wall.
+  std::vector<bool> leaf(out.walls.size(), false);
+  for (Doorway& d : out.doorways) {
+    const WallSegment& w = out.walls[d.wall];
+    const Eigen::Vector2d dir = (w.to - w.from).normalized();
+    const double wall_yaw = std::atan2(dir.y(), dir.x());
+    const std::array<Eigen::Vector2d, 2> jambs = {w.from + (d.offset - 0.5 * d.width) * dir,
+                                                  w.from + (d.offset + 0.5 * d.width) * dir};
+    double best = o.leaf_reach;
+    std::optional<std::size_t> chosen;
+    for (std::size_t k = 0; k < out.walls.size(); ++k) {
+      const WallSegment& l = out.walls[k];
+      if (k == d.wall || leaf[k] ||
+          std::abs(l.length() - d.width) > o.leaf_length_tolerance * d.width)
+        continue;
+      const Eigen::Vector2d ld = (l.to - l.from).normalized();
+      if (std::abs(ld.dot(dir)) > std::cos(15.0 * kDeg)) continue;  // along the wall
+      for (int j = 0; j < 2; ++j)
+        for (int end = 0; end < 2; ++end) {
+          const Eigen::Vector2d hinge = end == 0 ? l.from : l.to, tip = end == 0 ? l.to : l.from;
+          const double gap = (hinge - jambs[static_cast<std::size_t>(j)]).norm();
+          if (gap >= best) continue;
+          best = gap;
+          const double leaf_yaw = std::atan2(tip.y() - hinge.y(), tip.x() - hinge.x());
+          d.leaf_seen = true;
+          d.hinge_at_end = j == 1;
+          // The door element turns a start-hinged leaf to wall_yaw + open, an end-hinged one to
+          // wall_yaw + pi - open.
+          d.open =
+              std::remainder(j == 0 ? leaf_yaw - wall_yaw : wall_yaw + kPi - leaf_yaw, 2.0 * kPi);
+          chosen = k;
+        }
+    }
+    if (chosen) leaf[*chosen] = true;
+  }
+  if (std::find(leaf.begin(), leaf.end(), true) != leaf.end()) {
+    std::vector<std::size_t> index(out.walls.size(), 0);
+    std::vector<WallSegment> walls;
+    for (std::size_t k = 0; k < out.walls.size(); ++k) {
+      index[k] = walls.size();
+      if (!leaf[k]) walls.push_back(out.walls[k]);
+    }
+    for (Doorway& d : out.doorways) d.wall = index[d.wall];
+    out.walls = std::move(walls);
   }
 
   if (debug) {

@@ -43,6 +43,7 @@ std::string describe(const WallExtraction& e) {
         << w.thickness << " faces " << w.faces << "\n";
   for (const Doorway& d : e.doorways)
     out << "doorway in wall " << d.wall << " at " << d.offset << " width " << d.width << "\n";
+  out << "furniture segments " << e.furniture_segments << "\n";
   return out.str();
 }
 
@@ -83,6 +84,28 @@ TEST(WallExtraction, ADoorwayTheTrajectoryCrossesIsDrivenThrough) {
       extract_walls(rooms.map, WallExtractionOptions{}, {{2.0, 3.0}, {8.0, 3.1}});
   ASSERT_EQ(e.doorways.size(), 1u);
   EXPECT_TRUE(e.doorways[0].driven_through);
+}
+
+TEST(WallExtraction, ALeafStandingOpenInADoorwayIsTheDoorsNotAWall) {
+  TwoRooms rooms;
+  // The leaf, 0.9 m, hinged at the doorway's upper jamb and turned into the right room.
+  rooms.walls.push_back({{5.1, 3.475}, {5.95, 3.475}, 0.06});
+  const OccupancyGrid map = paint(rooms.walls, rooms.inside);
+  const WallExtraction e = extract_walls(map, WallExtractionOptions{});
+  EXPECT_EQ(e.walls.size(), 5u) << describe(e);
+  ASSERT_EQ(e.doorways.size(), 1u) << describe(e);
+  const Doorway& d = e.doorways[0];
+  ASSERT_TRUE(d.leaf_seen) << describe(e);
+  EXPECT_NEAR(std::abs(d.open), kPi / 2, 5.0 * kPi / 180.0);
+  // The door element's convention: where the leaf points, from its hinge.
+  const WallSegment& w = e.walls[d.wall];
+  const Eigen::Vector2d dir = (w.to - w.from).normalized();
+  const double wall_yaw = std::atan2(dir.y(), dir.x());
+  const double leaf_yaw = d.hinge_at_end ? wall_yaw + kPi - d.open : wall_yaw + d.open;
+  EXPECT_NEAR(std::cos(leaf_yaw), 1.0, 0.01);  // into the right room, along +x
+  const Eigen::Vector2d hinge =
+      w.from + (d.hinge_at_end ? d.offset + 0.5 * d.width : d.offset - 0.5 * d.width) * dir;
+  EXPECT_NEAR(hinge.y(), 3.5, 0.1);
 }
 
 TEST(WallExtraction, SegmentsShorterThanTheMinimumAreNotWalls) {

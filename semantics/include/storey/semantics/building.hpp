@@ -84,7 +84,9 @@ LevelStructures extract_level(const OccupancyGrid& map, const ExtractionOptions&
                               WallDebugImages* debug = nullptr);
 
 // Every level of a map directory (storey map's output); `debug` (may be empty) is given each
-// level's images as they are made.
+// level's images as they are made. A wall that bounds none of its level's floors but lies on a
+// wall of another level that bounds one of that level's is the other level's (seen through an
+// opening) and is dropped.
 Building extract_building(
     const slam::MultiLevelMap& map, const ExtractionOptions& options,
     const std::function<void(const std::string& level_id, const WallDebugImages&)>& debug = {});

@@ -31,13 +31,14 @@ struct SemanticEvaluationOptions {
 struct LevelSemanticErrors {
   std::string level, truth_level;
   double truth_seen_length = 0.0;  // m of truth walls the laser saw from this level
-  double recalled_length = 0.0;    // m of those matched by extracted walls
+  double recalled_length = 0.0;    // m of those matched by walls extracted on any level
   double extracted_length = 0.0;   // m of extracted walls
   double precise_length = 0.0;     // m of those matched by truth walls
 };
 
 struct SemanticErrors {
   std::vector<LevelSemanticErrors> per_level;
+  // Over the building: a piece of truth wall seen from two levels counts once.
   double truth_seen_length = 0.0, recalled_length = 0.0;
   double extracted_length = 0.0, precise_length = 0.0;
   double recall() const { return truth_seen_length > 0 ? recalled_length / truth_seen_length : 0; }

@@ -27,6 +27,11 @@ struct Doorway {
   std::size_t wall = 0;              // index into the walls
   double offset = 0.0, width = 0.0;  // m
   bool driven_through = false;       // the trajectory crossed it (else: seen through)
+  // Its leaf, when the laser saw it standing open from a jamb (a short wall there, taken out
+  // of the walls): how far it is turned, as the door element's `open` and `hinge` say it.
+  bool leaf_seen = false;
+  double open = 0.0;  // rad, positive to the wall's left
+  bool hinge_at_end = false;
 };
 
 struct WallExtractionOptions {
@@ -75,9 +80,13 @@ struct WallExtractionOptions {
   double min_structure_length = 4.0;  // m
   double max_furniture_size = 2.5;    // m
   // Doorways: a gap of door_min_width .. door_max_width between two collinear walls whose cells
-  // the laser saw free, with free space on both sides of the wall line.
-  double door_min_width = 0.6;  // m
-  double door_max_width = 1.6;  // m
+  // the laser saw free, with free space on both sides of the wall line. A wall from one of its
+  // jambs (within leaf_reach), as long as the gap within leaf_length_tolerance and turned
+  // from the wall, is the door's leaf standing open.
+  double door_min_width = 0.6;          // m
+  double door_max_width = 1.6;          // m
+  double leaf_reach = 0.2;              // m
+  double leaf_length_tolerance = 0.35;  // share of the gap
 };
 
 // The images of the paper's Fig. 2 (a) to (e), top row first as the map's PGM shows it: the
@@ -90,6 +99,7 @@ struct WallDebugImages {
 struct WallExtraction {
   std::vector<WallSegment> walls;
   std::size_t furniture_segments = 0;  // dropped as furniture (WallExtractionOptions)
+  std::size_t other_levels_walls = 0;  // dropped as another level's (extract_building)
   std::vector<Doorway> doorways;
   std::vector<double> dominant_directions;  // rad in [0, pi), strongest first
 };
