@@ -19,6 +19,7 @@
 #include "storey/script/schema.hpp"
 #include "storey/semantics/building.hpp"
 #include "storey/semantics/evaluation.hpp"
+#include "storey/semantics/options.hpp"
 #include "storey/sim/simulate.hpp"
 #include "storey/slam/evaluation.hpp"
 #include "storey/slam/level_maps.hpp"
@@ -173,7 +174,8 @@ bool write_png(const std::filesystem::path& file, const cv::Mat& image, std::str
 
 // storey extract: the maps (a directory of storey map's, or one map_server map) to a scene
 // script that must load before it is written.
-int run_extract(const std::string& input, const std::string& output, const std::string& debug_dir) {
+int run_extract(const std::string& input, const std::string& output, const std::string& debug_dir,
+                const storey::semantics::ExtractionOptions& options) {
   namespace fs = std::filesystem;
   if (input.empty() || output.empty()) {
     std::fprintf(stderr, "storey extract: error: INPUT and -o are required\n");
@@ -195,7 +197,6 @@ int run_extract(const std::string& input, const std::string& output, const std::
     level.grid = std::move(*grid);
     maps.levels.push_back(std::move(level));
   }
-  const storey::semantics::ExtractionOptions options;
   std::vector<std::string> image_errors;
   const auto debug = [&](const std::string& level,
                          const storey::semantics::WallDebugImages& images) {
@@ -441,6 +442,12 @@ int run(int argc, char** argv) {
                         "the scene script to write (building.scene)");
   extractor->add_option("--debug-dir", extract_debug,
                         "write each level's five wall extraction steps there as PNG images");
+  std::string extract_config;
+  bool extract_print_config = false;
+  extractor->add_option("--config", extract_config,
+                        "YAML file of extraction settings (see --print-config)");
+  extractor->add_flag("--print-config", extract_print_config,
+                      "print the effective settings and exit");
 
   std::string map_input, map_output, map_config;
   bool map_print_config = false;
@@ -729,7 +736,19 @@ int run(int argc, char** argv) {
                  result.wall_seconds, result.data_seconds / std::max(result.wall_seconds, 1e-9));
     return 0;
   }
-  if (*extractor) return run_extract(extract_input, extract_output, extract_debug);
+  if (*extractor) {
+    storey::semantics::ExtractionOptions options;
+    if (!extract_config.empty()) {
+      storey::DiagnosticList diagnostics;
+      if (!storey::semantics::read_extraction_options(extract_config, &options, diagnostics))
+        return report(diagnostics);
+    }
+    if (extract_print_config) {
+      std::fputs(storey::semantics::format_extraction_options(options).c_str(), stdout);
+      return 0;
+    }
+    return run_extract(extract_input, extract_output, extract_debug, options);
+  }
   if (*render) {
     return run_render(render_request, render_input, render_size, render_frames, render_egl,
                       render_interpolation, render_output, render_video, render_unlit,

@@ -1,6 +1,7 @@
 add_library(storey_semantics
   src/building.cpp
   src/evaluation.cpp
+  src/options.cpp
   src/walls.cpp)
 add_library(storey::semantics ALIAS storey_semantics)
 set_target_properties(storey_semantics PROPERTIES EXPORT_NAME semantics)
@@ -10,6 +11,6 @@ target_include_directories(storey_semantics PUBLIC
 # OpenCV's core is public: the debug images are cv::Mat.
 target_link_libraries(storey_semantics
   PUBLIC storey::core storey::slam storey::script opencv_core
-  PRIVATE storey_build_flags fmt::fmt opencv_imgproc opencv_imgcodecs)
+  PRIVATE storey_build_flags fmt::fmt yaml-cpp opencv_imgproc opencv_imgcodecs)
 install(TARGETS storey_semantics EXPORT storeyTargets)
 install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})

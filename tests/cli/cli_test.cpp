@@ -636,3 +636,23 @@ TEST(CliEval, SemanticsNeedsTruthMapsAndScene) {
   EXPECT_NE(r.output.find("--truth, --maps and --scene are required"), std::string::npos)
       << r.output;
 }
+
+TEST(CliExtract, PrintConfigReadsBackAndErrorsHaveLines) {
+  const fs::path dir = temp_dir("extract_config");
+  CommandResult r = run("extract --print-config");
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("  min_segment_length: 0.5  # m;"), std::string::npos) << r.output;
+  write(dir / "all.yaml", r.output);
+  const CommandResult again =
+      run("extract --config " + (dir / "all.yaml").string() + " --print-config");
+  EXPECT_EQ(again.output, r.output);
+  write(dir / "bad.yaml", "walls:\n  overlap_width: -1\n  bogus: 2\n");
+  r = run("extract --config " + (dir / "bad.yaml").string() + " --print-config");
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(
+      r.output.find("bad.yaml:2:18: error: 'walls.overlap_width' must be a number at least 0"),
+      std::string::npos)
+      << r.output;
+  EXPECT_NE(r.output.find("bad.yaml:3:3: error: unknown setting 'walls.bogus'"), std::string::npos)
+      << r.output;
+}
