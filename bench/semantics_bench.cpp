@@ -32,13 +32,7 @@ semantics::Building extract(const std::string& name, const slam::MultiLevelMap& 
   const semantics::Building b = semantics::extract_building(
       maps, semantics::ExtractionOptions{},
       [&](const std::string& level, const semantics::WallDebugImages& d) {
-        const std::pair<const char*, const cv::Mat*> steps[] = {
-            {"a_map", &d.map},
-            {"b_threshold", &d.threshold},
-            {"c_hough", &d.hough},
-            {"d_overlaps_removed", &d.suppressed},
-            {"e_joined", &d.joined}};
-        for (const auto& [step, image] : steps)
+        for (const auto& [step, image] : d.steps())
           cv::imwrite((images / fmt::format("{}_level_{}_{}.png", name, level, step)).string(),
                       *image);
       });

@@ -200,13 +200,7 @@ int run_extract(const std::string& input, const std::string& output, const std::
   std::vector<std::string> image_errors;
   const auto debug = [&](const std::string& level,
                          const storey::semantics::WallDebugImages& images) {
-    const std::pair<const char*, const cv::Mat*> steps[] = {
-        {"a_map", &images.map},
-        {"b_threshold", &images.threshold},
-        {"c_hough", &images.hough},
-        {"d_overlaps_removed", &images.suppressed},
-        {"e_joined", &images.joined}};
-    for (const auto& [name, image] : steps) {
+    for (const auto& [name, image] : images.steps()) {
       const fs::path file = fs::path(debug_dir) / fmt::format("level_{}_{}.png", level, name);
       if (std::string why; !write_png(file, *image, &why))
         image_errors.push_back(file.string() + ": " + why);

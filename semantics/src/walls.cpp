@@ -164,28 +164,37 @@ void snap(std::vector<Segment>* segments, const std::vector<double>& directions,
   }
 }
 
-// Moves a segment across itself onto the mean of the occupied cells within half_width of its
-// line (along its length): a Hough line crossing a band of cells at a slant, once turned to its
-// dominant direction, lies off the band's middle.
-void refit_offset(const Cells& cells, Segment* s, double half_width) {
-  const Eigen::Vector2d n = s->normal(), d = s->direction();
+// Calls `f` with each occupied cell within half_width of a segment's line, along its length,
+// relative to the segment's start.
+template <typename F>
+void for_each_band_cell(const Cells& cells, const Segment& s, double half_width, F&& f) {
+  const Eigen::Vector2d n = s.normal(), d = s.direction();
   const Eigen::Vector2d lo =
-      cells.pixel(s->a.cwiseMin(s->b)).array() - half_width / cells.resolution() - 1.0;
+      cells.pixel(s.a.cwiseMin(s.b)).array() - half_width / cells.resolution() - 1.0;
   const Eigen::Vector2d hi =
-      cells.pixel(s->a.cwiseMax(s->b)).array() + half_width / cells.resolution() + 1.0;
-  double sum = 0.0;
-  int count = 0;
+      cells.pixel(s.a.cwiseMax(s.b)).array() + half_width / cells.resolution() + 1.0;
   for (int r = std::max(0, static_cast<int>(lo.y()));
        r <= std::min(cells.height() - 1, static_cast<int>(hi.y())); ++r)
     for (int c = std::max(0, static_cast<int>(lo.x()));
          c <= std::min(cells.width() - 1, static_cast<int>(hi.x())); ++c) {
       if (cells.at(c, r) != Cell::kOccupied) continue;
-      const Eigen::Vector2d q = cells.point(c, r) - s->a;
-      const double along = d.dot(q), across = n.dot(q);
-      if (along < 0.0 || along > s->length() || std::abs(across) > half_width) continue;
-      sum += across;
-      ++count;
+      const Eigen::Vector2d q = cells.point(c, r) - s.a;
+      if (d.dot(q) < 0.0 || d.dot(q) > s.length() || std::abs(n.dot(q)) > half_width) continue;
+      f(q);
     }
+}
+
+// Moves a segment across itself onto the mean of the occupied cells within half_width of its
+// line (along its length): a Hough line crossing a band of cells at a slant, once turned to its
+// dominant direction, lies off the band's middle.
+void refit_offset(const Cells& cells, Segment* s, double half_width) {
+  const Eigen::Vector2d n = s->normal();
+  double sum = 0.0;
+  int count = 0;
+  for_each_band_cell(cells, *s, half_width, [&](const Eigen::Vector2d& q) {
+    sum += n.dot(q);
+    ++count;
+  });
   if (count == 0) return;
   const Eigen::Vector2d shift = (sum / count) * n;
   s->a += shift;
@@ -195,25 +204,14 @@ void refit_offset(const Cells& cells, Segment* s, double half_width) {
 // The direction (in [0, pi)) of the occupied cells within half_width of a segment's line by
 // total least squares, and how many there were.
 std::pair<double, int> fit_direction(const Cells& cells, const Segment& s, double half_width) {
-  const Eigen::Vector2d n = s.normal(), d = s.direction();
-  const Eigen::Vector2d lo =
-      cells.pixel(s.a.cwiseMin(s.b)).array() - half_width / cells.resolution() - 1.0;
-  const Eigen::Vector2d hi =
-      cells.pixel(s.a.cwiseMax(s.b)).array() + half_width / cells.resolution() + 1.0;
   Eigen::Vector2d mean = Eigen::Vector2d::Zero();
   Eigen::Matrix2d second = Eigen::Matrix2d::Zero();
   int count = 0;
-  for (int r = std::max(0, static_cast<int>(lo.y()));
-       r <= std::min(cells.height() - 1, static_cast<int>(hi.y())); ++r)
-    for (int c = std::max(0, static_cast<int>(lo.x()));
-         c <= std::min(cells.width() - 1, static_cast<int>(hi.x())); ++c) {
-      if (cells.at(c, r) != Cell::kOccupied) continue;
-      const Eigen::Vector2d q = cells.point(c, r) - s.a;
-      if (d.dot(q) < 0.0 || d.dot(q) > s.length() || std::abs(n.dot(q)) > half_width) continue;
-      mean += q;
-      second += q * q.transpose();
-      ++count;
-    }
+  for_each_band_cell(cells, s, half_width, [&](const Eigen::Vector2d& q) {
+    mean += q;
+    second += q * q.transpose();
+    ++count;
+  });
   if (count < 3) return {s.angle(), 0};
   mean /= count;
   const Eigen::Matrix2d cov = second / count - mean * mean.transpose();

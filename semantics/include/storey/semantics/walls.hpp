@@ -9,6 +9,7 @@
 
 #include <Eigen/Core>
 #include <opencv2/core.hpp>
+#include <utility>
 #include <vector>
 
 #include "storey/core/occupancy_grid.hpp"
@@ -94,6 +95,15 @@ struct WallExtractionOptions {
 // joined (doorways in green, faces in grey, centre lines in colour).
 struct WallDebugImages {
   cv::Mat map, threshold, hough, suppressed, joined;
+  // The five with the names their files take: a_map, b_threshold, c_hough,
+  // d_overlaps_removed, e_joined.
+  std::vector<std::pair<const char*, const cv::Mat*>> steps() const {
+    return {{"a_map", &map},
+            {"b_threshold", &threshold},
+            {"c_hough", &hough},
+            {"d_overlaps_removed", &suppressed},
+            {"e_joined", &joined}};
+  }
 };
 
 struct WallExtraction {
