@@ -106,9 +106,11 @@ std::vector<Polygon> free_space_outlines(const OccupancyGrid& map, const FloorOp
 }
 
 std::vector<Obstacle> find_obstacles(const OccupancyGrid& map, const WallExtraction& walls,
-                                     const ObstacleOptions& o, double occupied_threshold) {
+                                     const ObstacleOptions& o, double occupied_threshold,
+                                     double free_threshold) {
   const double res = map.resolution();
   const cv::Mat occupied = mask_of(map, true, occupied_threshold);
+  const cv::Mat free = mask_of(map, false, free_threshold);
   // What the walls explain: each wall's body widened by the margin on both sides.
   cv::Mat explained = cv::Mat::zeros(occupied.size(), CV_8U);
   for (const WallSegment& w : walls.walls) {
@@ -137,6 +139,24 @@ std::vector<Obstacle> find_obstacles(const OccupancyGrid& map, const WallExtract
   for (int label = 1; label < count; ++label) {
     const std::vector<cv::Point2f>& cells = clusters[static_cast<std::size_t>(label)];
     if (static_cast<int>(cells.size()) < o.min_cells) continue;
+    // The ring two and three cells around the cluster: mostly free for an obstacle.
+    {
+      const cv::Rect bounds = cv::boundingRect(cells);
+      const cv::Rect roi =
+          cv::Rect(bounds.x - 4, bounds.y - 4, bounds.width + 8, bounds.height + 8) &
+          cv::Rect(0, 0, occupied.cols, occupied.rows);
+      cv::Mat own = cv::Mat::zeros(roi.size(), CV_8U);
+      for (const cv::Point2f& p : cells)
+        own.at<unsigned char>(static_cast<int>(p.y) - roi.y, static_cast<int>(p.x) - roi.x) = 255;
+      cv::Mat inner, outer, ring;
+      cv::dilate(own, inner, cv::getStructuringElement(cv::MORPH_RECT, cv::Size(3, 3)));
+      cv::dilate(own, outer, cv::getStructuringElement(cv::MORPH_RECT, cv::Size(7, 7)));
+      cv::bitwise_and(outer, ~inner, ring);
+      cv::Mat ring_free;
+      cv::bitwise_and(ring, free(roi), ring_free);
+      const int around = cv::countNonZero(ring);
+      if (around == 0 || cv::countNonZero(ring_free) < o.min_free_around * around) continue;
+    }
     const cv::RotatedRect box = cv::minAreaRect(cells);
     Obstacle ob;
     // Cells are squares: the box of their centres is one cell short each way.
@@ -169,8 +189,8 @@ LevelStructures extract_level(const OccupancyGrid& map, const ExtractionOptions&
   level.walls = extract_walls(map, options.walls, trajectory, debug);
   level.floors = free_space_outlines(map, options.floors, options.walls.free_threshold,
                                      level.walls.walls, trajectory, &level.floor_areas);
-  level.obstacles =
-      find_obstacles(map, level.walls, options.obstacles, options.walls.occupied_threshold);
+  level.obstacles = find_obstacles(map, level.walls, options.obstacles,
+                                   options.walls.occupied_threshold, options.walls.free_threshold);
   return level;
 }
 

@@ -169,6 +169,11 @@ const std::vector<detail::SettingKey<ExtractionOptions>>& keys() {
          return detail::SettingRef{&o.obstacles.max_size, nullptr, nullptr};
        },
        "m; longer clusters are clutter, not obstacles"},
+      {"obstacles", "min_free_around", 1, 0, 1,
+       [](ExtractionOptions& o) {
+         return detail::SettingRef{&o.obstacles.min_free_around, nullptr, nullptr};
+       },
+       "share of the cells two and three cells around an obstacle seen free, at least"},
   };
   return list;
 }

@@ -31,6 +31,10 @@ struct ObstacleOptions {
   double cluster_gap = 0.1;  // m; occupied cells this near are one obstacle
   double height = 1.0;       // m; a 2D laser does not see how tall: this is written
   double max_size = 2.0;     // m; a longer cluster is clutter along a wall, not an obstacle
+  // An obstacle stands in free space: at least this share of the cells two and three cells
+  // around it seen free (speckle at the edge of what the laser saw, and clutter in a wall's
+  // corner, are not obstacles).
+  double min_free_around = 0.5;
 };
 
 struct ExtractionOptions {
@@ -75,7 +79,8 @@ std::vector<Polygon> free_space_outlines(const OccupancyGrid& map, const FloorOp
                                          std::vector<double>* areas = nullptr);
 
 std::vector<Obstacle> find_obstacles(const OccupancyGrid& map, const WallExtraction& walls,
-                                     const ObstacleOptions& options, double occupied_threshold);
+                                     const ObstacleOptions& options, double occupied_threshold,
+                                     double free_threshold);
 
 // One level's structures; `trajectory` (the robot's positions on it, the map's frame) marks the
 // doorways driven through.
