@@ -30,7 +30,7 @@ TEST(Building, TwoRoomsBecomeAScriptThatLoadsWithFloorWallsDoorAndObstacle) {
   rooms.walls.push_back({{2.0, 2.0}, {2.4, 2.0}, 0.4});
   OccupancyGrid map = painted::paint(rooms.walls, rooms.inside);
   // Two occupied cells out in the unknown beyond the building: speckle, not an obstacle.
-  for (const Eigen::Vector2d p : {Eigen::Vector2d(10.6, 3.0), Eigen::Vector2d(10.65, 3.0)})
+  for (const Eigen::Vector2d& p : {Eigen::Vector2d(10.6, 3.0), Eigen::Vector2d(10.65, 3.0)})
     map.set_log_odds(map.cell(p).x(), map.cell(p).y(), 2.0f);
   const LevelStructures level = extract_level(map, ExtractionOptions{});
   ASSERT_EQ(level.walls.walls.size(), 5u);

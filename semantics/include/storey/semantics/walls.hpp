@@ -52,7 +52,7 @@ struct WallExtractionOptions {
   // Beyond the paper: segments within snap_tolerance_deg of a dominant direction (the peaks of
   // the length-weighted angle histogram, and the right angle to the strongest) turn to it about
   // their middle; a direction holds when it has dominant_min_share of the length (0: no snap).
-  double snap_tolerance_deg = 6.0;
+  double snap_tolerance_deg = 10.0;
   double dominant_min_share = 0.1;
   // Step 3: shorter segments are dropped (chairs, tables: the paper's reason), and each is
   // enclosed in a rectangle overlap_width wide (the laser's error); one whose rectangle lies
