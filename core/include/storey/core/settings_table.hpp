@@ -1,7 +1,8 @@
 // A settings file as a table: each key names a section, a setting, its unit factor, its range
-// and the field it sets. Reading reports a wrong name or value at its line and column; printing
-// writes every setting with its comment (--print-config). Include it only where yaml-cpp is
-// linked.
+// and the field it sets (storey map's and storey extract's settings; the simulator's, with
+// other rules for signs and rates, still read their own way). Reading reports a wrong name or value
+// at its line and column; printing writes every setting with its comment (--print-config). Include
+// it only where yaml-cpp is linked.
 #pragma once
 
 #include <fmt/format.h>
