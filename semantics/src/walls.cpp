@@ -338,13 +338,13 @@ double side_free_share(const Cells& cells, const Segment& s, double side, double
 }
 
 // The occupied band across the segment at its samples: from the line out to each side through
-// cells that are not free (a wall's inside is never seen), the furthest occupied cell, and the
-// mean width between the two, in metres.
-double band_width(const Cells& cells, const Segment& s, double max_width) {
+// cells that are not free (a wall's inside is never seen), the furthest occupied cell; the
+// median width between the two, in metres, or nothing when the widths spread over more than two
+// cells (clutter against the wall, not its thickness).
+std::optional<double> band_width(const Cells& cells, const Segment& s, double max_width) {
   const double r = cells.resolution();
-  double sum = 0.0;
-  int count = 0;
-  for (double t = 0.1; t <= 0.9; t += 0.1) {
+  std::vector<double> widths;
+  for (double t = 0.05; t <= 0.95; t += 0.05) {
     const Eigen::Vector2d p = s.a + t * (s.b - s.a);
     if (cells.at(p) == Cell::kFree) continue;
     std::array<double, 2> reach{-1.0, -1.0};
@@ -355,10 +355,13 @@ double band_width(const Cells& cells, const Segment& s, double max_width) {
         if (c == Cell::kOccupied) reach[static_cast<std::size_t>(side)] = d;
       }
     if (reach[0] < 0.0 || reach[1] < 0.0) continue;
-    sum += reach[0] + reach[1] + r;
-    ++count;
+    widths.push_back(reach[0] + reach[1] + r);
   }
-  return count ? sum / count : r;
+  if (widths.empty()) return r;
+  std::sort(widths.begin(), widths.end());
+  const double q1 = widths[widths.size() / 4], q3 = widths[widths.size() * 3 / 4];
+  if (q3 - q1 > 2.0 * r + 1e-9) return std::nullopt;
+  return widths[widths.size() / 2];
 }
 
 // Moves each end of a face line out along its direction while occupied cells go on (within a
@@ -565,9 +568,13 @@ WallExtraction extract_walls(const OccupancyGrid& map, const WallExtractionOptio
       const double reach = 3.5 * res;
       const bool left = side_free_share(cells, w, 1.0, reach) > 0.3,
                  right = side_free_share(cells, w, -1.0, reach) > 0.3;
+      const std::optional<double> band =
+          left && right ? band_width(cells, w, o.max_thickness) : std::nullopt;
       if (left && right) {
-        w.thickness = std::max(res, band_width(cells, w, o.max_thickness));
-        w.faces = 2;
+        // Free on both sides: a thin wall's middle; its band is its thickness, unless clutter
+        // against it makes the band irregular.
+        w.thickness = band ? std::max(res, *band) : o.default_thickness;
+        w.faces = band ? 2 : 1;
       } else {
         w.thickness = o.default_thickness;
         w.faces = 1;
