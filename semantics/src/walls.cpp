@@ -96,8 +96,8 @@ std::optional<Eigen::Vector2d> crossing(const Segment& s, const Segment& t) {
 }
 
 // The peaks of the length-weighted histogram of directions (one-degree bins, smoothed over five),
-// strongest first, each with its share of the length; the right angle to the strongest is added
-// when it holds enough length of its own.
+// strongest first, those holding dominant_min_share of the length (a building's right angles
+// show as two peaks; nothing is assumed of the angle between them).
 std::vector<double> dominant_directions(const std::vector<Segment>& segments,
                                         const WallExtractionOptions& o) {
   std::array<double, 180> hist{};

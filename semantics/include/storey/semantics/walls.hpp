@@ -49,9 +49,9 @@ struct WallExtractionOptions {
   double hough_vote_length = 0.4;  // m
   double hough_min_length = 0.3;   // m
   double hough_max_gap = 0.3;      // m
-  // Beyond the paper: segments within snap_tolerance_deg of a dominant direction (the peaks of
-  // the length-weighted angle histogram, and the right angle to the strongest) turn to it about
-  // their middle; a direction holds when it has dominant_min_share of the length (0: no snap).
+  // Beyond the paper: segments within snap_tolerance_deg of a dominant direction (a peak of the
+  // length-weighted angle histogram) turn to it about their middle; a direction holds when it
+  // has dominant_min_share of the length (0: no snapping).
   double snap_tolerance_deg = 10.0;
   double dominant_min_share = 0.1;
   // Step 3: shorter segments are dropped (chairs, tables: the paper's reason), and each is
