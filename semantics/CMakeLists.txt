@@ -1,6 +1,7 @@
 add_library(storey_semantics
   src/building.cpp
   src/evaluation.cpp
+  src/ground_profile.cpp
   src/options.cpp
   src/walls.cpp)
 add_library(storey::semantics ALIAS storey_semantics)

@@ -55,7 +55,7 @@ storey_test(mapping_test
   TIMEOUT 900)
 
 storey_test(semantics_test
-  SOURCES semantics/walls_test.cpp semantics/building_test.cpp
+  SOURCES semantics/walls_test.cpp semantics/building_test.cpp semantics/ground_profile_test.cpp
   LIBS storey::semantics storey::script opencv_core)
 
 storey_test(cli_test

@@ -1,0 +1,50 @@
+#include "storey/semantics/ground_profile.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "storey/slam/visual_odometry.hpp"
+
+namespace storey::semantics {
+
+GroundProfile ground_profile(const cv::Mat& disparity, const CameraCalibration& camera,
+                             const GroundProfileOptions& o) {
+  GroundProfile out;
+  const int bins =
+      std::max(0, static_cast<int>(std::floor((o.max_distance - o.min_distance) / o.bin + 1e-9)));
+  std::vector<std::vector<double>> heights(static_cast<std::size_t>(bins));
+  if (disparity.type() == CV_32F && bins > 0) {
+    const Eigen::Isometry3d to_robot = slam::camera_in_robot(camera);
+    const double fb = camera.fx * camera.baseline;
+    const int step = std::max(1, o.stride);
+    for (int v = 0; v < disparity.rows; v += step)
+      for (int u = 0; u < disparity.cols; u += step) {
+        const float d = disparity.at<float>(v, u);
+        if (!(d > 0.0f)) continue;
+        const double z = fb / d;  // the optical frame's depth
+        const Eigen::Vector3d p = to_robot * Eigen::Vector3d((u - camera.cx) * z / camera.fx,
+                                                             (v - camera.cy) * z / camera.fy, z);
+        if (std::abs(p.y()) > o.half_width || p.x() < o.min_distance) continue;
+        const int bin = static_cast<int>(std::floor((p.x() - o.min_distance) / o.bin));
+        if (bin >= bins) continue;
+        heights[static_cast<std::size_t>(bin)].push_back(p.z());
+      }
+  }
+  for (int b = 0; b < bins; ++b) {
+    std::vector<double>& h = heights[static_cast<std::size_t>(b)];
+    out.distance.push_back(o.min_distance + (b + 0.5) * o.bin);
+    out.points.push_back(static_cast<int>(h.size()));
+    if (static_cast<int>(h.size()) < std::max(1, o.min_points)) {
+      out.height.push_back(std::numeric_limits<double>::quiet_NaN());
+      out.spread.push_back(std::numeric_limits<double>::quiet_NaN());
+      continue;
+    }
+    std::sort(h.begin(), h.end());
+    out.height.push_back(h[h.size() / 2]);
+    out.spread.push_back(h[h.size() * 3 / 4] - h[h.size() / 4]);
+  }
+  return out;
+}
+
+}  // namespace storey::semantics
