@@ -283,12 +283,13 @@ int run_eval_semantics(const std::string& truth, const std::string& maps_dir,
       if (std::string why; !write_png(file, i.image, &why)) return fail(file.string(), why);
     }
   }
-  std::printf("maps aligned to the truth within %.3f m rms\n", e.alignment_rmse);
-  std::printf("%-6s %-12s %12s %12s %9s %14s %12s %10s\n", "level", "truth level", "truth seen m",
-              "recalled m", "recall", "extracted m", "matched m", "precision");
+  std::printf("maps aligned to the truth within %.3f m rms (one fit for all levels)\n",
+              e.alignment_rmse);
+  std::printf("%-6s %-12s %8s %12s %12s %9s %14s %12s %10s\n", "level", "truth level", "fit m",
+              "truth seen m", "recalled m", "recall", "extracted m", "matched m", "precision");
   for (const storey::semantics::LevelSemanticErrors& l : e.per_level)
-    std::printf("%-6s %-12s %12.2f %12.2f %8.1f%% %14.2f %12.2f %9.1f%%\n", l.level.c_str(),
-                l.truth_level.c_str(), l.truth_seen_length, l.recalled_length,
+    std::printf("%-6s %-12s %8.3f %12.2f %12.2f %8.1f%% %14.2f %12.2f %9.1f%%\n", l.level.c_str(),
+                l.truth_level.c_str(), l.alignment_rmse, l.truth_seen_length, l.recalled_length,
                 100.0 * l.recalled_length / std::max(l.truth_seen_length, 1e-9), l.extracted_length,
                 l.precise_length, 100.0 * l.precise_length / std::max(l.extracted_length, 1e-9));
   std::printf("walls: recall %.1f%%, precision %.1f%% by length (within %.0f cm and %.0f deg)\n",

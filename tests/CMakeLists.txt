@@ -51,7 +51,7 @@ storey_test(slam_test
 # Simulates a tour, then maps it: seconds in RelWithDebInfo, minutes under the sanitizers.
 storey_test(mapping_test
   SOURCES slam/mapping_test.cpp
-  LIBS storey::slam storey::sim
+  LIBS storey::slam storey::sim storey::semantics storey::script
   TIMEOUT 900)
 
 storey_test(semantics_test

@@ -89,7 +89,7 @@ std::vector<Line> slab_edges_of(const script::Scene& scene) {
 
 struct Door {
   Eigen::Vector2d centre;
-  std::string wall;
+  std::string wall, level;  // the wall's id and its level's
   double width = 0.0;
 };
 
@@ -104,7 +104,7 @@ std::vector<Door> doors_of(const script::Scene& scene) {
     const auto from = point_of(*w, "from"), to = point_of(*w, "to");
     if (!from || !to || (*to - *from).norm() < 1e-6) continue;
     out.push_back({*from + number_of(e, "offset", 0.0) * (*to - *from).normalized(), w->id(),
-                   number_of(e, "width", 0.9)});
+                   script::level_of(scene, *w), number_of(e, "width", 0.9)});
   }
   return out;
 }
@@ -128,6 +128,42 @@ std::vector<Eigen::Vector2d> samples(const Line& l, double step) {
   return out;
 }
 
+// A rigid motion in the plane from the maps' building frame to the world's.
+struct PlanarFit {
+  Eigen::Rotation2Dd turn{0.0};
+  Eigen::Vector2d from_centre = Eigen::Vector2d::Zero(), to_centre = Eigen::Vector2d::Zero();
+  double rmse = 0.0;
+  Eigen::Vector2d to_world(const Eigen::Vector2d& p) const {
+    return turn * (p - from_centre) + to_centre;
+  }
+  Eigen::Vector2d to_building(const Eigen::Vector2d& p) const {
+    return turn.inverse() * (p - to_centre) + from_centre;
+  }
+};
+
+// The best fit of pairs (building, world) (Umeyama's without scale, in the plane).
+PlanarFit fit_plane(const std::vector<std::pair<Eigen::Vector2d, Eigen::Vector2d>>& pairs) {
+  PlanarFit f;
+  if (pairs.empty()) return f;
+  for (const auto& [a, b] : pairs) {
+    f.from_centre += a;
+    f.to_centre += b;
+  }
+  f.from_centre /= static_cast<double>(pairs.size());
+  f.to_centre /= static_cast<double>(pairs.size());
+  double dot = 0.0, cross = 0.0;
+  for (const auto& [a, b] : pairs) {
+    const Eigen::Vector2d p = a - f.from_centre, q = b - f.to_centre;
+    dot += p.dot(q);
+    cross += p.x() * q.y() - p.y() * q.x();
+  }
+  f.turn = Eigen::Rotation2Dd(std::atan2(cross, dot));
+  double sum = 0.0;
+  for (const auto& [a, b] : pairs) sum += (f.to_world(a) - b).squaredNorm();
+  f.rmse = std::sqrt(sum / static_cast<double>(pairs.size()));
+  return f;
+}
+
 }  // namespace
 
 SemanticErrors evaluate_semantics(const script::Scene& extracted, const script::Scene& truth,
@@ -138,13 +174,17 @@ SemanticErrors evaluate_semantics(const script::Scene& extracted, const script::
   SemanticErrors out;
   if (images) images->clear();
   // The maps' building frame to the world's: the rigid motion that fits the trajectory to the
-  // true positions at the same times (Umeyama's without scale, in the plane).
-  std::vector<std::pair<Eigen::Vector2d, Eigen::Vector2d>> pairs;
+  // true positions at the same times, over all levels (which measures the levels' alignment
+  // too) and level by level (which the walls are measured with: this stage, not SLAM's 4-DOF
+  // alignment of the levels).
+  std::vector<std::vector<std::pair<Eigen::Vector2d, Eigen::Vector2d>>> level_pairs(
+      maps.levels.size());
   std::map<std::size_t, std::map<std::string, int>> truth_levels;  // per map level: votes
   {
     std::vector<double> times;
     for (const TruthSample& t : truth_poses) times.push_back(t.timestamp);
     for (std::size_t k = 0; k < maps.trajectory.size() && k < maps.level_of.size(); ++k) {
+      if (maps.level_of[k] >= maps.levels.size()) continue;
       const slam::LevelMap& level = maps.levels[maps.level_of[k]];
       const slam::TimedPose& p = maps.trajectory[k];
       const auto it = std::lower_bound(times.begin(), times.end(), p.timestamp - 0.05);
@@ -153,41 +193,32 @@ SemanticErrors evaluate_semantics(const script::Scene& extracted, const script::
       const Eigen::Vector2d b =
           Eigen::Rotation2Dd(level.transform.dtheta) * Eigen::Vector2d(p.pose.x, p.pose.y) +
           Eigen::Vector2d(level.transform.dx, level.transform.dy);
-      pairs.emplace_back(b, Eigen::Vector2d(t.pose.x, t.pose.y));
+      level_pairs[maps.level_of[k]].emplace_back(b, Eigen::Vector2d(t.pose.x, t.pose.y));
       ++truth_levels[maps.level_of[k]][t.level];
     }
   }
-  Eigen::Vector2d ca = Eigen::Vector2d::Zero(), cb = Eigen::Vector2d::Zero();
-  for (const auto& [a, b] : pairs) {
-    ca += a;
-    cb += b;
-  }
-  if (!pairs.empty()) {
-    ca /= static_cast<double>(pairs.size());
-    cb /= static_cast<double>(pairs.size());
-  }
-  double dot = 0.0, cross = 0.0;
-  for (const auto& [a, b] : pairs) {
-    const Eigen::Vector2d p = a - ca, q = b - cb;
-    dot += p.dot(q);
-    cross += p.x() * q.y() - p.y() * q.x();
-  }
-  const Eigen::Rotation2Dd turn(std::atan2(cross, dot));
-  const auto to_world = [&](const Eigen::Vector2d& p) -> Eigen::Vector2d {
-    return turn * (p - ca) + cb;
-  };
-  const auto to_building = [&](const Eigen::Vector2d& p) -> Eigen::Vector2d {
-    return turn.inverse() * (p - cb) + ca;
-  };
-  double sum = 0.0;
-  for (const auto& [a, b] : pairs) sum += (to_world(a) - b).squaredNorm();
-  out.alignment_rmse = pairs.empty() ? 0.0 : std::sqrt(sum / static_cast<double>(pairs.size()));
+  std::vector<std::pair<Eigen::Vector2d, Eigen::Vector2d>> all_pairs;
+  for (const auto& l : level_pairs) all_pairs.insert(all_pairs.end(), l.begin(), l.end());
+  const PlanarFit global = fit_plane(all_pairs);
+  out.alignment_rmse = global.rmse;
+  std::vector<PlanarFit> fits;
+  for (const auto& l : level_pairs) fits.push_back(l.size() >= 3 ? fit_plane(l) : global);
 
   std::vector<Line> truth_walls = walls_of(truth);
   for (const Line& l : slab_edges_of(truth)) truth_walls.push_back(l);
   const std::vector<Door> truth_doors = doors_of(truth);
+  // The extracted script's level ids by the maps' ("level_0" is map level "0").
+  std::map<std::string, std::size_t> map_level_of;
+  for (const script::Element& el : extracted.elements())
+    if (el.kind() == "level")
+      if (const script::Value* name = el.value("name"))
+        for (std::size_t i = 0; i < maps.levels.size(); ++i)
+          if (maps.levels[i].id == name->text) map_level_of[el.id()] = i;
   std::vector<Door> extracted_doors = doors_of(extracted);
-  for (Door& d : extracted_doors) d.centre = to_world(d.centre);
+  for (Door& d : extracted_doors) {
+    const auto it = map_level_of.find(d.level);
+    d.centre = (it == map_level_of.end() ? global : fits[it->second]).to_world(d.centre);
+  }
   double endpoint_sum = 0.0, door_sum = 0.0;
 
   // Each level: the truth walls its laser plane cuts, its extracted walls in the world's frame,
@@ -222,16 +253,18 @@ SemanticErrors evaluate_semantics(const script::Scene& extracted, const script::
         const script::Value* name = el.value("name");
         if (name && name->text == level.id) extracted_level = el.id();
       }
+    const PlanarFit fit = fits[i];
+    v.e.alignment_rmse = fit.rmse;
     v.found = walls_of(extracted, extracted_level.empty() ? "-" : extracted_level);
     for (Line& l : v.found) {
-      l.from = to_world(l.from);
-      l.to = to_world(l.to);
+      l.from = fit.to_world(l.from);
+      l.to = fit.to_world(l.to);
     }
     const OccupancyGrid* grid = &level.grid;
     const Eigen::Rotation2Dd level_turn(level.transform.dtheta);
     const Eigen::Vector2d level_shift(level.transform.dx, level.transform.dy);
     const auto in_map = [=](const Eigen::Vector2d& world) -> Eigen::Vector2d {
-      return level_turn.inverse() * (to_building(world) - level_shift);
+      return level_turn.inverse() * (fit.to_building(world) - level_shift);
     };
     // Seen: an occupied cell of the level's map near the truth wall's faces.
     v.seen = [=](const Eigen::Vector2d& world, double reach) {

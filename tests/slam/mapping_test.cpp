@@ -1,5 +1,6 @@
 // The SLAM stage end to end on a simulated run: the test site's building, a short tour from the
-// laboratory down to the street and back up to the office, mapped with the test site's settings.
+// laboratory down to the street and back up to the office, mapped with the test site's settings;
+// and the semantic extraction on its maps.
 #include <gtest/gtest.h>
 #include <unistd.h>
 
@@ -7,6 +8,9 @@
 
 #include "storey/core/dataset.hpp"
 #include "storey/core/file_io.hpp"
+#include "storey/script/scene.hpp"
+#include "storey/semantics/building.hpp"
+#include "storey/semantics/evaluation.hpp"
 #include "storey/sim/simulate.hpp"
 #include "storey/slam/evaluation.hpp"
 #include "storey/slam/mapping.hpp"
@@ -110,6 +114,38 @@ TEST(MapRecording, FindsTheThreeLevelsTheirHeightsAndMapsEachWithinFiveCentimetr
   EXPECT_EQ(seen, (std::vector<std::string>{"corridor", "lab", "street"}));
   // The last scan, in the office again, is on the level of the first.
   EXPECT_EQ(map->level_of.front(), map->level_of.back());
+}
+
+// The next stage on the same maps: the building's walls against the world the tour was driven
+// through (docs/semantics.md; the survey, which sees more, gives 97 % and 97 %). The levels are
+// fitted to the world one by one: their alignment to each other is SLAM's, 12 cm off here.
+TEST(MapRecording, TheToursMapsGiveTheBuildingsWalls) {
+  const TourRun& run = tour();
+  ASSERT_TRUE(run.dataset);
+  DiagnosticList d;
+  MappingReport report;
+  const std::optional<MultiLevelMap> map =
+      map_recording(*run.dataset, test_site_options(), d, &report, {}, run.dir);
+  ASSERT_TRUE(map) << d.to_string();
+  const semantics::Building building =
+      semantics::extract_building(*map, semantics::ExtractionOptions{});
+  const std::optional<script::Scene> extracted = script::load_scene_from_string(
+      semantics::format_building_scene(building, "tour"), "tour-building.scene", {}, d);
+  const std::optional<script::Scene> truth =
+      script::load_scene(run.dir / "truth" / "world.scene", {}, d);
+  ASSERT_TRUE(extracted && truth) << d.to_string();
+  semantics::SemanticEvaluationOptions options;
+  options.laser_height = run.dataset->calibration.laser_to_robot.z;
+  const semantics::SemanticErrors e =
+      semantics::evaluate_semantics(*extracted, *truth, *map, run.dataset->truth, options);
+  for (const semantics::LevelSemanticErrors& l : e.per_level) EXPECT_LT(l.alignment_rmse, 0.05);
+  // The tour sees less than the survey, much of it in passing through doors (the laboratory's
+  // partition as dots from the office), and a shelf stands against the office's east wall:
+  // recall 82 % and precision 88 % here.
+  EXPECT_GT(e.truth_seen_length, 50.0);  // 68 m, each piece once
+  EXPECT_GT(e.recall(), 0.75);
+  EXPECT_GT(e.precision(), 0.8);
+  EXPECT_LT(e.endpoint_error_mean, 0.1);
 }
 
 TEST(MapRecording, AMissingStereoFrameFallsBackToImuAndOdometryWithAWarning) {

@@ -30,6 +30,7 @@ struct SemanticEvaluationOptions {
 
 struct LevelSemanticErrors {
   std::string level, truth_level;
+  double alignment_rmse = 0.0;     // m, this level's trajectory fitted to the truth on its own
   double truth_seen_length = 0.0;  // m of truth walls the laser saw from this level
   double recalled_length = 0.0;    // m of those matched by walls extracted on any level
   double extracted_length = 0.0;   // m of extracted walls
