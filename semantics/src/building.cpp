@@ -260,22 +260,7 @@ void drop_walls_of_other_levels(Building* building, const std::vector<double>& r
         }
       }
     }
-    // The walls left, and the doorways in them re-pointed.
-    std::vector<std::size_t> index(l.walls.walls.size(), 0);
-    std::vector<WallSegment> kept;
-    for (std::size_t k = 0; k < l.walls.walls.size(); ++k) {
-      index[k] = kept.size();
-      if (!drop[k]) kept.push_back(l.walls.walls[k]);
-    }
-    std::vector<Doorway> doorways;
-    for (Doorway d : l.walls.doorways) {
-      if (drop[d.wall]) continue;
-      d.wall = index[d.wall];
-      doorways.push_back(d);
-    }
-    l.walls.other_levels_walls += l.walls.walls.size() - kept.size();
-    l.walls.walls = std::move(kept);
-    l.walls.doorways = std::move(doorways);
+    l.walls.other_levels_walls += drop_walls(&l.walls, drop);
   }
 }
 

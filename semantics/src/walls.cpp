@@ -429,6 +429,25 @@ cv::Scalar colour_of(std::size_t i) {
 
 }  // namespace
 
+std::size_t drop_walls(WallExtraction* e, const std::vector<bool>& drop) {
+  std::vector<std::size_t> index(e->walls.size(), 0);
+  std::vector<WallSegment> kept;
+  for (std::size_t k = 0; k < e->walls.size(); ++k) {
+    index[k] = kept.size();
+    if (!drop[k]) kept.push_back(e->walls[k]);
+  }
+  std::vector<Doorway> doorways;
+  for (Doorway d : e->doorways) {
+    if (drop[d.wall]) continue;
+    d.wall = index[d.wall];
+    doorways.push_back(d);
+  }
+  const std::size_t gone = e->walls.size() - kept.size();
+  e->walls = std::move(kept);
+  e->doorways = std::move(doorways);
+  return gone;
+}
+
 WallExtraction extract_walls(const OccupancyGrid& map, const WallExtractionOptions& o,
                              const std::vector<Eigen::Vector2d>& trajectory,
                              WallDebugImages* debug) {
@@ -782,16 +801,7 @@ WallExtraction extract_walls(const OccupancyGrid& map, const WallExtractionOptio
     }
     if (chosen) leaf[*chosen] = true;
   }
-  if (std::find(leaf.begin(), leaf.end(), true) != leaf.end()) {
-    std::vector<std::size_t> index(out.walls.size(), 0);
-    std::vector<WallSegment> walls;
-    for (std::size_t k = 0; k < out.walls.size(); ++k) {
-      index[k] = walls.size();
-      if (!leaf[k]) walls.push_back(out.walls[k]);
-    }
-    for (Doorway& d : out.doorways) d.wall = index[d.wall];
-    out.walls = std::move(walls);
-  }
+  drop_walls(&out, leaf);  // a leaf is no door's wall: every doorway stays
 
   if (debug) {
     debug->map = map_image(cells, false);

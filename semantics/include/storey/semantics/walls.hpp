@@ -114,6 +114,10 @@ struct WallExtraction {
   std::vector<double> dominant_directions;  // rad in [0, pi), strongest first
 };
 
+// Removes the walls marked in `drop` (one flag a wall), and the doorways in them; the other
+// doorways are pointed at their walls' new places. Returns how many walls went.
+std::size_t drop_walls(WallExtraction* extraction, const std::vector<bool>& drop);
+
 // `trajectory` (the robot's positions on this level, the map's frame; may be empty) marks the
 // doorways driven through.
 WallExtraction extract_walls(const OccupancyGrid& map, const WallExtractionOptions& options,
