@@ -6,6 +6,7 @@
 #include <chrono>
 #include <filesystem>
 
+#include "intel_log.hpp"
 #include "storey/core/dataset.hpp"
 #include "storey/core/file_io.hpp"
 #include "storey/slam/evaluation.hpp"
@@ -18,20 +19,12 @@ using namespace storey;
 // slam_bench [SETTINGS.yaml [TRAJECTORY_OUT]]: the settings of storey map --config, defaults
 // without.
 int main(int argc, char** argv) {
-  const fs::path data = fs::path(STOREY_SOURCE_DIR) / ".." / "shared" / "data";
-  const fs::path log_path = data / "carmen" / "intel-raw.clf";
-  if (!fs::exists(log_path)) {
-    fmt::print("slam_bench: {} is absent; nothing to measure\n", log_path.string());
-    return 0;
-  }
+  int status = 0;
+  std::optional<bench::IntelLog> intel = bench::read_intel_log("slam_bench", &status);
+  if (!intel) return status;
+  const Dataset& log = intel->log;
+  const std::vector<slam::Relation>& relations = intel->relations;
   DiagnosticList d;
-  Dataset log;
-  std::vector<slam::Relation> relations;
-  if (!read_carmen_log(log_path, &log, d) ||
-      !slam::read_relations(data / "relations" / "intel.relations", &relations, d)) {
-    fmt::print(stderr, "{}", d.to_string());
-    return 1;
-  }
   const double duration = log.laser.back().timestamp - log.laser.front().timestamp;
   const auto start = std::chrono::steady_clock::now();
   slam::SlamStatistics stats;

@@ -13,6 +13,7 @@
 #include <cstdlib>
 #include <filesystem>
 
+#include "intel_log.hpp"
 #include "storey/core/dataset.hpp"
 #include "storey/slam/evaluation.hpp"
 #include "storey/slam/probability_grid.hpp"
@@ -78,20 +79,12 @@ struct Row {
 // y theta'), or SLAM with the default settings without (or with ""); the scans fit one pose
 // clearly better than the other when their scores differ by MARGIN (0.05) or more.
 int main(int argc, char** argv) {
-  const fs::path data = fs::path(STOREY_SOURCE_DIR) / ".." / "shared" / "data";
-  const fs::path log_path = data / "carmen" / "intel-raw.clf";
-  if (!fs::exists(log_path)) {
-    fmt::print("slam_relation_audit: {} is absent; nothing to measure\n", log_path.string());
-    return 0;
-  }
+  int status = 0;
+  std::optional<bench::IntelLog> intel = bench::read_intel_log("slam_relation_audit", &status);
+  if (!intel) return status;
+  const Dataset& log = intel->log;
+  const std::vector<slam::Relation>& relations = intel->relations;
   DiagnosticList d;
-  Dataset log;
-  std::vector<slam::Relation> relations;
-  if (!read_carmen_log(log_path, &log, d) ||
-      !slam::read_relations(data / "relations" / "intel.relations", &relations, d)) {
-    fmt::print(stderr, "{}", d.to_string());
-    return 1;
-  }
   const std::vector<slam::ScanInput> inputs = slam::scan_inputs(log);
   std::vector<slam::TimedPose> trajectory;
   if (argc > 1 && argv[1][0] != '\0') {

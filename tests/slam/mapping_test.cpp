@@ -83,13 +83,31 @@ MappingOptions test_site_options() {
   return options;
 }
 
+// The tour mapped with the test site's settings, once for the tests below.
+struct TourMap {
+  std::optional<MultiLevelMap> map;
+  MappingReport report;
+  DiagnosticList diagnostics;
+};
+const TourMap& tour_map() {
+  static const TourMap mapped = [] {
+    TourMap m;
+    const TourRun& run = tour();
+    if (run.dataset)
+      m.map =
+          map_recording(*run.dataset, test_site_options(), m.diagnostics, &m.report, {}, run.dir);
+    return m;
+  }();
+  return mapped;
+}
+
 TEST(MapRecording, FindsTheThreeLevelsTheirHeightsAndMapsEachWithinFiveCentimetres) {
   const TourRun& run = tour();
   ASSERT_TRUE(run.dataset);
-  DiagnosticList d;
-  MappingReport report;
-  const std::optional<MultiLevelMap> map =
-      map_recording(*run.dataset, test_site_options(), d, &report, {}, run.dir);
+  const TourMap& mapped = tour_map();
+  const DiagnosticList& d = mapped.diagnostics;
+  const MappingReport& report = mapped.report;
+  const std::optional<MultiLevelMap>& map = mapped.map;
   ASSERT_TRUE(map) << d.to_string();
   EXPECT_FALSE(d.has_errors()) << d.to_string();
   // Down the step, down the stair, up the stair, up the step: at least those four.
@@ -122,11 +140,9 @@ TEST(MapRecording, FindsTheThreeLevelsTheirHeightsAndMapsEachWithinFiveCentimetr
 TEST(MapRecording, TheToursMapsGiveTheBuildingsWalls) {
   const TourRun& run = tour();
   ASSERT_TRUE(run.dataset);
+  const std::optional<MultiLevelMap>& map = tour_map().map;
+  ASSERT_TRUE(map) << tour_map().diagnostics.to_string();
   DiagnosticList d;
-  MappingReport report;
-  const std::optional<MultiLevelMap> map =
-      map_recording(*run.dataset, test_site_options(), d, &report, {}, run.dir);
-  ASSERT_TRUE(map) << d.to_string();
   const semantics::Building building =
       semantics::extract_building(*map, semantics::ExtractionOptions{});
   const std::optional<script::Scene> extracted = script::load_scene_from_string(
