@@ -1,4 +1,4 @@
-add_executable(storey main.cpp config.cpp)
+add_executable(storey main.cpp config.cpp train.cpp)
 # OpenCV's image codecs (the debug images) come through storey::semantics: naming them here too
 # reorders the link line, and LeakSanitizer's tracer then crashes at the exit of a render with
 # video (CliRender.WritesAVideoWithoutImages under ASan).

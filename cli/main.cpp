@@ -25,6 +25,7 @@
 #include "storey/slam/level_maps.hpp"
 #include "storey/slam/mapping.hpp"
 #include "storey/slam/options.hpp"
+#include "train.hpp"
 
 namespace {
 
@@ -175,6 +176,7 @@ bool write_png(const std::filesystem::path& file, const cv::Mat& image, std::str
 // storey extract: the maps (a directory of storey map's, or one map_server map) to a scene
 // script that must load before it is written.
 int run_extract(const std::string& input, const std::string& output, const std::string& debug_dir,
+                const std::string& run_dir, const std::string& classifier_path,
                 const storey::semantics::ExtractionOptions& options) {
   namespace fs = std::filesystem;
   if (input.empty() || output.empty()) {
@@ -184,6 +186,9 @@ int run_extract(const std::string& input, const std::string& output, const std::
   storey::DiagnosticList diagnostics;
   std::error_code ec;
   storey::slam::MultiLevelMap maps;
+  if (!run_dir.empty() && fs::is_regular_file(input, ec))
+    return fail(input,
+                "--run needs storey map's output directory (the run's trajectory), not one map");
   if (fs::is_directory(input, ec)) {
     std::optional<storey::slam::MultiLevelMap> read =
         storey::slam::read_multi_level_map(input, diagnostics);
@@ -210,13 +215,34 @@ int run_extract(const std::string& input, const std::string& output, const std::
     fs::create_directories(debug_dir, ec);
     if (ec) return fail(debug_dir, "cannot create the directory: " + ec.message());
   }
-  const storey::semantics::Building building = storey::semantics::extract_building(
+  storey::semantics::Building building = storey::semantics::extract_building(
       maps, options,
       debug_dir.empty()
           ? std::function<void(const std::string&, const storey::semantics::WallDebugImages&)>()
           : debug);
   for (const std::string& e : image_errors)
     std::fprintf(stderr, "%s: error: %s\n", debug_dir.c_str(), e.c_str());
+  if (!run_dir.empty()) {
+    // Stairs and ramps from the run's stereo frames, placed by the maps' trajectory.
+    const std::optional<storey::Dataset> run = storey::read_dataset(run_dir, diagnostics);
+    if (!run) return report(diagnostics);
+    if (run->stereo.empty())
+      return fail(run_dir, "has no stereo frames: no stairs or ramps can be found");
+    std::optional<storey::semantics::GroundClassifier> custom;
+    if (!classifier_path.empty()) {
+      std::string why;
+      custom = storey::semantics::GroundClassifier::read(classifier_path, &why);
+      if (!custom) return fail(classifier_path, why);
+    }
+    storey::semantics::FlightDetection detection;
+    std::string why;
+    if (!storey::semantics::detect_flights(
+            run_dir, *run, maps, custom ? *custom : storey::semantics::GroundClassifier::builtin(),
+            {}, &detection, &why))
+      return fail(run_dir, why);
+    building.flights = std::move(detection.flights);
+    storey::semantics::snap_flights_to_walls(&building);
+  }
   std::size_t walls = 0, doors = 0, obstacles = 0, floors = 0;
   for (const storey::semantics::LevelStructures& l : building.levels) {
     walls += l.walls.walls.size();
@@ -242,15 +268,20 @@ int run_extract(const std::string& input, const std::string& output, const std::
   std::string why;
   if (!storey::write_file_atomically(output, *formatted, &why)) return fail(output, why);
   report(diagnostics);
+  std::size_t stairs = 0, ramps = 0;
+  for (const storey::semantics::Flight& f : building.flights)
+    (f.kind == "stairs" ? stairs : ramps)++;
   std::fprintf(stderr,
-               "extracted %zu level(s): %zu walls, %zu doorways, %zu floors, %zu obstacles\n",
-               building.levels.size(), walls, doors, floors, obstacles);
+               "extracted %zu level(s): %zu walls, %zu doorways, %zu floors, %zu obstacles, %zu "
+               "stairs, %zu ramps\n",
+               building.levels.size(), walls, doors, floors, obstacles, stairs, ramps);
   return image_errors.empty() ? 0 : kInputError;
 }
 
 // storey eval semantics: recall and precision by length of the walls, their ends, the doorways.
 int run_eval_semantics(const std::string& truth, const std::string& maps_dir,
-                       const std::string& scene_path, const std::string& debug_dir) {
+                       const std::string& scene_path, const std::string& debug_dir,
+                       const std::string& classifier_path) {
   if (truth.empty() || maps_dir.empty() || scene_path.empty()) {
     std::fprintf(stderr,
                  "storey eval semantics: error: --truth, --maps and --scene are required\n");
@@ -299,6 +330,58 @@ int run_eval_semantics(const std::string& truth, const std::string& maps_dir,
               e.endpoints, e.endpoint_error_mean);
   std::printf("doorways: %zu of %zu seen found (within %.1f m), centres %.3f m off on average\n",
               e.doors_found, e.truth_doors_seen, options.door_distance, e.door_centre_error_mean);
+  std::printf("stairs and ramps: %zu in the world, %zu extracted\n", e.flights.size(),
+              e.extracted_flights);
+  for (const storey::semantics::FlightMatch& f : e.flights) {
+    if (f.found_id.empty()) {
+      std::printf("  %s %s: not found\n", f.kind.c_str(), f.truth_id.c_str());
+      continue;
+    }
+    std::printf("  %s %s as %s: foot %.3f m off, yaw %.1f deg, width %+.1f%%", f.kind.c_str(),
+                f.truth_id.c_str(), f.found_id.c_str(), f.position_error, f.yaw_error_deg,
+                100.0 * f.width_error);
+    if (f.kind == "stairs")
+      std::printf(", rise %+.1f%%, tread %+.1f%%, risers %+d\n", 100.0 * f.rise_error,
+                  100.0 * f.tread_error, f.count_error);
+    else
+      std::printf(", slope %+.2f deg\n", f.slope_error_deg);
+  }
+  // The classifier on the run's stereo frames against the world.
+  if (run->stereo.empty()) {
+    std::printf("classifier: the run has no stereo frames\n");
+    return 0;
+  }
+  std::optional<storey::semantics::GroundClassifier> custom;
+  std::string why;
+  if (!classifier_path.empty()) {
+    custom = storey::semantics::GroundClassifier::read(classifier_path, &why);
+    if (!custom) return fail(classifier_path, why);
+  }
+  const storey::semantics::GroundClassifier& model =
+      custom ? *custom : storey::semantics::GroundClassifier::builtin();
+  storey::semantics::RunGroundFrames frames;
+  if (!storey::semantics::read_ground_frames(truth, *run, model.profile_options(), &*truth_scene,
+                                             {}, &frames, &why))
+    return fail(truth, why);
+  std::vector<storey::semantics::GroundFrame> classified;
+  for (std::size_t i = 0; i < frames.features.size(); ++i)
+    classified.push_back({frames.timestamps[i], model.classify(frames.features[i])});
+  const std::vector<storey::semantics::GroundClass> fused = storey::semantics::fuse_ground_classes(
+      classified, run->imu, run->odometry, storey::semantics::GroundFusionOptions{});
+  storey::semantics::ConfusionMatrix per_frame, after_fusion;
+  std::size_t across = 0;
+  for (std::size_t i = 0; i < classified.size(); ++i) {
+    if (!frames.truth[i]) {
+      ++across;
+      continue;
+    }
+    per_frame.add(*frames.truth[i], storey::semantics::most_likely(classified[i].probabilities));
+    after_fusion.add(*frames.truth[i], fused[i]);
+  }
+  std::printf("classifier, per frame (%zu frames looking across a flight not scored):\n%s", across,
+              per_frame.to_text().c_str());
+  std::printf("classifier, fused over frames and filtered by the IMU:\n%s",
+              after_fusion.to_text().c_str());
   return 0;
 }
 
@@ -437,12 +520,46 @@ int run(int argc, char** argv) {
                         "the scene script to write (building.scene)");
   extractor->add_option("--debug-dir", extract_debug,
                         "write each level's five wall extraction steps there as PNG images");
-  std::string extract_config;
+  std::string extract_config, extract_run, extract_classifier;
   bool extract_print_config = false;
+  extractor->add_option("--run", extract_run,
+                        "the dataset the maps were made from: stairs and ramps from its stereo "
+                        "frames");
+  extractor->add_option("--classifier", extract_classifier,
+                        "a stairs and ramps model (storey train ground-classifier) instead of "
+                        "the built-in one");
   extractor->add_option("--config", extract_config,
                         "YAML file of extraction settings (see --print-config)");
   extractor->add_flag("--print-config", extract_print_config,
                       "print the effective settings and exit");
+
+  storey::cli::TrainRequest train_request;
+  CLI::App* trainer = app.add_subcommand("train", "Train a classifier on simulated worlds");
+  trainer->require_subcommand(1);
+  CLI::App* train_ground = trainer->add_subcommand(
+      "ground-classifier",
+      "The stairs and ramps classifier: simulate generated worlds, train, measure on held-out "
+      "ones");
+  train_ground->add_option("--work", train_request.work,
+                           "directory of the worlds and their runs (kept, and reused)");
+  train_ground->add_option("-o,--output", train_request.output, "the model file to write (.yml)");
+  train_ground->add_option("--worlds", train_request.worlds, "training worlds (seeds 1..N)")
+      ->check(CLI::Range(1, 100000))
+      ->capture_default_str();
+  train_ground->add_option("--held-out", train_request.held_out, "held-out worlds")
+      ->check(CLI::Range(0, 100000))
+      ->capture_default_str();
+  train_ground
+      ->add_option("--held-out-seed", train_request.held_out_seed,
+                   "the first held-out world's seed")
+      ->check(CLI::Range(1, 1000000))
+      ->capture_default_str();
+  train_ground->add_option("--hidden", train_request.hidden, "neurons of the hidden layer")
+      ->check(CLI::Range(2, 1024))
+      ->capture_default_str();
+  train_ground->add_option("--iterations", train_request.iterations, "training iterations")
+      ->check(CLI::Range(1, 1000000))
+      ->capture_default_str();
 
   std::string map_input, map_output, map_config;
   bool map_print_config = false;
@@ -490,6 +607,9 @@ int run(int argc, char** argv) {
   std::string sem_debug;
   eval_semantics->add_option("--debug-dir", sem_debug,
                              "write an image a level there: matched and missed walls");
+  std::string sem_classifier;
+  eval_semantics->add_option("--classifier", sem_classifier,
+                             "the stairs and ramps model to measure instead of the built-in one");
 
   try {
     app.parse(argc, argv);
@@ -587,7 +707,8 @@ int run(int argc, char** argv) {
     if (!storey::script::export_mesh(glb, export_output, &error)) return fail(export_output, error);
     return 0;
   }
-  if (*eval_semantics) return run_eval_semantics(sem_truth, sem_maps, sem_scene, sem_debug);
+  if (*eval_semantics)
+    return run_eval_semantics(sem_truth, sem_maps, sem_scene, sem_debug, sem_classifier);
   if (*eval_slam && !eval_truth.empty()) {
     storey::DiagnosticList diagnostics;
     if (eval_maps.empty()) {
@@ -681,6 +802,10 @@ int run(int argc, char** argv) {
                  result.simulated_seconds / std::max(result.wall_seconds, 1e-9));
     return 0;
   }
+  if (*train_ground) {
+    storey::renderer::parse_egl_platform(render_egl, &train_request.egl.platform);
+    return storey::cli::run_train_ground_classifier(train_request);
+  }
   if (*mapper) {
     storey::DiagnosticList diagnostics;
     if (!map_config.empty() &&
@@ -742,7 +867,8 @@ int run(int argc, char** argv) {
       std::fputs(storey::semantics::format_extraction_options(options).c_str(), stdout);
       return 0;
     }
-    return run_extract(extract_input, extract_output, extract_debug, options);
+    return run_extract(extract_input, extract_output, extract_debug, extract_run,
+                       extract_classifier, options);
   }
   if (*render) {
     return run_render(render_request, render_input, render_size, render_frames, render_egl,

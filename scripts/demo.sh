@@ -3,7 +3,7 @@
 # (examples/NAME/NAME.scene) into out/NAME.glb, renders its start view into out/NAME/ (colour,
 # depth and labels, off-screen through EGL) and its paths into out/NAME-PATH.mp4, and drives
 # the simulated robot through the test site's 13-minute survey into the dataset out/survey/,
-# maps it by SLAM into out/survey-maps/, extracts the building's walls, doors, floors and
+# maps it by SLAM into out/survey-maps/, extracts the building's walls, doors, floors, stairs and
 # obstacles into out/survey-building.scene (compiled into out/survey-building.glb) and measures
 # them against the world the survey was simulated in.
 set -euo pipefail
@@ -29,7 +29,8 @@ done
 ./build/cli/storey simulate examples/test-site/test-site.scene --path survey -o out/survey
 echo "out/survey/ ($(du -sh out/survey | cut -f1)): the dataset a robot would record (docs/dataset-format.md)"
 ./build/cli/storey map out/survey -o out/survey-maps --config examples/test-site/slam.yaml
-./build/cli/storey extract out/survey-maps -o out/survey-building.scene --debug-dir out/survey-extract
+./build/cli/storey extract out/survey-maps --run out/survey -o out/survey-building.scene \
+  --debug-dir out/survey-extract
 ./build/cli/storey compile out/survey-building.scene -o out/survey-building.glb
 ./build/cli/storey eval semantics --truth out/survey --maps out/survey-maps \
   --scene out/survey-building.scene --debug-dir out/survey-extract

@@ -1,5 +1,6 @@
 add_library(storey_sim
   src/config.cpp
+  src/ground_worlds.cpp
   src/world.cpp
   src/simulate.cpp)
 add_library(storey::sim ALIAS storey_sim)

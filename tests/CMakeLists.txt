@@ -56,6 +56,7 @@ storey_test(mapping_test
 
 storey_test(semantics_test
   SOURCES semantics/walls_test.cpp semantics/building_test.cpp semantics/ground_profile_test.cpp
+          semantics/ground_classifier_test.cpp
   LIBS storey::semantics storey::script opencv_core)
 
 storey_test(cli_test

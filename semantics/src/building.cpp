@@ -333,6 +333,19 @@ class Ids {
 
 }  // namespace
 
+void snap_flights_to_walls(Building* building, double max_deg) {
+  for (Flight& f : building->flights) {
+    if (f.level >= building->levels.size()) continue;
+    double best = max_deg * kPi / 180.0, turn = 0.0;
+    for (double d : building->levels[f.level].walls.dominant_directions)
+      for (int k = 0; k < 4; ++k) {
+        const double delta = std::remainder(d + k * kPi / 2.0 - f.yaw, 2.0 * kPi);
+        if (std::abs(delta) < best) best = std::abs(delta), turn = delta;
+      }
+    f.yaw += turn;
+  }
+}
+
 std::string format_building_scene(const Building& building, const std::string& title) {
   std::string out;
   out += fmt::format("# {}\n", title);
@@ -401,6 +414,42 @@ std::string format_building_scene(const Building& building, const std::string& t
                          ids.make("obstacle" + stem, centre), level, point(centre),
                          number(ob.size.x()), number(ob.size.y()),
                          number((ob.yaw + l.transform.dtheta) * 180.0 / kPi), number(ob.height));
+    }
+  }
+  for (const Flight& f : building.flights) {
+    if (f.level >= building.levels.size()) continue;
+    const LevelStructures& l = building.levels[f.level];
+    const Eigen::Vector2d at = Eigen::Rotation2Dd(l.transform.dtheta) * f.at +
+                               Eigen::Vector2d(l.transform.dx, l.transform.dy);
+    const Eigen::Vector2d middle = at + 0.5 * f.length *
+                                            Eigen::Vector2d(std::cos(f.yaw + l.transform.dtheta),
+                                                            std::sin(f.yaw + l.transform.dtheta));
+    const std::string yaw =
+        number(std::remainder(f.yaw + l.transform.dtheta, 2.0 * kPi) * 180.0 / kPi);
+    const bool to = f.to_level && *f.to_level < level_ids.size();
+    out += fmt::format("\n# {} seen in {} stereo frames ({:.1f} to {:.1f} s){}\n", f.kind, f.frames,
+                       f.first_seen, f.last_seen,
+                       to ? fmt::format(", the robot crossed from level {} to level {}", l.map_id,
+                                        building.levels[*f.to_level].map_id)
+                          : ", not crossed: its height from the images");
+    if (f.kind == "stairs") {
+      out += fmt::format("# {} risers of {:.3f} m, treads {:.3f} m, {:.2f} m wide\n", f.count,
+                         f.rise, f.tread, f.width);
+      out += fmt::format("add stairs {} level={} {}at={} yaw={} count={} tread={} width={}\n",
+                         ids.make("stairs" + identifier(l.map_id), middle), level_ids[f.level],
+                         to ? fmt::format("to={} ", level_ids[*f.to_level])
+                            : fmt::format("rise={} ", number(f.rise)),
+                         point(at), yaw, f.count, number(f.tread), number(f.width));
+    } else {
+      out += fmt::format(
+          "# sloping {:.2f} deg ({}), {:.2f} m long, {:.2f} m wide\n", f.slope * 180.0 / kPi,
+          f.slope_from_imu ? "the IMU's pitch as the robot drove it" : "the stereo points' plane",
+          f.length, f.width);
+      out += fmt::format("add ramp {} level={} {}at={} yaw={} slope={}deg width={}\n",
+                         ids.make("ramp" + identifier(l.map_id), middle), level_ids[f.level],
+                         to ? fmt::format("to={} ", level_ids[*f.to_level])
+                            : fmt::format("rise={} ", number(f.rise)),
+                         point(at), yaw, number(f.slope * 180.0 / kPi), number(f.width));
     }
   }
   return out;

@@ -164,6 +164,53 @@ PlanarFit fit_plane(const std::vector<std::pair<Eigen::Vector2d, Eigen::Vector2d
   return f;
 }
 
+// A script's stairs or ramp read from its lower level up: the foot's middle, the direction up.
+struct FlightShape {
+  std::string kind, id, level;
+  Eigen::Vector2d foot = Eigen::Vector2d::Zero();
+  double yaw = 0.0, width = 0.0, rise = 0.0, tread = 0.0, slope = 0.0, length = 0.0;
+  int count = 0;
+  Eigen::Vector2d middle() const {
+    return foot + 0.5 * length * Eigen::Vector2d(std::cos(yaw), std::sin(yaw));
+  }
+};
+
+std::vector<FlightShape> flights_of(const script::Scene& scene) {
+  std::vector<FlightShape> out;
+  for (const script::Element& e : scene.elements()) {
+    if (e.kind() != "stairs" && e.kind() != "ramp") continue;
+    const auto at = point_of(e, "at");
+    if (!at) continue;
+    FlightShape f;
+    f.kind = e.kind();
+    f.id = e.id();
+    f.level = script::level_of(scene, e);
+    f.yaw = number_of(e, "yaw", 0.0);
+    f.width = number_of(e, "width", 1.0);
+    const double rise = number_of(e, "rise", 0.0);
+    double run = 0.0;  // from `at` to the foot, going down
+    if (f.kind == "stairs") {
+      f.count = static_cast<int>(number_of(e, "count", 1.0));
+      f.tread = number_of(e, "tread", 0.28);
+      f.rise = std::abs(rise);
+      f.length = f.count * f.tread;
+      run = (f.count - 1) * f.tread;
+    } else {
+      f.length = number_of(e, "length", 0.0);
+      f.rise = std::abs(rise);
+      f.slope = std::atan2(f.rise, std::max(f.length, 1e-9));
+      run = f.length;
+    }
+    f.foot = *at;
+    if (rise < 0) {
+      f.foot += run * Eigen::Vector2d(std::cos(f.yaw), std::sin(f.yaw));
+      f.yaw += kPi;
+    }
+    out.push_back(f);
+  }
+  return out;
+}
+
 }  // namespace
 
 SemanticErrors evaluate_semantics(const script::Scene& extracted, const script::Scene& truth,
@@ -394,6 +441,39 @@ SemanticErrors evaluate_semantics(const script::Scene& extracted, const script::
   out.endpoint_error_mean = out.endpoints ? endpoint_sum / static_cast<double>(out.endpoints) : 0;
   out.door_centre_error_mean =
       out.doors_found ? door_sum / static_cast<double>(out.doors_found) : 0.0;
+  // Stairs and ramps: each truth flight against the nearest extracted one of its kind.
+  std::vector<FlightShape> found = flights_of(extracted);
+  out.extracted_flights = found.size();
+  for (FlightShape& f : found) {
+    const auto it = map_level_of.find(f.level);
+    const PlanarFit& fit = it == map_level_of.end() ? global : fits[it->second];
+    f.foot = fit.to_world(f.foot);
+    f.yaw += fit.turn.angle();
+  }
+  for (const FlightShape& t : flights_of(truth)) {
+    FlightMatch m;
+    m.kind = t.kind;
+    m.truth_id = t.id;
+    const FlightShape* best = nullptr;
+    for (const FlightShape& f : found)
+      if (f.kind == t.kind && (f.middle() - t.middle()).norm() < 1.5 &&
+          (!best || (f.middle() - t.middle()).norm() < (best->middle() - t.middle()).norm()))
+        best = &f;
+    if (best) {
+      m.found_id = best->id;
+      m.position_error = (best->foot - t.foot).norm();
+      m.yaw_error_deg = std::abs(std::remainder(best->yaw - t.yaw, 2.0 * kPi)) * 180.0 / kPi;
+      m.width_error = (best->width - t.width) / t.width;
+      if (t.kind == "stairs") {
+        m.rise_error = (best->rise - t.rise) / t.rise;
+        m.tread_error = (best->tread - t.tread) / t.tread;
+        m.count_error = best->count - t.count;
+      } else {
+        m.slope_error_deg = (best->slope - t.slope) * 180.0 / kPi;
+      }
+    }
+    out.flights.push_back(m);
+  }
   return out;
 }
 

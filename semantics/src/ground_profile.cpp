@@ -8,28 +8,40 @@
 
 namespace storey::semantics {
 
-GroundProfile ground_profile(const cv::Mat& disparity, const CameraCalibration& camera,
+std::vector<Eigen::Vector3d> ground_points(const cv::Mat& disparity,
+                                           const CameraCalibration& camera,
+                                           const GroundProfileOptions& o, Tilt tilt) {
+  std::vector<Eigen::Vector3d> out;
+  if (disparity.type() != CV_32F) return out;
+  const Eigen::Isometry3d to_robot = slam::camera_in_robot(camera);
+  const Eigen::Matrix3d level = slam::rotation_rpy(tilt.roll, tilt.pitch, 0.0);
+  const double fb = camera.fx * camera.baseline;
+  const int step = std::max(1, o.stride);
+  for (int v = 0; v < disparity.rows; v += step)
+    for (int u = 0; u < disparity.cols; u += step) {
+      const float d = disparity.at<float>(v, u);
+      if (!(d > 0.0f)) continue;
+      const double z = fb / d;  // the optical frame's depth
+      const Eigen::Vector3d p =
+          level * (to_robot * Eigen::Vector3d((u - camera.cx) * z / camera.fx,
+                                              (v - camera.cy) * z / camera.fy, z));
+      if (std::abs(p.y()) > o.half_width || p.x() < o.min_distance || p.x() >= o.max_distance)
+        continue;
+      out.push_back(p);
+    }
+  return out;
+}
+
+GroundProfile ground_profile(const std::vector<Eigen::Vector3d>& points,
                              const GroundProfileOptions& o) {
   GroundProfile out;
   const int bins =
       std::max(0, static_cast<int>(std::floor((o.max_distance - o.min_distance) / o.bin + 1e-9)));
   std::vector<std::vector<double>> heights(static_cast<std::size_t>(bins));
-  if (disparity.type() == CV_32F && bins > 0) {
-    const Eigen::Isometry3d to_robot = slam::camera_in_robot(camera);
-    const double fb = camera.fx * camera.baseline;
-    const int step = std::max(1, o.stride);
-    for (int v = 0; v < disparity.rows; v += step)
-      for (int u = 0; u < disparity.cols; u += step) {
-        const float d = disparity.at<float>(v, u);
-        if (!(d > 0.0f)) continue;
-        const double z = fb / d;  // the optical frame's depth
-        const Eigen::Vector3d p = to_robot * Eigen::Vector3d((u - camera.cx) * z / camera.fx,
-                                                             (v - camera.cy) * z / camera.fy, z);
-        if (std::abs(p.y()) > o.half_width || p.x() < o.min_distance) continue;
-        const int bin = static_cast<int>(std::floor((p.x() - o.min_distance) / o.bin));
-        if (bin >= bins) continue;
-        heights[static_cast<std::size_t>(bin)].push_back(p.z());
-      }
+  for (const Eigen::Vector3d& p : points) {
+    const int bin = static_cast<int>(std::floor((p.x() - o.min_distance) / o.bin));
+    if (bin < 0 || bin >= bins) continue;
+    heights[static_cast<std::size_t>(bin)].push_back(p.z());
   }
   for (int b = 0; b < bins; ++b) {
     std::vector<double>& h = heights[static_cast<std::size_t>(b)];
@@ -45,6 +57,11 @@ GroundProfile ground_profile(const cv::Mat& disparity, const CameraCalibration& 
     out.spread.push_back(h[h.size() * 3 / 4] - h[h.size() / 4]);
   }
   return out;
+}
+
+GroundProfile ground_profile(const cv::Mat& disparity, const CameraCalibration& camera,
+                             const GroundProfileOptions& o, Tilt tilt) {
+  return ground_profile(ground_points(disparity, camera, o, tilt), o);
 }
 
 }  // namespace storey::semantics

@@ -13,6 +13,7 @@
 
 #include "storey/core/diagnostic.hpp"
 #include "storey/core/occupancy_grid.hpp"
+#include "storey/semantics/flights.hpp"
 #include "storey/semantics/walls.hpp"
 #include "storey/slam/level_maps.hpp"
 
@@ -67,6 +68,7 @@ struct LevelStructures {
 
 struct Building {
   std::vector<LevelStructures> levels;
+  std::vector<Flight> flights;  // stairs and ramps from the run's stereo frames (flights.hpp)
 };
 
 // The outlines of the free space, cut along the walls (a doorway's wall closes it, so each room
@@ -96,9 +98,14 @@ Building extract_building(
     const slam::MultiLevelMap& map, const ExtractionOptions& options,
     const std::function<void(const std::string& level_id, const WallDebugImages&)>& debug = {});
 
-// The scene script: levels, floors, walls, doors and obstacles in the building's frame, a comment
-// on where each came from. Ids come from where an element is (its level and its middle, to
-// half a metre), so that a small change of the maps keeps them.
+// Turns each flight onto its level's nearest dominant wall direction (or one square to it)
+// within `max_deg`, about its foot: a flight's axis from the robot's heading is a few degrees
+// off, a building's stairs run along its walls.
+void snap_flights_to_walls(Building* building, double max_deg = 10.0);
+
+// The scene script: levels, floors, walls, doors, obstacles, stairs and ramps in the building's
+// frame, a comment on where each came from. Ids come from where an element is (its level and its
+// middle, to half a metre), so that a small change of the maps keeps them.
 std::string format_building_scene(const Building& building, const std::string& title);
 
 }  // namespace storey::semantics

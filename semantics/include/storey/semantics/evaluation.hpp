@@ -37,6 +37,19 @@ struct LevelSemanticErrors {
   double precise_length = 0.0;     // m of those matched by truth walls
 };
 
+// A flight of stairs or a ramp of the truth and the extracted one that matches it (the same
+// kind, middles within 1.5 m), both read from the lower level up.
+struct FlightMatch {
+  std::string kind, truth_id, found_id;  // found_id empty: not found
+  double position_error = 0.0;           // m, the foot's middle
+  double yaw_error_deg = 0.0;
+  double width_error = 0.0;  // relative (0.05: 5 %)
+  // Stairs: a riser's height and a tread's depth, relative; the risers' count, found - truth.
+  double rise_error = 0.0, tread_error = 0.0;
+  int count_error = 0;
+  double slope_error_deg = 0.0;  // ramps
+};
+
 struct SemanticErrors {
   std::vector<LevelSemanticErrors> per_level;
   // Over the building: a piece of truth wall seen from two levels counts once.
@@ -50,6 +63,8 @@ struct SemanticErrors {
   std::size_t truth_doors_seen = 0, doors_found = 0;
   double door_centre_error_mean = 0.0;  // m
   double alignment_rmse = 0.0;          // m, the maps' trajectory against the truth
+  std::vector<FlightMatch> flights;     // one per truth flight
+  std::size_t extracted_flights = 0;    // stairs and ramps in the extracted script
 };
 
 // Per level, the map (three pixels a cell, top row first) with the truth's walls the laser saw

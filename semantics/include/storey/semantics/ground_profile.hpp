@@ -1,9 +1,11 @@
 // The ground in front of the robot from one stereo frame: the height of the stereo points, in
 // the robot frame, in bins of distance ahead along its axis (paper 004, section 5: the 3D data
 // the stairs and ramps classifier reads). Flat ground reads 0 in every bin, a stair up its
-// treads' heights, a ramp a straight rise.
+// treads' heights, a ramp a straight rise; levelled by the IMU's tilt, a ramp the robot is on
+// still reads its rise.
 #pragma once
 
+#include <Eigen/Core>
 #include <opencv2/core.hpp>
 #include <vector>
 
@@ -27,8 +29,23 @@ struct GroundProfile {
   std::vector<int> points;
 };
 
-// `disparity`: pixels, CV_32F, 0 where there is none (StereoImage::disparity).
+// The robot's tilt from the IMU (REP-103 roll and pitch, rad): the points are levelled by it,
+// so that x runs ahead along the heading and z up against gravity from the robot's origin.
+struct Tilt {
+  double roll = 0.0, pitch = 0.0;
+};
+
+// The stereo points in front of the robot, levelled: x ahead, y left, z up (m), every
+// `stride`-th pixel each way, within `half_width` of the axis and from `min_distance` to
+// `max_distance` ahead. `disparity`: pixels, CV_32F, 0 where there is none.
+std::vector<Eigen::Vector3d> ground_points(const cv::Mat& disparity,
+                                           const CameraCalibration& camera,
+                                           const GroundProfileOptions& options, Tilt tilt = {});
+
+// The profile of those points (StereoImage::disparity).
 GroundProfile ground_profile(const cv::Mat& disparity, const CameraCalibration& camera,
+                             const GroundProfileOptions& options, Tilt tilt = {});
+GroundProfile ground_profile(const std::vector<Eigen::Vector3d>& points,
                              const GroundProfileOptions& options);
 
 }  // namespace storey::semantics

@@ -1,0 +1,142 @@
+// The stairs and ramps classifier (paper 004, section 5): a small neural network (OpenCV's
+// ml::ANN_MLP) that reads the levelled ground profile in front of the robot from one stereo
+// frame and says which of five kinds of ground it is. Then the frames of a run are fused
+// (a hidden Markov model over the classes, solved by Viterbi), and the IMU filters the false
+// positives: ground the robot then drove over without tilting was flat.
+//
+// The trained model is part of the library (semantics/models/ground_classifier.yml, made by
+// `storey train ground-classifier`); `read` takes another one.
+#pragma once
+
+#include <array>
+#include <filesystem>
+#include <memory>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "storey/core/dataset.hpp"
+#include "storey/script/scene.hpp"
+#include "storey/semantics/ground_profile.hpp"
+
+namespace storey::semantics {
+
+enum class GroundClass { kFlat = 0, kStairsUp, kStairsDown, kRampUp, kRampDown };
+inline constexpr int kGroundClassCount = 5;
+using GroundProbabilities = std::array<double, kGroundClassCount>;
+
+// "flat", "stairs up", "stairs down", "ramp up", "ramp down".
+std::string_view ground_class_name(GroundClass c);
+bool is_stairs(GroundClass c);
+bool is_ramp(GroundClass c);
+
+// The network's input for one frame: each bin's height (missing ones interpolated), whether it
+// was seen, its spread, and the robot's tilt.
+std::vector<float> ground_features(const GroundProfile& profile, Tilt tilt);
+
+// What the ground ahead of a robot at `robot` (the truth pose) is in a world: points along its
+// heading from `near` to `far` that fall on a flight of stairs or a ramp; `share` of them or
+// more make it that element, up or down by the robot's direction on it. nullopt where the robot
+// looks across the element (more than `max_angle_deg` off its axis): no one class is right.
+struct GroundLabelOptions {
+  double near = 0.7, far = 2.5, step = 0.1;  // m
+  double share = 0.25;
+  double max_angle_deg = 45.0;
+};
+std::optional<GroundClass> truth_ground_class(const script::Scene& world, const Pose3& robot,
+                                              const GroundLabelOptions& options);
+
+struct GroundTrainingOptions {
+  std::vector<int> hidden = {24};  // neurons per hidden layer
+  int iterations = 1000;
+  double epsilon = 1e-6;
+  int balance = 3;  // classes are repeated up to this many times towards the largest one's size
+};
+
+class GroundClassifier {
+ public:
+  // The model built into the library.
+  static const GroundClassifier& builtin();
+  // A model file written by `write` (YAML); nullopt with a message.
+  static std::optional<GroundClassifier> read(const std::filesystem::path& path,
+                                              std::string* error);
+  static std::optional<GroundClassifier> from_text(const std::string& text, std::string* error);
+  // Trains a network on frames' features and labels (deterministic).
+  static GroundClassifier train(const std::vector<std::vector<float>>& features,
+                                const std::vector<GroundClass>& labels,
+                                const GroundProfileOptions& profile,
+                                const GroundTrainingOptions& options);
+
+  std::string to_text() const;
+  bool write(const std::filesystem::path& path, std::string* error) const;
+
+  // The classes' probabilities for one frame's features (a softmax of the network's outputs).
+  GroundProbabilities classify(const std::vector<float>& features) const;
+  // One frame from its disparity image and the IMU's tilt.
+  GroundProbabilities classify(const cv::Mat& disparity, const CameraCalibration& camera,
+                               Tilt tilt) const;
+  // The profile the model was trained on.
+  const GroundProfileOptions& profile_options() const { return profile_; }
+
+ private:
+  struct Net;
+  std::shared_ptr<const Net> net_;
+  GroundProfileOptions profile_;
+};
+
+GroundClass most_likely(const GroundProbabilities& p);
+
+// The IMU's roll and pitch nearest `timestamp` (zero without readings).
+Tilt tilt_at(const std::vector<ImuReading>& imu, double timestamp);
+
+// One classified frame of a run.
+struct GroundFrame {
+  double timestamp = 0.0;
+  GroundProbabilities probabilities{};
+};
+
+struct GroundFusionOptions {
+  double stay = 0.93;  // the model's probability that a frame keeps the class of the one before
+  // The IMU check: once the robot has driven `check_distance` ahead of a detection, turning less
+  // than `max_turn_deg`, and its pitch stayed within `level_pitch_deg` of level all the way, the
+  // detection was a false positive.
+  double check_distance = 2.5;  // m
+  double max_turn_deg = 45.0;
+  double level_pitch_deg = 1.5;
+};
+
+// The fused class of every frame (frames in time order). `imu` and `odometry` may be empty
+// (no filtering).
+std::vector<GroundClass> fuse_ground_classes(const std::vector<GroundFrame>& frames,
+                                             const std::vector<ImuReading>& imu,
+                                             const std::vector<OdometryReading>& odometry,
+                                             const GroundFusionOptions& options);
+
+// Every stereo frame of a recording read for the classifier: its time and tilt, its features,
+// and, where `world` is given (a simulated run's truth/world.scene), the truth's class at the
+// run's truth pose (nullopt: looking across a flight, not scored).
+struct RunGroundFrames {
+  std::vector<double> timestamps;
+  std::vector<Tilt> tilts;
+  std::vector<std::vector<float>> features;
+  std::vector<std::optional<GroundClass>> truth;
+  std::vector<Pose3> truth_poses;  // with `world`
+};
+bool read_ground_frames(const std::filesystem::path& dataset_directory, const Dataset& dataset,
+                        const GroundProfileOptions& profile, const script::Scene* world,
+                        const GroundLabelOptions& labels, RunGroundFrames* out, std::string* error);
+
+// A 5 x 5 count of frames: rows the truth, columns the classification.
+struct ConfusionMatrix {
+  std::array<std::array<std::size_t, kGroundClassCount>, kGroundClassCount> counts{};
+  void add(GroundClass truth, GroundClass found) {
+    ++counts[static_cast<std::size_t>(truth)][static_cast<std::size_t>(found)];
+  }
+  std::size_t total() const;
+  std::size_t correct() const;
+  double accuracy() const;
+  std::string to_text() const;  // a table with the classes' names, and recall per row
+};
+
+}  // namespace storey::semantics

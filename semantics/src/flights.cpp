@@ -1,0 +1,358 @@
+#include "storey/semantics/flights.hpp"
+
+#include <fmt/format.h>
+
+#include <Eigen/Geometry>
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <map>
+#include <opencv2/imgcodecs.hpp>
+
+namespace storey::semantics {
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+constexpr double kDeg = kPi / 180.0;
+
+double quantile(std::vector<double> v, double q) {
+  if (v.empty()) return 0.0;
+  const std::size_t k = std::min(v.size() - 1, static_cast<std::size_t>(q * (v.size() - 1) + 0.5));
+  std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(k), v.end());
+  return v[k];
+}
+
+double median(std::vector<double> v) {
+  return quantile(std::move(v), 0.5);
+}
+
+// The trajectory entry nearest a time.
+std::size_t nearest_pose(const slam::MultiLevelMap& maps, double t) {
+  const auto& tr = maps.trajectory;
+  auto it = std::lower_bound(tr.begin(), tr.end(), t,
+                             [](const slam::TimedPose& p, double x) { return p.timestamp < x; });
+  if (it == tr.end()) --it;
+  if (it != tr.begin() && std::abs((it - 1)->timestamp - t) < std::abs(it->timestamp - t)) --it;
+  return static_cast<std::size_t>(it - tr.begin());
+}
+
+// A point in a flight's frame: u up along it from the robot's first position, v across, z up
+// from the level the robot stood on.
+struct FlightPoint {
+  double u, v, z;
+};
+
+// The heights at which many points lie (treads and landings): peaks of a 1 cm histogram, each
+// the mean height of its points.
+std::vector<double> height_peaks(const std::vector<FlightPoint>& points, double lo, double hi) {
+  const int bins = static_cast<int>(std::ceil((hi - lo) / 0.01));
+  if (bins <= 2) return {};
+  std::vector<int> count(static_cast<std::size_t>(bins), 0);
+  std::vector<double> sum(static_cast<std::size_t>(bins), 0.0);
+  for (const FlightPoint& p : points) {
+    const int b = static_cast<int>(std::floor((p.z - lo) / 0.01));
+    if (b < 0 || b >= bins) continue;
+    ++count[static_cast<std::size_t>(b)];
+    sum[static_cast<std::size_t>(b)] += p.z;
+  }
+  const int top = *std::max_element(count.begin(), count.end());
+  std::vector<double> peaks;
+  for (int b = 0; b < bins; ++b) {
+    const int c = count[static_cast<std::size_t>(b)];
+    const int before = b > 0 ? count[static_cast<std::size_t>(b - 1)] : 0;
+    const int after = b + 1 < bins ? count[static_cast<std::size_t>(b + 1)] : 0;
+    if (c < std::max(15, top / 10) || c < before || c <= after) continue;
+    // The peak and its two neighbours' points.
+    double s = sum[static_cast<std::size_t>(b)];
+    int n = c;
+    if (b > 0) s += sum[static_cast<std::size_t>(b - 1)], n += before;
+    if (b + 1 < bins) s += sum[static_cast<std::size_t>(b + 1)], n += after;
+    const double h = s / n;
+    if (peaks.empty() || h - peaks.back() > 0.05) peaks.push_back(h);
+  }
+  return peaks;
+}
+
+struct Detection {
+  GroundClass kind;
+  std::size_t first = 0, last = 0;  // frames
+};
+
+// Measures one detection; false when its points show no flight.
+bool measure(const Detection& det, const std::filesystem::path& dir, const Dataset& run,
+             const slam::MultiLevelMap& maps, const FlightOptions& o, const FlightDetection& frames,
+             Flight* out) {
+  const bool stairs = is_stairs(det.kind);
+  const bool up = det.kind == GroundClass::kStairsUp || det.kind == GroundClass::kRampUp;
+  // The frames the robot saw it from standing level (before it drove onto it).
+  std::vector<std::size_t> use;
+  for (std::size_t f = det.first; f <= det.last; ++f)
+    if (std::abs(frames.frames.tilts[f].pitch) < o.level_pitch_deg * kDeg) use.push_back(f);
+  if (use.empty()) return false;
+  const std::size_t start = nearest_pose(maps, frames.frames.timestamps[use.front()]);
+  const std::size_t level = maps.level_of[start];
+  // The flight's axis: the robot's mean heading while it looked at it.
+  double sx = 0.0, sy = 0.0;
+  for (std::size_t f : use) {
+    const Pose2& p = maps.trajectory[nearest_pose(maps, frames.frames.timestamps[f])].pose;
+    sx += std::cos(p.theta), sy += std::sin(p.theta);
+  }
+  const double heading = std::atan2(sy, sx);
+  const Eigen::Vector2d axis(std::cos(heading), std::sin(heading)), side(-axis.y(), axis.x());
+  const Eigen::Vector2d origin(maps.trajectory[start].pose.x, maps.trajectory[start].pose.y);
+
+  GroundProfileOptions wide;
+  wide.half_width = o.half_width;
+  wide.max_distance = o.max_distance;
+  wide.stride = 2;
+  std::vector<FlightPoint> points;
+  for (std::size_t f : use) {
+    const std::size_t k = nearest_pose(maps, frames.frames.timestamps[f]);
+    if (maps.level_of[k] != level) continue;
+    const Pose2& p = maps.trajectory[k].pose;
+    const cv::Mat raw = cv::imread((dir / run.stereo[f].disparity).string(), cv::IMREAD_UNCHANGED);
+    if (raw.empty() || raw.type() != CV_16U) continue;
+    cv::Mat disparity;
+    raw.convertTo(disparity, CV_32F, 1.0 / 256.0);
+    const Eigen::Rotation2Dd turn(p.theta);
+    for (const Eigen::Vector3d& q :
+         ground_points(disparity, run.calibration.camera, wide, frames.frames.tilts[f])) {
+      const Eigen::Vector2d w = turn * q.head<2>() + Eigen::Vector2d(p.x, p.y) - origin;
+      points.push_back({w.dot(axis), w.dot(side), q.z()});
+    }
+  }
+  // Only horizontal surfaces (treads, landings, a ramp's plane at this scale): the points of
+  // the cells of a 4 cm grid whose heights lie within 2 cm. Walls and risers spread up a cell.
+  {
+    std::map<std::pair<long, long>, std::vector<std::size_t>> cells;
+    for (std::size_t i = 0; i < points.size(); ++i)
+      cells[{std::lround(std::floor(points[i].u / 0.04)),
+             std::lround(std::floor(points[i].v / 0.04))}]
+          .push_back(i);
+    std::vector<FlightPoint> flat;
+    for (const auto& [cell, members] : cells) {
+      if (members.size() < 3) continue;
+      double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+      for (std::size_t i : members) lo = std::min(lo, points[i].z), hi = std::max(hi, points[i].z);
+      if (hi - lo > 0.02) continue;
+      for (std::size_t i : members) flat.push_back(points[i]);
+    }
+    points = std::move(flat);
+  }
+  if (points.size() < 200) return false;
+
+  // The level it leads to: the trajectory's next level change after it was seen.
+  out->to_level.reset();
+  const double seen = frames.frames.timestamps[det.first];
+  for (std::size_t k = start; k < maps.trajectory.size(); ++k) {
+    if (maps.trajectory[k].timestamp > frames.frames.timestamps[det.last] + o.crossing_time) break;
+    if (maps.level_of[k] != level) {
+      out->to_level = maps.level_of[k];
+      break;
+    }
+  }
+  const double dz = out->to_level ? maps.levels[*out->to_level].z - maps.levels[level].z
+                                  : std::numeric_limits<double>::quiet_NaN();
+  const double sign = up ? 1.0 : -1.0;
+  // Heights counted from the level, positive along the flight's way (down flights flipped).
+  for (FlightPoint& p : points) p.z *= sign;
+  out->kind = stairs ? "stairs" : "ramp";
+  out->frames = det.last - det.first + 1;
+  out->first_seen = seen;
+  out->last_seen = frames.frames.timestamps[det.last];
+
+  double start_u = 0.0;
+  std::vector<double> across;
+  if (stairs) {
+    const double top = std::isnan(dz) ? 2.5 : std::abs(dz) + 0.03;
+    const std::vector<double> peaks = height_peaks(points, 0.04, top);
+    if (peaks.empty()) return false;
+    std::vector<double> steps;
+    double previous = 0.0;
+    for (double h : peaks) {
+      steps.push_back(h - previous);
+      previous = h;
+    }
+    double rise = median(steps);
+    // A tread hidden behind the one before it doubles a step: keep the steps near the median.
+    std::vector<double> kept;
+    for (double s : steps)
+      if (std::abs(s - rise) < 0.3 * rise) kept.push_back(s);
+    if (!kept.empty()) rise = median(kept);
+    if (rise < 0.05 || rise > 0.3) return false;
+    // Each tread's edge: up, its front (the riser below it), seen from below; down, its far
+    // end (the next riser), seen from above. Fitted along the flight: edge = u0 + n * tread.
+    std::vector<std::pair<double, double>> edges;  // (n, u)
+    for (double h : peaks) {
+      const double n = std::round(h / rise);
+      if (n < 1 || std::abs(h - n * rise) > 0.35 * rise) continue;
+      if (!std::isnan(dz) && n * rise > std::abs(dz) - 0.5 * rise) continue;  // the upper floor
+      std::vector<double> u, v;
+      for (const FlightPoint& p : points)
+        if (std::abs(p.z - h) < 0.25 * rise) u.push_back(p.u), v.push_back(p.v);
+      if (u.size() < 30) continue;
+      edges.push_back({up ? n - 1.0 : n, quantile(u, up ? 0.03 : 0.97)});
+      across.insert(across.end(), v.begin(), v.end());
+    }
+    if (edges.size() < 2) return false;
+    double mn = 0, mu = 0;
+    for (const auto& [n, u] : edges) mn += n, mu += u;
+    mn /= edges.size(), mu /= edges.size();
+    double snn = 0, snu = 0;
+    for (const auto& [n, u] : edges) snn += (n - mn) * (n - mn), snu += (n - mn) * (u - mu);
+    if (snn <= 0.0) return false;
+    const double tread = snu / snn;
+    if (tread < 0.12 || tread > 0.6) return false;
+    start_u = mu - tread * mn;  // up: the first riser; down: the top edge
+    const int count = std::isnan(dz)
+                          ? static_cast<int>(std::lround(peaks.back() / rise))
+                          : std::max(2, static_cast<int>(std::lround(std::abs(dz) / rise)));
+    out->count = count;
+    out->rise = std::isnan(dz) ? rise : std::abs(dz) / count;
+    out->tread = tread;
+    out->length = count * tread;
+  } else {
+    // The slope: the IMU's pitch while the robot drove it, else the points' plane.
+    std::vector<double> pitches;
+    const double until = frames.frames.timestamps[det.last] + o.crossing_time;
+    for (const ImuReading& r : run.imu)
+      if (r.timestamp >= seen && r.timestamp <= until && std::abs(r.pitch) > 1.5 * kDeg &&
+          std::abs(r.pitch) < 25.0 * kDeg && r.pitch * sign < 0.0)
+        pitches.push_back(std::abs(r.pitch));
+    std::vector<FlightPoint> sloped;
+    for (const FlightPoint& p : points)
+      if (p.z > 0.03 && (std::isnan(dz) || p.z < std::abs(dz) - 0.03)) sloped.push_back(p);
+    if (sloped.size() < 100) return false;
+    double mu = 0, mz = 0;
+    for (const FlightPoint& p : sloped) mu += p.u, mz += p.z;
+    mu /= sloped.size(), mz /= sloped.size();
+    double suu = 0, suz = 0;
+    for (const FlightPoint& p : sloped)
+      suu += (p.u - mu) * (p.u - mu), suz += (p.u - mu) * (p.z - mz);
+    if (suu <= 0.0 || suz <= 0.0) return false;
+    const double gradient = suz / suu;
+    out->slope_from_imu = pitches.size() >= 10;
+    out->slope = out->slope_from_imu ? median(pitches) : std::atan(gradient);
+    // Where the plane meets the level: the start edge (up) or, down, the top edge.
+    start_u = mu - mz / std::tan(out->slope);
+    if (std::isnan(dz)) {
+      std::vector<double> z;
+      for (const FlightPoint& p : sloped) z.push_back(p.z);
+      out->rise = quantile(z, 0.98);
+    } else {
+      out->rise = std::abs(dz);
+    }
+    out->length = out->rise / std::tan(out->slope);
+    for (const FlightPoint& p : sloped) across.push_back(p.v);
+  }
+  if (across.size() < 30) return false;
+  const double left = quantile(across, 0.98), right = quantile(across, 0.02);
+  out->width = left - right;
+  const double centre = 0.5 * (left + right);
+  // Written from the lower level up where the robot crossed it: a down flight then starts at
+  // its foot, the far end, on the level below. Not crossed, a down flight goes down from here.
+  Eigen::Vector2d edge = origin + start_u * axis + centre * side;
+  out->yaw = heading;
+  out->level = level;
+  if (!up && !out->to_level) out->rise = -out->rise;
+  if (!up && out->to_level) {
+    const double run_length = stairs ? (out->count - 1) * out->tread : out->length;
+    edge += run_length * axis;
+    out->level = *out->to_level;
+    out->to_level = level;
+    // The foot in the lower level's frame.
+    const slam::LevelAlignment& a = maps.levels[level].transform;
+    const slam::LevelAlignment& b = maps.levels[out->level].transform;
+    const Eigen::Vector2d building =
+        Eigen::Rotation2Dd(a.dtheta) * edge + Eigen::Vector2d(a.dx, a.dy);
+    edge = Eigen::Rotation2Dd(-b.dtheta) * (building - Eigen::Vector2d(b.dx, b.dy));
+    out->yaw = std::remainder(heading + kPi + a.dtheta - b.dtheta, 2.0 * kPi);
+  }
+  out->at = edge;
+  return true;
+}
+
+}  // namespace
+
+Eigen::Vector2d flight_middle(const Flight& f) {
+  return f.at + 0.5 * f.length * Eigen::Vector2d(std::cos(f.yaw), std::sin(f.yaw));
+}
+
+bool detect_flights(const std::filesystem::path& dir, const Dataset& run,
+                    const slam::MultiLevelMap& maps, const GroundClassifier& classifier,
+                    const FlightOptions& o, FlightDetection* out, std::string* error) {
+  *out = {};
+  if (!read_ground_frames(dir, run, classifier.profile_options(), nullptr, {}, &out->frames, error))
+    return false;
+  for (std::size_t i = 0; i < out->frames.features.size(); ++i)
+    out->classified.push_back(
+        {out->frames.timestamps[i], classifier.classify(out->frames.features[i])});
+  out->fused = fuse_ground_classes(out->classified, run.imu, run.odometry, o.fusion);
+  if (maps.trajectory.empty()) return true;
+
+  std::vector<Flight> found;
+  for (std::size_t a = 0; a < out->fused.size();) {
+    std::size_t b = a;
+    while (b + 1 < out->fused.size() && out->fused[b + 1] == out->fused[a]) ++b;
+    Flight f;
+    if (out->fused[a] != GroundClass::kFlat && static_cast<int>(b - a + 1) >= o.min_frames &&
+        measure({out->fused[a], a, b}, dir, run, maps, o, *out, &f))
+      found.push_back(f);
+    a = b + 1;
+  }
+  // One flight seen twice (up, then back down): the detections whose middles meet, in the
+  // building's frame, are averaged by their frames.
+  const auto building_middle = [&](const Flight& f) {
+    const slam::LevelAlignment& t = maps.levels[f.level].transform;
+    return Eigen::Vector2d(Eigen::Rotation2Dd(t.dtheta) * flight_middle(f) +
+                           Eigen::Vector2d(t.dx, t.dy));
+  };
+  std::vector<bool> merged(found.size(), false);
+  for (std::size_t i = 0; i < found.size(); ++i) {
+    if (merged[i]) continue;
+    std::vector<const Flight*> group = {&found[i]};
+    for (std::size_t j = i + 1; j < found.size(); ++j) {
+      const Flight& g = found[j];
+      if (merged[j] || g.kind != found[i].kind || g.level != found[i].level ||
+          (building_middle(g) - building_middle(found[i])).norm() > o.merge_distance ||
+          std::cos(g.yaw - found[i].yaw) < std::cos(30.0 * kDeg))
+        continue;
+      merged[j] = true;
+      group.push_back(&g);
+    }
+    Flight f = found[i];
+    const bool imu =
+        std::any_of(group.begin(), group.end(), [](const Flight* g) { return g->slope_from_imu; });
+    double weight = 0.0, slope_weight = 0.0;
+    Eigen::Vector2d at = Eigen::Vector2d::Zero(), heading = Eigen::Vector2d::Zero();
+    f.width = f.rise = f.tread = f.slope = 0.0;
+    f.frames = 0;
+    for (const Flight* g : group) {
+      const double w = static_cast<double>(g->frames);
+      weight += w;
+      at += w * g->at;
+      heading += w * Eigen::Vector2d(std::cos(g->yaw), std::sin(g->yaw));
+      f.width += w * g->width, f.rise += w * g->rise, f.tread += w * g->tread;
+      // The IMU's slope, where one of them has it, is the better one.
+      if (g->slope_from_imu || !imu) f.slope += w * g->slope, slope_weight += w;
+      f.frames += g->frames;
+      if (!f.to_level) f.to_level = g->to_level;
+      f.first_seen = std::min(f.first_seen, g->first_seen);
+      f.last_seen = std::max(f.last_seen, g->last_seen);
+    }
+    f.at = at / weight;
+    f.yaw = std::atan2(heading.y(), heading.x());
+    f.width /= weight, f.rise /= weight, f.tread /= weight;
+    f.slope /= std::max(slope_weight, 1e-9);
+    f.slope_from_imu = imu;
+    if (f.kind == "stairs") {
+      f.length = f.count * f.tread;
+    } else {
+      f.length = std::abs(f.rise) / std::tan(f.slope);
+    }
+    out->flights.push_back(f);
+  }
+  return true;
+}
+
+}  // namespace storey::semantics

@@ -1,0 +1,484 @@
+#include "storey/semantics/ground_classifier.hpp"
+
+#include <fmt/format.h>
+
+#include <Eigen/Geometry>
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <limits>
+#include <opencv2/core/utility.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/ml.hpp>
+#include <sstream>
+
+#include "storey/core/file_io.hpp"
+
+namespace storey::semantics {
+
+// The model file built into the library (generated from semantics/models/ground_classifier.yml).
+extern const char* const kBuiltinGroundClassifier;
+
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+constexpr double kDeg = kPi / 180.0;
+constexpr double kHeightScale = 0.2;   // m: heights are read in units of this
+constexpr double kSpreadScale = 0.05;  // m
+constexpr double kTiltScale = 20.0;    // deg
+constexpr int kFormatVersion = 1;
+
+double number_of(const script::Element& e, const char* name, double fallback) {
+  const script::Value* v = e.value(name);
+  return v && v->is_number() ? v->number : fallback;
+}
+
+}  // namespace
+
+struct GroundClassifier::Net {
+  cv::Ptr<cv::ml::ANN_MLP> ann;
+  int inputs = 0;
+};
+
+std::string_view ground_class_name(GroundClass c) {
+  switch (c) {
+    case GroundClass::kFlat:
+      return "flat";
+    case GroundClass::kStairsUp:
+      return "stairs up";
+    case GroundClass::kStairsDown:
+      return "stairs down";
+    case GroundClass::kRampUp:
+      return "ramp up";
+    case GroundClass::kRampDown:
+      return "ramp down";
+  }
+  return "?";
+}
+
+bool is_stairs(GroundClass c) {
+  return c == GroundClass::kStairsUp || c == GroundClass::kStairsDown;
+}
+bool is_ramp(GroundClass c) {
+  return c == GroundClass::kRampUp || c == GroundClass::kRampDown;
+}
+
+std::vector<float> ground_features(const GroundProfile& profile, Tilt tilt) {
+  const std::size_t n = profile.height.size();
+  std::vector<float> out;
+  out.reserve(3 * n + 2);
+  // Missing heights are interpolated between the nearest seen bins (held at the ends), so that
+  // a hole in the disparity does not read as a drop to 0.
+  std::vector<double> filled(n, 0.0);
+  std::vector<int> seen;
+  for (std::size_t i = 0; i < n; ++i)
+    if (!std::isnan(profile.height[i])) seen.push_back(static_cast<int>(i));
+  for (std::size_t i = 0; i < n && !seen.empty(); ++i) {
+    const auto after = std::lower_bound(seen.begin(), seen.end(), static_cast<int>(i));
+    if (after == seen.end()) {
+      filled[i] = profile.height[static_cast<std::size_t>(seen.back())];
+    } else if (*after == static_cast<int>(i) || after == seen.begin()) {
+      filled[i] = profile.height[static_cast<std::size_t>(*after)];
+    } else {
+      const int a = *(after - 1), b = *after;
+      const double t = (static_cast<double>(i) - a) / (b - a);
+      filled[i] = (1.0 - t) * profile.height[static_cast<std::size_t>(a)] +
+                  t * profile.height[static_cast<std::size_t>(b)];
+    }
+  }
+  for (std::size_t i = 0; i < n; ++i)
+    out.push_back(static_cast<float>(std::clamp(filled[i] / kHeightScale, -4.0, 4.0)));
+  for (std::size_t i = 0; i < n; ++i) out.push_back(std::isnan(profile.height[i]) ? 0.0f : 1.0f);
+  for (std::size_t i = 0; i < n; ++i)
+    out.push_back(std::isnan(profile.spread[i])
+                      ? 0.0f
+                      : static_cast<float>(std::clamp(profile.spread[i] / kSpreadScale, 0.0, 4.0)));
+  out.push_back(static_cast<float>(tilt.pitch / kDeg / kTiltScale));
+  out.push_back(static_cast<float>(tilt.roll / kDeg / kTiltScale));
+  return out;
+}
+
+std::optional<GroundClass> truth_ground_class(const script::Scene& world, const Pose3& robot,
+                                              const GroundLabelOptions& o) {
+  const Eigen::Vector2d heading(std::cos(robot.yaw), std::sin(robot.yaw));
+  int samples = 0;
+  struct Vote {
+    int count = 0;
+    double direction = 0.0;  // cos of the robot's heading against the element's, times its rise
+  };
+  Vote stairs, ramp;
+  const script::Element* best = nullptr;
+  for (double d = o.near; d <= o.far + 1e-9; d += o.step) ++samples;
+  for (const script::Element& e : world.elements()) {
+    if (e.kind() != "stairs" && e.kind() != "ramp") continue;
+    const script::Value* at = e.value("at");
+    if (!at || !at->is_tuple() || at->items.size() < 2) continue;
+    const Eigen::Vector2d origin(at->items[0].number, at->items[1].number);
+    const double yaw = number_of(e, "yaw", 0.0);
+    const Eigen::Vector2d axis(std::cos(yaw), std::sin(yaw)), side(-axis.y(), axis.x());
+    const double width = number_of(e, "width", 1.0);
+    const double rise = number_of(e, "rise", 0.0);
+    double length = 0.0;
+    if (e.kind() == "stairs") {
+      const double count = number_of(e, "count", 1.0), tread = number_of(e, "tread", 0.28);
+      length = (rise < 0 ? count - 1.0 : count) * tread;
+    } else {
+      length = number_of(e, "length", 0.0);
+    }
+    int inside = 0;
+    for (double d = o.near; d <= o.far + 1e-9; d += o.step) {
+      const Eigen::Vector2d p = Eigen::Vector2d(robot.x, robot.y) + d * heading - origin;
+      const double u = p.dot(axis), v = p.dot(side);
+      if (u >= 0.0 && u <= length && std::abs(v) <= width / 2.0) ++inside;
+    }
+    Vote& vote = e.kind() == "stairs" ? stairs : ramp;
+    if (inside > vote.count) {
+      vote.count = inside;
+      vote.direction = heading.dot(axis) * (rise >= 0 ? 1.0 : -1.0);
+      best = &e;
+    }
+  }
+  (void)best;
+  const Vote& v = stairs.count >= ramp.count ? stairs : ramp;
+  if (samples == 0 || v.count < o.share * samples) return GroundClass::kFlat;
+  if (std::abs(v.direction) < std::cos(o.max_angle_deg * kDeg)) return std::nullopt;
+  const bool up = v.direction > 0;
+  if (&v == &stairs) return up ? GroundClass::kStairsUp : GroundClass::kStairsDown;
+  return up ? GroundClass::kRampUp : GroundClass::kRampDown;
+}
+
+// ---- the network --------------------------------------------------------------------------
+
+std::optional<GroundClassifier> GroundClassifier::from_text(const std::string& text,
+                                                            std::string* error) {
+  try {
+    cv::FileStorage fs(
+        text, cv::FileStorage::READ | cv::FileStorage::MEMORY | cv::FileStorage::FORMAT_YAML);
+    const cv::FileNode info = fs["storey_ground_classifier"];
+    if (!fs.isOpened() || info.empty()) {
+      if (error) *error = "not a storey ground classifier (no storey_ground_classifier node)";
+      return std::nullopt;
+    }
+    if (static_cast<int>(info["version"]) != kFormatVersion) {
+      if (error)
+        *error = fmt::format("format version {} (this storey reads {})",
+                             static_cast<int>(info["version"]), kFormatVersion);
+      return std::nullopt;
+    }
+    GroundClassifier c;
+    c.profile_.min_distance = static_cast<double>(info["min_distance"]);
+    c.profile_.max_distance = static_cast<double>(info["max_distance"]);
+    c.profile_.bin = static_cast<double>(info["bin"]);
+    c.profile_.half_width = static_cast<double>(info["half_width"]);
+    c.profile_.min_points = static_cast<int>(info["min_points"]);
+    c.profile_.stride = static_cast<int>(info["stride"]);
+    auto net = std::make_shared<Net>();
+    net->ann = cv::ml::ANN_MLP::create();
+    net->ann->read(fs["opencv_ml_ann_mlp"]);
+    const cv::Mat layers = net->ann->getLayerSizes();
+    if (layers.total() < 2 || !net->ann->isTrained()) {
+      if (error) *error = "the network in the file is not trained";
+      return std::nullopt;
+    }
+    net->inputs = layers.at<int>(0);
+    const int bins = static_cast<int>(
+        std::floor((c.profile_.max_distance - c.profile_.min_distance) / c.profile_.bin + 1e-9));
+    if (net->inputs != 3 * bins + 2 ||
+        layers.at<int>(static_cast<int>(layers.total()) - 1) != kGroundClassCount) {
+      if (error) *error = "the network's inputs or outputs do not fit its profile";
+      return std::nullopt;
+    }
+    c.net_ = std::move(net);
+    return c;
+  } catch (const cv::Exception& e) {
+    if (error) *error = e.what();
+    return std::nullopt;
+  }
+}
+
+std::optional<GroundClassifier> GroundClassifier::read(const std::filesystem::path& path,
+                                                       std::string* error) {
+  std::string why;
+  const std::optional<std::string> text = read_text_file(path, &why);
+  if (!text) {
+    if (error) *error = why;
+    return std::nullopt;
+  }
+  return from_text(*text, error);
+}
+
+const GroundClassifier& GroundClassifier::builtin() {
+  static const GroundClassifier model = [] {
+    std::string error;
+    std::optional<GroundClassifier> c = from_text(kBuiltinGroundClassifier, &error);
+    if (!c) throw std::runtime_error("the built-in ground classifier does not load: " + error);
+    return *c;
+  }();
+  return model;
+}
+
+std::string GroundClassifier::to_text() const {
+  cv::FileStorage fs(".yml", cv::FileStorage::WRITE | cv::FileStorage::MEMORY);
+  fs.writeComment(
+      "storey's stairs and ramps classifier (docs/semantics.md), made by storey train "
+      "ground-classifier");
+  fs << "storey_ground_classifier"
+     << "{";
+  fs << "version" << kFormatVersion;
+  fs << "classes"
+     << "[:";
+  for (int i = 0; i < kGroundClassCount; ++i)
+    fs << std::string(ground_class_name(static_cast<GroundClass>(i)));
+  fs << "]";
+  fs << "min_distance" << profile_.min_distance << "max_distance" << profile_.max_distance;
+  fs << "bin" << profile_.bin << "half_width" << profile_.half_width;
+  fs << "min_points" << profile_.min_points << "stride" << profile_.stride;
+  fs << "}";
+  fs << "opencv_ml_ann_mlp"
+     << "{";
+  net_->ann->write(fs);
+  fs << "}";
+  return fs.releaseAndGetString();
+}
+
+bool GroundClassifier::write(const std::filesystem::path& path, std::string* error) const {
+  return write_file_atomically(path, to_text(), error);
+}
+
+GroundClassifier GroundClassifier::train(const std::vector<std::vector<float>>& features,
+                                         const std::vector<GroundClass>& labels,
+                                         const GroundProfileOptions& profile,
+                                         const GroundTrainingOptions& o) {
+  const int inputs = features.empty() ? 0 : static_cast<int>(features.front().size());
+  // Rarer classes are repeated (up to `balance` times) so that flat ground does not drown them.
+  std::array<std::size_t, kGroundClassCount> count{};
+  for (GroundClass l : labels) ++count[static_cast<std::size_t>(l)];
+  const std::size_t largest = *std::max_element(count.begin(), count.end());
+  std::vector<std::size_t> order;
+  for (std::size_t i = 0; i < labels.size(); ++i) {
+    const std::size_t c = count[static_cast<std::size_t>(labels[i])];
+    const int copies = std::clamp(static_cast<int>(largest / std::max<std::size_t>(c, 1)), 1,
+                                  std::max(1, o.balance));
+    for (int k = 0; k < copies; ++k) order.push_back(i);
+  }
+  cv::Mat samples(static_cast<int>(order.size()), inputs, CV_32F);
+  cv::Mat responses(static_cast<int>(order.size()), kGroundClassCount, CV_32F, cv::Scalar(0));
+  for (std::size_t r = 0; r < order.size(); ++r) {
+    const std::vector<float>& f = features[order[r]];
+    std::copy(f.begin(), f.end(), samples.ptr<float>(static_cast<int>(r)));
+    responses.at<float>(static_cast<int>(r), static_cast<int>(labels[order[r]])) = 1.0f;
+  }
+  auto net = std::make_shared<Net>();
+  net->inputs = inputs;
+  net->ann = cv::ml::ANN_MLP::create();
+  std::vector<int> layers = {inputs};
+  layers.insert(layers.end(), o.hidden.begin(), o.hidden.end());
+  layers.push_back(kGroundClassCount);
+  net->ann->setLayerSizes(cv::Mat(layers).reshape(1, 1));
+  net->ann->setActivationFunction(cv::ml::ANN_MLP::SIGMOID_SYM, 1.0, 1.0);
+  net->ann->setTrainMethod(cv::ml::ANN_MLP::RPROP);
+  net->ann->setTermCriteria(
+      cv::TermCriteria(cv::TermCriteria::COUNT | cv::TermCriteria::EPS, o.iterations, o.epsilon));
+  // One thread and a fixed generator: the same data give the same weights.
+  const int threads = cv::getNumThreads();
+  cv::setNumThreads(1);
+  cv::theRNG().state = 0x5eed5eedull;
+  net->ann->train(cv::ml::TrainData::create(samples, cv::ml::ROW_SAMPLE, responses));
+  cv::setNumThreads(threads);
+  GroundClassifier c;
+  c.profile_ = profile;
+  c.net_ = std::move(net);
+  return c;
+}
+
+GroundProbabilities GroundClassifier::classify(const std::vector<float>& features) const {
+  GroundProbabilities p{};
+  if (!net_ || static_cast<int>(features.size()) != net_->inputs) return p;
+  cv::Mat in(1, net_->inputs, CV_32F, const_cast<float*>(features.data()));
+  cv::Mat out;
+  net_->ann->predict(in, out);
+  // The outputs are fitted to 1 for the class and 0 for the others: a softmax makes them sum
+  // to one, sharp enough that a clear output wins.
+  double sum = 0.0, top = -std::numeric_limits<double>::infinity();
+  for (int i = 0; i < kGroundClassCount; ++i) top = std::max(top, double(out.at<float>(0, i)));
+  for (int i = 0; i < kGroundClassCount; ++i) {
+    p[static_cast<std::size_t>(i)] = std::exp(8.0 * (out.at<float>(0, i) - top));
+    sum += p[static_cast<std::size_t>(i)];
+  }
+  for (double& x : p) x /= sum;
+  return p;
+}
+
+GroundProbabilities GroundClassifier::classify(const cv::Mat& disparity,
+                                               const CameraCalibration& camera, Tilt tilt) const {
+  return classify(ground_features(ground_profile(disparity, camera, profile_, tilt), tilt));
+}
+
+GroundClass most_likely(const GroundProbabilities& p) {
+  return static_cast<GroundClass>(std::max_element(p.begin(), p.end()) - p.begin());
+}
+
+Tilt tilt_at(const std::vector<ImuReading>& imu, double t) {
+  if (imu.empty()) return {};
+  auto it = std::lower_bound(imu.begin(), imu.end(), t,
+                             [](const ImuReading& r, double x) { return r.timestamp < x; });
+  if (it == imu.end()) --it;
+  if (it != imu.begin() && std::abs((it - 1)->timestamp - t) < std::abs(it->timestamp - t)) --it;
+  return {it->roll, it->pitch};
+}
+
+// ---- fusion -------------------------------------------------------------------------------
+
+std::vector<GroundClass> fuse_ground_classes(const std::vector<GroundFrame>& frames,
+                                             const std::vector<ImuReading>& imu,
+                                             const std::vector<OdometryReading>& odometry,
+                                             const GroundFusionOptions& o) {
+  const std::size_t n = frames.size();
+  std::vector<GroundClass> out(n, GroundClass::kFlat);
+  if (n == 0) return out;
+  // Viterbi over the classes: each frame keeps the class before it with probability `stay`.
+  constexpr int K = kGroundClassCount;
+  const double stay = std::log(std::clamp(o.stay, 1e-6, 1.0 - 1e-6));
+  const double move = std::log((1.0 - std::clamp(o.stay, 1e-6, 1.0 - 1e-6)) / (K - 1));
+  const auto emit = [&](std::size_t f, int k) {
+    return std::log(std::max(frames[f].probabilities[static_cast<std::size_t>(k)], 1e-9));
+  };
+  std::vector<std::array<double, K>> score(n);
+  std::vector<std::array<int, K>> from(n);
+  for (int k = 0; k < K; ++k) score[0][static_cast<std::size_t>(k)] = emit(0, k);
+  for (std::size_t f = 1; f < n; ++f)
+    for (int k = 0; k < K; ++k) {
+      double best = -std::numeric_limits<double>::infinity();
+      int arg = 0;
+      for (int j = 0; j < K; ++j) {
+        const double s = score[f - 1][static_cast<std::size_t>(j)] + (j == k ? stay : move);
+        if (s > best) best = s, arg = j;
+      }
+      score[f][static_cast<std::size_t>(k)] = best + emit(f, k);
+      from[f][static_cast<std::size_t>(k)] = arg;
+    }
+  int k = static_cast<int>(std::max_element(score[n - 1].begin(), score[n - 1].end()) -
+                           score[n - 1].begin());
+  for (std::size_t f = n; f-- > 0;) {
+    out[f] = static_cast<GroundClass>(k);
+    if (f > 0) k = from[f][static_cast<std::size_t>(k)];
+  }
+  if (imu.empty() || odometry.size() < 2) return out;
+
+  // The IMU check, run by run of one class that is not flat.
+  const auto odometry_at = [&](double t) {
+    auto it = std::lower_bound(odometry.begin(), odometry.end(), t,
+                               [](const OdometryReading& r, double x) { return r.timestamp < x; });
+    return it == odometry.end() ? odometry.end() - 1 : it;
+  };
+  for (std::size_t a = 0; a < n;) {
+    std::size_t b = a;
+    while (b + 1 < n && out[b + 1] == out[a]) ++b;
+    if (out[a] != GroundClass::kFlat) {
+      const auto start = odometry_at(frames[b].timestamp);
+      const Eigen::Vector2d origin(start->pose.x, start->pose.y);
+      const Eigen::Vector2d heading(std::cos(start->pose.theta), std::sin(start->pose.theta));
+      double reached_time = -1.0;
+      for (auto it = start; it != odometry.end(); ++it) {
+        double turn = std::remainder(it->pose.theta - start->pose.theta, 2.0 * kPi);
+        if (std::abs(turn) > o.max_turn_deg * kDeg) break;
+        if ((Eigen::Vector2d(it->pose.x, it->pose.y) - origin).dot(heading) >= o.check_distance) {
+          reached_time = it->timestamp;
+          break;
+        }
+      }
+      if (reached_time > 0.0) {
+        double tilt = 0.0;
+        for (const ImuReading& r : imu)
+          if (r.timestamp >= frames[a].timestamp && r.timestamp <= reached_time)
+            tilt = std::max(tilt, std::abs(r.pitch));
+        if (tilt < o.level_pitch_deg * kDeg)
+          for (std::size_t f = a; f <= b; ++f) out[f] = GroundClass::kFlat;
+      }
+    }
+    a = b + 1;
+  }
+  return out;
+}
+
+bool read_ground_frames(const std::filesystem::path& dir, const Dataset& d,
+                        const GroundProfileOptions& profile, const script::Scene* world,
+                        const GroundLabelOptions& labels, RunGroundFrames* out,
+                        std::string* error) {
+  *out = {};
+  for (const StereoFrame& f : d.stereo) {
+    const std::filesystem::path file = dir / f.disparity;
+    std::error_code ec;
+    cv::Mat raw;
+    if (std::filesystem::is_regular_file(file, ec))
+      raw = cv::imread(file.string(), cv::IMREAD_UNCHANGED);
+    if (raw.empty() || raw.type() != CV_16U) {
+      if (error) *error = fmt::format("{}: not a 16-bit disparity PNG", file.string());
+      return false;
+    }
+    cv::Mat disparity;
+    raw.convertTo(disparity, CV_32F, 1.0 / 256.0);
+    const Tilt tilt = tilt_at(d.imu, f.timestamp);
+    out->timestamps.push_back(f.timestamp);
+    out->tilts.push_back(tilt);
+    out->features.push_back(
+        ground_features(ground_profile(disparity, d.calibration.camera, profile, tilt), tilt));
+    if (world && !d.truth.empty()) {
+      auto it = std::lower_bound(d.truth.begin(), d.truth.end(), f.timestamp,
+                                 [](const TruthSample& s, double t) { return s.timestamp < t; });
+      if (it == d.truth.end()) --it;
+      if (it != d.truth.begin() &&
+          std::abs((it - 1)->timestamp - f.timestamp) < std::abs(it->timestamp - f.timestamp))
+        --it;
+      out->truth_poses.push_back(it->pose);
+      out->truth.push_back(truth_ground_class(*world, it->pose, labels));
+    }
+  }
+  return true;
+}
+
+// ---- confusion ------------------------------------------------------------------------------
+
+std::size_t ConfusionMatrix::total() const {
+  std::size_t s = 0;
+  for (const auto& row : counts)
+    for (std::size_t c : row) s += c;
+  return s;
+}
+
+std::size_t ConfusionMatrix::correct() const {
+  std::size_t s = 0;
+  for (std::size_t i = 0; i < counts.size(); ++i) s += counts[i][i];
+  return s;
+}
+
+double ConfusionMatrix::accuracy() const {
+  const std::size_t t = total();
+  return t ? static_cast<double>(correct()) / static_cast<double>(t) : 0.0;
+}
+
+std::string ConfusionMatrix::to_text() const {
+  std::string s = fmt::format("{:<12}", "truth \\ found");
+  for (int j = 0; j < kGroundClassCount; ++j)
+    s += fmt::format(" {:>11}", ground_class_name(static_cast<GroundClass>(j)));
+  s += fmt::format(" {:>8}\n", "recall");
+  for (int i = 0; i < kGroundClassCount; ++i) {
+    std::size_t row = 0;
+    s += fmt::format("{:<13}", ground_class_name(static_cast<GroundClass>(i)));
+    for (int j = 0; j < kGroundClassCount; ++j) {
+      s += fmt::format(" {:>11}", counts[static_cast<std::size_t>(i)][static_cast<std::size_t>(j)]);
+      row += counts[static_cast<std::size_t>(i)][static_cast<std::size_t>(j)];
+    }
+    s += row ? fmt::format(
+                   " {:>7.1f}%\n",
+                   100.0 *
+                       static_cast<double>(
+                           counts[static_cast<std::size_t>(i)][static_cast<std::size_t>(i)]) /
+                       static_cast<double>(row))
+             : fmt::format(" {:>8}\n", "-");
+  }
+  s += fmt::format("accuracy {:.1f}% of {} frames\n", 100.0 * accuracy(), total());
+  return s;
+}
+
+}  // namespace storey::semantics

@@ -1,0 +1,141 @@
+#include "storey/sim/ground_worlds.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <random>
+#include <vector>
+
+namespace storey::sim {
+namespace {
+
+constexpr double kDegree = 3.14159265358979323846 / 180.0;
+
+class Draw {
+ public:
+  explicit Draw(unsigned long long seed) : rng_(seed * 2654435761ull + 97) {}
+  double uniform(double lo, double hi) {
+    return std::uniform_real_distribution<double>(lo, hi)(rng_);
+  }
+  int integer(int lo, int hi) { return std::uniform_int_distribution<int>(lo, hi)(rng_); }
+  bool chance(double p) { return uniform(0.0, 1.0) < p; }
+  template <typename T>
+  const T& pick(const std::vector<T>& v) {
+    return v[static_cast<std::size_t>(integer(0, static_cast<int>(v.size()) - 1))];
+  }
+
+ private:
+  std::mt19937_64 rng_;
+};
+
+}  // namespace
+
+GroundWorld make_ground_world(unsigned long long seed) {
+  Draw draw(seed);
+  GroundWorld w;
+  w.element = seed % 2 == 1 ? "stairs" : "ramp";
+  const std::vector<std::string> floors = {"tiles", "carpet", "concrete", "wood", "dull"};
+  const std::vector<std::string> flights = {"concrete", "wood", "tiles", "carpet"};
+  const std::vector<std::string> walls = {"plaster", "brick", "paint"};
+
+  // The flight along +x from x = start, centred on y = centre.
+  double rise = 0.0, length = 0.0, width = 0.0, tread = 0.0, slope = 0.0;
+  int count = 0;
+  if (w.element == "stairs") {
+    count = draw.integer(3, 9);
+    // The simulated robot climbs at most 0.25 m within 0.4 m ahead of its middle: steeper
+    // stairs stop it (the test site's are 0.167 over 0.28).
+    tread = draw.uniform(0.26, 0.36);
+    rise = draw.uniform(0.13, std::min(0.18, 0.58 * tread));
+    width = draw.uniform(0.9, 2.0);
+    length = count * tread;
+  } else {
+    slope = draw.uniform(3.0, 12.0) * kDegree;
+    rise = std::min(draw.uniform(0.25, 0.9), 8.0 * std::tan(slope));
+    width = draw.uniform(1.0, 2.2);
+    length = rise / std::tan(slope);
+  }
+  const double height = w.element == "stairs" ? rise * count : rise;
+  const double half = std::max(width / 2.0, draw.uniform(0.9, 2.4));  // the corridor's
+  const double centre = draw.uniform(-half + width / 2.0, half - width / 2.0);
+  const double start = draw.uniform(3.5, 6.0), top = start + length;
+  const double end = top + draw.uniform(3.0, 5.0);
+
+  std::string s = fmt::format(
+      "# Generated for the stairs and ramps classifier (storey train ground-classifier), seed "
+      "{}.\nadd material paint color=({:.2f}, {:.2f}, {:.2f}) pattern=plaster size=(1.5, 1.5)\n"
+      "add material dull color=({:.2f}, {:.2f}, {:.2f}) pattern=none\n"
+      "add level low z=0 height=3\nadd level high z={:.4f} height=3\n",
+      seed, draw.uniform(0.5, 0.95), draw.uniform(0.5, 0.95), draw.uniform(0.5, 0.95),
+      draw.uniform(0.3, 0.7), draw.uniform(0.3, 0.7), draw.uniform(0.3, 0.7), height);
+  s += fmt::format(
+      "add floor low_floor level=low points=[(0, {0:.3f}), ({1:.3f}, {0:.3f}), ({1:.3f}, "
+      "{2:.3f}), (0, {2:.3f})] material={3}\n",
+      -half, top, half, draw.pick(floors));
+  s += fmt::format(
+      "add floor high_floor level=high points=[({1:.3f}, {0:.3f}), ({2:.3f}, {0:.3f}), "
+      "({2:.3f}, {3:.3f}), ({1:.3f}, {3:.3f})] thickness={4:.3f} material={5}\n",
+      -half, top, end, half, height + 0.05, draw.pick(floors));
+  const std::string wall = draw.pick(walls);
+  const double wall_height = height + 3.0;
+  s += fmt::format(
+      "add wall south level=low from=(0, {0:.3f}) to=({1:.3f}, {0:.3f}) height={3:.3f} "
+      "material={4}\nadd wall north level=low from=(0, {2:.3f}) to=({1:.3f}, {2:.3f}) "
+      "height={3:.3f} material={4}\nadd wall west level=low from=(0, {0:.3f}) to=(0, {2:.3f}) "
+      "height={3:.3f} material={4}\nadd wall east level=low from=({1:.3f}, {0:.3f}) to=({1:.3f}, "
+      "{2:.3f}) height={3:.3f} material={4}\n",
+      -half - 0.075, end, half + 0.075, wall_height, wall);
+  if (w.element == "stairs") {
+    s += fmt::format(
+        "add stairs flight level=low to=high at=({:.3f}, {:.3f}) yaw=0 count={} tread={:.3f} "
+        "width={:.3f} material={}\n",
+        start, centre, count, tread, width, draw.pick(flights));
+  } else {
+    s += fmt::format(
+        "add ramp flight level=low to=high at=({:.3f}, {:.3f}) yaw=0 length={:.3f} width={:.3f} "
+        "material={}\n",
+        start, centre, length, width, draw.pick(flights));
+  }
+  // A threshold on the way (flat to the classifier), and clutter along the walls.
+  if (draw.chance(0.3))
+    s += fmt::format(
+        "add step bump level=low at=({:.3f}, 0) yaw=0 rise={:.3f} width={:.3f} "
+        "depth=0.15\n",
+        draw.uniform(1.5, start - 1.2), draw.uniform(0.02, 0.05), 2.0 * half);
+  const int clutter = draw.integer(0, 3);
+  for (int i = 0; i < clutter; ++i) {
+    const bool side = draw.chance(0.5);
+    const double y = side ? half - 0.3 : -half + 0.3;
+    if (std::abs(y - centre) < 0.9) continue;
+    const double x = draw.uniform(0.8, start - 0.6);
+    s += fmt::format(
+        "add box clutter{} level=low at=({:.3f}, {:.3f}) size=({:.2f}, 0.4, {:.2f}) "
+        "material=wood\n",
+        i, x, y, draw.uniform(0.3, 0.9), draw.uniform(0.3, 1.0));
+  }
+  // Up the flight, turn at the far wall, back down, back to the start.
+  const double j = std::min(0.3, half - 0.6);
+  s += fmt::format(
+      "navigate path drive level=low eye=1.0 pitch=-25 points=[\n  (0.8, {:.3f}),\n  ({:.3f}, "
+      "{:.3f}),\n  ({:.3f}, {:.3f}),\n  ({:.3f}, {:.3f}),\n  ({:.3f}, {:.3f}),\n  ({:.3f}, "
+      "{:.3f}),\n  (0.9, {:.3f}),\n]\n",
+      std::clamp(centre + draw.uniform(-j, j), -half + 0.5, half - 0.5), start - 1.6,
+      centre + draw.uniform(-0.2, 0.2), start - 0.5, centre, end - 1.0, centre, top + 0.8, centre,
+      start - 1.2, centre + draw.uniform(-0.2, 0.2),
+      std::clamp(centre + draw.uniform(-j, j), -half + 0.5, half - 0.5));
+  w.script = std::move(s);
+
+  SimSettings& settings = w.settings;
+  settings.robot.speed = draw.uniform(0.25, 0.4);
+  settings.stereo.rate = 4.0;
+  settings.stereo.disparity_sigma = draw.uniform(0.05, 0.25);
+  settings.stereo.texture_threshold = draw.uniform(2.0, 4.5);
+  settings.imu.angle_sigma = draw.uniform(0.1, 0.4) * kDegree;
+  settings.imu.angle_bias_sigma = draw.uniform(0.1, 0.5) * kDegree;
+  settings.calibration.camera.camera_to_robot.z = draw.uniform(0.95, 1.05);
+  settings.calibration.camera.camera_to_robot.pitch = draw.uniform(22.0, 28.0) * kDegree;
+  return w;
+}
+
+}  // namespace storey::sim

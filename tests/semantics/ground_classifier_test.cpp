@@ -1,0 +1,193 @@
+#include "storey/semantics/ground_classifier.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "storey/script/scene.hpp"
+
+namespace storey::semantics {
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+script::Scene load(const std::string& text) {
+  DiagnosticList diagnostics;
+  std::optional<script::Scene> scene =
+      script::load_scene_from_string(text, "world.scene", {}, diagnostics);
+  EXPECT_TRUE(scene) << diagnostics.to_string();
+  return scene ? *scene : script::Scene{};
+}
+
+// Six risers up along +x from x = 5, and a ramp up along +y from y = 10 at x = 20.
+const char* kWorld = R"(add level low z=0
+add level high z=1
+add stairs flight level=low to=high at=(5, 0) yaw=0 count=6 tread=0.3 width=1.2
+add ramp slope level=low to=high at=(20, 10) yaw=90 width=1.5
+)";
+
+Pose3 pose(double x, double y, double yaw_deg) {
+  Pose3 p;
+  p.x = x;
+  p.y = y;
+  p.yaw = yaw_deg * kPi / 180.0;
+  return p;
+}
+
+TEST(TruthGroundClass, TheFlightAheadGivesItsKindAndTheRobotsWayOnIt) {
+  const script::Scene world = load(kWorld);
+  const GroundLabelOptions o;
+  EXPECT_EQ(truth_ground_class(world, pose(4.0, 0.0, 0), o), GroundClass::kStairsUp);
+  // From the top (the flight is 1.8 m long), looking back down it.
+  EXPECT_EQ(truth_ground_class(world, pose(7.5, 0.0, 180), o), GroundClass::kStairsDown);
+  EXPECT_EQ(truth_ground_class(world, pose(20.0, 9.0, 90), o), GroundClass::kRampUp);
+  EXPECT_EQ(truth_ground_class(world, pose(20.0, 23.5, -90), o), GroundClass::kRampDown);
+  // Far from both, and facing away.
+  EXPECT_EQ(truth_ground_class(world, pose(0.0, 0.0, 0), o), GroundClass::kFlat);
+  EXPECT_EQ(truth_ground_class(world, pose(4.0, 0.0, 180), o), GroundClass::kFlat);
+  // Looking across the flight: no one class is right.
+  EXPECT_EQ(truth_ground_class(world, pose(5.9, -1.5, 90), o), std::nullopt);
+}
+
+TEST(GroundFeatures, HolesAreInterpolatedAndMarked) {
+  GroundProfile p;
+  const double nan = std::nan("");
+  p.height = {0.0, nan, 0.2, nan};
+  p.spread = {0.0, nan, 0.01, nan};
+  p.distance = {0.45, 0.55, 0.65, 0.75};
+  p.points = {20, 0, 20, 0};
+  const std::vector<float> f = ground_features(p, {0.0, 0.1});
+  ASSERT_EQ(f.size(), 14u);
+  EXPECT_NEAR(f[1], 0.5, 1e-6);   // halfway between 0 and 0.2 m, in units of 0.2 m
+  EXPECT_NEAR(f[3], 1.0, 1e-6);   // held at the last seen bin
+  EXPECT_EQ(f[4 + 1], 0.0f);      // not seen
+  EXPECT_EQ(f[4 + 2], 1.0f);      // seen
+  EXPECT_NEAR(f[13], 0.0, 1e-6);  // roll
+  EXPECT_NEAR(f[12], 0.1 / (kPi / 180.0) / 20.0, 1e-5);
+}
+
+// Three separable classes of made-up features: the network learns them, and a model read back
+// from its text gives the same probabilities.
+TEST(GroundClassifier, LearnsSeparableClassesAndReadsBackWhatItWrites) {
+  const GroundProfileOptions profile;  // 26 bins: 80 features
+  std::vector<std::vector<float>> features;
+  std::vector<GroundClass> labels;
+  for (int i = 0; i < 300; ++i) {
+    const int c = i % 3;
+    std::vector<float> f(80, 0.0f);
+    for (int b = 0; b < 26; ++b) {
+      const double d = 0.45 + 0.1 * b;
+      f[static_cast<std::size_t>(b)] =
+          static_cast<float>(c == 1   ? (d > 1.5 ? 0.8 * std::floor((d - 1.5) / 0.3 + 1) : 0.0)
+                             : c == 2 ? (d > 1.5 ? 0.5 * (d - 1.5) : 0.0)
+                                      : 0.0) +
+          0.02f * static_cast<float>((i * 7 + b * 13) % 11 - 5);
+      f[static_cast<std::size_t>(26 + b)] = 1.0f;
+    }
+    features.push_back(f);
+    labels.push_back(c == 0   ? GroundClass::kFlat
+                     : c == 1 ? GroundClass::kStairsUp
+                              : GroundClass::kRampUp);
+  }
+  GroundTrainingOptions o;
+  o.hidden = {8};
+  o.iterations = 200;
+  const GroundClassifier model = GroundClassifier::train(features, labels, profile, o);
+  int right = 0;
+  for (std::size_t i = 0; i < features.size(); ++i)
+    right += most_likely(model.classify(features[i])) == labels[i];
+  EXPECT_GE(right, 285);  // 95 %
+
+  std::string error;
+  const std::optional<GroundClassifier> back = GroundClassifier::from_text(model.to_text(), &error);
+  ASSERT_TRUE(back) << error;
+  for (std::size_t i = 0; i < 10; ++i) {
+    const GroundProbabilities a = model.classify(features[i]), b = back->classify(features[i]);
+    for (int k = 0; k < kGroundClassCount; ++k)
+      EXPECT_NEAR(a[static_cast<std::size_t>(k)], b[static_cast<std::size_t>(k)], 1e-6);
+  }
+  // Training again on the same data gives the same model, to the byte.
+  EXPECT_EQ(GroundClassifier::train(features, labels, profile, o).to_text(), model.to_text());
+}
+
+TEST(GroundClassifier, AFileThatIsNoModelIsAnError) {
+  std::string error;
+  EXPECT_FALSE(GroundClassifier::from_text("%YAML:1.0\nsomething: 1\n", &error));
+  EXPECT_NE(error.find("storey_ground_classifier"), std::string::npos) << error;
+  EXPECT_FALSE(GroundClassifier::read("/nonexistent/model.yml", &error));
+  EXPECT_FALSE(error.empty());
+}
+
+TEST(GroundClassifier, TheBuiltInModelLoadsAndReadsItsProfile) {
+  const GroundClassifier& model = GroundClassifier::builtin();
+  EXPECT_GT(model.profile_options().max_distance, model.profile_options().min_distance);
+  const std::vector<float> flat(80, 0.0f);
+  const GroundProbabilities p = model.classify(flat);
+  double sum = 0.0;
+  for (double x : p) sum += x;
+  EXPECT_NEAR(sum, 1.0, 1e-9);
+}
+
+GroundProbabilities certain(GroundClass c, double p = 0.9) {
+  GroundProbabilities out;
+  out.fill((1.0 - p) / (kGroundClassCount - 1));
+  out[static_cast<std::size_t>(c)] = p;
+  return out;
+}
+
+TEST(FuseGroundClasses, AOneFrameBlipIsSmoothedAway) {
+  std::vector<GroundFrame> frames;
+  for (int i = 0; i < 20; ++i)
+    frames.push_back({i * 0.25, certain(i == 5    ? GroundClass::kRampUp
+                                        : i >= 12 ? GroundClass::kStairsUp
+                                                  : GroundClass::kFlat,
+                                        0.7)});
+  const std::vector<GroundClass> fused = fuse_ground_classes(frames, {}, {}, {});
+  ASSERT_EQ(fused.size(), frames.size());
+  EXPECT_EQ(fused[5], GroundClass::kFlat);
+  EXPECT_EQ(fused[11], GroundClass::kFlat);
+  EXPECT_EQ(fused[12], GroundClass::kStairsUp);
+  EXPECT_EQ(fused[19], GroundClass::kStairsUp);
+}
+
+// The robot sees a ramp, drives 3 m on over it and stays level: the IMU says there was none.
+// When it tilts on the way, the detection stands.
+TEST(FuseGroundClasses, TheImuDropsAFlightTheRobotDroveOverLevel) {
+  std::vector<GroundFrame> frames;
+  std::vector<ImuReading> imu;
+  std::vector<OdometryReading> odometry;
+  for (int i = 0; i < 60; ++i) {
+    const double t = i * 0.25;
+    frames.push_back({t, certain(i >= 4 && i < 10 ? GroundClass::kRampUp : GroundClass::kFlat)});
+    OdometryReading o;
+    o.timestamp = t;
+    o.pose.x = 0.3 * t;
+    odometry.push_back(o);
+    ImuReading r;
+    r.timestamp = t;
+    imu.push_back(r);
+  }
+  std::vector<GroundClass> fused = fuse_ground_classes(frames, imu, odometry, {});
+  for (GroundClass c : fused) EXPECT_EQ(c, GroundClass::kFlat);
+  for (ImuReading& r : imu)
+    if (r.timestamp > 4.0 && r.timestamp < 7.0) r.pitch = -5.0 * kPi / 180.0;
+  fused = fuse_ground_classes(frames, imu, odometry, {});
+  EXPECT_EQ(fused[6], GroundClass::kRampUp);
+}
+
+TEST(ConfusionMatrix, CountsAndAccuracy) {
+  ConfusionMatrix m;
+  m.add(GroundClass::kFlat, GroundClass::kFlat);
+  m.add(GroundClass::kFlat, GroundClass::kFlat);
+  m.add(GroundClass::kStairsUp, GroundClass::kFlat);
+  m.add(GroundClass::kRampDown, GroundClass::kRampDown);
+  EXPECT_EQ(m.total(), 4u);
+  EXPECT_EQ(m.correct(), 3u);
+  EXPECT_DOUBLE_EQ(m.accuracy(), 0.75);
+  const std::string text = m.to_text();
+  EXPECT_NE(text.find("stairs up"), std::string::npos);
+  EXPECT_NE(text.find("accuracy 75.0% of 4 frames"), std::string::npos) << text;
+}
+
+}  // namespace
+}  // namespace storey::semantics
