@@ -7,6 +7,7 @@
 #   build/bench/slam_relation_audit  the Intel log's scans against its reference relations
 #   build/bench/slam_noise_bench  2D SLAM on ACES and Freiburg 079 with odometry noise: ATE
 #   build/bench/semantics_bench   walls, doorways, floors, obstacles: the survey against its world, real maps
+#   build/bench/flights_bench     stairs and ramps end to end on held-out generated worlds
 #   build/bench/vo_bench          stereo visual odometry through a simulated run's transitions
 add_executable(compile_bench compile_bench.cpp)
 target_link_libraries(compile_bench PRIVATE storey::script fmt::fmt storey_build_flags)
@@ -31,6 +32,10 @@ add_executable(semantics_bench semantics_bench.cpp)
 target_link_libraries(semantics_bench PRIVATE storey::semantics storey::script storey::slam fmt::fmt
   opencv_imgcodecs storey_build_flags)
 target_compile_definitions(semantics_bench PRIVATE STOREY_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+add_executable(flights_bench flights_bench.cpp)
+target_link_libraries(flights_bench PRIVATE storey::semantics storey::sim storey::slam
+  storey::script fmt::fmt storey_build_flags)
 
 add_executable(slam_noise_bench slam_noise_bench.cpp)
 target_link_libraries(slam_noise_bench PRIVATE storey::slam fmt::fmt storey_build_flags)

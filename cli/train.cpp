@@ -67,7 +67,7 @@ bool world_frames(const TrainRequest& r, unsigned long long seed, ProgressBar& b
   }
   std::string why;
   out->seed = seed;
-  if (!semantics::read_ground_frames(run, *d, semantics::GroundProfileOptions{}, &*truth,
+  if (!semantics::read_ground_frames(run, *d, semantics::classifier_profile_options(), &*truth,
                                      semantics::GroundLabelOptions{}, &out->frames, &why)) {
     std::fprintf(stderr, "error: %s\n", why.c_str());
     return false;
@@ -118,7 +118,7 @@ int run_train_ground_classifier(const TrainRequest& r) {
   options.hidden = {r.hidden};
   options.iterations = r.iterations;
   const semantics::GroundClassifier model = semantics::GroundClassifier::train(
-      features, labels, semantics::GroundProfileOptions{}, options);
+      features, labels, semantics::classifier_profile_options(), options);
   bar.reset();
   std::printf("training: %d worlds, %zu frames (", r.worlds, features.size());
   for (int c = 0; c < semantics::kGroundClassCount; ++c)

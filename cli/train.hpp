@@ -12,9 +12,9 @@ namespace storey::cli {
 struct TrainRequest {
   std::string work;    // where the worlds and their runs are kept (reused when there)
   std::string output;  // the model file
-  int worlds = 48;     // training worlds, seeds 1..worlds
+  int worlds = 148;    // training worlds, seeds 1..worlds
   int held_out = 16;   // held-out worlds, seeds held_out_seed..
-  int held_out_seed = 101;
+  int held_out_seed = 1001;
   int hidden = 24;
   int iterations = 1000;
   renderer::EglOptions egl;

@@ -39,6 +39,46 @@ cv::Point2f to_cells(const OccupancyGrid& map, const Eigen::Vector2d& p) {
 
 }  // namespace
 
+namespace {
+
+// Whether two segments meet (touching counts), and whether a ring's edges meet other than
+// neighbours at their common vertex: what the script rejects as an outline that crosses itself.
+// Tested on millimetres, as the script is written.
+bool segments_meet(const Eigen::Vector2d& p, const Eigen::Vector2d& q, const Eigen::Vector2d& r,
+                   const Eigen::Vector2d& s) {
+  const auto cross = [](const Eigen::Vector2d& a, const Eigen::Vector2d& b,
+                        const Eigen::Vector2d& c) {
+    return (b.x() - a.x()) * (c.y() - a.y()) - (b.y() - a.y()) * (c.x() - a.x());
+  };
+  const double d1 = cross(r, s, p), d2 = cross(r, s, q), d3 = cross(p, q, r), d4 = cross(p, q, s);
+  constexpr double kEps = 1e-12;
+  if (((d1 > kEps && d2 < -kEps) || (d1 < -kEps && d2 > kEps)) &&
+      ((d3 > kEps && d4 < -kEps) || (d3 < -kEps && d4 > kEps)))
+    return true;
+  const auto on = [](const Eigen::Vector2d& a, const Eigen::Vector2d& b, const Eigen::Vector2d& c,
+                     double d) {
+    return std::abs(d) <= kEps && std::min(a.x(), b.x()) - 1e-9 <= c.x() &&
+           c.x() <= std::max(a.x(), b.x()) + 1e-9 && std::min(a.y(), b.y()) - 1e-9 <= c.y() &&
+           c.y() <= std::max(a.y(), b.y()) + 1e-9;
+  };
+  return on(r, s, p, d1) || on(r, s, q, d2) || on(p, q, r, d3) || on(p, q, s, d4);
+}
+
+bool crosses_itself(const Polygon& ring) {
+  Polygon mm;
+  for (const Eigen::Vector2d& p : ring)
+    mm.emplace_back(std::round(p.x() * 1000.0), std::round(p.y() * 1000.0));
+  const std::size_t n = mm.size();
+  for (std::size_t i = 0; i < n; ++i)
+    for (std::size_t j = i + 1; j < n; ++j) {
+      if (j == i + 1 || (i == 0 && j == n - 1)) continue;
+      if (segments_meet(mm[i], mm[(i + 1) % n], mm[j], mm[(j + 1) % n])) return true;
+    }
+  return false;
+}
+
+}  // namespace
+
 std::vector<Polygon> free_space_outlines(const OccupancyGrid& map, const FloorOptions& o,
                                          double free_threshold,
                                          const std::vector<WallSegment>& walls,
@@ -80,11 +120,19 @@ std::vector<Polygon> free_space_outlines(const OccupancyGrid& map, const FloorOp
   for (const std::vector<cv::Point>& contour : contours) {
     const double area = (cv::contourArea(contour) + 0.5 * contour.size()) * cell_area;
     if (area < o.min_area) continue;
-    std::vector<cv::Point> simple;
-    cv::approxPolyDP(contour, simple, std::max(0.5, o.simplify / map.resolution()), true);
-    if (simple.size() < 3) continue;
+    // Simplified as far as `simplify` allows without the outline crossing itself (a narrow
+    // neck of free space can fold it); no simple outline at all: no floor.
     Polygon outline;
-    for (const cv::Point& p : simple) outline.push_back(map.centre(p.x, p.y));
+    for (double epsilon = std::max(0.5, o.simplify / map.resolution());; epsilon /= 2.0) {
+      std::vector<cv::Point> simple;
+      cv::approxPolyDP(contour, simple, epsilon, true);
+      outline.clear();
+      for (const cv::Point& p : simple) outline.push_back(map.centre(p.x, p.y));
+      if (outline.size() >= 3 && !crosses_itself(outline)) break;
+      outline.clear();
+      if (epsilon < 0.3) break;
+    }
+    if (outline.size() < 3) continue;
     double signed_area = 0.0;
     for (std::size_t i = 0; i < outline.size(); ++i) {
       const Eigen::Vector2d& a = outline[i];
@@ -433,12 +481,20 @@ std::string format_building_scene(const Building& building, const std::string& t
                                         building.levels[*f.to_level].map_id)
                           : ", not crossed: its height from the images");
     if (f.kind == "stairs") {
+      // Joined to the level it leads to where the levels' height difference holds its risers
+      // (within a third of one); else the risers as the images measured them.
+      const bool joined = to && std::abs(f.level_difference - f.count * f.rise) <= f.rise / 3.0;
       out += fmt::format("# {} risers of {:.3f} m, treads {:.3f} m, {:.2f} m wide\n", f.count,
-                         f.rise, f.tread, f.width);
+                         joined ? f.level_difference / f.count : f.rise, f.tread, f.width);
+      if (to && !joined)
+        out += fmt::format(
+            "# the levels are {:.3f} m apart by SLAM, the risers measure {:.3f} m: the risers' "
+            "height\n# is kept, and the stairs do not name the level they lead to\n",
+            f.level_difference, f.count * f.rise);
       out += fmt::format("add stairs {} level={} {}at={} yaw={} count={} tread={} width={}\n",
                          ids.make("stairs" + identifier(l.map_id), middle), level_ids[f.level],
-                         to ? fmt::format("to={} ", level_ids[*f.to_level])
-                            : fmt::format("rise={} ", number(f.rise)),
+                         joined ? fmt::format("to={} ", level_ids[*f.to_level])
+                                : fmt::format("rise={} ", number(f.rise)),
                          point(at), yaw, f.count, number(f.tread), number(f.width));
     } else {
       out += fmt::format(

@@ -5,6 +5,7 @@
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
+#include <functional>
 #include <limits>
 #include <map>
 #include <opencv2/imgcodecs.hpp>
@@ -40,7 +41,33 @@ std::size_t nearest_pose(const slam::MultiLevelMap& maps, double t) {
 // from the level the robot stood on.
 struct FlightPoint {
   double u, v, z;
+  std::size_t frame;
 };
+
+// The line edge = u0 + n * tread through (n, edge) pairs, by least squares, once more without
+// the pairs more than 8 cm or a third of a tread off it (a landing's far end, a floor's); false
+// without two different n.
+bool fit_edges(std::vector<std::pair<double, double>> edges, double* tread, double* u0) {
+  const auto fit = [&](const std::vector<std::pair<double, double>>& e) {
+    if (e.size() < 2) return false;
+    double mn = 0, mu = 0;
+    for (const auto& [n, u] : e) mn += n, mu += u;
+    mn /= static_cast<double>(e.size()), mu /= static_cast<double>(e.size());
+    double snn = 0, snu = 0;
+    for (const auto& [n, u] : e) snn += (n - mn) * (n - mn), snu += (n - mn) * (u - mu);
+    if (snn <= 0.0) return false;
+    *tread = snu / snn;
+    *u0 = mu - *tread * mn;
+    return true;
+  };
+  if (!fit(edges)) return false;
+  std::vector<std::pair<double, double>> kept;
+  for (const auto& [n, u] : edges)
+    if (std::abs(u - *u0 - n * *tread) <= std::max(0.08, std::abs(*tread) / 3.0))
+      kept.push_back({n, u});
+  if (kept.size() < edges.size() && kept.size() >= 2) fit(kept);
+  return true;
+}
 
 // The heights at which many points lie (treads and landings): peaks of a 1 cm histogram, each
 // the mean height of its points.
@@ -118,11 +145,11 @@ bool measure(const Detection& det, const std::filesystem::path& dir, const Datas
     for (const Eigen::Vector3d& q :
          ground_points(disparity, run.calibration.camera, wide, frames.frames.tilts[f])) {
       const Eigen::Vector2d w = turn * q.head<2>() + Eigen::Vector2d(p.x, p.y) - origin;
-      points.push_back({w.dot(axis), w.dot(side), q.z()});
+      points.push_back({w.dot(axis), w.dot(side), q.z(), f});
     }
   }
-  // Only horizontal surfaces (treads, landings, a ramp's plane at this scale): the points of
-  // the cells of a 4 cm grid whose heights lie within 2 cm. Walls and risers spread up a cell.
+  // No walls: the points of the cells of a 4 cm grid whose heights spread over more than 0.3 m
+  // (more than a riser) are left out.
   {
     std::map<std::pair<long, long>, std::vector<std::size_t>> cells;
     for (std::size_t i = 0; i < points.size(); ++i)
@@ -134,7 +161,7 @@ bool measure(const Detection& det, const std::filesystem::path& dir, const Datas
       if (members.size() < 3) continue;
       double lo = std::numeric_limits<double>::infinity(), hi = -lo;
       for (std::size_t i : members) lo = std::min(lo, points[i].z), hi = std::max(hi, points[i].z);
-      if (hi - lo > 0.02) continue;
+      if (hi - lo > 0.3) continue;
       for (std::size_t i : members) flat.push_back(points[i]);
     }
     points = std::move(flat);
@@ -164,8 +191,9 @@ bool measure(const Detection& det, const std::filesystem::path& dir, const Datas
   double start_u = 0.0;
   std::vector<double> across;
   if (stairs) {
-    const double top = std::isnan(dz) ? 2.5 : std::abs(dz) + 0.03;
-    const std::vector<double> peaks = height_peaks(points, 0.04, top);
+    // All heights to 2.5 m: the levels' height difference from SLAM can be off by a riser on a
+    // short flight, and the upper floor seen from below is the last tread.
+    const std::vector<double> peaks = height_peaks(points, 0.04, 2.5);
     if (peaks.empty()) return false;
     std::vector<double> steps;
     double previous = 0.0;
@@ -179,36 +207,70 @@ bool measure(const Detection& det, const std::filesystem::path& dir, const Datas
     for (double s : steps)
       if (std::abs(s - rise) < 0.3 * rise) kept.push_back(s);
     if (!kept.empty()) rise = median(kept);
-    if (rise < 0.05 || rise > 0.3) return false;
+    // A staircase: risers of 9 to 30 cm, and most peaks on multiples of one (a flight seen
+    // from too far above shows only noise at every height).
+    if (rise < 0.09 || rise > 0.3) return false;
+    std::size_t on_steps = 0;
+    for (double h : peaks)
+      if (std::abs(h - std::round(h / rise) * rise) < 0.2 * rise) ++on_steps;
+    if (on_steps < 0.7 * static_cast<double>(peaks.size())) return false;
+    // Refined on all the treads: the least-squares rise of heights against their numbers.
+    {
+      double snh = 0.0, snn = 0.0;
+      for (double h : peaks) {
+        const double n = std::round(h / rise);
+        if (n < 1 || std::abs(h - n * rise) >= 0.2 * rise) continue;
+        snh += n * h, snn += n * n;
+      }
+      if (snn > 0.0) rise = snh / snn;
+    }
     // Each tread's edge: up, its front (the riser below it), seen from below; down, its far
     // end (the next riser), seen from above. Fitted along the flight: edge = u0 + n * tread.
-    std::vector<std::pair<double, double>> edges;  // (n, u)
-    for (double h : peaks) {
-      const double n = std::round(h / rise);
-      if (n < 1 || std::abs(h - n * rise) > 0.35 * rise) continue;
-      if (!std::isnan(dz) && n * rise > std::abs(dz) - 0.5 * rise) continue;  // the upper floor
-      std::vector<double> u, v;
-      for (const FlightPoint& p : points)
-        if (std::abs(p.z - h) < 0.25 * rise) u.push_back(p.u), v.push_back(p.v);
-      if (u.size() < 30) continue;
-      edges.push_back({up ? n - 1.0 : n, quantile(u, up ? 0.03 : 0.97)});
-      across.insert(across.end(), v.begin(), v.end());
+    // The risers: as many as the treads seen, or as the levels' height difference holds, the
+    // more of the two (the images never see a riser too many; a tall flight's top is out of
+    // sight from below, and a short one's height difference from SLAM can be a riser short).
+    int seen = 0;
+    for (double h : peaks)
+      if (std::abs(h - std::round(h / rise) * rise) < 0.2 * rise)
+        seen = std::max(seen, static_cast<int>(std::lround(h / rise)));
+    const int count = std::max(
+        {2, seen, std::isnan(dz) ? 0 : static_cast<int>(std::lround(std::abs(dz) / rise))});
+    // Each frame on its own (pooled, the nearest noise of any frame would set the edges), then
+    // the median over the frames; all frames pooled where fewer than two give a line.
+    const auto tread_edges = [&](const std::function<bool(const FlightPoint&)>& keep,
+                                 std::size_t min_points, std::vector<double>* v_out) {
+      std::vector<std::pair<double, double>> edges;  // (n, u)
+      for (double h : peaks) {
+        const double n = std::round(h / rise);
+        if (n < 1 || std::abs(h - n * rise) > 0.35 * rise) continue;
+        std::vector<double> u, v;
+        for (const FlightPoint& p : points)
+          if (keep(p) && std::abs(p.z - h) < 0.25 * rise) u.push_back(p.u), v.push_back(p.v);
+        if (u.size() < min_points) continue;
+        edges.push_back({up ? n - 1.0 : n, quantile(u, up ? 0.03 : 0.97)});
+        // The width from the treads, not the floor above or below (as wide as the room).
+        if (v_out && n < count) v_out->insert(v_out->end(), v.begin(), v.end());
+      }
+      return edges;
+    };
+    double tread = 0.0;
+    if (!fit_edges(tread_edges([](const FlightPoint&) { return true; }, 30, &across), &tread,
+                   &start_u))
+      return false;
+    std::vector<double> treads, starts;
+    for (std::size_t f : use) {
+      double t = 0.0, u0 = 0.0;
+      if (fit_edges(tread_edges([f](const FlightPoint& p) { return p.frame == f; }, 15, nullptr),
+                    &t, &u0) &&
+          t > 0.12 && t < 0.6)
+        treads.push_back(t), starts.push_back(u0);
     }
-    if (edges.size() < 2) return false;
-    double mn = 0, mu = 0;
-    for (const auto& [n, u] : edges) mn += n, mu += u;
-    mn /= edges.size(), mu /= edges.size();
-    double snn = 0, snu = 0;
-    for (const auto& [n, u] : edges) snn += (n - mn) * (n - mn), snu += (n - mn) * (u - mu);
-    if (snn <= 0.0) return false;
-    const double tread = snu / snn;
+    if (treads.size() >= 2) tread = median(treads), start_u = median(starts);
     if (tread < 0.12 || tread > 0.6) return false;
-    start_u = mu - tread * mn;  // up: the first riser; down: the top edge
-    const int count = std::isnan(dz)
-                          ? static_cast<int>(std::lround(peaks.back() / rise))
-                          : std::max(2, static_cast<int>(std::lround(std::abs(dz) / rise)));
+
     out->count = count;
-    out->rise = std::isnan(dz) ? rise : std::abs(dz) / count;
+    out->rise = rise;
+    out->level_difference = std::abs(dz);
     out->tread = tread;
     out->length = count * tread;
   } else {
@@ -233,6 +295,10 @@ bool measure(const Detection& det, const std::filesystem::path& dir, const Datas
     const double gradient = suz / suu;
     out->slope_from_imu = pitches.size() >= 10;
     out->slope = out->slope_from_imu ? median(pitches) : std::atan(gradient);
+    // Flatter than 1.5 deg is no ramp (the robot's IMU would not see it either); steeper than
+    // 18 deg is a flight of stairs the network took for a ramp (the robot pitches
+    // 25 to 35 deg on stairs), or no ramp at all.
+    if (out->slope < 1.5 * kDeg || out->slope > o.max_ramp_slope_deg * kDeg) return false;
     // Where the plane meets the level: the start edge (up) or, down, the top edge.
     start_u = mu - mz / std::tan(out->slope);
     if (std::isnan(dz)) {
@@ -243,7 +309,9 @@ bool measure(const Detection& det, const std::filesystem::path& dir, const Datas
       out->rise = std::abs(dz);
     }
     out->length = out->rise / std::tan(out->slope);
-    for (const FlightPoint& p : sloped) across.push_back(p.v);
+    // The width: the points on the fitted plane (within 3 cm), not the walls' feet beside it.
+    for (const FlightPoint& p : sloped)
+      if (std::abs(p.z - mz - gradient * (p.u - mu)) < 0.03) across.push_back(p.v);
   }
   if (across.size() < 30) return false;
   const double left = quantile(across, 0.98), right = quantile(across, 0.02);
@@ -254,6 +322,7 @@ bool measure(const Detection& det, const std::filesystem::path& dir, const Datas
   Eigen::Vector2d edge = origin + start_u * axis + centre * side;
   out->yaw = heading;
   out->level = level;
+  out->seen_from_below = up;
   if (!up && !out->to_level) out->rise = -out->rise;
   if (!up && out->to_level) {
     const double run_length = stairs ? (out->count - 1) * out->tread : out->length;
@@ -314,7 +383,8 @@ bool detect_flights(const std::filesystem::path& dir, const Dataset& run,
     for (std::size_t j = i + 1; j < found.size(); ++j) {
       const Flight& g = found[j];
       if (merged[j] || g.kind != found[i].kind || g.level != found[i].level ||
-          (building_middle(g) - building_middle(found[i])).norm() > o.merge_distance ||
+          (building_middle(g) - building_middle(found[i])).norm() >
+              std::max(o.merge_distance, 0.5 * std::max(g.length, found[i].length)) ||
           std::cos(g.yaw - found[i].yaw) < std::cos(30.0 * kDeg))
         continue;
       merged[j] = true;
@@ -323,15 +393,21 @@ bool detect_flights(const std::filesystem::path& dir, const Dataset& run,
     Flight f = found[i];
     const bool imu =
         std::any_of(group.begin(), group.end(), [](const Flight* g) { return g->slope_from_imu; });
-    double weight = 0.0, slope_weight = 0.0;
+    const bool below =
+        std::any_of(group.begin(), group.end(), [](const Flight* g) { return g->seen_from_below; });
+    double weight = 0.0, slope_weight = 0.0, place_weight = 0.0;
     Eigen::Vector2d at = Eigen::Vector2d::Zero(), heading = Eigen::Vector2d::Zero();
     f.width = f.rise = f.tread = f.slope = 0.0;
     f.frames = 0;
     for (const Flight* g : group) {
       const double w = static_cast<double>(g->frames);
       weight += w;
-      at += w * g->at;
-      heading += w * Eigen::Vector2d(std::cos(g->yaw), std::sin(g->yaw));
+      // The place from below where it was seen from there: it is in the lower level's frame.
+      if (g->seen_from_below || !below) {
+        at += w * g->at;
+        heading += w * Eigen::Vector2d(std::cos(g->yaw), std::sin(g->yaw));
+        place_weight += w;
+      }
       f.width += w * g->width, f.rise += w * g->rise, f.tread += w * g->tread;
       // The IMU's slope, where one of them has it, is the better one.
       if (g->slope_from_imu || !imu) f.slope += w * g->slope, slope_weight += w;
@@ -340,7 +416,8 @@ bool detect_flights(const std::filesystem::path& dir, const Dataset& run,
       f.first_seen = std::min(f.first_seen, g->first_seen);
       f.last_seen = std::max(f.last_seen, g->last_seen);
     }
-    f.at = at / weight;
+    f.at = at / place_weight;
+    f.seen_from_below = below;
     f.yaw = std::atan2(heading.y(), heading.x());
     f.width /= weight, f.rise /= weight, f.tread /= weight;
     f.slope /= std::max(slope_weight, 1e-9);

@@ -63,6 +63,13 @@ bool is_ramp(GroundClass c) {
   return c == GroundClass::kRampUp || c == GroundClass::kRampDown;
 }
 
+GroundProfileOptions classifier_profile_options() {
+  GroundProfileOptions o;
+  o.far_distance = 7.0;
+  o.far_bin = 0.5;
+  return o;
+}
+
 std::vector<float> ground_features(const GroundProfile& profile, Tilt tilt) {
   const std::size_t n = profile.height.size();
   std::vector<float> out;
@@ -169,6 +176,8 @@ std::optional<GroundClassifier> GroundClassifier::from_text(const std::string& t
     c.profile_.min_distance = static_cast<double>(info["min_distance"]);
     c.profile_.max_distance = static_cast<double>(info["max_distance"]);
     c.profile_.bin = static_cast<double>(info["bin"]);
+    c.profile_.far_distance = static_cast<double>(info["far_distance"]);
+    c.profile_.far_bin = static_cast<double>(info["far_bin"]);
     c.profile_.half_width = static_cast<double>(info["half_width"]);
     c.profile_.min_points = static_cast<int>(info["min_points"]);
     c.profile_.stride = static_cast<int>(info["stride"]);
@@ -181,8 +190,7 @@ std::optional<GroundClassifier> GroundClassifier::from_text(const std::string& t
       return std::nullopt;
     }
     net->inputs = layers.at<int>(0);
-    const int bins = static_cast<int>(
-        std::floor((c.profile_.max_distance - c.profile_.min_distance) / c.profile_.bin + 1e-9));
+    const int bins = static_cast<int>(profile_bin_edges(c.profile_).size()) - 1;
     if (net->inputs != 3 * bins + 2 ||
         layers.at<int>(static_cast<int>(layers.total()) - 1) != kGroundClassCount) {
       if (error) *error = "the network's inputs or outputs do not fit its profile";
@@ -231,7 +239,8 @@ std::string GroundClassifier::to_text() const {
     fs << std::string(ground_class_name(static_cast<GroundClass>(i)));
   fs << "]";
   fs << "min_distance" << profile_.min_distance << "max_distance" << profile_.max_distance;
-  fs << "bin" << profile_.bin << "half_width" << profile_.half_width;
+  fs << "bin" << profile_.bin << "far_distance" << profile_.far_distance;
+  fs << "far_bin" << profile_.far_bin << "half_width" << profile_.half_width;
   fs << "min_points" << profile_.min_points << "stride" << profile_.stride;
   fs << "}";
   fs << "opencv_ml_ann_mlp"
@@ -388,12 +397,21 @@ std::vector<GroundClass> fuse_ground_classes(const std::vector<GroundFrame>& fra
         }
       }
       if (reached_time > 0.0) {
-        double tilt = 0.0;
+        double tilt = 0.0, signed_tilt = 0.0;
         for (const ImuReading& r : imu)
-          if (r.timestamp >= frames[a].timestamp && r.timestamp <= reached_time)
-            tilt = std::max(tilt, std::abs(r.pitch));
-        if (tilt < o.level_pitch_deg * kDeg)
-          for (std::size_t f = a; f <= b; ++f) out[f] = GroundClass::kFlat;
+          if (r.timestamp >= frames[a].timestamp && r.timestamp <= reached_time &&
+              std::abs(r.pitch) > tilt)
+            tilt = std::abs(r.pitch), signed_tilt = r.pitch;
+        // Level all the way: a false positive. Tilted: the robot drove onto it, and how steeply
+        // and which way says what it was (REP-103: nose up is a negative pitch).
+        GroundClass c = GroundClass::kFlat;
+        if (tilt >= o.level_pitch_deg * kDeg) {
+          const bool up = signed_tilt < 0.0;
+          c = tilt >= o.stairs_pitch_deg * kDeg
+                  ? (up ? GroundClass::kStairsUp : GroundClass::kStairsDown)
+                  : (up ? GroundClass::kRampUp : GroundClass::kRampDown);
+        }
+        for (std::size_t f = a; f <= b; ++f) out[f] = c;
       }
     }
     a = b + 1;

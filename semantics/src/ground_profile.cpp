@@ -8,6 +8,20 @@
 
 namespace storey::semantics {
 
+std::vector<double> profile_bin_edges(const GroundProfileOptions& o) {
+  std::vector<double> edges;
+  const int near =
+      std::max(0, static_cast<int>(std::floor((o.max_distance - o.min_distance) / o.bin + 1e-9)));
+  for (int b = 0; b <= near; ++b) edges.push_back(o.min_distance + b * o.bin);
+  if (o.far_distance > o.max_distance && o.far_bin > 0.0) {
+    const int far =
+        static_cast<int>(std::floor((o.far_distance - edges.back()) / o.far_bin + 1e-9));
+    const double start = edges.back();
+    for (int b = 1; b <= far; ++b) edges.push_back(start + b * o.far_bin);
+  }
+  return edges;  // bins + 1 edges
+}
+
 std::vector<Eigen::Vector3d> ground_points(const cv::Mat& disparity,
                                            const CameraCalibration& camera,
                                            const GroundProfileOptions& o, Tilt tilt) {
@@ -25,7 +39,8 @@ std::vector<Eigen::Vector3d> ground_points(const cv::Mat& disparity,
       const Eigen::Vector3d p =
           level * (to_robot * Eigen::Vector3d((u - camera.cx) * z / camera.fx,
                                               (v - camera.cy) * z / camera.fy, z));
-      if (std::abs(p.y()) > o.half_width || p.x() < o.min_distance || p.x() >= o.max_distance)
+      if (std::abs(p.y()) > o.half_width || p.x() < o.min_distance ||
+          p.x() >= std::max(o.max_distance, o.far_distance))
         continue;
       out.push_back(p);
     }
@@ -35,17 +50,18 @@ std::vector<Eigen::Vector3d> ground_points(const cv::Mat& disparity,
 GroundProfile ground_profile(const std::vector<Eigen::Vector3d>& points,
                              const GroundProfileOptions& o) {
   GroundProfile out;
-  const int bins =
-      std::max(0, static_cast<int>(std::floor((o.max_distance - o.min_distance) / o.bin + 1e-9)));
-  std::vector<std::vector<double>> heights(static_cast<std::size_t>(bins));
+  const std::vector<double> edges = profile_bin_edges(o);
+  const int bins = static_cast<int>(edges.size()) - 1;
+  std::vector<std::vector<double>> heights(static_cast<std::size_t>(std::max(bins, 0)));
   for (const Eigen::Vector3d& p : points) {
-    const int bin = static_cast<int>(std::floor((p.x() - o.min_distance) / o.bin));
-    if (bin < 0 || bin >= bins) continue;
-    heights[static_cast<std::size_t>(bin)].push_back(p.z());
+    const auto it = std::upper_bound(edges.begin(), edges.end(), p.x());
+    if (it == edges.begin() || it == edges.end()) continue;
+    heights[static_cast<std::size_t>(it - edges.begin() - 1)].push_back(p.z());
   }
   for (int b = 0; b < bins; ++b) {
     std::vector<double>& h = heights[static_cast<std::size_t>(b)];
-    out.distance.push_back(o.min_distance + (b + 0.5) * o.bin);
+    out.distance.push_back(
+        0.5 * (edges[static_cast<std::size_t>(b)] + edges[static_cast<std::size_t>(b + 1)]));
     out.points.push_back(static_cast<int>(h.size()));
     if (static_cast<int>(h.size()) < std::max(1, o.min_points)) {
       out.height.push_back(std::numeric_limits<double>::quiet_NaN());

@@ -114,6 +114,35 @@ GroundWorld make_ground_world(unsigned long long seed) {
         "material=wood\n",
         i, x, y, draw.uniform(0.3, 0.9), draw.uniform(0.3, 1.0));
   }
+  // Furniture beside the way on both levels and against the far wall, where the robot turns
+  // (flat ground to the classifier, however tall and cluttered).
+  struct Piece {
+    const char* kind;
+    double width, depth;
+  };
+  const std::vector<Piece> pieces = {
+      {"desk", 1.6, 0.8}, {"chair", 0.45, 0.45}, {"cabinet", 0.8, 0.45}, {"shelf", 0.9, 0.35}};
+  const int furniture = draw.integer(1, 4);
+  for (int i = 0; i < furniture; ++i) {
+    const Piece& p = draw.pick(pieces);
+    const int where = draw.integer(0, 2);  // 0 low level, 1 high level, 2 the far wall
+    const bool north = draw.chance(0.5);
+    const double x_low = 0.8 + p.width / 2, x_high = start - 1.0 - p.width / 2;
+    const double h_low = top + 0.5 + p.width / 2, h_high = end - 1.6 - p.width / 2;
+    if (where == 2) {
+      if (p.depth > 0.5) continue;
+      const double y = draw.uniform(-half + p.width / 2 + 0.1, half - p.width / 2 - 0.1);
+      if (std::abs(y - centre) < p.width / 2 + 0.5) continue;  // beside where the robot turns
+      s += fmt::format("add {} furniture{} level=high at=({:.3f}, {:.3f}) yaw=180\n", p.kind, i,
+                       end - 0.1 - p.depth / 2, y);
+      continue;
+    }
+    const double y = north ? half - 0.05 - p.depth / 2 : -half + 0.05 + p.depth / 2;
+    const double lo = where == 0 ? x_low : h_low, hi = where == 0 ? x_high : h_high;
+    if (std::abs(y - centre) < p.depth / 2 + 0.75 || hi <= lo) continue;
+    s += fmt::format("add {} furniture{} level={} at=({:.3f}, {:.3f}) yaw={}\n", p.kind, i,
+                     where == 0 ? "low" : "high", draw.uniform(lo, hi), y, north ? 0 : 180);
+  }
   // Up the flight, turn at the far wall, back down, back to the start.
   const double j = std::min(0.3, half - 0.6);
   s += fmt::format(

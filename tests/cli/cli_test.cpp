@@ -630,6 +630,49 @@ TEST(CliExtract, BadMapsAreErrorsWithStatus2AndNoOutput) {
   EXPECT_EQ(r.status, 2) << r.output;
 }
 
+// Stairs and ramps from a run's stereo frames: a room with none gives none; a run without
+// stereo frames, a model file that is none and one map instead of a directory are errors.
+TEST(CliExtract, RunAddsStairsAndRampsAndItsBadInputIsAnError) {
+  const fs::path dir = temp_dir("extract_run");
+  write(dir / "room.scene",
+        "add floor f points=[(-3, -3), (4, -3), (4, 3), (-3, 3)]\n"
+        "add wall s from=(-3, -3) to=(4, -3)\nadd wall e from=(4, -3) to=(4, 3)\n"
+        "add wall n from=(4, 3) to=(-3, 3)\nadd wall w from=(-3, 3) to=(-3, -3)\n"
+        "navigate path p points=[(-2, 0), (2, 0), (2, 1)]\n");
+  CommandResult r =
+      run("simulate " + (dir / "room.scene").string() + " --path p -o " + (dir / "run").string());
+  ASSERT_EQ(r.status, 0) << r.output;
+  r = run("map " + (dir / "run").string() + " -o " + (dir / "maps").string());
+  ASSERT_EQ(r.status, 0) << r.output;
+  r = run("extract " + (dir / "maps").string() + " --run " + (dir / "run").string() + " -o " +
+          (dir / "room_building.scene").string());
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("0 stairs, 0 ramps"), std::string::npos) << r.output;
+
+  write(dir / "model.yml", "%YAML:1.0\nsomething: 1\n");
+  r = run("extract " + (dir / "maps").string() + " --run " + (dir / "run").string() +
+          " --classifier " + (dir / "model.yml").string() + " -o " + (dir / "out.scene").string());
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_NE(r.output.find("model.yml: error: not a storey ground classifier"), std::string::npos)
+      << r.output;
+  r = run("extract " + (dir / "maps" / "level_0.yaml").string() + " --run " +
+          (dir / "run").string() + " -o " + (dir / "out.scene").string());
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_NE(r.output.find("--run needs storey map's output directory"), std::string::npos)
+      << r.output;
+  r = run("simulate " + (dir / "room.scene").string() + " --path p --no-stereo -o " +
+          (dir / "blind").string());
+  ASSERT_EQ(r.status, 0) << r.output;
+  r = run("extract " + (dir / "maps").string() + " --run " + (dir / "blind").string() + " -o " +
+          (dir / "out.scene").string());
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_NE(r.output.find("has no stereo frames"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(dir / "out.scene"));
+  r = run("train ground-classifier -o " + (dir / "m.yml").string());
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_NE(r.output.find("--work and -o are required"), std::string::npos) << r.output;
+}
+
 TEST(CliEval, SemanticsNeedsTruthMapsAndScene) {
   const CommandResult r = run("eval semantics --maps x");
   EXPECT_EQ(r.status, 2) << r.output;

@@ -121,7 +121,8 @@ TEST(GroundClassifier, AFileThatIsNoModelIsAnError) {
 TEST(GroundClassifier, TheBuiltInModelLoadsAndReadsItsProfile) {
   const GroundClassifier& model = GroundClassifier::builtin();
   EXPECT_GT(model.profile_options().max_distance, model.profile_options().min_distance);
-  const std::vector<float> flat(80, 0.0f);
+  const std::size_t inputs = 3 * (profile_bin_edges(model.profile_options()).size() - 1) + 2;
+  const std::vector<float> flat(inputs, 0.0f);
   const GroundProbabilities p = model.classify(flat);
   double sum = 0.0;
   for (double x : p) sum += x;
@@ -151,7 +152,7 @@ TEST(FuseGroundClasses, AOneFrameBlipIsSmoothedAway) {
 }
 
 // The robot sees a ramp, drives 3 m on over it and stays level: the IMU says there was none.
-// When it tilts on the way, the detection stands.
+// When it tilts on the way, the tilt says what it was.
 TEST(FuseGroundClasses, TheImuDropsAFlightTheRobotDroveOverLevel) {
   std::vector<GroundFrame> frames;
   std::vector<ImuReading> imu;
@@ -173,6 +174,11 @@ TEST(FuseGroundClasses, TheImuDropsAFlightTheRobotDroveOverLevel) {
     if (r.timestamp > 4.0 && r.timestamp < 7.0) r.pitch = -5.0 * kPi / 180.0;
   fused = fuse_ground_classes(frames, imu, odometry, {});
   EXPECT_EQ(fused[6], GroundClass::kRampUp);
+  // Tilted 28 deg nose down on it: what the network took for a ramp up was stairs going down.
+  for (ImuReading& r : imu)
+    if (r.timestamp > 4.0 && r.timestamp < 7.0) r.pitch = 28.0 * kPi / 180.0;
+  fused = fuse_ground_classes(frames, imu, odometry, {});
+  EXPECT_EQ(fused[6], GroundClass::kStairsDown);
 }
 
 TEST(ConfusionMatrix, CountsAndAccuracy) {

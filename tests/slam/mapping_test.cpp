@@ -11,6 +11,8 @@
 #include "storey/script/scene.hpp"
 #include "storey/semantics/building.hpp"
 #include "storey/semantics/evaluation.hpp"
+#include "storey/semantics/flights.hpp"
+#include "storey/sim/ground_worlds.hpp"
 #include "storey/sim/simulate.hpp"
 #include "storey/slam/evaluation.hpp"
 #include "storey/slam/mapping.hpp"
@@ -20,6 +22,9 @@ namespace storey::slam {
 namespace {
 
 namespace fs = std::filesystem;
+
+// A stairs world of the generator (odd seeds are stairs) that no model was trained on.
+constexpr unsigned long long kStairsWorldSeed = 2001;
 
 // Office -> corridor -> street -> corridor again -> office again: five visits of three
 // levels, two of them to a level already known. Short, so that it stays quick under the
@@ -162,6 +167,72 @@ TEST(MapRecording, TheToursMapsGiveTheBuildingsWalls) {
   EXPECT_GT(e.recall(), 0.75);
   EXPECT_GT(e.precision(), 0.8);
   EXPECT_LT(e.endpoint_error_mean, 0.1);
+}
+
+// The whole pipeline on a generated world the classifier was not trained on (the training
+// worlds are seeds 1 to 148, the held-out ones 1001 to 1016): driven up a flight of stairs and back
+// down, mapped, extracted with the stairs, and measured against the world.
+TEST(GroundWorld, TheStairsOfAWorldNotTrainedOnAreFoundMeasuredAndPlaced) {
+  const sim::GroundWorld world = sim::make_ground_world(kStairsWorldSeed);
+  ASSERT_EQ(world.element, "stairs");
+  const fs::path base =
+      fs::temp_directory_path() / ("storey_ground_world_" + std::to_string(::getpid()));
+  fs::remove_all(base);
+  fs::create_directories(base);
+  std::string why;
+  ASSERT_TRUE(write_file_atomically(base / "world.scene", world.script, &why)) << why;
+  sim::SimulateRequest request;
+  request.world = base / "world.scene";
+  request.path = "drive";
+  request.output = base / "run";
+  request.seed = kStairsWorldSeed;
+  request.settings = world.settings;
+  sim::SimulateReport report;
+  DiagnosticList d;
+  ASSERT_TRUE(sim::simulate(request, &report, d)) << d.to_string();
+  const std::optional<Dataset> run = read_dataset(request.output, d);
+  ASSERT_TRUE(run) << d.to_string();
+  const std::optional<MultiLevelMap> map =
+      map_recording(*run, MappingOptions{}, d, nullptr, {}, request.output);
+  ASSERT_TRUE(map) << d.to_string();
+  ASSERT_EQ(map->levels.size(), 2u);
+
+  semantics::Building building = semantics::extract_building(*map, semantics::ExtractionOptions{});
+  semantics::FlightDetection detection;
+  ASSERT_TRUE(semantics::detect_flights(
+      request.output, *run, *map, semantics::GroundClassifier::builtin(), {}, &detection, &why))
+      << why;
+  building.flights = detection.flights;
+  semantics::snap_flights_to_walls(&building);
+  ASSERT_EQ(building.flights.size(), 1u);
+  EXPECT_EQ(building.flights[0].kind, "stairs");
+  ASSERT_TRUE(building.flights[0].to_level);
+  EXPECT_NE(*building.flights[0].to_level, building.flights[0].level);
+
+  const std::optional<script::Scene> extracted = script::load_scene_from_string(
+      semantics::format_building_scene(building, "ground world"), "building.scene", {}, d);
+  const std::optional<script::Scene> truth =
+      script::load_scene(request.output / "truth" / "world.scene", {}, d);
+  ASSERT_TRUE(extracted && truth) << d.to_string();
+  const semantics::SemanticErrors e = semantics::evaluate_semantics(
+      *extracted, *truth, *map, run->truth, semantics::SemanticEvaluationOptions{});
+  ASSERT_EQ(e.flights.size(), 1u);
+  const semantics::FlightMatch& f = e.flights[0];
+  ASSERT_FALSE(f.found_id.empty());
+  // The targets: rise and tread within 5 %.
+  EXPECT_LT(std::abs(f.rise_error), 0.05);
+  EXPECT_LT(std::abs(f.tread_error), 0.05);
+  EXPECT_EQ(f.count_error, 0);
+  EXPECT_LT(std::abs(f.width_error), 0.1);
+  // Placed within 15 cm of where the lower level's map has it: that map itself is off the
+  // world by its fit's error (a corridor with few features along it, 0.65 m in this world:
+  // SLAM's, not this stage's).
+  double fit = 0.0;
+  for (const semantics::LevelSemanticErrors& l : e.per_level)
+    if (l.truth_level == "low") fit = l.alignment_rmse;
+  EXPECT_LT(f.position_error, fit + 0.15);
+  EXPECT_LT(f.yaw_error_deg, 2.0);
+  fs::remove_all(base);
 }
 
 TEST(MapRecording, AMissingStereoFrameFallsBackToImuAndOdometryWithAWarning) {

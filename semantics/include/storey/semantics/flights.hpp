@@ -25,12 +25,16 @@ struct Flight {
   Eigen::Vector2d at = Eigen::Vector2d::Zero();  // m, the start edge's middle, `level`'s frame
   double yaw = 0.0;                              // rad, the direction up the flight
   double width = 0.0;                            // m
-  double rise = 0.0;                             // m: a riser (stairs) or the whole height (ramp)
-  int count = 0;                                 // risers (stairs)
-  double tread = 0.0;                            // m (stairs)
-  double slope = 0.0;                            // rad (ramps)
-  double length = 0.0;                           // m, horizontal
+  double rise = 0.0;  // m: a riser (stairs, as the images measure it) or the whole height (ramp)
+  double level_difference = 0.0;  // m between the two levels by SLAM (stairs, when crossed)
+  int count = 0;                  // risers (stairs)
+  double tread = 0.0;             // m (stairs)
+  double slope = 0.0;             // rad (ramps)
+  double length = 0.0;            // m, horizontal
   bool slope_from_imu = false;
+  // Seen from its lower level (going up): its place is then in that level's own frame, not
+  // through SLAM's alignment of the levels, and is the one kept when views are merged.
+  bool seen_from_below = false;
   std::size_t frames = 0;                    // stereo frames that saw it
   double first_seen = 0.0, last_seen = 0.0;  // s
 };
@@ -42,7 +46,9 @@ struct FlightOptions {
   double max_distance = 4.0;     // m ahead
   double level_pitch_deg = 3.0;  // frames with the robot tilted more are not measured from
   double crossing_time = 60.0;   // s after a detection within which the level change is its
-  double merge_distance = 1.0;   // m between two detections' middles that are one flight
+  // m between two detections' middles that are one flight (or half the longer one's length)
+  double merge_distance = 1.0;
+  double max_ramp_slope_deg = 18.0;  // a steeper "ramp" is stairs, or nothing
 };
 
 struct FlightDetection {

@@ -2,7 +2,8 @@
 // ml::ANN_MLP) that reads the levelled ground profile in front of the robot from one stereo
 // frame and says which of five kinds of ground it is. Then the frames of a run are fused
 // (a hidden Markov model over the classes, solved by Viterbi), and the IMU filters the false
-// positives: ground the robot then drove over without tilting was flat.
+// positives: ground the robot then drove over without tilting was flat, and ground it tilted on
+// was stairs or a ramp by how steeply.
 //
 // The trained model is part of the library (semantics/models/ground_classifier.yml, made by
 // `storey train ground-classifier`); `read` takes another one.
@@ -30,6 +31,9 @@ using GroundProbabilities = std::array<double, kGroundClassCount>;
 std::string_view ground_class_name(GroundClass c);
 bool is_stairs(GroundClass c);
 bool is_ramp(GroundClass c);
+
+// The profile the classifier is trained on: ground_profile's, and coarse bins out to 7 m.
+GroundProfileOptions classifier_profile_options();
 
 // The network's input for one frame: each bin's height (missing ones interpolated), whether it
 // was seen, its spread, and the robot's tilt.
@@ -99,11 +103,14 @@ struct GroundFrame {
 struct GroundFusionOptions {
   double stay = 0.93;  // the model's probability that a frame keeps the class of the one before
   // The IMU check: once the robot has driven `check_distance` ahead of a detection, turning less
-  // than `max_turn_deg`, and its pitch stayed within `level_pitch_deg` of level all the way, the
-  // detection was a false positive.
+  // than `max_turn_deg`, its pitch says what the detection was. Within `level_pitch_deg` of
+  // level all the way: a false positive, flat. Else its steepest pitch: `stairs_pitch_deg` or
+  // more is stairs (a tracked robot on their nosings pitches 20 to 35 deg), less a ramp; nose
+  // up, up.
   double check_distance = 2.5;  // m
   double max_turn_deg = 45.0;
   double level_pitch_deg = 1.5;
+  double stairs_pitch_deg = 18.0;
 };
 
 // The fused class of every frame (frames in time order). `imu` and `odometry` may be empty

@@ -17,10 +17,17 @@ struct GroundProfileOptions {
   double min_distance = 0.4;  // m ahead of the robot's origin, first bin's near edge
   double max_distance = 3.0;  // m, last bin's far edge
   double bin = 0.1;           // m
+  // Beyond max_distance, coarser bins out to far_distance (the floor below a flight going
+  // down shows only there); far_distance <= max_distance: none.
+  double far_distance = 0.0;  // m
+  double far_bin = 0.5;       // m
   double half_width = 0.4;    // m either side of the robot's axis
   int min_points = 10;        // a bin with fewer points has no height
   int stride = 2;             // pixels between the disparities read, each way
 };
+
+// The bins' near edges, from min_distance on.
+std::vector<double> profile_bin_edges(const GroundProfileOptions& options);
 
 struct GroundProfile {
   std::vector<double> distance;  // m, each bin's middle
@@ -37,7 +44,7 @@ struct Tilt {
 
 // The stereo points in front of the robot, levelled: x ahead, y left, z up (m), every
 // `stride`-th pixel each way, within `half_width` of the axis and from `min_distance` to
-// `max_distance` ahead. `disparity`: pixels, CV_32F, 0 where there is none.
+// `max_distance` (or `far_distance`) ahead. `disparity`: pixels, CV_32F, 0 where there is none.
 std::vector<Eigen::Vector3d> ground_points(const cv::Mat& disparity,
                                            const CameraCalibration& camera,
                                            const GroundProfileOptions& options, Tilt tilt = {});

@@ -1,0 +1,159 @@
+// The stairs and ramps end to end on generated worlds the built-in classifier was not trained
+// on (storey train ground-classifier's held-out seeds): each world simulated (kept in WORK and
+// reused), mapped by SLAM, its flights detected and measured from the stereo frames, and the
+// extracted flight compared with the world's. Prints a line a world, then the means, the
+// classifier's confusion over all frames, and its speed.
+//
+//   build/bench/flights_bench [WORK [FIRST_SEED [COUNT]]]   (default /tmp/ground 1001 16)
+#include <fmt/format.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <string>
+
+#include "storey/core/file_io.hpp"
+#include "storey/script/scene.hpp"
+#include "storey/semantics/building.hpp"
+#include "storey/semantics/evaluation.hpp"
+#include "storey/semantics/flights.hpp"
+#include "storey/sim/ground_worlds.hpp"
+#include "storey/sim/simulate.hpp"
+#include "storey/slam/mapping.hpp"
+
+namespace fs = std::filesystem;
+using namespace storey;
+
+int main(int argc, char** argv) {
+  const fs::path work = argc > 1 ? argv[1] : "/tmp/ground";
+  const unsigned long long first = argc > 2 ? std::stoull(argv[2]) : 1001;
+  const int count = argc > 3 ? std::stoi(argv[3]) : 16;
+  const semantics::GroundClassifier& model = semantics::GroundClassifier::builtin();
+  semantics::ConfusionMatrix per_frame, fused;
+  double classify_seconds = 0.0;
+  std::size_t classified = 0;
+  struct Sum {
+    int n = 0;
+    double rise = 0, tread = 0, width = 0, slope = 0, position = 0, yaw = 0;
+    double worst_rise = 0, worst_tread = 0, worst_slope = 0;
+    int count_wrong = 0;
+  } stairs, ramps;
+  int missed = 0, extra = 0;
+  std::printf("%-6s %-7s %9s %9s %7s %9s %9s %8s %8s\n", "seed", "kind", "rise", "tread", "count",
+              "width", "slope deg", "foot m", "yaw deg");
+  for (int i = 0; i < count; ++i) {
+    const unsigned long long seed = first + static_cast<unsigned long long>(i);
+    const fs::path dir = work / fmt::format("world_{}", seed);
+    const fs::path run_dir = dir / "run";
+    DiagnosticList d;
+    std::error_code ec;
+    if (!fs::is_regular_file(run_dir / "dataset.yaml", ec)) {
+      const sim::GroundWorld w = sim::make_ground_world(seed);
+      fs::create_directories(dir, ec);
+      std::string why;
+      if (!write_file_atomically(dir / "world.scene", w.script, &why)) {
+        std::fprintf(stderr, "%s\n", why.c_str());
+        return 1;
+      }
+      sim::SimulateRequest r;
+      r.world = dir / "world.scene";
+      r.path = "drive";
+      r.output = run_dir;
+      r.seed = seed;
+      r.settings = w.settings;
+      sim::SimulateReport report;
+      if (!sim::simulate(r, &report, d)) {
+        std::fputs(d.to_string().c_str(), stderr);
+        return 1;
+      }
+    }
+    const std::optional<Dataset> run = read_dataset(run_dir, d);
+    const std::optional<script::Scene> truth =
+        run ? script::load_scene(run_dir / "truth" / "world.scene", {}, d) : std::nullopt;
+    const std::optional<slam::MultiLevelMap> map =
+        run ? slam::map_recording(*run, slam::MappingOptions{}, d, nullptr, {}, run_dir)
+            : std::nullopt;
+    if (!run || !truth || !map) {
+      std::fputs(d.to_string().c_str(), stderr);
+      return 1;
+    }
+    semantics::Building building = semantics::extract_building(*map, {});
+    semantics::FlightDetection detection;
+    std::string why;
+    const auto t0 = std::chrono::steady_clock::now();
+    if (!semantics::detect_flights(run_dir, *run, *map, model, {}, &detection, &why)) {
+      std::fprintf(stderr, "%s\n", why.c_str());
+      return 1;
+    }
+    classify_seconds +=
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    classified += detection.classified.size();
+    // The labels, for the confusion matrices.
+    semantics::RunGroundFrames labelled;
+    semantics::read_ground_frames(run_dir, *run, model.profile_options(), &*truth, {}, &labelled,
+                                  &why);
+    for (std::size_t k = 0; k < labelled.truth.size(); ++k) {
+      if (!labelled.truth[k]) continue;
+      per_frame.add(*labelled.truth[k],
+                    semantics::most_likely(detection.classified[k].probabilities));
+      fused.add(*labelled.truth[k], detection.fused[k]);
+    }
+    building.flights = detection.flights;
+    semantics::snap_flights_to_walls(&building);
+    const std::optional<script::Scene> extracted = script::load_scene_from_string(
+        semantics::format_building_scene(building, "bench"), "building.scene", {}, d);
+    if (!extracted) {
+      std::fputs(d.to_string().c_str(), stderr);
+      return 1;
+    }
+    const semantics::SemanticErrors e =
+        semantics::evaluate_semantics(*extracted, *truth, *map, run->truth, {});
+    extra += static_cast<int>(e.extracted_flights) - static_cast<int>(e.flights.size());
+    for (const semantics::FlightMatch& f : e.flights) {
+      if (f.found_id.empty()) {
+        ++missed;
+        std::printf("%-6llu %-7s not found\n", seed, f.kind.c_str());
+        continue;
+      }
+      Sum& s = f.kind == "stairs" ? stairs : ramps;
+      ++s.n;
+      s.width += std::abs(f.width_error);
+      s.position += f.position_error;
+      s.yaw += f.yaw_error_deg;
+      if (f.kind == "stairs") {
+        s.rise += std::abs(f.rise_error);
+        s.tread += std::abs(f.tread_error);
+        s.worst_rise = std::max(s.worst_rise, std::abs(f.rise_error));
+        s.worst_tread = std::max(s.worst_tread, std::abs(f.tread_error));
+        s.count_wrong += f.count_error != 0;
+        std::printf("%-6llu %-7s %+8.1f%% %+8.1f%% %+7d %+8.1f%% %9s %8.3f %8.1f\n", seed, "stairs",
+                    100 * f.rise_error, 100 * f.tread_error, f.count_error, 100 * f.width_error, "",
+                    f.position_error, f.yaw_error_deg);
+      } else {
+        s.slope += std::abs(f.slope_error_deg);
+        s.worst_slope = std::max(s.worst_slope, std::abs(f.slope_error_deg));
+        std::printf("%-6llu %-7s %9s %9s %7s %+8.1f%% %+9.2f %8.3f %8.1f\n", seed, "ramp", "", "",
+                    "", 100 * f.width_error, f.slope_error_deg, f.position_error, f.yaw_error_deg);
+      }
+    }
+  }
+  const auto mean = [](double v, int n) { return n ? v / n : 0.0; };
+  std::printf(
+      "\nstairs (%d): |rise| %.1f%% (worst %.1f%%), |tread| %.1f%% (worst %.1f%%), count wrong "
+      "%d, |width| %.1f%%, foot %.3f m, yaw %.1f deg\n",
+      stairs.n, 100 * mean(stairs.rise, stairs.n), 100 * stairs.worst_rise,
+      100 * mean(stairs.tread, stairs.n), 100 * stairs.worst_tread, stairs.count_wrong,
+      100 * mean(stairs.width, stairs.n), mean(stairs.position, stairs.n),
+      mean(stairs.yaw, stairs.n));
+  std::printf(
+      "ramps (%d): |slope| %.2f deg (worst %.2f), |width| %.1f%%, foot %.3f m, yaw %.1f deg\n",
+      ramps.n, mean(ramps.slope, ramps.n), ramps.worst_slope, 100 * mean(ramps.width, ramps.n),
+      mean(ramps.position, ramps.n), mean(ramps.yaw, ramps.n));
+  std::printf("flights not found %d, extracted beyond the world's %d\n", missed, extra);
+  std::printf("\nper frame:\n%s\nfused and filtered by the IMU:\n%s", per_frame.to_text().c_str(),
+              fused.to_text().c_str());
+  std::printf("\nreading, classifying, fusing and measuring: %.1f ms a frame (%zu frames)\n",
+              1000.0 * classify_seconds / std::max<std::size_t>(classified, 1), classified);
+  return 0;
+}
