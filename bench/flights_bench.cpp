@@ -13,13 +13,11 @@
 #include <filesystem>
 #include <string>
 
-#include "storey/core/file_io.hpp"
 #include "storey/script/scene.hpp"
 #include "storey/semantics/building.hpp"
 #include "storey/semantics/evaluation.hpp"
 #include "storey/semantics/flights.hpp"
 #include "storey/sim/ground_worlds.hpp"
-#include "storey/sim/simulate.hpp"
 #include "storey/slam/mapping.hpp"
 
 namespace fs = std::filesystem;
@@ -30,7 +28,7 @@ int main(int argc, char** argv) {
   const unsigned long long first = argc > 2 ? std::stoull(argv[2]) : 1001;
   const int count = argc > 3 ? std::stoi(argv[3]) : 16;
   const semantics::GroundClassifier& model = semantics::GroundClassifier::builtin();
-  semantics::ConfusionMatrix per_frame, fused;
+  semantics::ConfusionMatrix per_frame, fused, per_frame_away, fused_away;
   double classify_seconds = 0.0;
   std::size_t classified = 0;
   struct Sum {
@@ -47,26 +45,9 @@ int main(int argc, char** argv) {
     const fs::path dir = work / fmt::format("world_{}", seed);
     const fs::path run_dir = dir / "run";
     DiagnosticList d;
-    std::error_code ec;
-    if (!fs::is_regular_file(run_dir / "dataset.yaml", ec)) {
-      const sim::GroundWorld w = sim::make_ground_world(seed);
-      fs::create_directories(dir, ec);
-      std::string why;
-      if (!write_file_atomically(dir / "world.scene", w.script, &why)) {
-        std::fprintf(stderr, "%s\n", why.c_str());
-        return 1;
-      }
-      sim::SimulateRequest r;
-      r.world = dir / "world.scene";
-      r.path = "drive";
-      r.output = run_dir;
-      r.seed = seed;
-      r.settings = w.settings;
-      sim::SimulateReport report;
-      if (!sim::simulate(r, &report, d)) {
-        std::fputs(d.to_string().c_str(), stderr);
-        return 1;
-      }
+    if (!sim::ensure_ground_world(seed, dir, {}, {}, d)) {
+      std::fputs(d.to_string().c_str(), stderr);
+      return 1;
     }
     const std::optional<Dataset> run = read_dataset(run_dir, d);
     const std::optional<script::Scene> truth =
@@ -95,9 +76,18 @@ int main(int argc, char** argv) {
                                   &why);
     for (std::size_t k = 0; k < labelled.truth.size(); ++k) {
       if (!labelled.truth[k]) continue;
-      per_frame.add(*labelled.truth[k],
-                    semantics::most_likely(detection.classified[k].probabilities));
+      const semantics::GroundClass raw =
+          semantics::most_likely(detection.classified[k].probabilities);
+      per_frame.add(*labelled.truth[k], raw);
       fused.add(*labelled.truth[k], detection.fused[k]);
+      // Frames more than 2 from a change of the truth's class: the label's edge (a quarter of
+      // the points 0.7 to 2.5 m ahead on the flight) is sharp, the ground's look is not.
+      bool near_change = false;
+      for (std::size_t j = k >= 2 ? k - 2 : 0; j <= std::min(k + 2, labelled.truth.size() - 1); ++j)
+        near_change = near_change || labelled.truth[j] != labelled.truth[k];
+      if (near_change) continue;
+      per_frame_away.add(*labelled.truth[k], raw);
+      fused_away.add(*labelled.truth[k], detection.fused[k]);
     }
     building.flights = detection.flights;
     semantics::snap_flights_to_walls(&building);
@@ -153,6 +143,10 @@ int main(int argc, char** argv) {
   std::printf("flights not found %d, extracted beyond the world's %d\n", missed, extra);
   std::printf("\nper frame:\n%s\nfused and filtered by the IMU:\n%s", per_frame.to_text().c_str(),
               fused.to_text().c_str());
+  std::printf(
+      "\nframes more than 2 from a change of the truth's class: per frame %.1f%% of %zu, "
+      "fused %.1f%%\n",
+      100.0 * per_frame_away.accuracy(), per_frame_away.total(), 100.0 * fused_away.accuracy());
   std::printf("\nreading, classifying, fusing and measuring: %.1f ms a frame (%zu frames)\n",
               1000.0 * classify_seconds / std::max<std::size_t>(classified, 1), classified);
   return 0;

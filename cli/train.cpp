@@ -11,7 +11,6 @@
 #include "storey/script/scene.hpp"
 #include "storey/semantics/ground_classifier.hpp"
 #include "storey/sim/ground_worlds.hpp"
-#include "storey/sim/simulate.hpp"
 
 namespace storey::cli {
 namespace {
@@ -32,30 +31,13 @@ bool world_frames(const TrainRequest& r, unsigned long long seed, ProgressBar& b
                   const std::string& stage, WorldFrames* out) {
   const fs::path dir = fs::path(r.work) / fmt::format("world_{}", seed);
   const fs::path run = dir / "run";
-  std::error_code ec;
   DiagnosticList diagnostics;
-  if (!fs::is_regular_file(run / "dataset.yaml", ec)) {
-    const sim::GroundWorld world = sim::make_ground_world(seed);
-    fs::create_directories(dir, ec);
-    std::string why;
-    if (ec || !write_file_atomically(dir / "world.scene", world.script, &why)) {
-      std::fprintf(stderr, "%s: error: cannot write the world: %s\n", dir.string().c_str(),
-                   ec ? ec.message().c_str() : why.c_str());
-      return false;
-    }
-    sim::SimulateRequest s;
-    s.world = dir / "world.scene";
-    s.path = "drive";
-    s.output = run;
-    s.seed = seed;
-    s.settings = world.settings;
-    s.egl = r.egl;
-    s.progress = [&](double f) { bar.update(fmt::format("{}: world {}", stage, seed), f); };
-    sim::SimulateReport report;
-    if (!sim::simulate(s, &report, diagnostics)) {
-      std::fputs(diagnostics.to_string().c_str(), stderr);
-      return false;
-    }
+  if (!sim::ensure_ground_world(
+          seed, dir, r.egl,
+          [&](double f) { bar.update(fmt::format("{}: world {}", stage, seed), f); },
+          diagnostics)) {
+    std::fputs(diagnostics.to_string().c_str(), stderr);
+    return false;
   }
   bar.update(fmt::format("{}: reading world {}", stage, seed), 1.0);
   std::optional<Dataset> d = read_dataset(run, diagnostics);

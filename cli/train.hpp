@@ -15,8 +15,8 @@ struct TrainRequest {
   int worlds = 148;    // training worlds, seeds 1..worlds
   int held_out = 16;   // held-out worlds, seeds held_out_seed..
   int held_out_seed = 1001;
-  int hidden = 24;
-  int iterations = 1000;
+  int hidden = 48;
+  int iterations = 2000;
   renderer::EglOptions egl;
 };
 

@@ -224,8 +224,6 @@ bool measure(const Detection& det, const std::filesystem::path& dir, const Datas
       }
       if (snn > 0.0) rise = snh / snn;
     }
-    // Each tread's edge: up, its front (the riser below it), seen from below; down, its far
-    // end (the next riser), seen from above. Fitted along the flight: edge = u0 + n * tread.
     // The risers: as many as the treads seen, or as the levels' height difference holds, the
     // more of the two (the images never see a riser too many; a tall flight's top is out of
     // sight from below, and a short one's height difference from SLAM can be a riser short).
@@ -235,6 +233,8 @@ bool measure(const Detection& det, const std::filesystem::path& dir, const Datas
         seen = std::max(seen, static_cast<int>(std::lround(h / rise)));
     const int count = std::max(
         {2, seen, std::isnan(dz) ? 0 : static_cast<int>(std::lround(std::abs(dz) / rise))});
+    // Each tread's edge: up, its front (the riser below it), seen from below; down, its far
+    // end (the next riser), seen from above. Fitted along the flight: edge = u0 + n * tread.
     // Each frame on its own (pooled, the nearest noise of any frame would set the edges), then
     // the median over the frames; all frames pooled where fewer than two give a line.
     const auto tread_edges = [&](const std::function<bool(const FlightPoint&)>& keep,
@@ -300,7 +300,7 @@ bool measure(const Detection& det, const std::filesystem::path& dir, const Datas
     // 25 to 35 deg on stairs), or no ramp at all.
     if (out->slope < 1.5 * kDeg || out->slope > o.max_ramp_slope_deg * kDeg) return false;
     // Where the plane meets the level: the start edge (up) or, down, the top edge.
-    start_u = mu - mz / std::tan(out->slope);
+    start_u = mu - mz / gradient;
     if (std::isnan(dz)) {
       std::vector<double> z;
       for (const FlightPoint& p : sloped) z.push_back(p.z);

@@ -2,6 +2,9 @@
 
 #include <fmt/format.h>
 
+#include "storey/core/file_io.hpp"
+#include "storey/sim/simulate.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <random>
@@ -165,6 +168,31 @@ GroundWorld make_ground_world(unsigned long long seed) {
   settings.calibration.camera.camera_to_robot.z = draw.uniform(0.95, 1.05);
   settings.calibration.camera.camera_to_robot.pitch = draw.uniform(22.0, 28.0) * kDegree;
   return w;
+}
+
+bool ensure_ground_world(unsigned long long seed, const std::filesystem::path& directory,
+                         const renderer::EglOptions& egl,
+                         const std::function<void(double)>& progress, DiagnosticList& diagnostics) {
+  std::error_code ec;
+  if (std::filesystem::is_regular_file(directory / "run" / "dataset.yaml", ec)) return true;
+  const GroundWorld world = make_ground_world(seed);
+  std::filesystem::create_directories(directory, ec);
+  std::string why;
+  if (ec || !write_file_atomically(directory / "world.scene", world.script, &why)) {
+    diagnostics.error({directory.string(), 0, 0},
+                      "cannot write the world: " + (ec ? ec.message() : why));
+    return false;
+  }
+  SimulateRequest request;
+  request.world = directory / "world.scene";
+  request.path = "drive";
+  request.output = directory / "run";
+  request.seed = seed;
+  request.settings = world.settings;
+  request.egl = egl;
+  request.progress = progress;
+  SimulateReport report;
+  return simulate(request, &report, diagnostics);
 }
 
 }  // namespace storey::sim

@@ -179,28 +179,21 @@ TEST(GroundWorld, TheStairsOfAWorldNotTrainedOnAreFoundMeasuredAndPlaced) {
       fs::temp_directory_path() / ("storey_ground_world_" + std::to_string(::getpid()));
   fs::remove_all(base);
   fs::create_directories(base);
-  std::string why;
-  ASSERT_TRUE(write_file_atomically(base / "world.scene", world.script, &why)) << why;
-  sim::SimulateRequest request;
-  request.world = base / "world.scene";
-  request.path = "drive";
-  request.output = base / "run";
-  request.seed = kStairsWorldSeed;
-  request.settings = world.settings;
-  sim::SimulateReport report;
   DiagnosticList d;
-  ASSERT_TRUE(sim::simulate(request, &report, d)) << d.to_string();
-  const std::optional<Dataset> run = read_dataset(request.output, d);
+  ASSERT_TRUE(sim::ensure_ground_world(kStairsWorldSeed, base, {}, {}, d)) << d.to_string();
+  const fs::path run_dir = base / "run";
+  std::string why;
+  const std::optional<Dataset> run = read_dataset(run_dir, d);
   ASSERT_TRUE(run) << d.to_string();
   const std::optional<MultiLevelMap> map =
-      map_recording(*run, MappingOptions{}, d, nullptr, {}, request.output);
+      map_recording(*run, MappingOptions{}, d, nullptr, {}, run_dir);
   ASSERT_TRUE(map) << d.to_string();
   ASSERT_EQ(map->levels.size(), 2u);
 
   semantics::Building building = semantics::extract_building(*map, semantics::ExtractionOptions{});
   semantics::FlightDetection detection;
-  ASSERT_TRUE(semantics::detect_flights(
-      request.output, *run, *map, semantics::GroundClassifier::builtin(), {}, &detection, &why))
+  ASSERT_TRUE(semantics::detect_flights(run_dir, *run, *map, semantics::GroundClassifier::builtin(),
+                                        {}, &detection, &why))
       << why;
   building.flights = detection.flights;
   semantics::snap_flights_to_walls(&building);
@@ -212,7 +205,7 @@ TEST(GroundWorld, TheStairsOfAWorldNotTrainedOnAreFoundMeasuredAndPlaced) {
   const std::optional<script::Scene> extracted = script::load_scene_from_string(
       semantics::format_building_scene(building, "ground world"), "building.scene", {}, d);
   const std::optional<script::Scene> truth =
-      script::load_scene(request.output / "truth" / "world.scene", {}, d);
+      script::load_scene(run_dir / "truth" / "world.scene", {}, d);
   ASSERT_TRUE(extracted && truth) << d.to_string();
   const semantics::SemanticErrors e = semantics::evaluate_semantics(
       *extracted, *truth, *map, run->truth, semantics::SemanticEvaluationOptions{});

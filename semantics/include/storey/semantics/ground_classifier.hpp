@@ -52,8 +52,8 @@ std::optional<GroundClass> truth_ground_class(const script::Scene& world, const 
                                               const GroundLabelOptions& options);
 
 struct GroundTrainingOptions {
-  std::vector<int> hidden = {24};  // neurons per hidden layer
-  int iterations = 1000;
+  std::vector<int> hidden = {48};  // neurons per hidden layer
+  int iterations = 2000;
   double epsilon = 1e-6;
   int balance = 3;  // classes are repeated up to this many times towards the largest one's size
 };

@@ -4,8 +4,12 @@
 // sensor noise. The same seed gives the same world and settings.
 #pragma once
 
+#include <filesystem>
+#include <functional>
 #include <string>
 
+#include "storey/core/diagnostic.hpp"
+#include "storey/renderer/egl_context.hpp"
 #include "storey/sim/config.hpp"
 
 namespace storey::sim {
@@ -18,5 +22,11 @@ struct GroundWorld {
 
 // Odd and even seeds alternate stairs and ramps.
 GroundWorld make_ground_world(unsigned long long seed);
+
+// The world of `seed` written to DIRECTORY/world.scene and driven along `drive` into the dataset
+// DIRECTORY/run (seeded by `seed`), unless DIRECTORY/run holds one already.
+bool ensure_ground_world(unsigned long long seed, const std::filesystem::path& directory,
+                         const renderer::EglOptions& egl,
+                         const std::function<void(double)>& progress, DiagnosticList& diagnostics);
 
 }  // namespace storey::sim
