@@ -236,10 +236,13 @@ int run_extract(const std::string& input, const std::string& output, const std::
     }
     storey::semantics::FlightDetection detection;
     std::string why;
-    if (!storey::semantics::detect_flights(
-            run_dir, *run, maps, custom ? *custom : storey::semantics::GroundClassifier::builtin(),
-            {}, &detection, &why))
-      return fail(run_dir, why);
+    auto bar = std::make_unique<storey::ProgressBar>("storey extract",
+                                                     storey::ProgressBar::terminal_attached());
+    const bool found = storey::semantics::detect_flights(
+        run_dir, *run, maps, custom ? *custom : storey::semantics::GroundClassifier::builtin(), {},
+        &detection, &why, [&](double f) { bar->update("stereo frames", f); });
+    bar.reset();
+    if (!found) return fail(run_dir, why);
     building.flights = std::move(detection.flights);
     storey::semantics::snap_flights_to_walls(&building);
   }

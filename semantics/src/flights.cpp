@@ -349,9 +349,11 @@ Eigen::Vector2d flight_middle(const Flight& f) {
 
 bool detect_flights(const std::filesystem::path& dir, const Dataset& run,
                     const slam::MultiLevelMap& maps, const GroundClassifier& classifier,
-                    const FlightOptions& o, FlightDetection* out, std::string* error) {
+                    const FlightOptions& o, FlightDetection* out, std::string* error,
+                    const std::function<void(double)>& progress) {
   *out = {};
-  if (!read_ground_frames(dir, run, classifier.profile_options(), nullptr, {}, &out->frames, error))
+  if (!read_ground_frames(dir, run, classifier.profile_options(), nullptr, {}, &out->frames, error,
+                          progress))
     return false;
   for (std::size_t i = 0; i < out->frames.features.size(); ++i)
     out->classified.push_back(

@@ -421,10 +421,12 @@ std::vector<GroundClass> fuse_ground_classes(const std::vector<GroundFrame>& fra
 
 bool read_ground_frames(const std::filesystem::path& dir, const Dataset& d,
                         const GroundProfileOptions& profile, const script::Scene* world,
-                        const GroundLabelOptions& labels, RunGroundFrames* out,
-                        std::string* error) {
+                        const GroundLabelOptions& labels, RunGroundFrames* out, std::string* error,
+                        const std::function<void(double)>& progress) {
   *out = {};
   for (const StereoFrame& f : d.stereo) {
+    if (progress)
+      progress(static_cast<double>(out->timestamps.size()) / static_cast<double>(d.stereo.size()));
     const std::filesystem::path file = dir / f.disparity;
     std::error_code ec;
     cv::Mat raw;

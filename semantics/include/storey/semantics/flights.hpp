@@ -7,6 +7,7 @@
 
 #include <Eigen/Core>
 #include <filesystem>
+#include <functional>
 #include <optional>
 #include <string>
 #include <vector>
@@ -59,11 +60,13 @@ struct FlightDetection {
 };
 
 // `run_directory` holds `run` (a dataset with stereo frames); `maps` its SLAM maps.
+// `progress(fraction)` is called as the frames are read.
 bool detect_flights(const std::filesystem::path& run_directory, const Dataset& run,
                     const slam::MultiLevelMap& maps, const GroundClassifier& classifier,
-                    const FlightOptions& options, FlightDetection* out, std::string* error);
+                    const FlightOptions& options, FlightDetection* out, std::string* error,
+                    const std::function<void(double)>& progress = {});
 
-// The flight's footprint corners and its middle, in its level's frame.
+// The middle of the flight's footprint, in its level's frame.
 Eigen::Vector2d flight_middle(const Flight& f);
 
 }  // namespace storey::semantics

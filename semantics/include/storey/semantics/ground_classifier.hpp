@@ -11,6 +11,7 @@
 
 #include <array>
 #include <filesystem>
+#include <functional>
 #include <memory>
 #include <optional>
 #include <string>
@@ -130,9 +131,11 @@ struct RunGroundFrames {
   std::vector<std::optional<GroundClass>> truth;
   std::vector<Pose3> truth_poses;  // with `world`
 };
+// `progress(fraction)` is called as frames are read.
 bool read_ground_frames(const std::filesystem::path& dataset_directory, const Dataset& dataset,
                         const GroundProfileOptions& profile, const script::Scene* world,
-                        const GroundLabelOptions& labels, RunGroundFrames* out, std::string* error);
+                        const GroundLabelOptions& labels, RunGroundFrames* out, std::string* error,
+                        const std::function<void(double)>& progress = {});
 
 // A 5 x 5 count of frames: rows the truth, columns the classification.
 struct ConfusionMatrix {
