@@ -42,6 +42,17 @@ int fail(const std::string& path, const std::string& message) {
   return kInputError;
 }
 
+// The stairs and ramps model: the built-in one, or the file `path` (--classifier); nullopt,
+// the error printed, when that file is no model.
+std::optional<storey::semantics::GroundClassifier> ground_classifier(const std::string& path) {
+  if (path.empty()) return storey::semantics::GroundClassifier::builtin();
+  std::string why;
+  std::optional<storey::semantics::GroundClassifier> model =
+      storey::semantics::GroundClassifier::read(path, &why);
+  if (!model) fail(path, why);
+  return model;
+}
+
 // Loads and compiles a script, with a progress bar on a terminal. The bar is gone (its line
 // cleared) when this returns, before any diagnostic is printed.
 std::optional<storey::script::GltfAsset> compile_script(const std::string& input,
@@ -228,19 +239,16 @@ int run_extract(const std::string& input, const std::string& output, const std::
     if (!run) return report(diagnostics);
     if (run->stereo.empty())
       return fail(run_dir, "has no stereo frames: no stairs or ramps can be found");
-    std::optional<storey::semantics::GroundClassifier> custom;
-    if (!classifier_path.empty()) {
-      std::string why;
-      custom = storey::semantics::GroundClassifier::read(classifier_path, &why);
-      if (!custom) return fail(classifier_path, why);
-    }
+    const std::optional<storey::semantics::GroundClassifier> model =
+        ground_classifier(classifier_path);
+    if (!model) return kInputError;
     storey::semantics::FlightDetection detection;
     std::string why;
     auto bar = std::make_unique<storey::ProgressBar>("storey extract",
                                                      storey::ProgressBar::terminal_attached());
-    const bool found = storey::semantics::detect_flights(
-        run_dir, *run, maps, custom ? *custom : storey::semantics::GroundClassifier::builtin(), {},
-        &detection, &why, [&](double f) { bar->update("stereo frames", f); });
+    const bool found =
+        storey::semantics::detect_flights(run_dir, *run, maps, *model, {}, &detection, &why,
+                                          [&](double f) { bar->update("stereo frames", f); });
     bar.reset();
     if (!found) return fail(run_dir, why);
     building.flights = std::move(detection.flights);
@@ -354,21 +362,17 @@ int run_eval_semantics(const std::string& truth, const std::string& maps_dir,
     std::printf("classifier: the run has no stereo frames\n");
     return 0;
   }
-  std::optional<storey::semantics::GroundClassifier> custom;
+  const std::optional<storey::semantics::GroundClassifier> model =
+      ground_classifier(classifier_path);
+  if (!model) return kInputError;
   std::string why;
-  if (!classifier_path.empty()) {
-    custom = storey::semantics::GroundClassifier::read(classifier_path, &why);
-    if (!custom) return fail(classifier_path, why);
-  }
-  const storey::semantics::GroundClassifier& model =
-      custom ? *custom : storey::semantics::GroundClassifier::builtin();
   storey::semantics::RunGroundFrames frames;
-  if (!storey::semantics::read_ground_frames(truth, *run, model.profile_options(), &*truth_scene,
+  if (!storey::semantics::read_ground_frames(truth, *run, model->profile_options(), &*truth_scene,
                                              {}, &frames, &why))
     return fail(truth, why);
   std::vector<storey::semantics::GroundFrame> classified;
   for (std::size_t i = 0; i < frames.features.size(); ++i)
-    classified.push_back({frames.timestamps[i], model.classify(frames.features[i])});
+    classified.push_back({frames.timestamps[i], model->classify(frames.features[i])});
   const std::vector<storey::semantics::GroundClass> fused = storey::semantics::fuse_ground_classes(
       classified, run->imu, run->odometry, storey::semantics::GroundFusionOptions{});
   storey::semantics::ConfusionMatrix per_frame, after_fusion;

@@ -114,7 +114,6 @@ std::optional<GroundClass> truth_ground_class(const script::Scene& world, const 
     double direction = 0.0;  // cos of the robot's heading against the element's, times its rise
   };
   Vote stairs, ramp;
-  const script::Element* best = nullptr;
   for (double d = o.near; d <= o.far + 1e-9; d += o.step) ++samples;
   for (const script::Element& e : world.elements()) {
     if (e.kind() != "stairs" && e.kind() != "ramp") continue;
@@ -142,10 +141,8 @@ std::optional<GroundClass> truth_ground_class(const script::Scene& world, const 
     if (inside > vote.count) {
       vote.count = inside;
       vote.direction = heading.dot(axis) * (rise >= 0 ? 1.0 : -1.0);
-      best = &e;
     }
   }
-  (void)best;
   const Vote& v = stairs.count >= ramp.count ? stairs : ramp;
   if (samples == 0 || v.count < o.share * samples) return GroundClass::kFlat;
   if (std::abs(v.direction) < std::cos(o.max_angle_deg * kDeg)) return std::nullopt;
