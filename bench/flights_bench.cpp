@@ -4,7 +4,11 @@
 // extracted flight compared with the world's. Prints a line a world, then the means, the
 // classifier's confusion over all frames, and its speed.
 //
-//   build/bench/flights_bench [WORK [FIRST_SEED [COUNT]]]   (default /tmp/ground 1001 16)
+//   build/bench/flights_bench [WORK [FIRST_SEED [COUNT [frames]]]]   (default /tmp/ground 1001 16)
+//
+// With `frames`, each world's frames are also printed a letter each (f flat, S/s stairs up/down,
+// R/r ramp up/down, . not scored): the truth, the network's, the fused; then the floor the
+// flights were measured against, and the stairs and ramps extracted.
 #include <fmt/format.h>
 
 #include <chrono>
@@ -27,6 +31,10 @@ int main(int argc, char** argv) {
   const fs::path work = argc > 1 ? argv[1] : "/tmp/ground";
   const unsigned long long first = argc > 2 ? std::stoull(argv[2]) : 1001;
   const int count = argc > 3 ? std::stoi(argv[3]) : 16;
+  const bool print_frames = argc > 4 && std::string(argv[4]) == "frames";
+  const auto letter = [](std::optional<semantics::GroundClass> c) {
+    return c ? "fSsRr"[int(*c)] : '.';
+  };
   const semantics::GroundClassifier& model = semantics::GroundClassifier::builtin();
   semantics::ConfusionMatrix per_frame, fused, per_frame_away, fused_away;
   double classify_seconds = 0.0;
@@ -89,10 +97,30 @@ int main(int argc, char** argv) {
       per_frame_away.add(*labelled.truth[k], raw);
       fused_away.add(*labelled.truth[k], detection.fused[k]);
     }
+    if (print_frames) {
+      std::string truth_line, raw_line, fused_line;
+      for (std::size_t k = 0; k < labelled.truth.size(); ++k) {
+        truth_line += letter(labelled.truth[k]);
+        raw_line += letter(semantics::most_likely(detection.classified[k].probabilities));
+        fused_line += letter(detection.fused[k]);
+      }
+      std::printf("%llu truth %s\n%llu net   %s\n%llu fused %s\n", seed, truth_line.c_str(), seed,
+                  raw_line.c_str(), seed, fused_line.c_str());
+      std::printf("%llu floor %.4f m, %.2f deg\n", seed, detection.floor.offset,
+                  std::atan(detection.floor.slope) * 180.0 / 3.14159265358979);
+    }
     building.flights = detection.flights;
     semantics::snap_flights_to_walls(&building);
-    const std::optional<script::Scene> extracted = script::load_scene_from_string(
-        semantics::format_building_scene(building, "bench"), "building.scene", {}, d);
+    semantics::level_heights_from_stairs(&building);
+    const std::string scene = semantics::format_building_scene(building, "bench");
+    if (print_frames)
+      for (std::size_t k = scene.find("\nadd "); k != std::string::npos;
+           k = scene.find("\nadd ", k + 1))
+        if (scene.compare(k + 5, 6, "stairs") == 0 || scene.compare(k + 5, 4, "ramp") == 0)
+          std::printf("%llu %s\n", seed,
+                      scene.substr(k + 1, scene.find('\n', k + 1) - k - 1).c_str());
+    const std::optional<script::Scene> extracted =
+        script::load_scene_from_string(scene, "building.scene", {}, d);
     if (!extracted) {
       std::fputs(d.to_string().c_str(), stderr);
       return 1;

@@ -253,6 +253,7 @@ int run_extract(const std::string& input, const std::string& output, const std::
     if (!found) return fail(run_dir, why);
     building.flights = std::move(detection.flights);
     storey::semantics::snap_flights_to_walls(&building);
+    storey::semantics::level_heights_from_stairs(&building);
   }
   std::size_t walls = 0, doors = 0, obstacles = 0, floors = 0;
   for (const storey::semantics::LevelStructures& l : building.levels) {

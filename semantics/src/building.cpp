@@ -394,6 +394,60 @@ void snap_flights_to_walls(Building* building, double max_deg) {
   }
 }
 
+namespace {
+
+// Stairs that join two levels: SLAM's height difference holds their risers within a third of
+// one.
+bool joins_levels(const Flight& f, std::size_t levels) {
+  return f.kind == "stairs" && f.to_level && *f.to_level < levels && f.count > 0 && f.rise > 0.0 &&
+         std::abs(f.level_difference - f.count * f.rise) <= f.rise / 3.0;
+}
+
+}  // namespace
+
+void level_heights_from_stairs(Building* building) {
+  const std::size_t n = building->levels.size();
+  if (n == 0) return;
+  // The mean climb of each pair of levels by its stairs, lower to upper.
+  std::map<std::pair<std::size_t, std::size_t>, std::pair<double, int>> climbs;
+  for (const Flight& f : building->flights)
+    if (f.level < n && joins_levels(f, n)) {
+      auto& [sum, count] = climbs[{f.level, *f.to_level}];
+      sum += f.count * f.rise;
+      ++count;
+    }
+  // Each group of levels that stairs join keeps the height of its first level.
+  std::vector<bool> placed(n, false);
+  for (std::size_t anchor = 0; anchor < n; ++anchor) {
+    if (placed[anchor]) continue;
+    placed[anchor] = true;
+    for (bool moved = true; moved;) {
+      moved = false;
+      for (const auto& [pair, climb] : climbs) {
+        const auto [lower, upper] = pair;
+        const double dz = climb.first / climb.second;
+        if (placed[lower] && !placed[upper]) {
+          building->levels[upper].z = building->levels[lower].z + dz;
+          placed[upper] = moved = true;
+        } else if (placed[upper] && !placed[lower]) {
+          building->levels[lower].z = building->levels[upper].z - dz;
+          placed[lower] = moved = true;
+        }
+      }
+    }
+  }
+  for (Flight& f : building->flights) {
+    if (f.level >= n || !f.to_level || *f.to_level >= n) continue;
+    const double dz = std::abs(building->levels[*f.to_level].z - building->levels[f.level].z);
+    if (joins_levels(f, n)) {
+      f.level_difference = dz;
+    } else if (f.kind == "ramp") {
+      f.rise = dz;
+      if (f.slope > 0.0) f.length = dz / std::tan(f.slope);
+    }
+  }
+}
+
 std::string format_building_scene(const Building& building, const std::string& title) {
   std::string out;
   out += fmt::format("# {}\n", title);

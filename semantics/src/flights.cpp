@@ -44,10 +44,11 @@ struct FlightPoint {
   std::size_t frame;
 };
 
-// The line edge = u0 + n * tread through (n, edge) pairs, by least squares, once more without
-// the pairs more than 8 cm or a third of a tread off it (a landing's far end, a floor's); false
-// without two different n.
-bool fit_edges(std::vector<std::pair<double, double>> edges, double* tread, double* u0) {
+// The line edge = u0 + n * tread through (n, edge) pairs: of the lines through two of them,
+// the one most pairs lie within max(4 cm, a sixth of a tread) of (the smaller sum of their
+// distances on a tie), then the least squares of those (a landing's far end, a floor's, an
+// edge hidden from the camera fall off); false without two different n.
+bool fit_edges(const std::vector<std::pair<double, double>>& edges, double* tread, double* u0) {
   const auto fit = [&](const std::vector<std::pair<double, double>>& e) {
     if (e.size() < 2) return false;
     double mn = 0, mu = 0;
@@ -60,44 +61,121 @@ bool fit_edges(std::vector<std::pair<double, double>> edges, double* tread, doub
     *u0 = mu - *tread * mn;
     return true;
   };
-  if (!fit(edges)) return false;
-  std::vector<std::pair<double, double>> kept;
-  for (const auto& [n, u] : edges)
-    if (std::abs(u - *u0 - n * *tread) <= std::max(0.08, std::abs(*tread) / 3.0))
-      kept.push_back({n, u});
-  if (kept.size() < edges.size() && kept.size() >= 2) fit(kept);
-  return true;
+  std::vector<std::pair<double, double>> best;
+  double best_distance = 0.0;
+  for (std::size_t i = 0; i < edges.size(); ++i)
+    for (std::size_t j = i + 1; j < edges.size(); ++j) {
+      const double dn = edges[j].first - edges[i].first;
+      if (dn == 0.0) continue;
+      const double t = (edges[j].second - edges[i].second) / dn;
+      const double tolerance = std::max(0.04, std::abs(t) / 6.0);
+      std::vector<std::pair<double, double>> in;
+      double distance = 0.0;
+      for (const auto& e : edges) {
+        const double d = std::abs(e.second - edges[i].second - (e.first - edges[i].first) * t);
+        if (d <= tolerance) in.push_back(e), distance += d;
+      }
+      if (in.size() > best.size() || (in.size() == best.size() && distance < best_distance))
+        best = std::move(in), best_distance = distance;
+    }
+  return fit(best);
 }
 
-// The heights at which many points lie (treads and landings): peaks of a 1 cm histogram, each
-// the mean height of its points.
-std::vector<double> height_peaks(const std::vector<FlightPoint>& points, double lo, double hi) {
-  const int bins = static_cast<int>(std::ceil((hi - lo) / 0.01));
-  if (bins <= 2) return {};
+// The heights at which many points lie (treads and landings), lowest first: the peaks of a
+// 1 cm histogram smoothed over 5 cm, the strongest kept where two are within 5 cm, each the
+// mean height of the points within 1.5 cm of it. Peaks below `lo` (the floor's own spread) are
+// not kept.
+struct HeightPeak {
+  double height = 0.0;
+  int points = 0;
+};
+std::vector<HeightPeak> height_peaks(const std::vector<FlightPoint>& points, double lo, double hi) {
+  constexpr double kBin = 0.01;
+  const double start = lo - 0.05;
+  const int bins = static_cast<int>(std::ceil((hi - start) / kBin)) + 3;
+  if (hi <= lo) return {};
   std::vector<int> count(static_cast<std::size_t>(bins), 0);
   std::vector<double> sum(static_cast<std::size_t>(bins), 0.0);
   for (const FlightPoint& p : points) {
-    const int b = static_cast<int>(std::floor((p.z - lo) / 0.01));
+    const int b = static_cast<int>(std::floor((p.z - start) / kBin));
     if (b < 0 || b >= bins) continue;
     ++count[static_cast<std::size_t>(b)];
     sum[static_cast<std::size_t>(b)] += p.z;
   }
-  const int top = *std::max_element(count.begin(), count.end());
-  std::vector<double> peaks;
-  for (int b = 0; b < bins; ++b) {
-    const int c = count[static_cast<std::size_t>(b)];
-    const int before = b > 0 ? count[static_cast<std::size_t>(b - 1)] : 0;
-    const int after = b + 1 < bins ? count[static_cast<std::size_t>(b + 1)] : 0;
-    if (c < std::max(15, top / 10) || c < before || c <= after) continue;
-    // The peak and its two neighbours' points.
-    double s = sum[static_cast<std::size_t>(b)];
-    int n = c;
-    if (b > 0) s += sum[static_cast<std::size_t>(b - 1)], n += before;
-    if (b + 1 < bins) s += sum[static_cast<std::size_t>(b + 1)], n += after;
-    const double h = s / n;
-    if (peaks.empty() || h - peaks.back() > 0.05) peaks.push_back(h);
+  const auto at = [&](int b) {
+    return b < 0 || b >= bins ? 0 : count[static_cast<std::size_t>(b)];
+  };
+  std::vector<double> smooth(static_cast<std::size_t>(bins), 0.0);
+  for (int b = 0; b < bins; ++b)
+    smooth[static_cast<std::size_t>(b)] =
+        (at(b - 2) + 2.0 * at(b - 1) + 3.0 * at(b) + 2.0 * at(b + 1) + at(b + 2)) / 9.0;
+  // The strongest peak at or above `lo` sets the floor of what counts (not the floor's own).
+  const int first = static_cast<int>(std::floor((lo - start) / kBin));
+  const double top = *std::max_element(smooth.begin() + first, smooth.end());
+  std::vector<int> candidates;
+  for (int b = 1; b + 1 < bins; ++b) {
+    const double c = smooth[static_cast<std::size_t>(b)];
+    if (c >= std::max(10.0, top / 20.0) && c >= smooth[static_cast<std::size_t>(b - 1)] &&
+        c > smooth[static_cast<std::size_t>(b + 1)])
+      candidates.push_back(b);
   }
+  std::stable_sort(candidates.begin(), candidates.end(), [&](int x, int y) {
+    return smooth[static_cast<std::size_t>(x)] > smooth[static_cast<std::size_t>(y)];
+  });
+  std::vector<HeightPeak> peaks;
+  std::vector<int> kept;
+  for (int b : candidates) {
+    if (std::any_of(kept.begin(), kept.end(), [&](int k) { return std::abs(k - b) * kBin < 0.05; }))
+      continue;
+    kept.push_back(b);
+    double s = 0.0;
+    int n = 0;
+    for (int k = b - 1; k <= b + 1; ++k)
+      if (k >= 0 && k < bins) s += sum[static_cast<std::size_t>(k)], n += at(k);
+    if (n == 0 || s / n < lo || s / n > hi) continue;
+    peaks.push_back({s / n, n});
+  }
+  std::sort(peaks.begin(), peaks.end(),
+            [](const HeightPeak& x, const HeightPeak& y) { return x.height < y.height; });
   return peaks;
+}
+
+// The treads as a ladder: the rise (within [min_rise, max_rise]) whose multiples 1, 2, 3 ...
+// the peaks hold the furthest without a gap but for the first (twice the rise skips every
+// other tread, half of it finds none at its first two), then the highest, each next one looked for
+// where the least-squares rise of those found so far puts it (within a fifth of a riser).
+// Candidates: each peak's height over 1 to 10. rungs 0: no peak at any first tread.
+struct Ladder {
+  double rise = 0.0;
+  int rungs = 0;
+};
+Ladder riser_ladder(const std::vector<double>& peaks, double min_rise, double max_rise) {
+  Ladder best;
+  double best_height = 0.0;
+  for (double h : peaks)
+    for (int n = 1; n <= 10; ++n) {
+      double r = h / n;
+      if (r < min_rise || r > max_rise) continue;
+      int rungs = 0, tread = 1;
+      double snh = 0.0, snn = 0.0;
+      for (;; ++tread) {
+        const double want = tread * r;
+        const auto near = std::min_element(peaks.begin(), peaks.end(), [&](double x, double y) {
+          return std::abs(x - want) < std::abs(y - want);
+        });
+        if (std::abs(*near - want) >= 0.2 * r) {
+          if (tread == 1) continue;  // the first tread down, hidden behind the edge above it
+          break;
+        }
+        ++rungs;
+        snh += tread * *near, snn += double(tread) * tread;
+        r = snh / snn;
+      }
+      const double top = (tread - 1) * r;
+      if (rungs > best.rungs || (rungs == best.rungs && rungs > 0 && top > best_height))
+        best = {r, rungs}, best_height = top;
+    }
+  return best;
 }
 
 struct Detection {
@@ -145,7 +223,8 @@ bool measure(const Detection& det, const std::filesystem::path& dir, const Datas
     for (const Eigen::Vector3d& q :
          ground_points(disparity, run.calibration.camera, wide, frames.frames.tilts[f])) {
       const Eigen::Vector2d w = turn * q.head<2>() + Eigen::Vector2d(p.x, p.y) - origin;
-      points.push_back({w.dot(axis), w.dot(side), q.z(), f});
+      const double z = q.z() - frames.floor.offset - frames.floor.slope * q.x();
+      points.push_back({w.dot(axis), w.dot(side), z, f});
     }
   }
   // No walls: the points of the cells of a 4 cm grid whose heights spread over more than 0.3 m
@@ -193,44 +272,46 @@ bool measure(const Detection& det, const std::filesystem::path& dir, const Datas
   if (stairs) {
     // All heights to 2.5 m: the levels' height difference from SLAM can be off by a riser on a
     // short flight, and the upper floor seen from below is the last tread.
-    const std::vector<double> peaks = height_peaks(points, 0.04, 2.5);
+    const std::vector<HeightPeak> strong = height_peaks(points, 0.04, 2.5);
+    std::vector<double> peaks;
+    for (const HeightPeak& p : strong) peaks.push_back(p.height);
     if (peaks.empty()) return false;
-    std::vector<double> steps;
-    double previous = 0.0;
-    for (double h : peaks) {
-      steps.push_back(h - previous);
-      previous = h;
+    // A staircase: risers of 9 to 30 cm, its treads from the first on each a riser above the
+    // one before (a flight seen from too far above shows only noise at every height), three or
+    // more of them, or most peaks' points on them (the upper treads of a flight seen from
+    // below, near the camera's height, and things beside it add peaks of their own).
+    const Ladder ladder = riser_ladder(peaks, 0.09, 0.3);
+    if (ladder.rungs == 0) return false;
+    double rise = ladder.rise;
+    double on_steps = 0.0, all = 0.0;
+    for (const HeightPeak& p : strong) {
+      all += p.points;
+      if (std::abs(p.height - std::round(p.height / rise) * rise) < 0.2 * rise)
+        on_steps += p.points;
     }
-    double rise = median(steps);
-    // A tread hidden behind the one before it doubles a step: keep the steps near the median.
-    std::vector<double> kept;
-    for (double s : steps)
-      if (std::abs(s - rise) < 0.3 * rise) kept.push_back(s);
-    if (!kept.empty()) rise = median(kept);
-    // A staircase: risers of 9 to 30 cm, and most peaks on multiples of one (a flight seen
-    // from too far above shows only noise at every height).
-    if (rise < 0.09 || rise > 0.3) return false;
-    std::size_t on_steps = 0;
-    for (double h : peaks)
-      if (std::abs(h - std::round(h / rise) * rise) < 0.2 * rise) ++on_steps;
-    if (on_steps < 0.7 * static_cast<double>(peaks.size())) return false;
-    // Refined on all the treads: the least-squares rise of heights against their numbers.
+    if (ladder.rungs < 3 && on_steps < 0.7 * all) return false;
+    // Each riser's tread: the strongest peak within a fifth of a riser of where it should be;
+    // then the rise refined on them all (least squares of heights against their numbers).
+    std::map<int, HeightPeak> tread_at;
+    const auto find_treads = [&] {
+      tread_at.clear();
+      for (const HeightPeak& p : strong) {
+        const int n = static_cast<int>(std::lround(p.height / rise));
+        if (n < 1 || std::abs(p.height - n * rise) >= 0.2 * rise) continue;
+        if (!tread_at.count(n) || tread_at[n].points < p.points) tread_at[n] = p;
+      }
+    };
+    find_treads();
     {
       double snh = 0.0, snn = 0.0;
-      for (double h : peaks) {
-        const double n = std::round(h / rise);
-        if (n < 1 || std::abs(h - n * rise) >= 0.2 * rise) continue;
-        snh += n * h, snn += n * n;
-      }
+      for (const auto& [n, p] : tread_at) snh += n * p.height, snn += double(n) * n;
       if (snn > 0.0) rise = snh / snn;
     }
+    find_treads();
     // The risers: as many as the treads seen, or as the levels' height difference holds, the
     // more of the two (the images never see a riser too many; a tall flight's top is out of
     // sight from below, and a short one's height difference from SLAM can be a riser short).
-    int seen = 0;
-    for (double h : peaks)
-      if (std::abs(h - std::round(h / rise) * rise) < 0.2 * rise)
-        seen = std::max(seen, static_cast<int>(std::lround(h / rise)));
+    const int seen = tread_at.empty() ? 0 : tread_at.rbegin()->first;
     const int count = std::max(
         {2, seen, std::isnan(dz) ? 0 : static_cast<int>(std::lround(std::abs(dz) / rise))});
     // Each tread's edge: up, its front (the riser below it), seen from below; down, its far
@@ -240,9 +321,8 @@ bool measure(const Detection& det, const std::filesystem::path& dir, const Datas
     const auto tread_edges = [&](const std::function<bool(const FlightPoint&)>& keep,
                                  std::size_t min_points, std::vector<double>* v_out) {
       std::vector<std::pair<double, double>> edges;  // (n, u)
-      for (double h : peaks) {
-        const double n = std::round(h / rise);
-        if (n < 1 || std::abs(h - n * rise) > 0.35 * rise) continue;
+      for (const auto& [n, peak] : tread_at) {
+        const double h = peak.height;
         std::vector<double> u, v;
         for (const FlightPoint& p : points)
           if (keep(p) && std::abs(p.z - h) < 0.25 * rise) u.push_back(p.u), v.push_back(p.v);
@@ -265,7 +345,16 @@ bool measure(const Detection& det, const std::filesystem::path& dir, const Datas
           t > 0.12 && t < 0.6)
         treads.push_back(t), starts.push_back(u0);
     }
-    if (treads.size() >= 2) tread = median(treads), start_u = median(starts);
+    // How well the frames agree: the median's standard error from their spread (a pooled fit,
+    // 5 cm).
+    out->tread_error = 0.05;
+    if (treads.size() >= 2) {
+      tread = median(treads), start_u = median(starts);
+      std::vector<double> off;
+      for (double t : treads) off.push_back(std::abs(t - tread));
+      out->tread_error =
+          1.25 * 1.4826 * median(off) / std::sqrt(static_cast<double>(treads.size()));
+    }
     if (tread < 0.12 || tread > 0.6) return false;
 
     out->count = count;
@@ -359,6 +448,16 @@ bool detect_flights(const std::filesystem::path& dir, const Dataset& run,
     out->classified.push_back(
         {out->frames.timestamps[i], classifier.classify(out->frames.features[i])});
   out->fused = fuse_ground_classes(out->classified, run.imu, run.odometry, o.fusion);
+  {
+    // The floor the flights are measured against (FlightDetection::floor).
+    std::vector<double> offsets, slopes;
+    for (std::size_t i = 0; i < out->fused.size(); ++i)
+      if (out->fused[i] == GroundClass::kFlat && out->frames.floors[i]) {
+        offsets.push_back(out->frames.floors[i]->offset);
+        slopes.push_back(out->frames.floors[i]->slope);
+      }
+    if (offsets.size() >= 10) out->floor = {median(offsets), median(slopes)};
+  }
   if (maps.trajectory.empty()) return true;
 
   std::vector<Flight> found;
@@ -397,7 +496,7 @@ bool detect_flights(const std::filesystem::path& dir, const Dataset& run,
         std::any_of(group.begin(), group.end(), [](const Flight* g) { return g->slope_from_imu; });
     const bool below =
         std::any_of(group.begin(), group.end(), [](const Flight* g) { return g->seen_from_below; });
-    double weight = 0.0, slope_weight = 0.0, place_weight = 0.0;
+    double weight = 0.0, slope_weight = 0.0, place_weight = 0.0, tread_weight = 0.0;
     Eigen::Vector2d at = Eigen::Vector2d::Zero(), heading = Eigen::Vector2d::Zero();
     f.width = f.rise = f.tread = f.slope = 0.0;
     f.frames = 0;
@@ -410,7 +509,11 @@ bool detect_flights(const std::filesystem::path& dir, const Dataset& run,
         heading += w * Eigen::Vector2d(std::cos(g->yaw), std::sin(g->yaw));
         place_weight += w;
       }
-      f.width += w * g->width, f.rise += w * g->rise, f.tread += w * g->tread;
+      f.width += w * g->width, f.rise += w * g->rise;
+      // The tread by how well each view's frames agree (from above, the treads nearest the
+      // edge hide the ones below them, and their ends scatter).
+      const double tw = 1.0 / (g->tread_error * g->tread_error + 0.003 * 0.003);
+      f.tread += tw * g->tread, tread_weight += tw;
       // The IMU's slope, where one of them has it, is the better one.
       if (g->slope_from_imu || !imu) f.slope += w * g->slope, slope_weight += w;
       f.frames += g->frames;
@@ -421,7 +524,9 @@ bool detect_flights(const std::filesystem::path& dir, const Dataset& run,
     f.at = at / place_weight;
     f.seen_from_below = below;
     f.yaw = std::atan2(heading.y(), heading.x());
-    f.width /= weight, f.rise /= weight, f.tread /= weight;
+    f.width /= weight, f.rise /= weight;
+    f.tread /= std::max(tread_weight, 1e-12);
+    f.tread_error = 1.0 / std::sqrt(std::max(tread_weight, 1e-12));
     f.slope /= std::max(slope_weight, 1e-9);
     f.slope_from_imu = imu;
     if (f.kind == "stairs") {

@@ -438,8 +438,9 @@ bool read_ground_frames(const std::filesystem::path& dir, const Dataset& d,
     const Tilt tilt = tilt_at(d.imu, f.timestamp);
     out->timestamps.push_back(f.timestamp);
     out->tilts.push_back(tilt);
-    out->features.push_back(
-        ground_features(ground_profile(disparity, d.calibration.camera, profile, tilt), tilt));
+    const GroundProfile ahead = ground_profile(disparity, d.calibration.camera, profile, tilt);
+    out->features.push_back(ground_features(ahead, tilt));
+    out->floors.push_back(fit_floor(ahead, {}));
     if (world && !d.truth.empty()) {
       auto it = std::lower_bound(d.truth.begin(), d.truth.end(), f.timestamp,
                                  [](const TruthSample& s, double t) { return s.timestamp < t; });

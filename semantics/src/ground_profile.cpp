@@ -80,4 +80,31 @@ GroundProfile ground_profile(const cv::Mat& disparity, const CameraCalibration& 
   return ground_profile(ground_points(disparity, camera, o, tilt), o);
 }
 
+std::optional<FloorLine> fit_floor(const GroundProfile& profile, const FloorFitOptions& o) {
+  std::vector<std::pair<double, double>> bins;  // (distance, height)
+  for (std::size_t b = 0; b < profile.distance.size(); ++b)
+    if (profile.distance[b] < o.max_distance && std::abs(profile.height[b]) <= o.max_height)
+      bins.push_back({profile.distance[b], profile.height[b]});
+  const auto fit =
+      [&](const std::vector<std::pair<double, double>>& v) -> std::optional<FloorLine> {
+    if (static_cast<int>(v.size()) < std::max(2, o.min_bins)) return std::nullopt;
+    double mx = 0.0, mz = 0.0;
+    for (const auto& [x, z] : v) mx += x, mz += z;
+    mx /= static_cast<double>(v.size()), mz /= static_cast<double>(v.size());
+    double sxx = 0.0, sxz = 0.0;
+    for (const auto& [x, z] : v) sxx += (x - mx) * (x - mx), sxz += (x - mx) * (z - mz);
+    if (sxx <= 0.0) return std::nullopt;
+    FloorLine line;
+    line.slope = sxz / sxx;
+    line.offset = mz - line.slope * mx;
+    return line;
+  };
+  const std::optional<FloorLine> first = fit(bins);
+  if (!first) return std::nullopt;
+  std::vector<std::pair<double, double>> kept;
+  for (const auto& [x, z] : bins)
+    if (std::abs(z - first->offset - first->slope * x) <= o.max_residual) kept.push_back({x, z});
+  return fit(kept);
+}
+
 }  // namespace storey::semantics

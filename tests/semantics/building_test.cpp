@@ -136,6 +136,70 @@ struct Evaluated {
   }
 };
 
+TEST(LevelHeightsFromStairs, TheRisersMeasuredPlaceTheLevelsTheyJoin) {
+  Building b;
+  b.levels.resize(4);
+  for (std::size_t i = 0; i < b.levels.size(); ++i) b.levels[i].map_id = std::to_string(i);
+  b.levels[1].z = 1.36;  // SLAM: 1.36 m; 8 risers of 0.176 m (the mean of two) measure 1.408 m
+  b.levels[2].z = 2.9;
+  b.levels[3].z = 1.5;
+  Flight up;
+  up.kind = "stairs";
+  up.level = 0;
+  up.to_level = 1;
+  up.count = 8;
+  up.rise = 0.1763;
+  up.level_difference = 1.36;  // SLAM's, within a third of a riser of 8 x 0.1763
+  Flight second = up;          // the same pair seen once more, 0.1757 m
+  second.rise = 0.1757;
+  Flight disagreeing = up;  // 3 risers where SLAM has 1.4 m: joins nothing
+  disagreeing.level = 1;
+  disagreeing.to_level = 2;
+  disagreeing.count = 3;
+  disagreeing.level_difference = 1.4;
+  Flight ramp;
+  ramp.kind = "ramp";
+  ramp.level = 1;
+  ramp.to_level = 3;
+  ramp.rise = 0.33;
+  ramp.slope = 5.0 * 3.14159265358979 / 180.0;
+  b.flights = {up, second, disagreeing, ramp};
+  level_heights_from_stairs(&b);
+  EXPECT_DOUBLE_EQ(b.levels[0].z, 0.0);
+  EXPECT_NEAR(b.levels[1].z, 8 * 0.176, 1e-9);
+  EXPECT_DOUBLE_EQ(b.levels[2].z, 2.9);
+  EXPECT_DOUBLE_EQ(b.levels[3].z, 1.5);
+  EXPECT_NEAR(b.flights[0].level_difference, 8 * 0.176, 1e-9);
+  EXPECT_DOUBLE_EQ(b.flights[2].level_difference, 1.4);
+  // The ramp from the moved level follows it.
+  EXPECT_NEAR(b.flights[3].rise, 1.5 - 8 * 0.176, 1e-9);
+  EXPECT_NEAR(b.flights[3].length, b.flights[3].rise / std::tan(b.flights[3].slope), 1e-9);
+  // The script joins the stairs to the levels and writes the risers measured.
+  const std::string text = format_building_scene(b, "test");
+  EXPECT_NE(text.find("count=8"), std::string::npos) << text;
+  EXPECT_NE(text.find("8 risers of 0.176 m"), std::string::npos) << text;
+  EXPECT_NE(text.find("add level level_1 z=1.408"), std::string::npos) << text;
+}
+
+TEST(LevelHeightsFromStairs, StairsNotReachedFromTheFirstLevelKeepTheirLowerLevelsHeight) {
+  Building b;
+  b.levels.resize(3);
+  b.levels[1].z = -0.05;  // the corridor, joined to the first level by no stairs
+  b.levels[2].z = -1.07;  // the street: 6 risers of 0.167 m below the corridor
+  Flight f;
+  f.kind = "stairs";
+  f.level = 2;
+  f.to_level = 1;
+  f.count = 6;
+  f.rise = 0.167;
+  f.level_difference = 1.02;
+  b.flights = {f};
+  level_heights_from_stairs(&b);
+  EXPECT_DOUBLE_EQ(b.levels[0].z, 0.0);
+  EXPECT_DOUBLE_EQ(b.levels[1].z, -0.05);
+  EXPECT_NEAR(b.levels[2].z, -0.05 - 6 * 0.167, 1e-9);
+}
+
 TEST(SemanticEvaluation, TheExtractedTwoRoomsMatchTheirTruth) {
   const Evaluated ev;
   DiagnosticList d;

@@ -132,5 +132,34 @@ TEST(GroundProfile, NoDisparityGivesNoHeights) {
   for (int n : g.points) EXPECT_EQ(n, 0);
 }
 
+TEST(FitFloor, AFloorSeenTiltedReadsItsTiltAndAStepBeyondIsLeftOut) {
+  // A camera pitched 0.5 deg further down than its calibration says: each ray is taken for a
+  // flatter one, and the floor seems to rise ahead.
+  CameraCalibration seen = camera();
+  const double bias = 0.5 * kPi / 180.0;
+  CameraCalibration truth = seen;
+  truth.camera_to_robot.pitch += bias;
+  const GroundProfile g =
+      ground_profile(render(truth, [](const Eigen::Vector3d& o,
+                                      const Eigen::Vector3d& r) { return step(o, r, 2.2, 0.15); }),
+                     seen, GroundProfileOptions{});
+  const std::optional<FloorLine> floor = fit_floor(g, {});
+  ASSERT_TRUE(floor);
+  EXPECT_NEAR(floor->slope, std::tan(bias), 0.002);
+  EXPECT_NEAR(floor->offset, 0.0, 0.01);
+
+  // Level: nothing to correct; a profile with too few floor bins: no line.
+  const GroundProfile level =
+      ground_profile(render(seen, [](const Eigen::Vector3d& o,
+                                     const Eigen::Vector3d& r) { return step(o, r, 100.0, 0.0); }),
+                     seen, GroundProfileOptions{});
+  ASSERT_TRUE(fit_floor(level, {}));
+  EXPECT_NEAR(fit_floor(level, {})->slope, 0.0, 0.001);
+  GroundProfile few;
+  few.distance = {0.45, 0.55, 2.0};
+  few.height = {0.0, 0.0, 0.0};
+  EXPECT_FALSE(fit_floor(few, {}));
+}
+
 }  // namespace
 }  // namespace storey::semantics

@@ -197,6 +197,7 @@ TEST(GroundWorld, TheStairsOfAWorldNotTrainedOnAreFoundMeasuredAndPlaced) {
       << why;
   building.flights = detection.flights;
   semantics::snap_flights_to_walls(&building);
+  semantics::level_heights_from_stairs(&building);
   ASSERT_EQ(building.flights.size(), 1u);
   EXPECT_EQ(building.flights[0].kind, "stairs");
   ASSERT_TRUE(building.flights[0].to_level);

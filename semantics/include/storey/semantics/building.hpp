@@ -103,6 +103,16 @@ Building extract_building(
 // off, a building's stairs run along its walls.
 void snap_flights_to_walls(Building* building, double max_deg = 10.0);
 
+// The levels' heights where stairs join them: SLAM's height difference comes from visual
+// odometry over the climb (a few per cent off), the risers measured in the stereo points are
+// within about one. Going out from the first level of each group of levels that stairs join
+// (whose height stays), each level that stairs climb to or from a level already placed is moved
+// to that level's height plus or minus the flights' count x rise (their mean where several
+// join the two); flights whose risers disagree with
+// SLAM's difference by more than a third of one join nothing (format_building_scene keeps their
+// own rise). The flights' level differences, and the ramps' rises to a moved level, follow.
+void level_heights_from_stairs(Building* building);
+
 // The scene script: levels, floors, walls, doors, obstacles, stairs and ramps in the building's
 // frame, a comment on where each came from. Ids come from where an element is (its level and its
 // middle, to half a metre), so that a small change of the maps keeps them.

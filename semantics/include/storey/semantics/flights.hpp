@@ -30,6 +30,7 @@ struct Flight {
   double level_difference = 0.0;  // m between the two levels by SLAM (stairs, when crossed)
   int count = 0;                  // risers (stairs)
   double tread = 0.0;             // m (stairs)
+  double tread_error = 0.0;       // m, the tread's standard error by its frames' spread
   double slope = 0.0;             // rad (ramps)
   double length = 0.0;            // m, horizontal
   bool slope_from_imu = false;
@@ -56,6 +57,10 @@ struct FlightDetection {
   RunGroundFrames frames;
   std::vector<GroundFrame> classified;  // the network's probabilities per frame
   std::vector<GroundClass> fused;       // after fusion and the IMU check
+  // The floor as the frames fused flat see it, the median of their fit_floor: the points a
+  // flight is measured in are levelled by it (an IMU's pitch bias of half a degree lowers a
+  // tread 3 m ahead by 2.6 cm, and shortens a riser by the tread's share of that).
+  FloorLine floor;
   std::vector<Flight> flights;
 };
 

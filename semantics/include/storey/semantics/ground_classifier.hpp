@@ -128,6 +128,7 @@ struct RunGroundFrames {
   std::vector<double> timestamps;
   std::vector<Tilt> tilts;
   std::vector<std::vector<float>> features;
+  std::vector<std::optional<FloorLine>> floors;  // fit_floor of each frame's profile
   std::vector<std::optional<GroundClass>> truth;
   std::vector<Pose3> truth_poses;  // with `world`
 };

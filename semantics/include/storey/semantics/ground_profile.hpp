@@ -7,6 +7,7 @@
 
 #include <Eigen/Core>
 #include <opencv2/core.hpp>
+#include <optional>
 #include <vector>
 
 #include "storey/core/dataset.hpp"
@@ -54,5 +55,22 @@ GroundProfile ground_profile(const cv::Mat& disparity, const CameraCalibration& 
                              const GroundProfileOptions& options, Tilt tilt = {});
 GroundProfile ground_profile(const std::vector<Eigen::Vector3d>& points,
                              const GroundProfileOptions& options);
+
+// The floor the robot stands on as the profile's nearest bins see it: height = offset + slope *
+// distance ahead. Level, it reads 0 and 0; an IMU whose pitch is biased, or a camera mounted a
+// little off its calibration, tilts it. Only the bins nearer than `max_distance` and within
+// `max_height` of 0 (not a step, a ramp's far end) are fitted, twice: the second time without
+// the bins more than `max_residual` off the first line. nullopt with fewer than `min_bins`.
+struct FloorLine {
+  double offset = 0.0;  // m
+  double slope = 0.0;   // m of height per m ahead
+};
+struct FloorFitOptions {
+  double max_distance = 1.6;    // m
+  double max_height = 0.05;     // m
+  double max_residual = 0.015;  // m
+  int min_bins = 6;
+};
+std::optional<FloorLine> fit_floor(const GroundProfile& profile, const FloorFitOptions& options);
 
 }  // namespace storey::semantics
