@@ -394,17 +394,36 @@ std::vector<GroundClass> fuse_ground_classes(const std::vector<GroundFrame>& fra
         }
       }
       if (reached_time > 0.0) {
-        double tilt = 0.0, signed_tilt = 0.0;
+        // The height the robot climbed from the run's first frame on (odometry's distance, the
+        // IMU's pitch; REP-103: nose up is a negative pitch), and its steepest pitch held for
+        // `hold` (a bump's jolt is shorter).
+        double climb = 0.0;
+        for (auto it = odometry_at(frames[a].timestamp);
+             it + 1 != odometry.end() && (it + 1)->timestamp <= reached_time; ++it) {
+          const double ds =
+              std::hypot((it + 1)->pose.x - it->pose.x, (it + 1)->pose.y - it->pose.y);
+          climb -= std::sin(tilt_at(imu, 0.5 * (it->timestamp + (it + 1)->timestamp)).pitch) * ds;
+        }
+        std::vector<std::pair<double, double>> pitches;  // (time, pitch)
         for (const ImuReading& r : imu)
-          if (r.timestamp >= frames[a].timestamp && r.timestamp <= reached_time &&
-              std::abs(r.pitch) > tilt)
-            tilt = std::abs(r.pitch), signed_tilt = r.pitch;
-        // Level all the way: a false positive. Tilted: the robot drove onto it, and how steeply
-        // and which way says what it was (REP-103: nose up is a negative pitch).
+          if (r.timestamp >= frames[a].timestamp && r.timestamp <= reached_time)
+            pitches.push_back({r.timestamp, r.pitch});
+        double steepest = 0.0;
+        for (std::size_t i = 0, lo = 0, hi = 0; i < pitches.size(); ++i) {
+          while (pitches[lo].first < pitches[i].first - 0.5 * o.hold) ++lo;
+          while (hi < pitches.size() && pitches[hi].first <= pitches[i].first + 0.5 * o.hold) ++hi;
+          std::vector<double> held;
+          for (std::size_t j = lo; j < hi; ++j) held.push_back(std::abs(pitches[j].second));
+          std::nth_element(held.begin(),
+                           held.begin() + static_cast<std::ptrdiff_t>(held.size() / 2), held.end());
+          steepest = std::max(steepest, held[held.size() / 2]);
+        }
+        // Level all the way (no climb): a false positive. Else the robot drove onto it, and
+        // how steeply and which way says what it was.
         GroundClass c = GroundClass::kFlat;
-        if (tilt >= o.level_pitch_deg * kDeg) {
-          const bool up = signed_tilt < 0.0;
-          c = tilt >= o.stairs_pitch_deg * kDeg
+        if (std::abs(climb) >= o.min_climb) {
+          const bool up = climb > 0.0;
+          c = steepest >= o.stairs_pitch_deg * kDeg
                   ? (up ? GroundClass::kStairsUp : GroundClass::kStairsDown)
                   : (up ? GroundClass::kRampUp : GroundClass::kRampDown);
         }

@@ -152,7 +152,7 @@ TEST(FuseGroundClasses, AOneFrameBlipIsSmoothedAway) {
 }
 
 // The robot sees a ramp, drives 3 m on over it and stays level: the IMU says there was none.
-// When it tilts on the way, the tilt says what it was.
+// When it climbs on the way, the climb and its pitch say what it was.
 TEST(FuseGroundClasses, TheImuDropsAFlightTheRobotDroveOverLevel) {
   std::vector<GroundFrame> frames;
   std::vector<ImuReading> imu;
@@ -169,6 +169,12 @@ TEST(FuseGroundClasses, TheImuDropsAFlightTheRobotDroveOverLevel) {
     imu.push_back(r);
   }
   std::vector<GroundClass> fused = fuse_ground_classes(frames, imu, odometry, {});
+  for (GroundClass c : fused) EXPECT_EQ(c, GroundClass::kFlat);
+  // A threshold's jolt, nose up then down, climbs nothing: still flat.
+  for (ImuReading& r : imu)
+    if (r.timestamp > 4.0 && r.timestamp < 5.0)
+      r.pitch = (r.timestamp < 4.5 ? -6.0 : 6.0) * kPi / 180.0;
+  fused = fuse_ground_classes(frames, imu, odometry, {});
   for (GroundClass c : fused) EXPECT_EQ(c, GroundClass::kFlat);
   for (ImuReading& r : imu)
     if (r.timestamp > 4.0 && r.timestamp < 7.0) r.pitch = -5.0 * kPi / 180.0;

@@ -104,13 +104,15 @@ struct GroundFrame {
 struct GroundFusionOptions {
   double stay = 0.93;  // the model's probability that a frame keeps the class of the one before
   // The IMU check: once the robot has driven `check_distance` ahead of a detection, turning less
-  // than `max_turn_deg`, its pitch says what the detection was. Within `level_pitch_deg` of
-  // level all the way: a false positive, flat. Else its steepest pitch: `stairs_pitch_deg` or
-  // more is stairs (a tracked robot on their nosings pitches 20 to 35 deg), less a ramp; nose
-  // up, up.
+  // than `max_turn_deg`, what it climbed from the detection's first frame on says what the
+  // detection was. Less than `min_climb` up or down: a false positive, flat (a bump jolts the
+  // pitch, but climbs nothing). Else its steepest pitch held for `hold`: `stairs_pitch_deg` or
+  // more is stairs (a tracked robot on their nosings pitches 20 to 35 deg), less a ramp; a
+  // climb up, up.
   double check_distance = 2.5;  // m
   double max_turn_deg = 45.0;
-  double level_pitch_deg = 1.5;
+  double min_climb = 0.05;  // m
+  double hold = 0.5;        // s
   double stairs_pitch_deg = 18.0;
 };
 
