@@ -388,8 +388,16 @@ bool measure(const Detection& det, const std::filesystem::path& dir, const Datas
     // 18 deg is a flight of stairs the network took for a ramp (the robot pitches
     // 25 to 35 deg on stairs), or no ramp at all.
     if (out->slope < 1.5 * kDeg || out->slope > o.max_ramp_slope_deg * kDeg) return false;
-    // Where the plane meets the level: the start edge (up) or, down, the top edge.
+    // Where the plane meets the level: the start edge (up) or, down, the top edge. With the
+    // IMU's slope, the median of where each point's own line of that slope meets it (the
+    // plane's gradient from points seen from afar, tilted a little, moves its foot by metres
+    // on a ramp of 10 deg).
     start_u = mu - mz / gradient;
+    if (out->slope_from_imu) {
+      std::vector<double> feet;
+      for (const FlightPoint& p : sloped) feet.push_back(p.u - p.z / std::tan(out->slope));
+      start_u = median(feet);
+    }
     if (std::isnan(dz)) {
       std::vector<double> z;
       for (const FlightPoint& p : sloped) z.push_back(p.z);
@@ -398,13 +406,15 @@ bool measure(const Detection& det, const std::filesystem::path& dir, const Datas
       out->rise = std::abs(dz);
     }
     out->length = out->rise / std::tan(out->slope);
-    // The width: the points on the fitted plane (within 3 cm), not the walls' feet beside it.
+    // The width: the points on the fitted plane (within 3 cm), not the walls' feet beside it,
+    // and 8 cm or more above the level (near its foot, the floor beside it is on the plane).
     for (const FlightPoint& p : sloped)
-      if (std::abs(p.z - mz - gradient * (p.u - mu)) < 0.03) across.push_back(p.v);
+      if (p.z > 0.08 && std::abs(p.z - mz - gradient * (p.u - mu)) < 0.03) across.push_back(p.v);
   }
   if (across.size() < 30) return false;
   const double left = quantile(across, 0.98), right = quantile(across, 0.02);
   out->width = left - right;
+  out->width_points = across.size();
   const double centre = 0.5 * (left + right);
   // Written from the lower level up where the robot crossed it: a down flight then starts at
   // its foot, the far end, on the level below. Not crossed, a down flight goes down from here.
@@ -496,7 +506,8 @@ bool detect_flights(const std::filesystem::path& dir, const Dataset& run,
         std::any_of(group.begin(), group.end(), [](const Flight* g) { return g->slope_from_imu; });
     const bool below =
         std::any_of(group.begin(), group.end(), [](const Flight* g) { return g->seen_from_below; });
-    double weight = 0.0, slope_weight = 0.0, place_weight = 0.0, tread_weight = 0.0;
+    double weight = 0.0, slope_weight = 0.0, place_weight = 0.0, tread_weight = 0.0,
+           width_weight = 0.0;
     Eigen::Vector2d at = Eigen::Vector2d::Zero(), heading = Eigen::Vector2d::Zero();
     f.width = f.rise = f.tread = f.slope = 0.0;
     f.frames = 0;
@@ -509,7 +520,9 @@ bool detect_flights(const std::filesystem::path& dir, const Dataset& run,
         heading += w * Eigen::Vector2d(std::cos(g->yaw), std::sin(g->yaw));
         place_weight += w;
       }
-      f.width += w * g->width, f.rise += w * g->rise;
+      // The width by the points it was measured on (from above, a ramp shows few).
+      f.width += static_cast<double>(g->width_points) * g->width, f.rise += w * g->rise;
+      width_weight += static_cast<double>(g->width_points);
       // The tread by how well each view's frames agree (from above, the treads nearest the
       // edge hide the ones below them, and their ends scatter).
       const double tw = 1.0 / (g->tread_error * g->tread_error + 0.003 * 0.003);
@@ -524,7 +537,8 @@ bool detect_flights(const std::filesystem::path& dir, const Dataset& run,
     f.at = at / place_weight;
     f.seen_from_below = below;
     f.yaw = std::atan2(heading.y(), heading.x());
-    f.width /= weight, f.rise /= weight;
+    f.width /= std::max(width_weight, 1.0), f.rise /= weight;
+    f.width_points = static_cast<std::size_t>(width_weight);
     f.tread /= std::max(tread_weight, 1e-12);
     f.tread_error = 1.0 / std::sqrt(std::max(tread_weight, 1e-12));
     f.slope /= std::max(slope_weight, 1e-9);

@@ -26,6 +26,7 @@ struct Flight {
   Eigen::Vector2d at = Eigen::Vector2d::Zero();  // m, the start edge's middle, `level`'s frame
   double yaw = 0.0;                              // rad, the direction up the flight
   double width = 0.0;                            // m
+  std::size_t width_points = 0;                  // the stereo points it was measured on
   double rise = 0.0;  // m: a riser (stairs, as the images measure it) or the whole height (ramp)
   double level_difference = 0.0;  // m between the two levels by SLAM (stairs, when crossed)
   int count = 0;                  // risers (stairs)
