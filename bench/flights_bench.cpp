@@ -112,6 +112,7 @@ int main(int argc, char** argv) {
     building.flights = detection.flights;
     semantics::snap_flights_to_walls(&building);
     semantics::level_heights_from_stairs(&building);
+    semantics::drop_walls_in_flights(&building);
     const std::string scene = semantics::format_building_scene(building, "bench");
     if (print_frames)
       for (std::size_t k = scene.find("\nadd "); k != std::string::npos;

@@ -405,6 +405,39 @@ bool joins_levels(const Flight& f, std::size_t levels) {
 
 }  // namespace
 
+std::size_t drop_walls_in_flights(Building* building, double margin) {
+  std::size_t dropped = 0;
+  const std::size_t n = building->levels.size();
+  for (std::size_t i = 0; i < n; ++i) {
+    LevelStructures& l = building->levels[i];
+    std::vector<bool> drop(l.walls.walls.size(), false);
+    for (const Flight& f : building->flights) {
+      if (f.level >= n || (f.level != i && f.to_level != i) || f.length <= 0.0) continue;
+      const slam::LevelAlignment& t = building->levels[f.level].transform;
+      const Eigen::Vector2d foot = to_building(t, f.at);
+      const double yaw = f.yaw + t.dtheta;
+      const Eigen::Vector2d axis(std::cos(yaw), std::sin(yaw)), side(-axis.y(), axis.x());
+      for (std::size_t k = 0; k < l.walls.walls.size(); ++k) {
+        const Eigen::Vector2d a = to_building(l.transform, l.walls.walls[k].from),
+                              b = to_building(l.transform, l.walls.walls[k].to);
+        constexpr int kSamples = 20;
+        int inside = 0;
+        for (int s = 0; s <= kSamples; ++s) {
+          const Eigen::Vector2d p = a + (b - a) * (static_cast<double>(s) / kSamples) - foot;
+          const double u = p.dot(axis), v = p.dot(side);
+          if (u >= -margin && u <= f.length + margin && std::abs(v) <= f.width / 2.0 + margin)
+            ++inside;
+        }
+        drop[k] = drop[k] || inside >= 0.8 * (kSamples + 1);
+      }
+    }
+    const std::size_t went = drop_walls(&l.walls, drop);
+    l.walls.flight_walls += went;
+    dropped += went;
+  }
+  return dropped;
+}
+
 void level_heights_from_stairs(Building* building) {
   const std::size_t n = building->levels.size();
   if (n == 0) return;
@@ -475,6 +508,9 @@ std::string format_building_scene(const Building& building, const std::string& t
     const std::string stem = identifier(l.map_id);
     out += fmt::format("\n# ---- level {} ({}): {} walls, {} doorways, {} obstacles\n", l.map_id,
                        l.source, l.walls.walls.size(), l.walls.doorways.size(), l.obstacles.size());
+    if (l.walls.flight_walls > 0)
+      out += fmt::format("# ({} more the laser saw were the sides of stairs or a ramp)\n",
+                         l.walls.flight_walls);
     for (std::size_t f = 0; f < l.floors.size(); ++f) {
       Eigen::Vector2d centre = Eigen::Vector2d::Zero();
       for (const Eigen::Vector2d& p : l.floors[f]) centre += building_frame(p);

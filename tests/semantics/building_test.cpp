@@ -200,6 +200,40 @@ TEST(LevelHeightsFromStairs, StairsNotReachedFromTheFirstLevelKeepTheirLowerLeve
   EXPECT_NEAR(b.levels[2].z, -0.05 - 6 * 0.167, 1e-9);
 }
 
+TEST(DropWallsInFlights, TheSidesOfAFlightGoAndTheWallsBesideItStay) {
+  Building b;
+  b.levels.resize(2);
+  b.levels[1].transform.dx = 0.5;  // the upper level's frame, half a metre along
+  // A flight up +y from (2, 0): 1.2 m wide, 6 x 0.28 m long. Its sides and first riser, as the
+  // lower level's laser sees them, and the long wall its top meets.
+  b.levels[0].walls.walls = {{{1.4, 0.0}, {1.4, 1.68}, 0.15},
+                             {{2.6, 0.0}, {2.6, 1.68}, 0.15},
+                             {{1.45, 0.02}, {2.55, 0.02}, 0.15},
+                             {{-5.0, 1.7}, {1.4, 1.7}, 0.15}};
+  // On the upper level (its frame 0.5 m off): the same flight's side, and a wall well clear.
+  b.levels[1].walls.walls = {{{0.9, 0.1}, {0.9, 1.6}, 0.15}, {{-3.0, 0.0}, {-3.0, 1.6}, 0.15}};
+  Flight f;
+  f.kind = "stairs";
+  f.level = 0;
+  f.to_level = 1;
+  f.at = {2.0, 0.0};
+  f.yaw = 3.14159265358979 / 2.0;
+  f.width = 1.2;
+  f.count = 6;
+  f.tread = 0.28;
+  f.length = 6 * 0.28;
+  b.flights = {f};
+  EXPECT_EQ(drop_walls_in_flights(&b), 4u);
+  ASSERT_EQ(b.levels[0].walls.walls.size(), 1u);
+  EXPECT_DOUBLE_EQ(b.levels[0].walls.walls[0].from.x(), -5.0);
+  ASSERT_EQ(b.levels[1].walls.walls.size(), 1u);
+  EXPECT_DOUBLE_EQ(b.levels[1].walls.walls[0].from.x(), -3.0);
+  EXPECT_EQ(b.levels[0].walls.flight_walls, 3u);
+  for (std::size_t i = 0; i < b.levels.size(); ++i) b.levels[i].map_id = std::to_string(i);
+  EXPECT_NE(format_building_scene(b, "test").find("3 more the laser saw were the sides"),
+            std::string::npos);
+}
+
 TEST(SemanticEvaluation, TheExtractedTwoRoomsMatchTheirTruth) {
   const Evaluated ev;
   DiagnosticList d;

@@ -198,6 +198,7 @@ TEST(GroundWorld, TheStairsOfAWorldNotTrainedOnAreFoundMeasuredAndPlaced) {
   building.flights = detection.flights;
   semantics::snap_flights_to_walls(&building);
   semantics::level_heights_from_stairs(&building);
+  semantics::drop_walls_in_flights(&building);
   ASSERT_EQ(building.flights.size(), 1u);
   EXPECT_EQ(building.flights[0].kind, "stairs");
   ASSERT_TRUE(building.flights[0].to_level);

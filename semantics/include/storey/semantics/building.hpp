@@ -103,6 +103,11 @@ Building extract_building(
 // off, a building's stairs run along its walls.
 void snap_flights_to_walls(Building* building, double max_deg = 10.0);
 
+// Drops the walls that lie (four fifths of their length or more) on a flight's footprint grown
+// by `margin`, on either level it joins: the laser on the lower level sees a flight's sides and
+// its first riser as walls. Returns how many went.
+std::size_t drop_walls_in_flights(Building* building, double margin = 0.15);
+
 // The levels' heights where stairs join them: SLAM's height difference comes from visual
 // odometry over the climb (a few per cent off), the risers measured in the stereo points are
 // within about one. Going out from the first level of each group of levels that stairs join
