@@ -136,6 +136,19 @@ struct Evaluated {
   }
 };
 
+// Stairs up from `level` to `to`, and SLAM's height difference of the two levels.
+Flight stairs_between(std::size_t level, std::size_t to, int count, double rise,
+                      double slam_difference) {
+  Flight f;
+  f.kind = "stairs";
+  f.level = level;
+  f.to_level = to;
+  f.count = count;
+  f.rise = rise;
+  f.level_difference = slam_difference;
+  return f;
+}
+
 TEST(LevelHeightsFromStairs, TheRisersMeasuredPlaceTheLevelsTheyJoin) {
   Building b;
   b.levels.resize(4);
@@ -143,14 +156,9 @@ TEST(LevelHeightsFromStairs, TheRisersMeasuredPlaceTheLevelsTheyJoin) {
   b.levels[1].z = 1.36;  // SLAM: 1.36 m; 8 risers of 0.176 m (the mean of two) measure 1.408 m
   b.levels[2].z = 2.9;
   b.levels[3].z = 1.5;
-  Flight up;
-  up.kind = "stairs";
-  up.level = 0;
-  up.to_level = 1;
-  up.count = 8;
-  up.rise = 0.1763;
-  up.level_difference = 1.36;  // SLAM's, within a third of a riser of 8 x 0.1763
-  Flight second = up;          // the same pair seen once more, 0.1757 m
+  // SLAM's difference within a third of a riser of 8 x 0.1763.
+  Flight up = stairs_between(0, 1, 8, 0.1763, 1.36);
+  Flight second = up;  // the same pair seen once more, 0.1757 m
   second.rise = 0.1757;
   Flight disagreeing = up;  // 3 risers where SLAM has 1.4 m: joins nothing
   disagreeing.level = 1;
@@ -186,14 +194,7 @@ TEST(LevelHeightsFromStairs, StairsNotReachedFromTheFirstLevelKeepTheirLowerLeve
   b.levels.resize(3);
   b.levels[1].z = -0.05;  // the corridor, joined to the first level by no stairs
   b.levels[2].z = -1.07;  // the street: 6 risers of 0.167 m below the corridor
-  Flight f;
-  f.kind = "stairs";
-  f.level = 2;
-  f.to_level = 1;
-  f.count = 6;
-  f.rise = 0.167;
-  f.level_difference = 1.02;
-  b.flights = {f};
+  b.flights = {stairs_between(2, 1, 6, 0.167, 1.02)};
   level_heights_from_stairs(&b);
   EXPECT_DOUBLE_EQ(b.levels[0].z, 0.0);
   EXPECT_DOUBLE_EQ(b.levels[1].z, -0.05);
