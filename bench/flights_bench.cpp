@@ -109,10 +109,7 @@ int main(int argc, char** argv) {
       std::printf("%llu floor %.4f m, %.2f deg\n", seed, detection.floor.offset,
                   std::atan(detection.floor.slope) * 180.0 / 3.14159265358979);
     }
-    building.flights = detection.flights;
-    semantics::snap_flights_to_walls(&building);
-    semantics::level_heights_from_stairs(&building);
-    semantics::drop_walls_in_flights(&building);
+    semantics::add_flights(&building, detection.flights);
     const std::string scene = semantics::format_building_scene(building, "bench");
     if (print_frames)
       for (std::size_t k = scene.find("\nadd "); k != std::string::npos;

@@ -251,10 +251,7 @@ int run_extract(const std::string& input, const std::string& output, const std::
                                           [&](double f) { bar->update("stereo frames", f); });
     bar.reset();
     if (!found) return fail(run_dir, why);
-    building.flights = std::move(detection.flights);
-    storey::semantics::snap_flights_to_walls(&building);
-    storey::semantics::level_heights_from_stairs(&building);
-    storey::semantics::drop_walls_in_flights(&building);
+    storey::semantics::add_flights(&building, std::move(detection.flights));
   }
   std::size_t walls = 0, doors = 0, obstacles = 0, floors = 0;
   for (const storey::semantics::LevelStructures& l : building.levels) {

@@ -8,6 +8,7 @@
 #include <cmath>
 #include <map>
 #include <opencv2/imgproc.hpp>
+#include <utility>
 
 namespace storey::semantics {
 namespace {
@@ -479,6 +480,13 @@ void level_heights_from_stairs(Building* building) {
       if (f.slope > 0.0) f.length = dz / std::tan(f.slope);
     }
   }
+}
+
+void add_flights(Building* building, std::vector<Flight> flights) {
+  building->flights = std::move(flights);
+  snap_flights_to_walls(building);
+  level_heights_from_stairs(building);
+  drop_walls_in_flights(building);
 }
 
 std::string format_building_scene(const Building& building, const std::string& title) {

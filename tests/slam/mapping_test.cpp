@@ -195,10 +195,7 @@ TEST(GroundWorld, TheStairsOfAWorldNotTrainedOnAreFoundMeasuredAndPlaced) {
   ASSERT_TRUE(semantics::detect_flights(run_dir, *run, *map, semantics::GroundClassifier::builtin(),
                                         {}, &detection, &why))
       << why;
-  building.flights = detection.flights;
-  semantics::snap_flights_to_walls(&building);
-  semantics::level_heights_from_stairs(&building);
-  semantics::drop_walls_in_flights(&building);
+  semantics::add_flights(&building, detection.flights);
   ASSERT_EQ(building.flights.size(), 1u);
   EXPECT_EQ(building.flights[0].kind, "stairs");
   ASSERT_TRUE(building.flights[0].to_level);

@@ -118,6 +118,11 @@ std::size_t drop_walls_in_flights(Building* building, double margin = 0.15);
 // own rise). The flights' level differences, and the ramps' rises to a moved level, follow.
 void level_heights_from_stairs(Building* building);
 
+// A run's flights (detect_flights) added to the building: turned onto their levels' walls
+// (snap_flights_to_walls), the levels' heights placed by the stairs (level_heights_from_stairs),
+// and the walls on a flight dropped (drop_walls_in_flights).
+void add_flights(Building* building, std::vector<Flight> flights);
+
 // The scene script: levels, floors, walls, doors, obstacles, stairs and ramps in the building's
 // frame, a comment on where each came from. Ids come from where an element is (its level and its
 // middle, to half a metre), so that a small change of the maps keeps them.
