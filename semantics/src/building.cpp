@@ -581,7 +581,7 @@ std::string format_building_scene(const Building& building, const std::string& t
     if (f.kind == "stairs") {
       // Joined to the level it leads to where the levels' height difference holds its risers
       // (within a third of one); else the risers as the images measured them.
-      const bool joined = to && std::abs(f.level_difference - f.count * f.rise) <= f.rise / 3.0;
+      const bool joined = joins_levels(f, level_ids.size());
       out += fmt::format("# {} risers of {:.3f} m, treads {:.3f} m, {:.2f} m wide\n", f.count,
                          joined ? f.level_difference / f.count : f.rise, f.tread, f.width);
       if (to && !joined)
