@@ -4,13 +4,19 @@
 // extracted flight compared with the world's. Prints a line a world, then the means, the
 // classifier's confusion over all frames, and its speed.
 //
-//   build/bench/flights_bench [WORK [FIRST_SEED [COUNT [frames]]]]   (default /tmp/ground 1001 16)
+//   build/bench/flights_bench [WORK [FIRST_SEED [COUNT [frames] [unplaced]]]]
+//                                                        (default /tmp/ground 1001 16)
+//
+// The fused classes are also scored without placing the IMU's crossings, side by side; with
+// `unplaced` the flights are measured on those (GroundFusionOptions::place false).
 //
 // With `frames`, each world's frames are also printed a letter each (f flat, S/s stairs up/down,
 // R/r ramp up/down, . not scored): the truth, the network's, the fused; then the floor the
 // flights were measured against, and the stairs and ramps extracted.
 #include <fmt/format.h>
 
+#include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -31,12 +37,20 @@ int main(int argc, char** argv) {
   const fs::path work = argc > 1 ? argv[1] : "/tmp/ground";
   const unsigned long long first = argc > 2 ? std::stoull(argv[2]) : 1001;
   const int count = argc > 3 ? std::stoi(argv[3]) : 16;
-  const bool print_frames = argc > 4 && std::string(argv[4]) == "frames";
+  bool print_frames = false, place = true;
+  for (int i = 4; i < argc; ++i) {
+    print_frames = print_frames || std::string(argv[i]) == "frames";
+    place = place && std::string(argv[i]) != "unplaced";
+  }
+  semantics::FlightOptions flight_options;
+  flight_options.fusion.place = place;
+  semantics::GroundFusionOptions unplaced = flight_options.fusion;
+  unplaced.place = false;
   const auto letter = [](std::optional<semantics::GroundClass> c) {
     return c ? "fSsRr"[int(*c)] : '.';
   };
   const semantics::GroundClassifier& model = semantics::GroundClassifier::builtin();
-  semantics::ConfusionMatrix per_frame, fused, per_frame_away, fused_away;
+  semantics::ConfusionMatrix per_frame, fused, fused_unplaced, per_frame_away, fused_away;
   double classify_seconds = 0.0;
   std::size_t classified = 0;
   struct Sum {
@@ -46,6 +60,11 @@ int main(int argc, char** argv) {
     int count_wrong = 0;
   } stairs, ramps;
   int missed = 0, extra = 0;
+  struct CrossingSum {
+    int n = 0;
+    double on = 0, off = 0, on2 = 0, off2 = 0;
+  };
+  std::array<CrossingSum, semantics::kGroundClassCount> crossing_sums{};
   std::printf("%-6s %-7s %9s %9s %7s %9s %9s %8s %8s\n", "seed", "kind", "rise", "tread", "count",
               "width", "slope deg", "foot m", "yaw deg");
   for (int i = 0; i < count; ++i) {
@@ -71,7 +90,7 @@ int main(int argc, char** argv) {
     semantics::FlightDetection detection;
     std::string why;
     const auto t0 = std::chrono::steady_clock::now();
-    if (!semantics::detect_flights(run_dir, *run, *map, model, {}, &detection, &why)) {
+    if (!semantics::detect_flights(run_dir, *run, *map, model, flight_options, &detection, &why)) {
       std::fprintf(stderr, "%s\n", why.c_str());
       return 1;
     }
@@ -82,12 +101,16 @@ int main(int argc, char** argv) {
     semantics::RunGroundFrames labelled;
     semantics::read_ground_frames(run_dir, *run, model.profile_options(), &*truth, {}, &labelled,
                                   &why);
+    // The fusion once more without placing the crossings, to compare.
+    const std::vector<semantics::GroundClass> fused_without_placing =
+        semantics::fuse_ground_classes(detection.classified, run->imu, run->odometry, unplaced);
     for (std::size_t k = 0; k < labelled.truth.size(); ++k) {
       if (!labelled.truth[k]) continue;
       const semantics::GroundClass raw =
           semantics::most_likely(detection.classified[k].probabilities);
       per_frame.add(*labelled.truth[k], raw);
       fused.add(*labelled.truth[k], detection.fused[k]);
+      fused_unplaced.add(*labelled.truth[k], fused_without_placing[k]);
       // Frames more than 2 from a change of the truth's class: the label's edge (a quarter of
       // the points 0.7 to 2.5 m ahead on the flight) is sharp, the ground's look is not.
       bool near_change = false;
@@ -108,6 +131,45 @@ int main(int argc, char** argv) {
                   raw_line.c_str(), seed, fused_line.c_str());
       std::printf("%llu floor %.4f m, %.2f deg\n", seed, detection.floor.offset,
                   std::atan(detection.floor.slope) * 180.0 / 3.14159265358979);
+    }
+    // Where the IMU placed each crossing against the truth's flight: how far past the edge it
+    // drove onto (on) and off (off), along its way (positive: placed late).
+    for (const semantics::GroundCrossing& c : detection.crossings) {
+      const auto pose_at = [&](double t) {
+        auto it = std::lower_bound(run->truth.begin(), run->truth.end(), t,
+                                   [](const TruthSample& s, double x) { return s.timestamp < x; });
+        return it == run->truth.end() ? run->truth.back().pose : it->pose;
+      };
+      const Pose3 on = pose_at(c.on), off = pose_at(c.off);
+      double best = 1e9, e_on = 0, e_off = 0, length = 0;
+      for (const script::Element& el : truth->elements()) {
+        if (el.kind() != "stairs" && el.kind() != "ramp") continue;
+        const auto number = [&](const char* name, double fallback) {
+          const script::Value* v = el.value(name);
+          return v && v->is_number() ? v->number : fallback;
+        };
+        const script::Value* at = el.value("at");
+        const Eigen::Vector2d origin(at->items[0].number, at->items[1].number);
+        const double yaw = number("yaw", 0.0);
+        const Eigen::Vector2d axis(std::cos(yaw), std::sin(yaw));
+        const double rise = number("rise", 0.0);
+        const double len =
+            el.kind() == "stairs"
+                ? (rise < 0 ? number("count", 1) - 1 : number("count", 1)) * number("tread", 0.28)
+                : number("length", 0.0);
+        const double u_on = (Eigen::Vector2d(on.x, on.y) - origin).dot(axis);
+        const double u_off = (Eigen::Vector2d(off.x, off.y) - origin).dot(axis);
+        const double dir = u_off >= u_on ? 1.0 : -1.0;
+        const double entry = dir > 0 ? 0.0 : len, exit = dir > 0 ? len : 0.0;
+        const double miss = std::abs(u_on - entry) + std::abs(u_off - exit);
+        if (miss < best)
+          best = miss, e_on = (u_on - entry) * dir, e_off = (u_off - exit) * dir, length = len;
+      }
+      CrossingSum& cs = crossing_sums[static_cast<int>(c.ground)];
+      ++cs.n, cs.on += e_on, cs.off += e_off, cs.on2 += e_on * e_on, cs.off2 += e_off * e_off;
+      if (print_frames)
+        std::printf("%llu crossing %c on %+.3f m, off %+.3f m, of %.2f m\n", seed, letter(c.ground),
+                    e_on, e_off, length);
     }
     semantics::add_flights(&building, detection.flights);
     const std::string scene = semantics::format_building_scene(building, "bench");
@@ -167,8 +229,22 @@ int main(int argc, char** argv) {
       ramps.n, mean(ramps.slope, ramps.n), ramps.worst_slope, 100 * mean(ramps.width, ramps.n),
       mean(ramps.position, ramps.n), mean(ramps.yaw, ramps.n));
   std::printf("flights not found %d, extracted beyond the world's %d\n", missed, extra);
-  std::printf("\nper frame:\n%s\nfused and filtered by the IMU:\n%s", per_frame.to_text().c_str(),
-              fused.to_text().c_str());
+  std::printf("\ncrossings placed by the IMU, past the truth's edges (mean +- sd):\n");
+  for (int c = 1; c < semantics::kGroundClassCount; ++c) {
+    const CrossingSum& cs = crossing_sums[static_cast<std::size_t>(c)];
+    if (!cs.n) continue;
+    const double on = cs.on / cs.n, off = cs.off / cs.n;
+    std::printf(
+        "  %-11s %3d: on %+.3f +- %.3f m, off %+.3f +- %.3f m\n",
+        std::string(semantics::ground_class_name(static_cast<semantics::GroundClass>(c))).c_str(),
+        cs.n, on, std::sqrt(std::max(0.0, cs.on2 / cs.n - on * on)), off,
+        std::sqrt(std::max(0.0, cs.off2 / cs.n - off * off)));
+  }
+  std::printf("\nper frame:\n%s\nfused and filtered by the IMU%s:\n%s", per_frame.to_text().c_str(),
+              place ? ", the crossings placed" : "", fused.to_text().c_str());
+  if (place)
+    std::printf("\nthe same, the crossings not placed (GroundFusionOptions::place false):\n%s",
+                fused_unplaced.to_text().c_str());
   std::printf(
       "\nframes more than 2 from a change of the truth's class: per frame %.1f%% of %zu, "
       "fused %.1f%%\n",

@@ -457,7 +457,8 @@ bool detect_flights(const std::filesystem::path& dir, const Dataset& run,
   for (std::size_t i = 0; i < out->frames.features.size(); ++i)
     out->classified.push_back(
         {out->frames.timestamps[i], classifier.classify(out->frames.features[i])});
-  out->fused = fuse_ground_classes(out->classified, run.imu, run.odometry, o.fusion);
+  out->fused =
+      fuse_ground_classes(out->classified, run.imu, run.odometry, o.fusion, &out->crossings);
   {
     // The floor the flights are measured against (FlightDetection::floor).
     std::vector<double> offsets, slopes;

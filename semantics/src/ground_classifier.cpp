@@ -338,7 +338,9 @@ Tilt tilt_at(const std::vector<ImuReading>& imu, double t) {
 std::vector<GroundClass> fuse_ground_classes(const std::vector<GroundFrame>& frames,
                                              const std::vector<ImuReading>& imu,
                                              const std::vector<OdometryReading>& odometry,
-                                             const GroundFusionOptions& o) {
+                                             const GroundFusionOptions& o,
+                                             std::vector<GroundCrossing>* placed) {
+  if (placed) placed->clear();
   const std::size_t n = frames.size();
   std::vector<GroundClass> out(n, GroundClass::kFlat);
   if (n == 0) return out;
@@ -371,12 +373,54 @@ std::vector<GroundClass> fuse_ground_classes(const std::vector<GroundFrame>& fra
   }
   if (imu.empty() || odometry.size() < 2) return out;
 
-  // The IMU check, run by run of one class that is not flat.
   const auto odometry_at = [&](double t) {
     auto it = std::lower_bound(odometry.begin(), odometry.end(), t,
                                [](const OdometryReading& r, double x) { return r.timestamp < x; });
     return it == odometry.end() ? odometry.end() - 1 : it;
   };
+  // The pitch held for `hold` about each IMU reading (the median over it: a bump's jolt is
+  // shorter). REP-103: nose up is a negative pitch.
+  std::vector<double> held(imu.size());
+  {
+    std::vector<double> window;
+    for (std::size_t i = 0, lo = 0, hi = 0; i < imu.size(); ++i) {
+      while (imu[lo].timestamp < imu[i].timestamp - 0.5 * o.hold) ++lo;
+      while (hi < imu.size() && imu[hi].timestamp <= imu[i].timestamp + 0.5 * o.hold) ++hi;
+      window.clear();
+      for (std::size_t j = lo; j < hi; ++j) window.push_back(imu[j].pitch);
+      const auto mid = window.begin() + static_cast<std::ptrdiff_t>(window.size() / 2);
+      std::nth_element(window.begin(), mid, window.end());
+      held[i] = *mid;
+    }
+  }
+  const auto imu_index = [&](double t) {
+    return static_cast<std::size_t>(
+        std::lower_bound(imu.begin(), imu.end(), t,
+                         [](const ImuReading& r, double x) { return r.timestamp < x; }) -
+        imu.begin());
+  };
+
+  // The level pitch (the IMU's bias): the median over the frames fused flat.
+  double level = 0.0;
+  {
+    std::vector<double> flat;
+    for (std::size_t f = 0; f < n; ++f)
+      if (out[f] == GroundClass::kFlat) flat.push_back(tilt_at(imu, frames[f].timestamp).pitch);
+    if (!flat.empty()) {
+      const auto mid = flat.begin() + static_cast<std::ptrdiff_t>(flat.size() / 2);
+      std::nth_element(flat.begin(), mid, flat.end());
+      level = *mid;
+    }
+  }
+
+  // The IMU check, run by run of one class that is not flat. The runs it confirms are kept
+  // with the stretch of IMU readings the robot drove over them in.
+  struct Crossing {
+    GroundClass c;
+    std::size_t first_frame;
+    std::size_t on, off;  // IMU readings: where the robot tilted onto it and came off it
+  };
+  std::vector<Crossing> crossings;
   for (std::size_t a = 0; a < n;) {
     std::size_t b = a;
     while (b + 1 < n && out[b + 1] == out[a]) ++b;
@@ -395,8 +439,7 @@ std::vector<GroundClass> fuse_ground_classes(const std::vector<GroundFrame>& fra
       }
       if (reached_time > 0.0) {
         // The height the robot climbed from the run's first frame on (odometry's distance, the
-        // IMU's pitch; REP-103: nose up is a negative pitch), and its steepest pitch held for
-        // `hold` (a bump's jolt is shorter).
+        // IMU's pitch), and its steepest held pitch.
         double climb = 0.0;
         for (auto it = odometry_at(frames[a].timestamp);
              it + 1 != odometry.end() && (it + 1)->timestamp <= reached_time; ++it) {
@@ -404,20 +447,10 @@ std::vector<GroundClass> fuse_ground_classes(const std::vector<GroundFrame>& fra
               std::hypot((it + 1)->pose.x - it->pose.x, (it + 1)->pose.y - it->pose.y);
           climb -= std::sin(tilt_at(imu, 0.5 * (it->timestamp + (it + 1)->timestamp)).pitch) * ds;
         }
-        std::vector<std::pair<double, double>> pitches;  // (time, pitch)
-        for (const ImuReading& r : imu)
-          if (r.timestamp >= frames[a].timestamp && r.timestamp <= reached_time)
-            pitches.push_back({r.timestamp, r.pitch});
+        const std::size_t lo = imu_index(frames[a].timestamp), hi = imu_index(reached_time);
         double steepest = 0.0;
-        for (std::size_t i = 0, lo = 0, hi = 0; i < pitches.size(); ++i) {
-          while (pitches[lo].first < pitches[i].first - 0.5 * o.hold) ++lo;
-          while (hi < pitches.size() && pitches[hi].first <= pitches[i].first + 0.5 * o.hold) ++hi;
-          std::vector<double> held;
-          for (std::size_t j = lo; j < hi; ++j) held.push_back(std::abs(pitches[j].second));
-          std::nth_element(held.begin(),
-                           held.begin() + static_cast<std::ptrdiff_t>(held.size() / 2), held.end());
-          steepest = std::max(steepest, held[held.size() / 2]);
-        }
+        for (std::size_t i = lo; i < hi && i < imu.size(); ++i)
+          steepest = std::max(steepest, std::abs(held[i]));
         // Level all the way (no climb): a false positive. Else the robot drove onto it, and
         // how steeply and which way says what it was.
         GroundClass c = GroundClass::kFlat;
@@ -428,9 +461,90 @@ std::vector<GroundClass> fuse_ground_classes(const std::vector<GroundFrame>& fra
                   : (up ? GroundClass::kRampUp : GroundClass::kRampDown);
         }
         for (std::size_t f = a; f <= b; ++f) out[f] = c;
+        if (c != GroundClass::kFlat) {
+          // Where the robot drove on it: about the steepest held pitch (less the level pitch)
+          // within the stretch that climbed (or fell) the most, not a threshold's jolt on the
+          // way, out to where it falls below half of that.
+          const double sign = climb > 0.0 ? -1.0 : 1.0;  // nose up is a negative pitch
+          const auto tilt_of = [&](std::size_t i) { return sign * (held[i] - level); };
+          double height = 0.0, lowest = 0.0, best = 0.0, lowest_time = frames[a].timestamp;
+          double from_time = lowest_time, to_time = lowest_time;
+          for (auto it = odometry_at(frames[a].timestamp);
+               it + 1 != odometry.end() && (it + 1)->timestamp <= reached_time; ++it) {
+            const double ds =
+                std::hypot((it + 1)->pose.x - it->pose.x, (it + 1)->pose.y - it->pose.y);
+            const double t = 0.5 * (it->timestamp + (it + 1)->timestamp);
+            height += std::sin(sign * (tilt_at(imu, t).pitch - level)) * ds;
+            if (height < lowest) lowest = height, lowest_time = (it + 1)->timestamp;
+            if (height - lowest > best)
+              best = height - lowest, from_time = lowest_time, to_time = (it + 1)->timestamp;
+          }
+          std::size_t peak = imu.size();
+          for (std::size_t i = imu_index(from_time); i < imu_index(to_time) && i < imu.size(); ++i)
+            if (peak == imu.size() || tilt_of(i) > tilt_of(peak)) peak = i;
+          if (peak < imu.size() && tilt_of(peak) >= o.min_tilt_deg * kDeg) {
+            const double half = 0.5 * tilt_of(peak);
+            std::size_t on = peak, off = peak;
+            while (on > 0 && tilt_of(on - 1) >= half) --on;
+            while (off + 1 < imu.size() && tilt_of(off + 1) >= half) ++off;
+            crossings.push_back({c, a, on, off});
+          }
+        }
       }
     }
     a = b + 1;
+  }
+
+  // Each crossing placed along the odometry, from where the robot tilted onto it to where it
+  // came off, and the frames about it labelled by what they look at, as the training labels
+  // are (truth_ground_class's rule on that footprint). The network is late to see a low ramp,
+  // and its runs break up at the ends of a flight; the IMU knows where the robot drove on it.
+  if (!o.place) return out;
+  std::vector<double> travelled(odometry.size(), 0.0);  // m along the odometry
+  for (std::size_t i = 1; i < odometry.size(); ++i)
+    travelled[i] = travelled[i - 1] + std::hypot(odometry[i].pose.x - odometry[i - 1].pose.x,
+                                                 odometry[i].pose.y - odometry[i - 1].pose.y);
+  const auto travelled_at = [&](double t) {
+    return travelled[static_cast<std::size_t>(odometry_at(t) - odometry.begin())];
+  };
+  const GroundLabelOptions& view = o.view;
+  int samples = 0;
+  for (double d = view.near; d <= view.far + 1e-9; d += view.step) ++samples;
+  double placed_until = -std::numeric_limits<double>::infinity();
+  for (const Crossing& x : crossings) {
+    const double t_on = imu[x.on].timestamp, t_off = imu[x.off].timestamp;
+    if (t_on <= placed_until) continue;  // the same crossing, confirmed by a run before
+    const OdometryReading& p_on = *odometry_at(t_on);
+    const OdometryReading& p_off = *odometry_at(t_off);
+    Eigen::Vector2d foot(p_on.pose.x, p_on.pose.y);
+    const Eigen::Vector2d span = Eigen::Vector2d(p_off.pose.x, p_off.pose.y) - foot;
+    const double length = span.norm();
+    if (length < o.min_length) continue;
+    placed_until = t_off;
+    if (placed) placed->push_back({x.c, t_on, t_off});
+    const Eigen::Vector2d axis = span / length, side(-axis.y(), axis.x());
+    // On stairs the tracks tilt onto the first nosing before the robot's middle reaches the
+    // flight going up, and once it is past the top edge going down.
+    if (x.c == GroundClass::kStairsUp) foot += o.stairs_up_shift * axis;
+    if (x.c == GroundClass::kStairsDown) foot -= o.stairs_down_shift * axis;
+    const double s_on = travelled_at(t_on), s_off = travelled_at(t_off);
+    // The frames from where the footprint came into view to where the robot left it behind.
+    std::size_t f = x.first_frame;
+    while (f > 0 && s_on - travelled_at(frames[f - 1].timestamp) <= view.far) --f;
+    for (; f < n && travelled_at(frames[f].timestamp) - s_off <= view.far; ++f) {
+      if (out[f] != x.c && out[f] != GroundClass::kFlat) continue;  // another element's
+      const OdometryReading& r = *odometry_at(frames[f].timestamp);
+      const Eigen::Vector2d at(r.pose.x, r.pose.y),
+          heading(std::cos(r.pose.theta), std::sin(r.pose.theta));
+      if (heading.dot(axis) < std::cos(view.max_angle_deg * kDeg)) continue;  // looking across
+      int inside = 0;
+      for (double d = view.near; d <= view.far + 1e-9; d += view.step) {
+        const Eigen::Vector2d q = at + d * heading - foot;
+        const double u = q.dot(axis), v = q.dot(side);
+        if (u >= 0.0 && u <= length && std::abs(v) <= o.place_width / 2.0) ++inside;
+      }
+      out[f] = inside >= view.share * samples ? x.c : GroundClass::kFlat;
+    }
   }
   return out;
 }

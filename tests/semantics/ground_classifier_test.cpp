@@ -187,6 +187,50 @@ TEST(FuseGroundClasses, TheImuDropsAFlightTheRobotDroveOverLevel) {
   EXPECT_EQ(fused[6], GroundClass::kStairsDown);
 }
 
+// The robot drives at 0.3 m/s over a 5 deg ramp from x = 4 to 7 m. The network sees it only
+// from x = 3.2 m (the labels' rule says from about 1.9 m: a quarter of the points 0.7 to 2.5 m
+// ahead on it) and stops at 5 m. The IMU says where the robot drove on it, and the frames about
+// it are labelled by what they looked at.
+TEST(FuseGroundClasses, TheImuPlacesARampTheNetworkSawLate) {
+  const double speed = 0.3;
+  std::vector<GroundFrame> frames;
+  std::vector<ImuReading> imu;
+  std::vector<OdometryReading> odometry;
+  for (int i = 0; i < 40 * 20; ++i) {
+    const double t = i * 0.05, x = speed * t;
+    OdometryReading o;
+    o.timestamp = t;
+    o.pose.x = x;
+    odometry.push_back(o);
+    ImuReading r;
+    r.timestamp = t;
+    r.pitch = (x >= 4.0 && x <= 7.0 ? -5.0 : 0.3) * kPi / 180.0;  // a 0.3 deg bias off it
+    imu.push_back(r);
+    if (i % 5 == 0)
+      frames.push_back(
+          {t, certain(x >= 3.2 && x < 5.0 ? GroundClass::kRampUp : GroundClass::kFlat)});
+  }
+  const auto frame_at = [&](double x) { return static_cast<std::size_t>(x / speed * 4.0 + 0.5); };
+  GroundFusionOptions unplaced;
+  unplaced.place = false;
+  std::vector<GroundClass> fused = fuse_ground_classes(frames, imu, odometry, unplaced);
+  EXPECT_EQ(fused[frame_at(2.4)], GroundClass::kFlat);
+  EXPECT_EQ(fused[frame_at(3.5)], GroundClass::kRampUp);
+  EXPECT_EQ(fused[frame_at(5.5)], GroundClass::kFlat);
+
+  std::vector<GroundCrossing> crossings;
+  fused = fuse_ground_classes(frames, imu, odometry, {}, &crossings);
+  ASSERT_EQ(crossings.size(), 1u);
+  EXPECT_EQ(crossings[0].ground, GroundClass::kRampUp);
+  EXPECT_NEAR(speed * crossings[0].on, 4.0, 0.1);
+  EXPECT_NEAR(speed * crossings[0].off, 7.0, 0.1);
+  EXPECT_EQ(fused[frame_at(1.6)], GroundClass::kFlat);
+  EXPECT_EQ(fused[frame_at(2.4)], GroundClass::kRampUp);
+  EXPECT_EQ(fused[frame_at(5.5)], GroundClass::kRampUp);
+  EXPECT_EQ(fused[frame_at(6.3)], GroundClass::kFlat);
+  EXPECT_EQ(fused[frame_at(9.0)], GroundClass::kFlat);
+}
+
 TEST(ConfusionMatrix, CountsAndAccuracy) {
   ConfusionMatrix m;
   m.add(GroundClass::kFlat, GroundClass::kFlat);

@@ -56,8 +56,9 @@ struct FlightOptions {
 
 struct FlightDetection {
   RunGroundFrames frames;
-  std::vector<GroundFrame> classified;  // the network's probabilities per frame
-  std::vector<GroundClass> fused;       // after fusion and the IMU check
+  std::vector<GroundFrame> classified;    // the network's probabilities per frame
+  std::vector<GroundClass> fused;         // after fusion and the IMU check
+  std::vector<GroundCrossing> crossings;  // where the robot drove on them, by the IMU
   // The floor as the frames fused flat see it, the median of their fit_floor: the points a
   // flight is measured in are levelled by it (an IMU's pitch bias of half a degree lowers a
   // tread 3 m ahead by 2.6 cm, and shortens a riser by the tread's share of that).

@@ -114,14 +114,36 @@ struct GroundFusionOptions {
   double min_climb = 0.05;  // m
   double hold = 0.5;        // s
   double stairs_pitch_deg = 18.0;
+  // Placing: each confirmed element lies along the odometry from where the robot's held pitch,
+  // less the level pitch (the median over the frames fused flat), first reached half its steepest
+  // (at least `min_tilt_deg`) to where it fell below again (at least `min_length` long,
+  // `place_width` wide). On stairs the robot tilts before their edges going up (its tracks reach
+  // the nosings ahead) and after them going down (it tips over an edge once its middle is past it).
+  // The frames about it are then labelled by `view`'s rule, as the training labels are: the network
+  // sees a low ramp late, and its runs break up at a flight's ends.
+  bool place = true;
+  GroundLabelOptions view;
+  double min_tilt_deg = 2.0;
+  double min_length = 0.3;          // m
+  double place_width = 1.0;         // m
+  double stairs_up_shift = 0.2;     // m: the edges lie this far on from where it tilts
+  double stairs_down_shift = 0.35;  // m: ...this far back
+};
+
+// Where the robot drove on a flight or a ramp that the IMU confirmed, by the IMU's pitch (see
+// GroundFusionOptions: placing).
+struct GroundCrossing {
+  GroundClass ground = GroundClass::kFlat;
+  double on = 0.0, off = 0.0;  // timestamps: onto it, off it
 };
 
 // The fused class of every frame (frames in time order). `imu` and `odometry` may be empty
-// (no filtering).
+// (no filtering). `crossings`, where given, receives the crossings placed.
 std::vector<GroundClass> fuse_ground_classes(const std::vector<GroundFrame>& frames,
                                              const std::vector<ImuReading>& imu,
                                              const std::vector<OdometryReading>& odometry,
-                                             const GroundFusionOptions& options);
+                                             const GroundFusionOptions& options,
+                                             std::vector<GroundCrossing>* crossings = nullptr);
 
 // Every stereo frame of a recording read for the classifier: its time and tilt, its features,
 // and, where `world` is given (a simulated run's truth/world.scene), the truth's class at the
