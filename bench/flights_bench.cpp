@@ -143,20 +143,10 @@ int main(int argc, char** argv) {
       const Pose3 on = pose_at(c.on), off = pose_at(c.off);
       double best = 1e9, e_on = 0, e_off = 0, length = 0;
       for (const script::Element& el : truth->elements()) {
-        if (el.kind() != "stairs" && el.kind() != "ramp") continue;
-        const auto number = [&](const char* name, double fallback) {
-          const script::Value* v = el.value(name);
-          return v && v->is_number() ? v->number : fallback;
-        };
-        const script::Value* at = el.value("at");
-        const Eigen::Vector2d origin(at->items[0].number, at->items[1].number);
-        const double yaw = number("yaw", 0.0);
-        const Eigen::Vector2d axis(std::cos(yaw), std::sin(yaw));
-        const double rise = number("rise", 0.0);
-        const double len =
-            el.kind() == "stairs"
-                ? (rise < 0 ? number("count", 1) - 1 : number("count", 1)) * number("tread", 0.28)
-                : number("length", 0.0);
+        const std::optional<script::FlightFootprint> fp = script::flight_footprint(el);
+        if (!fp) continue;
+        const Eigen::Vector2d origin(fp->x, fp->y), axis(std::cos(fp->yaw), std::sin(fp->yaw));
+        const double len = fp->length;
         const double u_on = (Eigen::Vector2d(on.x, on.y) - origin).dot(axis);
         const double u_off = (Eigen::Vector2d(off.x, off.y) - origin).dot(axis);
         const double dir = u_off >= u_on ? 1.0 : -1.0;

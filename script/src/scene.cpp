@@ -168,4 +168,28 @@ std::optional<Scene> load_scene(const std::filesystem::path& path, const LoadOpt
   return load_scene_from_string(*source, path.string(), options, diagnostics);
 }
 
+std::optional<FlightFootprint> flight_footprint(const Element& e) {
+  const bool stairs = e.kind() == "stairs";
+  if (!stairs && e.kind() != "ramp") return std::nullopt;
+  const Value* at = e.value("at");
+  if (!at || !at->is_tuple() || at->items.size() < 2) return std::nullopt;
+  const auto number = [&](const char* name, double fallback) {
+    const Value* v = e.value(name);
+    return v && v->is_number() ? v->number : fallback;
+  };
+  FlightFootprint f;
+  f.x = at->items[0].number;
+  f.y = at->items[1].number;
+  f.yaw = number("yaw", 0.0);
+  f.width = number("width", 1.0);
+  f.rise = number("rise", 0.0);
+  if (stairs) {
+    const double count = number("count", 1.0);
+    f.length = (f.rise < 0.0 ? count - 1.0 : count) * number("tread", 0.28);
+  } else {
+    f.length = number("length", 0.0);
+  }
+  return f;
+}
+
 }  // namespace storey::script

@@ -178,32 +178,26 @@ struct FlightShape {
 std::vector<FlightShape> flights_of(const script::Scene& scene) {
   std::vector<FlightShape> out;
   for (const script::Element& e : scene.elements()) {
-    if (e.kind() != "stairs" && e.kind() != "ramp") continue;
-    const auto at = point_of(e, "at");
-    if (!at) continue;
+    const std::optional<script::FlightFootprint> fp = script::flight_footprint(e);
+    if (!fp) continue;
     FlightShape f;
     f.kind = e.kind();
     f.id = e.id();
     f.level = script::level_of(scene, e);
-    f.yaw = number_of(e, "yaw", 0.0);
-    f.width = number_of(e, "width", 1.0);
-    const double rise = number_of(e, "rise", 0.0);
-    double run = 0.0;  // from `at` to the foot, going down
+    f.yaw = fp->yaw;
+    f.width = fp->width;
+    f.length = fp->length;
+    f.rise = std::abs(fp->rise);
     if (f.kind == "stairs") {
       f.count = static_cast<int>(number_of(e, "count", 1.0));
       f.tread = number_of(e, "tread", 0.28);
-      f.rise = std::abs(rise);
-      f.length = f.count * f.tread;
-      run = (f.count - 1) * f.tread;
     } else {
-      f.length = number_of(e, "length", 0.0);
-      f.rise = std::abs(rise);
       f.slope = std::atan2(f.rise, std::max(f.length, 1e-9));
-      run = f.length;
     }
-    f.foot = *at;
-    if (rise < 0) {
-      f.foot += run * Eigen::Vector2d(std::cos(f.yaw), std::sin(f.yaw));
+    // Going down from `at`: the foot is at the far end, and the flight faces back up.
+    f.foot = Eigen::Vector2d(fp->x, fp->y);
+    if (fp->rise < 0) {
+      f.foot += f.length * Eigen::Vector2d(std::cos(f.yaw), std::sin(f.yaw));
       f.yaw += kPi;
     }
     out.push_back(f);

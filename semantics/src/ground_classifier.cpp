@@ -28,11 +28,6 @@ constexpr double kSpreadScale = 0.05;  // m
 constexpr double kTiltScale = 20.0;    // deg
 constexpr int kFormatVersion = 1;
 
-double number_of(const script::Element& e, const char* name, double fallback) {
-  const script::Value* v = e.value(name);
-  return v && v->is_number() ? v->number : fallback;
-}
-
 }  // namespace
 
 struct GroundClassifier::Net {
@@ -116,21 +111,11 @@ std::optional<GroundClass> truth_ground_class(const script::Scene& world, const 
   Vote stairs, ramp;
   for (double d = o.near; d <= o.far + 1e-9; d += o.step) ++samples;
   for (const script::Element& e : world.elements()) {
-    if (e.kind() != "stairs" && e.kind() != "ramp") continue;
-    const script::Value* at = e.value("at");
-    if (!at || !at->is_tuple() || at->items.size() < 2) continue;
-    const Eigen::Vector2d origin(at->items[0].number, at->items[1].number);
-    const double yaw = number_of(e, "yaw", 0.0);
-    const Eigen::Vector2d axis(std::cos(yaw), std::sin(yaw)), side(-axis.y(), axis.x());
-    const double width = number_of(e, "width", 1.0);
-    const double rise = number_of(e, "rise", 0.0);
-    double length = 0.0;
-    if (e.kind() == "stairs") {
-      const double count = number_of(e, "count", 1.0), tread = number_of(e, "tread", 0.28);
-      length = (rise < 0 ? count - 1.0 : count) * tread;
-    } else {
-      length = number_of(e, "length", 0.0);
-    }
+    const std::optional<script::FlightFootprint> f = script::flight_footprint(e);
+    if (!f) continue;
+    const Eigen::Vector2d origin(f->x, f->y);
+    const Eigen::Vector2d axis(std::cos(f->yaw), std::sin(f->yaw)), side(-axis.y(), axis.x());
+    const double width = f->width, rise = f->rise, length = f->length;
     int inside = 0;
     for (double d = o.near; d <= o.far + 1e-9; d += o.step) {
       const Eigen::Vector2d p = Eigen::Vector2d(robot.x, robot.y) + d * heading - origin;

@@ -155,6 +155,31 @@ TEST(Elements, StairsClimbToTheirLevel) {
   EXPECT_NEAR(bounds(geometry(down, "s")).max().z(), -1.0 / 6, 1e-6);  // first tread one riser down
 }
 
+// flight_footprint, the ground the classifier's labels and the evaluation take a flight to
+// cover, is where its mesh stands: up, down and a ramp.
+TEST(Elements, AFlightsFootprintIsWhereItsMeshStands) {
+  Built b = build(
+      "add level A z=0\nadd level B z=1.05\nadd level C z=-1\n"
+      "add stairs up level=A to=B at=(1,2) tread=0.3 width=1.2\n"
+      "add stairs down level=A to=C at=(0,0) tread=0.25\n"
+      "add ramp r level=A to=B at=(0,0) length=6 width=1.4\nadd wall w from=(0,0) to=(1,0)\n");
+  ASSERT_TRUE(b.ok) << b.errors;
+  for (const char* id : {"up", "down", "r"}) {
+    const std::optional<FlightFootprint> f = flight_footprint(*b.scene->find(id));
+    ASSERT_TRUE(f) << id;
+    const Eigen::AlignedBox3d box = bounds(geometry(b, id));
+    EXPECT_NEAR(f->length, box.max().x() - box.min().x(), 1e-6) << id;
+    EXPECT_NEAR(f->width, box.max().y() - box.min().y(), 1e-6) << id;
+  }
+  const std::optional<FlightFootprint> up = flight_footprint(*b.scene->find("up"));
+  EXPECT_NEAR(up->x, 1.0, 1e-9);
+  EXPECT_NEAR(up->y, 2.0, 1e-9);
+  EXPECT_NEAR(up->length, 1.8, 1e-9);  // 6 treads, the top one at B's height
+  EXPECT_GT(up->rise, 0.0);
+  EXPECT_LT(flight_footprint(*b.scene->find("down"))->rise, 0.0);
+  EXPECT_FALSE(flight_footprint(*b.scene->find("w")));
+}
+
 TEST(Elements, FloorWithAHoleHasTheRightArea) {
   Built b = build(
       "add floor f points=[(0,0),(4,0),(4,3),(0,3)] holes=[[(1,1),(2,1),(2,2),(1,2)]] "

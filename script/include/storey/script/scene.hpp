@@ -115,4 +115,15 @@ std::string level_of(const Scene& scene, const Element& element);
 const Element* level_element(const Scene& scene, const Element& element);
 inline constexpr std::string_view kImplicitLevelId = "ground";
 
+// The ground a flight of stairs or a ramp covers, as its mesh does: the rectangle from `at` along
+// `yaw` for `length`, `width` wide. Stairs going up cover `count` treads (the top one at the
+// upper level's height); going down `count` - 1 (the last riser drops onto the lower level).
+struct FlightFootprint {
+  double x = 0.0, y = 0.0, yaw = 0.0;  // m, rad
+  double length = 0.0, width = 0.0;    // m
+  double rise = 0.0;                   // m, of each step for stairs; negative going down
+};
+// nullopt for an element that is neither, or has no `at`.
+std::optional<FlightFootprint> flight_footprint(const Element& element);
+
 }  // namespace storey::script
