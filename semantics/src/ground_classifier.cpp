@@ -425,12 +425,17 @@ std::vector<GroundClass> fuse_ground_classes(const std::vector<GroundFrame>& fra
       if (reached_time > 0.0) {
         // The height the robot climbed from the run's first frame on (odometry's distance, the
         // IMU's pitch), and its steepest held pitch.
+        struct Step {
+          double end, ds, pitch;  // the odometry step's end time, its length, the IMU's pitch
+        };
+        std::vector<Step> steps;
         double climb = 0.0;
         for (auto it = odometry_at(frames[a].timestamp);
              it + 1 != odometry.end() && (it + 1)->timestamp <= reached_time; ++it) {
-          const double ds =
-              std::hypot((it + 1)->pose.x - it->pose.x, (it + 1)->pose.y - it->pose.y);
-          climb -= std::sin(tilt_at(imu, 0.5 * (it->timestamp + (it + 1)->timestamp)).pitch) * ds;
+          steps.push_back({(it + 1)->timestamp,
+                           std::hypot((it + 1)->pose.x - it->pose.x, (it + 1)->pose.y - it->pose.y),
+                           tilt_at(imu, 0.5 * (it->timestamp + (it + 1)->timestamp)).pitch});
+          climb -= std::sin(steps.back().pitch) * steps.back().ds;
         }
         const std::size_t lo = imu_index(frames[a].timestamp), hi = imu_index(reached_time);
         double steepest = 0.0;
@@ -454,15 +459,11 @@ std::vector<GroundClass> fuse_ground_classes(const std::vector<GroundFrame>& fra
           const auto tilt_of = [&](std::size_t i) { return sign * (held[i] - level); };
           double height = 0.0, lowest = 0.0, best = 0.0, lowest_time = frames[a].timestamp;
           double from_time = lowest_time, to_time = lowest_time;
-          for (auto it = odometry_at(frames[a].timestamp);
-               it + 1 != odometry.end() && (it + 1)->timestamp <= reached_time; ++it) {
-            const double ds =
-                std::hypot((it + 1)->pose.x - it->pose.x, (it + 1)->pose.y - it->pose.y);
-            const double t = 0.5 * (it->timestamp + (it + 1)->timestamp);
-            height += std::sin(sign * (tilt_at(imu, t).pitch - level)) * ds;
-            if (height < lowest) lowest = height, lowest_time = (it + 1)->timestamp;
+          for (const Step& step : steps) {
+            height += std::sin(sign * (step.pitch - level)) * step.ds;
+            if (height < lowest) lowest = height, lowest_time = step.end;
             if (height - lowest > best)
-              best = height - lowest, from_time = lowest_time, to_time = (it + 1)->timestamp;
+              best = height - lowest, from_time = lowest_time, to_time = step.end;
           }
           std::size_t peak = imu.size();
           for (std::size_t i = imu_index(from_time); i < imu_index(to_time) && i < imu.size(); ++i)
