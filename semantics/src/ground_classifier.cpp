@@ -28,6 +28,28 @@ constexpr double kSpreadScale = 0.05;  // m
 constexpr double kTiltScale = 20.0;    // deg
 constexpr int kFormatVersion = 1;
 
+// The points the labels look at: `view`'s, from `near` to `far` along the heading.
+int view_points(const GroundLabelOptions& view) {
+  int n = 0;
+  for (double d = view.near; d <= view.far + 1e-9; d += view.step) ++n;
+  return n;
+}
+
+// How many of those points, from `at` along `heading`, fall on the rectangle from `foot` along
+// `axis`, `length` long and `width` wide.
+int view_points_on(const Eigen::Vector2d& at, const Eigen::Vector2d& heading,
+                   const Eigen::Vector2d& foot, const Eigen::Vector2d& axis, double length,
+                   double width, const GroundLabelOptions& view) {
+  const Eigen::Vector2d side(-axis.y(), axis.x());
+  int inside = 0;
+  for (double d = view.near; d <= view.far + 1e-9; d += view.step) {
+    const Eigen::Vector2d q = at + d * heading - foot;
+    const double u = q.dot(axis), v = q.dot(side);
+    if (u >= 0.0 && u <= length && std::abs(v) <= width / 2.0) ++inside;
+  }
+  return inside;
+}
+
 }  // namespace
 
 struct GroundClassifier::Net {
@@ -103,29 +125,22 @@ std::vector<float> ground_features(const GroundProfile& profile, Tilt tilt) {
 std::optional<GroundClass> truth_ground_class(const script::Scene& world, const Pose3& robot,
                                               const GroundLabelOptions& o) {
   const Eigen::Vector2d heading(std::cos(robot.yaw), std::sin(robot.yaw));
-  int samples = 0;
+  const int samples = view_points(o);
   struct Vote {
     int count = 0;
     double direction = 0.0;  // cos of the robot's heading against the element's, times its rise
   };
   Vote stairs, ramp;
-  for (double d = o.near; d <= o.far + 1e-9; d += o.step) ++samples;
   for (const script::Element& e : world.elements()) {
     const std::optional<script::FlightFootprint> f = script::flight_footprint(e);
     if (!f) continue;
-    const Eigen::Vector2d origin(f->x, f->y);
-    const Eigen::Vector2d axis(std::cos(f->yaw), std::sin(f->yaw)), side(-axis.y(), axis.x());
-    const double width = f->width, rise = f->rise, length = f->length;
-    int inside = 0;
-    for (double d = o.near; d <= o.far + 1e-9; d += o.step) {
-      const Eigen::Vector2d p = Eigen::Vector2d(robot.x, robot.y) + d * heading - origin;
-      const double u = p.dot(axis), v = p.dot(side);
-      if (u >= 0.0 && u <= length && std::abs(v) <= width / 2.0) ++inside;
-    }
+    const Eigen::Vector2d axis(std::cos(f->yaw), std::sin(f->yaw));
+    const int inside = view_points_on(Eigen::Vector2d(robot.x, robot.y), heading,
+                                      Eigen::Vector2d(f->x, f->y), axis, f->length, f->width, o);
     Vote& vote = e.kind() == "stairs" ? stairs : ramp;
     if (inside > vote.count) {
       vote.count = inside;
-      vote.direction = heading.dot(axis) * (rise >= 0 ? 1.0 : -1.0);
+      vote.direction = heading.dot(axis) * (f->rise >= 0 ? 1.0 : -1.0);
     }
   }
   const Vote& v = stairs.count >= ramp.count ? stairs : ramp;
@@ -494,8 +509,7 @@ std::vector<GroundClass> fuse_ground_classes(const std::vector<GroundFrame>& fra
     return travelled[static_cast<std::size_t>(odometry_at(t) - odometry.begin())];
   };
   const GroundLabelOptions& view = o.view;
-  int samples = 0;
-  for (double d = view.near; d <= view.far + 1e-9; d += view.step) ++samples;
+  const int samples = view_points(view);
   double placed_until = -std::numeric_limits<double>::infinity();
   for (const Crossing& x : crossings) {
     const double t_on = imu[x.on].timestamp, t_off = imu[x.off].timestamp;
@@ -508,7 +522,7 @@ std::vector<GroundClass> fuse_ground_classes(const std::vector<GroundFrame>& fra
     if (length < o.min_length) continue;
     placed_until = t_off;
     if (placed) placed->push_back({x.c, t_on, t_off});
-    const Eigen::Vector2d axis = span / length, side(-axis.y(), axis.x());
+    const Eigen::Vector2d axis = span / length;
     // On stairs the tracks tilt onto the first nosing before the robot's middle reaches the
     // flight going up, and once it is past the top edge going down.
     if (x.c == GroundClass::kStairsUp) foot += o.stairs_up_shift * axis;
@@ -523,12 +537,7 @@ std::vector<GroundClass> fuse_ground_classes(const std::vector<GroundFrame>& fra
       const Eigen::Vector2d at(r.pose.x, r.pose.y),
           heading(std::cos(r.pose.theta), std::sin(r.pose.theta));
       if (heading.dot(axis) < std::cos(view.max_angle_deg * kDeg)) continue;  // looking across
-      int inside = 0;
-      for (double d = view.near; d <= view.far + 1e-9; d += view.step) {
-        const Eigen::Vector2d q = at + d * heading - foot;
-        const double u = q.dot(axis), v = q.dot(side);
-        if (u >= 0.0 && u <= length && std::abs(v) <= o.place_width / 2.0) ++inside;
-      }
+      const int inside = view_points_on(at, heading, foot, axis, length, o.place_width, view);
       out[f] = inside >= view.share * samples ? x.c : GroundClass::kFlat;
     }
   }
