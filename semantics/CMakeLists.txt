@@ -11,6 +11,7 @@ add_library(storey_semantics
   src/flights.cpp
   src/ground_classifier.cpp
   src/ground_profile.cpp
+  src/ground_training.cpp
   src/options.cpp
   src/walls.cpp)
 add_library(storey::semantics ALIAS storey_semantics)

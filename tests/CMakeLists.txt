@@ -56,7 +56,7 @@ storey_test(mapping_test
 
 storey_test(semantics_test
   SOURCES semantics/walls_test.cpp semantics/building_test.cpp semantics/ground_profile_test.cpp
-          semantics/ground_classifier_test.cpp
+          semantics/ground_classifier_test.cpp semantics/ground_training_test.cpp
   LIBS storey::semantics storey::script opencv_core)
 
 storey_test(cli_test
@@ -105,6 +105,7 @@ if(STOREY_CLANG_FORMAT)
     ${PROJECT_SOURCE_DIR}/renderer/*.cpp ${PROJECT_SOURCE_DIR}/renderer/*.hpp
     ${PROJECT_SOURCE_DIR}/sim/*.cpp ${PROJECT_SOURCE_DIR}/sim/*.hpp
     ${PROJECT_SOURCE_DIR}/slam/*.cpp ${PROJECT_SOURCE_DIR}/slam/*.hpp
+    ${PROJECT_SOURCE_DIR}/semantics/*.cpp ${PROJECT_SOURCE_DIR}/semantics/*.hpp
     ${PROJECT_SOURCE_DIR}/cli/*.cpp ${PROJECT_SOURCE_DIR}/cli/*.hpp
     ${PROJECT_SOURCE_DIR}/tests/*.cpp ${PROJECT_SOURCE_DIR}/tests/*.hpp
     ${PROJECT_SOURCE_DIR}/bench/*.cpp)

@@ -1,5 +1,5 @@
 // YAML options of `storey compile` (yaml-cpp).
-#include "config.hpp"
+#include "compile_config.hpp"
 
 #include <fmt/format.h>
 #include <yaml-cpp/yaml.h>

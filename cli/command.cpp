@@ -1,0 +1,57 @@
+// The helpers every subcommand of `storey` shares (command.hpp).
+#include "command.hpp"
+
+#include <cstdio>
+#include <opencv2/imgcodecs.hpp>
+
+#include "storey/core/file_io.hpp"
+#include "storey/core/progress.hpp"
+#include "storey/script/scene.hpp"
+
+namespace storey::cli {
+
+int report(const DiagnosticList& diagnostics) {
+  std::fputs(diagnostics.to_string().c_str(), stderr);
+  return diagnostics.has_errors() ? kInputError : 0;
+}
+
+int fail(const std::string& path, const std::string& message) {
+  std::fprintf(stderr, "%s: error: %s\n", path.c_str(), message.c_str());
+  return kInputError;
+}
+
+int usage_error(const std::string& command, const std::string& message) {
+  std::fprintf(stderr, "storey %s: error: %s\n", command.c_str(), message.c_str());
+  return kInputError;
+}
+
+bool write_png(const std::filesystem::path& file, const cv::Mat& image, std::string* why) {
+  std::vector<unsigned char> png;
+  *why = "cannot encode the image";
+  return !image.empty() && cv::imencode(".png", image, png) &&
+         write_file_atomically(
+             file, std::string_view(reinterpret_cast<const char*>(png.data()), png.size()), why);
+}
+
+std::optional<script::GltfAsset> compile_script(const std::string& input,
+                                                const CompileConfig& config,
+                                                DiagnosticList& diagnostics) {
+  ProgressBar bar("storey", ProgressBar::terminal_attached());
+  script::LoadOptions load = config.load;
+  load.progress = [&](double f) { bar.update("reading", f); };
+  std::optional<script::Scene> scene = script::load_scene(input, load, diagnostics);
+  if (!scene) return std::nullopt;
+  script::CompileOptions options = config.compile;
+  options.progress = [&](double f) { bar.update("building", f); };
+  return script::compile_scene(*scene, options, diagnostics);
+}
+
+std::optional<semantics::GroundClassifier> ground_classifier(const std::string& path) {
+  if (path.empty()) return semantics::GroundClassifier::builtin();
+  std::string why;
+  std::optional<semantics::GroundClassifier> model = semantics::GroundClassifier::read(path, &why);
+  if (!model) fail(path, why);
+  return model;
+}
+
+}  // namespace storey::cli

@@ -1,0 +1,66 @@
+// What the subcommands of `storey` share: how each is registered and run, and how diagnostics
+// become text and an exit status (0 success, 2 an error in the input, 1 a failure of ours or
+// `fmt --check` finding unformatted files). Only the command line prints diagnostics.
+#pragma once
+
+#include <CLI/CLI.hpp>
+
+#include <filesystem>
+#include <functional>
+#include <opencv2/core/mat.hpp>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "compile_config.hpp"
+#include "storey/core/diagnostic.hpp"
+#include "storey/script/compile.hpp"
+#include "storey/semantics/ground_classifier.hpp"
+
+namespace storey::cli {
+
+constexpr int kInputError = 2;
+
+// A subcommand: its parser, and what runs when the command line chose it. The options it parses
+// into live in the closure `run`.
+struct Command {
+  CLI::App* parser = nullptr;
+  std::function<int()> run;
+};
+using CommandList = std::vector<Command>;
+
+// Each file under cli/commands/ adds its subcommands to `app` and their runs to `commands`.
+void add_compile_commands(CLI::App& app, CommandList& commands);  // compile, check
+void add_fmt_command(CLI::App& app, CommandList& commands);
+void add_export_command(CLI::App& app, CommandList& commands);
+void add_kinds_command(CLI::App& app, CommandList& commands);
+void add_render_command(CLI::App& app, CommandList& commands);
+void add_simulate_command(CLI::App& app, CommandList& commands);
+void add_extract_command(CLI::App& app, CommandList& commands);
+void add_train_commands(CLI::App& app, CommandList& commands);  // train ground-classifier
+void add_map_command(CLI::App& app, CommandList& commands);
+void add_eval_commands(CLI::App& app, CommandList& commands);  // eval slam, eval semantics
+
+// Prints the diagnostics; kInputError when one is an error, else 0.
+int report(const DiagnosticList& diagnostics);
+
+// Prints `path: error: message`; kInputError.
+int fail(const std::string& path, const std::string& message);
+
+// Prints `storey COMMAND: error: message` (a wrong command line); kInputError.
+int usage_error(const std::string& command, const std::string& message);
+
+// An image as a PNG file, written whole or not at all.
+bool write_png(const std::filesystem::path& file, const cv::Mat& image, std::string* why);
+
+// Loads and compiles a script, with a progress bar on a terminal. The bar is gone (its line
+// cleared) when this returns, before any diagnostic is printed.
+std::optional<script::GltfAsset> compile_script(const std::string& input,
+                                                const CompileConfig& config,
+                                                DiagnosticList& diagnostics);
+
+// The stairs and ramps model: the built-in one, or the file `path` (--classifier); nullopt,
+// the error printed, when that file is no model.
+std::optional<semantics::GroundClassifier> ground_classifier(const std::string& path);
+
+}  // namespace storey::cli

@@ -1,0 +1,40 @@
+// storey export: a scene script or a .glb to OBJ, Collada, STL or PLY (assimp).
+#include "storey/script/export.hpp"
+
+#include "../command.hpp"
+
+namespace storey::cli {
+namespace {
+
+struct ExportArgs {
+  std::string input, output;
+};
+
+int run_export(const ExportArgs& args) {
+  const std::string input_ext = std::filesystem::path(args.input).extension().string();
+  std::string error;
+  if (input_ext == ".glb" || input_ext == ".gltf") {
+    if (!std::filesystem::exists(args.input)) return fail(args.input, "cannot open: no such file");
+    if (!script::export_gltf_file(args.input, args.output, &error)) return fail(args.output, error);
+    return 0;
+  }
+  DiagnosticList diagnostics;
+  const std::optional<script::GltfAsset> asset = compile_script(args.input, {}, diagnostics);
+  if (!asset) return report(diagnostics);
+  if (!script::export_mesh(script::encode_glb(*asset), args.output, &error))
+    return fail(args.output, error);
+  return 0;
+}
+
+}  // namespace
+
+void add_export_command(CLI::App& app, CommandList& commands) {
+  auto args = std::make_shared<ExportArgs>();
+  CLI::App* exporter =
+      app.add_subcommand("export", "Export a scene script or a .glb to OBJ, Collada, STL or PLY");
+  exporter->add_option("FILE", args->input, "scene script or .glb")->required();
+  exporter->add_option("-o,--output", args->output, "output .obj, .dae, .stl or .ply")->required();
+  commands.push_back({exporter, [args] { return run_export(*args); }});
+}
+
+}  // namespace storey::cli
