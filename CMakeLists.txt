@@ -59,6 +59,9 @@ find_package(Threads REQUIRED)
 find_package(embree 3 REQUIRED)
 find_package(Ceres 2 REQUIRED)
 
+list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
+include(StoreyModule)
+
 add_subdirectory(core)
 add_subdirectory(script)
 add_subdirectory(renderer)

@@ -23,6 +23,8 @@
 #include <filesystem>
 #include <string>
 
+#include "storey/core/angles.hpp"
+#include "storey/core/time_series.hpp"
 #include "storey/script/scene.hpp"
 #include "storey/semantics/building.hpp"
 #include "storey/semantics/evaluation.hpp"
@@ -79,7 +81,7 @@ int main(int argc, char** argv) {
     const std::optional<Dataset> run = read_dataset(run_dir, d);
     const std::optional<script::Scene> truth =
         run ? script::load_scene(run_dir / "truth" / "world.scene", {}, d) : std::nullopt;
-    const std::optional<slam::MultiLevelMap> map =
+    const std::optional<MultiLevelMap> map =
         run ? slam::map_recording(*run, slam::MappingOptions{}, d, nullptr, {}, run_dir)
             : std::nullopt;
     if (!run || !truth || !map) {
@@ -130,15 +132,13 @@ int main(int argc, char** argv) {
       std::printf("%llu truth %s\n%llu net   %s\n%llu fused %s\n", seed, truth_line.c_str(), seed,
                   raw_line.c_str(), seed, fused_line.c_str());
       std::printf("%llu floor %.4f m, %.2f deg\n", seed, detection.floor.offset,
-                  std::atan(detection.floor.slope) * 180.0 / 3.14159265358979);
+                  std::atan(detection.floor.slope) * storey::kDegreesPerRadian);
     }
     // Where the IMU placed each crossing against the truth's flight: how far past the edge it
     // drove onto (on) and off (off), along its way (positive: placed late).
     for (const semantics::GroundCrossing& c : detection.crossings) {
-      const auto pose_at = [&](double t) {
-        auto it = std::lower_bound(run->truth.begin(), run->truth.end(), t,
-                                   [](const TruthSample& s, double x) { return s.timestamp < x; });
-        return it == run->truth.end() ? run->truth.back().pose : it->pose;
+      const auto pose_at = [&](double t) {  // the first truth sample at or after t, or the last
+        return run->truth[std::min(first_at_or_after(run->truth, t), run->truth.size() - 1)].pose;
       };
       const Pose3 on = pose_at(c.on), off = pose_at(c.off);
       double best = 1e9, e_on = 0, e_off = 0, length = 0;

@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "bench_scenes.hpp"
+#include "storey/core/angles.hpp"
 #include "storey/core/file_io.hpp"
 #include "storey/renderer/walkthrough.hpp"
 
@@ -31,7 +32,7 @@ std::vector<r::Camera> turning(const r::Camera& start, int frames) {
   for (int i = 0; i < frames; ++i) {
     r::Camera c = start;
     const Eigen::Matrix3d turn =
-        Eigen::AngleAxisd(i * 0.2 * 3.14159265358979 / 180.0, Eigen::Vector3d::UnitY())
+        Eigen::AngleAxisd(i * 0.2 * storey::kRadiansPerDegree, Eigen::Vector3d::UnitY())
             .toRotationMatrix();
     c.world.block<3, 3>(0, 0) = turn * start.world.block<3, 3>(0, 0);
     cameras.push_back(c);

@@ -26,7 +26,7 @@ double seconds_since(std::chrono::steady_clock::time_point start) {
 }
 
 // Extracts, writes the images, and prints a line; returns the building.
-semantics::Building extract(const std::string& name, const slam::MultiLevelMap& maps,
+semantics::Building extract(const std::string& name, const MultiLevelMap& maps,
                             const fs::path& images) {
   const auto start = std::chrono::steady_clock::now();
   const semantics::Building b = semantics::extract_building(
@@ -52,7 +52,7 @@ semantics::Building extract(const std::string& name, const slam::MultiLevelMap& 
   return b;
 }
 
-std::optional<slam::MultiLevelMap> map_log(const fs::path& log_path, double* seconds) {
+std::optional<MultiLevelMap> map_log(const fs::path& log_path, double* seconds) {
   DiagnosticList d;
   Dataset log;
   if (!read_carmen_log(log_path, &log, d)) return std::nullopt;
@@ -85,7 +85,7 @@ int main(int argc, char** argv) {
     if (run && slam::read_mapping_options(root / "examples/test-site/slam.yaml", &options, d)) {
       slam::MappingReport report;
       const auto start = std::chrono::steady_clock::now();
-      const std::optional<slam::MultiLevelMap> maps =
+      const std::optional<MultiLevelMap> maps =
           slam::map_recording(*run, options, d, &report, {}, survey);
       survey_slam_seconds = seconds_since(start);
       const std::optional<script::Scene> truth =
@@ -110,8 +110,8 @@ int main(int argc, char** argv) {
     DiagnosticList d;
     std::optional<OccupancyGrid> grid = read_map(willow, d);
     if (grid) {
-      slam::MultiLevelMap maps;
-      slam::LevelMap level;
+      MultiLevelMap maps;
+      LevelMap level;
       level.id.assign(1, '0');  // (GCC 12 warns wrongly of overlap on = "0" here)
       level.grid = std::move(*grid);
       maps.levels.push_back(std::move(level));
@@ -125,7 +125,7 @@ int main(int argc, char** argv) {
     const fs::path log = data / "carmen" / file;
     if (!fs::exists(log)) continue;
     double seconds = 0.0;
-    const std::optional<slam::MultiLevelMap> maps = map_log(log, &seconds);
+    const std::optional<MultiLevelMap> maps = map_log(log, &seconds);
     if (maps) extract(label, *maps, images);
   }
 

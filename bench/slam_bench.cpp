@@ -7,6 +7,7 @@
 #include <filesystem>
 
 #include "intel_log.hpp"
+#include "storey/core/angles.hpp"
 #include "storey/core/dataset.hpp"
 #include "storey/core/file_io.hpp"
 #include "storey/slam/evaluation.hpp"
@@ -36,29 +37,28 @@ int main(int argc, char** argv) {
   const slam::TimedTrajectory t = slam::run_slam_2d(log, options, &stats, nullptr, 0.05);
   const double seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  std::vector<slam::TimedPose> trajectory;
+  std::vector<TimedPose> trajectory;
   for (std::size_t i = 0; i < t.poses.size(); ++i)
     trajectory.push_back({t.timestamps[i], t.poses[i].to_pose()});
   if (argc > 2) {
     std::string why;
-    if (!write_file_atomically(argv[2], slam::format_trajectory_2d(trajectory), &why))
+    if (!write_file_atomically(argv[2], format_trajectory_2d(trajectory), &why))
       fmt::print(stderr, "{}\n", why);
   }
   const slam::RelationErrors e = slam::relation_errors(trajectory, relations);
   const slam::RelationErrors odo = slam::relation_errors(slam::odometry_trajectory(log), relations);
   rusage usage{};
   getrusage(RUSAGE_SELF, &usage);
-  constexpr double kDeg = 180.0 / 3.14159265358979323846;
   fmt::print("intel-raw.clf: {} scans, {:.0f} s of data, {} relations evaluated of {}\n",
              log.laser.size(), duration, e.evaluated, e.total);
   fmt::print("{:<14} {:>10} {:>10} {:>10} {:>10} {:>9} {:>10} {:>8}\n", "", "mean m", "std m",
              "median m", "rot deg", "wall s", "x realtime", "peak MB");
   fmt::print("{:<14} {:>10.4f} {:>10.4f} {:>10.4f} {:>10.3f} {:>9} {:>10} {:>8}\n", "odometry",
              odo.translation_mean, odo.translation_std, odo.translation_median,
-             odo.rotation_mean * kDeg, "-", "-", "-");
+             odo.rotation_mean * kDegreesPerRadian, "-", "-", "-");
   fmt::print("{:<14} {:>10.4f} {:>10.4f} {:>10.4f} {:>10.3f} {:>9.2f} {:>10.0f} {:>8.1f}\n",
              "storey slam", e.translation_mean, e.translation_std, e.translation_median,
-             e.rotation_mean * kDeg, seconds, duration / seconds,
+             e.rotation_mean * kDegreesPerRadian, seconds, duration / seconds,
              static_cast<double>(usage.ru_maxrss) / 1024.0);
   fmt::print("{:<14} {:>10.4f} {:>10} {:>10.4f} {:>10.3f} {:>9} {:>10} {:>8}\n", "GMapping (30)",
              0.058, "-", 0.030, 1.2, "69", "38", "304");

@@ -7,6 +7,7 @@
 #include <chrono>
 #include <filesystem>
 
+#include "storey/core/angles.hpp"
 #include "storey/core/dataset.hpp"
 #include "storey/core/odometry_noise.hpp"
 #include "storey/slam/evaluation.hpp"
@@ -88,8 +89,8 @@ int main(int argc, char** argv) {
           "{:<30} {:>5} {:>6} {:>8.0f} {:>10.4f} {:>10.4f} {:>8.4f} {:>8.4f} {:>8.3f} {:>7.2f} "
           "{:>6.0f} {:>6}\n",
           name, seed, log.laser.size(), duration, odometry.rmse, ate.rmse, ate.max,
-          rpe.translation_rmse, rpe.rotation_rmse * 180.0 / M_PI, seconds, duration / seconds,
-          stats.loop_closures);
+          rpe.translation_rmse, rpe.rotation_rmse * storey::kDegreesPerRadian, seconds,
+          duration / seconds, stats.loop_closures);
       fmt::print(
           "  {} submaps, {} loop searches ({} by branch and bound, {} ambiguous); motion model "
           "calibrated to {:.3f} (translation) and {:.3f} (rotation) of its sigmas\n",

@@ -14,6 +14,7 @@
 #include <filesystem>
 
 #include "intel_log.hpp"
+#include "storey/core/angles.hpp"
 #include "storey/core/dataset.hpp"
 #include "storey/slam/evaluation.hpp"
 #include "storey/slam/probability_grid.hpp"
@@ -24,8 +25,6 @@ namespace fs = std::filesystem;
 using namespace storey;
 
 namespace {
-
-constexpr double kDeg = 180.0 / 3.14159265358979323846;
 
 struct ScanRays {
   Eigen::Vector2d origin;
@@ -86,9 +85,9 @@ int main(int argc, char** argv) {
   const std::vector<slam::Relation>& relations = intel->relations;
   DiagnosticList d;
   const std::vector<slam::ScanInput> inputs = slam::scan_inputs(log);
-  std::vector<slam::TimedPose> trajectory;
+  std::vector<TimedPose> trajectory;
   if (argc > 1 && argv[1][0] != '\0') {
-    if (!slam::read_trajectory_2d(argv[1], &trajectory, d)) {
+    if (!read_trajectory_2d(argv[1], &trajectory, d)) {
       fmt::print(stderr, "{}", d.to_string());
       return 2;
     }
@@ -124,7 +123,8 @@ int main(int argc, char** argv) {
       const slam::Rigid2 settled = slam::refine_match(grid_a, b.hits, pose, pose, free);
       *moved = pose.inverse() * settled;
       const double here = overlap_score(grid_a, a, grid_b, b, pose);
-      if (moved->translation().norm() > 0.05 || std::abs(moved->theta()) > 1.0 / kDeg) return here;
+      if (moved->translation().norm() > 0.05 || std::abs(moved->theta()) > 1.0 / kDegreesPerRadian)
+        return here;
       return std::max(here, overlap_score(grid_a, a, grid_b, b, settled));
     };
     slam::Rigid2 moved, unused;
@@ -154,8 +154,9 @@ int main(int argc, char** argv) {
   for (std::size_t i = 0; i < std::min<std::size_t>(rows.size(), 20); ++i) {
     const Row& r = rows[i];
     fmt::print("{:8.1f} {:8.1f} {:9.3f} {:8.2f} {:9.3f} {:9.3f} {:7.3f}/{:<6.1f}  {}\n", r.t1, r.t2,
-               r.translation_error, r.rotation_error * kDeg, r.reference_score, r.estimate_score,
-               r.settle_translation, r.settle_rotation * kDeg, verdict(r));
+               r.translation_error, r.rotation_error * kDegreesPerRadian, r.reference_score,
+               r.estimate_score, r.settle_translation, r.settle_rotation * kDegreesPerRadian,
+               verdict(r));
   }
   double all_t = 0, all_r = 0;
   for (const Row& r : rows) {
@@ -165,7 +166,7 @@ int main(int argc, char** argv) {
   const double n = static_cast<double>(std::max<std::size_t>(rows.size(), 1));
   fmt::print(
       "\nall {} relations: error sums {:.3f} m and {:.1f} deg (means {:.4f} m, {:.3f} deg)\n",
-      rows.size(), all_t, all_r * kDeg, all_t / n, all_r * kDeg / n);
+      rows.size(), all_t, all_r * kDegreesPerRadian, all_t / n, all_r * kDegreesPerRadian / n);
   for (const char* who : {"the trajectory", "the reference", "both"}) {
     std::size_t count = 0;
     double sum_t = 0, sum_r = 0;
@@ -181,7 +182,7 @@ int main(int argc, char** argv) {
     fmt::print(
         "the scans fit {:<30} on {:>3}: error sums {:.3f} m, {:.1f} deg ({:.4f} m, "
         "{:.3f} deg of the means)\n",
-        label, count, sum_t, sum_r * kDeg, sum_t / n, sum_r * kDeg / n);
+        label, count, sum_t, sum_r * kDegreesPerRadian, sum_t / n, sum_r * kDegreesPerRadian / n);
   }
   return 0;
 }

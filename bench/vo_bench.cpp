@@ -10,7 +10,9 @@
 #include <cmath>
 #include <filesystem>
 
+#include "storey/core/angles.hpp"
 #include "storey/core/dataset.hpp"
+#include "storey/core/time_series.hpp"
 #include "storey/slam/mapping.hpp"
 #include "storey/slam/visual_odometry.hpp"
 
@@ -19,23 +21,16 @@ using namespace storey;
 
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
-
 Eigen::Isometry3d pose_of(const Pose3& p) {
   Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
-  t.linear() = slam::rotation_rpy(p.roll, p.pitch, p.yaw);
+  t.linear() = rotation_rpy(p.roll, p.pitch, p.yaw);
   t.translation() = Eigen::Vector3d(p.x, p.y, p.z);
   return t;
 }
 
 // The truth sample nearest a time (truth is written at every sensor time).
 const TruthSample& truth_at(const Dataset& d, double t) {
-  const auto it = std::lower_bound(d.truth.begin(), d.truth.end(), t,
-                                   [](const TruthSample& s, double x) { return s.timestamp < x; });
-  if (it == d.truth.end()) return d.truth.back();
-  if (it != d.truth.begin() && t - std::prev(it)->timestamp < it->timestamp - t)
-    return *std::prev(it);
-  return *it;
+  return d.truth[storey::nearest_index(d.truth, t)];
 }
 
 double angle_of(const Eigen::Matrix3d& r) {
@@ -79,7 +74,7 @@ int main(int argc, char** argv) {
     return 1;
   }
   const CameraCalibration& calibration = run->calibration.camera;
-  const Eigen::Isometry3d camera = slam::camera_in_robot(calibration);
+  const Eigen::Isometry3d camera = camera_in_robot(calibration);
   const std::vector<slam::ScanInput> inputs = slam::scan_inputs(*run);
   const std::vector<slam::Transition> transitions =
       slam::detect_transitions(run->imu, slam::TransitionOptions{});

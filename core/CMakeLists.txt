@@ -1,16 +1,8 @@
-add_library(storey_core
-  src/dataset.cpp
-  src/diagnostic.cpp
-  src/file_io.cpp
-  src/occupancy_grid.cpp
-  src/odometry_noise.cpp
-  src/progress.cpp)
-add_library(storey::core ALIAS storey_core)
-set_target_properties(storey_core PROPERTIES EXPORT_NAME core)
-target_include_directories(storey_core PUBLIC
-  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
-  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+# OpenCV draws the trajectory over a level's map (level_maps.cpp).
+storey_add_module(core
+  SOURCES src/dataset.cpp src/diagnostic.cpp src/file_io.cpp src/level_maps.cpp
+          src/occupancy_grid.cpp src/odometry_noise.cpp src/progress.cpp src/rotation.cpp
+          src/statistics.cpp src/trajectory.cpp
+  PUBLIC Eigen3::Eigen fmt::fmt
+  PRIVATE yaml-cpp ZLIB::ZLIB opencv_core opencv_imgproc opencv_imgcodecs)
 target_compile_definitions(storey_core PUBLIC STOREY_VERSION="${PROJECT_VERSION}")
-target_link_libraries(storey_core PUBLIC Eigen3::Eigen fmt::fmt PRIVATE storey_build_flags yaml-cpp ZLIB::ZLIB)
-install(TARGETS storey_core EXPORT storeyTargets)
-install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})

@@ -22,7 +22,7 @@ endfunction()
 
 storey_test(core_test
   SOURCES core/diagnostic_test.cpp core/file_io_test.cpp core/dataset_test.cpp
-          core/occupancy_grid_test.cpp core/odometry_noise_test.cpp
+          core/occupancy_grid_test.cpp core/odometry_noise_test.cpp core/level_maps_test.cpp
   LIBS storey::core ZLIB::ZLIB)
 
 storey_test(script_test
@@ -44,7 +44,7 @@ storey_test(sim_test
   LIBS storey::sim opencv_core opencv_imgcodecs fmt::fmt)
 
 storey_test(slam_test
-  SOURCES slam/evaluation_test.cpp slam/scan_matching_test.cpp slam/slam_2d_test.cpp slam/options_test.cpp slam/level_maps_test.cpp
+  SOURCES slam/evaluation_test.cpp slam/scan_matching_test.cpp slam/slam_2d_test.cpp slam/options_test.cpp
           slam/visual_odometry_test.cpp
   LIBS storey::slam)
 

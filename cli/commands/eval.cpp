@@ -6,8 +6,8 @@
 #include "../command.hpp"
 #include "storey/core/angles.hpp"
 #include "storey/core/dataset.hpp"
+#include "storey/core/level_maps.hpp"
 #include "storey/slam/evaluation.hpp"
-#include "storey/slam/level_maps.hpp"
 
 namespace storey::cli {
 
@@ -27,7 +27,7 @@ int run_eval_slam_truth(const EvalSlamArgs& args) {
   const std::optional<Dataset> run = read_dataset(args.truth, diagnostics);
   if (!run) return report(diagnostics);
   if (run->truth.empty()) return fail(args.truth, "has no truth/poses.csv (not a simulated run)");
-  const std::optional<slam::MultiLevelMap> map = slam::read_multi_level_map(args.maps, diagnostics);
+  const std::optional<MultiLevelMap> map = read_multi_level_map(args.maps, diagnostics);
   if (!map) return report(diagnostics);
   const slam::TruthErrors e = slam::truth_errors(*map, run->truth);
   std::printf("levels found: %zu (truth: %zu)\n", e.levels, e.truth_levels);
@@ -46,13 +46,12 @@ int run_eval_slam_relations(const EvalSlamArgs& args) {
   if (args.relations.empty())
     return usage_error("eval slam", "give --relations, or --truth and --maps");
   std::vector<slam::Relation> relations;
-  std::vector<slam::TimedPose> trajectory;
+  std::vector<TimedPose> trajectory;
   if (args.trajectory.empty() == args.log.empty())
     return usage_error("eval slam", "give one of --trajectory and --log");
   if (!slam::read_relations(args.relations, &relations, diagnostics)) return report(diagnostics);
   if (!args.trajectory.empty()) {
-    if (!slam::read_trajectory_2d(args.trajectory, &trajectory, diagnostics))
-      return report(diagnostics);
+    if (!read_trajectory_2d(args.trajectory, &trajectory, diagnostics)) return report(diagnostics);
   } else {
     Dataset log;
     if (!read_carmen_log(args.log, &log, diagnostics)) return report(diagnostics);

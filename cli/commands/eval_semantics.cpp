@@ -5,11 +5,11 @@
 
 #include "../command.hpp"
 #include "storey/core/dataset.hpp"
+#include "storey/core/level_maps.hpp"
 #include "storey/script/scene.hpp"
 #include "storey/semantics/evaluation.hpp"
 #include "storey/semantics/ground_classifier.hpp"
 #include "storey/semantics/ground_training.hpp"
-#include "storey/slam/level_maps.hpp"
 
 namespace storey::cli {
 namespace {
@@ -87,8 +87,7 @@ int run_eval_semantics(const EvalSemanticsArgs& args) {
   const std::filesystem::path world = std::filesystem::path(args.truth) / "truth" / "world.scene";
   const std::optional<script::Scene> truth_scene = script::load_scene(world, {}, diagnostics);
   const std::optional<script::Scene> extracted = script::load_scene(args.scene, {}, diagnostics);
-  const std::optional<slam::MultiLevelMap> maps =
-      slam::read_multi_level_map(args.maps, diagnostics);
+  const std::optional<MultiLevelMap> maps = read_multi_level_map(args.maps, diagnostics);
   if (!truth_scene || !extracted || !maps) return report(diagnostics);
   semantics::SemanticEvaluationOptions options;
   options.laser_height = run->calibration.laser_to_robot.z;

@@ -9,13 +9,13 @@
 #include "../command.hpp"
 #include "storey/core/dataset.hpp"
 #include "storey/core/file_io.hpp"
+#include "storey/core/level_maps.hpp"
 #include "storey/core/progress.hpp"
 #include "storey/script/format.hpp"
 #include "storey/script/scene.hpp"
 #include "storey/semantics/building.hpp"
 #include "storey/semantics/flights.hpp"
 #include "storey/semantics/options.hpp"
-#include "storey/slam/level_maps.hpp"
 
 namespace storey::cli {
 namespace {
@@ -28,14 +28,13 @@ struct ExtractArgs {
 };
 
 // The maps at `input`: storey map's directory, or one map_server map as level "0".
-std::optional<slam::MultiLevelMap> read_maps(const std::string& input,
-                                             DiagnosticList& diagnostics) {
+std::optional<MultiLevelMap> read_maps(const std::string& input, DiagnosticList& diagnostics) {
   std::error_code ec;
-  if (fs::is_directory(input, ec)) return slam::read_multi_level_map(input, diagnostics);
+  if (fs::is_directory(input, ec)) return read_multi_level_map(input, diagnostics);
   std::optional<OccupancyGrid> grid = read_map(input, diagnostics);
   if (!grid) return std::nullopt;
-  slam::MultiLevelMap maps;
-  slam::LevelMap level;
+  MultiLevelMap maps;
+  LevelMap level;
   level.id = "0";
   level.grid = std::move(*grid);
   maps.levels.push_back(std::move(level));
@@ -44,7 +43,7 @@ std::optional<slam::MultiLevelMap> read_maps(const std::string& input,
 
 // Adds the stairs and ramps of the run's stereo frames, placed by the maps' trajectory; false,
 // the error printed, when the run cannot give them.
-bool add_run_flights(const ExtractArgs& args, const slam::MultiLevelMap& maps,
+bool add_run_flights(const ExtractArgs& args, const MultiLevelMap& maps,
                      semantics::Building* building, DiagnosticList& diagnostics) {
   const std::optional<Dataset> run = read_dataset(args.run_dir, diagnostics);
   if (!run) return report(diagnostics), false;
@@ -72,7 +71,7 @@ int run_extract(const ExtractArgs& args, const semantics::ExtractionOptions& opt
   if (!args.run_dir.empty() && fs::is_regular_file(args.input, ec))
     return fail(args.input,
                 "--run needs storey map's output directory (the run's trajectory), not one map");
-  const std::optional<slam::MultiLevelMap> maps = read_maps(args.input, diagnostics);
+  const std::optional<MultiLevelMap> maps = read_maps(args.input, diagnostics);
   if (!maps) return report(diagnostics);
   std::vector<std::string> image_errors;
   const auto debug = [&](const std::string& level, const semantics::WallDebugImages& images) {

@@ -4,8 +4,8 @@
 #include <memory>
 
 #include "../command.hpp"
+#include "storey/core/level_maps.hpp"
 #include "storey/core/progress.hpp"
-#include "storey/slam/level_maps.hpp"
 #include "storey/slam/mapping.hpp"
 #include "storey/slam/options.hpp"
 
@@ -18,6 +18,8 @@ struct MapArgs {
   slam::MappingOptions options;
   double resolution = slam::MappingOptions{}.map_resolution;
   CLI::Option* resolution_option = nullptr;
+  std::string backend;
+  CLI::Option* backend_option = nullptr;
 };
 
 // The recording at `input`: a dataset directory or a CARMEN log.
@@ -29,7 +31,7 @@ std::optional<Dataset> read_recording(const std::string& input, DiagnosticList& 
   return std::nullopt;
 }
 
-void print_mapping_report(const slam::MultiLevelMap& map, const slam::MappingReport& result) {
+void print_mapping_report(const MultiLevelMap& map, const slam::MappingReport& result) {
   for (const slam::Transition& t : result.transitions)
     std::fprintf(stderr,
                  "transition %.1f-%.1f s: level %zu -> %zu, dz %+.3f m over %d stereo frames "
@@ -51,6 +53,7 @@ int run_map(MapArgs args) {
   if (!args.config.empty() && !slam::read_mapping_options(args.config, &options, diagnostics))
     return report(diagnostics);
   if (args.resolution_option->count() > 0) options.map_resolution = args.resolution;
+  if (args.backend_option->count() > 0) options.backend = args.backend;
   if (args.print_config) {
     std::fputs(slam::format_mapping_options(options).c_str(), stdout);
     return 0;
@@ -63,13 +66,12 @@ int run_map(MapArgs args) {
   auto bar = std::make_unique<ProgressBar>("storey map", ProgressBar::terminal_attached());
   slam::MappingReport result;
   std::error_code ec;
-  const std::optional<slam::MultiLevelMap> map = slam::map_recording(
+  const std::optional<MultiLevelMap> map = slam::map_recording(
       *recording, options, diagnostics, &result, [&](double f) { bar->update("scans", f); },
       std::filesystem::is_directory(args.input, ec) ? std::filesystem::path(args.input)
                                                     : std::filesystem::path());
   bar.reset();
-  if (!map || !slam::write_multi_level_map(*map, args.output, diagnostics))
-    return report(diagnostics);
+  if (!map || !write_multi_level_map(*map, args.output, diagnostics)) return report(diagnostics);
   report(diagnostics);
   print_mapping_report(*map, result);
   return 0;
@@ -92,6 +94,11 @@ void add_map_command(CLI::App& app, CommandList& commands) {
                        "m per cell of the written maps (over the settings' mapping.map_resolution)")
           ->check(CLI::Range(0.005, 1.0))
           ->capture_default_str();
+  args->backend_option =
+      mapper
+          ->add_option("--backend", args->backend,
+                       "the 2D SLAM back end of each level (over the settings' mapping.backend)")
+          ->check(CLI::IsMember(slam::slam_backend_names()));
   commands.push_back({mapper, [args] { return run_map(*args); }});
 }
 

@@ -6,13 +6,12 @@
 #include <cmath>
 #include <sstream>
 
+#include "storey/core/angles.hpp"
 #include "storey/core/file_io.hpp"
 #include "storey/core/yaml_file.hpp"
 
 namespace storey {
 namespace {
-
-constexpr double kDegree = 3.14159265358979323846 / 180.0;
 
 // Fixed precision, and never "-0.000000".
 std::string num(double v, int digits = 6) {
@@ -23,7 +22,8 @@ std::string num(double v, int digits = 6) {
 
 std::string pose3_yaml(const Pose3& p) {
   return fmt::format("{{x: {}, y: {}, z: {}, roll: {}, pitch: {}, yaw: {}}}", num(p.x), num(p.y),
-                     num(p.z), num(p.roll / kDegree), num(p.pitch / kDegree), num(p.yaw / kDegree));
+                     num(p.z), num(p.roll / kRadiansPerDegree), num(p.pitch / kRadiansPerDegree),
+                     num(p.yaw / kRadiansPerDegree));
 }
 
 // Splits a line into fields (spaces, tabs or commas).
@@ -81,9 +81,9 @@ Pose3 read_pose3(const YAML::Node& n) {
   p.x = n["x"].as<double>(0.0);
   p.y = n["y"].as<double>(0.0);
   p.z = n["z"].as<double>(0.0);
-  p.roll = n["roll"].as<double>(0.0) * kDegree;
-  p.pitch = n["pitch"].as<double>(0.0) * kDegree;
-  p.yaw = n["yaw"].as<double>(0.0) * kDegree;
+  p.roll = n["roll"].as<double>(0.0) * kRadiansPerDegree;
+  p.pitch = n["pitch"].as<double>(0.0) * kRadiansPerDegree;
+  p.yaw = n["yaw"].as<double>(0.0) * kRadiansPerDegree;
   return p;
 }
 
@@ -119,9 +119,9 @@ std::string format_carmen_log(const Dataset& d) {
 std::string format_imu_csv(const Dataset& d) {
   std::string out = "timestamp,roll_deg,pitch_deg,yaw_deg,ax,ay,az\n";
   for (const ImuReading& r : d.imu)
-    out +=
-        fmt::format("{},{},{},{},{},{},{}\n", num(r.timestamp), num(r.roll / kDegree),
-                    num(r.pitch / kDegree), num(r.yaw / kDegree), num(r.ax), num(r.ay), num(r.az));
+    out += fmt::format("{},{},{},{},{},{},{}\n", num(r.timestamp), num(r.roll / kRadiansPerDegree),
+                       num(r.pitch / kRadiansPerDegree), num(r.yaw / kRadiansPerDegree), num(r.ax),
+                       num(r.ay), num(r.az));
   return out;
 }
 
@@ -136,8 +136,9 @@ std::string format_truth_csv(const Dataset& d) {
   std::string out = "timestamp,x,y,z,roll_deg,pitch_deg,yaw_deg,level\n";
   for (const TruthSample& s : d.truth)
     out += fmt::format("{},{},{},{},{},{},{},{}\n", num(s.timestamp), num(s.pose.x), num(s.pose.y),
-                       num(s.pose.z), num(s.pose.roll / kDegree), num(s.pose.pitch / kDegree),
-                       num(s.pose.yaw / kDegree), s.level);
+                       num(s.pose.z), num(s.pose.roll / kRadiansPerDegree),
+                       num(s.pose.pitch / kRadiansPerDegree), num(s.pose.yaw / kRadiansPerDegree),
+                       s.level);
   return out;
 }
 
@@ -321,12 +322,12 @@ bool read_carmen_log(const std::filesystem::path& path, Dataset* d, DiagnosticLi
 }
 
 bool read_imu_csv(const std::filesystem::path& path, Dataset* d, DiagnosticList& diagnostics) {
-  return each_csv_row(
-      path, diagnostics, "timestamp,roll_deg,pitch_deg,yaw_deg,ax,ay,az", 7,
-      [&](const std::vector<std::string>& f, const std::vector<double>& v) {
-        (void)f;
-        d->imu.push_back({v[0], v[1] * kDegree, v[2] * kDegree, v[3] * kDegree, v[4], v[5], v[6]});
-      });
+  return each_csv_row(path, diagnostics, "timestamp,roll_deg,pitch_deg,yaw_deg,ax,ay,az", 7,
+                      [&](const std::vector<std::string>& f, const std::vector<double>& v) {
+                        (void)f;
+                        d->imu.push_back({v[0], v[1] * kRadiansPerDegree, v[2] * kRadiansPerDegree,
+                                          v[3] * kRadiansPerDegree, v[4], v[5], v[6]});
+                      });
 }
 
 bool read_stereo_csv(const std::filesystem::path& path, Dataset* d, DiagnosticList& diagnostics) {
@@ -337,12 +338,13 @@ bool read_stereo_csv(const std::filesystem::path& path, Dataset* d, DiagnosticLi
 }
 
 bool read_truth_csv(const std::filesystem::path& path, Dataset* d, DiagnosticList& diagnostics) {
-  return each_csv_row(
-      path, diagnostics, "timestamp,x,y,z,roll_deg,pitch_deg,yaw_deg,level", 7,
-      [&](const std::vector<std::string>& f, const std::vector<double>& v) {
-        d->truth.push_back(
-            {v[0], {v[1], v[2], v[3], v[4] * kDegree, v[5] * kDegree, v[6] * kDegree}, f[7]});
-      });
+  return each_csv_row(path, diagnostics, "timestamp,x,y,z,roll_deg,pitch_deg,yaw_deg,level", 7,
+                      [&](const std::vector<std::string>& f, const std::vector<double>& v) {
+                        d->truth.push_back({v[0],
+                                            {v[1], v[2], v[3], v[4] * kRadiansPerDegree,
+                                             v[5] * kRadiansPerDegree, v[6] * kRadiansPerDegree},
+                                            f[7]});
+                      });
 }
 
 bool read_calibration_yaml(const std::filesystem::path& path, Calibration* c,

@@ -6,7 +6,9 @@
 #include <unistd.h>
 #include <zlib.h>
 
+#include <algorithm>
 #include <cerrno>
+#include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <sstream>
@@ -223,6 +225,24 @@ bool StagingDirectory::commit(std::string* error) {
   }
   committed_ = true;
   return true;
+}
+
+bool for_each_numbers_line(const std::filesystem::path& path, std::size_t count,
+                           const char* expected, DiagnosticList& diagnostics,
+                           const std::function<void(const std::vector<double>&)>& per_line) {
+  return for_each_line(path, diagnostics, [&](std::uint32_t number, const std::string& text) {
+    std::istringstream in(text.substr(0, text.find('#')));
+    std::vector<double> v;
+    double x = 0;
+    while (v.size() < count && in >> x) v.push_back(x);
+    if (v.size() < count ||
+        std::any_of(v.begin(), v.end(), [](double d) { return !std::isfinite(d); })) {
+      diagnostics.error({path.string(), number, 1}, fmt::format("expected '{}'", expected));
+      return false;
+    }
+    per_line(v);
+    return true;
+  });
 }
 
 }  // namespace storey

@@ -2,10 +2,10 @@
 
 #include <cmath>
 
+#include "storey/core/angles.hpp"
+
 namespace storey {
 namespace {
-
-constexpr double kPi = 3.14159265358979323846;
 
 double wrap(double a) {
   return std::remainder(a, 2.0 * kPi);

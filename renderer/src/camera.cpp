@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "storey/core/angles.hpp"
 #include "storey/renderer/camera.hpp"
 #include "storey/script/scene.hpp"
 
@@ -12,8 +13,6 @@ namespace {
 using Eigen::Matrix4d;
 using Eigen::Quaterniond;
 using Eigen::Vector3d;
-
-constexpr double kPi = 3.14159265358979323846;
 
 Camera camera_from_node(const Model& model, int node, const Matrix4d& world) {
   Camera c;

@@ -7,14 +7,13 @@
 #include <fstream>
 #include <sstream>
 
+#include "storey/core/angles.hpp"
 #include "storey/core/file_io.hpp"
 #include "storey/script/compile.hpp"
 #include "storey/script/scene.hpp"
 
 namespace storey::renderer {
 namespace {
-
-constexpr double kDegree = 3.14159265358979323846 / 180.0;
 
 bool is_gltf(const std::filesystem::path& path) {
   std::string ext = path.extension().string();
@@ -53,11 +52,11 @@ bool read_compare_file(const std::filesystem::path& file, double fov, std::vecto
         }
         Eigen::Affine3d pose = Eigen::Affine3d::Identity();
         pose.translate(Eigen::Vector3d(v[0], v[1], v[2]));
-        pose.rotate(
-            script::robot_camera_orientation(v[3] * kDegree, v[4] * kDegree, v[5] * kDegree));
+        pose.rotate(script::robot_camera_orientation(
+            v[3] * kRadiansPerDegree, v[4] * kRadiansPerDegree, v[5] * kRadiansPerDegree));
         Camera c;
         c.world = to_gltf * pose.matrix();
-        c.yfov = fov * kDegree;
+        c.yfov = fov * kRadiansPerDegree;
         cameras->push_back(c);
         images->push_back(path);
         return true;
@@ -110,7 +109,8 @@ bool render_walkthrough(const WalkthroughRequest& request, WalkthroughReport* re
   } else if (!request.trajectory.empty()) {
     auto keys = read_trajectory(request.trajectory.string(), diagnostics);
     if (!keys) return false;
-    cameras = keys_walkthrough(*keys, fps, request.fov * kDegree, request.interpolation).frames;
+    cameras =
+        keys_walkthrough(*keys, fps, request.fov * kRadiansPerDegree, request.interpolation).frames;
   } else if (!request.compare.empty()) {
     if (!read_compare_file(request.compare, request.fov, &cameras, &output.real_images,
                            diagnostics))

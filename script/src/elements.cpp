@@ -17,13 +17,13 @@
 #include "params.hpp"
 #include "storey/core/file_io.hpp"
 
+#include "storey/core/angles.hpp"
+
 namespace storey::script::detail {
 namespace {
 
 using Eigen::Vector2d;
 using Eigen::Vector3d;
-
-constexpr double kPi = std::numbers::pi;
 
 double srgb_to_linear(double c) {
   return c <= 0.04045 ? c / 12.92 : std::pow((c + 0.055) / 1.055, 2.4);

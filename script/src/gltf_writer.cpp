@@ -12,6 +12,7 @@
 
 #include "build.hpp"
 #include "params.hpp"
+#include "storey/core/angles.hpp"
 #include "storey/core/file_io.hpp"
 #include "storey/script/compile.hpp"
 
@@ -26,7 +27,6 @@ using Eigen::Vector3d;
 
 constexpr int kFloat = 5126, kUnsignedShort = 5123, kUnsignedInt = 5125;
 constexpr int kArrayBuffer = 34962, kElementArrayBuffer = 34963;
-constexpr double kRadToDeg = 180.0 / std::numbers::pi;
 
 void append_le(std::string& out, std::uint32_t v) {
   for (int i = 0; i < 4; ++i) out.push_back(static_cast<char>((v >> (8 * i)) & 0xFF));
@@ -85,7 +85,8 @@ void write_number(std::string& out, double v) {
 void write_value(std::string& out, const Value& v) {
   switch (v.type) {
     case Value::Type::kNumber:
-      write_number(out, tidy(v.dimension == Dimension::kAngle ? v.number * kRadToDeg : v.number));
+      write_number(
+          out, tidy(v.dimension == Dimension::kAngle ? v.number * kDegreesPerRadian : v.number));
       return;
     case Value::Type::kString:
     case Value::Type::kName:

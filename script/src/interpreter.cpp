@@ -13,10 +13,10 @@
 #include "parser.hpp"
 #include "storey/core/file_io.hpp"
 
+#include "storey/core/angles.hpp"
+
 namespace storey::script::detail {
 namespace {
-
-constexpr double kDeg = std::numbers::pi / 180.0;
 
 struct EvalError {};  // a diagnostic was recorded; the statement is abandoned
 struct Abort {};      // a limit was reached; the run stops
@@ -181,8 +181,10 @@ class Interpreter {
     // Added to an angle, a plain number is in degrees like everywhere else: 90deg + 10 is 100deg.
     Value a = a_in, b = b_in;
     if (op == '+' || op == '-' || op == '%') {
-      if (a.dimension == Dimension::kAngle && b.dimension == Dimension::kNone) b.number *= kDeg;
-      if (b.dimension == Dimension::kAngle && a.dimension == Dimension::kNone) a.number *= kDeg;
+      if (a.dimension == Dimension::kAngle && b.dimension == Dimension::kNone)
+        b.number *= kRadiansPerDegree;
+      if (b.dimension == Dimension::kAngle && a.dimension == Dimension::kNone)
+        a.number *= kRadiansPerDegree;
     }
     Dimension d = Dimension::kNone;
     switch (op) {
@@ -274,7 +276,7 @@ class Interpreter {
   double plain_or_angle(const Value& v, Position at) {
     if (!v.is_number()) fail(at, fmt::format("expected an angle, found {}", type_name(v)));
     if (v.dimension == Dimension::kLength) fail(at, "expected an angle, found a length");
-    return v.dimension == Dimension::kAngle ? v.number : v.number * kDeg;
+    return v.dimension == Dimension::kAngle ? v.number : v.number * kRadiansPerDegree;
   }
 
   Value call(const Expr& e) {
@@ -351,9 +353,9 @@ class Interpreter {
         // Beside an angle a plain number is in degrees.
         Value y = x;
         if (best.dimension == Dimension::kAngle && y.dimension == Dimension::kNone)
-          y.number *= kDeg;
+          y.number *= kRadiansPerDegree;
         if (y.dimension == Dimension::kAngle && best.dimension == Dimension::kNone)
-          best.number *= kDeg;
+          best.number *= kRadiansPerDegree;
         const bool better = f == "min" ? y.number < best.number : y.number > best.number;
         const Dimension d = best.dimension != Dimension::kNone ? best.dimension : y.dimension;
         if (better) best = y;
@@ -479,11 +481,12 @@ class Interpreter {
           fail(at, fmt::format("'{}' is an angle; {} is a length (use deg or rad)", spec.name,
                                v.to_source()));
         }
-        const double r = v.dimension == Dimension::kAngle ? v.number : v.number * kDeg;
+        const double r = v.dimension == Dimension::kAngle ? v.number : v.number * kRadiansPerDegree;
         if (r < spec.min - 1e-12 || r > spec.max + 1e-12) {
           fail(at, fmt::format("'{}' = {} deg is out of range [{}, {}] deg", spec.name,
-                               format_number(r / kDeg), format_number(spec.min / kDeg),
-                               format_number(spec.max / kDeg)));
+                               format_number(r / kRadiansPerDegree),
+                               format_number(spec.min / kRadiansPerDegree),
+                               format_number(spec.max / kRadiansPerDegree)));
         }
         return Value::make_number(r, Dimension::kAngle);
       }
@@ -855,7 +858,7 @@ class Interpreter {
     auto to_internal = [&](Value& x) {
       if (x.is_number() && x.dimension == Dimension::kNone && op != '*') {
         if (spec.type == ParamType::kAngle)
-          x = Value::make_number(x.number * kDeg, Dimension::kAngle);
+          x = Value::make_number(x.number * kRadiansPerDegree, Dimension::kAngle);
       }
     };
     to_internal(d);
@@ -905,7 +908,7 @@ class Interpreter {
     Value first = begin, last = end;
     if (angles) {
       for (Value* v : {&first, &last, &step}) {
-        if (v->dimension == Dimension::kNone) v->number *= kDeg;
+        if (v->dimension == Dimension::kNone) v->number *= kRadiansPerDegree;
       }
     }
     const double span = (last.number - first.number) / step.number;

@@ -5,6 +5,8 @@
 #include <algorithm>
 #include <numbers>
 
+#include "storey/core/angles.hpp"
+
 namespace storey::script {
 
 const char* param_type_name(ParamType type) {
@@ -58,7 +60,6 @@ const ParamSpec* KindSpec::find(std::string_view param) const {
 
 namespace {
 
-constexpr double kDeg = std::numbers::pi / 180.0;
 const Limits kLimits;
 
 Value num(double v) {
@@ -68,7 +69,7 @@ Value len(double v) {
   return Value::make_number(v, Dimension::kLength);
 }
 Value ang(double deg) {
-  return Value::make_number(deg * kDeg, Dimension::kAngle);
+  return Value::make_number(deg * kRadiansPerDegree, Dimension::kAngle);
 }
 Value name(const char* n) {
   return Value::make_name(n);
@@ -97,8 +98,8 @@ ParamSpec angle(const char* n, double def_deg, double lo_deg, double hi_deg, con
   p.name = n;
   p.type = ParamType::kAngle;
   p.default_value = ang(def_deg);
-  p.min = lo_deg * kDeg;
-  p.max = hi_deg * kDeg;
+  p.min = lo_deg * kRadiansPerDegree;
+  p.max = hi_deg * kRadiansPerDegree;
   p.doc = doc;
   return p;
 }

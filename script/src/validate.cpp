@@ -11,10 +11,11 @@
 #include "params.hpp"
 #include "storey/core/file_io.hpp"
 
+#include "storey/core/angles.hpp"
+
 namespace storey::script::detail {
 namespace {
 
-constexpr double kDeg = std::numbers::pi / 180.0;
 constexpr double kTypicalRise = 0.175;  // m; a comfortable riser (0.15..0.19 in building codes)
 constexpr double kMaxRise = 0.3;        // m; higher steps are an error, not a staircase
 constexpr double kMaxTrajectorySeconds = 1e6;  // about 11 days of recording
@@ -356,7 +357,8 @@ class Validator {
       if (angle < slope.min || angle > slope.max) {
         error(e, "length",
               fmt::format("ramp '{}' would slope {:.3g} deg; a ramp slopes {:g} to {:g} deg",
-                          e.id(), angle / kDeg, slope.min / kDeg, slope.max / kDeg));
+                          e.id(), angle / kRadiansPerDegree, slope.min / kRadiansPerDegree,
+                          slope.max / kRadiansPerDegree));
         return;
       }
       e.set_derived("slope", Value::make_number(angle, Dimension::kAngle));
@@ -473,7 +475,8 @@ class Validator {
       }
       last_t = v[0];
       std::vector<Value> pose;
-      for (int i = 0; i < 7; ++i) pose.push_back(Value::make_number(i >= 4 ? v[i] * kDeg : v[i]));
+      for (int i = 0; i < 7; ++i)
+        pose.push_back(Value::make_number(i >= 4 ? v[i] * kRadiansPerDegree : v[i]));
       poses.push_back(Value::make_tuple(std::move(pose)));
       if (poses.size() > limits_.max_path_points) {
         diagnostics_.error({file, static_cast<std::uint32_t>(line_no), 1}, "trajectory too long");

@@ -10,10 +10,10 @@
 #include <opencv2/imgproc.hpp>
 #include <utility>
 
+#include "storey/core/angles.hpp"
+
 namespace storey::semantics {
 namespace {
-
-constexpr double kPi = 3.14159265358979323846;
 
 // Cells of the map above (or below) a probability, as a mask whose rows are the grid's rows.
 cv::Mat mask_of(const OccupancyGrid& map, bool occupied, double threshold) {
@@ -272,7 +272,7 @@ bool bounds_a_floor(const WallSegment& w, const LevelStructures& level, double r
   return false;
 }
 
-Eigen::Vector2d to_building(const slam::LevelAlignment& a, const Eigen::Vector2d& p) {
+Eigen::Vector2d to_building(const LevelAlignment& a, const Eigen::Vector2d& p) {
   return Eigen::Rotation2Dd(a.dtheta) * p + Eigen::Vector2d(a.dx, a.dy);
 }
 
@@ -316,12 +316,12 @@ void drop_walls_of_other_levels(Building* building, const std::vector<double>& r
 }  // namespace
 
 Building extract_building(
-    const slam::MultiLevelMap& map, const ExtractionOptions& options,
+    const MultiLevelMap& map, const ExtractionOptions& options,
     const std::function<void(const std::string&, const WallDebugImages&)>& debug) {
   Building building;
   std::vector<double> resolutions;
   for (std::size_t i = 0; i < map.levels.size(); ++i) {
-    const slam::LevelMap& l = map.levels[i];
+    const LevelMap& l = map.levels[i];
     std::vector<Eigen::Vector2d> trajectory;
     for (std::size_t k = 0; k < map.trajectory.size() && k < map.level_of.size(); ++k)
       if (map.level_of[k] == i)
@@ -414,7 +414,7 @@ std::size_t drop_walls_in_flights(Building* building, double margin) {
     std::vector<bool> drop(l.walls.walls.size(), false);
     for (const Flight& f : building->flights) {
       if (f.level >= n || (f.level != i && f.to_level != i) || f.length <= 0.0) continue;
-      const slam::LevelAlignment& t = building->levels[f.level].transform;
+      const LevelAlignment& t = building->levels[f.level].transform;
       const Eigen::Vector2d foot = to_building(t, f.at);
       const double yaw = f.yaw + t.dtheta;
       const Eigen::Vector2d axis(std::cos(yaw), std::sin(yaw)), side(-axis.y(), axis.x());

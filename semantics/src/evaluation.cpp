@@ -8,10 +8,10 @@
 #include <opencv2/imgproc.hpp>
 #include <optional>
 
+#include "storey/core/angles.hpp"
+
 namespace storey::semantics {
 namespace {
-
-constexpr double kPi = 3.14159265358979323846;
 
 struct Line {
   Eigen::Vector2d from, to;
@@ -208,7 +208,7 @@ std::vector<FlightShape> flights_of(const script::Scene& scene) {
 }  // namespace
 
 SemanticErrors evaluate_semantics(const script::Scene& extracted, const script::Scene& truth,
-                                  const slam::MultiLevelMap& maps,
+                                  const MultiLevelMap& maps,
                                   const std::vector<TruthSample>& truth_poses,
                                   const SemanticEvaluationOptions& o,
                                   std::vector<SemanticEvaluationImage>* images) {
@@ -226,8 +226,8 @@ SemanticErrors evaluate_semantics(const script::Scene& extracted, const script::
     for (const TruthSample& t : truth_poses) times.push_back(t.timestamp);
     for (std::size_t k = 0; k < maps.trajectory.size() && k < maps.level_of.size(); ++k) {
       if (maps.level_of[k] >= maps.levels.size()) continue;
-      const slam::LevelMap& level = maps.levels[maps.level_of[k]];
-      const slam::TimedPose& p = maps.trajectory[k];
+      const LevelMap& level = maps.levels[maps.level_of[k]];
+      const TimedPose& p = maps.trajectory[k];
       const auto it = std::lower_bound(times.begin(), times.end(), p.timestamp - 0.05);
       if (it == times.end() || std::abs(*it - p.timestamp) > 0.05) continue;
       const TruthSample& t = truth_poses[static_cast<std::size_t>(it - times.begin())];
@@ -275,7 +275,7 @@ SemanticErrors evaluate_semantics(const script::Scene& extracted, const script::
   constexpr int kScale = 3;
   std::vector<LevelView> views(maps.levels.size());
   for (std::size_t i = 0; i < maps.levels.size(); ++i) {
-    const slam::LevelMap& level = maps.levels[i];
+    const LevelMap& level = maps.levels[i];
     LevelView& v = views[i];
     v.e.level = level.id;
     int votes = 0;

@@ -10,31 +10,16 @@
 #include <map>
 #include <opencv2/imgcodecs.hpp>
 
+#include "storey/core/angles.hpp"
+#include "storey/core/statistics.hpp"
+#include "storey/core/time_series.hpp"
+
 namespace storey::semantics {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
-constexpr double kDeg = kPi / 180.0;
-
-double quantile(std::vector<double> v, double q) {
-  if (v.empty()) return 0.0;
-  const std::size_t k = std::min(v.size() - 1, static_cast<std::size_t>(q * (v.size() - 1) + 0.5));
-  std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(k), v.end());
-  return v[k];
-}
-
-double median(std::vector<double> v) {
-  return quantile(std::move(v), 0.5);
-}
-
 // The trajectory entry nearest a time.
-std::size_t nearest_pose(const slam::MultiLevelMap& maps, double t) {
-  const auto& tr = maps.trajectory;
-  auto it = std::lower_bound(tr.begin(), tr.end(), t,
-                             [](const slam::TimedPose& p, double x) { return p.timestamp < x; });
-  if (it == tr.end()) --it;
-  if (it != tr.begin() && std::abs((it - 1)->timestamp - t) < std::abs(it->timestamp - t)) --it;
-  return static_cast<std::size_t>(it - tr.begin());
+std::size_t nearest_pose(const MultiLevelMap& maps, double t) {
+  return nearest_index(maps.trajectory, t);
 }
 
 // A point in a flight's frame: u up along it from the robot's first position, v across, z up
@@ -185,14 +170,15 @@ struct Detection {
 
 // Measures one detection; false when its points show no flight.
 bool measure(const Detection& det, const std::filesystem::path& dir, const Dataset& run,
-             const slam::MultiLevelMap& maps, const FlightOptions& o, const FlightDetection& frames,
+             const MultiLevelMap& maps, const FlightOptions& o, const FlightDetection& frames,
              Flight* out) {
   const bool stairs = is_stairs(det.kind);
   const bool up = det.kind == GroundClass::kStairsUp || det.kind == GroundClass::kRampUp;
   // The frames the robot saw it from standing level (before it drove onto it).
   std::vector<std::size_t> use;
   for (std::size_t f = det.first; f <= det.last; ++f)
-    if (std::abs(frames.frames.tilts[f].pitch) < o.level_pitch_deg * kDeg) use.push_back(f);
+    if (std::abs(frames.frames.tilts[f].pitch) < o.level_pitch_deg * kRadiansPerDegree)
+      use.push_back(f);
   if (use.empty()) return false;
   const std::size_t start = nearest_pose(maps, frames.frames.timestamps[use.front()]);
   const std::size_t level = maps.level_of[start];
@@ -349,11 +335,11 @@ bool measure(const Detection& det, const std::filesystem::path& dir, const Datas
     // 5 cm).
     out->tread_error = 0.05;
     if (treads.size() >= 2) {
-      tread = median(treads), start_u = median(starts);
+      tread = quantile(treads, 0.5), start_u = quantile(starts, 0.5);
       std::vector<double> off;
       for (double t : treads) off.push_back(std::abs(t - tread));
       out->tread_error =
-          1.25 * 1.4826 * median(off) / std::sqrt(static_cast<double>(treads.size()));
+          1.25 * 1.4826 * quantile(off, 0.5) / std::sqrt(static_cast<double>(treads.size()));
     }
     if (tread < 0.12 || tread > 0.6) return false;
 
@@ -367,8 +353,9 @@ bool measure(const Detection& det, const std::filesystem::path& dir, const Datas
     std::vector<double> pitches;
     const double until = frames.frames.timestamps[det.last] + o.crossing_time;
     for (const ImuReading& r : run.imu)
-      if (r.timestamp >= seen && r.timestamp <= until && std::abs(r.pitch) > 1.5 * kDeg &&
-          std::abs(r.pitch) < 25.0 * kDeg && r.pitch * sign < 0.0)
+      if (r.timestamp >= seen && r.timestamp <= until &&
+          std::abs(r.pitch) > 1.5 * kRadiansPerDegree &&
+          std::abs(r.pitch) < 25.0 * kRadiansPerDegree && r.pitch * sign < 0.0)
         pitches.push_back(std::abs(r.pitch));
     std::vector<FlightPoint> sloped;
     for (const FlightPoint& p : points)
@@ -383,11 +370,13 @@ bool measure(const Detection& det, const std::filesystem::path& dir, const Datas
     if (suu <= 0.0 || suz <= 0.0) return false;
     const double gradient = suz / suu;
     out->slope_from_imu = pitches.size() >= 10;
-    out->slope = out->slope_from_imu ? median(pitches) : std::atan(gradient);
+    out->slope = out->slope_from_imu ? quantile(pitches, 0.5) : std::atan(gradient);
     // Flatter than 1.5 deg is no ramp (the robot's IMU would not see it either); steeper than
     // 18 deg is a flight of stairs the network took for a ramp (the robot pitches
     // 25 to 35 deg on stairs), or no ramp at all.
-    if (out->slope < 1.5 * kDeg || out->slope > o.max_ramp_slope_deg * kDeg) return false;
+    if (out->slope < 1.5 * kRadiansPerDegree ||
+        out->slope > o.max_ramp_slope_deg * kRadiansPerDegree)
+      return false;
     // Where the plane meets the level: the start edge (up) or, down, the top edge. With the
     // IMU's slope, the median of where each point's own line of that slope meets it (the
     // plane's gradient from points seen from afar, tilted a little, moves its foot by metres
@@ -396,7 +385,7 @@ bool measure(const Detection& det, const std::filesystem::path& dir, const Datas
     if (out->slope_from_imu) {
       std::vector<double> feet;
       for (const FlightPoint& p : sloped) feet.push_back(p.u - p.z / std::tan(out->slope));
-      start_u = median(feet);
+      start_u = quantile(feet, 0.5);
     }
     if (std::isnan(dz)) {
       std::vector<double> z;
@@ -429,8 +418,8 @@ bool measure(const Detection& det, const std::filesystem::path& dir, const Datas
     out->level = *out->to_level;
     out->to_level = level;
     // The foot in the lower level's frame.
-    const slam::LevelAlignment& a = maps.levels[level].transform;
-    const slam::LevelAlignment& b = maps.levels[out->level].transform;
+    const LevelAlignment& a = maps.levels[level].transform;
+    const LevelAlignment& b = maps.levels[out->level].transform;
     const Eigen::Vector2d building =
         Eigen::Rotation2Dd(a.dtheta) * edge + Eigen::Vector2d(a.dx, a.dy);
     edge = Eigen::Rotation2Dd(-b.dtheta) * (building - Eigen::Vector2d(b.dx, b.dy));
@@ -446,9 +435,9 @@ Eigen::Vector2d flight_middle(const Flight& f) {
   return f.at + 0.5 * f.length * Eigen::Vector2d(std::cos(f.yaw), std::sin(f.yaw));
 }
 
-bool detect_flights(const std::filesystem::path& dir, const Dataset& run,
-                    const slam::MultiLevelMap& maps, const GroundClassifier& classifier,
-                    const FlightOptions& o, FlightDetection* out, std::string* error,
+bool detect_flights(const std::filesystem::path& dir, const Dataset& run, const MultiLevelMap& maps,
+                    const GroundClassifier& classifier, const FlightOptions& o,
+                    FlightDetection* out, std::string* error,
                     const std::function<void(double)>& progress) {
   *out = {};
   if (!read_ground_frames(dir, run, classifier.profile_options(), nullptr, {}, &out->frames, error,
@@ -467,7 +456,7 @@ bool detect_flights(const std::filesystem::path& dir, const Dataset& run,
         offsets.push_back(out->frames.floors[i]->offset);
         slopes.push_back(out->frames.floors[i]->slope);
       }
-    if (offsets.size() >= 10) out->floor = {median(offsets), median(slopes)};
+    if (offsets.size() >= 10) out->floor = {quantile(offsets, 0.5), quantile(slopes, 0.5)};
   }
   if (maps.trajectory.empty()) return true;
 
@@ -484,7 +473,7 @@ bool detect_flights(const std::filesystem::path& dir, const Dataset& run,
   // One flight seen twice (up, then back down): the detections whose middles meet, in the
   // building's frame, are averaged by their frames.
   const auto building_middle = [&](const Flight& f) {
-    const slam::LevelAlignment& t = maps.levels[f.level].transform;
+    const LevelAlignment& t = maps.levels[f.level].transform;
     return Eigen::Vector2d(Eigen::Rotation2Dd(t.dtheta) * flight_middle(f) +
                            Eigen::Vector2d(t.dx, t.dy));
   };
@@ -497,7 +486,7 @@ bool detect_flights(const std::filesystem::path& dir, const Dataset& run,
       if (merged[j] || g.kind != found[i].kind || g.level != found[i].level ||
           (building_middle(g) - building_middle(found[i])).norm() >
               std::max(o.merge_distance, 0.5 * std::max(g.length, found[i].length)) ||
-          std::cos(g.yaw - found[i].yaw) < std::cos(30.0 * kDeg))
+          std::cos(g.yaw - found[i].yaw) < std::cos(30.0 * kRadiansPerDegree))
         continue;
       merged[j] = true;
       group.push_back(&g);

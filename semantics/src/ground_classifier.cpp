@@ -12,7 +12,10 @@
 #include <opencv2/ml.hpp>
 #include <sstream>
 
+#include "storey/core/angles.hpp"
 #include "storey/core/file_io.hpp"
+#include "storey/core/statistics.hpp"
+#include "storey/core/time_series.hpp"
 
 namespace storey::semantics {
 
@@ -21,8 +24,6 @@ extern const char* const kBuiltinGroundClassifier;
 
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
-constexpr double kDeg = kPi / 180.0;
 constexpr double kHeightScale = 0.2;   // m: heights are read in units of this
 constexpr double kSpreadScale = 0.05;  // m
 constexpr double kTiltScale = 20.0;    // deg
@@ -117,8 +118,8 @@ std::vector<float> ground_features(const GroundProfile& profile, Tilt tilt) {
     out.push_back(std::isnan(profile.spread[i])
                       ? 0.0f
                       : static_cast<float>(std::clamp(profile.spread[i] / kSpreadScale, 0.0, 4.0)));
-  out.push_back(static_cast<float>(tilt.pitch / kDeg / kTiltScale));
-  out.push_back(static_cast<float>(tilt.roll / kDeg / kTiltScale));
+  out.push_back(static_cast<float>(tilt.pitch / kRadiansPerDegree / kTiltScale));
+  out.push_back(static_cast<float>(tilt.roll / kRadiansPerDegree / kTiltScale));
   return out;
 }
 
@@ -145,7 +146,7 @@ std::optional<GroundClass> truth_ground_class(const script::Scene& world, const 
   }
   const Vote& v = stairs.count >= ramp.count ? stairs : ramp;
   if (samples == 0 || v.count < o.share * samples) return GroundClass::kFlat;
-  if (std::abs(v.direction) < std::cos(o.max_angle_deg * kDeg)) return std::nullopt;
+  if (std::abs(v.direction) < std::cos(o.max_angle_deg * kRadiansPerDegree)) return std::nullopt;
   const bool up = v.direction > 0;
   if (&v == &stairs) return up ? GroundClass::kStairsUp : GroundClass::kStairsDown;
   return up ? GroundClass::kRampUp : GroundClass::kRampDown;
@@ -325,12 +326,8 @@ GroundClass most_likely(const GroundProbabilities& p) {
 }
 
 Tilt tilt_at(const std::vector<ImuReading>& imu, double t) {
-  if (imu.empty()) return {};
-  auto it = std::lower_bound(imu.begin(), imu.end(), t,
-                             [](const ImuReading& r, double x) { return r.timestamp < x; });
-  if (it == imu.end()) --it;
-  if (it != imu.begin() && std::abs((it - 1)->timestamp - t) < std::abs(it->timestamp - t)) --it;
-  return {it->roll, it->pitch};
+  const ImuReading* r = nearest_reading(imu, t);
+  return r ? Tilt{r->roll, r->pitch} : Tilt{};
 }
 
 // ---- fusion -------------------------------------------------------------------------------
@@ -373,10 +370,10 @@ std::vector<GroundClass> fuse_ground_classes(const std::vector<GroundFrame>& fra
   }
   if (imu.empty() || odometry.size() < 2) return out;
 
+  // The first odometry reading at or after t, or the last.
   const auto odometry_at = [&](double t) {
-    auto it = std::lower_bound(odometry.begin(), odometry.end(), t,
-                               [](const OdometryReading& r, double x) { return r.timestamp < x; });
-    return it == odometry.end() ? odometry.end() - 1 : it;
+    return odometry.begin() + static_cast<std::ptrdiff_t>(
+                                  std::min(first_at_or_after(odometry, t), odometry.size() - 1));
   };
   // The pitch held for `hold` about each IMU reading (the median over it: a bump's jolt is
   // shorter). REP-103: nose up is a negative pitch.
@@ -388,17 +385,10 @@ std::vector<GroundClass> fuse_ground_classes(const std::vector<GroundFrame>& fra
       while (hi < imu.size() && imu[hi].timestamp <= imu[i].timestamp + 0.5 * o.hold) ++hi;
       window.clear();
       for (std::size_t j = lo; j < hi; ++j) window.push_back(imu[j].pitch);
-      const auto mid = window.begin() + static_cast<std::ptrdiff_t>(window.size() / 2);
-      std::nth_element(window.begin(), mid, window.end());
-      held[i] = *mid;
+      held[i] = quantile(window, 0.5);
     }
   }
-  const auto imu_index = [&](double t) {
-    return static_cast<std::size_t>(
-        std::lower_bound(imu.begin(), imu.end(), t,
-                         [](const ImuReading& r, double x) { return r.timestamp < x; }) -
-        imu.begin());
-  };
+  const auto imu_index = [&](double t) { return first_at_or_after(imu, t); };
 
   // The level pitch (the IMU's bias): the median over the frames fused flat.
   double level = 0.0;
@@ -406,11 +396,7 @@ std::vector<GroundClass> fuse_ground_classes(const std::vector<GroundFrame>& fra
     std::vector<double> flat;
     for (std::size_t f = 0; f < n; ++f)
       if (out[f] == GroundClass::kFlat) flat.push_back(tilt_at(imu, frames[f].timestamp).pitch);
-    if (!flat.empty()) {
-      const auto mid = flat.begin() + static_cast<std::ptrdiff_t>(flat.size() / 2);
-      std::nth_element(flat.begin(), mid, flat.end());
-      level = *mid;
-    }
+    level = quantile(std::move(flat), 0.5);
   }
 
   // The IMU check, run by run of one class that is not flat. The runs it confirms are kept
@@ -431,7 +417,7 @@ std::vector<GroundClass> fuse_ground_classes(const std::vector<GroundFrame>& fra
       double reached_time = -1.0;
       for (auto it = start; it != odometry.end(); ++it) {
         double turn = std::remainder(it->pose.theta - start->pose.theta, 2.0 * kPi);
-        if (std::abs(turn) > o.max_turn_deg * kDeg) break;
+        if (std::abs(turn) > o.max_turn_deg * kRadiansPerDegree) break;
         if ((Eigen::Vector2d(it->pose.x, it->pose.y) - origin).dot(heading) >= o.check_distance) {
           reached_time = it->timestamp;
           break;
@@ -461,7 +447,7 @@ std::vector<GroundClass> fuse_ground_classes(const std::vector<GroundFrame>& fra
         GroundClass c = GroundClass::kFlat;
         if (std::abs(climb) >= o.min_climb) {
           const bool up = climb > 0.0;
-          c = steepest >= o.stairs_pitch_deg * kDeg
+          c = steepest >= o.stairs_pitch_deg * kRadiansPerDegree
                   ? (up ? GroundClass::kStairsUp : GroundClass::kStairsDown)
                   : (up ? GroundClass::kRampUp : GroundClass::kRampDown);
         }
@@ -483,7 +469,7 @@ std::vector<GroundClass> fuse_ground_classes(const std::vector<GroundFrame>& fra
           std::size_t peak = imu.size();
           for (std::size_t i = imu_index(from_time); i < imu_index(to_time) && i < imu.size(); ++i)
             if (peak == imu.size() || tilt_of(i) > tilt_of(peak)) peak = i;
-          if (peak < imu.size() && tilt_of(peak) >= o.min_tilt_deg * kDeg) {
+          if (peak < imu.size() && tilt_of(peak) >= o.min_tilt_deg * kRadiansPerDegree) {
             const double half = 0.5 * tilt_of(peak);
             std::size_t on = peak, off = peak;
             while (on > 0 && tilt_of(on - 1) >= half) --on;
@@ -536,7 +522,8 @@ std::vector<GroundClass> fuse_ground_classes(const std::vector<GroundFrame>& fra
       const OdometryReading& r = *odometry_at(frames[f].timestamp);
       const Eigen::Vector2d at(r.pose.x, r.pose.y),
           heading(std::cos(r.pose.theta), std::sin(r.pose.theta));
-      if (heading.dot(axis) < std::cos(view.max_angle_deg * kDeg)) continue;  // looking across
+      if (heading.dot(axis) < std::cos(view.max_angle_deg * kRadiansPerDegree))
+        continue;  // looking across
       const int inside = view_points_on(at, heading, foot, axis, length, o.place_width, view);
       out[f] = inside >= view.share * samples ? x.c : GroundClass::kFlat;
     }
@@ -570,14 +557,9 @@ bool read_ground_frames(const std::filesystem::path& dir, const Dataset& d,
     out->features.push_back(ground_features(ahead, tilt));
     out->floors.push_back(fit_floor(ahead, {}));
     if (world && !d.truth.empty()) {
-      auto it = std::lower_bound(d.truth.begin(), d.truth.end(), f.timestamp,
-                                 [](const TruthSample& s, double t) { return s.timestamp < t; });
-      if (it == d.truth.end()) --it;
-      if (it != d.truth.begin() &&
-          std::abs((it - 1)->timestamp - f.timestamp) < std::abs(it->timestamp - f.timestamp))
-        --it;
-      out->truth_poses.push_back(it->pose);
-      out->truth.push_back(truth_ground_class(*world, it->pose, labels));
+      const Pose3& pose = d.truth[nearest_index(d.truth, f.timestamp)].pose;
+      out->truth_poses.push_back(pose);
+      out->truth.push_back(truth_ground_class(*world, pose, labels));
     }
   }
   return true;

@@ -4,7 +4,7 @@
 #include <cmath>
 #include <limits>
 
-#include "storey/slam/visual_odometry.hpp"
+#include "storey/core/rotation.hpp"
 
 namespace storey::semantics {
 
@@ -27,8 +27,8 @@ std::vector<Eigen::Vector3d> ground_points(const cv::Mat& disparity,
                                            const GroundProfileOptions& o, Tilt tilt) {
   std::vector<Eigen::Vector3d> out;
   if (disparity.type() != CV_32F) return out;
-  const Eigen::Isometry3d to_robot = slam::camera_in_robot(camera);
-  const Eigen::Matrix3d level = slam::rotation_rpy(tilt.roll, tilt.pitch, 0.0);
+  const Eigen::Isometry3d to_robot = camera_in_robot(camera);
+  const Eigen::Matrix3d level = rotation_rpy(tilt.roll, tilt.pitch, 0.0);
   const double fb = camera.fx * camera.baseline;
   const int step = std::max(1, o.stride);
   for (int v = 0; v < disparity.rows; v += step)

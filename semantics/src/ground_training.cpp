@@ -48,7 +48,8 @@ GroundTrainingResult train_ground_classifier(const GroundTrainingSet& training,
                                              const GroundFusionOptions& fusion) {
   GroundTrainingResult result{GroundClassifier::train(training.features, training.labels,
                                                       classifier_profile_options(), options),
-                              {}, {}};
+                              {},
+                              {}};
   for (std::size_t i = 0; i < training.features.size(); ++i)
     result.training.add(training.labels[i],
                         most_likely(result.model.classify(training.features[i])));

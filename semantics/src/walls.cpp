@@ -10,11 +10,10 @@
 #include <opencv2/imgproc.hpp>
 #include <optional>
 
+#include "storey/core/angles.hpp"
+
 namespace storey::semantics {
 namespace {
-
-constexpr double kPi = 3.14159265358979323846;
-constexpr double kDeg = kPi / 180.0;
 
 enum class Cell { kFree, kUnknown, kOccupied };
 
@@ -103,7 +102,7 @@ std::vector<double> dominant_directions(const std::vector<Segment>& segments,
   std::array<double, 180> hist{};
   double total = 0.0;
   for (const Segment& s : segments) {
-    const int bin = static_cast<int>(std::floor(s.angle() / kDeg)) % 180;
+    const int bin = static_cast<int>(std::floor(s.angle() / kRadiansPerDegree)) % 180;
     hist[static_cast<std::size_t>(bin)] += s.length();
     total += s.length();
   }
@@ -127,9 +126,9 @@ std::vector<double> dominant_directions(const std::vector<Segment>& segments,
     if (at < 0) break;
     // Its direction: the length-weighted mean of the segments within the tolerance.
     double sx = 0.0, sy = 0.0, share = 0.0;
-    const double centre = (at + 0.5) * kDeg;
+    const double centre = (at + 0.5) * kRadiansPerDegree;
     for (const Segment& s : segments)
-      if (line_angle(s.angle(), centre) <= reach * kDeg) {
+      if (line_angle(s.angle(), centre) <= reach * kRadiansPerDegree) {
         sx += s.length() * std::cos(2.0 * s.angle());
         sy += s.length() * std::sin(2.0 * s.angle());
         share += s.length();
@@ -147,7 +146,7 @@ std::vector<double> dominant_directions(const std::vector<Segment>& segments,
 void snap(std::vector<Segment>* segments, const std::vector<double>& directions,
           const WallExtractionOptions& o) {
   for (Segment& s : *segments) {
-    double best = o.snap_tolerance_deg * kDeg;
+    double best = o.snap_tolerance_deg * kRadiansPerDegree;
     std::optional<double> to;
     for (double d : directions)
       if (const double a = line_angle(s.angle(), d); a <= best) {
@@ -230,7 +229,7 @@ void refine_directions(const Cells& cells, const std::vector<Segment>& snapped,
       if (line_angle(s.angle(), dir) > 1e-6) continue;
       const auto [t, count] = fit_direction(cells, s, half_width);
       const double off = std::remainder(t - dir, kPi);
-      if (count == 0 || std::abs(off) > 2.0 * kDeg) continue;
+      if (count == 0 || std::abs(off) > 2.0 * kRadiansPerDegree) continue;
       sum += count * off;
       weight += count;
     }
@@ -470,7 +469,7 @@ WallExtraction extract_walls(const OccupancyGrid& map, const WallExtractionOptio
 
   // Step 2: the probabilistic Hough transform (Kiryati et al. 1991, as OpenCV has it).
   std::vector<cv::Vec4i> lines;
-  cv::HoughLinesP(lines_image, lines, 1.0, kDeg,
+  cv::HoughLinesP(lines_image, lines, 1.0, kRadiansPerDegree,
                   std::max(3, static_cast<int>(std::lround(o.hough_vote_length / res))),
                   std::max(1.0, o.hough_min_length / res), std::max(0.0, o.hough_max_gap / res));
   std::vector<Segment> hough;
@@ -517,7 +516,7 @@ WallExtraction extract_walls(const OccupancyGrid& map, const WallExtractionOptio
   // touching pieces of one line are one wall.
   for (Segment& s : kept) extend_ends(cells, &s, o.hough_max_gap);
   const auto collinear = [&](const Segment& s, const Segment& t, double offset) {
-    return line_angle(s.angle(), t.angle()) <= o.merge_angle_deg * kDeg &&
+    return line_angle(s.angle(), t.angle()) <= o.merge_angle_deg * kRadiansPerDegree &&
            distance_to_line(0.5 * (t.a + t.b), s) <= offset &&
            distance_to_line(0.5 * (s.a + s.b), t) <= offset;
   };
@@ -547,7 +546,8 @@ WallExtraction extract_walls(const OccupancyGrid& map, const WallExtractionOptio
       std::optional<std::size_t> partner;
       double best_overlap = 0.0;
       for (std::size_t j = i + 1; j < kept.size(); ++j) {
-        if (used[j] || line_angle(kept[i].angle(), kept[j].angle()) > o.merge_angle_deg * kDeg)
+        if (used[j] ||
+            line_angle(kept[i].angle(), kept[j].angle()) > o.merge_angle_deg * kRadiansPerDegree)
           continue;
         const double d = distance_to_line(0.5 * (kept[j].a + kept[j].b), kept[i]);
         if (d < o.min_thickness || d > o.max_thickness) continue;
@@ -662,7 +662,7 @@ WallExtraction extract_walls(const OccupancyGrid& map, const WallExtractionOptio
   // Step 4: extremities joined. The nearest extremity of another wall within join_distance:
   // both move to where the two lines cross (a corner). Else an extremity near the side of a
   // wall meets its line (a T junction).
-  const double corner_angle = 30.0 * kDeg;
+  const double corner_angle = 30.0 * kRadiansPerDegree;
   for (std::size_t i = 0; i < kept.size(); ++i)
     for (int end = 0; end < 2; ++end) {
       if (kept[i].length() < res) break;  // pulled to a point by an earlier join
@@ -782,7 +782,7 @@ WallExtraction extract_walls(const OccupancyGrid& map, const WallExtractionOptio
           std::abs(l.length() - d.width) > o.leaf_length_tolerance * d.width)
         continue;
       const Eigen::Vector2d ld = (l.to - l.from).normalized();
-      if (std::abs(ld.dot(dir)) > std::cos(15.0 * kDeg)) continue;  // along the wall
+      if (std::abs(ld.dot(dir)) > std::cos(15.0 * kRadiansPerDegree)) continue;  // along the wall
       for (int j = 0; j < 2; ++j)
         for (int end = 0; end < 2; ++end) {
           const Eigen::Vector2d hinge = end == 0 ? l.from : l.to, tip = end == 0 ? l.to : l.from;

@@ -1,5 +1,6 @@
 #include "storey/sim/config.hpp"
 
+#include "storey/core/angles.hpp"
 #include "storey/core/yaml_file.hpp"
 
 #include <fmt/format.h>
@@ -11,8 +12,6 @@
 
 namespace storey::sim {
 namespace {
-
-constexpr double kDegree = 3.14159265358979323846 / 180.0;
 
 // One setting: its place in the file, a unit factor (file value x factor = internal value),
 // and where it lives.
@@ -27,7 +26,7 @@ struct Key {
 const std::vector<Key>& keys() {
   static const std::vector<Key> list = {
       {"robot", "speed", 1.0, [](SimSettings& s) -> double& { return s.robot.speed; }},
-      {"robot", "turn_rate_deg", kDegree,
+      {"robot", "turn_rate_deg", kRadiansPerDegree,
        [](SimSettings& s) -> double& { return s.robot.turn_rate; }},
       {"robot", "acceleration", 1.0,
        [](SimSettings& s) -> double& { return s.robot.acceleration; }},
@@ -44,15 +43,16 @@ const std::vector<Key>& keys() {
        [](SimSettings& s) -> double& { return s.odometry.translation_sigma; }},
       {"odometry", "rotation_sigma", 1.0,
        [](SimSettings& s) -> double& { return s.odometry.rotation_sigma; }},
-      {"odometry", "drift_per_metre_deg", kDegree,
+      {"odometry", "drift_per_metre_deg", kRadiansPerDegree,
        [](SimSettings& s) -> double& { return s.odometry.drift_per_metre; }},
       {"odometry", "scale", 1.0, [](SimSettings& s) -> double& { return s.odometry.scale; }},
       {"imu", "rate", 1.0, [](SimSettings& s) -> double& { return s.imu.rate; }},
-      {"imu", "angle_sigma_deg", kDegree,
+      {"imu", "angle_sigma_deg", kRadiansPerDegree,
        [](SimSettings& s) -> double& { return s.imu.angle_sigma; }},
-      {"imu", "angle_bias_sigma_deg", kDegree,
+      {"imu", "angle_bias_sigma_deg", kRadiansPerDegree,
        [](SimSettings& s) -> double& { return s.imu.angle_bias_sigma; }},
-      {"imu", "yaw_drift_deg", kDegree, [](SimSettings& s) -> double& { return s.imu.yaw_drift; }},
+      {"imu", "yaw_drift_deg", kRadiansPerDegree,
+       [](SimSettings& s) -> double& { return s.imu.yaw_drift; }},
       {"imu", "accel_sigma", 1.0, [](SimSettings& s) -> double& { return s.imu.accel_sigma; }},
       {"imu", "accel_bias_sigma", 1.0,
        [](SimSettings& s) -> double& { return s.imu.accel_bias_sigma; }},
@@ -78,11 +78,11 @@ const std::vector<Key>& keys() {
        [](SimSettings& s) -> double& { return s.calibration.camera.camera_to_robot.y; }, true},
       {"camera", "mount_z", 1.0,
        [](SimSettings& s) -> double& { return s.calibration.camera.camera_to_robot.z; }, true},
-      {"camera", "mount_roll_deg", kDegree,
+      {"camera", "mount_roll_deg", kRadiansPerDegree,
        [](SimSettings& s) -> double& { return s.calibration.camera.camera_to_robot.roll; }, true},
-      {"camera", "mount_pitch_deg", kDegree,
+      {"camera", "mount_pitch_deg", kRadiansPerDegree,
        [](SimSettings& s) -> double& { return s.calibration.camera.camera_to_robot.pitch; }, true},
-      {"camera", "mount_yaw_deg", kDegree,
+      {"camera", "mount_yaw_deg", kRadiansPerDegree,
        [](SimSettings& s) -> double& { return s.calibration.camera.camera_to_robot.yaw; }, true},
       {"laser_mount", "x", 1.0,
        [](SimSettings& s) -> double& { return s.calibration.laser_to_robot.x; }, true},
@@ -90,7 +90,7 @@ const std::vector<Key>& keys() {
        [](SimSettings& s) -> double& { return s.calibration.laser_to_robot.y; }, true},
       {"laser_mount", "z", 1.0,
        [](SimSettings& s) -> double& { return s.calibration.laser_to_robot.z; }, true},
-      {"laser_mount", "yaw_deg", kDegree,
+      {"laser_mount", "yaw_deg", kRadiansPerDegree,
        [](SimSettings& s) -> double& { return s.calibration.laser_to_robot.yaw; }, true},
   };
   return list;
@@ -106,7 +106,7 @@ Calibration SimSettings::default_calibration() {
   c.camera.cx = 319.5;
   c.camera.cy = 239.5;
   c.camera.baseline = 0.09;
-  c.camera.camera_to_robot = {0.15, 0.045, 1.0, 0.0, 25.0 * kDegree, 0.0};
+  c.camera.camera_to_robot = {0.15, 0.045, 1.0, 0.0, 25.0 * kRadiansPerDegree, 0.0};
   c.laser_to_robot = {0.15, 0.0, 0.3, 0.0, 0.0, 0.0};
   c.laser_max_range = 30.0;
   return c;

@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 
+#include "storey/core/angles.hpp"
 #include "storey/core/file_io.hpp"
 #include "storey/sim/simulate.hpp"
 
@@ -12,8 +13,6 @@
 
 namespace storey::sim {
 namespace {
-
-constexpr double kDegree = 3.14159265358979323846 / 180.0;
 
 class Draw {
  public:
@@ -54,7 +53,7 @@ GroundWorld make_ground_world(unsigned long long seed) {
     width = draw.uniform(0.9, 2.0);
     length = count * tread;
   } else {
-    slope = draw.uniform(3.0, 12.0) * kDegree;
+    slope = draw.uniform(3.0, 12.0) * kRadiansPerDegree;
     rise = std::min(draw.uniform(0.25, 0.9), 8.0 * std::tan(slope));
     width = draw.uniform(1.0, 2.2);
     length = rise / std::tan(slope);
@@ -163,10 +162,10 @@ GroundWorld make_ground_world(unsigned long long seed) {
   settings.stereo.rate = 4.0;
   settings.stereo.disparity_sigma = draw.uniform(0.05, 0.25);
   settings.stereo.texture_threshold = draw.uniform(2.0, 4.5);
-  settings.imu.angle_sigma = draw.uniform(0.1, 0.4) * kDegree;
-  settings.imu.angle_bias_sigma = draw.uniform(0.1, 0.5) * kDegree;
+  settings.imu.angle_sigma = draw.uniform(0.1, 0.4) * kRadiansPerDegree;
+  settings.imu.angle_bias_sigma = draw.uniform(0.1, 0.5) * kRadiansPerDegree;
   settings.calibration.camera.camera_to_robot.z = draw.uniform(0.95, 1.05);
-  settings.calibration.camera.camera_to_robot.pitch = draw.uniform(22.0, 28.0) * kDegree;
+  settings.calibration.camera.camera_to_robot.pitch = draw.uniform(22.0, 28.0) * kRadiansPerDegree;
   return w;
 }
 

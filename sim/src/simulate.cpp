@@ -1,7 +1,6 @@
 #include "storey/sim/simulate.hpp"
 
 #include <fmt/format.h>
-#include <unistd.h>
 
 #include <Eigen/Geometry>
 #include <chrono>
@@ -13,8 +12,10 @@
 #include <random>
 #include <thread>
 
+#include "storey/core/angles.hpp"
 #include "storey/core/dataset.hpp"
 #include "storey/core/file_io.hpp"
+#include "storey/core/rotation.hpp"
 #include "storey/renderer/camera.hpp"
 #include "storey/renderer/model.hpp"
 #include "storey/renderer/renderer.hpp"
@@ -29,7 +30,6 @@ namespace fs = std::filesystem;
 using Eigen::Matrix3d;
 using Eigen::Vector3d;
 
-constexpr double kPi = 3.14159265358979323846;
 constexpr double kGravity = 9.81;
 
 double wrap(double a) {
@@ -38,19 +38,13 @@ double wrap(double a) {
   return a;
 }
 
-Matrix3d rotation(double roll, double pitch, double yaw) {
-  return (Eigen::AngleAxisd(yaw, Vector3d::UnitZ()) * Eigen::AngleAxisd(pitch, Vector3d::UnitY()) *
-          Eigen::AngleAxisd(roll, Vector3d::UnitX()))
-      .toRotationMatrix();
-}
-
 // The robot's true state at one simulation step.
 struct State {
   double t = 0.0;
   Vector3d position = Vector3d::Zero();
   double roll = 0.0, pitch = 0.0, yaw = 0.0;
   double v = 0.0, w = 0.0;
-  Matrix3d R() const { return rotation(roll, pitch, yaw); }
+  Matrix3d R() const { return rotation_rpy(roll, pitch, yaw); }
 };
 
 struct Failure {
@@ -254,7 +248,7 @@ class Simulation {
     const State* previous = nullptr;
     const Vector3d laser_offset(cal.laser_to_robot.x, cal.laser_to_robot.y, cal.laser_to_robot.z);
     const Matrix3d laser_R =
-        rotation(cal.laser_to_robot.roll, cal.laser_to_robot.pitch, cal.laser_to_robot.yaw);
+        rotation_rpy(cal.laser_to_robot.roll, cal.laser_to_robot.pitch, cal.laser_to_robot.yaw);
     for (std::size_t i = 0; i < states_.size(); i += step) {
       const State& st = states_[i];
       const Matrix3d R = st.R();
@@ -520,22 +514,12 @@ bool simulate(const SimulateRequest& request, SimulateReport* report, Diagnostic
                       "exists and is not a storey dataset; choose another directory");
     return false;
   }
-  const fs::path parent = out.has_parent_path() ? out.parent_path() : fs::path(".");
-  if (!fs::is_directory(parent, ec)) {
-    diagnostics.error({out.string(), 0, 0}, "its parent directory does not exist");
+  StagingDirectory stage(out);
+  if (!stage.open(&why)) {
+    diagnostics.error({out.string(), 0, 0}, why);
     return false;
   }
-  const fs::path temporary =
-      parent / fmt::format(".{}.{}.partial", out.filename().string(), ::getpid());
-  struct Cleanup {
-    fs::path dir;
-    bool keep = false;
-    ~Cleanup() {
-      std::error_code e;
-      if (!keep) fs::remove_all(dir, e);
-    }
-  } cleanup{temporary};
-  fs::remove_all(temporary, ec);
+  const fs::path& temporary = stage.path();
   if (!fs::create_directories(temporary / "truth" / "floor_textures", ec)) {
     diagnostics.error({out.string(), 0, 0},
                       fmt::format("cannot create the dataset: {}", ec.message()));
@@ -601,14 +585,10 @@ bool simulate(const SimulateRequest& request, SimulateReport* report, Diagnostic
                        *text))
       return false;
   }
-  fs::remove_all(out, ec);
-  fs::rename(temporary, out, ec);
-  if (ec) {
-    diagnostics.error({out.string(), 0, 0},
-                      fmt::format("cannot move the dataset into place: {}", ec.message()));
+  if (!stage.commit(&why)) {
+    diagnostics.error({out.string(), 0, 0}, why);
     return false;
   }
-  cleanup.keep = true;
   report->simulated_seconds = sim.states().back().t;
   report->laser_scans = d.laser.size();
   report->imu_readings = d.imu.size();

@@ -3,7 +3,7 @@
 #include <Eigen/Geometry>
 #include <map>
 
-#include "storey/slam/level_maps.hpp"
+#include "storey/core/level_maps.hpp"
 
 #include <fmt/format.h>
 
@@ -11,12 +11,12 @@
 #include <cmath>
 #include <sstream>
 
+#include "storey/core/angles.hpp"
 #include "storey/core/file_io.hpp"
+#include "storey/core/statistics.hpp"
 
 namespace storey::slam {
 namespace {
-
-constexpr double kPi = 3.14159265358979323846;
 
 double wrap(double a) {
   return std::remainder(a, 2.0 * kPi);
@@ -27,35 +27,6 @@ Pose2 between(const Pose2& a, const Pose2& b) {
   const double c = std::cos(a.theta), s = std::sin(a.theta);
   const double dx = b.x - a.x, dy = b.y - a.y;
   return {c * dx + s * dy, -s * dx + c * dy, wrap(b.theta - a.theta)};
-}
-
-// The first `count` numbers of each line (a '#' starts a comment), with file:line errors when a
-// line has fewer.
-template <typename F>
-bool each_numbers_line(const std::filesystem::path& path, std::size_t count, const char* expected,
-                       DiagnosticList& diagnostics, F per_line) {
-  return for_each_line(path, diagnostics, [&](std::uint32_t number, const std::string& text) {
-    std::istringstream in(text.substr(0, text.find('#')));
-    std::vector<double> v;
-    double x = 0;
-    while (v.size() < count && in >> x) v.push_back(x);
-    if (v.size() < count ||
-        std::any_of(v.begin(), v.end(), [](double d) { return !std::isfinite(d); })) {
-      diagnostics.error({path.string(), number, 1}, fmt::format("expected '{}'", expected));
-      return false;
-    }
-    per_line(v);
-    return true;
-  });
-}
-
-double median(std::vector<double> v) {
-  if (v.empty()) return 0.0;
-  const std::size_t mid = v.size() / 2;
-  std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(mid), v.end());
-  if (v.size() % 2 == 1) return v[mid];
-  const double upper = v[mid];
-  return (upper + *std::max_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(mid))) / 2;
 }
 
 void mean_std(const std::vector<double>& v, double* mean, double* sd) {
@@ -71,26 +42,10 @@ void mean_std(const std::vector<double>& v, double* mean, double* sd) {
 
 bool read_relations(const std::filesystem::path& path, std::vector<Relation>* relations,
                     DiagnosticList& diagnostics) {
-  return each_numbers_line(path, 8, "t1 t2 dx dy dz roll pitch yaw", diagnostics,
-                           [&](const std::vector<double>& v) {
-                             relations->push_back({v[0], v[1], {v[2], v[3], v[7]}});
-                           });
-}
-
-bool read_trajectory_2d(const std::filesystem::path& path, std::vector<TimedPose>* trajectory,
-                        DiagnosticList& diagnostics) {
-  return each_numbers_line(path, 4, "timestamp x y theta", diagnostics,
-                           [&](const std::vector<double>& v) {
-                             trajectory->push_back({v[0], {v[1], v[2], v[3]}});
-                           });
-}
-
-std::string format_trajectory_2d(const std::vector<TimedPose>& trajectory) {
-  std::string out = "# timestamp x y theta (s, m, rad)\n";
-  for (const TimedPose& p : trajectory)
-    out +=
-        fmt::format("{:.6f} {:.6f} {:.6f} {:.6f}\n", p.timestamp, p.pose.x, p.pose.y, p.pose.theta);
-  return out;
+  return for_each_numbers_line(path, 8, "t1 t2 dx dy dz roll pitch yaw", diagnostics,
+                               [&](const std::vector<double>& v) {
+                                 relations->push_back({v[0], v[1], {v[2], v[3], v[7]}});
+                               });
 }
 
 std::vector<TimedPose> odometry_trajectory(const Dataset& log) {

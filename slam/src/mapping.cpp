@@ -8,10 +8,11 @@
 #include <map>
 #include <memory>
 
+#include "storey/core/angles.hpp"
+#include "storey/core/time_series.hpp"
+
 namespace storey::slam {
 namespace {
-
-constexpr double kPi = 3.14159265358979323846;
 
 // The robot's odometry pose at time t, interpolated between scans (their poses are in order).
 Rigid2 odometry_at(const std::vector<ScanInput>& inputs, double t) {
@@ -37,13 +38,6 @@ Eigen::Isometry3d planar(const Rigid2& r) {
 
 double yaw_of(const Eigen::Matrix3d& r) {
   return std::atan2(r(1, 0), r(0, 0));
-}
-
-const ImuReading* imu_at(const std::vector<ImuReading>& imu, double t) {
-  const ImuReading* best = nullptr;
-  for (const ImuReading& r : imu)
-    if (best == nullptr || std::abs(r.timestamp - t) < std::abs(best->timestamp - t)) best = &r;
-  return best;
 }
 
 // The motion between two times from odometry (in the plane) and the IMU's pitch (the climb
@@ -81,7 +75,8 @@ std::optional<double> imu_yaw_at(const std::vector<ImuReading>& imu, double t, d
 
 Eigen::Isometry3d attitude_at(const std::vector<ImuReading>& imu, double t) {
   Eigen::Isometry3d a = Eigen::Isometry3d::Identity();
-  if (const ImuReading* r = imu_at(imu, t)) a.linear() = rotation_rpy(r->roll, r->pitch, 0.0);
+  if (const ImuReading* r = nearest_reading(imu, t))
+    a.linear() = rotation_rpy(r->roll, r->pitch, 0.0);
   return a;
 }
 
@@ -138,16 +133,14 @@ std::vector<Transition> detect_transitions(const std::vector<ImuReading>& imu,
   return joined;
 }
 
-std::optional<MultiLevelMap> map_recording(const Dataset& recording, const MappingOptions& options,
-                                           DiagnosticList& diagnostics, MappingReport* report,
-                                           const std::function<void(double)>& progress,
-                                           const std::filesystem::path& dataset_directory) {
-  const auto start = std::chrono::steady_clock::now();
-  std::string name = recording.name;
-  if (name.empty()) name.assign("recording");
+namespace {
+
+// Warnings (scans out of time order) and the error of a recording with nothing to map.
+bool check_recording(const Dataset& recording, const std::string& name,
+                     DiagnosticList& diagnostics) {
   if (recording.laser.empty()) {
     diagnostics.error({name, 0, 0}, "no laser scans to map");
-    return std::nullopt;
+    return false;
   }
   std::size_t backwards = 0;
   for (std::size_t i = 1; i < recording.laser.size(); ++i)
@@ -157,161 +150,288 @@ std::optional<MultiLevelMap> map_recording(const Dataset& recording, const Mappi
                         fmt::format("{} scan(s) have a timestamp earlier than the scan before; "
                                     "mapped in the order recorded",
                                     backwards));
-  std::vector<ScanInput> inputs = scan_inputs(recording);
-  // Odometry as the wheels read it: its turn through a transition is one of the three measured
-  // (the IMU's is another), so it must not be the IMU's heading below.
-  const std::vector<ScanInput> wheels = inputs;
-  if (options.imu_heading && !recording.imu.empty()) {
-    // Odometry's motion between scans with the IMU's turn; the IMU's heading read at each scan
-    // from its two readings around it.
-    std::size_t k = 0;
-    const auto yaw_at = [&](double t) {
-      while (k + 1 < recording.imu.size() && recording.imu[k + 1].timestamp <= t) ++k;
-      const ImuReading& a = recording.imu[k];
-      if (k + 1 >= recording.imu.size() || t <= a.timestamp) return a.yaw;
-      const ImuReading& b = recording.imu[k + 1];
-      const double f = (t - a.timestamp) / std::max(1e-9, b.timestamp - a.timestamp);
-      return a.yaw + f * std::remainder(b.yaw - a.yaw, 2.0 * kPi);
-    };
-    Rigid2 fused = inputs.empty() ? Rigid2() : inputs.front().odometry;
-    Rigid2 previous_odometry = fused;
-    double previous_yaw = inputs.empty() ? 0.0 : yaw_at(inputs.front().scan->timestamp);
-    for (std::size_t i = 1; i < inputs.size(); ++i) {
-      const double yaw = yaw_at(inputs[i].scan->timestamp);
-      const Rigid2 step = previous_odometry.inverse() * inputs[i].odometry;
-      previous_odometry = inputs[i].odometry;
-      fused = fused * Rigid2(step.translation(), std::remainder(yaw - previous_yaw, 2.0 * kPi));
-      previous_yaw = yaw;
-      inputs[i].odometry = fused;
+  return true;
+}
+
+// Odometry's motion between scans with the IMU's turn; the IMU's heading read at each scan from
+// its two readings around it.
+void fuse_imu_heading(const std::vector<ImuReading>& imu, std::vector<ScanInput>* inputs) {
+  std::size_t k = 0;
+  const auto yaw_at = [&](double t) {
+    while (k + 1 < imu.size() && imu[k + 1].timestamp <= t) ++k;
+    const ImuReading& a = imu[k];
+    if (k + 1 >= imu.size() || t <= a.timestamp) return a.yaw;
+    const ImuReading& b = imu[k + 1];
+    const double f = (t - a.timestamp) / std::max(1e-9, b.timestamp - a.timestamp);
+    return a.yaw + f * std::remainder(b.yaw - a.yaw, 2.0 * kPi);
+  };
+  std::vector<ScanInput>& in = *inputs;
+  Rigid2 fused = in.empty() ? Rigid2() : in.front().odometry;
+  Rigid2 previous_odometry = fused;
+  double previous_yaw = in.empty() ? 0.0 : yaw_at(in.front().scan->timestamp);
+  for (std::size_t i = 1; i < in.size(); ++i) {
+    const double yaw = yaw_at(in[i].scan->timestamp);
+    const Rigid2 step = previous_odometry.inverse() * in[i].odometry;
+    previous_odometry = in[i].odometry;
+    fused = fused * Rigid2(step.translation(), std::remainder(yaw - previous_yaw, 2.0 * kPi));
+    previous_yaw = yaw;
+    in[i].odometry = fused;
+  }
+}
+
+// What a transition's motion is measured from: the recording, its scans (odometry with the
+// IMU's heading) and where its stereo images are.
+struct TransitionInputs {
+  const Dataset& recording;
+  const std::vector<ScanInput>& inputs;
+  Eigen::Isometry3d camera;  // the camera in the robot frame
+  const std::filesystem::path& dataset_directory;
+};
+
+// The motion through a transition by stereo visual odometry (Iocchi et al., IV.B): odometry from
+// the start to the first frame and from the last frame to the end (on the level floor), the
+// frames chained in between; a frame pair whose stereo motion odometry or the IMU contradicts
+// (few features, a turn on the spot blurring the view) is measured by the IMU and odometry.
+// Without frames at both ends, dead reckoning. Sets tr->frames and tr->fallback_pairs.
+Eigen::Isometry3d chain_transition_motion(const TransitionInputs& in, const MappingOptions& options,
+                                          Transition* tr, std::size_t* missing_frames) {
+  const Dataset& recording = in.recording;
+  const std::vector<ScanInput>& inputs = in.inputs;
+  // The frames from the last at or before the start to the first at or after the end.
+  std::vector<const StereoFrame*> frames;
+  for (const StereoFrame& f : recording.stereo) {
+    if (f.timestamp <= tr->start)
+      frames.assign(1, &f);
+    else if (f.timestamp < tr->end)
+      frames.push_back(&f);
+    else {
+      frames.push_back(&f);
+      break;
     }
   }
-
-  // 1) Transitions from the IMU; 2) the motion through each by visual odometry.
-  std::vector<Transition> transitions =
-      recording.imu.empty() ? std::vector<Transition>{}
-                            : detect_transitions(recording.imu, options.transitions);
-  const Eigen::Isometry3d camera = camera_in_robot(recording.calibration.camera);
-  std::size_t missing_frames = 0;
-  for (Transition& tr : transitions) {
-    // The frames from the last at or before the start to the first at or after the end.
-    std::vector<const StereoFrame*> frames;
-    for (const StereoFrame& f : recording.stereo) {
-      if (f.timestamp <= tr.start)
-        frames.assign(1, &f);
-      else if (f.timestamp < tr.end)
-        frames.push_back(&f);
-      else {
-        frames.push_back(&f);
-        break;
-      }
+  const bool bracketed = frames.size() >= 2 && frames.front()->timestamp <= tr->start &&
+                         frames.back()->timestamp >= tr->end;
+  if (!bracketed) {
+    tr->fallback_pairs = 1;
+    return dead_reckoning(inputs, recording.imu, tr->start, tr->end);
+  }
+  Eigen::Isometry3d motion = planar(odometry_at(inputs, tr->start).inverse() *
+                                    odometry_at(inputs, frames.front()->timestamp));
+  std::vector<std::optional<StereoImage>> images;
+  for (const StereoFrame* f : frames) {
+    images.push_back(read_stereo_image(in.dataset_directory, *f));
+    if (!images.back()) ++*missing_frames;
+  }
+  // Dead reckoning between each two frames, and the IMU's attitude at each: the prediction that
+  // stereo starts from and the check of what it finds.
+  std::vector<Eigen::Isometry3d> attitudes, reckoned, predictions;
+  for (const StereoFrame* f : frames) attitudes.push_back(attitude_at(recording.imu, f->timestamp));
+  for (std::size_t k = 1; k < frames.size(); ++k) {
+    reckoned.push_back(
+        dead_reckoning(inputs, recording.imu, frames[k - 1]->timestamp, frames[k]->timestamp));
+    predictions.push_back(
+        camera_motion_of(reckoned.back(), attitudes[k - 1], attitudes[k], in.camera));
+  }
+  std::vector<std::optional<StereoMotion>> stereo =
+      sequence_motion(images, recording.calibration.camera, options.visual_odometry, predictions);
+  for (std::size_t k = 1; k < frames.size(); ++k) {
+    std::optional<StereoMotion>& m = stereo[k - 1];
+    const Eigen::Isometry3d& odo = reckoned[k - 1];
+    Eigen::Isometry3d robot = Eigen::Isometry3d::Identity();
+    if (m) {
+      // In levelled frames (the IMU's roll and pitch taken out at both ends), as the
+      // IMU-and-odometry motion is, so that the two kinds compose along the chain.
+      robot = levelled_motion_of(m->camera_motion, attitudes[k - 1], attitudes[k], in.camera);
+      const double tolerance =
+          options.levels.odometry_agreement +
+          options.levels.odometry_agreement_per_metre * odo.translation().head<2>().norm();
+      const double turn = std::abs(yaw_of(robot.linear()) - yaw_of(odo.linear()));
+      if ((robot.translation().head<2>() - odo.translation().head<2>()).norm() > tolerance ||
+          std::abs(robot.translation().z() - odo.translation().z()) >
+              options.levels.vertical_agreement ||
+          turn > 0.2)
+        m.reset();
     }
-    const bool bracketed = frames.size() >= 2 && frames.front()->timestamp <= tr.start &&
-                           frames.back()->timestamp >= tr.end;
-    Eigen::Isometry3d motion = Eigen::Isometry3d::Identity();
-    if (!bracketed) {
-      motion = dead_reckoning(inputs, recording.imu, tr.start, tr.end);
-      tr.fallback_pairs = 1;
+    if (m) {
+      motion = motion * robot;
     } else {
-      // Odometry from the start to the first frame and from the last frame to the end (on the
-      // level floor), stereo in between.
-      motion = planar(odometry_at(inputs, tr.start).inverse() *
-                      odometry_at(inputs, frames.front()->timestamp));
-      std::vector<std::optional<StereoImage>> images;
-      for (const StereoFrame* f : frames) {
-        images.push_back(read_stereo_image(dataset_directory, *f));
-        if (!images.back()) ++missing_frames;
-      }
-      // Dead reckoning between each two frames, and the IMU's attitude at each: the prediction
-      // that stereo starts from and the check of what it finds.
-      std::vector<Eigen::Isometry3d> attitudes, reckoned, predictions;
-      for (const StereoFrame* f : frames)
-        attitudes.push_back(attitude_at(recording.imu, f->timestamp));
-      for (std::size_t k = 1; k < frames.size(); ++k) {
-        reckoned.push_back(
-            dead_reckoning(inputs, recording.imu, frames[k - 1]->timestamp, frames[k]->timestamp));
-        predictions.push_back(
-            camera_motion_of(reckoned.back(), attitudes[k - 1], attitudes[k], camera));
-      }
-      std::vector<std::optional<StereoMotion>> stereo = sequence_motion(
-          images, recording.calibration.camera, options.visual_odometry, predictions);
-      for (std::size_t k = 1; k < frames.size(); ++k) {
-        std::optional<StereoMotion>& m = stereo[k - 1];
-        // A stereo motion that odometry contradicts (few features, a turn on the spot blurring
-        // the view) is not used.
-        const Eigen::Isometry3d& odo = reckoned[k - 1];
-        Eigen::Isometry3d robot = Eigen::Isometry3d::Identity();
-        if (m) {
-          // In levelled frames (the IMU's roll and pitch taken out at both ends), as the
-          // IMU-and-odometry motion is, so that the two kinds compose along the chain.
-          robot = levelled_motion_of(m->camera_motion, attitudes[k - 1], attitudes[k], camera);
-          const double tolerance =
-              options.levels.odometry_agreement +
-              options.levels.odometry_agreement_per_metre * odo.translation().head<2>().norm();
-          const double turn = std::abs(yaw_of(robot.linear()) - yaw_of(odo.linear()));
-          if ((robot.translation().head<2>() - odo.translation().head<2>()).norm() > tolerance ||
-              std::abs(robot.translation().z() - odo.translation().z()) >
-                  options.levels.vertical_agreement ||
-              turn > 0.2)
-            m.reset();
-        }
-        if (m) {
-          motion = motion * robot;
-        } else {
-          motion = motion * odo;
-          ++tr.fallback_pairs;
-        }
-      }
-      motion = motion * planar(odometry_at(inputs, frames.back()->timestamp).inverse() *
-                               odometry_at(inputs, tr.end));
-      tr.frames = static_cast<int>(frames.size());
+      motion = motion * odo;
+      ++tr->fallback_pairs;
     }
-    // The turn: stereo's, odometry's and the IMU's, each weighted by its variance. Both ends are
-    // on level floors, so what is left of the rotation is a turn about z.
-    const LevelOptions& lo = options.levels;
-    const Rigid2 odometry_motion =
-        odometry_at(wheels, tr.start).inverse() * odometry_at(wheels, tr.end);
-    const double odometry_sigma = lo.odometry_yaw_sigma + lo.odometry_yaw_sigma_per_metre *
-                                                              odometry_motion.translation().norm();
-    const int pairs = std::max(0, tr.frames - 1);
-    const int visual_pairs = tr.frames > 0 ? pairs - tr.fallback_pairs : 0;
-    // The chain's variance: its stereo pairs, and its fallback pairs as their share of
-    // odometry's.
-    const double chain_var =
-        visual_pairs * lo.visual_yaw_sigma_per_pair * lo.visual_yaw_sigma_per_pair +
-        (pairs - visual_pairs) * odometry_sigma * odometry_sigma / std::max(1, pairs);
-    double sum_w = 0.0, sum = 0.0;
-    const double chain_yaw = yaw_of(motion.linear());
-    const auto add = [&](double yaw, double var) {
-      // Unwrapped next to the chain's turn.
-      const double y = chain_yaw + std::remainder(yaw - chain_yaw, 2.0 * kPi);
-      sum += y / var;
-      sum_w += 1.0 / var;
-    };
-    if (visual_pairs > 0) add(chain_yaw, chain_var);
-    add(odometry_motion.theta(), odometry_sigma * odometry_sigma);
-    if (lo.imu_yaw_sigma > 0.0) {
-      const std::optional<double> a = imu_yaw_at(recording.imu, tr.start, lo.imu_yaw_window);
-      const std::optional<double> b = imu_yaw_at(recording.imu, tr.end, lo.imu_yaw_window);
-      if (a && b) add(*b - *a, lo.imu_yaw_sigma * lo.imu_yaw_sigma);
-    }
-    const double yaw = sum / sum_w;
-    motion.linear() = rotation_rpy(0.0, 0.0, yaw);
-    tr.yaw_sigma = 1.0 / std::sqrt(sum_w);
-    tr.motion = motion;
   }
-  if (missing_frames > 0)
-    diagnostics.warning({name, 0, 0},
-                        fmt::format("{} stereo frame(s) of a transition are missing or unreadable; "
-                                    "their motion comes from the IMU and odometry",
-                                    missing_frames));
+  motion = motion * planar(odometry_at(inputs, frames.back()->timestamp).inverse() *
+                           odometry_at(inputs, tr->end));
+  tr->frames = static_cast<int>(frames.size());
+  return motion;
+}
 
-  // 3) 1D SLAM on z: a level after each transition, merged with the nearest known level; each
-  // level's height and its variance are fused over its visits (the first level is z = 0).
-  const LevelOptions& lo = options.levels;
+// The turn through a transition: stereo's (the chain's), odometry's (`wheels`, the wheels'
+// own) and the IMU's, each weighted by its variance. Both ends are on level floors, so what is
+// left of the rotation is a turn about z. Sets tr->motion (with that turn) and tr->yaw_sigma.
+void fuse_transition_turn(const Dataset& recording, const std::vector<ScanInput>& wheels,
+                          const LevelOptions& lo, Eigen::Isometry3d motion, Transition* tr) {
+  const Rigid2 odometry_motion =
+      odometry_at(wheels, tr->start).inverse() * odometry_at(wheels, tr->end);
+  const double odometry_sigma = lo.odometry_yaw_sigma + lo.odometry_yaw_sigma_per_metre *
+                                                            odometry_motion.translation().norm();
+  const int pairs = std::max(0, tr->frames - 1);
+  const int visual_pairs = tr->frames > 0 ? pairs - tr->fallback_pairs : 0;
+  // The chain's variance: its stereo pairs, and its fallback pairs as their share of odometry's.
+  const double chain_var =
+      visual_pairs * lo.visual_yaw_sigma_per_pair * lo.visual_yaw_sigma_per_pair +
+      (pairs - visual_pairs) * odometry_sigma * odometry_sigma / std::max(1, pairs);
+  double sum_w = 0.0, sum = 0.0;
+  const double chain_yaw = yaw_of(motion.linear());
+  const auto add = [&](double yaw, double var) {
+    // Unwrapped next to the chain's turn.
+    const double y = chain_yaw + std::remainder(yaw - chain_yaw, 2.0 * kPi);
+    sum += y / var;
+    sum_w += 1.0 / var;
+  };
+  if (visual_pairs > 0) add(chain_yaw, chain_var);
+  add(odometry_motion.theta(), odometry_sigma * odometry_sigma);
+  if (lo.imu_yaw_sigma > 0.0) {
+    const std::optional<double> a = imu_yaw_at(recording.imu, tr->start, lo.imu_yaw_window);
+    const std::optional<double> b = imu_yaw_at(recording.imu, tr->end, lo.imu_yaw_window);
+    if (a && b) add(*b - *a, lo.imu_yaw_sigma * lo.imu_yaw_sigma);
+  }
+  const double yaw = sum / sum_w;
+  motion.linear() = rotation_rpy(0.0, 0.0, yaw);
+  tr->yaw_sigma = 1.0 / std::sqrt(sum_w);
+  tr->motion = motion;
+}
+
+// Each level's scans (indices into the inputs) and the back end that mapped them.
+struct LevelRuns {
+  std::vector<std::unique_ptr<LevelSlam>> slams;
+  std::vector<std::vector<std::size_t>> scans_of;
+};
+
+// 2D SLAM per level (IV.C), by the back end `options.backend`: scans inside a transition are
+// left out (the laser sees the steps); a level entered again starts from the last pose of the
+// level left, moved by the transition's motion.
+LevelRuns map_levels(const std::vector<ScanInput>& inputs,
+                     const std::vector<Transition>& transitions, std::size_t levels,
+                     const MappingOptions& options, const std::function<void(double)>& progress) {
+  LevelRuns runs;
+  for (std::size_t k = 0; k < levels; ++k) runs.slams.push_back(make_level_slam(options));
+  runs.scans_of.resize(levels);
+  std::size_t level = 0, next_transition = 0;
+  constexpr std::size_t kNone = static_cast<std::size_t>(-1);
+  std::size_t entered = kNone;  // the transition just passed, until its first scan
+  for (std::size_t i = 0; i < inputs.size(); ++i) {
+    const double t = inputs[i].scan->timestamp;
+    while (next_transition < transitions.size() && t > transitions[next_transition].end) {
+      level = transitions[next_transition].to_level;
+      entered = next_transition;
+      ++next_transition;
+    }
+    const bool inside =
+        next_transition < transitions.size() && t >= transitions[next_transition].start;
+    if (!inside) {
+      if (entered != kNone) {
+        const Transition& tr = transitions[entered];
+        const std::vector<std::size_t>& from = runs.scans_of[tr.from_level];
+        if (!from.empty()) {
+          const Rigid2 last = runs.slams[tr.from_level]->trajectory().back();
+          const Rigid2 last_odometry = inputs[from.back()].odometry;
+          // From the last scan of the old level to the transition's start, by odometry.
+          const Rigid2 before = last * (last_odometry.inverse() * odometry_at(inputs, tr.start));
+          const Rigid2 through(tr.motion.translation().head<2>(), yaw_of(tr.motion.linear()));
+          const Rigid2 after = odometry_at(inputs, tr.end).inverse() * inputs[i].odometry;
+          const double frames =
+              std::max(1, tr.frames) *
+              (tr.fallback_pairs > 0 ? options.levels.fallback_sigma_factor : 1.0);
+          runs.slams[level]->set_next_pose(before * through * after,
+                                           options.levels.translation_sigma_per_frame * frames,
+                                           tr.yaw_sigma);
+        }
+        entered = kNone;
+      }
+      runs.slams[level]->add_scan(*inputs[i].scan, inputs[i].odometry, inputs[i].laser_in_robot);
+      runs.scans_of[level].push_back(i);
+    }
+    if (progress) progress(0.95 * static_cast<double>(i + 1) / static_cast<double>(inputs.size()));
+  }
+  for (auto& s : runs.slams) s->finish();
+  return runs;
+}
+
+// The 4-DOF alignment of each level (IV.E): all levels were mapped in the first level's frame,
+// placed through the transitions; what the graphs moved since is measured per transition and
+// averaged. dz is left to the caller (the level's height).
+std::vector<LevelAlignment> align_levels(const std::vector<ScanInput>& inputs,
+                                         const std::vector<Transition>& transitions,
+                                         const std::vector<std::vector<Rigid2>>& poses,
+                                         const std::vector<std::vector<std::size_t>>& scans_of) {
+  const std::size_t levels = poses.size();
+  std::vector<LevelAlignment> alignment(levels);
+  std::vector<bool> aligned(levels, false);
+  aligned[0] = true;
+  // The last scan of a level at or before t, the first at or after it.
+  const auto last_before = [&](std::size_t lv, double t) -> std::optional<std::size_t> {
+    std::optional<std::size_t> r;
+    for (std::size_t j = 0; j < scans_of[lv].size(); ++j)
+      if (inputs[scans_of[lv][j]].scan->timestamp <= t) r = j;
+    return r;
+  };
+  const auto first_after = [&](std::size_t lv, double t) -> std::optional<std::size_t> {
+    for (std::size_t j = 0; j < scans_of[lv].size(); ++j)
+      if (inputs[scans_of[lv][j]].scan->timestamp >= t) return j;
+    return std::nullopt;
+  };
+  for (int pass = 0; pass < static_cast<int>(levels); ++pass) {
+    for (std::size_t k = 1; k < levels; ++k) {
+      if (aligned[k]) continue;
+      double sx = 0, sy = 0, ss = 0, sc = 0;
+      int n = 0;
+      for (const Transition& tr : transitions) {
+        if (tr.to_level != k || !aligned[tr.from_level] || tr.from_level == k) continue;
+        const auto a = last_before(tr.from_level, tr.start);
+        const auto b = first_after(k, tr.end);
+        if (!a || !b) continue;
+        const LevelAlignment& f = alignment[tr.from_level];
+        const Rigid2 from_frame(f.dx, f.dy, f.dtheta);
+        const Rigid2 pa = poses[tr.from_level][*a], pb = poses[k][*b];
+        const Rigid2 before = pa * (inputs[scans_of[tr.from_level][*a]].odometry.inverse() *
+                                    odometry_at(inputs, tr.start));
+        const Rigid2 through(tr.motion.translation().head<2>(), yaw_of(tr.motion.linear()));
+        const Rigid2 after =
+            odometry_at(inputs, tr.end).inverse() * inputs[scans_of[k][*b]].odometry;
+        const Rigid2 t = from_frame * before * through * after * pb.inverse();
+        sx += t.x();
+        sy += t.y();
+        ss += std::sin(t.theta());
+        sc += std::cos(t.theta());
+        ++n;
+      }
+      if (n == 0) continue;
+      alignment[k] = {sx / n, sy / n, 0.0, std::atan2(ss, sc)};
+      aligned[k] = true;
+    }
+  }
+  return alignment;
+}
+
+void add_statistics(const SlamStatistics& s, SlamStatistics* total) {
+  total->scans += s.scans;
+  total->submaps += s.submaps;
+  total->loop_searches += s.loop_searches;
+  total->loop_full_searches += s.loop_full_searches;
+  total->ambiguous_loop_closures += s.ambiguous_loop_closures;
+  total->loop_closures += s.loop_closures;
+  total->rejected_loop_closures += s.rejected_loop_closures;
+  total->optimizations += s.optimizations;
+  total->empty_scans += s.empty_scans;
+}
+
+}  // namespace
+
+std::vector<double> level_heights(std::vector<Transition>* transitions, const LevelOptions& lo) {
   std::vector<double> level_z = {0.0}, level_var = {0.0};
   std::size_t current = 0;
   double var = 0.0;  // of the running z
-  for (Transition& tr : transitions) {
+  for (Transition& tr : *transitions) {
     tr.from_level = current;
     const double dz = tr.motion.translation().z();
     const double step = lo.dz_sigma + lo.dz_sigma_per_metre * std::abs(dz);
@@ -336,103 +456,54 @@ std::optional<MultiLevelMap> map_recording(const Dataset& recording, const Mappi
     current = tr.to_level;
     var = level_var[current];
   }
+  return level_z;
+}
 
-  // 4) 2D SLAM per level; scans inside a transition are left out (the laser sees the steps).
-  std::vector<std::unique_ptr<Slam2d>> slams;
-  for (std::size_t k = 0; k < level_z.size(); ++k)
-    slams.push_back(std::make_unique<Slam2d>(options.slam));
-  std::vector<std::vector<std::size_t>> scans_of(level_z.size());
-  std::size_t level = 0, next_transition = 0;
-  constexpr std::size_t kNone = static_cast<std::size_t>(-1);
-  std::size_t entered = kNone;  // the transition just passed, until its first scan
-  for (std::size_t i = 0; i < inputs.size(); ++i) {
-    const double t = inputs[i].scan->timestamp;
-    while (next_transition < transitions.size() && t > transitions[next_transition].end) {
-      level = transitions[next_transition].to_level;
-      entered = next_transition;
-      ++next_transition;
-    }
-    const bool inside =
-        next_transition < transitions.size() && t >= transitions[next_transition].start;
-    if (!inside) {
-      if (entered != kNone) {
-        // Re-initialised from the level left: its last pose moved by the transition's motion.
-        const Transition& tr = transitions[entered];
-        const std::vector<std::size_t>& from = scans_of[tr.from_level];
-        if (!from.empty()) {
-          const Rigid2 last = slams[tr.from_level]->trajectory().back();
-          const Rigid2 last_odometry = inputs[from.back()].odometry;
-          // From the last scan of the old level to the transition's start, by odometry.
-          const Rigid2 before = last * (last_odometry.inverse() * odometry_at(inputs, tr.start));
-          const Rigid2 through(tr.motion.translation().head<2>(), yaw_of(tr.motion.linear()));
-          const Rigid2 after = odometry_at(inputs, tr.end).inverse() * inputs[i].odometry;
-          const double frames =
-              std::max(1, tr.frames) *
-              (tr.fallback_pairs > 0 ? options.levels.fallback_sigma_factor : 1.0);
-          slams[level]->set_next_pose(before * through * after,
-                                      options.levels.translation_sigma_per_frame * frames,
-                                      tr.yaw_sigma);
-        }
-        entered = kNone;
-      }
-      slams[level]->add_scan(*inputs[i].scan, inputs[i].odometry, inputs[i].laser_in_robot);
-      scans_of[level].push_back(i);
-    }
-    if (progress) progress(0.95 * static_cast<double>(i + 1) / static_cast<double>(inputs.size()));
+std::optional<MultiLevelMap> map_recording(const Dataset& recording, const MappingOptions& options,
+                                           DiagnosticList& diagnostics, MappingReport* report,
+                                           const std::function<void(double)>& progress,
+                                           const std::filesystem::path& dataset_directory) {
+  const auto start = std::chrono::steady_clock::now();
+  std::string name = recording.name;
+  if (name.empty()) name.assign("recording");
+  if (!check_recording(recording, name, diagnostics)) return std::nullopt;
+  if (!make_level_slam(options)) {
+    diagnostics.error({name, 0, 0}, fmt::format("no SLAM back end '{}'", options.backend));
+    return std::nullopt;
   }
-  for (auto& s : slams) s->finish();
+  std::vector<ScanInput> inputs = scan_inputs(recording);
+  // Odometry as the wheels read it: its turn through a transition is one of the three measured
+  // (the IMU's is another), so it must not be the IMU's heading.
+  const std::vector<ScanInput> wheels = inputs;
+  if (options.imu_heading && !recording.imu.empty()) fuse_imu_heading(recording.imu, &inputs);
 
-  // 5) Alignment: all levels were mapped in the first level's frame, placed through the
-  // transitions; what the graphs moved since is measured per transition and averaged.
-  MultiLevelMap out;
+  // 1) Transitions from the IMU; 2) the motion through each by visual odometry.
+  std::vector<Transition> transitions =
+      recording.imu.empty() ? std::vector<Transition>{}
+                            : detect_transitions(recording.imu, options.transitions);
+  const TransitionInputs through{recording, inputs, camera_in_robot(recording.calibration.camera),
+                                 dataset_directory};
+  std::size_t missing_frames = 0;
+  for (Transition& tr : transitions) {
+    const Eigen::Isometry3d motion =
+        chain_transition_motion(through, options, &tr, &missing_frames);
+    fuse_transition_turn(recording, wheels, options.levels, motion, &tr);
+  }
+  if (missing_frames > 0)
+    diagnostics.warning({name, 0, 0},
+                        fmt::format("{} stereo frame(s) of a transition are missing or unreadable; "
+                                    "their motion comes from the IMU and odometry",
+                                    missing_frames));
+
+  // 3) 1D SLAM on z; 4) 2D SLAM per level; 5) the levels' alignment.
+  const std::vector<double> level_z = level_heights(&transitions, options.levels);
+  const LevelRuns runs = map_levels(inputs, transitions, level_z.size(), options, progress);
   std::vector<std::vector<Rigid2>> poses(level_z.size());
-  for (std::size_t k = 0; k < level_z.size(); ++k) poses[k] = slams[k]->trajectory();
-  std::vector<LevelAlignment> alignment(level_z.size());
-  std::vector<bool> aligned(level_z.size(), false);
-  aligned[0] = true;
-  for (int pass = 0; pass < static_cast<int>(level_z.size()); ++pass) {
-    for (std::size_t k = 1; k < level_z.size(); ++k) {
-      if (aligned[k]) continue;
-      double sx = 0, sy = 0, ss = 0, sc = 0;
-      int n = 0;
-      for (std::size_t ti = 0; ti < transitions.size(); ++ti) {
-        const Transition& tr = transitions[ti];
-        if (tr.to_level != k || !aligned[tr.from_level] || tr.from_level == k) continue;
-        // The last scan of the old level before, the first of the new one after.
-        const auto last_before = [&](std::size_t lv, double t) -> std::optional<std::size_t> {
-          std::optional<std::size_t> r;
-          for (std::size_t j = 0; j < scans_of[lv].size(); ++j)
-            if (inputs[scans_of[lv][j]].scan->timestamp <= t) r = j;
-          return r;
-        };
-        const auto first_after = [&](std::size_t lv, double t) -> std::optional<std::size_t> {
-          for (std::size_t j = 0; j < scans_of[lv].size(); ++j)
-            if (inputs[scans_of[lv][j]].scan->timestamp >= t) return j;
-          return std::nullopt;
-        };
-        const auto a = last_before(tr.from_level, tr.start);
-        const auto b = first_after(k, tr.end);
-        if (!a || !b) continue;
-        const LevelAlignment& f = alignment[tr.from_level];
-        const Rigid2 from_frame(f.dx, f.dy, f.dtheta);
-        const Rigid2 pa = poses[tr.from_level][*a], pb = poses[k][*b];
-        const Rigid2 before = pa * (inputs[scans_of[tr.from_level][*a]].odometry.inverse() *
-                                    odometry_at(inputs, tr.start));
-        const Rigid2 through(tr.motion.translation().head<2>(), yaw_of(tr.motion.linear()));
-        const Rigid2 after =
-            odometry_at(inputs, tr.end).inverse() * inputs[scans_of[k][*b]].odometry;
-        const Rigid2 t = from_frame * before * through * after * pb.inverse();
-        sx += t.x();
-        sy += t.y();
-        ss += std::sin(t.theta());
-        sc += std::cos(t.theta());
-        ++n;
-      }
-      if (n == 0) continue;
-      alignment[k] = {sx / n, sy / n, 0.0, std::atan2(ss, sc)};
-      aligned[k] = true;
-    }
-  }
+  for (std::size_t k = 0; k < level_z.size(); ++k) poses[k] = runs.slams[k]->trajectory();
+  const std::vector<LevelAlignment> alignment =
+      align_levels(inputs, transitions, poses, runs.scans_of);
+
+  MultiLevelMap out;
   SlamStatistics total;
   for (std::size_t k = 0; k < level_z.size(); ++k) {
     LevelMap l;
@@ -440,25 +511,16 @@ std::optional<MultiLevelMap> map_recording(const Dataset& recording, const Mappi
     l.z = level_z[k];
     l.transform = alignment[k];
     l.transform.dz = level_z[k];
-    l.grid = slams[k]->occupancy_grid(options.map_resolution);
-    l.scans = scans_of[k].size();
+    l.grid = runs.slams[k]->occupancy_grid(options.map_resolution);
+    l.scans = runs.scans_of[k].size();
     out.levels.push_back(std::move(l));
-    const SlamStatistics& s = slams[k]->statistics();
-    total.scans += s.scans;
-    total.submaps += s.submaps;
-    total.loop_searches += s.loop_searches;
-    total.loop_full_searches += s.loop_full_searches;
-    total.ambiguous_loop_closures += s.ambiguous_loop_closures;
-    total.loop_closures += s.loop_closures;
-    total.rejected_loop_closures += s.rejected_loop_closures;
-    total.optimizations += s.optimizations;
-    total.empty_scans += s.empty_scans;
+    add_statistics(runs.slams[k]->statistics(), &total);
   }
   // The trajectory in scan order, each pose in its level's frame.
   std::vector<std::size_t> at(level_z.size(), 0);
   std::vector<std::pair<std::size_t, std::size_t>> order;  // (scan, level)
   for (std::size_t k = 0; k < level_z.size(); ++k)
-    for (std::size_t i : scans_of[k]) order.emplace_back(i, k);
+    for (std::size_t i : runs.scans_of[k]) order.emplace_back(i, k);
   std::sort(order.begin(), order.end());
   for (const auto& [i, k] : order) {
     out.trajectory.push_back({inputs[i].scan->timestamp, poses[k][at[k]++].to_pose()});

@@ -1,5 +1,6 @@
 #include "storey/slam/options.hpp"
 
+#include "storey/core/angles.hpp"
 #include "storey/core/settings_table.hpp"
 
 #include <fmt/format.h>
@@ -12,7 +13,6 @@
 namespace storey::slam {
 namespace {
 
-constexpr double kDegree = 3.14159265358979323846 / 180.0;
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
 using Key = detail::SettingKey<MappingOptions>;
@@ -45,7 +45,7 @@ const std::vector<Key>& keys() {
        },
        "m; a scan joins the map when the robot moved this far since the last one that "
        "did"},
-      {"filter", "min_node_angle_deg", kDegree, 0, 360,
+      {"filter", "min_node_angle_deg", kRadiansPerDegree, 0, 360,
        [](MappingOptions& o) {
          return detail::SettingRef{&o.slam.filter.min_node_angle, nullptr};
        },
@@ -90,7 +90,7 @@ const std::vector<Key>& keys() {
          return detail::SettingRef{&o.slam.local.search.linear_window, nullptr};
        },
        "m; the correlative search covers +- this around odometry's prediction"},
-      {"local_matching", "angular_window_deg", kDegree, 0, 180,
+      {"local_matching", "angular_window_deg", kRadiansPerDegree, 0, 180,
        [](MappingOptions& o) {
          return detail::SettingRef{&o.slam.local.search.angular_window, nullptr};
        },
@@ -101,7 +101,7 @@ const std::vector<Key>& keys() {
        },
        "m; the heading step moves a point this far by one cell (nearer points keep it "
        "finer)"},
-      {"local_matching", "max_angular_step_deg", kDegree, 0.01, 10,
+      {"local_matching", "max_angular_step_deg", kRadiansPerDegree, 0.01, 10,
        [](MappingOptions& o) {
          return detail::SettingRef{&o.slam.local.search.max_angular_step, nullptr};
        },
@@ -138,7 +138,7 @@ const std::vector<Key>& keys() {
          return detail::SettingRef{&o.slam.local.translation_sigma_per_radian, nullptr};
        },
        "m per radian turned"},
-      {"local_matching", "rotation_sigma_deg", kDegree, 1e-4, kInf,
+      {"local_matching", "rotation_sigma_deg", kRadiansPerDegree, 1e-4, kInf,
        [](MappingOptions& o) {
          return detail::SettingRef{&o.slam.local.rotation_sigma, nullptr};
        },
@@ -221,7 +221,7 @@ const std::vector<Key>& keys() {
          return detail::SettingRef{&o.slam.loop.search.linear_window, nullptr};
        },
        "m; the branch-and-bound search covers +- this"},
-      {"loop_closure", "angular_window_deg", kDegree, 0, 180,
+      {"loop_closure", "angular_window_deg", kRadiansPerDegree, 0, 180,
        [](MappingOptions& o) {
          return detail::SettingRef{&o.slam.loop.search.angular_window, nullptr};
        },
@@ -232,7 +232,7 @@ const std::vector<Key>& keys() {
        },
        "m; the heading step moves a point this far by one cell (nearer points keep it "
        "finer)"},
-      {"loop_closure", "max_angular_step_deg", kDegree, 0.01, 10,
+      {"loop_closure", "max_angular_step_deg", kRadiansPerDegree, 0.01, 10,
        [](MappingOptions& o) {
          return detail::SettingRef{&o.slam.loop.search.max_angular_step, nullptr};
        },
@@ -259,7 +259,7 @@ const std::vector<Key>& keys() {
          return detail::SettingRef{&o.slam.loop.drift_per_radian, nullptr};
        },
        "m per radian turned since the last loop closure"},
-      {"loop_closure", "max_heading_correction_deg", kDegree, 0, 180,
+      {"loop_closure", "max_heading_correction_deg", kRadiansPerDegree, 0, 180,
        [](MappingOptions& o) {
          return detail::SettingRef{&o.slam.loop.max_heading_correction, nullptr};
        },
@@ -356,7 +356,7 @@ const std::vector<Key>& keys() {
          return detail::SettingRef{&o.slam.graph.consecutive_translation_sigma, nullptr};
        },
        "m; local SLAM's motion between two scans"},
-      {"pose_graph", "consecutive_rotation_sigma_deg", kDegree, 1e-6, kInf,
+      {"pose_graph", "consecutive_rotation_sigma_deg", kRadiansPerDegree, 1e-6, kInf,
        [](MappingOptions& o) {
          return detail::SettingRef{&o.slam.graph.consecutive_rotation_sigma, nullptr};
        },
@@ -366,7 +366,7 @@ const std::vector<Key>& keys() {
          return detail::SettingRef{&o.slam.graph.submap_translation_sigma, nullptr};
        },
        "m; a scan's pose in the submaps it was added to"},
-      {"pose_graph", "submap_rotation_sigma_deg", kDegree, 1e-6, kInf,
+      {"pose_graph", "submap_rotation_sigma_deg", kRadiansPerDegree, 1e-6, kInf,
        [](MappingOptions& o) {
          return detail::SettingRef{&o.slam.graph.submap_rotation_sigma, nullptr};
        },
@@ -376,7 +376,7 @@ const std::vector<Key>& keys() {
          return detail::SettingRef{&o.slam.graph.loop_translation_sigma, nullptr};
        },
        "m; a loop closure's"},
-      {"pose_graph", "loop_rotation_sigma_deg", kDegree, 1e-6, kInf,
+      {"pose_graph", "loop_rotation_sigma_deg", kRadiansPerDegree, 1e-6, kInf,
        [](MappingOptions& o) {
          return detail::SettingRef{&o.slam.graph.loop_rotation_sigma, nullptr};
        },
@@ -392,7 +392,7 @@ const std::vector<Key>& keys() {
       {"pose_graph", "max_iterations", 1, 1, 100000,
        [](MappingOptions& o) { return detail::SettingRef{nullptr, &o.slam.graph.max_iterations}; },
        "Ceres iterations per optimisation (twice this for the final one)"},
-      {"transitions", "pitch_threshold_deg", kDegree, 0, 90,
+      {"transitions", "pitch_threshold_deg", kRadiansPerDegree, 0, 90,
        [](MappingOptions&
               o) { return detail::SettingRef{&o.transitions.pitch_threshold, nullptr}; },
        "deg; IMU readings with |pitch| above this are between two planes"},
@@ -419,18 +419,20 @@ const std::vector<Key>& keys() {
        [](MappingOptions&
               o) { return detail::SettingRef{&o.levels.fallback_sigma_factor, nullptr}; },
        "that many times wider when IMU and odometry stood in for stereo"},
-      {"levels", "visual_yaw_sigma_per_pair_deg", kDegree, 1e-6, kInf,
-       [](MappingOptions&
-              o) { return detail::SettingRef{&o.levels.visual_yaw_sigma_per_pair, nullptr}; },
+      {"levels", "visual_yaw_sigma_per_pair_deg", kRadiansPerDegree, 1e-6, kInf,
+       [](MappingOptions& o) {
+         return detail::SettingRef{&o.levels.visual_yaw_sigma_per_pair, nullptr};
+       },
        "deg; the stereo chain's turn through a transition, per frame pair"},
-      {"levels", "odometry_yaw_sigma_deg", kDegree, 1e-6, kInf,
+      {"levels", "odometry_yaw_sigma_deg", kRadiansPerDegree, 1e-6, kInf,
        [](MappingOptions& o) { return detail::SettingRef{&o.levels.odometry_yaw_sigma, nullptr}; },
        "deg; odometry's turn through a transition"},
-      {"levels", "odometry_yaw_sigma_per_metre_deg", kDegree, 0, kInf,
-       [](MappingOptions&
-              o) { return detail::SettingRef{&o.levels.odometry_yaw_sigma_per_metre, nullptr}; },
+      {"levels", "odometry_yaw_sigma_per_metre_deg", kRadiansPerDegree, 0, kInf,
+       [](MappingOptions& o) {
+         return detail::SettingRef{&o.levels.odometry_yaw_sigma_per_metre, nullptr};
+       },
        "deg per metre driven through it"},
-      {"levels", "imu_yaw_sigma_deg", kDegree, 0, kInf,
+      {"levels", "imu_yaw_sigma_deg", kRadiansPerDegree, 0, kInf,
        [](MappingOptions& o) { return detail::SettingRef{&o.levels.imu_yaw_sigma, nullptr}; },
        "deg; the IMU's heading change through a transition (0: not used)"},
       {"levels", "imu_yaw_window", 1, 0, kInf,
@@ -478,9 +480,10 @@ const std::vector<Key>& keys() {
               o) { return detail::SettingRef{&o.visual_odometry.inlier_pixels, nullptr}; },
        "pixels; a match the motion moves this near where frame b sees it (and its "
        "disparity within 3 disparity_sigma) is an inlier"},
-      {"visual_odometry", "max_rotation_error_deg", kDegree, 0, kInf,
-       [](MappingOptions&
-              o) { return detail::SettingRef{&o.visual_odometry.max_rotation_error, nullptr}; },
+      {"visual_odometry", "max_rotation_error_deg", kRadiansPerDegree, 0, kInf,
+       [](MappingOptions& o) {
+         return detail::SettingRef{&o.visual_odometry.max_rotation_error, nullptr};
+       },
        "deg; RANSAC's motions turn this near dead reckoning's prediction"},
       {"visual_odometry", "ransac_iterations", 1, 1, 1000000,
        [](MappingOptions&
@@ -509,6 +512,9 @@ const std::vector<Key>& keys() {
        [](MappingOptions&
               o) { return detail::SettingRef{nullptr, &o.visual_odometry.bundle_iterations}; },
        "Ceres iterations per window"},
+      {"mapping", "backend", 1, 0, 0,
+       [](MappingOptions& o) { return detail::SettingRef{nullptr, nullptr, nullptr, &o.backend}; },
+       "the 2D SLAM back end that maps each level", &slam_backend_names()},
       {"mapping", "map_resolution", 1, 0.001, 10,
        [](MappingOptions& o) { return detail::SettingRef{&o.map_resolution, nullptr}; },
        "m per cell of the written maps"},

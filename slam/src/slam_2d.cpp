@@ -13,10 +13,10 @@
 #include <optional>
 #include <unordered_map>
 
+#include "storey/core/angles.hpp"
+
 namespace storey::slam {
 namespace {
-
-constexpr double kPi = 3.14159265358979323846;
 
 // Adds the seconds of its life to a total.
 class Stopwatch {

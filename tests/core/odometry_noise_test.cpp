@@ -5,10 +5,10 @@
 
 #include <cmath>
 
+#include "storey/core/angles.hpp"
+
 namespace storey {
 namespace {
-
-constexpr double kPi = 3.14159265358979323846;
 
 // A log of scans along a square of side 5 m, one every 0.25 m, turning on the spot at corners.
 Dataset square_drive() {

@@ -7,10 +7,10 @@
 
 #include "renderer_test_util.hpp"
 
+#include "storey/core/angles.hpp"
+
 namespace storey::renderer {
 namespace {
-
-constexpr double kDeg = 3.14159265358979323846 / 180.0;
 
 // storey's z-up world point to the glTF frame.
 Eigen::Vector3d gltf(double x, double y, double z) {
@@ -31,9 +31,10 @@ TEST(Camera, ViewsArePlacedAsTheScriptSays) {
   ASSERT_TRUE(c) << d.to_string();
   EXPECT_TRUE(c->position().isApprox(gltf(1, 2, 1.5), 1e-6));
   // Looking along +y (north) and 30 degrees down, in glTF coordinates.
-  const Eigen::Vector3d expected = gltf(0, std::cos(30 * kDeg), -std::sin(30 * kDeg));
+  const Eigen::Vector3d expected =
+      gltf(0, std::cos(30 * kRadiansPerDegree), -std::sin(30 * kRadiansPerDegree));
   EXPECT_TRUE(forward(*c).isApprox(expected, 1e-6)) << forward(*c).transpose();
-  EXPECT_NEAR(c->yfov, 50 * kDeg, 1e-6);
+  EXPECT_NEAR(c->yfov, 50 * kRadiansPerDegree, 1e-6);
   EXPECT_FALSE(view_camera(*m, "nope", d));
   EXPECT_NE(d.to_string().find("no view 'nope' (the cameras are: v)"), std::string::npos)
       << d.to_string();
@@ -78,8 +79,8 @@ TEST(Camera, SmoothPathsHaveNoCornerWhereLinearOnesDo) {
     const Eigen::Vector3d after = w.frames[201].position() - w.frames[200].position();
     return std::acos(std::clamp(before.normalized().dot(after.normalized()), -1.0, 1.0));
   };
-  EXPECT_GT(turn(*linear), 80 * kDeg);
-  EXPECT_LT(turn(*smooth), 5 * kDeg);
+  EXPECT_GT(turn(*linear), 80 * kRadiansPerDegree);
+  EXPECT_LT(turn(*smooth), 5 * kRadiansPerDegree);
 }
 
 TEST(Camera, TrajectoryFilesAreFollowed) {
@@ -93,7 +94,8 @@ TEST(Camera, TrajectoryFilesAreFollowed) {
   auto keys = read_trajectory((dir / "t.txt").string(), d);
   ASSERT_TRUE(keys) << d.to_string();
   ASSERT_EQ(keys->size(), 3u);
-  Walkthrough w = keys_walkthrough(*keys, 4.0, 60 * kDeg, PathInterpolation::kAsAuthored);
+  Walkthrough w =
+      keys_walkthrough(*keys, 4.0, 60 * kRadiansPerDegree, PathInterpolation::kAsAuthored);
   ASSERT_EQ(w.frames.size(), 9u);
   EXPECT_TRUE(w.frames[4].position().isApprox(gltf(1, 0, 1), 1e-6));
   EXPECT_TRUE(forward(w.frames[4]).isApprox(gltf(0, 1, 0), 1e-6));

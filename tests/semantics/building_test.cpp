@@ -113,11 +113,11 @@ struct Evaluated {
       "add wall w level=lab from=(0, 6) to=(0, 0) thickness=0.15\n"
       "add wall mid level=lab from=(5, 0) to=(5, 6) thickness=0.15\n"
       "add door d wall=mid offset=3 width=1 open=90\n";
-  slam::MultiLevelMap maps;
+  MultiLevelMap maps;
   std::vector<TruthSample> truth;
   Evaluated() {
     const painted::TwoRooms rooms;
-    slam::LevelMap level;
+    LevelMap level;
     level.id = "0";
     level.grid = rooms.map;
     maps.levels.push_back(level);

@@ -4,12 +4,11 @@
 
 #include <cmath>
 
+#include "storey/core/angles.hpp"
 #include "storey/script/scene.hpp"
 
 namespace storey::semantics {
 namespace {
-
-constexpr double kPi = 3.14159265358979323846;
 
 script::Scene load(const std::string& text) {
   DiagnosticList diagnostics;

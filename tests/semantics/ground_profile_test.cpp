@@ -6,12 +6,11 @@
 #include <functional>
 #include <optional>
 
-#include "storey/slam/visual_odometry.hpp"
+#include "storey/core/angles.hpp"
+#include "storey/core/rotation.hpp"
 
 namespace storey::semantics {
 namespace {
-
-constexpr double kPi = 3.14159265358979323846;
 
 // The simulator's camera: 640 x 480, 1 m up, pitched 25 deg down.
 CameraCalibration camera() {
@@ -25,7 +24,7 @@ CameraCalibration camera() {
 cv::Mat render(const CameraCalibration& c,
                const std::function<std::optional<double>(const Eigen::Vector3d&,
                                                          const Eigen::Vector3d&)>& hit) {
-  const Eigen::Isometry3d to_robot = slam::camera_in_robot(c);
+  const Eigen::Isometry3d to_robot = camera_in_robot(c);
   cv::Mat d = cv::Mat::zeros(c.height, c.width, CV_32F);
   for (int v = 0; v < c.height; ++v)
     for (int u = 0; u < c.width; ++u) {

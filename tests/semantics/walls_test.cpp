@@ -10,14 +10,14 @@
 #include <sstream>
 #include <string>
 
+#include "storey/core/angles.hpp"
+
 namespace storey::semantics {
 namespace {
 
 using painted::paint;
 using painted::TruthWall;
 using painted::TwoRooms;
-
-constexpr double kPi = 3.14159265358979323846;
 
 // The extracted wall within 5 cm and 5 deg of a truth wall, and how far its ends are.
 const WallSegment* find_wall(const WallExtraction& e, const TruthWall& t, double* end_error) {

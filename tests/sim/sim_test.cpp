@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <opencv2/imgcodecs.hpp>
 
+#include "storey/core/angles.hpp"
 #include "storey/core/dataset.hpp"
 #include "storey/core/file_io.hpp"
 #include "storey/sim/simulate.hpp"
@@ -13,7 +14,6 @@ namespace storey::sim {
 namespace {
 
 namespace fs = std::filesystem;
-constexpr double kDegree = 3.14159265358979323846 / 180.0;
 
 // A 20 x 10 m floor, a wall along x = 5 (its face toward the robot at x = 4.9), and a path.
 const char* kRoom =
@@ -68,7 +68,7 @@ TEST(Simulator, LaserRaysHitTheWallWhereGeometrySays) {
   // The laser is 0.15 m ahead of the robot at x = 0, 0.3 m up: the wall's face at x = 4.9 is
   // 4.75 m ahead, and a reading at angle a sees it at 4.75 / cos(a).
   for (int i = 45; i < 135; i += 5) {
-    const double a = (-90.0 + i) * kDegree;
+    const double a = (-90.0 + i) * kRadiansPerDegree;
     EXPECT_NEAR(first.ranges[static_cast<std::size_t>(i)], 4.75 / std::cos(a), 0.002) << i;
   }
   // Readings along the wall's length (beyond 5 m of floor to the sides): max range or the
@@ -103,8 +103,8 @@ TEST(Simulator, TheImuPitchShowsAFiveCentimetreStep) {
     largest = std::max(largest, std::abs(m.pitch));
     if (m.timestamp < 3.0) before = std::max(before, std::abs(m.pitch));
   }
-  EXPECT_GT(largest, 3.0 * kDegree);  // nose down over the edge
-  EXPECT_LT(before, 0.1 * kDegree);
+  EXPECT_GT(largest, 3.0 * kRadiansPerDegree);  // nose down over the edge
+  EXPECT_LT(before, 0.1 * kRadiansPerDegree);
   EXPECT_EQ(run.dataset->truth.front().level, "upper");
   EXPECT_EQ(run.dataset->truth.back().level, "lower");
   EXPECT_NEAR(run.dataset->truth.back().pose.z, -0.05, 1e-4);
@@ -162,7 +162,7 @@ TEST(Simulator, StereoDisparityIsFocalTimesBaselineOverDepth) {
   // The optical axis meets the wall's face (x = 1.9) from the camera at x = 0.15, 1 m up,
   // pitched 25 deg down: along the axis, z = 1.75 / cos(25 deg).
   const CameraCalibration& cam = run.dataset->calibration.camera;
-  const double z = 1.75 / std::cos(25 * kDegree);
+  const double z = 1.75 / std::cos(25 * kRadiansPerDegree);
   const double expected = cam.fx * cam.baseline / z;
   int valid = 0;
   for (int y = 235; y < 245; ++y)
@@ -245,7 +245,7 @@ TEST(SimSettings, ReadBackWhatIsPrintedAndRejectUnknownKeys) {
   DiagnosticList m;
   ASSERT_TRUE(read_sim_settings(dir / "mounts.yaml", &mounts, m)) << m.to_string();
   EXPECT_EQ(mounts.calibration.camera.width, 320);
-  EXPECT_NEAR(mounts.calibration.camera.camera_to_robot.pitch, 40 * kDegree, 1e-9);
+  EXPECT_NEAR(mounts.calibration.camera.camera_to_robot.pitch, 40 * kRadiansPerDegree, 1e-9);
   EXPECT_NEAR(mounts.calibration.camera.camera_to_robot.y, -0.045, 1e-9);
   EXPECT_NEAR(mounts.calibration.laser_to_robot.z, 0.5, 1e-9);
   ASSERT_TRUE(write_file_atomically(dir / "fx.yaml", "camera:\n  baseline: 0\n", &why));

@@ -8,6 +8,7 @@
 #include <optional>
 #include <string>
 #include <string_view>
+#include <vector>
 
 #include "storey/core/diagnostic.hpp"
 
@@ -28,6 +29,13 @@ std::optional<std::string> read_text_file(const std::filesystem::path& path, std
 // file that ends early gives a warning, and its lines up to there are read.
 bool for_each_line(const std::filesystem::path& path, DiagnosticList& diagnostics,
                    const std::function<bool(std::uint32_t, const std::string&)>& per_line);
+
+// for_each_line for files of numbers: per_line(the first `count` numbers of the line) for each
+// line (a '#' starts a comment), and `path:line:1: error: expected 'EXPECTED'` where a line has
+// fewer, or one that is not finite.
+bool for_each_numbers_line(const std::filesystem::path& path, std::size_t count,
+                           const char* expected, DiagnosticList& diagnostics,
+                           const std::function<void(const std::vector<double>&)>& per_line);
 
 class AtomicFileWriter {
  public:

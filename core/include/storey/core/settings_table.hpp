@@ -8,6 +8,7 @@
 #include <fmt/format.h>
 #include <yaml-cpp/yaml.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <functional>
@@ -20,11 +21,12 @@
 
 namespace storey::detail {
 
-// Where a setting lives: a number, a whole number or a flag.
+// Where a setting lives: a number, a whole number, a flag or a name (one of the key's choices).
 struct SettingRef {
   double* real = nullptr;
   int* whole = nullptr;
   bool* flag = nullptr;
+  std::string* name = nullptr;
 };
 
 template <typename Options>
@@ -35,6 +37,7 @@ struct SettingKey {
   double min, max;  // in file units
   std::function<SettingRef(Options&)> field;
   const char* comment;
+  const std::vector<std::string>* choices = nullptr;  // the names a name setting takes
 };
 
 inline constexpr double kNoLimit = std::numeric_limits<double>::infinity();
@@ -79,6 +82,24 @@ bool read_settings(const std::filesystem::path& path, const std::vector<SettingK
         continue;
       }
       const SettingRef ref = found->field(*options);
+      if (ref.name != nullptr) {
+        std::string value;
+        try {
+          value = entry.second.as<std::string>();
+        } catch (const YAML::Exception&) {
+        }
+        std::string choices;
+        for (const std::string& c : *found->choices) choices += (choices.empty() ? "" : ", ") + c;
+        if (std::find(found->choices->begin(), found->choices->end(), value) ==
+            found->choices->end()) {
+          diagnostics.error(where(entry.second),
+                            fmt::format("'{}.{}' must be one of {}", name, key, choices));
+          ok = false;
+          continue;
+        }
+        *ref.name = value;
+        continue;
+      }
       if (ref.flag != nullptr) {
         try {
           *ref.flag = entry.second.as<bool>();
@@ -129,7 +150,9 @@ std::string format_settings(const std::vector<SettingKey<Options>>& keys, Option
       out += section + ":\n";
     }
     const SettingRef ref = k.field(options);
-    if (ref.flag != nullptr)
+    if (ref.name != nullptr)
+      out += fmt::format("  {}: {}", k.name, *ref.name);
+    else if (ref.flag != nullptr)
       out += fmt::format("  {}: {}", k.name, *ref.flag ? "true" : "false");
     else
       out += fmt::format("  {}: {}", k.name,

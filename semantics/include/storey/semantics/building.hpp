@@ -12,10 +12,10 @@
 #include <vector>
 
 #include "storey/core/diagnostic.hpp"
+#include "storey/core/level_maps.hpp"
 #include "storey/core/occupancy_grid.hpp"
 #include "storey/semantics/flights.hpp"
 #include "storey/semantics/walls.hpp"
-#include "storey/slam/level_maps.hpp"
 
 namespace storey::semantics {
 
@@ -56,11 +56,11 @@ struct Obstacle {
 };
 
 struct LevelStructures {
-  std::string map_id;              // the level's id in levels.yaml ("0", "1", ...)
-  std::string source;              // the map file it came from, for the script's comments
-  double z = 0.0;                  // m
-  slam::LevelAlignment transform;  // the level's frame in the building's
-  WallExtraction walls;            // in the level's frame
+  std::string map_id;        // the level's id in levels.yaml ("0", "1", ...)
+  std::string source;        // the map file it came from, for the script's comments
+  double z = 0.0;            // m
+  LevelAlignment transform;  // the level's frame in the building's
+  WallExtraction walls;      // in the level's frame
   std::vector<Polygon> floors;
   std::vector<double> floor_areas;  // m^2
   std::vector<Obstacle> obstacles;
@@ -95,7 +95,7 @@ LevelStructures extract_level(const OccupancyGrid& map, const ExtractionOptions&
 // wall of another level that bounds one of that level's is the other level's (seen through an
 // opening) and is dropped.
 Building extract_building(
-    const slam::MultiLevelMap& map, const ExtractionOptions& options,
+    const MultiLevelMap& map, const ExtractionOptions& options,
     const std::function<void(const std::string& level_id, const WallDebugImages&)>& debug = {});
 
 // Turns each flight onto its level's nearest dominant wall direction (or one square to it)

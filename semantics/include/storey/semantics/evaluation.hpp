@@ -12,8 +12,8 @@
 #include <vector>
 
 #include "storey/core/dataset.hpp"
+#include "storey/core/level_maps.hpp"
 #include "storey/script/scene.hpp"
-#include "storey/slam/level_maps.hpp"
 
 namespace storey::semantics {
 
@@ -78,7 +78,7 @@ struct SemanticEvaluationImage {
 // `extracted`: storey extract's script; `truth`: the world the run was simulated in;
 // `maps`: the maps it was extracted from; `truth_poses`: the run's truth/poses.csv.
 SemanticErrors evaluate_semantics(const script::Scene& extracted, const script::Scene& truth,
-                                  const slam::MultiLevelMap& maps,
+                                  const MultiLevelMap& maps,
                                   const std::vector<TruthSample>& truth_poses,
                                   const SemanticEvaluationOptions& options,
                                   std::vector<SemanticEvaluationImage>* images = nullptr);

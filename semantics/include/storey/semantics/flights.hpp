@@ -13,8 +13,8 @@
 #include <vector>
 
 #include "storey/core/dataset.hpp"
+#include "storey/core/level_maps.hpp"
 #include "storey/semantics/ground_classifier.hpp"
-#include "storey/slam/level_maps.hpp"
 
 namespace storey::semantics {
 
@@ -69,7 +69,7 @@ struct FlightDetection {
 // `run_directory` holds `run` (a dataset with stereo frames); `maps` its SLAM maps.
 // `progress(fraction)` is called as the frames are read.
 bool detect_flights(const std::filesystem::path& run_directory, const Dataset& run,
-                    const slam::MultiLevelMap& maps, const GroundClassifier& classifier,
+                    const MultiLevelMap& maps, const GroundClassifier& classifier,
                     const FlightOptions& options, FlightDetection* out, std::string* error,
                     const std::function<void(double)>& progress = {});
 

@@ -49,7 +49,7 @@ GroundClassifierErrors evaluate_ground_classifier(const GroundClassifier& model,
 // A network trained on a training set, with its errors on that set and on held-out runs.
 struct GroundTrainingResult {
   GroundClassifier model;
-  ConfusionMatrix training;      // the training frames, per frame
+  ConfusionMatrix training;  // the training frames, per frame
   GroundClassifierErrors held_out;
 };
 

@@ -9,6 +9,8 @@
 
 #include "storey/core/dataset.hpp"
 #include "storey/core/diagnostic.hpp"
+#include "storey/core/level_maps.hpp"
+#include "storey/core/trajectory.hpp"
 
 namespace storey::slam {
 
@@ -19,17 +21,8 @@ struct Relation {
   Pose2 delta;
 };
 
-struct TimedPose {
-  double timestamp = 0.0;
-  Pose2 pose;
-};
-
 bool read_relations(const std::filesystem::path& path, std::vector<Relation>* relations,
                     DiagnosticList& diagnostics);
-// A 2D trajectory: lines "timestamp x y theta" (s, m, rad), '#' comments.
-bool read_trajectory_2d(const std::filesystem::path& path, std::vector<TimedPose>* trajectory,
-                        DiagnosticList& diagnostics);
-std::string format_trajectory_2d(const std::vector<TimedPose>& trajectory);
 // The odometry pose of every scan of a log: the trajectory of a robot that trusts its wheels.
 std::vector<TimedPose> odometry_trajectory(const Dataset& log);
 
@@ -90,7 +83,6 @@ struct TruthErrors {
   std::size_t levels = 0, truth_levels = 0;
   std::vector<LevelError> per_level;
 };
-struct MultiLevelMap;
 TruthErrors truth_errors(const MultiLevelMap& map, const std::vector<TruthSample>& truth);
 
 }  // namespace storey::slam

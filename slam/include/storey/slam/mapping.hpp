@@ -2,11 +2,15 @@
 #pragma once
 
 #include <functional>
+#include <memory>
 #include <optional>
+#include <string>
+#include <vector>
 
 #include "storey/core/dataset.hpp"
 #include "storey/core/diagnostic.hpp"
-#include "storey/slam/level_maps.hpp"
+#include "storey/core/level_maps.hpp"
+#include "storey/slam/level_slam.hpp"
 #include "storey/slam/slam_2d.hpp"
 #include "storey/slam/visual_odometry.hpp"
 
@@ -46,6 +50,8 @@ struct LevelOptions {
 };
 
 struct MappingOptions {
+  // The 2D SLAM back end that maps each level (slam_backend_names()); `slam` is the grid's.
+  std::string backend = "grid";
   Slam2dOptions slam;
   TransitionOptions transitions;
   LevelOptions levels;
@@ -55,6 +61,12 @@ struct MappingOptions {
   // odometry's turns between scans; odometry keeps the distances.
   bool imu_heading = true;
 };
+
+// The 2D SLAM back ends by name: "grid" (Slam2d).
+const std::vector<std::string>& slam_backend_names();
+
+// A back end for one level, options.backend's with its options; nullptr for an unknown name.
+std::unique_ptr<LevelSlam> make_level_slam(const MappingOptions& options);
 
 // One transition between planes and the motion measured through it.
 struct Transition {
@@ -77,6 +89,13 @@ std::vector<Transition> detect_transitions(const std::vector<ImuReading>& imu,
 Eigen::Isometry3d predicted_camera_motion(const std::vector<ScanInput>& inputs,
                                           const std::vector<ImuReading>& imu,
                                           const CameraCalibration& camera, double t0, double t1);
+
+// 1D SLAM on z (IV.D): a level after each transition (its motion's dz), merged with the nearest
+// known level within the gate of LevelOptions; each level's height and variance fused over its
+// visits. Sets each transition's from_level and to_level; returns the levels' heights (the
+// first is z = 0).
+std::vector<double> level_heights(std::vector<Transition>* transitions,
+                                  const LevelOptions& options);
 
 struct MappingReport {
   SlamStatistics slam;  // summed over the levels

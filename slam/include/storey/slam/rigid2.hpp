@@ -5,12 +5,12 @@
 #include <Eigen/Geometry>
 #include <cmath>
 
+#include "storey/core/angles.hpp"
 #include "storey/core/dataset.hpp"
 
 namespace storey::slam {
 
 inline double normalize_angle(double a) {
-  constexpr double kPi = 3.14159265358979323846;
   a = std::fmod(a + kPi, 2.0 * kPi);
   if (a < 0.0) a += 2.0 * kPi;
   return a - kPi;

@@ -11,6 +11,7 @@
 
 #include "storey/core/dataset.hpp"
 #include "storey/core/occupancy_grid.hpp"
+#include "storey/slam/level_slam.hpp"
 #include "storey/slam/probability_grid.hpp"
 #include "storey/slam/rigid2.hpp"
 #include "storey/slam/scan_matching.hpp"
@@ -129,41 +130,25 @@ struct Slam2dOptions {
   PoseGraphOptions graph;
 };
 
-struct SlamStatistics {
-  std::size_t scans = 0, submaps = 0;  // scans that joined the map (the motion filter's)
-  std::size_t loop_searches = 0, loop_closures = 0, optimizations = 0;
-  std::size_t rejected_loop_closures = 0;   // found, then dropped as outliers
-  std::size_t loop_full_searches = 0;       // loop searches that needed branch and bound
-  std::size_t ambiguous_loop_closures = 0;  // matches dropped by the uniqueness test
-  std::size_t empty_scans = 0;  // scans with no usable reading (kept with odometry's motion)
-  // The motion model's calibrated scales at the end (1: the sigmas as configured).
-  double translation_sigma_scale = 1.0, rotation_sigma_scale = 1.0;
-  // Wall seconds: in add_scan in all, searching loop closures (there or at the end), and
-  // optimising the graph.
-  double scan_seconds = 0.0, loop_seconds = 0.0, optimization_seconds = 0.0;
-};
-
-class Slam2d {
+// The grid SLAM back end (LevelSlam): scan matching into submaps, loop closure by branch and
+// bound, and a pose graph, after Cartographer (Hess et al. 2016).
+class Slam2d : public LevelSlam {
  public:
   explicit Slam2d(const Slam2dOptions& options);
   ~Slam2d();
   Slam2d(const Slam2d&) = delete;
   Slam2d& operator=(const Slam2d&) = delete;
 
-  // One scan: its readings, the robot's odometry pose, the laser's pose in the robot frame.
-  void add_scan(const LaserScan& scan, const Rigid2& odometry, const Rigid2& laser_in_robot);
-  // The next scan's pose in the map frame is `pose` give or take the sigmas, whatever odometry
-  // says: a level entered again after a transition, placed by visual odometry. The first scan
-  // given a pose puts the map frame there.
-  void set_next_pose(const Rigid2& pose, double translation_sigma, double rotation_sigma);
+  // The LevelSlam calls, as that interface says.
+  void add_scan(const LaserScan& scan, const Rigid2& odometry,
+                const Rigid2& laser_in_robot) override;
+  void set_next_pose(const Rigid2& pose, double translation_sigma, double rotation_sigma) override;
   // Searches what is left for loop closures and optimises the whole graph once more.
-  void finish();
-
-  // The robot's pose at each scan, in the map frame (the first scan's pose is the origin).
-  std::vector<Rigid2> trajectory() const;
+  void finish() override;
+  std::vector<Rigid2> trajectory() const override;
   // The occupancy grid of every scan at its optimised pose.
-  OccupancyGrid occupancy_grid(double resolution) const;
-  const SlamStatistics& statistics() const;
+  OccupancyGrid occupancy_grid(double resolution) const override;
+  const SlamStatistics& statistics() const override;
 
  private:
   struct Impl;

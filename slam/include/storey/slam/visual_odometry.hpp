@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "storey/core/dataset.hpp"
+#include "storey/core/rotation.hpp"
 
 namespace storey::slam {
 
@@ -79,11 +80,5 @@ std::optional<StereoMotion> stereo_motion(const StereoImage& a, const StereoImag
 std::vector<std::optional<StereoMotion>> sequence_motion(
     const std::vector<std::optional<StereoImage>>& frames, const CameraCalibration& camera,
     const VisualOdometryOptions& options, const std::vector<Eigen::Isometry3d>& predictions = {});
-
-// The left camera's pose in the robot frame (x forward, y left, z up), optical axes.
-Eigen::Isometry3d camera_in_robot(const CameraCalibration& camera);
-
-// Rotation of roll, pitch, yaw (z-y-x, REP-103).
-Eigen::Matrix3d rotation_rpy(double roll, double pitch, double yaw);
 
 }  // namespace storey::slam

@@ -1,4 +1,5 @@
-#include "storey/slam/level_maps.hpp"
+// The level maps format (level_maps.hpp): levels.yaml, map_server maps, the trajectory.
+#include "storey/core/level_maps.hpp"
 
 #include <fmt/format.h>
 #include <yaml-cpp/yaml.h>
@@ -12,7 +13,7 @@
 #include "storey/core/file_io.hpp"
 #include "storey/core/yaml_file.hpp"
 
-namespace storey::slam {
+namespace storey {
 namespace fs = std::filesystem;
 namespace {
 
@@ -164,4 +165,4 @@ std::optional<MultiLevelMap> read_multi_level_map(const fs::path& directory,
   return out;
 }
 
-}  // namespace storey::slam
+}  // namespace storey

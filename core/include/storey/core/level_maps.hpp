@@ -1,6 +1,7 @@
-// The SLAM stage's output: one occupancy map per level, each level's place in the building
-// (z, and the 4-DOF transform dx dy dz dtheta that aligns it with the first), and the
-// trajectory with the level of every scan.
+// The level maps format: the SLAM stage's output and the semantic stage's input, whichever SLAM
+// made it. One occupancy map per level, each level's place in the building (z, and the 4-DOF
+// transform dx dy dz dtheta that aligns it with the first), and the trajectory with the level of
+// every scan.
 #pragma once
 
 #include <filesystem>
@@ -10,9 +11,9 @@
 
 #include "storey/core/diagnostic.hpp"
 #include "storey/core/occupancy_grid.hpp"
-#include "storey/slam/evaluation.hpp"
+#include "storey/core/trajectory.hpp"
 
-namespace storey::slam {
+namespace storey {
 
 struct LevelAlignment {
   double dx = 0.0, dy = 0.0, dz = 0.0, dtheta = 0.0;  // m, rad: level frame -> building frame
@@ -42,4 +43,4 @@ bool write_multi_level_map(const MultiLevelMap& map, const std::filesystem::path
 std::optional<MultiLevelMap> read_multi_level_map(const std::filesystem::path& directory,
                                                   DiagnosticList& diagnostics);
 
-}  // namespace storey::slam
+}  // namespace storey

@@ -1,10 +1,10 @@
-#include "storey/slam/level_maps.hpp"
+#include "storey/core/level_maps.hpp"
 
 #include <gtest/gtest.h>
 
 #include <filesystem>
 
-namespace storey::slam {
+namespace storey {
 namespace {
 
 namespace fs = std::filesystem;
@@ -54,4 +54,4 @@ TEST(LevelMaps, WrittenMapsReadBack) {
 }
 
 }  // namespace
-}  // namespace storey::slam
+}  // namespace storey
