@@ -65,7 +65,7 @@ std::optional<MultiLevelMap> map_log(const fs::path& log_path, double* seconds) 
 
 }  // namespace
 
-// semantics_bench [DATASET]: the simulated survey (out/survey by default, as scripts/demo.sh
+// semantics_bench [DATASET]: the simulated survey (out/survey by default, as tools/demo.sh
 // writes it), mapped with examples/test-site/slam.yaml.
 int main(int argc, char** argv) {
   const fs::path root = STOREY_SOURCE_DIR;
@@ -102,7 +102,7 @@ int main(int argc, char** argv) {
     }
     if (d.has_errors()) fmt::print(stderr, "{}", d.to_string());
   } else {
-    fmt::print("{:<22} absent ({}: run bash scripts/demo.sh)\n", "survey", survey.string());
+    fmt::print("{:<22} absent ({}: run bash tools/demo.sh)\n", "survey", survey.string());
   }
 
   const fs::path willow = data / "ros-maps/willow/willow-full.yaml";

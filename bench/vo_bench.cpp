@@ -58,7 +58,7 @@ double largest(const std::vector<double>& v) {
 
 }  // namespace
 
-// vo_bench [DATASET]: a simulated run (default out/survey, which scripts/demo.sh makes).
+// vo_bench [DATASET]: a simulated run (default out/survey, which tools/demo.sh makes).
 int main(int argc, char** argv) {
   const fs::path directory =
       argc > 1 ? fs::path(argv[1]) : fs::path(STOREY_SOURCE_DIR) / "out" / "survey";

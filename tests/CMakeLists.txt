@@ -23,6 +23,8 @@ endfunction()
 storey_test(core_test
   SOURCES core/diagnostic_test.cpp core/file_io_test.cpp core/dataset_test.cpp
           core/occupancy_grid_test.cpp core/odometry_noise_test.cpp core/level_maps_test.cpp
+          core/time_series_test.cpp core/statistics_test.cpp core/rotation_test.cpp
+          core/trajectory_test.cpp
   LIBS storey::core ZLIB::ZLIB)
 
 storey_test(script_test
@@ -45,12 +47,13 @@ storey_test(sim_test
 
 storey_test(slam_test
   SOURCES slam/evaluation_test.cpp slam/scan_matching_test.cpp slam/slam_2d_test.cpp slam/options_test.cpp
-          slam/visual_odometry_test.cpp
+          slam/visual_odometry_test.cpp slam/mapping_test.cpp
   LIBS storey::slam)
 
-# Simulates a tour, then maps it: seconds in RelWithDebInfo, minutes under the sanitizers.
-storey_test(mapping_test
-  SOURCES slam/mapping_test.cpp
+# The stages end to end: simulates a tour, maps it and extracts its building; seconds in
+# RelWithDebInfo, minutes under the sanitizers.
+storey_test(pipeline_test
+  SOURCES pipeline/pipeline_test.cpp
   LIBS storey::slam storey::sim storey::semantics storey::script
   TIMEOUT 900)
 
@@ -80,7 +83,7 @@ if(STOREY_NODE AND EXISTS "${PROJECT_SOURCE_DIR}/tools/validator/node_modules/gl
       -P ${CMAKE_CURRENT_SOURCE_DIR}/validate_outputs.cmake)
   set_tests_properties(gltf_validator PROPERTIES TIMEOUT 600)
 else()
-  message(WARNING "node or tools/validator/node_modules missing (run scripts/install-deps.sh): "
+  message(WARNING "node or tools/validator/node_modules missing (run tools/install-deps.sh): "
                   "the glTF-Validator test is not run")
 endif()
 

@@ -90,5 +90,20 @@ TEST(SlamOptions, UnknownNamesAndBadValuesHaveTheirLineAndColumn) {
   EXPECT_NE(d2.to_string().find("/nonexistent/slam.yaml: error: cannot open"), std::string::npos);
 }
 
+TEST(SlamOptions, TheBackEndIsANameOfTheKnownOnes) {
+  MappingOptions o;
+  DiagnosticList d;
+  ASSERT_TRUE(read_mapping_options(write_yaml("grid.yaml", "mapping:\n  backend: grid\n"), &o, d))
+      << d.to_string();
+  EXPECT_EQ(o.backend, "grid");
+  EXPECT_NE(format_mapping_options(o).find("\n  backend: grid  # "), std::string::npos);
+  DiagnosticList bad;
+  EXPECT_FALSE(read_mapping_options(write_yaml("backend.yaml", "mapping:\n  backend: orthoslam\n"),
+                                    &o, bad));
+  EXPECT_NE(bad.to_string().find("backend.yaml:2:12: error: 'mapping.backend' must be one of grid"),
+            std::string::npos)
+      << bad.to_string();
+}
+
 }  // namespace
 }  // namespace storey::slam
