@@ -205,149 +205,130 @@ std::vector<FlightShape> flights_of(const script::Scene& scene) {
   return out;
 }
 
-}  // namespace
+// The maps' trajectory paired with the true positions at the same times (within 50 ms), level
+// by level in the maps' building frame, and each map level's votes for the truth level it is.
+struct TrajectoryPairs {
+  std::vector<std::vector<std::pair<Eigen::Vector2d, Eigen::Vector2d>>> per_level;
+  std::map<std::size_t, std::map<std::string, int>> truth_levels;
+};
 
-SemanticErrors evaluate_semantics(const script::Scene& extracted, const script::Scene& truth,
-                                  const MultiLevelMap& maps,
-                                  const std::vector<TruthSample>& truth_poses,
-                                  const SemanticEvaluationOptions& o,
-                                  std::vector<SemanticEvaluationImage>* images) {
-  SemanticErrors out;
-  if (images) images->clear();
-  // The maps' building frame to the world's: the rigid motion that fits the trajectory to the
-  // true positions at the same times, over all levels (which measures the levels' alignment
-  // too) and level by level (which the walls are measured with: this stage, not SLAM's 4-DOF
-  // alignment of the levels).
-  std::vector<std::vector<std::pair<Eigen::Vector2d, Eigen::Vector2d>>> level_pairs(
-      maps.levels.size());
-  std::map<std::size_t, std::map<std::string, int>> truth_levels;  // per map level: votes
-  {
-    std::vector<double> times;
-    for (const TruthSample& t : truth_poses) times.push_back(t.timestamp);
-    for (std::size_t k = 0; k < maps.trajectory.size() && k < maps.level_of.size(); ++k) {
-      if (maps.level_of[k] >= maps.levels.size()) continue;
-      const LevelMap& level = maps.levels[maps.level_of[k]];
-      const TimedPose& p = maps.trajectory[k];
-      const auto it = std::lower_bound(times.begin(), times.end(), p.timestamp - 0.05);
-      if (it == times.end() || std::abs(*it - p.timestamp) > 0.05) continue;
-      const TruthSample& t = truth_poses[static_cast<std::size_t>(it - times.begin())];
-      const Eigen::Vector2d b =
-          Eigen::Rotation2Dd(level.transform.dtheta) * Eigen::Vector2d(p.pose.x, p.pose.y) +
-          Eigen::Vector2d(level.transform.dx, level.transform.dy);
-      level_pairs[maps.level_of[k]].emplace_back(b, Eigen::Vector2d(t.pose.x, t.pose.y));
-      ++truth_levels[maps.level_of[k]][t.level];
-    }
+TrajectoryPairs pair_trajectory(const MultiLevelMap& maps,
+                                const std::vector<TruthSample>& truth_poses) {
+  TrajectoryPairs out;
+  out.per_level.resize(maps.levels.size());
+  auto& level_pairs = out.per_level;
+  auto& truth_levels = out.truth_levels;
+  std::vector<double> times;
+  for (const TruthSample& t : truth_poses) times.push_back(t.timestamp);
+  for (std::size_t k = 0; k < maps.trajectory.size() && k < maps.level_of.size(); ++k) {
+    if (maps.level_of[k] >= maps.levels.size()) continue;
+    const LevelMap& level = maps.levels[maps.level_of[k]];
+    const TimedPose& p = maps.trajectory[k];
+    const auto it = std::lower_bound(times.begin(), times.end(), p.timestamp - 0.05);
+    if (it == times.end() || std::abs(*it - p.timestamp) > 0.05) continue;
+    const TruthSample& t = truth_poses[static_cast<std::size_t>(it - times.begin())];
+    const Eigen::Vector2d b =
+        Eigen::Rotation2Dd(level.transform.dtheta) * Eigen::Vector2d(p.pose.x, p.pose.y) +
+        Eigen::Vector2d(level.transform.dx, level.transform.dy);
+    level_pairs[maps.level_of[k]].emplace_back(b, Eigen::Vector2d(t.pose.x, t.pose.y));
+    ++truth_levels[maps.level_of[k]][t.level];
   }
-  std::vector<std::pair<Eigen::Vector2d, Eigen::Vector2d>> all_pairs;
-  for (const auto& l : level_pairs) all_pairs.insert(all_pairs.end(), l.begin(), l.end());
-  const PlanarFit global = fit_plane(all_pairs);
-  out.alignment_rmse = global.rmse;
-  std::vector<PlanarFit> fits;
-  for (const auto& l : level_pairs) fits.push_back(l.size() >= 3 ? fit_plane(l) : global);
+  return out;
+}
 
-  std::vector<Line> truth_walls = walls_of(truth);
-  for (const Line& l : slab_edges_of(truth)) truth_walls.push_back(l);
-  const std::vector<Door> truth_doors = doors_of(truth);
-  // The extracted script's level ids by the maps' ("level_0" is map level "0").
-  std::map<std::string, std::size_t> map_level_of;
+// One level of the evaluation: the truth walls its laser plane cuts, its extracted walls in the
+// world's frame, what its map saw, and its image.
+struct LevelView {
+  LevelSemanticErrors e;
+  std::vector<bool> cuts;  // per truth wall
+  std::vector<Line> found;
+  std::function<bool(const Eigen::Vector2d&, double)> seen;
+  std::function<void(const Eigen::Vector2d&, double, const cv::Scalar&)> mark;
+  cv::Mat image;
+};
+
+constexpr int kScale = 3;  // image pixels per map cell
+
+void make_level_view(std::size_t i, const MultiLevelMap& maps, const script::Scene& extracted,
+                     const script::Scene& truth, const std::vector<Line>& truth_walls,
+                     const std::map<std::string, int>& votes_of, const PlanarFit& fit,
+                     const SemanticEvaluationOptions& o, bool draw, LevelView* view) {
+  const LevelMap& level = maps.levels[i];
+  LevelView& v = *view;
+  v.e.level = level.id;
+  int votes = 0;
+  for (const auto& [name, count] : votes_of)
+    if (count > votes) {
+      votes = count;
+      v.e.truth_level = name;
+    }
+  double floor = 0.0;
+  if (const script::Element* t = truth.find(v.e.truth_level)) floor = number_of(*t, "z", 0.0);
+  const double plane = floor + o.laser_height;
+  for (const Line& l : truth_walls) v.cuts.push_back(l.bottom <= plane && l.top >= plane);
+  std::string extracted_level;
   for (const script::Element& el : extracted.elements())
-    if (el.kind() == "level")
-      if (const script::Value* name = el.value("name"))
-        for (std::size_t i = 0; i < maps.levels.size(); ++i)
-          if (maps.levels[i].id == name->text) map_level_of[el.id()] = i;
-  std::vector<Door> extracted_doors = doors_of(extracted);
-  for (Door& d : extracted_doors) {
-    const auto it = map_level_of.find(d.level);
-    d.centre = (it == map_level_of.end() ? global : fits[it->second]).to_world(d.centre);
+    if (el.kind() == "level") {
+      const script::Value* name = el.value("name");
+      if (name && name->text == level.id) extracted_level = el.id();
+    }
+  v.e.alignment_rmse = fit.rmse;
+  v.found = walls_of(extracted, extracted_level.empty() ? "-" : extracted_level);
+  for (Line& l : v.found) {
+    l.from = fit.to_world(l.from);
+    l.to = fit.to_world(l.to);
   }
-  double endpoint_sum = 0.0, door_sum = 0.0;
-
-  // Each level: the truth walls its laser plane cuts, its extracted walls in the world's frame,
-  // what its map saw, and its image.
-  struct LevelView {
-    LevelSemanticErrors e;
-    std::vector<bool> cuts;  // per truth wall
-    std::vector<Line> found;
-    std::function<bool(const Eigen::Vector2d&, double)> seen;
-    std::function<void(const Eigen::Vector2d&, double, const cv::Scalar&)> mark;
-    cv::Mat image;
+  const OccupancyGrid* grid = &level.grid;
+  const Eigen::Rotation2Dd level_turn(level.transform.dtheta);
+  const Eigen::Vector2d level_shift(level.transform.dx, level.transform.dy);
+  const auto in_map = [=](const Eigen::Vector2d& world) -> Eigen::Vector2d {
+    return level_turn.inverse() * (fit.to_building(world) - level_shift);
   };
-  constexpr int kScale = 3;
-  std::vector<LevelView> views(maps.levels.size());
-  for (std::size_t i = 0; i < maps.levels.size(); ++i) {
-    const LevelMap& level = maps.levels[i];
-    LevelView& v = views[i];
-    v.e.level = level.id;
-    int votes = 0;
-    for (const auto& [name, count] : truth_levels[i])
-      if (count > votes) {
-        votes = count;
-        v.e.truth_level = name;
+  // Seen: an occupied cell of the level's map near the truth wall's faces.
+  v.seen = [=](const Eigen::Vector2d& world, double reach) {
+    const Eigen::Vector2d p = in_map(world);
+    const Eigen::Vector2i c = grid->cell(p);
+    const int r = static_cast<int>(std::ceil(reach / grid->resolution()));
+    for (int dy = -r; dy <= r; ++dy)
+      for (int dx = -r; dx <= r; ++dx) {
+        const int x = c.x() + dx, y = c.y() + dy;
+        if (!grid->contains(x, y) || grid->log_odds(x, y) <= 0.0f) continue;
+        if ((grid->centre(x, y) - p).norm() <= reach && grid->probability(x, y) >= 0.65)
+          return true;
       }
-    double floor = 0.0;
-    if (const script::Element* t = truth.find(v.e.truth_level)) floor = number_of(*t, "z", 0.0);
-    const double plane = floor + o.laser_height;
-    for (const Line& l : truth_walls) v.cuts.push_back(l.bottom <= plane && l.top >= plane);
-    std::string extracted_level;
-    for (const script::Element& el : extracted.elements())
-      if (el.kind() == "level") {
-        const script::Value* name = el.value("name");
-        if (name && name->text == level.id) extracted_level = el.id();
+    return false;
+  };
+  if (draw) {
+    v.image = cv::Mat(grid->height(), grid->width(), CV_8UC3);
+    for (int r = 0; r < grid->height(); ++r)
+      for (int c = 0; c < grid->width(); ++c) {
+        const bool known = grid->log_odds(c, r) != 0.0f;
+        const double p = grid->probability(c, r);
+        const unsigned char g = !known ? 225 : p >= 0.65 ? 120 : p <= 0.196 ? 255 : 225;
+        v.image.at<cv::Vec3b>(grid->height() - 1 - r, c) = cv::Vec3b(g, g, g);
       }
-    const PlanarFit fit = fits[i];
-    v.e.alignment_rmse = fit.rmse;
-    v.found = walls_of(extracted, extracted_level.empty() ? "-" : extracted_level);
-    for (Line& l : v.found) {
-      l.from = fit.to_world(l.from);
-      l.to = fit.to_world(l.to);
-    }
-    const OccupancyGrid* grid = &level.grid;
-    const Eigen::Rotation2Dd level_turn(level.transform.dtheta);
-    const Eigen::Vector2d level_shift(level.transform.dx, level.transform.dy);
-    const auto in_map = [=](const Eigen::Vector2d& world) -> Eigen::Vector2d {
-      return level_turn.inverse() * (fit.to_building(world) - level_shift);
-    };
-    // Seen: an occupied cell of the level's map near the truth wall's faces.
-    v.seen = [=](const Eigen::Vector2d& world, double reach) {
-      const Eigen::Vector2d p = in_map(world);
-      const Eigen::Vector2i c = grid->cell(p);
-      const int r = static_cast<int>(std::ceil(reach / grid->resolution()));
-      for (int dy = -r; dy <= r; ++dy)
-        for (int dx = -r; dx <= r; ++dx) {
-          const int x = c.x() + dx, y = c.y() + dy;
-          if (!grid->contains(x, y) || grid->log_odds(x, y) <= 0.0f) continue;
-          if ((grid->centre(x, y) - p).norm() <= reach && grid->probability(x, y) >= 0.65)
-            return true;
-        }
-      return false;
-    };
-    if (images) {
-      v.image = cv::Mat(grid->height(), grid->width(), CV_8UC3);
-      for (int r = 0; r < grid->height(); ++r)
-        for (int c = 0; c < grid->width(); ++c) {
-          const bool known = grid->log_odds(c, r) != 0.0f;
-          const double p = grid->probability(c, r);
-          const unsigned char g = !known ? 225 : p >= 0.65 ? 120 : p <= 0.196 ? 255 : 225;
-          v.image.at<cv::Vec3b>(grid->height() - 1 - r, c) = cv::Vec3b(g, g, g);
-        }
-      cv::resize(v.image, v.image, {}, kScale, kScale, cv::INTER_NEAREST);
-    }
-    cv::Mat* image = &v.image;
-    v.mark = [=](const Eigen::Vector2d& world, double piece, const cv::Scalar& colour) {
-      if (image->empty()) return;
-      const Eigen::Vector2d q = (in_map(world) - grid->origin()) / grid->resolution() * kScale;
-      const int r =
-          std::max(1, static_cast<int>(std::lround(0.5 * piece / grid->resolution() * kScale)));
-      cv::circle(*image,
-                 cv::Point(static_cast<int>(std::lround(q.x())),
-                           static_cast<int>(std::lround(grid->height() * kScale - q.y()))),
-                 r, colour, cv::FILLED);
-    };
+    cv::resize(v.image, v.image, {}, kScale, kScale, cv::INTER_NEAREST);
   }
+  cv::Mat* image = &v.image;
+  v.mark = [=](const Eigen::Vector2d& world, double piece, const cv::Scalar& colour) {
+    if (image->empty()) return;
+    const Eigen::Vector2d q = (in_map(world) - grid->origin()) / grid->resolution() * kScale;
+    const int r =
+        std::max(1, static_cast<int>(std::lround(0.5 * piece / grid->resolution() * kScale)));
+    cv::circle(*image,
+               cv::Point(static_cast<int>(std::lround(q.x())),
+                         static_cast<int>(std::lround(grid->height() * kScale - q.y()))),
+               r, colour, cv::FILLED);
+  };
+}
 
-  // Recall over the building: a piece of truth wall any level saw counts once, and is recalled
-  // when a wall extracted on any level whose plane cuts it matches it (a wall seen through a
-  // door from the level below is the upper level's).
+// Recall over the building: a piece of truth wall any level saw counts once, and is recalled
+// when a wall extracted on any level whose plane cuts it matches it (a wall seen through a door
+// from the level below is the upper level's).
+void measure_recall(const std::vector<Line>& truth_walls, const SemanticEvaluationOptions& o,
+                    std::vector<LevelView>* level_views, SemanticErrors* result) {
+  std::vector<LevelView>& views = *level_views;
+  SemanticErrors& out = *result;
   for (std::size_t w = 0; w < truth_walls.size(); ++w) {
     const Line& t = truth_walls[w];
     const double piece = t.length() / static_cast<double>(samples(t, o.step).size());
@@ -375,8 +356,17 @@ SemanticErrors evaluate_semantics(const script::Scene& extracted, const script::
       }
     }
   }
+}
 
-  // Precision and ends, level by level, against the truth walls its plane cuts.
+// Precision and ends, level by level, against the truth walls its plane cuts. Returns the sum of
+// the ends' distances.
+double measure_precision(const std::vector<Line>& truth_walls,
+                         const std::vector<Door>& extracted_doors,
+                         const SemanticEvaluationOptions& o, std::vector<LevelView>* level_views,
+                         SemanticErrors* result) {
+  std::vector<LevelView>& views = *level_views;
+  SemanticErrors& out = *result;
+  double endpoint_sum = 0.0;
   for (LevelView& v : views) {
     for (const Line& f : v.found) {
       const double piece = f.length() / static_cast<double>(samples(f, o.step).size());
@@ -411,9 +401,17 @@ SemanticErrors evaluate_semantics(const script::Scene& extracted, const script::
     out.extracted_length += v.e.extracted_length;
     out.precise_length += v.e.precise_length;
   }
+  return endpoint_sum;
+}
 
-  // Doorways: a truth door in a wall some level's plane cuts, seen near its opening, is found
-  // by an extracted door of any level near its centre.
+// Doorways: a truth door in a wall some level's plane cuts, seen near its opening, is found by an
+// extracted door of any level near its centre. Returns the sum of the found ones' distances.
+double measure_doorways(const std::vector<Line>& truth_walls, const std::vector<Door>& truth_doors,
+                        const std::vector<Door>& extracted_doors,
+                        const SemanticEvaluationOptions& o, const std::vector<LevelView>& views,
+                        SemanticErrors* result) {
+  SemanticErrors& out = *result;
+  double door_sum = 0.0;
   for (const Door& d : truth_doors) {
     bool seen = false;
     for (const LevelView& v : views)
@@ -428,14 +426,16 @@ SemanticErrors evaluate_semantics(const script::Scene& extracted, const script::
       door_sum += best;
     }
   }
-  for (LevelView& v : views) {
-    out.per_level.push_back(v.e);
-    if (images) images->push_back({v.e.level, v.image});
-  }
-  out.endpoint_error_mean = out.endpoints ? endpoint_sum / static_cast<double>(out.endpoints) : 0;
-  out.door_centre_error_mean =
-      out.doors_found ? door_sum / static_cast<double>(out.doors_found) : 0.0;
-  // Stairs and ramps: each truth flight against the nearest extracted one of its kind.
+  return door_sum;
+}
+
+// Stairs and ramps: each truth flight against the nearest extracted one of its kind, in the
+// world's frame by its level's fit.
+void match_flights(const script::Scene& extracted, const script::Scene& truth,
+                   const std::map<std::string, std::size_t>& map_level_of,
+                   const std::vector<PlanarFit>& fits, const PlanarFit& global,
+                   SemanticErrors* result) {
+  SemanticErrors& out = *result;
   std::vector<FlightShape> found = flights_of(extracted);
   out.extracted_flights = found.size();
   for (FlightShape& f : found) {
@@ -468,6 +468,60 @@ SemanticErrors evaluate_semantics(const script::Scene& extracted, const script::
     }
     out.flights.push_back(m);
   }
+}
+
+}  // namespace
+
+SemanticErrors evaluate_semantics(const script::Scene& extracted, const script::Scene& truth,
+                                  const MultiLevelMap& maps,
+                                  const std::vector<TruthSample>& truth_poses,
+                                  const SemanticEvaluationOptions& o,
+                                  std::vector<SemanticEvaluationImage>* images) {
+  SemanticErrors out;
+  if (images) images->clear();
+  // The maps' building frame to the world's: the rigid motion that fits the trajectory to the
+  // true positions at the same times, over all levels (which measures the levels' alignment
+  // too) and level by level (which the walls are measured with: this stage, not SLAM's 4-DOF
+  // alignment of the levels).
+  TrajectoryPairs pairs = pair_trajectory(maps, truth_poses);
+  std::vector<std::pair<Eigen::Vector2d, Eigen::Vector2d>> all_pairs;
+  for (const auto& l : pairs.per_level) all_pairs.insert(all_pairs.end(), l.begin(), l.end());
+  const PlanarFit global = fit_plane(all_pairs);
+  out.alignment_rmse = global.rmse;
+  std::vector<PlanarFit> fits;
+  for (const auto& l : pairs.per_level) fits.push_back(l.size() >= 3 ? fit_plane(l) : global);
+
+  std::vector<Line> truth_walls = walls_of(truth);
+  for (const Line& l : slab_edges_of(truth)) truth_walls.push_back(l);
+  const std::vector<Door> truth_doors = doors_of(truth);
+  // The extracted script's level ids by the maps' ("level_0" is map level "0").
+  std::map<std::string, std::size_t> map_level_of;
+  for (const script::Element& el : extracted.elements())
+    if (el.kind() == "level")
+      if (const script::Value* name = el.value("name"))
+        for (std::size_t i = 0; i < maps.levels.size(); ++i)
+          if (maps.levels[i].id == name->text) map_level_of[el.id()] = i;
+  std::vector<Door> extracted_doors = doors_of(extracted);
+  for (Door& d : extracted_doors) {
+    const auto it = map_level_of.find(d.level);
+    d.centre = (it == map_level_of.end() ? global : fits[it->second]).to_world(d.centre);
+  }
+  std::vector<LevelView> views(maps.levels.size());
+  for (std::size_t i = 0; i < maps.levels.size(); ++i)
+    make_level_view(i, maps, extracted, truth, truth_walls, pairs.truth_levels[i], fits[i], o,
+                    images != nullptr, &views[i]);
+  measure_recall(truth_walls, o, &views, &out);
+  const double endpoint_sum = measure_precision(truth_walls, extracted_doors, o, &views, &out);
+  const double door_sum =
+      measure_doorways(truth_walls, truth_doors, extracted_doors, o, views, &out);
+  for (LevelView& v : views) {
+    out.per_level.push_back(v.e);
+    if (images) images->push_back({v.e.level, v.image});
+  }
+  out.endpoint_error_mean = out.endpoints ? endpoint_sum / static_cast<double>(out.endpoints) : 0;
+  out.door_centre_error_mean =
+      out.doors_found ? door_sum / static_cast<double>(out.doors_found) : 0.0;
+  match_flights(extracted, truth, map_level_of, fits, global, &out);
   return out;
 }
 

@@ -168,38 +168,72 @@ struct Detection {
   std::size_t first = 0, last = 0;  // frames
 };
 
-// Measures one detection; false when its points show no flight.
-bool measure(const Detection& det, const std::filesystem::path& dir, const Dataset& run,
-             const MultiLevelMap& maps, const FlightOptions& o, const FlightDetection& frames,
-             Flight* out) {
-  const bool stairs = is_stairs(det.kind);
-  const bool up = det.kind == GroundClass::kStairsUp || det.kind == GroundClass::kRampUp;
-  // The frames the robot saw it from standing level (before it drove onto it).
-  std::vector<std::size_t> use;
+// Where the robot saw a detection from: the frames it looked at it from standing level (before
+// it drove onto it), the level, the pose it first saw it from and its mean heading then (the
+// flight's axis).
+struct FlightView {
+  std::vector<std::size_t> use;  // frames
+  std::size_t start = 0;         // trajectory entry of the first of them
+  std::size_t level = 0;
+  double heading = 0.0;
+  Eigen::Vector2d axis, side, origin;
+};
+
+std::optional<FlightView> flight_view(const Detection& det, const MultiLevelMap& maps,
+                                      const FlightOptions& o, const FlightDetection& frames) {
+  FlightView view;
+  std::vector<std::size_t>& use = view.use;
   for (std::size_t f = det.first; f <= det.last; ++f)
     if (std::abs(frames.frames.tilts[f].pitch) < o.level_pitch_deg * kRadiansPerDegree)
       use.push_back(f);
-  if (use.empty()) return false;
-  const std::size_t start = nearest_pose(maps, frames.frames.timestamps[use.front()]);
-  const std::size_t level = maps.level_of[start];
-  // The flight's axis: the robot's mean heading while it looked at it.
+  if (use.empty()) return std::nullopt;
+  view.start = nearest_pose(maps, frames.frames.timestamps[use.front()]);
+  view.level = maps.level_of[view.start];
   double sx = 0.0, sy = 0.0;
   for (std::size_t f : use) {
     const Pose2& p = maps.trajectory[nearest_pose(maps, frames.frames.timestamps[f])].pose;
     sx += std::cos(p.theta), sy += std::sin(p.theta);
   }
-  const double heading = std::atan2(sy, sx);
-  const Eigen::Vector2d axis(std::cos(heading), std::sin(heading)), side(-axis.y(), axis.x());
-  const Eigen::Vector2d origin(maps.trajectory[start].pose.x, maps.trajectory[start].pose.y);
+  view.heading = std::atan2(sy, sx);
+  view.axis = Eigen::Vector2d(std::cos(view.heading), std::sin(view.heading));
+  view.side = Eigen::Vector2d(-view.axis.y(), view.axis.x());
+  view.origin =
+      Eigen::Vector2d(maps.trajectory[view.start].pose.x, maps.trajectory[view.start].pose.y);
+  return view;
+}
 
+// No walls: the points of the cells of a 4 cm grid whose heights spread over more than 0.3 m
+// (more than a riser) are left out.
+std::vector<FlightPoint> without_walls(const std::vector<FlightPoint>& points) {
+  std::map<std::pair<long, long>, std::vector<std::size_t>> cells;
+  for (std::size_t i = 0; i < points.size(); ++i)
+    cells[{std::lround(std::floor(points[i].u / 0.04)),
+           std::lround(std::floor(points[i].v / 0.04))}]
+        .push_back(i);
+  std::vector<FlightPoint> flat;
+  for (const auto& [cell, members] : cells) {
+    if (members.size() < 3) continue;
+    double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+    for (std::size_t i : members) lo = std::min(lo, points[i].z), hi = std::max(hi, points[i].z);
+    if (hi - lo > 0.3) continue;
+    for (std::size_t i : members) flat.push_back(points[i]);
+  }
+  return flat;
+}
+
+// The ground points of the view's frames on its level, in the flight's frame, levelled by the
+// floor the frames see.
+std::vector<FlightPoint> flight_points(const FlightView& view, const std::filesystem::path& dir,
+                                       const Dataset& run, const MultiLevelMap& maps,
+                                       const FlightOptions& o, const FlightDetection& frames) {
   GroundProfileOptions wide;
   wide.half_width = o.half_width;
   wide.max_distance = o.max_distance;
   wide.stride = 2;
   std::vector<FlightPoint> points;
-  for (std::size_t f : use) {
+  for (std::size_t f : view.use) {
     const std::size_t k = nearest_pose(maps, frames.frames.timestamps[f]);
-    if (maps.level_of[k] != level) continue;
+    if (maps.level_of[k] != view.level) continue;
     const Pose2& p = maps.trajectory[k].pose;
     const cv::Mat raw = cv::imread((dir / run.stereo[f].disparity).string(), cv::IMREAD_UNCHANGED);
     if (raw.empty() || raw.type() != CV_16U) continue;
@@ -208,35 +242,185 @@ bool measure(const Detection& det, const std::filesystem::path& dir, const Datas
     const Eigen::Rotation2Dd turn(p.theta);
     for (const Eigen::Vector3d& q :
          ground_points(disparity, run.calibration.camera, wide, frames.frames.tilts[f])) {
-      const Eigen::Vector2d w = turn * q.head<2>() + Eigen::Vector2d(p.x, p.y) - origin;
+      const Eigen::Vector2d w = turn * q.head<2>() + Eigen::Vector2d(p.x, p.y) - view.origin;
       const double z = q.z() - frames.floor.offset - frames.floor.slope * q.x();
-      points.push_back({w.dot(axis), w.dot(side), z, f});
+      points.push_back({w.dot(view.axis), w.dot(view.side), z, f});
     }
   }
-  // No walls: the points of the cells of a 4 cm grid whose heights spread over more than 0.3 m
-  // (more than a riser) are left out.
+  return without_walls(points);
+}
+
+// Stairs: the rise from the ladder of height peaks, the treads' edges along the flight (each
+// frame on its own, then their median), the count of risers. Sets the stairs' fields of `out`,
+// the start edge `start_u` along the axis and the points across the treads `across`; false when
+// the points show no staircase.
+bool measure_stairs(const std::vector<FlightPoint>& points, const FlightView& view, bool up,
+                    double dz, Flight* out, double* start_u, std::vector<double>* across) {
+  // All heights to 2.5 m: the levels' height difference from SLAM can be off by a riser on a
+  // short flight, and the upper floor seen from below is the last tread.
+  const std::vector<HeightPeak> strong = height_peaks(points, 0.04, 2.5);
+  std::vector<double> peaks;
+  for (const HeightPeak& p : strong) peaks.push_back(p.height);
+  if (peaks.empty()) return false;
+  // A staircase: risers of 9 to 30 cm, its treads from the first on each a riser above the
+  // one before (a flight seen from too far above shows only noise at every height), three or
+  // more of them, or most peaks' points on them (the upper treads of a flight seen from
+  // below, near the camera's height, and things beside it add peaks of their own).
+  const Ladder ladder = riser_ladder(peaks, 0.09, 0.3);
+  if (ladder.rungs == 0) return false;
+  double rise = ladder.rise;
+  double on_steps = 0.0, all = 0.0;
+  for (const HeightPeak& p : strong) {
+    all += p.points;
+    if (std::abs(p.height - std::round(p.height / rise) * rise) < 0.2 * rise) on_steps += p.points;
+  }
+  if (ladder.rungs < 3 && on_steps < 0.7 * all) return false;
+  // Each riser's tread: the strongest peak within a fifth of a riser of where it should be;
+  // then the rise refined on them all (least squares of heights against their numbers).
+  std::map<int, HeightPeak> tread_at;
+  const auto find_treads = [&] {
+    tread_at.clear();
+    for (const HeightPeak& p : strong) {
+      const int n = static_cast<int>(std::lround(p.height / rise));
+      if (n < 1 || std::abs(p.height - n * rise) >= 0.2 * rise) continue;
+      if (!tread_at.count(n) || tread_at[n].points < p.points) tread_at[n] = p;
+    }
+  };
+  find_treads();
   {
-    std::map<std::pair<long, long>, std::vector<std::size_t>> cells;
-    for (std::size_t i = 0; i < points.size(); ++i)
-      cells[{std::lround(std::floor(points[i].u / 0.04)),
-             std::lround(std::floor(points[i].v / 0.04))}]
-          .push_back(i);
-    std::vector<FlightPoint> flat;
-    for (const auto& [cell, members] : cells) {
-      if (members.size() < 3) continue;
-      double lo = std::numeric_limits<double>::infinity(), hi = -lo;
-      for (std::size_t i : members) lo = std::min(lo, points[i].z), hi = std::max(hi, points[i].z);
-      if (hi - lo > 0.3) continue;
-      for (std::size_t i : members) flat.push_back(points[i]);
-    }
-    points = std::move(flat);
+    double snh = 0.0, snn = 0.0;
+    for (const auto& [n, p] : tread_at) snh += n * p.height, snn += double(n) * n;
+    if (snn > 0.0) rise = snh / snn;
   }
+  find_treads();
+  // The risers: as many as the treads seen, or as the levels' height difference holds, the
+  // more of the two (the images never see a riser too many; a tall flight's top is out of
+  // sight from below, and a short one's height difference from SLAM can be a riser short).
+  const int seen = tread_at.empty() ? 0 : tread_at.rbegin()->first;
+  const int count =
+      std::max({2, seen, std::isnan(dz) ? 0 : static_cast<int>(std::lround(std::abs(dz) / rise))});
+  // Each tread's edge: up, its front (the riser below it), seen from below; down, its far
+  // end (the next riser), seen from above. Fitted along the flight: edge = u0 + n * tread.
+  // Each frame on its own (pooled, the nearest noise of any frame would set the edges), then
+  // the median over the frames; all frames pooled where fewer than two give a line.
+  const auto tread_edges = [&](const std::function<bool(const FlightPoint&)>& keep,
+                               std::size_t min_points, std::vector<double>* v_out) {
+    std::vector<std::pair<double, double>> edges;  // (n, u)
+    for (const auto& [n, peak] : tread_at) {
+      const double h = peak.height;
+      std::vector<double> u, v;
+      for (const FlightPoint& p : points)
+        if (keep(p) && std::abs(p.z - h) < 0.25 * rise) u.push_back(p.u), v.push_back(p.v);
+      if (u.size() < min_points) continue;
+      edges.push_back({up ? n - 1.0 : n, quantile(u, up ? 0.03 : 0.97)});
+      // The width from the treads, not the floor above or below (as wide as the room).
+      if (v_out && n < count) v_out->insert(v_out->end(), v.begin(), v.end());
+    }
+    return edges;
+  };
+  double tread = 0.0;
+  if (!fit_edges(tread_edges([](const FlightPoint&) { return true; }, 30, across), &tread, start_u))
+    return false;
+  std::vector<double> treads, starts;
+  for (std::size_t f : view.use) {
+    double t = 0.0, u0 = 0.0;
+    if (fit_edges(tread_edges([f](const FlightPoint& p) { return p.frame == f; }, 15, nullptr), &t,
+                  &u0) &&
+        t > 0.12 && t < 0.6)
+      treads.push_back(t), starts.push_back(u0);
+  }
+  // How well the frames agree: the median's standard error from their spread (a pooled fit,
+  // 5 cm).
+  out->tread_error = 0.05;
+  if (treads.size() >= 2) {
+    tread = quantile(treads, 0.5), *start_u = quantile(starts, 0.5);
+    std::vector<double> off;
+    for (double t : treads) off.push_back(std::abs(t - tread));
+    out->tread_error =
+        1.25 * 1.4826 * quantile(off, 0.5) / std::sqrt(static_cast<double>(treads.size()));
+  }
+  if (tread < 0.12 || tread > 0.6) return false;
+
+  out->count = count;
+  out->rise = rise;
+  out->level_difference = std::abs(dz);
+  out->tread = tread;
+  out->length = count * tread;
+  return true;
+}
+
+// A ramp: the slope from the IMU's pitch while the robot drove it (else the points' plane), its
+// foot, rise and length. Sets the ramp's fields of `out`, `start_u` and `across` as
+// measure_stairs does; false when the points show no ramp.
+bool measure_ramp(const std::vector<FlightPoint>& points, const Dataset& run, double seen,
+                  double until, double sign, double dz, const FlightOptions& o, Flight* out,
+                  double* start_u, std::vector<double>* across) {
+  std::vector<double> pitches;
+  for (const ImuReading& r : run.imu)
+    if (r.timestamp >= seen && r.timestamp <= until &&
+        std::abs(r.pitch) > 1.5 * kRadiansPerDegree &&
+        std::abs(r.pitch) < 25.0 * kRadiansPerDegree && r.pitch * sign < 0.0)
+      pitches.push_back(std::abs(r.pitch));
+  std::vector<FlightPoint> sloped;
+  for (const FlightPoint& p : points)
+    if (p.z > 0.03 && (std::isnan(dz) || p.z < std::abs(dz) - 0.03)) sloped.push_back(p);
+  if (sloped.size() < 100) return false;
+  double mu = 0, mz = 0;
+  for (const FlightPoint& p : sloped) mu += p.u, mz += p.z;
+  mu /= sloped.size(), mz /= sloped.size();
+  double suu = 0, suz = 0;
+  for (const FlightPoint& p : sloped)
+    suu += (p.u - mu) * (p.u - mu), suz += (p.u - mu) * (p.z - mz);
+  if (suu <= 0.0 || suz <= 0.0) return false;
+  const double gradient = suz / suu;
+  out->slope_from_imu = pitches.size() >= 10;
+  out->slope = out->slope_from_imu ? quantile(pitches, 0.5) : std::atan(gradient);
+  // Flatter than 1.5 deg is no ramp (the robot's IMU would not see it either); steeper than
+  // 18 deg is a flight of stairs the network took for a ramp (the robot pitches
+  // 25 to 35 deg on stairs), or no ramp at all.
+  if (out->slope < 1.5 * kRadiansPerDegree || out->slope > o.max_ramp_slope_deg * kRadiansPerDegree)
+    return false;
+  // Where the plane meets the level: the start edge (up) or, down, the top edge. With the
+  // IMU's slope, the median of where each point's own line of that slope meets it (the
+  // plane's gradient from points seen from afar, tilted a little, moves its foot by metres
+  // on a ramp of 10 deg).
+  *start_u = mu - mz / gradient;
+  if (out->slope_from_imu) {
+    std::vector<double> feet;
+    for (const FlightPoint& p : sloped) feet.push_back(p.u - p.z / std::tan(out->slope));
+    *start_u = quantile(feet, 0.5);
+  }
+  if (std::isnan(dz)) {
+    std::vector<double> z;
+    for (const FlightPoint& p : sloped) z.push_back(p.z);
+    out->rise = quantile(z, 0.98);
+  } else {
+    out->rise = std::abs(dz);
+  }
+  out->length = out->rise / std::tan(out->slope);
+  // The width: the points on the fitted plane (within 3 cm), not the walls' feet beside it,
+  // and 8 cm or more above the level (near its foot, the floor beside it is on the plane).
+  for (const FlightPoint& p : sloped)
+    if (p.z > 0.08 && std::abs(p.z - mz - gradient * (p.u - mu)) < 0.03) across->push_back(p.v);
+  return true;
+}
+
+// Measures one detection; false when its points show no flight.
+bool measure(const Detection& det, const std::filesystem::path& dir, const Dataset& run,
+             const MultiLevelMap& maps, const FlightOptions& o, const FlightDetection& frames,
+             Flight* out) {
+  const bool stairs = is_stairs(det.kind);
+  const bool up = det.kind == GroundClass::kStairsUp || det.kind == GroundClass::kRampUp;
+  const std::optional<FlightView> view = flight_view(det, maps, o, frames);
+  if (!view) return false;
+  std::vector<FlightPoint> points = flight_points(*view, dir, run, maps, o, frames);
   if (points.size() < 200) return false;
+  const std::size_t level = view->level;
 
   // The level it leads to: the trajectory's next level change after it was seen.
   out->to_level.reset();
   const double seen = frames.frames.timestamps[det.first];
-  for (std::size_t k = start; k < maps.trajectory.size(); ++k) {
+  for (std::size_t k = view->start; k < maps.trajectory.size(); ++k) {
     if (maps.trajectory[k].timestamp > frames.frames.timestamps[det.last] + o.crossing_time) break;
     if (maps.level_of[k] != level) {
       out->to_level = maps.level_of[k];
@@ -255,151 +439,11 @@ bool measure(const Detection& det, const std::filesystem::path& dir, const Datas
 
   double start_u = 0.0;
   std::vector<double> across;
-  if (stairs) {
-    // All heights to 2.5 m: the levels' height difference from SLAM can be off by a riser on a
-    // short flight, and the upper floor seen from below is the last tread.
-    const std::vector<HeightPeak> strong = height_peaks(points, 0.04, 2.5);
-    std::vector<double> peaks;
-    for (const HeightPeak& p : strong) peaks.push_back(p.height);
-    if (peaks.empty()) return false;
-    // A staircase: risers of 9 to 30 cm, its treads from the first on each a riser above the
-    // one before (a flight seen from too far above shows only noise at every height), three or
-    // more of them, or most peaks' points on them (the upper treads of a flight seen from
-    // below, near the camera's height, and things beside it add peaks of their own).
-    const Ladder ladder = riser_ladder(peaks, 0.09, 0.3);
-    if (ladder.rungs == 0) return false;
-    double rise = ladder.rise;
-    double on_steps = 0.0, all = 0.0;
-    for (const HeightPeak& p : strong) {
-      all += p.points;
-      if (std::abs(p.height - std::round(p.height / rise) * rise) < 0.2 * rise)
-        on_steps += p.points;
-    }
-    if (ladder.rungs < 3 && on_steps < 0.7 * all) return false;
-    // Each riser's tread: the strongest peak within a fifth of a riser of where it should be;
-    // then the rise refined on them all (least squares of heights against their numbers).
-    std::map<int, HeightPeak> tread_at;
-    const auto find_treads = [&] {
-      tread_at.clear();
-      for (const HeightPeak& p : strong) {
-        const int n = static_cast<int>(std::lround(p.height / rise));
-        if (n < 1 || std::abs(p.height - n * rise) >= 0.2 * rise) continue;
-        if (!tread_at.count(n) || tread_at[n].points < p.points) tread_at[n] = p;
-      }
-    };
-    find_treads();
-    {
-      double snh = 0.0, snn = 0.0;
-      for (const auto& [n, p] : tread_at) snh += n * p.height, snn += double(n) * n;
-      if (snn > 0.0) rise = snh / snn;
-    }
-    find_treads();
-    // The risers: as many as the treads seen, or as the levels' height difference holds, the
-    // more of the two (the images never see a riser too many; a tall flight's top is out of
-    // sight from below, and a short one's height difference from SLAM can be a riser short).
-    const int seen = tread_at.empty() ? 0 : tread_at.rbegin()->first;
-    const int count = std::max(
-        {2, seen, std::isnan(dz) ? 0 : static_cast<int>(std::lround(std::abs(dz) / rise))});
-    // Each tread's edge: up, its front (the riser below it), seen from below; down, its far
-    // end (the next riser), seen from above. Fitted along the flight: edge = u0 + n * tread.
-    // Each frame on its own (pooled, the nearest noise of any frame would set the edges), then
-    // the median over the frames; all frames pooled where fewer than two give a line.
-    const auto tread_edges = [&](const std::function<bool(const FlightPoint&)>& keep,
-                                 std::size_t min_points, std::vector<double>* v_out) {
-      std::vector<std::pair<double, double>> edges;  // (n, u)
-      for (const auto& [n, peak] : tread_at) {
-        const double h = peak.height;
-        std::vector<double> u, v;
-        for (const FlightPoint& p : points)
-          if (keep(p) && std::abs(p.z - h) < 0.25 * rise) u.push_back(p.u), v.push_back(p.v);
-        if (u.size() < min_points) continue;
-        edges.push_back({up ? n - 1.0 : n, quantile(u, up ? 0.03 : 0.97)});
-        // The width from the treads, not the floor above or below (as wide as the room).
-        if (v_out && n < count) v_out->insert(v_out->end(), v.begin(), v.end());
-      }
-      return edges;
-    };
-    double tread = 0.0;
-    if (!fit_edges(tread_edges([](const FlightPoint&) { return true; }, 30, &across), &tread,
-                   &start_u))
-      return false;
-    std::vector<double> treads, starts;
-    for (std::size_t f : use) {
-      double t = 0.0, u0 = 0.0;
-      if (fit_edges(tread_edges([f](const FlightPoint& p) { return p.frame == f; }, 15, nullptr),
-                    &t, &u0) &&
-          t > 0.12 && t < 0.6)
-        treads.push_back(t), starts.push_back(u0);
-    }
-    // How well the frames agree: the median's standard error from their spread (a pooled fit,
-    // 5 cm).
-    out->tread_error = 0.05;
-    if (treads.size() >= 2) {
-      tread = quantile(treads, 0.5), start_u = quantile(starts, 0.5);
-      std::vector<double> off;
-      for (double t : treads) off.push_back(std::abs(t - tread));
-      out->tread_error =
-          1.25 * 1.4826 * quantile(off, 0.5) / std::sqrt(static_cast<double>(treads.size()));
-    }
-    if (tread < 0.12 || tread > 0.6) return false;
-
-    out->count = count;
-    out->rise = rise;
-    out->level_difference = std::abs(dz);
-    out->tread = tread;
-    out->length = count * tread;
-  } else {
-    // The slope: the IMU's pitch while the robot drove it, else the points' plane.
-    std::vector<double> pitches;
-    const double until = frames.frames.timestamps[det.last] + o.crossing_time;
-    for (const ImuReading& r : run.imu)
-      if (r.timestamp >= seen && r.timestamp <= until &&
-          std::abs(r.pitch) > 1.5 * kRadiansPerDegree &&
-          std::abs(r.pitch) < 25.0 * kRadiansPerDegree && r.pitch * sign < 0.0)
-        pitches.push_back(std::abs(r.pitch));
-    std::vector<FlightPoint> sloped;
-    for (const FlightPoint& p : points)
-      if (p.z > 0.03 && (std::isnan(dz) || p.z < std::abs(dz) - 0.03)) sloped.push_back(p);
-    if (sloped.size() < 100) return false;
-    double mu = 0, mz = 0;
-    for (const FlightPoint& p : sloped) mu += p.u, mz += p.z;
-    mu /= sloped.size(), mz /= sloped.size();
-    double suu = 0, suz = 0;
-    for (const FlightPoint& p : sloped)
-      suu += (p.u - mu) * (p.u - mu), suz += (p.u - mu) * (p.z - mz);
-    if (suu <= 0.0 || suz <= 0.0) return false;
-    const double gradient = suz / suu;
-    out->slope_from_imu = pitches.size() >= 10;
-    out->slope = out->slope_from_imu ? quantile(pitches, 0.5) : std::atan(gradient);
-    // Flatter than 1.5 deg is no ramp (the robot's IMU would not see it either); steeper than
-    // 18 deg is a flight of stairs the network took for a ramp (the robot pitches
-    // 25 to 35 deg on stairs), or no ramp at all.
-    if (out->slope < 1.5 * kRadiansPerDegree ||
-        out->slope > o.max_ramp_slope_deg * kRadiansPerDegree)
-      return false;
-    // Where the plane meets the level: the start edge (up) or, down, the top edge. With the
-    // IMU's slope, the median of where each point's own line of that slope meets it (the
-    // plane's gradient from points seen from afar, tilted a little, moves its foot by metres
-    // on a ramp of 10 deg).
-    start_u = mu - mz / gradient;
-    if (out->slope_from_imu) {
-      std::vector<double> feet;
-      for (const FlightPoint& p : sloped) feet.push_back(p.u - p.z / std::tan(out->slope));
-      start_u = quantile(feet, 0.5);
-    }
-    if (std::isnan(dz)) {
-      std::vector<double> z;
-      for (const FlightPoint& p : sloped) z.push_back(p.z);
-      out->rise = quantile(z, 0.98);
-    } else {
-      out->rise = std::abs(dz);
-    }
-    out->length = out->rise / std::tan(out->slope);
-    // The width: the points on the fitted plane (within 3 cm), not the walls' feet beside it,
-    // and 8 cm or more above the level (near its foot, the floor beside it is on the plane).
-    for (const FlightPoint& p : sloped)
-      if (p.z > 0.08 && std::abs(p.z - mz - gradient * (p.u - mu)) < 0.03) across.push_back(p.v);
-  }
+  if (stairs
+          ? !measure_stairs(points, *view, up, dz, out, &start_u, &across)
+          : !measure_ramp(points, run, seen, frames.frames.timestamps[det.last] + o.crossing_time,
+                          sign, dz, o, out, &start_u, &across))
+    return false;
   if (across.size() < 30) return false;
   const double left = quantile(across, 0.98), right = quantile(across, 0.02);
   out->width = left - right;
@@ -407,14 +451,14 @@ bool measure(const Detection& det, const std::filesystem::path& dir, const Datas
   const double centre = 0.5 * (left + right);
   // Written from the lower level up where the robot crossed it: a down flight then starts at
   // its foot, the far end, on the level below. Not crossed, a down flight goes down from here.
-  Eigen::Vector2d edge = origin + start_u * axis + centre * side;
-  out->yaw = heading;
+  Eigen::Vector2d edge = view->origin + start_u * view->axis + centre * view->side;
+  out->yaw = view->heading;
   out->level = level;
   out->seen_from_below = up;
   if (!up && !out->to_level) out->rise = -out->rise;
   if (!up && out->to_level) {
     const double run_length = stairs ? (out->count - 1) * out->tread : out->length;
-    edge += run_length * axis;
+    edge += run_length * view->axis;
     out->level = *out->to_level;
     out->to_level = level;
     // The foot in the lower level's frame.
@@ -423,7 +467,7 @@ bool measure(const Detection& det, const std::filesystem::path& dir, const Datas
     const Eigen::Vector2d building =
         Eigen::Rotation2Dd(a.dtheta) * edge + Eigen::Vector2d(a.dx, a.dy);
     edge = Eigen::Rotation2Dd(-b.dtheta) * (building - Eigen::Vector2d(b.dx, b.dy));
-    out->yaw = std::remainder(heading + kPi + a.dtheta - b.dtheta, 2.0 * kPi);
+    out->yaw = std::remainder(view->heading + kPi + a.dtheta - b.dtheta, 2.0 * kPi);
   }
   out->at = edge;
   return true;

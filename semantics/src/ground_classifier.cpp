@@ -1,3 +1,6 @@
+// The stairs and ramps network (paper 004, section 5): the classes, the features of a frame's
+// ground profile, the ANN_MLP's training, reading, writing and classifying, and the confusion
+// matrix it is measured by.
 #include "storey/semantics/ground_classifier.hpp"
 
 #include <fmt/format.h>
@@ -14,8 +17,6 @@
 
 #include "storey/core/angles.hpp"
 #include "storey/core/file_io.hpp"
-#include "storey/core/statistics.hpp"
-#include "storey/core/time_series.hpp"
 
 namespace storey::semantics {
 
@@ -28,28 +29,6 @@ constexpr double kHeightScale = 0.2;   // m: heights are read in units of this
 constexpr double kSpreadScale = 0.05;  // m
 constexpr double kTiltScale = 20.0;    // deg
 constexpr int kFormatVersion = 1;
-
-// The points the labels look at: `view`'s, from `near` to `far` along the heading.
-int view_points(const GroundLabelOptions& view) {
-  int n = 0;
-  for (double d = view.near; d <= view.far + 1e-9; d += view.step) ++n;
-  return n;
-}
-
-// How many of those points, from `at` along `heading`, fall on the rectangle from `foot` along
-// `axis`, `length` long and `width` wide.
-int view_points_on(const Eigen::Vector2d& at, const Eigen::Vector2d& heading,
-                   const Eigen::Vector2d& foot, const Eigen::Vector2d& axis, double length,
-                   double width, const GroundLabelOptions& view) {
-  const Eigen::Vector2d side(-axis.y(), axis.x());
-  int inside = 0;
-  for (double d = view.near; d <= view.far + 1e-9; d += view.step) {
-    const Eigen::Vector2d q = at + d * heading - foot;
-    const double u = q.dot(axis), v = q.dot(side);
-    if (u >= 0.0 && u <= length && std::abs(v) <= width / 2.0) ++inside;
-  }
-  return inside;
-}
 
 }  // namespace
 
@@ -121,35 +100,6 @@ std::vector<float> ground_features(const GroundProfile& profile, Tilt tilt) {
   out.push_back(static_cast<float>(tilt.pitch / kRadiansPerDegree / kTiltScale));
   out.push_back(static_cast<float>(tilt.roll / kRadiansPerDegree / kTiltScale));
   return out;
-}
-
-std::optional<GroundClass> truth_ground_class(const script::Scene& world, const Pose3& robot,
-                                              const GroundLabelOptions& o) {
-  const Eigen::Vector2d heading(std::cos(robot.yaw), std::sin(robot.yaw));
-  const int samples = view_points(o);
-  struct Vote {
-    int count = 0;
-    double direction = 0.0;  // cos of the robot's heading against the element's, times its rise
-  };
-  Vote stairs, ramp;
-  for (const script::Element& e : world.elements()) {
-    const std::optional<script::FlightFootprint> f = script::flight_footprint(e);
-    if (!f) continue;
-    const Eigen::Vector2d axis(std::cos(f->yaw), std::sin(f->yaw));
-    const int inside = view_points_on(Eigen::Vector2d(robot.x, robot.y), heading,
-                                      Eigen::Vector2d(f->x, f->y), axis, f->length, f->width, o);
-    Vote& vote = e.kind() == "stairs" ? stairs : ramp;
-    if (inside > vote.count) {
-      vote.count = inside;
-      vote.direction = heading.dot(axis) * (f->rise >= 0 ? 1.0 : -1.0);
-    }
-  }
-  const Vote& v = stairs.count >= ramp.count ? stairs : ramp;
-  if (samples == 0 || v.count < o.share * samples) return GroundClass::kFlat;
-  if (std::abs(v.direction) < std::cos(o.max_angle_deg * kRadiansPerDegree)) return std::nullopt;
-  const bool up = v.direction > 0;
-  if (&v == &stairs) return up ? GroundClass::kStairsUp : GroundClass::kStairsDown;
-  return up ? GroundClass::kRampUp : GroundClass::kRampDown;
 }
 
 // ---- the network --------------------------------------------------------------------------
@@ -323,246 +273,6 @@ GroundProbabilities GroundClassifier::classify(const cv::Mat& disparity,
 
 GroundClass most_likely(const GroundProbabilities& p) {
   return static_cast<GroundClass>(std::max_element(p.begin(), p.end()) - p.begin());
-}
-
-Tilt tilt_at(const std::vector<ImuReading>& imu, double t) {
-  const ImuReading* r = nearest_reading(imu, t);
-  return r ? Tilt{r->roll, r->pitch} : Tilt{};
-}
-
-// ---- fusion -------------------------------------------------------------------------------
-
-std::vector<GroundClass> fuse_ground_classes(const std::vector<GroundFrame>& frames,
-                                             const std::vector<ImuReading>& imu,
-                                             const std::vector<OdometryReading>& odometry,
-                                             const GroundFusionOptions& o,
-                                             std::vector<GroundCrossing>* placed) {
-  if (placed) placed->clear();
-  const std::size_t n = frames.size();
-  std::vector<GroundClass> out(n, GroundClass::kFlat);
-  if (n == 0) return out;
-  // Viterbi over the classes: each frame keeps the class before it with probability `stay`.
-  constexpr int K = kGroundClassCount;
-  const double stay = std::log(std::clamp(o.stay, 1e-6, 1.0 - 1e-6));
-  const double move = std::log((1.0 - std::clamp(o.stay, 1e-6, 1.0 - 1e-6)) / (K - 1));
-  const auto emit = [&](std::size_t f, int k) {
-    return std::log(std::max(frames[f].probabilities[static_cast<std::size_t>(k)], 1e-9));
-  };
-  std::vector<std::array<double, K>> score(n);
-  std::vector<std::array<int, K>> from(n);
-  for (int k = 0; k < K; ++k) score[0][static_cast<std::size_t>(k)] = emit(0, k);
-  for (std::size_t f = 1; f < n; ++f)
-    for (int k = 0; k < K; ++k) {
-      double best = -std::numeric_limits<double>::infinity();
-      int arg = 0;
-      for (int j = 0; j < K; ++j) {
-        const double s = score[f - 1][static_cast<std::size_t>(j)] + (j == k ? stay : move);
-        if (s > best) best = s, arg = j;
-      }
-      score[f][static_cast<std::size_t>(k)] = best + emit(f, k);
-      from[f][static_cast<std::size_t>(k)] = arg;
-    }
-  int k = static_cast<int>(std::max_element(score[n - 1].begin(), score[n - 1].end()) -
-                           score[n - 1].begin());
-  for (std::size_t f = n; f-- > 0;) {
-    out[f] = static_cast<GroundClass>(k);
-    if (f > 0) k = from[f][static_cast<std::size_t>(k)];
-  }
-  if (imu.empty() || odometry.size() < 2) return out;
-
-  // The first odometry reading at or after t, or the last.
-  const auto odometry_at = [&](double t) {
-    return odometry.begin() + static_cast<std::ptrdiff_t>(
-                                  std::min(first_at_or_after(odometry, t), odometry.size() - 1));
-  };
-  // The pitch held for `hold` about each IMU reading (the median over it: a bump's jolt is
-  // shorter). REP-103: nose up is a negative pitch.
-  std::vector<double> held(imu.size());
-  {
-    std::vector<double> window;
-    for (std::size_t i = 0, lo = 0, hi = 0; i < imu.size(); ++i) {
-      while (imu[lo].timestamp < imu[i].timestamp - 0.5 * o.hold) ++lo;
-      while (hi < imu.size() && imu[hi].timestamp <= imu[i].timestamp + 0.5 * o.hold) ++hi;
-      window.clear();
-      for (std::size_t j = lo; j < hi; ++j) window.push_back(imu[j].pitch);
-      held[i] = quantile(window, 0.5);
-    }
-  }
-  const auto imu_index = [&](double t) { return first_at_or_after(imu, t); };
-
-  // The level pitch (the IMU's bias): the median over the frames fused flat.
-  double level = 0.0;
-  {
-    std::vector<double> flat;
-    for (std::size_t f = 0; f < n; ++f)
-      if (out[f] == GroundClass::kFlat) flat.push_back(tilt_at(imu, frames[f].timestamp).pitch);
-    level = quantile(std::move(flat), 0.5);
-  }
-
-  // The IMU check, run by run of one class that is not flat. The runs it confirms are kept
-  // with the stretch of IMU readings the robot drove over them in.
-  struct Crossing {
-    GroundClass c;
-    std::size_t first_frame;
-    std::size_t on, off;  // IMU readings: where the robot tilted onto it and came off it
-  };
-  std::vector<Crossing> crossings;
-  for (std::size_t a = 0; a < n;) {
-    std::size_t b = a;
-    while (b + 1 < n && out[b + 1] == out[a]) ++b;
-    if (out[a] != GroundClass::kFlat) {
-      const auto start = odometry_at(frames[b].timestamp);
-      const Eigen::Vector2d origin(start->pose.x, start->pose.y);
-      const Eigen::Vector2d heading(std::cos(start->pose.theta), std::sin(start->pose.theta));
-      double reached_time = -1.0;
-      for (auto it = start; it != odometry.end(); ++it) {
-        double turn = std::remainder(it->pose.theta - start->pose.theta, 2.0 * kPi);
-        if (std::abs(turn) > o.max_turn_deg * kRadiansPerDegree) break;
-        if ((Eigen::Vector2d(it->pose.x, it->pose.y) - origin).dot(heading) >= o.check_distance) {
-          reached_time = it->timestamp;
-          break;
-        }
-      }
-      if (reached_time > 0.0) {
-        // The height the robot climbed from the run's first frame on (odometry's distance, the
-        // IMU's pitch), and its steepest held pitch.
-        struct Step {
-          double end, ds, pitch;  // the odometry step's end time, its length, the IMU's pitch
-        };
-        std::vector<Step> steps;
-        double climb = 0.0;
-        for (auto it = odometry_at(frames[a].timestamp);
-             it + 1 != odometry.end() && (it + 1)->timestamp <= reached_time; ++it) {
-          steps.push_back({(it + 1)->timestamp,
-                           std::hypot((it + 1)->pose.x - it->pose.x, (it + 1)->pose.y - it->pose.y),
-                           tilt_at(imu, 0.5 * (it->timestamp + (it + 1)->timestamp)).pitch});
-          climb -= std::sin(steps.back().pitch) * steps.back().ds;
-        }
-        const std::size_t lo = imu_index(frames[a].timestamp), hi = imu_index(reached_time);
-        double steepest = 0.0;
-        for (std::size_t i = lo; i < hi && i < imu.size(); ++i)
-          steepest = std::max(steepest, std::abs(held[i]));
-        // Level all the way (no climb): a false positive. Else the robot drove onto it, and
-        // how steeply and which way says what it was.
-        GroundClass c = GroundClass::kFlat;
-        if (std::abs(climb) >= o.min_climb) {
-          const bool up = climb > 0.0;
-          c = steepest >= o.stairs_pitch_deg * kRadiansPerDegree
-                  ? (up ? GroundClass::kStairsUp : GroundClass::kStairsDown)
-                  : (up ? GroundClass::kRampUp : GroundClass::kRampDown);
-        }
-        for (std::size_t f = a; f <= b; ++f) out[f] = c;
-        if (c != GroundClass::kFlat) {
-          // Where the robot drove on it: about the steepest held pitch (less the level pitch)
-          // within the stretch that climbed (or fell) the most, not a threshold's jolt on the
-          // way, out to where it falls below half of that.
-          const double sign = climb > 0.0 ? -1.0 : 1.0;  // nose up is a negative pitch
-          const auto tilt_of = [&](std::size_t i) { return sign * (held[i] - level); };
-          double height = 0.0, lowest = 0.0, best = 0.0, lowest_time = frames[a].timestamp;
-          double from_time = lowest_time, to_time = lowest_time;
-          for (const Step& step : steps) {
-            height += std::sin(sign * (step.pitch - level)) * step.ds;
-            if (height < lowest) lowest = height, lowest_time = step.end;
-            if (height - lowest > best)
-              best = height - lowest, from_time = lowest_time, to_time = step.end;
-          }
-          std::size_t peak = imu.size();
-          for (std::size_t i = imu_index(from_time); i < imu_index(to_time) && i < imu.size(); ++i)
-            if (peak == imu.size() || tilt_of(i) > tilt_of(peak)) peak = i;
-          if (peak < imu.size() && tilt_of(peak) >= o.min_tilt_deg * kRadiansPerDegree) {
-            const double half = 0.5 * tilt_of(peak);
-            std::size_t on = peak, off = peak;
-            while (on > 0 && tilt_of(on - 1) >= half) --on;
-            while (off + 1 < imu.size() && tilt_of(off + 1) >= half) ++off;
-            crossings.push_back({c, a, on, off});
-          }
-        }
-      }
-    }
-    a = b + 1;
-  }
-
-  // Each crossing placed along the odometry, from where the robot tilted onto it to where it
-  // came off, and the frames about it labelled by what they look at, as the training labels
-  // are (truth_ground_class's rule on that footprint). The network is late to see a low ramp,
-  // and its runs break up at the ends of a flight; the IMU knows where the robot drove on it.
-  if (!o.place) return out;
-  std::vector<double> travelled(odometry.size(), 0.0);  // m along the odometry
-  for (std::size_t i = 1; i < odometry.size(); ++i)
-    travelled[i] = travelled[i - 1] + std::hypot(odometry[i].pose.x - odometry[i - 1].pose.x,
-                                                 odometry[i].pose.y - odometry[i - 1].pose.y);
-  const auto travelled_at = [&](double t) {
-    return travelled[static_cast<std::size_t>(odometry_at(t) - odometry.begin())];
-  };
-  const GroundLabelOptions& view = o.view;
-  const int samples = view_points(view);
-  double placed_until = -std::numeric_limits<double>::infinity();
-  for (const Crossing& x : crossings) {
-    const double t_on = imu[x.on].timestamp, t_off = imu[x.off].timestamp;
-    if (t_on <= placed_until) continue;  // the same crossing, confirmed by a run before
-    const OdometryReading& p_on = *odometry_at(t_on);
-    const OdometryReading& p_off = *odometry_at(t_off);
-    Eigen::Vector2d foot(p_on.pose.x, p_on.pose.y);
-    const Eigen::Vector2d span = Eigen::Vector2d(p_off.pose.x, p_off.pose.y) - foot;
-    const double length = span.norm();
-    if (length < o.min_length) continue;
-    placed_until = t_off;
-    if (placed) placed->push_back({x.c, t_on, t_off});
-    const Eigen::Vector2d axis = span / length;
-    // On stairs the tracks tilt onto the first nosing before the robot's middle reaches the
-    // flight going up, and once it is past the top edge going down.
-    if (x.c == GroundClass::kStairsUp) foot += o.stairs_up_shift * axis;
-    if (x.c == GroundClass::kStairsDown) foot -= o.stairs_down_shift * axis;
-    const double s_on = travelled_at(t_on), s_off = travelled_at(t_off);
-    // The frames from where the footprint came into view to where the robot left it behind.
-    std::size_t f = x.first_frame;
-    while (f > 0 && s_on - travelled_at(frames[f - 1].timestamp) <= view.far) --f;
-    for (; f < n && travelled_at(frames[f].timestamp) - s_off <= view.far; ++f) {
-      if (out[f] != x.c && out[f] != GroundClass::kFlat) continue;  // another element's
-      const OdometryReading& r = *odometry_at(frames[f].timestamp);
-      const Eigen::Vector2d at(r.pose.x, r.pose.y),
-          heading(std::cos(r.pose.theta), std::sin(r.pose.theta));
-      if (heading.dot(axis) < std::cos(view.max_angle_deg * kRadiansPerDegree))
-        continue;  // looking across
-      const int inside = view_points_on(at, heading, foot, axis, length, o.place_width, view);
-      out[f] = inside >= view.share * samples ? x.c : GroundClass::kFlat;
-    }
-  }
-  return out;
-}
-
-bool read_ground_frames(const std::filesystem::path& dir, const Dataset& d,
-                        const GroundProfileOptions& profile, const script::Scene* world,
-                        const GroundLabelOptions& labels, RunGroundFrames* out, std::string* error,
-                        const std::function<void(double)>& progress) {
-  *out = {};
-  for (const StereoFrame& f : d.stereo) {
-    if (progress)
-      progress(static_cast<double>(out->timestamps.size()) / static_cast<double>(d.stereo.size()));
-    const std::filesystem::path file = dir / f.disparity;
-    std::error_code ec;
-    cv::Mat raw;
-    if (std::filesystem::is_regular_file(file, ec))
-      raw = cv::imread(file.string(), cv::IMREAD_UNCHANGED);
-    if (raw.empty() || raw.type() != CV_16U) {
-      if (error) *error = fmt::format("{}: not a 16-bit disparity PNG", file.string());
-      return false;
-    }
-    cv::Mat disparity;
-    raw.convertTo(disparity, CV_32F, 1.0 / 256.0);
-    const Tilt tilt = tilt_at(d.imu, f.timestamp);
-    out->timestamps.push_back(f.timestamp);
-    out->tilts.push_back(tilt);
-    const GroundProfile ahead = ground_profile(disparity, d.calibration.camera, profile, tilt);
-    out->features.push_back(ground_features(ahead, tilt));
-    out->floors.push_back(fit_floor(ahead, {}));
-    if (world && !d.truth.empty()) {
-      const Pose3& pose = d.truth[nearest_index(d.truth, f.timestamp)].pose;
-      out->truth_poses.push_back(pose);
-      out->truth.push_back(truth_ground_class(*world, pose, labels));
-    }
-  }
-  return true;
 }
 
 // ---- confusion ------------------------------------------------------------------------------

@@ -75,7 +75,7 @@ std::optional<double> imu_yaw_at(const std::vector<ImuReading>& imu, double t, d
 
 Eigen::Isometry3d attitude_at(const std::vector<ImuReading>& imu, double t) {
   Eigen::Isometry3d a = Eigen::Isometry3d::Identity();
-  if (const ImuReading* r = nearest_reading(imu, t))
+  if (const ImuReading* r = nearest_reading(imu, t, Tie::kEarlier))
     a.linear() = rotation_rpy(r->roll, r->pitch, 0.0);
   return a;
 }

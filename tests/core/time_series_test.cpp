@@ -31,6 +31,9 @@ TEST(TimeSeries, TheNearestReadingAndOfTwoAsNearTheLater) {
   EXPECT_EQ(nearest_index(imu, -5.0), 0u);
   EXPECT_EQ(nearest_index(imu, 1.4), 0u);
   EXPECT_EQ(nearest_index(imu, 1.5), 1u);  // a tie: the later
+  EXPECT_EQ(nearest_index(imu, 1.5, Tie::kEarlier), 0u);
+  EXPECT_EQ(nearest_index(imu, 1.4, Tie::kEarlier), 0u);
+  EXPECT_EQ(nearest_index(imu, 1.6, Tie::kEarlier), 1u);
   EXPECT_EQ(nearest_index(imu, 2.6), 2u);
   EXPECT_EQ(nearest_index(imu, 9.0), 2u);
   ASSERT_NE(nearest_reading(imu, 2.2), nullptr);
