@@ -44,7 +44,8 @@ std::optional<MultiLevelMap> read_maps(const std::string& input, DiagnosticList&
 // Adds the stairs and ramps of the run's stereo frames, placed by the maps' trajectory; false,
 // the error printed, when the run cannot give them.
 bool add_run_flights(const ExtractArgs& args, const MultiLevelMap& maps,
-                     semantics::Building* building, DiagnosticList& diagnostics) {
+                     const semantics::FlightOptions& options, semantics::Building* building,
+                     DiagnosticList& diagnostics) {
   const std::optional<Dataset> run = read_dataset(args.run_dir, diagnostics);
   if (!run) return report(diagnostics), false;
   if (run->stereo.empty())
@@ -55,7 +56,7 @@ bool add_run_flights(const ExtractArgs& args, const MultiLevelMap& maps,
   std::string why;
   auto bar = std::make_unique<ProgressBar>("storey extract", ProgressBar::terminal_attached());
   const bool found =
-      semantics::detect_flights(args.run_dir, *run, maps, *model, {}, &detection, &why,
+      semantics::detect_flights(args.run_dir, *run, maps, *model, options, &detection, &why,
                                 [&](double f) { bar->update("stereo frames", f); });
   bar.reset();
   if (!found) return fail(args.run_dir, why), false;
@@ -92,7 +93,8 @@ int run_extract(const ExtractArgs& args, const semantics::ExtractionOptions& opt
           : debug);
   for (const std::string& e : image_errors)
     std::fprintf(stderr, "%s: error: %s\n", args.debug_dir.c_str(), e.c_str());
-  if (!args.run_dir.empty() && !add_run_flights(args, *maps, &building, diagnostics))
+  if (!args.run_dir.empty() &&
+      !add_run_flights(args, *maps, options.flights, &building, diagnostics))
     return kInputError;
   std::size_t walls = 0, doors = 0, obstacles = 0, floors = 0;
   for (const semantics::LevelStructures& l : building.levels) {

@@ -174,6 +174,126 @@ const std::vector<detail::SettingKey<ExtractionOptions>>& keys() {
          return detail::SettingRef{&o.obstacles.min_free_around, nullptr, nullptr};
        },
        "share of the cells two and three cells around an obstacle seen free, at least"},
+      {"flights", "min_frames", 1, 1, kNoLimit,
+       [](ExtractionOptions& o) {
+         return detail::SettingRef{nullptr, &o.flights.min_frames, nullptr};
+       },
+       "fewer fused frames of one class are not a flight"},
+      {"flights", "half_width", 1, 0.1, 10,
+       [](ExtractionOptions& o) {
+         return detail::SettingRef{&o.flights.half_width, nullptr, nullptr};
+       },
+       "m either side of the robot's axis: the points measured"},
+      {"flights", "max_distance", 1, 0.5, 20,
+       [](ExtractionOptions& o) {
+         return detail::SettingRef{&o.flights.max_distance, nullptr, nullptr};
+       },
+       "m ahead"},
+      {"flights", "level_pitch_deg", 1, 0, 45,
+       [](ExtractionOptions& o) {
+         return detail::SettingRef{&o.flights.level_pitch_deg, nullptr, nullptr};
+       },
+       "deg; frames with the robot tilted more are not measured from"},
+      {"flights", "crossing_time", 1, 0, kNoLimit,
+       [](ExtractionOptions& o) {
+         return detail::SettingRef{&o.flights.crossing_time, nullptr, nullptr};
+       },
+       "s after a detection within which the level change is its"},
+      {"flights", "merge_distance", 1, 0, kNoLimit,
+       [](ExtractionOptions& o) {
+         return detail::SettingRef{&o.flights.merge_distance, nullptr, nullptr};
+       },
+       "m between two detections' middles that are one flight"},
+      {"flights", "max_ramp_slope_deg", 1, 1, 89,
+       [](ExtractionOptions& o) {
+         return detail::SettingRef{&o.flights.max_ramp_slope_deg, nullptr, nullptr};
+       },
+       "deg; a steeper ramp is stairs, or nothing"},
+      {"fusion", "stay", 1, 0, 1,
+       [](ExtractionOptions& o) {
+         return detail::SettingRef{&o.flights.fusion.stay, nullptr, nullptr};
+       },
+       "the probability that a frame keeps the class of the one before (Viterbi)"},
+      {"fusion", "check_distance", 1, 0, kNoLimit,
+       [](ExtractionOptions& o) {
+         return detail::SettingRef{&o.flights.fusion.check_distance, nullptr, nullptr};
+       },
+       "m driven on past a detection before the IMU checks it"},
+      {"fusion", "max_turn_deg", 1, 0, 180,
+       [](ExtractionOptions& o) {
+         return detail::SettingRef{&o.flights.fusion.max_turn_deg, nullptr, nullptr};
+       },
+       "deg; turning more on the way, the detection is not checked"},
+      {"fusion", "min_climb", 1, 0, kNoLimit,
+       [](ExtractionOptions& o) {
+         return detail::SettingRef{&o.flights.fusion.min_climb, nullptr, nullptr};
+       },
+       "m; climbing less, a detection was a false positive"},
+      {"fusion", "hold", 1, 0, kNoLimit,
+       [](ExtractionOptions& o) {
+         return detail::SettingRef{&o.flights.fusion.hold, nullptr, nullptr};
+       },
+       "s over which the IMU's pitch is held (its median)"},
+      {"fusion", "stairs_pitch_deg", 1, 0, 90,
+       [](ExtractionOptions& o) {
+         return detail::SettingRef{&o.flights.fusion.stairs_pitch_deg, nullptr, nullptr};
+       },
+       "deg; a held pitch this steep is stairs, less a ramp"},
+      {"fusion", "place", 1, 0, 1,
+       [](ExtractionOptions& o) {
+         return detail::SettingRef{nullptr, nullptr, &o.flights.fusion.place};
+       },
+       "the IMU places each confirmed flight, and the frames about it are labelled by it"},
+      {"fusion", "min_tilt_deg", 1, 0, 90,
+       [](ExtractionOptions& o) {
+         return detail::SettingRef{&o.flights.fusion.min_tilt_deg, nullptr, nullptr};
+       },
+       "deg of tilt (less the level pitch) that places a flight"},
+      {"fusion", "min_length", 1, 0, kNoLimit,
+       [](ExtractionOptions& o) {
+         return detail::SettingRef{&o.flights.fusion.min_length, nullptr, nullptr};
+       },
+       "m; a placed flight is at least this long"},
+      {"fusion", "place_width", 1, 0, kNoLimit,
+       [](ExtractionOptions& o) {
+         return detail::SettingRef{&o.flights.fusion.place_width, nullptr, nullptr};
+       },
+       "m; the width a placed flight is labelled with"},
+      {"fusion", "stairs_up_shift", 1, 0, kNoLimit,
+       [](ExtractionOptions& o) {
+         return detail::SettingRef{&o.flights.fusion.stairs_up_shift, nullptr, nullptr};
+       },
+       "m; going up, a flight's edges lie this far on from where the robot tilts"},
+      {"fusion", "stairs_down_shift", 1, 0, kNoLimit,
+       [](ExtractionOptions& o) {
+         return detail::SettingRef{&o.flights.fusion.stairs_down_shift, nullptr, nullptr};
+       },
+       "m; going down, this far back"},
+      {"fusion", "view_near", 1, 0, kNoLimit,
+       [](ExtractionOptions& o) {
+         return detail::SettingRef{&o.flights.fusion.view.near, nullptr, nullptr};
+       },
+       "m; a frame labelled by a placed flight looks at the ground from here"},
+      {"fusion", "view_far", 1, 0, kNoLimit,
+       [](ExtractionOptions& o) {
+         return detail::SettingRef{&o.flights.fusion.view.far, nullptr, nullptr};
+       },
+       "m; to here"},
+      {"fusion", "view_step", 1, 0.01, kNoLimit,
+       [](ExtractionOptions& o) {
+         return detail::SettingRef{&o.flights.fusion.view.step, nullptr, nullptr};
+       },
+       "m between the points it looks at"},
+      {"fusion", "view_share", 1, 0, 1,
+       [](ExtractionOptions& o) {
+         return detail::SettingRef{&o.flights.fusion.view.share, nullptr, nullptr};
+       },
+       "share of those points on the flight that labels the frame by it"},
+      {"fusion", "view_max_angle_deg", 1, 0, 90,
+       [](ExtractionOptions& o) {
+         return detail::SettingRef{&o.flights.fusion.view.max_angle_deg, nullptr, nullptr};
+       },
+       "deg; looking across a flight more than this, a frame is left alone"},
   };
   return list;
 }
@@ -186,6 +306,10 @@ bool read_extraction_options(const std::filesystem::path& path, ExtractionOption
   if (!detail::read_settings(path, keys(), &read, diagnostics)) return false;
   if (read.walls.min_thickness > read.walls.max_thickness) {
     diagnostics.error({path.string(), 0, 0}, "walls.min_thickness must not exceed max_thickness");
+    return false;
+  }
+  if (read.flights.fusion.view.near > read.flights.fusion.view.far) {
+    diagnostics.error({path.string(), 0, 0}, "fusion.view_near must not exceed view_far");
     return false;
   }
   if (read.walls.door_min_width > read.walls.door_max_width) {

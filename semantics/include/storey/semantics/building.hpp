@@ -42,6 +42,7 @@ struct ExtractionOptions {
   WallExtractionOptions walls;
   FloorOptions floors;
   ObstacleOptions obstacles;
+  FlightOptions flights;  // the stairs and ramps of a run (storey extract --run)
 };
 
 // An outline in the map frame, counter-clockwise.

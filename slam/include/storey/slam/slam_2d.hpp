@@ -34,7 +34,7 @@ struct ScanFilterOptions {
 struct LocalSlamOptions {
   int scans_per_submap = 30;  // each submap holds this many scans; two overlap at any time
   ProbabilityGridOptions grid;
-  CorrelativeSearchOptions search{0.3, 0.35, 0.0, 0.02};  // around the odometry's prediction
+  CorrelativeSearchOptions search;  // around the odometry's prediction
   // Grids of 1 .. 4 cells: the window is 6 cells each way, and deeper grids only cost their
   // making at every scan (the search is exact at any depth).
   int branch_and_bound_depth = 3;
@@ -79,7 +79,12 @@ struct LoopClosureOptions {
   // the uniqueness test: no pose further than 0.3 m from the match within 0.02 of its score.
   // (A step set by 5 m halves the Intel log's search time, but the test site's survey then
   // misses loop closures: street ATE 2.2 to 3.1 cm.)
-  CorrelativeSearchOptions search{2.0, 0.52, 0.55, 0.02, 10.0, 0.0, 1.0, 1.0, 0.3, 0.02};
+  CorrelativeSearchOptions search{.linear_window = 2.0,
+                                  .angular_window = 0.52,
+                                  .min_score = 0.55,
+                                  .angular_step_range = 10.0,
+                                  .ambiguity_radius = 0.3,
+                                  .ambiguity_margin = 0.02};
   int branch_and_bound_depth = 5;  // precomputed grids of 1 .. 2^(depth-1) cells
   int sample_every = 3;            // try one scan in this many against each finished submap
   int min_scan_gap = 30;  // submaps with a scan nearer than this in the recording are skipped
@@ -106,7 +111,7 @@ struct LoopClosureOptions {
   double max_heading_correction = 0.1;     // rad
   double heading_drift_per_metre = 0.01;   // rad per metre
   double heading_drift_per_radian = 0.05;  // rad per radian
-  LeastSquaresMatchOptions refine{20.0, 10.0, 1.0, 20};
+  LeastSquaresMatchOptions refine{.occupied_space_weight = 20.0, .rotation_weight = 1.0};
   double cache_mb = 24.0;  // MiB of precomputed grids kept for reuse
 };
 
