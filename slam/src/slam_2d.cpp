@@ -399,7 +399,9 @@ struct Slam2d::Impl {
     for (std::size_t node = 0; node < nodes.size(); ++node) try_loop_closure(index, node);
   }
 
-  void add(const LaserScan& scan, const Rigid2& odom, const Rigid2& laser_in_robot) {
+  // The scan's returns in the robot frame: hits, and rays with no return cut to
+  // missing_data_ray_length (they clear the grid).
+  Rays scan_rays(const LaserScan& scan, const Rigid2& laser_in_robot) const {
     const ScanFilterOptions& f = options.filter;
     Rays r;
     r.origin = laser_in_robot.translation();
@@ -415,6 +417,148 @@ struct Slam2d::Impl {
       else
         r.hits.push_back(laser_in_robot * (dir * range));
     }
+    return r;
+  }
+
+  // The scan matched in the oldest active submap around the prediction: the correlative search
+  // (with odometry's uncertainty, or visual odometry's on entering a level again), then least
+  // squares; a scan that sees straight walls one way keeps odometry's motion along them. The
+  // motion model's sigmas are calibrated on the way.
+  Rigid2 match_scan(const Node& node, const Rigid2& predicted, const Rigid2& motion,
+                    const std::optional<Hint>& entry) {
+    const std::size_t m = active.front();
+    const Submap& s = *submaps[m];
+    Rigid2 pose = predicted;
+    const LocalSlamOptions& l = options.local;
+    const double dist = motion.translation().norm(), turn = std::abs(motion.theta());
+    CorrelativeSearchOptions search = l.search;
+    search.min_score = -std::numeric_limits<double>::infinity();
+    const double translation_sigma = l.translation_sigma + l.translation_sigma_per_metre * dist +
+                                     l.translation_sigma_per_radian * turn;
+    const double rotation_sigma =
+        l.rotation_sigma + l.rotation_sigma_per_radian * turn + l.rotation_sigma_per_metre * dist;
+    search.translation_sigma = stats.translation_sigma_scale * translation_sigma;
+    search.rotation_sigma = stats.rotation_sigma_scale * rotation_sigma;
+    search.motion_penalty = l.motion_penalty;
+    if (entry) {
+      // Visual odometry's uncertainty replaces odometry's, and the window spreads with it.
+      search.translation_sigma = entry->translation_sigma;
+      search.rotation_sigma = entry->rotation_sigma;
+      search.linear_window = std::max(search.linear_window, 3.0 * entry->translation_sigma);
+      search.angular_window = std::max(search.angular_window, 3.0 * entry->rotation_sigma);
+    }
+    // The search's grids may be a few scans old; the refinement below reads the live grid.
+    if (!local_grids || local_grids_submap != m || ++local_grids_age >= l.precompute_every) {
+      if (local_grids)
+        local_grids->rebuild(s.grid, l.branch_and_bound_depth);
+      else
+        local_grids = std::make_unique<PrecomputationGrids>(s.grid, l.branch_and_bound_depth);
+      local_grids_submap = m;
+      local_grids_age = 0;
+    }
+    const std::optional<CorrelativeMatch> match =
+        match_correlative(*local_grids, node.points, predicted, search);
+    if (match) pose = match->pose;
+    LeastSquaresMatchOptions refine = l.refine;
+    refine.translation_weight = l.prior_weight / search.translation_sigma;
+    refine.rotation_weight = l.prior_weight / search.rotation_sigma;
+    if (node.conditioning < l.degenerate_conditioning) {
+      // A scan that sees straight walls one way (a corridor) leaves the motion along them
+      // to odometry: the search's shift that way is undone, and least squares pulls to the
+      // prediction along them with the degenerate weight.
+      const Eigen::Vector2d along = Eigen::Rotation2Dd(predicted.theta()) * node.weakest;
+      const Eigen::Vector2d shift = pose.translation() - predicted.translation();
+      pose = Rigid2(pose.translation() - along * along.dot(shift), pose.theta());
+      refine.weak_direction = along;
+      refine.weak_direction_weight = l.degenerate_prior_weight / search.translation_sigma;
+    }
+    pose = refine_match(s.grid, node.points, pose, predicted, refine);
+    if (!entry && l.calibration_window > 0 && translation_sigma > 0.0 &&
+        node.conditioning >= l.calibration_min_conditioning)
+      calibrate(s.grid, node.points, pose, predicted, translation_sigma, rotation_sigma);
+    return pose;
+  }
+
+  // The drift allowed to a loop closure of the new node: from the entry's uncertainty, or grown
+  // by the motion since the last node.
+  void update_drift(Node& node, const std::optional<Hint>& entry) {
+    if (entry) {
+      drift = 3.0 * entry->translation_sigma;
+      heading_drift = 3.0 * entry->rotation_sigma;
+    } else if (!nodes.empty()) {
+      const Rigid2 rel = nodes.back().local.inverse() * node.local;
+      drift += options.loop.drift_per_metre * rel.translation().norm() +
+               options.loop.drift_per_radian * std::abs(rel.theta());
+      heading_drift += options.loop.heading_drift_per_metre * rel.translation().norm() +
+                       options.loop.heading_drift_per_radian * std::abs(rel.theta());
+    }
+    node.drift = drift;
+    node.heading_drift = heading_drift;
+  }
+
+  // Submaps: one started at the first scan and whenever the newest is half full.
+  void start_submap_if_due(const Node& node) {
+    if (active.empty() || submaps[active.back()]->inserted >= options.local.scans_per_submap / 2) {
+      auto s = std::make_unique<Submap>(options.local.grid);
+      s->local = Rigid2(node.local.translation(), 0.0);
+      s->global = global_from_local() * s->local;
+      if (nodes.empty()) s->global = s->local;
+      submaps.push_back(std::move(s));
+      active.push_back(submaps.size() - 1);
+      ++stats.submaps;
+    }
+  }
+
+  // The node in the map frame through the submap it was matched against, its rays inserted in
+  // every active submap (each a constraint of the graph).
+  void insert_node(Node node, Rays r) {
+    node.matched_submap = active.front();
+    const std::size_t index = nodes.size();
+    // The map frame for this node through the submap it was matched against.
+    {
+      const Submap& s = *submaps[node.matched_submap];
+      node.global = nodes.empty() ? node.local : s.global * s.local.inverse() * node.local;
+    }
+    std::vector<Eigen::Vector2d> hits, misses;
+    hits.reserve(r.hits.size());
+    misses.reserve(r.misses.size());
+    for (const Eigen::Vector2d& p : r.hits) hits.push_back(node.local * p);
+    for (const Eigen::Vector2d& p : r.misses) misses.push_back(node.local * p);
+    const Eigen::Vector2d origin = node.local * r.origin;
+    for (std::size_t a : active) {
+      Submap& s = *submaps[a];
+      s.grid.insert(origin, hits, misses);
+      ++s.inserted;
+      s.nodes.push_back(index);
+      s.centre_sum += node.local.translation();
+      node.submaps.push_back(a);
+      constraints.push_back({a, index, s.local.inverse() * node.local, false});
+    }
+    nodes.push_back(std::move(node));
+    rays.push_back(std::move(r));
+    ++stats.scans;
+  }
+
+  // The older active submap full: finished, searched for loop closures; then the new node
+  // against the finished submaps, and the graph optimised every optimize_every_n_scans.
+  void close_loops_and_optimize(std::size_t index) {
+    // The older active submap is full: finished, searched for loop closures.
+    if (submaps[active.front()]->inserted >= options.local.scans_per_submap) {
+      const std::size_t done = active.front();
+      active.erase(active.begin());
+      finish_submap(done);
+    }
+    for (std::size_t s = 0; s < submaps.size(); ++s)
+      if (submaps[s]->finished) try_loop_closure(s, index);
+    if (++since_optimization >= static_cast<std::size_t>(options.graph.optimize_every_n_scans)) {
+      since_optimization = 0;
+      optimize_rejecting_outliers(options.graph.max_iterations);
+    }
+  }
+
+  void add(const LaserScan& scan, const Rigid2& odom, const Rigid2& laser_in_robot) {
+    const ScanFilterOptions& f = options.filter;
+    Rays r = scan_rays(scan, laser_in_robot);
     Node node;
     node.points = voxel_filter(r.hits, f.voxel_size);
     node.conditioning = scan_conditioning(r.hits, &node.weakest);
@@ -452,65 +596,9 @@ struct Slam2d::Impl {
         active.empty() ||
         (submaps[active.front()]->inserted < options.local.min_scans_to_match &&
          (previous_odometry.inverse() * odom).translation().norm() < f.min_node_distance);
-    if (young) {
-      node.local = predicted;
-    } else {
-      const std::size_t m = active.front();
-      const Submap& s = *submaps[m];
-      Rigid2 pose = predicted;
-      if (!node.empty) {
-        const LocalSlamOptions& l = options.local;
-        const Rigid2 motion = previous_odometry.inverse() * odom;
-        const double dist = motion.translation().norm(), turn = std::abs(motion.theta());
-        CorrelativeSearchOptions search = l.search;
-        search.min_score = -std::numeric_limits<double>::infinity();
-        const double translation_sigma = l.translation_sigma +
-                                         l.translation_sigma_per_metre * dist +
-                                         l.translation_sigma_per_radian * turn;
-        const double rotation_sigma = l.rotation_sigma + l.rotation_sigma_per_radian * turn +
-                                      l.rotation_sigma_per_metre * dist;
-        search.translation_sigma = stats.translation_sigma_scale * translation_sigma;
-        search.rotation_sigma = stats.rotation_sigma_scale * rotation_sigma;
-        search.motion_penalty = l.motion_penalty;
-        if (entry) {
-          // Visual odometry's uncertainty replaces odometry's, and the window spreads with it.
-          search.translation_sigma = entry->translation_sigma;
-          search.rotation_sigma = entry->rotation_sigma;
-          search.linear_window = std::max(search.linear_window, 3.0 * entry->translation_sigma);
-          search.angular_window = std::max(search.angular_window, 3.0 * entry->rotation_sigma);
-        }
-        // The search's grids may be a few scans old; the refinement below reads the live grid.
-        if (!local_grids || local_grids_submap != m || ++local_grids_age >= l.precompute_every) {
-          if (local_grids)
-            local_grids->rebuild(s.grid, l.branch_and_bound_depth);
-          else
-            local_grids = std::make_unique<PrecomputationGrids>(s.grid, l.branch_and_bound_depth);
-          local_grids_submap = m;
-          local_grids_age = 0;
-        }
-        const std::optional<CorrelativeMatch> match =
-            match_correlative(*local_grids, node.points, predicted, search);
-        if (match) pose = match->pose;
-        LeastSquaresMatchOptions refine = l.refine;
-        refine.translation_weight = l.prior_weight / search.translation_sigma;
-        refine.rotation_weight = l.prior_weight / search.rotation_sigma;
-        if (node.conditioning < l.degenerate_conditioning) {
-          // A scan that sees straight walls one way (a corridor) leaves the motion along them
-          // to odometry: the search's shift that way is undone, and least squares pulls to the
-          // prediction along them with the degenerate weight.
-          const Eigen::Vector2d along = Eigen::Rotation2Dd(predicted.theta()) * node.weakest;
-          const Eigen::Vector2d shift = pose.translation() - predicted.translation();
-          pose = Rigid2(pose.translation() - along * along.dot(shift), pose.theta());
-          refine.weak_direction = along;
-          refine.weak_direction_weight = l.degenerate_prior_weight / search.translation_sigma;
-        }
-        pose = refine_match(s.grid, node.points, pose, predicted, refine);
-        if (!entry && l.calibration_window > 0 && translation_sigma > 0.0 &&
-            node.conditioning >= l.calibration_min_conditioning)
-          calibrate(s.grid, node.points, pose, predicted, translation_sigma, rotation_sigma);
-      }
-      node.local = pose;
-    }
+    node.local = young || node.empty
+                     ? predicted
+                     : match_scan(node, predicted, previous_odometry.inverse() * odom, entry);
     last_local = node.local;
     // The motion filter: a scan close to the last node rides on it.
     if (!nodes.empty() && !entry && !young) {
@@ -524,65 +612,11 @@ struct Slam2d::Impl {
     }
     last_node_time = scan.timestamp;
     scan_refs.push_back({nodes.size(), Rigid2()});
-    if (entry) {
-      drift = 3.0 * entry->translation_sigma;
-      heading_drift = 3.0 * entry->rotation_sigma;
-    } else if (!nodes.empty()) {
-      const Rigid2 rel = nodes.back().local.inverse() * node.local;
-      drift += options.loop.drift_per_metre * rel.translation().norm() +
-               options.loop.drift_per_radian * std::abs(rel.theta());
-      heading_drift += options.loop.heading_drift_per_metre * rel.translation().norm() +
-                       options.loop.heading_drift_per_radian * std::abs(rel.theta());
-    }
-    node.drift = drift;
-    node.heading_drift = heading_drift;
-    // Submaps: start one at the first scan and whenever the newest is half full.
-    if (active.empty() || submaps[active.back()]->inserted >= options.local.scans_per_submap / 2) {
-      auto s = std::make_unique<Submap>(options.local.grid);
-      s->local = Rigid2(node.local.translation(), 0.0);
-      s->global = global_from_local() * s->local;
-      if (nodes.empty()) s->global = s->local;
-      submaps.push_back(std::move(s));
-      active.push_back(submaps.size() - 1);
-      ++stats.submaps;
-    }
-    node.matched_submap = active.front();
+    update_drift(node, entry);
+    start_submap_if_due(node);
     const std::size_t index = nodes.size();
-    // The map frame for this node through the submap it was matched against.
-    {
-      const Submap& s = *submaps[node.matched_submap];
-      node.global = nodes.empty() ? node.local : s.global * s.local.inverse() * node.local;
-    }
-    std::vector<Eigen::Vector2d> hits, misses;
-    hits.reserve(r.hits.size());
-    misses.reserve(r.misses.size());
-    for (const Eigen::Vector2d& p : r.hits) hits.push_back(node.local * p);
-    for (const Eigen::Vector2d& p : r.misses) misses.push_back(node.local * p);
-    const Eigen::Vector2d origin = node.local * r.origin;
-    for (std::size_t a : active) {
-      Submap& s = *submaps[a];
-      s.grid.insert(origin, hits, misses);
-      ++s.inserted;
-      s.nodes.push_back(index);
-      s.centre_sum += node.local.translation();
-      node.submaps.push_back(a);
-      constraints.push_back({a, index, s.local.inverse() * node.local, false});
-    }
-    nodes.push_back(std::move(node));
-    rays.push_back(std::move(r));
-    ++stats.scans;
-    // The older active submap is full: finished, searched for loop closures.
-    if (submaps[active.front()]->inserted >= options.local.scans_per_submap) {
-      const std::size_t done = active.front();
-      active.erase(active.begin());
-      finish_submap(done);
-    }
-    for (std::size_t s = 0; s < submaps.size(); ++s)
-      if (submaps[s]->finished) try_loop_closure(s, index);
-    if (++since_optimization >= static_cast<std::size_t>(options.graph.optimize_every_n_scans)) {
-      since_optimization = 0;
-      optimize_rejecting_outliers(options.graph.max_iterations);
-    }
+    insert_node(std::move(node), std::move(r));
+    close_loops_and_optimize(index);
   }
 };
 
