@@ -176,144 +176,179 @@ std::string format_dataset_yaml(const Dataset& d) {
   return out;
 }
 
+namespace {
+
+// One CARMEN log read line by line into a dataset: each message's fields checked and parsed; a
+// line that is not what its message needs is skipped with a warning (the first 20 of them).
+class CarmenReader {
+ public:
+  CarmenReader(const std::string& file, Dataset* d, DiagnosticList& diagnostics)
+      : file_(file), d_(d), diagnostics_(diagnostics) {}
+
+  // Always true: a bad line is skipped, never the end of the log.
+  bool read_line(std::uint32_t line, const std::string& text) {
+    line_ = line;
+    f_ = fields(text, ' ');
+    const std::string& type = f_[0];
+    if (type == "ODOM") return read_odometry();
+    if (type == "FLASER" || type == "RLASER") return read_flaser(type);
+    const bool robot = type == "ROBOTLASER1";
+    const bool raw =
+        type.size() == 9 && type.rfind("RAWLASER", 0) == 0 && type[8] >= '1' && type[8] <= '4';
+    if (robot || raw) return read_robot_laser(type, robot);
+    if (type == "PARAM") {
+      if (f_.size() < 3) return skip("PARAM needs a name and a value");
+      d_->parameters.push_back({f_[1], f_[2]});
+      return true;
+    }
+    return true;  // other CARMEN messages (NEFF, TRUEPOS, ...)
+  }
+
+  // The warnings of the whole log, after its last line.
+  void finish() {
+    if (invalid_ranges_ > 0)
+      diagnostics_.warning({file_, 0, 0},
+                           fmt::format("{} readings were NaN or not positive; they are "
+                                       "kept as 0 (no reading)",
+                                       invalid_ranges_));
+    if (warnings_ > 20)
+      diagnostics_.warning(
+          {file_, 0, 0}, fmt::format("{} more lines were skipped or out of order", warnings_ - 20));
+  }
+
+ private:
+  void warn(const std::string& what) {
+    if (++warnings_ <= 20) diagnostics_.warning({file_, line_, 1}, what);
+  }
+  bool skip(const std::string& what) {
+    warn("skipped: " + what);
+    return true;
+  }
+  // Fields from..from+count as numbers, into v_.
+  bool numbers(std::size_t from, std::size_t count) {
+    v_.clear();
+    for (std::size_t i = from; i < from + count; ++i) {
+      double x = 0;
+      if (i >= f_.size() || !to_number(f_[i], &x)) return false;
+      v_.push_back(x);
+    }
+    return true;
+  }
+  // n ranges from field `from`; NaN and values that are not positive are kept as 0.
+  bool ranges(std::size_t from, std::size_t n, std::vector<double>* out) {
+    if (from + n > f_.size()) return false;
+    for (std::size_t i = from; i < from + n; ++i) {
+      double x = 0;
+      try {
+        x = std::stod(f_[i]);
+      } catch (...) {
+        return false;
+      }
+      if (!(x > 0.0) || !std::isfinite(x)) {
+        x = 0.0;
+        ++invalid_ranges_;
+      }
+      out->push_back(x);
+    }
+    return true;
+  }
+  bool count_at(std::size_t i, std::size_t* n) const {
+    double x = 0;
+    if (i >= f_.size() || !to_number(f_[i], &x) || x < 0 || x > 100000 || x != std::floor(x))
+      return false;
+    *n = static_cast<std::size_t>(x);
+    return true;
+  }
+  void stamp(double t) {
+    if (t < last_time_ && ++backwards_ <= 5)
+      warn(fmt::format("timestamp {:.3f} is earlier than the line before ({:.3f})", t, last_time_));
+    last_time_ = std::max(last_time_, t);
+  }
+
+  bool read_odometry() {
+    if (f_.size() < 10 || !numbers(1, 7))
+      return skip("ODOM needs x y theta tv rv accel ipc_timestamp ipc_hostname logger_timestamp");
+    OdometryReading r;
+    r.pose = {v_[0], v_[1], v_[2]};
+    r.tv = v_[3];
+    r.rv = v_[4];
+    r.accel = v_[5];
+    r.timestamp = v_[6];
+    stamp(r.timestamp);
+    d_->odometry.push_back(r);
+    return true;
+  }
+
+  bool read_flaser(const std::string& type) {
+    std::size_t n = 0;
+    if (!count_at(1, &n)) return skip(type + " needs the number of readings");
+    LaserScan s;
+    s.sensor = type;
+    if (f_.size() < 2 + n + 9 || !ranges(2, n, &s.ranges))
+      return skip(
+          fmt::format("{} with {} readings needs {} fields, not {}", type, n, n + 11, f_.size()));
+    if (!numbers(2 + n, 7)) return skip(type + ": bad pose or timestamp after the readings");
+    s.laser = {v_[0], v_[1], v_[2]};
+    s.odometry = {v_[3], v_[4], v_[5]};
+    s.timestamp = v_[6];
+    if (n == 0) return skip(type + " without readings");
+    stamp(s.timestamp);
+    d_->laser.push_back(std::move(s));
+    return true;
+  }
+
+  // laser_type start_angle fov resolution max_range accuracy remission_mode n ranges
+  // num_remissions remissions [laser pose, robot pose, tv rv, safety x 3] ipc_timestamp …
+  bool read_robot_laser(const std::string& type, bool robot) {
+    LaserScan s;
+    s.sensor = type;
+    std::size_t n = 0, m = 0;
+    if (!numbers(1, 6) || !count_at(8, &n)) return skip(type + ": bad header before the readings");
+    s.start_angle = v_[1];
+    s.angular_resolution = v_[3];
+    s.max_range = v_[4];
+    if (!ranges(9, n, &s.ranges) || !count_at(9 + n, &m) || !numbers(10 + n, m))
+      return skip(fmt::format("{}: expected {} readings and the remissions", type, n));
+    s.remissions = v_;
+    std::size_t at = 10 + n + m;
+    if (robot) {
+      if (!numbers(at, 11)) return skip("ROBOTLASER1: bad poses after the readings");
+      s.laser = {v_[0], v_[1], v_[2]};
+      s.odometry = {v_[3], v_[4], v_[5]};
+      at += 11;
+    } else {
+      s.has_pose = false;
+    }
+    if (f_.size() < at + 3 || !numbers(at, 1))
+      return skip(type + ": no timestamp after the readings");
+    s.timestamp = v_[0];
+    if (n == 0) return skip(type + " without readings");
+    stamp(s.timestamp);
+    d_->laser.push_back(std::move(s));
+    return true;
+  }
+
+  const std::string file_;
+  Dataset* d_;
+  DiagnosticList& diagnostics_;
+  std::uint32_t line_ = 0;
+  std::vector<std::string> f_;  // the line's fields
+  std::vector<double> v_;       // the numbers numbers() read
+  std::size_t warnings_ = 0, backwards_ = 0, invalid_ranges_ = 0;
+  double last_time_ = -1e300;
+};
+
+}  // namespace
+
 bool read_carmen_log(const std::filesystem::path& path, Dataset* d, DiagnosticList& diagnostics) {
   const std::string file = path.string();
-  std::size_t warnings = 0, backwards = 0, invalid_ranges = 0;
-  double last_time = -1e300;
-  auto warn = [&](std::uint32_t line, const std::string& what) {
-    if (++warnings <= 20) diagnostics.warning({file, line, 1}, what);
-  };
   const std::size_t scans_before = d->laser.size();
-  const bool read =
-      for_each_line(path, diagnostics, [&](std::uint32_t line, const std::string& text) {
-        const std::vector<std::string> f = fields(text, ' ');
-        auto skip = [&](const std::string& what) {
-          warn(line, "skipped: " + what);
-          return true;
-        };
-        // Fields from..from+count as numbers.
-        std::vector<double> v;
-        auto numbers = [&](std::size_t from, std::size_t count) {
-          v.clear();
-          for (std::size_t i = from; i < from + count; ++i) {
-            double x = 0;
-            if (i >= f.size() || !to_number(f[i], &x)) return false;
-            v.push_back(x);
-          }
-          return true;
-        };
-        // n ranges from field `from`; NaN and values that are not positive are kept as 0.
-        auto ranges = [&](std::size_t from, std::size_t n, std::vector<double>* out) {
-          if (from + n > f.size()) return false;
-          for (std::size_t i = from; i < from + n; ++i) {
-            double x = 0;
-            try {
-              x = std::stod(f[i]);
-            } catch (...) {
-              return false;
-            }
-            if (!(x > 0.0) || !std::isfinite(x)) {
-              x = 0.0;
-              ++invalid_ranges;
-            }
-            out->push_back(x);
-          }
-          return true;
-        };
-        auto count_at = [&](std::size_t i, std::size_t* n) {
-          double x = 0;
-          if (i >= f.size() || !to_number(f[i], &x) || x < 0 || x > 100000 || x != std::floor(x))
-            return false;
-          *n = static_cast<std::size_t>(x);
-          return true;
-        };
-        auto stamp = [&](double t) {
-          if (t < last_time && ++backwards <= 5)
-            warn(line, fmt::format("timestamp {:.3f} is earlier than the line before ({:.3f})", t,
-                                   last_time));
-          last_time = std::max(last_time, t);
-        };
-        const std::string& type = f[0];
-        if (type == "ODOM") {
-          if (f.size() < 10 || !numbers(1, 7))
-            return skip(
-                "ODOM needs x y theta tv rv accel ipc_timestamp ipc_hostname logger_timestamp");
-          OdometryReading r;
-          r.pose = {v[0], v[1], v[2]};
-          r.tv = v[3];
-          r.rv = v[4];
-          r.accel = v[5];
-          r.timestamp = v[6];
-          stamp(r.timestamp);
-          d->odometry.push_back(r);
-          return true;
-        }
-        if (type == "FLASER" || type == "RLASER") {
-          std::size_t n = 0;
-          if (!count_at(1, &n)) return skip(type + " needs the number of readings");
-          LaserScan s;
-          s.sensor = type;
-          if (f.size() < 2 + n + 9 || !ranges(2, n, &s.ranges))
-            return skip(fmt::format("{} with {} readings needs {} fields, not {}", type, n, n + 11,
-                                    f.size()));
-          if (!numbers(2 + n, 7)) return skip(type + ": bad pose or timestamp after the readings");
-          s.laser = {v[0], v[1], v[2]};
-          s.odometry = {v[3], v[4], v[5]};
-          s.timestamp = v[6];
-          if (n == 0) return skip(type + " without readings");
-          stamp(s.timestamp);
-          d->laser.push_back(std::move(s));
-          return true;
-        }
-        const bool robot = type == "ROBOTLASER1";
-        const bool raw =
-            type.size() == 9 && type.rfind("RAWLASER", 0) == 0 && type[8] >= '1' && type[8] <= '4';
-        if (robot || raw) {
-          // laser_type start_angle fov resolution max_range accuracy remission_mode n ranges
-          // num_remissions remissions [laser pose, robot pose, tv rv, safety x 3] ipc_timestamp …
-          LaserScan s;
-          s.sensor = type;
-          std::size_t n = 0, m = 0;
-          if (!numbers(1, 6) || !count_at(8, &n))
-            return skip(type + ": bad header before the readings");
-          s.start_angle = v[1];
-          s.angular_resolution = v[3];
-          s.max_range = v[4];
-          if (!ranges(9, n, &s.ranges) || !count_at(9 + n, &m) || !numbers(10 + n, m))
-            return skip(fmt::format("{}: expected {} readings and the remissions", type, n));
-          s.remissions = v;
-          std::size_t at = 10 + n + m;
-          if (robot) {
-            if (!numbers(at, 11)) return skip("ROBOTLASER1: bad poses after the readings");
-            s.laser = {v[0], v[1], v[2]};
-            s.odometry = {v[3], v[4], v[5]};
-            at += 11;
-          } else {
-            s.has_pose = false;
-          }
-          if (f.size() < at + 3 || !numbers(at, 1))
-            return skip(type + ": no timestamp after the readings");
-          s.timestamp = v[0];
-          if (n == 0) return skip(type + " without readings");
-          stamp(s.timestamp);
-          d->laser.push_back(std::move(s));
-          return true;
-        }
-        if (type == "PARAM") {
-          if (f.size() < 3) return skip("PARAM needs a name and a value");
-          d->parameters.push_back({f[1], f[2]});
-          return true;
-        }
-        return true;  // other CARMEN messages (NEFF, TRUEPOS, ...)
-      });
-  if (!read) return false;
-  if (invalid_ranges > 0)
-    diagnostics.warning({file, 0, 0}, fmt::format("{} readings were NaN or not positive; they are "
-                                                  "kept as 0 (no reading)",
-                                                  invalid_ranges));
-  if (warnings > 20)
-    diagnostics.warning({file, 0, 0},
-                        fmt::format("{} more lines were skipped or out of order", warnings - 20));
+  CarmenReader reader(file, d, diagnostics);
+  if (!for_each_line(path, diagnostics, [&](std::uint32_t line, const std::string& text) {
+        return reader.read_line(line, text);
+      }))
+    return false;
+  reader.finish();
   if (d->laser.size() == scans_before) {
     diagnostics.error({file, 0, 0}, "no laser scans (FLASER, RLASER, ROBOTLASER1 or RAWLASER)");
     return false;

@@ -31,20 +31,26 @@ class Draw {
   std::mt19937_64 rng_;
 };
 
-}  // namespace
-
-GroundWorld make_ground_world(unsigned long long seed) {
-  Draw draw(seed);
-  GroundWorld w;
-  w.element = seed % 2 == 1 ? "stairs" : "ramp";
-  const std::vector<std::string> floors = {"tiles", "carpet", "concrete", "wood", "dull"};
-  const std::vector<std::string> flights = {"concrete", "wood", "tiles", "carpet"};
-  const std::vector<std::string> walls = {"plaster", "brick", "paint"};
-
-  // The flight along +x from x = start, centred on y = centre.
+// The corridor and its flight, as drawn: the flight along +x from x = start, centred on
+// y = centre, up to the high level at `height`; the corridor `half` wide either side of y = 0,
+// from x = 0 to `end`.
+struct Corridor {
+  bool stairs = false;
   double rise = 0.0, length = 0.0, width = 0.0, tread = 0.0, slope = 0.0;
   int count = 0;
-  if (w.element == "stairs") {
+  double height = 0.0, half = 0.0, centre = 0.0, start = 0.0, top = 0.0, end = 0.0;
+};
+
+Corridor draw_corridor(Draw& draw, bool stairs) {
+  Corridor c;
+  c.stairs = stairs;
+  double& rise = c.rise;
+  double& length = c.length;
+  double& width = c.width;
+  double& tread = c.tread;
+  double& slope = c.slope;
+  int& count = c.count;
+  if (stairs) {
     count = draw.integer(3, 9);
     // The simulated robot climbs at most 0.25 m within 0.4 m ahead of its middle: steeper
     // stairs stop it (the test site's are 0.167 over 0.28).
@@ -58,12 +64,24 @@ GroundWorld make_ground_world(unsigned long long seed) {
     width = draw.uniform(1.0, 2.2);
     length = rise / std::tan(slope);
   }
-  const double height = w.element == "stairs" ? rise * count : rise;
-  const double half = std::max(width / 2.0, draw.uniform(0.9, 2.4));  // the corridor's
-  const double centre = draw.uniform(-half + width / 2.0, half - width / 2.0);
-  const double start = draw.uniform(3.5, 6.0), top = start + length;
-  const double end = top + draw.uniform(3.0, 5.0);
+  c.height = stairs ? rise * count : rise;
+  c.half = std::max(width / 2.0, draw.uniform(0.9, 2.4));  // the corridor's
+  c.centre = draw.uniform(-c.half + width / 2.0, c.half - width / 2.0);
+  c.start = draw.uniform(3.5, 6.0);
+  c.top = c.start + length;
+  c.end = c.top + draw.uniform(3.0, 5.0);
 
+  return c;
+}
+
+// The materials, the levels, the floors, the corridor's walls and the flight.
+std::string shell_script(Draw& draw, unsigned long long seed, const Corridor& c) {
+  const std::vector<std::string> floors = {"tiles", "carpet", "concrete", "wood", "dull"};
+  const std::vector<std::string> flights = {"concrete", "wood", "tiles", "carpet"};
+  const std::vector<std::string> walls = {"plaster", "brick", "paint"};
+  const double height = c.height, half = c.half, centre = c.centre, start = c.start, top = c.top,
+               end = c.end, width = c.width, length = c.length, tread = c.tread;
+  const int count = c.count;
   std::string s = fmt::format(
       "# Generated for the stairs and ramps classifier (storey train ground-classifier), seed "
       "{}.\nadd material paint color=({:.2f}, {:.2f}, {:.2f}) pattern=plaster size=(1.5, 1.5)\n"
@@ -88,7 +106,7 @@ GroundWorld make_ground_world(unsigned long long seed) {
       "height={3:.3f} material={4}\nadd wall east level=low from=({1:.3f}, {0:.3f}) to=({1:.3f}, "
       "{2:.3f}) height={3:.3f} material={4}\n",
       -half - 0.075, end, half + 0.075, wall_height, wall);
-  if (w.element == "stairs") {
+  if (c.stairs) {
     s += fmt::format(
         "add stairs flight level=low to=high at=({:.3f}, {:.3f}) yaw=0 count={} tread={:.3f} "
         "width={:.3f} material={}\n",
@@ -99,7 +117,13 @@ GroundWorld make_ground_world(unsigned long long seed) {
         "material={}\n",
         start, centre, length, width, draw.pick(flights));
   }
-  // A threshold on the way (flat to the classifier), and clutter along the walls.
+  return s;
+}
+
+// A threshold on the way (flat to the classifier), and clutter along the walls.
+std::string clutter_script(Draw& draw, const Corridor& c) {
+  const double half = c.half, centre = c.centre, start = c.start;
+  std::string s;
   if (draw.chance(0.3))
     s += fmt::format(
         "add step bump level=low at=({:.3f}, 0) yaw=0 rise={:.3f} width={:.3f} "
@@ -116,8 +140,14 @@ GroundWorld make_ground_world(unsigned long long seed) {
         "material=wood\n",
         i, x, y, draw.uniform(0.3, 0.9), draw.uniform(0.3, 1.0));
   }
-  // Furniture beside the way on both levels and against the far wall, where the robot turns
-  // (flat ground to the classifier, however tall and cluttered).
+  return s;
+}
+
+// Furniture beside the way on both levels and against the far wall, where the robot turns (flat
+// ground to the classifier, however tall and cluttered).
+std::string furniture_script(Draw& draw, const Corridor& c) {
+  const double half = c.half, centre = c.centre, start = c.start, top = c.top, end = c.end;
+  std::string s;
   struct Piece {
     const char* kind;
     double width, depth;
@@ -145,7 +175,13 @@ GroundWorld make_ground_world(unsigned long long seed) {
     s += fmt::format("add {} furniture{} level={} at=({:.3f}, {:.3f}) yaw={}\n", p.kind, i,
                      where == 0 ? "low" : "high", draw.uniform(lo, hi), y, north ? 0 : 180);
   }
-  // Up the flight, turn at the far wall, back down, back to the start.
+  return s;
+}
+
+// The path `drive`: up the flight, turn at the far wall, back down, back to the start.
+std::string drive_script(Draw& draw, const Corridor& c) {
+  const double half = c.half, centre = c.centre, start = c.start, top = c.top, end = c.end;
+  std::string s;
   const double j = std::min(0.3, half - 0.6);
   s += fmt::format(
       "navigate path drive level=low eye=1.0 pitch=-25 points=[\n  (0.8, {:.3f}),\n  ({:.3f}, "
@@ -155,9 +191,12 @@ GroundWorld make_ground_world(unsigned long long seed) {
       centre + draw.uniform(-0.2, 0.2), start - 0.5, centre, end - 1.0, centre, top + 0.8, centre,
       start - 1.2, centre + draw.uniform(-0.2, 0.2),
       std::clamp(centre + draw.uniform(-j, j), -half + 0.5, half - 0.5));
-  w.script = std::move(s);
+  return s;
+}
 
-  SimSettings& settings = w.settings;
+// The robot's speed and the sensors' noise and mount, drawn.
+void draw_settings(Draw& draw, SimSettings* out) {
+  SimSettings& settings = *out;
   settings.robot.speed = draw.uniform(0.25, 0.4);
   settings.stereo.rate = 4.0;
   settings.stereo.disparity_sigma = draw.uniform(0.05, 0.25);
@@ -166,6 +205,20 @@ GroundWorld make_ground_world(unsigned long long seed) {
   settings.imu.angle_bias_sigma = draw.uniform(0.1, 0.5) * kRadiansPerDegree;
   settings.calibration.camera.camera_to_robot.z = draw.uniform(0.95, 1.05);
   settings.calibration.camera.camera_to_robot.pitch = draw.uniform(22.0, 28.0) * kRadiansPerDegree;
+}
+
+}  // namespace
+
+GroundWorld make_ground_world(unsigned long long seed) {
+  Draw draw(seed);
+  GroundWorld w;
+  w.element = seed % 2 == 1 ? "stairs" : "ramp";
+  const Corridor c = draw_corridor(draw, w.element == "stairs");
+  w.script = shell_script(draw, seed, c);
+  w.script += clutter_script(draw, c);
+  w.script += furniture_script(draw, c);
+  w.script += drive_script(draw, c);
+  draw_settings(draw, &w.settings);
   return w;
 }
 

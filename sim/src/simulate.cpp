@@ -453,31 +453,40 @@ std::uintmax_t directory_bytes(const fs::path& dir) {
 
 }  // namespace
 
-bool simulate(const SimulateRequest& request, SimulateReport* report, DiagnosticList& diagnostics) {
-  const auto start = std::chrono::steady_clock::now();
+namespace {
+
+// The way a path drives: its waypoints on the floor of its level, the levels' heights, and
+// its speed.
+struct Route {
+  std::vector<Vector3d> waypoints;
+  std::vector<std::pair<std::string, double>> levels;
+  double speed = 0.0;
+};
+
+std::optional<Route> route_of(const script::Scene& scene, const SimulateRequest& request,
+                              DiagnosticList& diagnostics) {
   const std::string world_file = request.world.string();
-  std::optional<script::Scene> scene = script::load_scene(request.world, {}, diagnostics);
-  if (!scene) return false;
-  const script::Element* path = scene->find(request.path);
+  Route route;
+  std::vector<Vector3d>& waypoints = route.waypoints;
+  std::vector<std::pair<std::string, double>>& levels = route.levels;
+  const script::Element* path = scene.find(request.path);
   if (path == nullptr || path->kind() != "path") {
     std::string known;
-    for (const script::Element& e : scene->elements())
+    for (const script::Element& e : scene.elements())
       if (e.kind() == "path") known += (known.empty() ? "" : ", ") + e.id();
     diagnostics.error({world_file, 0, 0},
                       fmt::format("no path '{}' (the paths are: {})", request.path,
                                   known.empty() ? "none" : known));
-    return false;
+    return std::nullopt;
   }
-  std::vector<Vector3d> waypoints;
-  for (const script::CameraKey& k : script::camera_keys(*scene, *path)) {
+  for (const script::CameraKey& k : script::camera_keys(scene, *path)) {
     Vector3d p = k.position;
     if (!waypoints.empty() && (p - waypoints.back()).head<2>().norm() < 1e-3) continue;
     waypoints.push_back(p);
   }
   // The robot starts on the path's level: its z is the first waypoint's minus the eye height.
-  const std::string level = script::level_of(*scene, *path);
-  std::vector<std::pair<std::string, double>> levels;
-  for (const script::Element& e : scene->elements())
+  const std::string level = script::level_of(scene, *path);
+  for (const script::Element& e : scene.elements())
     if (e.kind() == "level") levels.push_back({e.id(), e.value("z") ? e.value("z")->number : 0.0});
   if (levels.empty()) levels.push_back({std::string(script::kImplicitLevelId), 0.0});
   double z0 = 0.0;
@@ -487,10 +496,66 @@ bool simulate(const SimulateRequest& request, SimulateReport* report, Diagnostic
   if (waypoints.size() < 2) {
     diagnostics.error(path->location(),
                       fmt::format("path '{}' needs two different points to drive", request.path));
-    return false;
+    return std::nullopt;
   }
-  const double speed =
+  route.speed =
       path->find_given("speed") ? path->value("speed")->number : request.settings.robot.speed;
+  return route;
+}
+
+// The floor textures of the world's model as images (they are also inside world.glb).
+bool write_floor_textures(const renderer::Model& model,
+                          const std::function<bool(const fs::path&, const std::string&)>& write) {
+  std::vector<bool> written(model.materials.size(), false);
+  for (const renderer::Instance& inst : model.instances) {
+    if (model.kinds[static_cast<std::size_t>(inst.kind)] != "floor") continue;
+    const int m = model.primitives[static_cast<std::size_t>(inst.primitive)].material;
+    if (m < 0 || written[static_cast<std::size_t>(m)]) continue;
+    written[static_cast<std::size_t>(m)] = true;
+    const renderer::Material& material = model.materials[static_cast<std::size_t>(m)];
+    if (material.base_color_texture < 0) continue;
+    const renderer::Texture& t =
+        model.textures[static_cast<std::size_t>(material.base_color_texture)];
+    cv::Mat rgba(t.height, t.width, CV_8UC4, const_cast<std::uint8_t*>(t.rgba.data())), bgr;
+    cv::cvtColor(rgba, bgr, cv::COLOR_RGBA2BGR);
+    std::vector<std::uint8_t> png;
+    const std::string name = material.name.empty() ? fmt::format("material{}", m) : material.name;
+    if (!cv::imencode(".png", bgr, png) ||
+        !write(fs::path("truth") / "floor_textures" / (name + ".png"),
+               std::string(reinterpret_cast<const char*>(png.data()), png.size())))
+      return false;
+  }
+  return true;
+}
+
+// The world's scripts (the main one and those beside it, which it may include) into truth/.
+bool copy_world_scripts(const fs::path& world,
+                        const std::function<bool(const fs::path&, const std::string&)>& write) {
+  std::string why;
+  for (const auto& e :
+       fs::directory_iterator(world.parent_path().empty() ? fs::path(".") : world.parent_path())) {
+    if (e.path().extension() != ".scene") continue;
+    const std::optional<std::string> text = read_file(e.path(), &why);
+    if (text && !write(fs::path("truth") /
+                           (e.path() == world ? fs::path("world.scene") : e.path().filename()),
+                       *text))
+      return false;
+  }
+  return true;
+}
+
+}  // namespace
+
+bool simulate(const SimulateRequest& request, SimulateReport* report, DiagnosticList& diagnostics) {
+  const auto start = std::chrono::steady_clock::now();
+  const std::string world_file = request.world.string();
+  std::optional<script::Scene> scene = script::load_scene(request.world, {}, diagnostics);
+  if (!scene) return false;
+  const std::optional<Route> route = route_of(*scene, request, diagnostics);
+  if (!route) return false;
+  const std::vector<Vector3d>& waypoints = route->waypoints;
+  const std::vector<std::pair<std::string, double>>& levels = route->levels;
+  const double speed = route->speed;
 
   std::optional<script::GltfAsset> asset = script::compile_scene(*scene, {}, diagnostics);
   if (!asset) return false;
@@ -555,36 +620,8 @@ bool simulate(const SimulateRequest& request, SimulateReport* report, Diagnostic
       !write("truth/poses.csv", format_truth_csv(d)) || !write("truth/world.glb", glb) ||
       !write("truth/levels.yaml", levels_yaml) || !write("dataset.yaml", format_dataset_yaml(d)))
     return false;
-  // The floor textures, as images (they are also inside world.glb).
-  std::vector<bool> written(model->materials.size(), false);
-  for (const renderer::Instance& inst : model->instances) {
-    if (model->kinds[static_cast<std::size_t>(inst.kind)] != "floor") continue;
-    const int m = model->primitives[static_cast<std::size_t>(inst.primitive)].material;
-    if (m < 0 || written[static_cast<std::size_t>(m)]) continue;
-    written[static_cast<std::size_t>(m)] = true;
-    const renderer::Material& material = model->materials[static_cast<std::size_t>(m)];
-    if (material.base_color_texture < 0) continue;
-    const renderer::Texture& t =
-        model->textures[static_cast<std::size_t>(material.base_color_texture)];
-    cv::Mat rgba(t.height, t.width, CV_8UC4, const_cast<std::uint8_t*>(t.rgba.data())), bgr;
-    cv::cvtColor(rgba, bgr, cv::COLOR_RGBA2BGR);
-    std::vector<std::uint8_t> png;
-    const std::string name = material.name.empty() ? fmt::format("material{}", m) : material.name;
-    if (!cv::imencode(".png", bgr, png) ||
-        !write(fs::path("truth") / "floor_textures" / (name + ".png"),
-               std::string(reinterpret_cast<const char*>(png.data()), png.size())))
-      return false;
-  }
-  // The world's scripts (the main one and those beside it, which it may include).
-  for (const auto& e : fs::directory_iterator(
-           request.world.parent_path().empty() ? fs::path(".") : request.world.parent_path())) {
-    if (e.path().extension() != ".scene") continue;
-    const std::optional<std::string> text = read_file(e.path(), &why);
-    if (text && !write(fs::path("truth") / (e.path() == request.world ? fs::path("world.scene")
-                                                                      : e.path().filename()),
-                       *text))
-      return false;
-  }
+  if (!write_floor_textures(*model, write)) return false;
+  if (!copy_world_scripts(request.world, write)) return false;
   if (!stage.commit(&why)) {
     diagnostics.error({out.string(), 0, 0}, why);
     return false;

@@ -41,6 +41,8 @@ struct SettingKey {
 };
 
 inline constexpr double kNoLimit = std::numeric_limits<double>::infinity();
+// As a minimum: the value must be above 0 (a rate).
+inline constexpr double kPositive = std::numeric_limits<double>::min();
 
 // Reads the settings a file names into *options (the others keep their values).
 template <typename Options>
@@ -121,11 +123,13 @@ bool read_settings(const std::filesystem::path& path, const std::vector<SettingK
       if (!number || !std::isfinite(v) || v < found->min || v > found->max ||
           (whole && v != std::floor(v))) {
         const std::string range =
-            found->max == kNoLimit
-                ? fmt::format("at least {}", yaml_number(found->min))
-                : fmt::format("in {} .. {}", yaml_number(found->min), yaml_number(found->max));
+            found->min == -kNoLimit && found->max == kNoLimit   ? ""
+            : found->min == kPositive && found->max == kNoLimit ? " above 0"
+            : found->max == kNoLimit
+                ? fmt::format(" at least {}", yaml_number(found->min))
+                : fmt::format(" in {} .. {}", yaml_number(found->min), yaml_number(found->max));
         diagnostics.error(where(entry.second),
-                          fmt::format("'{}.{}' must be {} {}", name, key,
+                          fmt::format("'{}.{}' must be {}{}", name, key,
                                       whole ? "a whole number" : "a number", range));
         ok = false;
         continue;
