@@ -1,3 +1,5 @@
+// Draws a Model off-screen: uploaded once (programs, textures, buffers, framebuffers, the shadow
+// map), then each frame drawn and read back through a ring of pixel buffers.
 #include "storey/renderer/renderer.hpp"
 
 #define GL_GLEXT_PROTOTYPES
@@ -69,6 +71,26 @@ std::uint32_t fnv1a(std::string_view s) {
     h *= 16777619u;
   }
   return h;
+}
+
+// The sun's view of the whole model: an orthographic camera out towards the sun, looking along
+// its rays, just wide and deep enough for the model's bounds.
+Matrix4f sun_light_matrix(const Eigen::AlignedBox3f& bounds, const Vector3d& sun) {
+  const Vector3d centre = bounds.center().cast<double>();
+  const double radius = std::max(static_cast<double>(bounds.diagonal().norm()) / 2.0, 1e-3);
+  Camera light;
+  light.perspective = false;
+  light.ymag = radius;
+  light.znear = 0.0;
+  light.zfar = 2.0 * radius;
+  const Vector3d z = sun;
+  const Vector3d up = std::abs(z.y()) > 0.99 ? Vector3d::UnitZ() : Vector3d::UnitY();
+  const Vector3d x = up.cross(z).normalized(), y = z.cross(x);
+  light.world.block<3, 1>(0, 0) = x;
+  light.world.block<3, 1>(0, 1) = y;
+  light.world.block<3, 1>(0, 2) = z;
+  light.world.block<3, 1>(0, 3) = centre + z * radius;
+  return (light.projection(1.0) * light.view()).cast<float>();
 }
 
 }  // namespace
@@ -149,6 +171,23 @@ struct Renderer::Impl {
     glDeleteProgram(shadow_program);
   }
 
+  // The model's vertices and indices, concatenated, and its instances in the order of the draws.
+  struct Geometry {
+    std::vector<float> vertices;
+    std::vector<std::uint32_t> indices;
+    std::vector<float> instances;  // kInstanceFloats each
+  };
+  // The steps of Renderer::create, in its order; those that can fail say why in *error.
+  bool link_programs(std::string* error);
+  bool upload_textures(const Model& model, GLint max_texture, std::string* error);
+  Geometry build_draws(const Model& model);
+  void upload_geometry(const Geometry& g);
+  bool make_framebuffers(const RenderOptions& o, std::string* error);
+  void make_read_back_ring(const RenderOptions& o);
+  void make_shadow_map(const Model& model, const Vector3d& sun, GLint max_texture);
+  void set_scene_uniforms(const Model& model, const Vector3d& sun);
+  void make_placeholder_shadow_map();
+
   void draw_list(const std::vector<Draw>& draws, Shading shading, bool shade);
   // Points the per-instance attributes (matrix at 4..7, label at 8) at the draw's instances
   // and draws them.
@@ -198,11 +237,31 @@ std::unique_ptr<Renderer> Renderer::create(const Model& model, const RenderOptio
   Material fallback;  // glTF's default material
   m.materials.push_back(fallback);
 
+  if (!m.link_programs(error)) return nullptr;
+  if (!m.upload_textures(model, max_texture, error)) return nullptr;
+  m.upload_geometry(m.build_draws(model));
+  const RenderOptions& o = r->options_;
+  if (!m.make_framebuffers(o, error)) return nullptr;
+  m.make_read_back_ring(o);
+  // Sun shadows: one shadow map for the static model, fitted to its bounds.
+  const Vector3d sun = (z_up_to_gltf().block<3, 3>(0, 0) * o.sun).normalized();
+  if (o.shadows && o.shading == Shading::kLit && !model.bounds.isEmpty())
+    m.make_shadow_map(model, sun, max_texture);
+  m.set_scene_uniforms(model, sun);
+  if (glGetError() == GL_OUT_OF_MEMORY) {
+    *error = "the GPU has not enough memory for this model";
+    return nullptr;
+  }
+  return r;
+}
+
+bool Renderer::Impl::link_programs(std::string* error) {
+  Impl& m = *this;
   m.program = link_program(detail::kSceneVertexShader, detail::kSceneFragmentShader, error);
-  if (m.program == 0) return nullptr;
+  if (m.program == 0) return false;
   m.shadow_program =
       link_program(detail::kShadowVertexShader, detail::kShadowFragmentShader, error);
-  if (m.shadow_program == 0) return nullptr;
+  if (m.shadow_program == 0) return false;
   auto loc = [&](const char* name) { return glGetUniformLocation(m.program, name); };
   m.u = {loc("u_view"),         loc("u_projection"),  loc("u_uv_transform"), loc("u_texture"),
          loc("u_shadow_map"),   loc("u_has_texture"), loc("u_base_color"),   loc("u_alpha_mode"),
@@ -210,13 +269,17 @@ std::unique_ptr<Renderer> Renderer::create(const Model& model, const RenderOptio
          loc("u_roughness"),    loc("u_emissive"),    loc("u_camera"),       loc("u_sun_direction"),
          loc("u_sun_color"),    loc("u_sky_color"),   loc("u_ground_color"), loc("u_shadows"),
          loc("u_light_matrix")};
+  return true;
+}
 
-  // Textures: sRGB, mipmapped unless the sampler says otherwise.
+// Textures: sRGB, mipmapped unless the sampler says otherwise.
+bool Renderer::Impl::upload_textures(const Model& model, GLint max_texture, std::string* error) {
+  Impl& m = *this;
   for (const Texture& t : model.textures) {
     if (t.width > max_texture || t.height > max_texture) {
       *error = fmt::format("a {}x{} texture is larger than this GPU's {} pixels", t.width, t.height,
                            max_texture);
-      return nullptr;
+      return false;
     }
     GLuint id = 0;
     glGenTextures(1, &id);
@@ -233,10 +296,17 @@ std::unique_ptr<Renderer> Renderer::create(const Model& model, const RenderOptio
     glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_T, t.wrap_t);
     m.textures.push_back(id);
   }
+  return true;
+}
 
-  // One vertex and one index buffer for every primitive; instances grouped by primitive.
-  std::vector<float> vertices;
-  std::vector<std::uint32_t> indices;
+// One vertex and one index buffer for every primitive; instances grouped by primitive. Opaque
+// primitives draw all their instances at once, sorted by material; blended ones draw each
+// instance apart, so that they can be sorted back to front for every frame.
+Renderer::Impl::Geometry Renderer::Impl::build_draws(const Model& model) {
+  Impl& m = *this;
+  Geometry g;
+  std::vector<float>& vertices = g.vertices;
+  std::vector<std::uint32_t>& indices = g.indices;
   std::vector<GLint> base_vertex(model.primitives.size());
   std::vector<std::size_t> index_offset(model.primitives.size());
   for (std::size_t p = 0; p < model.primitives.size(); ++p) {
@@ -249,7 +319,7 @@ std::unique_ptr<Renderer> Renderer::create(const Model& model, const RenderOptio
   std::vector<std::vector<std::size_t>> by_primitive(model.primitives.size());
   for (std::size_t i = 0; i < model.instances.size(); ++i)
     by_primitive[static_cast<std::size_t>(model.instances[i].primitive)].push_back(i);
-  std::vector<float> instance_data;
+  std::vector<float>& instance_data = g.instances;
   instance_data.reserve(model.instances.size() * kInstanceFloats);
   auto push_instance = [&](const Instance& inst) {
     instance_data.insert(instance_data.end(), inst.world.data(), inst.world.data() + 16);
@@ -284,7 +354,16 @@ std::unique_ptr<Renderer> Renderer::create(const Model& model, const RenderOptio
     return a.material < b.material;
   });
   m.draw_calls = m.opaque.size() + m.blend.size();
+  return g;
+}
 
+// The vertex array: per-vertex attributes at 0..3 and 9 (the vertex's kind), per-instance ones
+// at 4..8 (issue() points them at each draw's instances).
+void Renderer::Impl::upload_geometry(const Geometry& g) {
+  Impl& m = *this;
+  const std::vector<float>& vertices = g.vertices;
+  const std::vector<std::uint32_t>& indices = g.indices;
+  const std::vector<float>& instance_data = g.instances;
   glGenVertexArrays(1, &m.vao);
   glBindVertexArray(m.vao);
   GLuint buffers[3];
@@ -316,9 +395,11 @@ std::unique_ptr<Renderer> Renderer::create(const Model& model, const RenderOptio
     glEnableVertexAttribArray(a);
     glVertexAttribDivisor(a, 1);
   }
+}
 
-  // Framebuffers: colour, linear depth and labels at one sample; colour multisampled apart.
-  const RenderOptions& o = r->options_;
+// Framebuffers: colour, linear depth and labels at one sample; colour multisampled apart.
+bool Renderer::Impl::make_framebuffers(const RenderOptions& o, std::string* error) {
+  Impl& m = *this;
   auto renderbuffer = [&](GLenum format, int samples) {
     GLuint id = 0;
     glGenRenderbuffers(1, &id);
@@ -342,7 +423,7 @@ std::unique_ptr<Renderer> Renderer::create(const Model& model, const RenderOptio
   glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_RENDERBUFFER, m.depth_rb);
   if (glCheckFramebufferStatus(GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE) {
     *error = "the off-screen framebuffer is incomplete";
-    return nullptr;
+    return false;
   }
   if (o.msaa > 1 && o.color) {
     glGenFramebuffers(1, &m.ms_fbo);
@@ -353,11 +434,15 @@ std::unique_ptr<Renderer> Renderer::create(const Model& model, const RenderOptio
     glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_RENDERBUFFER, m.ms_depth_rb);
     if (glCheckFramebufferStatus(GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE) {
       *error = "the multisampled framebuffer is incomplete";
-      return nullptr;
+      return false;
     }
   }
+  return true;
+}
 
-  // Read-back ring.
+// Read-back ring: a pixel buffer for each image of each frame in flight.
+void Renderer::Impl::make_read_back_ring(const RenderOptions& o) {
+  Impl& m = *this;
   m.slots.resize(static_cast<std::size_t>(o.frames_in_flight));
   const auto pixels = static_cast<GLsizeiptr>(o.width) * o.height * 4;
   for (Impl::Slot& s : m.slots) {
@@ -368,56 +453,47 @@ std::unique_ptr<Renderer> Renderer::create(const Model& model, const RenderOptio
     }
   }
   glBindBuffer(GL_PIXEL_PACK_BUFFER, 0);
+}
 
-  // Sun shadows: one shadow map for the static model, fitted to its bounds.
-  const Vector3d sun = (z_up_to_gltf().block<3, 3>(0, 0) * o.sun).normalized();
-  if (o.shadows && o.shading == Shading::kLit && !model.bounds.isEmpty()) {
-    const int size = std::min(4096, max_texture);
-    glGenTextures(1, &m.shadow_texture);
-    glBindTexture(GL_TEXTURE_2D, m.shadow_texture);
-    glTexImage2D(GL_TEXTURE_2D, 0, GL_DEPTH_COMPONENT32F, size, size, 0, GL_DEPTH_COMPONENT,
-                 GL_FLOAT, nullptr);
-    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_LINEAR);
-    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
-    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
-    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
-    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_COMPARE_MODE, GL_COMPARE_REF_TO_TEXTURE);
-    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_COMPARE_FUNC, GL_LEQUAL);
-    glGenFramebuffers(1, &m.shadow_fbo);
-    glBindFramebuffer(GL_FRAMEBUFFER, m.shadow_fbo);
-    glFramebufferTexture2D(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_TEXTURE_2D, m.shadow_texture, 0);
-    glDrawBuffer(GL_NONE);
-    glReadBuffer(GL_NONE);
-    const Vector3d centre = model.bounds.center().cast<double>();
-    const double radius = std::max(static_cast<double>(model.bounds.diagonal().norm()) / 2.0, 1e-3);
-    Camera light;
-    light.perspective = false;
-    light.ymag = radius;
-    light.znear = 0.0;
-    light.zfar = 2.0 * radius;
-    const Vector3d z = sun;
-    const Vector3d up = std::abs(z.y()) > 0.99 ? Vector3d::UnitZ() : Vector3d::UnitY();
-    const Vector3d x = up.cross(z).normalized(), y = z.cross(x);
-    light.world.block<3, 1>(0, 0) = x;
-    light.world.block<3, 1>(0, 1) = y;
-    light.world.block<3, 1>(0, 2) = z;
-    light.world.block<3, 1>(0, 3) = centre + z * radius;
-    m.light_matrix = (light.projection(1.0) * light.view()).cast<float>();
-    glViewport(0, 0, size, size);
-    glClear(GL_DEPTH_BUFFER_BIT);
-    glEnable(GL_DEPTH_TEST);
-    glEnable(GL_POLYGON_OFFSET_FILL);
-    glPolygonOffset(2.0f, 4.0f);
-    glUseProgram(m.shadow_program);
-    glUniformMatrix4fv(glGetUniformLocation(m.shadow_program, "u_light_matrix"), 1, GL_FALSE,
-                       m.light_matrix.data());
-    glBindBuffer(GL_ARRAY_BUFFER, m.instance_buffer);
-    for (const Impl::Draw& d : m.opaque) {
-      Impl::issue(d);
-    }
-    glDisable(GL_POLYGON_OFFSET_FILL);
+// The shadow map is drawn once here: the model does not move, and neither does the sun.
+void Renderer::Impl::make_shadow_map(const Model& model, const Vector3d& sun, GLint max_texture) {
+  Impl& m = *this;
+  const int size = std::min(4096, max_texture);
+  glGenTextures(1, &m.shadow_texture);
+  glBindTexture(GL_TEXTURE_2D, m.shadow_texture);
+  glTexImage2D(GL_TEXTURE_2D, 0, GL_DEPTH_COMPONENT32F, size, size, 0, GL_DEPTH_COMPONENT, GL_FLOAT,
+               nullptr);
+  glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_LINEAR);
+  glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
+  glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
+  glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
+  glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_COMPARE_MODE, GL_COMPARE_REF_TO_TEXTURE);
+  glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_COMPARE_FUNC, GL_LEQUAL);
+  glGenFramebuffers(1, &m.shadow_fbo);
+  glBindFramebuffer(GL_FRAMEBUFFER, m.shadow_fbo);
+  glFramebufferTexture2D(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_TEXTURE_2D, m.shadow_texture, 0);
+  glDrawBuffer(GL_NONE);
+  glReadBuffer(GL_NONE);
+  m.light_matrix = sun_light_matrix(model.bounds, sun);
+  glViewport(0, 0, size, size);
+  glClear(GL_DEPTH_BUFFER_BIT);
+  glEnable(GL_DEPTH_TEST);
+  glEnable(GL_POLYGON_OFFSET_FILL);
+  glPolygonOffset(2.0f, 4.0f);
+  glUseProgram(m.shadow_program);
+  glUniformMatrix4fv(glGetUniformLocation(m.shadow_program, "u_light_matrix"), 1, GL_FALSE,
+                     m.light_matrix.data());
+  glBindBuffer(GL_ARRAY_BUFFER, m.instance_buffer);
+  for (const Impl::Draw& d : m.opaque) {
+    Impl::issue(d);
   }
+  glDisable(GL_POLYGON_OFFSET_FILL);
+}
 
+// The scene program's uniforms that stay the same for every frame: samplers, the kinds'
+// palette, the sun and the sky.
+void Renderer::Impl::set_scene_uniforms(const Model& model, const Vector3d& sun) {
+  Impl& m = *this;
   glUseProgram(m.program);
   // Kinds of vertices (storey's merged layout) are looked up in a palette.
   std::vector<float> palette;
@@ -431,18 +507,7 @@ std::unique_ptr<Renderer> Renderer::create(const Model& model, const RenderOptio
   glUniform1i(m.u.texture, 0);
   glUniform1i(m.u.shadow_map, 1);
   glUniform1i(m.u.shadows, m.shadow_texture != 0);
-  if (m.shadow_texture == 0) {
-    // Without shadows the shadow sampler still gets a depth texture with comparison, so that
-    // its unit is complete and of the right type on every driver.
-    glGenTextures(1, &m.shadow_texture);
-    glBindTexture(GL_TEXTURE_2D, m.shadow_texture);
-    const float far = 1.0f;
-    glTexImage2D(GL_TEXTURE_2D, 0, GL_DEPTH_COMPONENT32F, 1, 1, 0, GL_DEPTH_COMPONENT, GL_FLOAT,
-                 &far);
-    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
-    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
-    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_COMPARE_MODE, GL_COMPARE_REF_TO_TEXTURE);
-  }
+  if (m.shadow_texture == 0) make_placeholder_shadow_map();
   glUniformMatrix4fv(m.u.light_matrix, 1, GL_FALSE, m.light_matrix.data());
   const Eigen::Vector3f sun_f = sun.cast<float>();
   glUniform3fv(m.u.sun_direction, 1, sun_f.data());
@@ -452,11 +517,20 @@ std::unique_ptr<Renderer> Renderer::create(const Model& model, const RenderOptio
   glActiveTexture(GL_TEXTURE1);
   glBindTexture(GL_TEXTURE_2D, m.shadow_texture);
   glActiveTexture(GL_TEXTURE0);
-  if (glGetError() == GL_OUT_OF_MEMORY) {
-    *error = "the GPU has not enough memory for this model";
-    return nullptr;
-  }
-  return r;
+}
+
+// Without shadows the shadow sampler still gets a depth texture with comparison, so that its
+// unit is complete and of the right type on every driver.
+void Renderer::Impl::make_placeholder_shadow_map() {
+  Impl& m = *this;
+  glGenTextures(1, &m.shadow_texture);
+  glBindTexture(GL_TEXTURE_2D, m.shadow_texture);
+  const float far = 1.0f;
+  glTexImage2D(GL_TEXTURE_2D, 0, GL_DEPTH_COMPONENT32F, 1, 1, 0, GL_DEPTH_COMPONENT, GL_FLOAT,
+               &far);
+  glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
+  glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
+  glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_COMPARE_MODE, GL_COMPARE_REF_TO_TEXTURE);
 }
 
 void Renderer::Impl::draw_list(const std::vector<Draw>& draws, Shading shading, bool shade) {
