@@ -93,6 +93,21 @@ Matrix4f sun_light_matrix(const Eigen::AlignedBox3f& bounds, const Vector3d& sun
   return (light.projection(1.0) * light.view()).cast<float>();
 }
 
+// Copies a read-back image (4 bytes a pixel) out of its pixel buffer, top row first: OpenGL
+// reads from the bottom row up.
+void copy_flipped(GLuint pbo, int width, int height, std::uint8_t* out) {
+  const std::size_t pixels = static_cast<std::size_t>(width) * static_cast<std::size_t>(height);
+  const std::size_t row = static_cast<std::size_t>(width) * 4;
+  glBindBuffer(GL_PIXEL_PACK_BUFFER, pbo);
+  const auto* data = static_cast<const std::uint8_t*>(glMapBufferRange(
+      GL_PIXEL_PACK_BUFFER, 0, static_cast<GLsizeiptr>(pixels * 4), GL_MAP_READ_BIT));
+  if (data == nullptr) return;
+  for (int y = 0; y < height; ++y)
+    std::memcpy(out + static_cast<std::size_t>(y) * row,
+                data + static_cast<std::size_t>(height - 1 - y) * row, row);
+  glUnmapBuffer(GL_PIXEL_PACK_BUFFER);
+}
+
 }  // namespace
 
 Eigen::Matrix<std::uint8_t, 3, 1> label_color(std::string_view kind) {
@@ -188,6 +203,11 @@ struct Renderer::Impl {
   void set_scene_uniforms(const Model& model, const Vector3d& sun);
   void make_placeholder_shadow_map();
 
+  // The steps of Renderer::render.
+  void draw_frame(const Camera& camera, const RenderOptions& o);
+  void draw_scene(const Camera& camera, Shading shading, bool shade);
+  void start_read_back(Slot& slot, const RenderOptions& o, std::size_t frame);
+  void collect(Slot& slot, const RenderOptions& o, const std::function<void(Frame&&)>& sink);
   void draw_list(const std::vector<Draw>& draws, Shading shading, bool shade);
   // Points the per-instance attributes (matrix at 4..7, label at 8) at the draw's instances
   // and draws them.
@@ -566,9 +586,6 @@ void Renderer::render(const std::vector<Camera>& cameras, std::size_t first_inde
                       const std::function<void(Frame&&)>& sink) {
   Impl& m = *impl_;
   const RenderOptions& o = options_;
-  const bool aux = o.depth || o.labels;
-  const double aspect = static_cast<double>(o.width) / o.height;
-  const std::size_t pixels = static_cast<std::size_t>(o.width) * static_cast<std::size_t>(o.height);
   glBindVertexArray(m.vao);
   glBindBuffer(GL_ARRAY_BUFFER, m.instance_buffer);
   glUseProgram(m.program);
@@ -578,132 +595,138 @@ void Renderer::render(const std::vector<Camera>& cameras, std::size_t first_inde
   glCullFace(GL_BACK);
   glFrontFace(GL_CCW);
 
-  auto draw_scene = [&](const Camera& camera, bool shade) {
-    glDepthMask(GL_TRUE);
-    glDisable(GL_BLEND);
-    m.draw_list(m.opaque, o.shading, shade);
-    if (m.blend.empty()) return;
-    // Back to front by the distance of each instance's centre.
-    const Eigen::Vector3f eye = camera.position().cast<float>();
-    std::vector<Impl::Draw> sorted = m.blend;
-    std::stable_sort(sorted.begin(), sorted.end(), [&](const Impl::Draw& a, const Impl::Draw& b) {
-      return (a.centre - eye).squaredNorm() > (b.centre - eye).squaredNorm();
-    });
-    glEnable(GL_BLEND);
-    glBlendFuncSeparate(GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA, GL_ONE, GL_ONE_MINUS_SRC_ALPHA);
-    glDepthMask(GL_FALSE);
-    m.draw_list(sorted, o.shading, shade);
-    glDepthMask(GL_TRUE);
-    glDisable(GL_BLEND);
-  };
-
-  const GLfloat background[] = {o.background.x(), o.background.y(), o.background.z(), 1.0f};
-  const GLfloat zero[] = {0, 0, 0, 0};
-  auto draw_frame = [&](const Camera& camera) {
-    const Matrix4f view = camera.view().cast<float>();
-    const Matrix4f projection = camera.projection(aspect).cast<float>();
-    const Eigen::Vector3f eye = camera.position().cast<float>();
-    glUniformMatrix4fv(m.u.view, 1, GL_FALSE, view.data());
-    glUniformMatrix4fv(m.u.projection, 1, GL_FALSE, projection.data());
-    glUniform3fv(m.u.camera, 1, eye.data());
-    if (m.ms_fbo != 0) {
-      glBindFramebuffer(GL_FRAMEBUFFER, m.ms_fbo);
-      const GLenum buffers[] = {GL_COLOR_ATTACHMENT0};
-      glDrawBuffers(1, buffers);
-      glClearBufferfv(GL_COLOR, 0, background);
-      glClear(GL_DEPTH_BUFFER_BIT);
-      draw_scene(camera, true);
-      glBindFramebuffer(GL_READ_FRAMEBUFFER, m.ms_fbo);
-      glBindFramebuffer(GL_DRAW_FRAMEBUFFER, m.fbo);
-      glDrawBuffers(1, buffers);
-      glBlitFramebuffer(0, 0, o.width, o.height, 0, 0, o.width, o.height, GL_COLOR_BUFFER_BIT,
-                        GL_NEAREST);
-      if (!aux) return;
-      glBindFramebuffer(GL_FRAMEBUFFER, m.fbo);
-      const GLenum aux_buffers[] = {GL_NONE, GL_COLOR_ATTACHMENT1, GL_COLOR_ATTACHMENT2};
-      glDrawBuffers(3, aux_buffers);
-      glClearBufferfv(GL_COLOR, 1, zero);
-      glClearBufferfv(GL_COLOR, 2, zero);
-      glClear(GL_DEPTH_BUFFER_BIT);
-      draw_scene(camera, false);
-      return;
-    }
-    glBindFramebuffer(GL_FRAMEBUFFER, m.fbo);
-    const GLenum none = GL_NONE;
-    const GLenum buffers[] = {o.color ? GLenum{GL_COLOR_ATTACHMENT0} : none,
-                              o.depth ? GLenum{GL_COLOR_ATTACHMENT1} : none,
-                              o.labels ? GLenum{GL_COLOR_ATTACHMENT2} : none};
-    glDrawBuffers(3, buffers);
-    if (o.color) glClearBufferfv(GL_COLOR, 0, background);
-    if (o.depth) glClearBufferfv(GL_COLOR, 1, zero);
-    if (o.labels) glClearBufferfv(GL_COLOR, 2, zero);
-    glClear(GL_DEPTH_BUFFER_BIT);
-    draw_scene(camera, o.color);
-  };
-
-  auto collect = [&](Impl::Slot& slot) {
-    glClientWaitSync(slot.fence, GL_SYNC_FLUSH_COMMANDS_BIT, 60'000'000'000ull);
-    glDeleteSync(slot.fence);
-    slot.fence = nullptr;
-    slot.busy = false;
-    Frame frame;
-    frame.index = slot.frame;
-    frame.width = o.width;
-    frame.height = o.height;
-    const std::size_t row = static_cast<std::size_t>(o.width) * 4;
-    auto copy_flipped = [&](GLuint pbo, std::uint8_t* out) {
-      glBindBuffer(GL_PIXEL_PACK_BUFFER, pbo);
-      const auto* data = static_cast<const std::uint8_t*>(glMapBufferRange(
-          GL_PIXEL_PACK_BUFFER, 0, static_cast<GLsizeiptr>(pixels * 4), GL_MAP_READ_BIT));
-      if (data == nullptr) return;
-      for (int y = 0; y < o.height; ++y)
-        std::memcpy(out + static_cast<std::size_t>(y) * row,
-                    data + static_cast<std::size_t>(o.height - 1 - y) * row, row);
-      glUnmapBuffer(GL_PIXEL_PACK_BUFFER);
-    };
-    if (o.color) {
-      frame.color.resize(pixels * 4);
-      copy_flipped(slot.pbo[0], frame.color.data());
-    }
-    if (o.depth) {
-      frame.depth.resize(pixels);
-      copy_flipped(slot.pbo[1], reinterpret_cast<std::uint8_t*>(frame.depth.data()));
-    }
-    if (o.labels) {
-      frame.labels.resize(pixels * 4);
-      copy_flipped(slot.pbo[2], frame.labels.data());
-    }
-    glBindBuffer(GL_PIXEL_PACK_BUFFER, 0);
-    sink(std::move(frame));
-  };
-
+  // Frame i is drawn while the frames before it, up to the ring's size, are still being read.
   const std::size_t ring = m.slots.size();
   for (std::size_t i = 0; i < cameras.size(); ++i) {
     Impl::Slot& slot = m.slots[i % ring];
-    if (slot.busy) collect(slot);
-    draw_frame(cameras[i]);
-    glBindFramebuffer(GL_READ_FRAMEBUFFER, m.fbo);
-    const std::array<bool, 3> wanted = {o.color, o.depth, o.labels};
-    for (int b = 0; b < 3; ++b) {
-      if (!wanted[static_cast<std::size_t>(b)]) continue;
-      glReadBuffer(static_cast<GLenum>(GL_COLOR_ATTACHMENT0 + b));
-      glBindBuffer(GL_PIXEL_PACK_BUFFER, slot.pbo[static_cast<std::size_t>(b)]);
-      if (b == 1)
-        glReadPixels(0, 0, o.width, o.height, GL_RED, GL_FLOAT, nullptr);
-      else
-        glReadPixels(0, 0, o.width, o.height, GL_RGBA, GL_UNSIGNED_BYTE, nullptr);
-    }
-    glBindBuffer(GL_PIXEL_PACK_BUFFER, 0);
-    slot.fence = glFenceSync(GL_SYNC_GPU_COMMANDS_COMPLETE, 0);
-    slot.frame = first_index + i;
-    slot.busy = true;
-    glFlush();
+    if (slot.busy) m.collect(slot, o, sink);
+    m.draw_frame(cameras[i], o);
+    m.start_read_back(slot, o, first_index + i);
   }
   const std::size_t n = cameras.size();
   for (std::size_t i = n > ring ? n - ring : 0; i < n; ++i) {
     Impl::Slot& slot = m.slots[i % ring];
-    if (slot.busy) collect(slot);
+    if (slot.busy) m.collect(slot, o, sink);
   }
+}
+
+void Renderer::Impl::draw_scene(const Camera& camera, Shading shading, bool shade) {
+  Impl& m = *this;
+  glDepthMask(GL_TRUE);
+  glDisable(GL_BLEND);
+  m.draw_list(m.opaque, shading, shade);
+  if (m.blend.empty()) return;
+  // Back to front by the distance of each instance's centre.
+  const Eigen::Vector3f eye = camera.position().cast<float>();
+  std::vector<Impl::Draw> sorted = m.blend;
+  std::stable_sort(sorted.begin(), sorted.end(), [&](const Impl::Draw& a, const Impl::Draw& b) {
+    return (a.centre - eye).squaredNorm() > (b.centre - eye).squaredNorm();
+  });
+  glEnable(GL_BLEND);
+  glBlendFuncSeparate(GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA, GL_ONE, GL_ONE_MINUS_SRC_ALPHA);
+  glDepthMask(GL_FALSE);
+  m.draw_list(sorted, shading, shade);
+  glDepthMask(GL_TRUE);
+  glDisable(GL_BLEND);
+}
+
+// Multisampled colour is drawn apart and resolved into the single-sample framebuffer; depth
+// and labels take a second pass there at one sample, so that an edge pixel holds one surface's
+// depth and label, not an average of two.
+void Renderer::Impl::draw_frame(const Camera& camera, const RenderOptions& o) {
+  Impl& m = *this;
+  const bool aux = o.depth || o.labels;
+  const double aspect = static_cast<double>(o.width) / o.height;
+  const GLfloat background[] = {o.background.x(), o.background.y(), o.background.z(), 1.0f};
+  const GLfloat zero[] = {0, 0, 0, 0};
+  const Matrix4f view = camera.view().cast<float>();
+  const Matrix4f projection = camera.projection(aspect).cast<float>();
+  const Eigen::Vector3f eye = camera.position().cast<float>();
+  glUniformMatrix4fv(m.u.view, 1, GL_FALSE, view.data());
+  glUniformMatrix4fv(m.u.projection, 1, GL_FALSE, projection.data());
+  glUniform3fv(m.u.camera, 1, eye.data());
+  if (m.ms_fbo != 0) {
+    glBindFramebuffer(GL_FRAMEBUFFER, m.ms_fbo);
+    const GLenum buffers[] = {GL_COLOR_ATTACHMENT0};
+    glDrawBuffers(1, buffers);
+    glClearBufferfv(GL_COLOR, 0, background);
+    glClear(GL_DEPTH_BUFFER_BIT);
+    draw_scene(camera, o.shading, true);
+    glBindFramebuffer(GL_READ_FRAMEBUFFER, m.ms_fbo);
+    glBindFramebuffer(GL_DRAW_FRAMEBUFFER, m.fbo);
+    glDrawBuffers(1, buffers);
+    glBlitFramebuffer(0, 0, o.width, o.height, 0, 0, o.width, o.height, GL_COLOR_BUFFER_BIT,
+                      GL_NEAREST);
+    if (!aux) return;
+    glBindFramebuffer(GL_FRAMEBUFFER, m.fbo);
+    const GLenum aux_buffers[] = {GL_NONE, GL_COLOR_ATTACHMENT1, GL_COLOR_ATTACHMENT2};
+    glDrawBuffers(3, aux_buffers);
+    glClearBufferfv(GL_COLOR, 1, zero);
+    glClearBufferfv(GL_COLOR, 2, zero);
+    glClear(GL_DEPTH_BUFFER_BIT);
+    draw_scene(camera, o.shading, false);
+    return;
+  }
+  glBindFramebuffer(GL_FRAMEBUFFER, m.fbo);
+  const GLenum none = GL_NONE;
+  const GLenum buffers[] = {o.color ? GLenum{GL_COLOR_ATTACHMENT0} : none,
+                            o.depth ? GLenum{GL_COLOR_ATTACHMENT1} : none,
+                            o.labels ? GLenum{GL_COLOR_ATTACHMENT2} : none};
+  glDrawBuffers(3, buffers);
+  if (o.color) glClearBufferfv(GL_COLOR, 0, background);
+  if (o.depth) glClearBufferfv(GL_COLOR, 1, zero);
+  if (o.labels) glClearBufferfv(GL_COLOR, 2, zero);
+  glClear(GL_DEPTH_BUFFER_BIT);
+  draw_scene(camera, o.shading, o.color);
+}
+
+// Starts copying the frame's images into the slot's pixel buffers; collect() waits for them.
+void Renderer::Impl::start_read_back(Slot& slot, const RenderOptions& o, std::size_t frame) {
+  Impl& m = *this;
+  glBindFramebuffer(GL_READ_FRAMEBUFFER, m.fbo);
+  const std::array<bool, 3> wanted = {o.color, o.depth, o.labels};
+  for (int b = 0; b < 3; ++b) {
+    if (!wanted[static_cast<std::size_t>(b)]) continue;
+    glReadBuffer(static_cast<GLenum>(GL_COLOR_ATTACHMENT0 + b));
+    glBindBuffer(GL_PIXEL_PACK_BUFFER, slot.pbo[static_cast<std::size_t>(b)]);
+    if (b == 1)
+      glReadPixels(0, 0, o.width, o.height, GL_RED, GL_FLOAT, nullptr);
+    else
+      glReadPixels(0, 0, o.width, o.height, GL_RGBA, GL_UNSIGNED_BYTE, nullptr);
+  }
+  glBindBuffer(GL_PIXEL_PACK_BUFFER, 0);
+  slot.fence = glFenceSync(GL_SYNC_GPU_COMMANDS_COMPLETE, 0);
+  slot.frame = frame;
+  slot.busy = true;
+  glFlush();
+}
+
+void Renderer::Impl::collect(Slot& slot, const RenderOptions& o,
+                             const std::function<void(Frame&&)>& sink) {
+  const std::size_t pixels = static_cast<std::size_t>(o.width) * static_cast<std::size_t>(o.height);
+  glClientWaitSync(slot.fence, GL_SYNC_FLUSH_COMMANDS_BIT, 60'000'000'000ull);
+  glDeleteSync(slot.fence);
+  slot.fence = nullptr;
+  slot.busy = false;
+  Frame frame;
+  frame.index = slot.frame;
+  frame.width = o.width;
+  frame.height = o.height;
+  if (o.color) {
+    frame.color.resize(pixels * 4);
+    copy_flipped(slot.pbo[0], o.width, o.height, frame.color.data());
+  }
+  if (o.depth) {
+    frame.depth.resize(pixels);
+    copy_flipped(slot.pbo[1], o.width, o.height,
+                 reinterpret_cast<std::uint8_t*>(frame.depth.data()));
+  }
+  if (o.labels) {
+    frame.labels.resize(pixels * 4);
+    copy_flipped(slot.pbo[2], o.width, o.height, frame.labels.data());
+  }
+  glBindBuffer(GL_PIXEL_PACK_BUFFER, 0);
+  sink(std::move(frame));
 }
 
 Frame Renderer::render_one(const Camera& camera) {
