@@ -22,57 +22,6 @@ using Eigen::Vector3d;
 
 constexpr int kInstanceFloats = 20;  // mat4 + label colour
 
-GLuint compile_shader(GLenum type, const char* source, std::string* error) {
-  GLuint shader = glCreateShader(type);
-  glShaderSource(shader, 1, &source, nullptr);
-  glCompileShader(shader);
-  GLint ok = 0;
-  glGetShaderiv(shader, GL_COMPILE_STATUS, &ok);
-  if (!ok) {
-    char log[4096] = {0};
-    glGetShaderInfoLog(shader, sizeof log, nullptr, log);
-    *error = fmt::format("shader does not compile: {}", log);
-    glDeleteShader(shader);
-    return 0;
-  }
-  return shader;
-}
-
-GLuint link_program(const char* vertex, const char* fragment, std::string* error) {
-  const GLuint vs = compile_shader(GL_VERTEX_SHADER, vertex, error);
-  if (vs == 0) return 0;
-  const GLuint fs = compile_shader(GL_FRAGMENT_SHADER, fragment, error);
-  if (fs == 0) {
-    glDeleteShader(vs);
-    return 0;
-  }
-  GLuint program = glCreateProgram();
-  glAttachShader(program, vs);
-  glAttachShader(program, fs);
-  glLinkProgram(program);
-  glDeleteShader(vs);
-  glDeleteShader(fs);
-  GLint ok = 0;
-  glGetProgramiv(program, GL_LINK_STATUS, &ok);
-  if (!ok) {
-    char log[4096] = {0};
-    glGetProgramInfoLog(program, sizeof log, nullptr, log);
-    *error = fmt::format("shader program does not link: {}", log);
-    glDeleteProgram(program);
-    return 0;
-  }
-  return program;
-}
-
-std::uint32_t fnv1a(std::string_view s) {
-  std::uint32_t h = 2166136261u;
-  for (char c : s) {
-    h ^= static_cast<std::uint8_t>(c);
-    h *= 16777619u;
-  }
-  return h;
-}
-
 // The sun's view of the whole model: an orthographic camera out towards the sun, looking along
 // its rays, just wide and deep enough for the model's bounds.
 Matrix4f sun_light_matrix(const Eigen::AlignedBox3f& bounds, const Vector3d& sun) {
@@ -109,28 +58,6 @@ void copy_flipped(GLuint pbo, int width, int height, std::uint8_t* out) {
 }
 
 }  // namespace
-
-Eigen::Matrix<std::uint8_t, 3, 1> label_color(std::string_view kind) {
-  struct Entry {
-    std::string_view kind;
-    std::uint8_t r, g, b;
-  };
-  static constexpr Entry kTable[] = {
-      {"other", 128, 128, 128},    {"level", 64, 64, 64},    {"floor", 140, 100, 60},
-      {"ceiling", 220, 220, 160},  {"wall", 230, 25, 75},    {"door", 60, 180, 75},
-      {"window", 0, 130, 200},     {"stairs", 245, 130, 48}, {"ramp", 145, 30, 180},
-      {"step", 70, 240, 240},      {"column", 240, 50, 230}, {"box", 210, 245, 60},
-      {"desk", 250, 190, 212},     {"table", 0, 128, 128},   {"chair", 220, 190, 255},
-      {"cabinet", 170, 110, 40},   {"shelf", 255, 250, 200}, {"model", 128, 0, 0},
-      {"obstacle", 170, 255, 195}, {"view", 128, 128, 0},    {"path", 255, 215, 180}};
-  for (const Entry& e : kTable)
-    if (e.kind == kind) return {e.r, e.g, e.b};
-  const std::uint32_t h = fnv1a(kind);
-  // Bright enough never to be black: each channel in 48..255.
-  return {static_cast<std::uint8_t>(48 + (h & 0xff) % 208),
-          static_cast<std::uint8_t>(48 + (h >> 8 & 0xff) % 208),
-          static_cast<std::uint8_t>(48 + (h >> 16 & 0xff) % 208)};
-}
 
 struct Renderer::Impl {
   struct Draw {
@@ -277,10 +204,10 @@ std::unique_ptr<Renderer> Renderer::create(const Model& model, const RenderOptio
 
 bool Renderer::Impl::link_programs(std::string* error) {
   Impl& m = *this;
-  m.program = link_program(detail::kSceneVertexShader, detail::kSceneFragmentShader, error);
+  m.program = detail::link_program(detail::kSceneVertexShader, detail::kSceneFragmentShader, error);
   if (m.program == 0) return false;
   m.shadow_program =
-      link_program(detail::kShadowVertexShader, detail::kShadowFragmentShader, error);
+      detail::link_program(detail::kShadowVertexShader, detail::kShadowFragmentShader, error);
   if (m.shadow_program == 0) return false;
   auto loc = [&](const char* name) { return glGetUniformLocation(m.program, name); };
   m.u = {loc("u_view"),         loc("u_projection"),  loc("u_uv_transform"), loc("u_texture"),

@@ -1,7 +1,18 @@
-// GLSL 3.30 core sources of the renderer's programs.
+// GLSL 3.30 core sources of the renderer's programs, and their linking.
 #pragma once
 
+#ifndef GL_GLEXT_PROTOTYPES
+#define GL_GLEXT_PROTOTYPES
+#endif
+#include <GL/glcorearb.h>
+
+#include <string>
+
 namespace storey::renderer::detail {
+
+// The program of a vertex and a fragment shader; 0 with the driver's log in *error when either
+// does not compile or they do not link.
+GLuint link_program(const char* vertex, const char* fragment, std::string* error);
 
 inline constexpr const char* kSceneVertexShader = R"glsl(#version 330 core
 layout(location = 0) in vec3 a_position;
