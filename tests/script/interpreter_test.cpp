@@ -196,6 +196,37 @@ TEST(Interpreter, ColoursFromHexAndRgb) {
   EXPECT_NE(bad.text().find("expects a colour \"#rrggbb\""), std::string::npos) << bad.text();
 }
 
+TEST(Interpreter, HexColoursMayGiveAnAlpha) {
+  auto r = load("add material m color=\"#ff800040\"\n");
+  ASSERT_TRUE(r.scene) << r.text();
+  const Value& c = *r.scene->find("m")->value("color");
+  ASSERT_EQ(c.items.size(), 4u);
+  EXPECT_NEAR(c.items[3].number, 64.0 / 255.0, 1e-12);
+  auto bad = load("add material m color=\"#ff80zz\"\n");
+  EXPECT_NE(bad.text().find("expects a colour \"#rrggbb\", found \"#ff80zz\""), std::string::npos)
+      << bad.text();
+}
+
+TEST(Interpreter, OneScaleFactorScalesEveryAxis) {
+  auto r = load("add model m file=\"plant.obj\" at=(0,0) scale=2\n");
+  ASSERT_TRUE(r.scene) << r.text();
+  const Value& s = *r.scene->find("m")->value("scale");
+  ASSERT_EQ(s.items.size(), 3u);
+  for (const Value& f : s.items) EXPECT_EQ(f.number, 2.0);
+  auto bad = load("add model m file=\"plant.obj\" at=(0,0) scale=(1, 2cm, 1)\n");
+  EXPECT_NE(bad.text().find("'scale' factors must be plain numbers"), std::string::npos)
+      << bad.text();
+}
+
+TEST(Interpreter, AnAngleAtItsLimitInDegreesIsInRange) {
+  auto r = load("navigate view v at=(0,0,1.6) pitch=-90\n");
+  ASSERT_TRUE(r.scene) << r.text();
+  EXPECT_NEAR(num(*r.scene, "v", "pitch"), -std::numbers::pi / 2, 1e-12);
+  auto bad = load("navigate view v at=(0,0,1.6) pitch=91\n");
+  EXPECT_NE(bad.text().find("'pitch' = 91 deg is out of range [-90, 90] deg"), std::string::npos)
+      << bad.text();
+}
+
 TEST(Interpreter, EnumValuesSuggestTheNearest) {
   auto r = load("add material m pattern=brik\n");
   EXPECT_NE(r.text().find("'pattern' cannot be 'brik': expected one of none, plaster, brick"),
