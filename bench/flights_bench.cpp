@@ -90,10 +90,10 @@ int main(int argc, char** argv) {
     }
     semantics::Building building = semantics::extract_building(*map, {});
     semantics::FlightDetection detection;
-    std::string why;
+    DiagnosticList read;
     const auto t0 = std::chrono::steady_clock::now();
-    if (!semantics::detect_flights(run_dir, *run, *map, model, flight_options, &detection, &why)) {
-      std::fprintf(stderr, "%s\n", why.c_str());
+    if (!semantics::detect_flights(run_dir, *run, *map, model, flight_options, &detection, read)) {
+      std::fputs(read.to_string().c_str(), stderr);
       return 1;
     }
     classify_seconds +=
@@ -102,7 +102,7 @@ int main(int argc, char** argv) {
     // The labels, for the confusion matrices.
     semantics::RunGroundFrames labelled;
     semantics::read_ground_frames(run_dir, *run, model.profile_options(), &*truth, {}, &labelled,
-                                  &why);
+                                  read);
     // The fusion once more without placing the crossings, to compare.
     const std::vector<semantics::GroundClass> fused_without_placing =
         semantics::fuse_ground_classes(detection.classified, run->imu, run->odometry, unplaced);

@@ -81,10 +81,10 @@ int main(int argc, char** argv) {
   }
   if (!write_generated.empty()) return 0;
 
-  std::string error;
-  auto context = r::EglContext::create({}, &error);
+  storey::DiagnosticList made;
+  auto context = r::EglContext::create({}, made);
   if (!context) {
-    std::fprintf(stderr, "egl: error: %s\n", error.c_str());
+    std::fputs(made.to_string().c_str(), stderr);
     return 2;
   }
   std::printf("storey render benchmark, %dx%d, %d frames per row, on %s (EGL %s)\n", width, height,
@@ -126,9 +126,9 @@ int main(int argc, char** argv) {
       o.height = height;
       o.msaa = c.msaa;
       o.frames_in_flight = c.ring;
-      auto renderer = r::Renderer::create(*model, o, &error);
+      auto renderer = r::Renderer::create(*model, o, {s.name, 0, 0}, made);
       if (!renderer) {
-        std::fprintf(stderr, "error: %s\n", error.c_str());
+        std::fputs(made.to_string().c_str(), stderr);
         return 2;
       }
       renderer->render_one(cameras.front());  // warm up

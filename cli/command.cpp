@@ -48,9 +48,10 @@ std::optional<script::GltfAsset> compile_script(const std::string& input,
 
 std::optional<semantics::GroundClassifier> ground_classifier(const std::string& path) {
   if (path.empty()) return semantics::GroundClassifier::builtin();
-  std::string why;
-  std::optional<semantics::GroundClassifier> model = semantics::GroundClassifier::read(path, &why);
-  if (!model) fail(path, why);
+  DiagnosticList diagnostics;
+  std::optional<semantics::GroundClassifier> model =
+      semantics::GroundClassifier::read(path, diagnostics);
+  if (!model) report(diagnostics);
   return model;
 }
 

@@ -36,8 +36,8 @@ int run_compile(const CompileArgs& args) {
   const std::optional<script::GltfAsset> asset = compile_script(args.input, config, diagnostics);
   if (!asset) return report(diagnostics);
   report(diagnostics);  // warnings
-  std::string error;
-  if (!script::write_gltf(*asset, out, &error)) return fail(out.string(), error);
+  DiagnosticList written;
+  if (!script::write_gltf(*asset, out, written)) return report(written);
   return 0;
 }
 

@@ -63,11 +63,11 @@ int print_classifier_errors(const EvalSemanticsArgs& args, const Dataset& run,
   }
   const std::optional<semantics::GroundClassifier> model = ground_classifier(args.classifier);
   if (!model) return kInputError;
-  std::string why;
   semantics::LabelledRun labelled{{}, run.imu, run.odometry};
+  DiagnosticList diagnostics;
   if (!semantics::read_ground_frames(args.truth, run, model->profile_options(), &truth_scene, {},
-                                     &labelled.frames, &why))
-    return fail(args.truth, why);
+                                     &labelled.frames, diagnostics))
+    return report(diagnostics);
   const semantics::GroundClassifierErrors e =
       semantics::evaluate_ground_classifier(*model, labelled, semantics::GroundFusionOptions{});
   std::printf("classifier, per frame (%zu frames looking across a flight not scored):\n%s",

@@ -12,18 +12,17 @@ struct ExportArgs {
 
 int run_export(const ExportArgs& args) {
   const std::string input_ext = std::filesystem::path(args.input).extension().string();
-  std::string error;
   if (input_ext == ".glb" || input_ext == ".gltf") {
     if (!std::filesystem::exists(args.input)) return fail(args.input, "cannot open: no such file");
-    if (!script::export_gltf_file(args.input, args.output, &error)) return fail(args.output, error);
-    return 0;
+    DiagnosticList exported;
+    return script::export_gltf_file(args.input, args.output, exported) ? 0 : report(exported);
   }
   DiagnosticList diagnostics;
   const std::optional<script::GltfAsset> asset = compile_script(args.input, {}, diagnostics);
   if (!asset) return report(diagnostics);
-  if (!script::export_mesh(script::encode_glb(*asset), args.output, &error))
-    return fail(args.output, error);
-  return 0;
+  DiagnosticList exported;  // the compiler's warnings are not printed, as before
+  return script::export_mesh(script::encode_glb(*asset), args.output, exported) ? 0
+                                                                                : report(exported);
 }
 
 }  // namespace

@@ -53,13 +53,12 @@ bool add_run_flights(const ExtractArgs& args, const MultiLevelMap& maps,
   const std::optional<semantics::GroundClassifier> model = ground_classifier(args.classifier);
   if (!model) return false;
   semantics::FlightDetection detection;
-  std::string why;
   auto bar = std::make_unique<ProgressBar>("storey extract", ProgressBar::terminal_attached());
   const bool found =
-      semantics::detect_flights(args.run_dir, *run, maps, *model, options, &detection, &why,
+      semantics::detect_flights(args.run_dir, *run, maps, *model, options, &detection, diagnostics,
                                 [&](double f) { bar->update("stereo frames", f); });
   bar.reset();
-  if (!found) return fail(args.run_dir, why), false;
+  if (!found) return report(diagnostics), false;
   semantics::add_flights(building, std::move(detection.flights));
   return true;
 }

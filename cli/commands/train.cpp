@@ -51,10 +51,9 @@ bool world_frames(const TrainArgs& args, unsigned long long seed, ProgressBar& b
     std::fputs(diagnostics.to_string().c_str(), stderr);
     return false;
   }
-  std::string why;
   if (!semantics::read_ground_frames(run, *d, semantics::classifier_profile_options(), &*truth,
-                                     semantics::GroundLabelOptions{}, &out->frames, &why)) {
-    std::fprintf(stderr, "error: %s\n", why.c_str());
+                                     semantics::GroundLabelOptions{}, &out->frames, diagnostics)) {
+    std::fputs(diagnostics.to_string().c_str(), stderr);
     return false;
   }
   out->imu = std::move(d->imu);
@@ -108,8 +107,8 @@ int run_train_ground_classifier(const TrainArgs& args) {
       training, held_out, options, semantics::GroundFusionOptions{});
   bar.reset();
   print_training(args, training, result);
-  std::string why;
-  if (!result.model.write(args.output, &why)) return fail(args.output, why);
+  DiagnosticList written;
+  if (!result.model.write(args.output, written)) return report(written);
   std::fprintf(stderr, "wrote %s\n", args.output.c_str());
   return 0;
 }

@@ -17,10 +17,12 @@ std::string format_diagnostic(const Diagnostic& diagnostic) {
                      severity, diagnostic.message);
 }
 
-void DiagnosticList::add(Severity severity, SourceLocation location, std::string message) {
-  Diagnostic diagnostic{severity, std::move(location), std::move(message)};
+void DiagnosticList::add(Severity severity, SourceLocation location, std::string message,
+                         Cause cause) {
+  Diagnostic diagnostic{severity, std::move(location), std::move(message), cause};
   if (!seen_.insert(format_diagnostic(diagnostic)).second) return;
   if (severity == Severity::kError) ++error_count_;
+  if (severity == Severity::kError && cause == Cause::kIo) ++io_error_count_;
   if (items_.size() >= kMaxItems) {
     ++dropped_;
     return;
@@ -29,7 +31,7 @@ void DiagnosticList::add(Severity severity, SourceLocation location, std::string
 }
 
 void DiagnosticList::append(const DiagnosticList& other) {
-  for (const Diagnostic& d : other.items_) add(d.severity, d.location, d.message);
+  for (const Diagnostic& d : other.items_) add(d.severity, d.location, d.message, d.cause);
   // What the other list only counted stays counted.
   std::size_t kept_errors = 0;
   for (const Diagnostic& d : other.items_) kept_errors += d.severity == Severity::kError ? 1 : 0;

@@ -104,6 +104,14 @@ bool parse_egl_platform(const std::string& text, EglPlatform* platform) {
   return true;
 }
 
+std::unique_ptr<EglContext> EglContext::create(const EglOptions& options,
+                                               DiagnosticList& diagnostics) {
+  std::string why;
+  std::unique_ptr<EglContext> context = create(options, &why);
+  if (!context) diagnostics.io_error({"egl", 0, 0}, why);
+  return context;
+}
+
 std::unique_ptr<EglContext> EglContext::create(const EglOptions& options, std::string* error) {
   const char* client = eglQueryString(EGL_NO_DISPLAY, EGL_EXTENSIONS);
   if (client == nullptr) {

@@ -160,6 +160,15 @@ std::size_t Renderer::draw_calls_per_frame() const {
 }
 
 std::unique_ptr<Renderer> Renderer::create(const Model& model, const RenderOptions& options,
+                                           const SourceLocation& where,
+                                           DiagnosticList& diagnostics) {
+  std::string why;
+  std::unique_ptr<Renderer> r = create(model, options, &why);
+  if (!r) diagnostics.error(where, why);
+  return r;
+}
+
+std::unique_ptr<Renderer> Renderer::create(const Model& model, const RenderOptions& options,
                                            std::string* error) {
   if (glGetString(GL_VERSION) == nullptr) {
     *error = "no current OpenGL context";

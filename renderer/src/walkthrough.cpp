@@ -140,21 +140,16 @@ bool render_walkthrough(const WalkthroughRequest& request, WalkthroughReport* re
   output.fps = fps;
 
   std::string why;
-  std::unique_ptr<EglContext> context = EglContext::create(request.egl, &why);
-  if (!context) {
-    diagnostics.error({"egl", 0, 0}, why);
-    return false;
-  }
+  std::unique_ptr<EglContext> context = EglContext::create(request.egl, diagnostics);
+  if (!context) return false;
   report->device = fmt::format("EGL {}: {}", context->platform(), context->description());
   RenderOptions render = request.render;
   render.color = output.color || !output.video.empty();
   render.depth = output.depth;
   render.labels = output.labels;
-  std::unique_ptr<Renderer> renderer = Renderer::create(*model, render, &why);
-  if (!renderer) {
-    diagnostics.error({request.input.string(), 0, 0}, why);
-    return false;
-  }
+  std::unique_ptr<Renderer> renderer =
+      Renderer::create(*model, render, {request.input.string(), 0, 0}, diagnostics);
+  if (!renderer) return false;
   Diagnostic write_error;
   std::unique_ptr<FrameWriter> writer =
       FrameWriter::create(output, render.width, render.height, &write_error);

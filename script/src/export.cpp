@@ -44,7 +44,8 @@ namespace {
 
 // Embedded textures become files beside the output (NAME_texture0.png, ...), and materials name
 // those files: OBJ, Collada and the others refer to textures by file name.
-bool write_textures(aiScene* scene, const std::filesystem::path& path, std::string* error) {
+bool write_textures(aiScene* scene, const std::filesystem::path& path,
+                    DiagnosticList& diagnostics) {
   std::vector<std::string> names(scene->mNumTextures);
   for (unsigned i = 0; i < scene->mNumTextures; ++i) {
     const aiTexture* texture = scene->mTextures[i];
@@ -53,7 +54,11 @@ bool write_textures(aiScene* scene, const std::filesystem::path& path, std::stri
     if (hint.empty() || hint == "jpeg") hint = hint.empty() ? "png" : "jpg";
     names[i] = fmt::format("{}_texture{}.{}", path.stem().string(), i, hint);
     const std::string_view bytes(reinterpret_cast<const char*>(texture->pcData), texture->mWidth);
-    if (!write_file_atomically(path.parent_path() / names[i], bytes, error)) return false;
+    std::string why;
+    if (!write_file_atomically(path.parent_path() / names[i], bytes, &why)) {
+      diagnostics.io_error({path.string(), 0, 0}, why);
+      return false;
+    }
   }
   for (unsigned m = 0; m < scene->mNumMaterials; ++m) {
     aiMaterial* material = scene->mMaterials[m];
@@ -76,26 +81,29 @@ bool write_textures(aiScene* scene, const std::filesystem::path& path, std::stri
   return true;
 }
 
-const Format* format_of(const std::filesystem::path& path, std::string* error) {
+const Format* format_of(const std::filesystem::path& path, DiagnosticList& diagnostics) {
   const std::string ext = path.extension().string();
   for (const Format& f : kFormats) {
     if (ext == f.extension) return &f;
   }
-  *error = fmt::format("cannot export to '{}': use .obj, .dae, .stl or .ply", ext);
+  diagnostics.error({path.string(), 0, 0},
+                    fmt::format("cannot export to '{}': use .obj, .dae, .stl or .ply", ext));
   return nullptr;
 }
 
 bool export_scene(Assimp::Importer& importer, const Format& format,
-                  const std::filesystem::path& path, std::string* error) {
+                  const std::filesystem::path& path, DiagnosticList& diagnostics) {
+  const SourceLocation at{path.string(), 0, 0};
+  std::string why;
   // The node metadata (glTF extras, nested objects) is dropped: assimp 5.2 cannot copy nested
   // metadata when it exports, and none of these formats has a place for it.
   std::unique_ptr<aiScene> scene(importer.GetOrphanedScene());
   strip_metadata(scene->mRootNode);
-  if (!write_textures(scene.get(), path, error)) return false;
+  if (!write_textures(scene.get(), path, diagnostics)) return false;
   Assimp::Exporter exporter;
   const aiExportDataBlob* blob = exporter.ExportToBlob(scene.get(), format.assimp_id);
   if (blob == nullptr) {
-    *error = fmt::format("export failed: {}", exporter.GetErrorString());
+    diagnostics.error(at, fmt::format("export failed: {}", exporter.GetErrorString()));
     return false;
   }
   // Secondary blobs (OBJ's material library) are written beside the main file; the main file
@@ -111,37 +119,43 @@ bool export_scene(Assimp::Importer& importer, const Format& format,
       main.replace(at, placeholder.size(), side.filename().string());
     }
     if (!write_file_atomically(
-            side, std::string_view(static_cast<const char*>(extra->data), extra->size), error)) {
+            side, std::string_view(static_cast<const char*>(extra->data), extra->size), &why)) {
+      diagnostics.io_error(at, why);
       return false;
     }
   }
-  return write_file_atomically(path, main, error);
+  if (write_file_atomically(path, main, &why)) return true;
+  diagnostics.io_error(at, why);
+  return false;
 }
 
 }  // namespace
 
-bool export_mesh(const std::string& glb, const std::filesystem::path& path, std::string* error) {
-  const Format* format = format_of(path, error);
+bool export_mesh(const std::string& glb, const std::filesystem::path& path,
+                 DiagnosticList& diagnostics) {
+  const Format* format = format_of(path, diagnostics);
   if (format == nullptr) return false;
   Assimp::Importer importer;
   if (importer.ReadFileFromMemory(glb.data(), glb.size(), aiProcess_ValidateDataStructure, "glb") ==
       nullptr) {
-    *error = fmt::format("cannot read the glTF: {}", importer.GetErrorString());
+    diagnostics.error({path.string(), 0, 0},
+                      fmt::format("cannot read the glTF: {}", importer.GetErrorString()));
     return false;
   }
-  return export_scene(importer, *format, path, error);
+  return export_scene(importer, *format, path, diagnostics);
 }
 
 bool export_gltf_file(const std::filesystem::path& input, const std::filesystem::path& path,
-                      std::string* error) {
-  const Format* format = format_of(path, error);
+                      DiagnosticList& diagnostics) {
+  const Format* format = format_of(path, diagnostics);
   if (format == nullptr) return false;
   Assimp::Importer importer;
   if (importer.ReadFile(input.string(), aiProcess_ValidateDataStructure) == nullptr) {
-    *error = fmt::format("cannot read '{}': {}", input.string(), importer.GetErrorString());
+    diagnostics.error({path.string(), 0, 0}, fmt::format("cannot read '{}': {}", input.string(),
+                                                         importer.GetErrorString()));
     return false;
   }
-  return export_scene(importer, *format, path, error);
+  return export_scene(importer, *format, path, diagnostics);
 }
 
 }  // namespace storey::script

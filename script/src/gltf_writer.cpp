@@ -343,17 +343,24 @@ std::string encode_glb(const GltfAsset& asset) {
   return out;
 }
 
-bool write_gltf(const GltfAsset& asset, const std::filesystem::path& path, std::string* error) {
+bool write_gltf(const GltfAsset& asset, const std::filesystem::path& path,
+                DiagnosticList& diagnostics) {
+  const SourceLocation at{path.string(), 0, 0};
   const std::string ext = path.extension().string();
+  std::string why;
   if (ext == ".glb") {
     if (glb_size(asset) > 0xFFFFFFFFULL) {
-      *error = "the scene is larger than the 4 GiB a .glb can hold; write a .gltf instead";
+      diagnostics.error(at,
+                        "the scene is larger than the 4 GiB a .glb can hold; write a .gltf "
+                        "instead");
       return false;
     }
-    return write_file_atomically(path, encode_glb(asset), error);
+    if (write_file_atomically(path, encode_glb(asset), &why)) return true;
+    diagnostics.io_error(at, why);
+    return false;
   }
   if (ext != ".gltf") {
-    *error = "the output must end in .glb or .gltf";
+    diagnostics.error(at, "the output must end in .glb or .gltf");
     return false;
   }
   // .gltf: the JSON names its .bin beside it; the .bin is written first so that a complete
@@ -363,9 +370,13 @@ bool write_gltf(const GltfAsset& asset, const std::filesystem::path& path, std::
   nlohmann::ordered_json doc = nlohmann::ordered_json::parse(asset.json);
   if (!asset.bin.empty()) {
     doc["buffers"][0]["uri"] = bin_path.filename().string();
-    if (!write_file_atomically(bin_path, asset.bin, error)) return false;
+    if (!write_file_atomically(bin_path, asset.bin, &why)) {
+      diagnostics.io_error({bin_path.string(), 0, 0}, why);
+      return false;
+    }
   }
-  if (!write_file_atomically(path, doc.dump(2), error)) {
+  if (!write_file_atomically(path, doc.dump(2), &why)) {
+    diagnostics.io_error(at, why);
     std::error_code ec;
     std::filesystem::remove(bin_path, ec);
     return false;

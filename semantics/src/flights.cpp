@@ -481,11 +481,11 @@ Eigen::Vector2d flight_middle(const Flight& f) {
 
 bool detect_flights(const std::filesystem::path& dir, const Dataset& run, const MultiLevelMap& maps,
                     const GroundClassifier& classifier, const FlightOptions& o,
-                    FlightDetection* out, std::string* error,
+                    FlightDetection* out, DiagnosticList& diagnostics,
                     const std::function<void(double)>& progress) {
   *out = {};
-  if (!read_ground_frames(dir, run, classifier.profile_options(), nullptr, {}, &out->frames, error,
-                          progress))
+  if (!read_ground_frames(dir, run, classifier.profile_options(), nullptr, {}, &out->frames,
+                          diagnostics, progress))
     return false;
   for (std::size_t i = 0; i < out->frames.features.size(); ++i)
     out->classified.push_back(

@@ -105,20 +105,22 @@ std::vector<float> ground_features(const GroundProfile& profile, Tilt tilt) {
 // ---- the network --------------------------------------------------------------------------
 
 std::optional<GroundClassifier> GroundClassifier::from_text(const std::string& text,
-                                                            std::string* error) {
+                                                            const std::string& source,
+                                                            DiagnosticList& diagnostics) {
+  const auto fail = [&](const std::string& why) {
+    diagnostics.error({source, 0, 0}, why);
+    return std::nullopt;
+  };
   try {
     cv::FileStorage fs(
         text, cv::FileStorage::READ | cv::FileStorage::MEMORY | cv::FileStorage::FORMAT_YAML);
     const cv::FileNode info = fs["storey_ground_classifier"];
     if (!fs.isOpened() || info.empty()) {
-      if (error) *error = "not a storey ground classifier (no storey_ground_classifier node)";
-      return std::nullopt;
+      return fail("not a storey ground classifier (no storey_ground_classifier node)");
     }
     if (static_cast<int>(info["version"]) != kFormatVersion) {
-      if (error)
-        *error = fmt::format("format version {} (this storey reads {})",
-                             static_cast<int>(info["version"]), kFormatVersion);
-      return std::nullopt;
+      return fail(fmt::format("format version {} (this storey reads {})",
+                              static_cast<int>(info["version"]), kFormatVersion));
     }
     GroundClassifier c;
     c.profile_.min_distance = static_cast<double>(info["min_distance"]);
@@ -134,40 +136,38 @@ std::optional<GroundClassifier> GroundClassifier::from_text(const std::string& t
     net->ann->read(fs["opencv_ml_ann_mlp"]);
     const cv::Mat layers = net->ann->getLayerSizes();
     if (layers.total() < 2 || !net->ann->isTrained()) {
-      if (error) *error = "the network in the file is not trained";
-      return std::nullopt;
+      return fail("the network in the file is not trained");
     }
     net->inputs = layers.at<int>(0);
     const int bins = static_cast<int>(profile_bin_edges(c.profile_).size()) - 1;
     if (net->inputs != 3 * bins + 2 ||
         layers.at<int>(static_cast<int>(layers.total()) - 1) != kGroundClassCount) {
-      if (error) *error = "the network's inputs or outputs do not fit its profile";
-      return std::nullopt;
+      return fail("the network's inputs or outputs do not fit its profile");
     }
     c.net_ = std::move(net);
     return c;
   } catch (const cv::Exception& e) {
-    if (error) *error = e.what();
-    return std::nullopt;
+    return fail(e.what());
   }
 }
 
 std::optional<GroundClassifier> GroundClassifier::read(const std::filesystem::path& path,
-                                                       std::string* error) {
+                                                       DiagnosticList& diagnostics) {
   std::string why;
   const std::optional<std::string> text = read_text_file(path, &why);
   if (!text) {
-    if (error) *error = why;
+    diagnostics.io_error({path.string(), 0, 0}, why);
     return std::nullopt;
   }
-  return from_text(*text, error);
+  return from_text(*text, path.string(), diagnostics);
 }
 
 const GroundClassifier& GroundClassifier::builtin() {
   static const GroundClassifier model = [] {
-    std::string error;
-    std::optional<GroundClassifier> c = from_text(kBuiltinGroundClassifier, &error);
-    if (!c) throw std::runtime_error("the built-in ground classifier does not load: " + error);
+    DiagnosticList d;
+    std::optional<GroundClassifier> c = from_text(kBuiltinGroundClassifier, "built-in model", d);
+    if (!c)
+      throw std::runtime_error("the built-in ground classifier does not load: " + d.to_string());
     return *c;
   }();
   return model;
@@ -198,8 +198,11 @@ std::string GroundClassifier::to_text() const {
   return fs.releaseAndGetString();
 }
 
-bool GroundClassifier::write(const std::filesystem::path& path, std::string* error) const {
-  return write_file_atomically(path, to_text(), error);
+bool GroundClassifier::write(const std::filesystem::path& path, DiagnosticList& diagnostics) const {
+  std::string why;
+  if (write_file_atomically(path, to_text(), &why)) return true;
+  diagnostics.io_error({path.string(), 0, 0}, why);
+  return false;
 }
 
 GroundClassifier GroundClassifier::train(const std::vector<std::vector<float>>& features,

@@ -17,8 +17,8 @@ Tilt tilt_at(const std::vector<ImuReading>& imu, double t) {
 
 bool read_ground_frames(const std::filesystem::path& dir, const Dataset& d,
                         const GroundProfileOptions& profile, const script::Scene* world,
-                        const GroundLabelOptions& labels, RunGroundFrames* out, std::string* error,
-                        const std::function<void(double)>& progress) {
+                        const GroundLabelOptions& labels, RunGroundFrames* out,
+                        DiagnosticList& diagnostics, const std::function<void(double)>& progress) {
   *out = {};
   for (const StereoFrame& f : d.stereo) {
     if (progress)
@@ -29,7 +29,7 @@ bool read_ground_frames(const std::filesystem::path& dir, const Dataset& d,
     if (std::filesystem::is_regular_file(file, ec))
       raw = cv::imread(file.string(), cv::IMREAD_UNCHANGED);
     if (raw.empty() || raw.type() != CV_16U) {
-      if (error) *error = fmt::format("{}: not a 16-bit disparity PNG", file.string());
+      diagnostics.error({file.string(), 0, 0}, "not a 16-bit disparity PNG");
       return false;
     }
     cv::Mat disparity;

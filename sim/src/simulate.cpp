@@ -21,7 +21,7 @@
 #include "storey/renderer/renderer.hpp"
 #include "storey/script/compile.hpp"
 #include "storey/script/scene.hpp"
-#include "storey/sim/world.hpp"
+#include "world.hpp"
 
 namespace storey::sim {
 namespace {
@@ -320,17 +320,18 @@ class Simulation {
   // with noise, range limits, the left band no right image sees, and holes where the image has
   // too little texture to match.
   bool stereo(const renderer::Model& model, const fs::path& dir, Dataset* d) {
-    std::string why;
-    auto context = renderer::EglContext::create(r_.egl, &why);
-    if (!context) return fail(why, "egl");
+    auto context = renderer::EglContext::create(r_.egl, diagnostics_);
+    if (!context) return false;
     const CameraCalibration& cam = s_.calibration.camera;
     renderer::RenderOptions o;
     o.width = cam.width;
     o.height = cam.height;
     o.depth = true;
     o.color = true;
-    auto renderer = renderer::Renderer::create(model, o, &why);
-    if (!renderer) return fail(why);
+    std::string why;
+    DiagnosticList made;
+    auto renderer = renderer::Renderer::create(model, o, {}, made);
+    if (!renderer) return fail(made.items().front().message);
     const auto step =
         static_cast<std::size_t>(std::max(1.0, std::round(s_.robot.rate / s_.stereo.rate)));
     std::vector<renderer::Camera> cameras;

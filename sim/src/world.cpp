@@ -1,4 +1,4 @@
-#include "storey/sim/world.hpp"
+#include "world.hpp"
 
 #include <embree3/rtcore.h>
 #include <fmt/format.h>

@@ -183,7 +183,6 @@ TEST(GroundWorld, TheStairsOfAWorldNotTrainedOnAreFoundMeasuredAndPlaced) {
   DiagnosticList d;
   ASSERT_TRUE(sim::ensure_ground_world(kStairsWorldSeed, base, {}, {}, d)) << d.to_string();
   const fs::path run_dir = base / "run";
-  std::string why;
   const std::optional<Dataset> run = read_dataset(run_dir, d);
   ASSERT_TRUE(run) << d.to_string();
   const std::optional<MultiLevelMap> map =
@@ -194,8 +193,8 @@ TEST(GroundWorld, TheStairsOfAWorldNotTrainedOnAreFoundMeasuredAndPlaced) {
   semantics::Building building = semantics::extract_building(*map, semantics::ExtractionOptions{});
   semantics::FlightDetection detection;
   ASSERT_TRUE(semantics::detect_flights(run_dir, *run, *map, semantics::GroundClassifier::builtin(),
-                                        {}, &detection, &why))
-      << why;
+                                        {}, &detection, d))
+      << d.to_string();
   semantics::add_flights(&building, detection.flights);
   ASSERT_EQ(building.flights.size(), 1u);
   EXPECT_EQ(building.flights[0].kind, "stairs");

@@ -17,12 +17,12 @@ TEST(EglContext, CreatesAnOpenGl33ContextWithoutADisplay) {
 TEST(EglContext, ForcedPlatformsGiveAContextOrAClearError) {
   testing::context();  // the shared context stays current after these are gone
   for (EglPlatform p : {EglPlatform::kSurfaceless, EglPlatform::kDevice}) {
-    std::string error;
-    std::unique_ptr<EglContext> c = EglContext::create({p}, &error);
+    DiagnosticList d;
+    std::unique_ptr<EglContext> c = EglContext::create({.platform = p}, d);
     if (c) {
       EXPECT_EQ(c->platform(), p == EglPlatform::kDevice ? "device" : "surfaceless");
     } else {
-      EXPECT_FALSE(error.empty());
+      EXPECT_TRUE(d.has_io_errors()) << d.to_string();
     }
   }
   EXPECT_TRUE(testing::context()->make_current());

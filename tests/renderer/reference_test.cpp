@@ -52,9 +52,9 @@ TEST(ReferenceImages, UnlitRenderingMatchesThreeJsToThirtyDecibels) {
     o.background =
         Eigen::Vector3f(spec["background"][0].get<float>(), spec["background"][1].get<float>(),
                         spec["background"][2].get<float>());
-    std::string error;
-    auto renderer = Renderer::create(*model, o, &error);
-    ASSERT_TRUE(renderer) << error;
+    DiagnosticList made;
+    auto renderer = Renderer::create(*model, o, {name, 0, 0}, made);
+    ASSERT_TRUE(renderer) << made.to_string();
     const Frame f = renderer->render_one(camera);
     cv::Mat reference = cv::imread((dir / (name + ".png")).string(), cv::IMREAD_COLOR);
     ASSERT_FALSE(reference.empty()) << "missing reference " << name << ".png";

@@ -28,9 +28,9 @@ Rendered make(const std::string& script, const RenderOptions& options) {
   testing::context();
   r.model = testing::model_from_script(script);
   if (!r.model) return r;
-  std::string error;
-  r.renderer = Renderer::create(*r.model, options, &error);
-  EXPECT_TRUE(r.renderer) << error;
+  DiagnosticList d;
+  r.renderer = Renderer::create(*r.model, options, {"test", 0, 0}, d);
+  EXPECT_TRUE(r.renderer) << d.to_string();
   return r;
 }
 
@@ -95,9 +95,9 @@ TEST(Renderer, LabelsOfTheMergedLayoutComeFromTheElementRanges) {
     o.width = 64;
     o.height = 48;
     o.labels = true;
-    std::string error;
-    auto r = Renderer::create(*m, o, &error);
-    ASSERT_TRUE(r) << error;
+    DiagnosticList d;
+    auto r = Renderer::create(*m, o, {"test", 0, 0}, d);
+    ASSERT_TRUE(r) << d.to_string();
     const Frame f = r->render_one(view(*m, "v"));
     auto colour = [&](int x, int y) {
       const std::size_t i = at(f, x, y) * 4;
@@ -187,9 +187,10 @@ TEST(Renderer, RejectsImpossibleSizes) {
   ASSERT_TRUE(m);
   RenderOptions o;
   o.width = 0;
-  std::string error;
-  EXPECT_FALSE(Renderer::create(*m, o, &error));
-  EXPECT_NE(error.find("image size"), std::string::npos) << error;
+  DiagnosticList d;
+  EXPECT_FALSE(Renderer::create(*m, o, {"model.glb", 0, 0}, d));
+  EXPECT_NE(d.to_string().find("model.glb: error: image size 0x"), std::string::npos)
+      << d.to_string();
 }
 
 }  // namespace

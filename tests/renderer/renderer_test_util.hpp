@@ -20,9 +20,9 @@ namespace storey::renderer::testing {
 // A current context for the test program (created once; rendering needs one).
 inline EglContext* context() {
   static std::unique_ptr<EglContext> context = [] {
-    std::string error;
-    auto c = EglContext::create({}, &error);
-    EXPECT_TRUE(c) << error;
+    DiagnosticList d;
+    auto c = EglContext::create({}, d);
+    EXPECT_TRUE(c) << d.to_string();
     return c;
   }();
   if (context) context->make_current();

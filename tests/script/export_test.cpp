@@ -16,8 +16,8 @@ TEST(Export, EveryFormatReadsBackWithTheSameTriangleCount) {
   const auto dir = testing::temp_dir("export");
   for (const std::string& ext : export_extensions()) {
     const auto path = dir / ("out" + ext);
-    std::string error;
-    ASSERT_TRUE(export_mesh(glb, path, &error)) << ext << ": " << error;
+    DiagnosticList d;
+    ASSERT_TRUE(export_mesh(glb, path, d)) << ext << ": " << d.to_string();
     Assimp::Importer importer;
     const aiScene* scene = importer.ReadFile(path.string(), 0);
     ASSERT_NE(scene, nullptr) << ext << ": " << importer.GetErrorString();
@@ -32,9 +32,12 @@ TEST(Export, EveryFormatReadsBackWithTheSameTriangleCount) {
 }
 
 TEST(Export, UnknownFormatIsAnError) {
-  std::string error;
-  EXPECT_FALSE(export_mesh("", "x.fbx", &error));
-  EXPECT_NE(error.find("use .obj, .dae, .stl or .ply"), std::string::npos);
+  DiagnosticList d;
+  EXPECT_FALSE(export_mesh("", "x.fbx", d));
+  EXPECT_NE(
+      d.to_string().find("x.fbx: error: cannot export to '.fbx': use .obj, .dae, .stl or .ply"),
+      std::string::npos);
+  EXPECT_FALSE(d.has_io_errors());
 }
 
 }  // namespace

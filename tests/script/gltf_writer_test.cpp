@@ -188,15 +188,22 @@ TEST(GltfWriter, AssimpReadsNodeNamesAndBoundingBoxes) {
 
 TEST(GltfWriter, GltfWithBinBesideIt) {
   const auto dir = testing::temp_dir("gltf_bin");
-  std::string error;
-  ASSERT_TRUE(write_gltf(compile(kScene), dir / "out.gltf", &error)) << error;
+  DiagnosticList written;
+  ASSERT_TRUE(write_gltf(compile(kScene), dir / "out.gltf", written)) << written.to_string();
   EXPECT_TRUE(std::filesystem::exists(dir / "out.bin"));
   tinygltf::TinyGLTF loader;
   tinygltf::Model model;
   std::string err, warn;
   ASSERT_TRUE(loader.LoadASCIIFromFile(&model, &err, &warn, (dir / "out.gltf").string())) << err;
   EXPECT_EQ(model.buffers[0].uri, "out.bin");
-  EXPECT_FALSE(write_gltf(compile(kScene), dir / "out.obj", &error));
+  DiagnosticList obj;
+  EXPECT_FALSE(write_gltf(compile(kScene), dir / "out.obj", obj));
+  EXPECT_NE(obj.to_string().find("out.obj: error: the output must end in .glb or .gltf"),
+            std::string::npos);
+  EXPECT_FALSE(obj.has_io_errors());  // the input's mistake
+  DiagnosticList missing;
+  EXPECT_FALSE(write_gltf(compile(kScene), dir / "no" / "such" / "dir" / "out.glb", missing));
+  EXPECT_TRUE(missing.has_io_errors());  // the system's
 }
 
 TEST(GltfWriter, GlbHeaderAndChunksAreAligned) {

@@ -97,9 +97,10 @@ TEST(GroundClassifier, LearnsSeparableClassesAndReadsBackWhatItWrites) {
     right += most_likely(model.classify(features[i])) == labels[i];
   EXPECT_GE(right, 285);  // 95 %
 
-  std::string error;
-  const std::optional<GroundClassifier> back = GroundClassifier::from_text(model.to_text(), &error);
-  ASSERT_TRUE(back) << error;
+  DiagnosticList d;
+  const std::optional<GroundClassifier> back =
+      GroundClassifier::from_text(model.to_text(), "model.yml", d);
+  ASSERT_TRUE(back) << d.to_string();
   for (std::size_t i = 0; i < 10; ++i) {
     const GroundProbabilities a = model.classify(features[i]), b = back->classify(features[i]);
     for (int k = 0; k < kGroundClassCount; ++k)
@@ -110,11 +111,15 @@ TEST(GroundClassifier, LearnsSeparableClassesAndReadsBackWhatItWrites) {
 }
 
 TEST(GroundClassifier, AFileThatIsNoModelIsAnError) {
-  std::string error;
-  EXPECT_FALSE(GroundClassifier::from_text("%YAML:1.0\nsomething: 1\n", &error));
-  EXPECT_NE(error.find("storey_ground_classifier"), std::string::npos) << error;
-  EXPECT_FALSE(GroundClassifier::read("/nonexistent/model.yml", &error));
-  EXPECT_FALSE(error.empty());
+  DiagnosticList d;
+  EXPECT_FALSE(GroundClassifier::from_text("%YAML:1.0\nsomething: 1\n", "m.yml", d));
+  EXPECT_NE(d.to_string().find("m.yml: error: not a storey ground classifier"), std::string::npos)
+      << d.to_string();
+  EXPECT_FALSE(d.has_io_errors());
+  DiagnosticList missing;
+  EXPECT_FALSE(GroundClassifier::read("/nonexistent/model.yml", missing));
+  EXPECT_NE(missing.to_string().find("/nonexistent/model.yml: error: "), std::string::npos);
+  EXPECT_TRUE(missing.has_io_errors());
 }
 
 TEST(GroundClassifier, TheBuiltInModelLoadsAndReadsItsProfile) {

@@ -11,6 +11,11 @@ namespace storey {
 
 enum class Severity { kError, kWarning, kNote };
 
+// What an error comes from: the input (a file a user wrote or recorded, a wrong value) or the
+// system (a file that cannot be read or written: a missing directory, a full disk, no rights).
+// A caller may retry or report the second kind differently; both read alike as text.
+enum class Cause { kInput, kIo };
+
 // A place in a source file. line and column are 1-based; 0 means "the whole file".
 struct SourceLocation {
   std::string path;
@@ -22,6 +27,7 @@ struct Diagnostic {
   Severity severity = Severity::kError;
   SourceLocation location;
   std::string message;
+  Cause cause = Cause::kInput;
 };
 
 // Renders "path:line:col: error: message" (or "path: error: message" without a line).
@@ -33,9 +39,14 @@ class DiagnosticList {
   // Adds a diagnostic unless the same one (place, severity and text) is already in the list:
   // an error inside a loop body is reported once, not once per iteration. After kMaxItems the
   // list only counts errors, so that a generated file full of mistakes stays readable.
-  void add(Severity severity, SourceLocation location, std::string message);
+  void add(Severity severity, SourceLocation location, std::string message,
+           Cause cause = Cause::kInput);
   void error(SourceLocation location, std::string message) {
     add(Severity::kError, std::move(location), std::move(message));
+  }
+  // An error of the system, not of the input (Cause::kIo).
+  void io_error(SourceLocation location, std::string message) {
+    add(Severity::kError, std::move(location), std::move(message), Cause::kIo);
   }
   void warning(SourceLocation location, std::string message) {
     add(Severity::kWarning, std::move(location), std::move(message));
@@ -43,6 +54,8 @@ class DiagnosticList {
   void append(const DiagnosticList& other);
 
   bool has_errors() const { return error_count_ > 0; }
+  // Whether an error is the system's (Cause::kIo) rather than the input's.
+  bool has_io_errors() const { return io_error_count_ > 0; }
   std::size_t error_count() const { return error_count_; }
   // Errors found beyond kMaxItems, counted but not kept.
   std::size_t dropped_count() const { return dropped_; }
@@ -55,6 +68,7 @@ class DiagnosticList {
   std::vector<Diagnostic> items_;
   std::unordered_set<std::string> seen_;  // formatted diagnostics already in items_
   std::size_t error_count_ = 0;
+  std::size_t io_error_count_ = 0;
   std::size_t dropped_ = 0;
 };
 

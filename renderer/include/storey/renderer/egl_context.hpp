@@ -6,6 +6,8 @@
 #include <memory>
 #include <string>
 
+#include "storey/core/diagnostic.hpp"
+
 namespace storey::renderer {
 
 enum class EglPlatform {
@@ -23,9 +25,10 @@ struct EglOptions {
 
 class EglContext {
  public:
-  // A context made current, or nullptr with *error saying what failed (no EGL, no device, no
-  // OpenGL 3.3). Destroying it releases it from the thread where it is current.
-  static std::unique_ptr<EglContext> create(const EglOptions& options, std::string* error);
+  // A context made current, or nullptr with an error (at "egl", of the system: Cause::kIo) saying
+  // what failed (no EGL, no device, no OpenGL 3.3). Destroying it releases it from the thread
+  // where it is current.
+  static std::unique_ptr<EglContext> create(const EglOptions& options, DiagnosticList& diagnostics);
   ~EglContext();
   EglContext(const EglContext&) = delete;
   EglContext& operator=(const EglContext&) = delete;
@@ -42,6 +45,7 @@ class EglContext {
 
  private:
   EglContext() = default;
+  static std::unique_ptr<EglContext> create(const EglOptions& options, std::string* error);
   void* display_ = nullptr;
   void* context_ = nullptr;
   std::string platform_;

@@ -12,6 +12,7 @@
 #include <string_view>
 #include <vector>
 
+#include "storey/core/diagnostic.hpp"
 #include "storey/renderer/camera.hpp"
 #include "storey/renderer/model.hpp"
 
@@ -49,9 +50,10 @@ Eigen::Matrix<std::uint8_t, 3, 1> label_color(std::string_view kind);
 
 class Renderer {
  public:
-  // Uploads the model; nullptr with *error when the GPU cannot hold it or a size is invalid.
+  // Uploads the model; nullptr with an error at `where` (the model's file) when the GPU cannot
+  // hold it or a size is invalid.
   static std::unique_ptr<Renderer> create(const Model& model, const RenderOptions& options,
-                                          std::string* error);
+                                          const SourceLocation& where, DiagnosticList& diagnostics);
   ~Renderer();
   Renderer(const Renderer&) = delete;
   Renderer& operator=(const Renderer&) = delete;
@@ -68,6 +70,8 @@ class Renderer {
  private:
   struct Impl;
   explicit Renderer(const RenderOptions& options);
+  static std::unique_ptr<Renderer> create(const Model& model, const RenderOptions& options,
+                                          std::string* error);
   RenderOptions options_;
   std::unique_ptr<Impl> impl_;
 };

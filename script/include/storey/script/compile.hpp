@@ -44,8 +44,10 @@ std::optional<GltfAsset> compile_scene(const Scene& scene, const CompileOptions&
 std::string encode_glb(const GltfAsset& asset);
 
 // Writes `.glb` as one file, or `.gltf` with a `.bin` beside it, atomically (no partial output
-// on failure). Other extensions are an error.
-bool write_gltf(const GltfAsset& asset, const std::filesystem::path& path, std::string* error);
+// on failure). Other extensions are an error (of the input); a file that cannot be written is
+// one of the system (Cause::kIo).
+bool write_gltf(const GltfAsset& asset, const std::filesystem::path& path,
+                DiagnosticList& diagnostics);
 
 // What a path of the scene means for a renderer: camera keyframes in world coordinates (z up).
 struct CameraKey {

@@ -6,6 +6,8 @@
 #include <string>
 #include <vector>
 
+#include "storey/core/diagnostic.hpp"
+
 #include "storey/script/compile.hpp"
 
 namespace storey::script {
@@ -16,10 +18,12 @@ const std::vector<std::string>& export_extensions();
 // Converts a glTF asset (from compile_scene or read from a .glb) into the format named by the
 // path's extension, written atomically; OBJ also writes its .mtl beside it.
 // Embedded textures are written beside it as NAME_textureN.png; glTF extras are dropped (these
-// formats have no place for them).
-bool export_mesh(const std::string& glb, const std::filesystem::path& path, std::string* error);
+// formats have no place for them). Errors are at `path`: an unknown extension or an asset assimp
+// cannot read is the input's, a file that cannot be written the system's (Cause::kIo).
+bool export_mesh(const std::string& glb, const std::filesystem::path& path,
+                 DiagnosticList& diagnostics);
 // The same from a .glb or .gltf file (with its .bin and images).
 bool export_gltf_file(const std::filesystem::path& input, const std::filesystem::path& path,
-                      std::string* error);
+                      DiagnosticList& diagnostics);
 
 }  // namespace storey::script

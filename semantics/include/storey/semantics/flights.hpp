@@ -67,10 +67,11 @@ struct FlightDetection {
 };
 
 // `run_directory` holds `run` (a dataset with stereo frames); `maps` its SLAM maps.
-// `progress(fraction)` is called as the frames are read.
+// `progress(fraction)` is called as the frames are read. A frame that cannot be read is an error
+// at its file.
 bool detect_flights(const std::filesystem::path& run_directory, const Dataset& run,
                     const MultiLevelMap& maps, const GroundClassifier& classifier,
-                    const FlightOptions& options, FlightDetection* out, std::string* error,
+                    const FlightOptions& options, FlightDetection* out, DiagnosticList& diagnostics,
                     const std::function<void(double)>& progress = {});
 
 // The middle of the flight's footprint, in its level's frame.

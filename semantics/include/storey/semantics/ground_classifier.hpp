@@ -63,10 +63,13 @@ class GroundClassifier {
  public:
   // The model built into the library.
   static const GroundClassifier& builtin();
-  // A model file written by `write` (YAML); nullopt with a message.
+  // A model file written by `write` (YAML); nullopt with an error at the file (Cause::kIo when
+  // it cannot be read). `source` names the text in from_text's errors.
   static std::optional<GroundClassifier> read(const std::filesystem::path& path,
-                                              std::string* error);
-  static std::optional<GroundClassifier> from_text(const std::string& text, std::string* error);
+                                              DiagnosticList& diagnostics);
+  static std::optional<GroundClassifier> from_text(const std::string& text,
+                                                   const std::string& source,
+                                                   DiagnosticList& diagnostics);
   // Trains a network on frames' features and labels (deterministic).
   static GroundClassifier train(const std::vector<std::vector<float>>& features,
                                 const std::vector<GroundClass>& labels,
@@ -74,7 +77,7 @@ class GroundClassifier {
                                 const GroundTrainingOptions& options);
 
   std::string to_text() const;
-  bool write(const std::filesystem::path& path, std::string* error) const;
+  bool write(const std::filesystem::path& path, DiagnosticList& diagnostics) const;
 
   // The classes' probabilities for one frame's features (a softmax of the network's outputs).
   GroundProbabilities classify(const std::vector<float>& features) const;
@@ -159,7 +162,8 @@ struct RunGroundFrames {
 // `progress(fraction)` is called as frames are read.
 bool read_ground_frames(const std::filesystem::path& dataset_directory, const Dataset& dataset,
                         const GroundProfileOptions& profile, const script::Scene* world,
-                        const GroundLabelOptions& labels, RunGroundFrames* out, std::string* error,
+                        const GroundLabelOptions& labels, RunGroundFrames* out,
+                        DiagnosticList& diagnostics,
                         const std::function<void(double)>& progress = {});
 
 // A 5 x 5 count of frames: rows the truth, columns the classification.
