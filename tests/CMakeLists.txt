@@ -64,7 +64,7 @@ storey_test(semantics_test
   LIBS storey::semantics storey::script opencv_core)
 
 storey_test(cli_test
-  SOURCES cli/cli_test.cpp
+  SOURCES cli/cli_test.cpp cli/cli_stages_test.cpp
   LIBS storey::core storey::slam fmt::fmt)
 add_dependencies(cli_test storey)
 
