@@ -38,6 +38,7 @@ storey_test(script_test
 storey_test(renderer_test
   SOURCES renderer/egl_context_test.cpp renderer/model_test.cpp renderer/camera_test.cpp
           renderer/renderer_test.cpp renderer/frame_writer_test.cpp renderer/reference_test.cpp
+          renderer/walkthrough_test.cpp
   LIBS storey::renderer nlohmann_json::nlohmann_json opencv_core opencv_imgproc
        opencv_imgcodecs opencv_videoio fmt::fmt)
 
