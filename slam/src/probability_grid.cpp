@@ -102,7 +102,9 @@ void ProbabilityGrid::update(const Eigen::Vector2i& cell, float odds_factor, flo
   stamp_[at] = scan_;
   float& p = cells_[at];
   if (p == 0.0f) {
-    p = first_value;
+    // Clamped as every later update is: hit_probability may be set above max_probability.
+    p = std::clamp(first_value, static_cast<float>(options_.min_probability),
+                   static_cast<float>(options_.max_probability));
     if (known_++ == 0) known_min_ = known_max_ = cell;
     known_min_ = known_min_.cwiseMin(cell);
     known_max_ = known_max_.cwiseMax(cell);

@@ -295,9 +295,9 @@ TEST(ProbabilityGrid, TheOptionsSetTheOddsAndTheBounds) {
 }
 
 // The header keeps every known cell within [min_probability, max_probability], and
-// slam/src/options.cpp accepts a hit_probability above max_probability (both in [0.5, 0.99]),
-// but a cell's first value is the hit or miss probability unclamped. Enable once it is.
-TEST(ProbabilityGrid, DISABLED_AFirstObservationIsWithinTheBounds) {
+// slam/src/options.cpp accepts a hit_probability above max_probability (both in [0.5, 0.99]):
+// a cell's first value was the hit or miss probability unclamped.
+TEST(ProbabilityGrid, AFirstObservationIsWithinTheBounds) {
   ProbabilityGridOptions o = options();
   o.hit_probability = 0.95;
   o.miss_probability = 0.05;
