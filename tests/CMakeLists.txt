@@ -61,6 +61,7 @@ storey_test(pipeline_test
 storey_test(semantics_test
   SOURCES semantics/walls_test.cpp semantics/building_test.cpp semantics/ground_profile_test.cpp
           semantics/ground_classifier_test.cpp semantics/ground_training_test.cpp
+          semantics/evaluation_test.cpp
           semantics/options_test.cpp
   LIBS storey::semantics storey::script opencv_core)
 

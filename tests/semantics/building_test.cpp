@@ -8,7 +8,6 @@
 
 #include "painted_map.hpp"
 #include "storey/script/scene.hpp"
-#include "storey/semantics/evaluation.hpp"
 
 namespace storey::semantics {
 namespace {
@@ -101,40 +100,6 @@ TEST(Building, AnEmptyMapGivesNothing) {
   EXPECT_TRUE(level.floors.empty());
   EXPECT_TRUE(level.obstacles.empty());
 }
-
-// The truth of the two rooms as a world script, and a map directory of the painted map whose
-// frame is the world's turned and shifted (as a SLAM map is: its origin where the robot started).
-struct Evaluated {
-  std::string truth_text =
-      "add level lab z=0\n"
-      "add wall s level=lab from=(0, 0) to=(10, 0) thickness=0.15\n"
-      "add wall e level=lab from=(10, 0) to=(10, 6) thickness=0.15\n"
-      "add wall n level=lab from=(10, 6) to=(0, 6) thickness=0.15\n"
-      "add wall w level=lab from=(0, 6) to=(0, 0) thickness=0.15\n"
-      "add wall mid level=lab from=(5, 0) to=(5, 6) thickness=0.15\n"
-      "add door d wall=mid offset=3 width=1 open=90\n";
-  MultiLevelMap maps;
-  std::vector<TruthSample> truth;
-  Evaluated() {
-    const painted::TwoRooms rooms;
-    LevelMap level;
-    level.id = "0";
-    level.grid = rooms.map;
-    maps.levels.push_back(level);
-    // The robot drives through both rooms; its map frame is the world's.
-    for (int i = 0; i <= 80; ++i) {
-      const double x = 1.0 + 0.1 * i, y = 3.0 + 0.5 * std::sin(0.2 * i);
-      maps.trajectory.push_back({0.1 * i, {x, y, 0.0}});
-      maps.level_of.push_back(0);
-      TruthSample t;
-      t.timestamp = 0.1 * i;
-      t.pose.x = x;
-      t.pose.y = y;
-      t.level = "lab";
-      truth.push_back(t);
-    }
-  }
-};
 
 // Stairs up from `level` to `to`, and SLAM's height difference of the two levels.
 Flight stairs_between(std::size_t level, std::size_t to, int count, double rise,
@@ -233,49 +198,6 @@ TEST(DropWallsInFlights, TheSidesOfAFlightGoAndTheWallsBesideItStay) {
   for (std::size_t i = 0; i < b.levels.size(); ++i) b.levels[i].map_id = std::to_string(i);
   EXPECT_NE(format_building_scene(b, "test").find("3 more the laser saw were the sides"),
             std::string::npos);
-}
-
-TEST(SemanticEvaluation, TheExtractedTwoRoomsMatchTheirTruth) {
-  const Evaluated ev;
-  DiagnosticList d;
-  const std::optional<script::Scene> truth = load(ev.truth_text, d);
-  ASSERT_TRUE(truth) << d.to_string();
-  const Building building = extract_building(ev.maps, ExtractionOptions{});
-  const std::optional<script::Scene> extracted = load(format_building_scene(building, "x"), d);
-  ASSERT_TRUE(extracted) << d.to_string();
-  const SemanticErrors e =
-      evaluate_semantics(*extracted, *truth, ev.maps, ev.truth, SemanticEvaluationOptions{});
-  EXPECT_LT(e.alignment_rmse, 1e-9);
-  // The walls' inner faces are what the laser saw: about 31 m of the 32 m of centre lines.
-  EXPECT_GT(e.truth_seen_length, 28.0);
-  EXPECT_GT(e.recall(), 0.95);
-  EXPECT_GT(e.precision(), 0.95);
-  EXPECT_EQ(e.truth_doors_seen, 1u);
-  EXPECT_EQ(e.doors_found, 1u);
-  EXPECT_LT(e.endpoint_error_mean, 0.05);
-}
-
-TEST(SemanticEvaluation, WallsOffByMoreThanTheToleranceDoNotMatch) {
-  const Evaluated ev;
-  DiagnosticList d;
-  const std::optional<script::Scene> truth = load(ev.truth_text, d);
-  // The partition 10 cm off its place, the outer walls right.
-  const std::string shifted =
-      "add level level_0 z=0 name=\"0\"\n"
-      "add wall a level=level_0 from=(0, 0) to=(10, 0) thickness=0.15\n"
-      "add wall b level=level_0 from=(10, 0) to=(10, 6) thickness=0.15\n"
-      "add wall c level=level_0 from=(10, 6) to=(0, 6) thickness=0.15\n"
-      "add wall f level=level_0 from=(0, 6) to=(0, 0) thickness=0.15\n"
-      "add wall g level=level_0 from=(5.1, 0) to=(5.1, 6) thickness=0.15\n";
-  const std::optional<script::Scene> extracted = load(shifted, d);
-  ASSERT_TRUE(truth && extracted) << d.to_string();
-  const SemanticErrors e =
-      evaluate_semantics(*extracted, *truth, ev.maps, ev.truth, SemanticEvaluationOptions{});
-  // 6 m of 38 m of extracted wall is off: precision about 84 %; and the partition's 5 m seen
-  // (beside its doorway) of the about 37 m seen are missed.
-  EXPECT_NEAR(e.precision(), 32.0 / 38.0, 0.02);
-  EXPECT_NEAR(e.recall(), 32.0 / 37.0, 0.02);
-  EXPECT_EQ(e.doors_found, 0u);
 }
 
 }  // namespace

@@ -1,0 +1,130 @@
+#include "storey/semantics/evaluation.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "painted_map.hpp"
+#include "storey/script/scene.hpp"
+#include "storey/semantics/building.hpp"
+
+namespace storey::semantics {
+namespace {
+
+std::optional<script::Scene> load(const std::string& text, DiagnosticList& d) {
+  return script::load_scene_from_string(text, "building.scene", {}, d);
+}
+
+// The truth of the two rooms as a world script, and a map directory of the painted map whose
+// frame is the world's turned and shifted (as a SLAM map is: its origin where the robot started).
+struct Evaluated {
+  std::string truth_text =
+      "add level lab z=0\n"
+      "add wall s level=lab from=(0, 0) to=(10, 0) thickness=0.15\n"
+      "add wall e level=lab from=(10, 0) to=(10, 6) thickness=0.15\n"
+      "add wall n level=lab from=(10, 6) to=(0, 6) thickness=0.15\n"
+      "add wall w level=lab from=(0, 6) to=(0, 0) thickness=0.15\n"
+      "add wall mid level=lab from=(5, 0) to=(5, 6) thickness=0.15\n"
+      "add door d wall=mid offset=3 width=1 open=90\n";
+  MultiLevelMap maps;
+  std::vector<TruthSample> truth;
+  Evaluated() {
+    const painted::TwoRooms rooms;
+    LevelMap level;
+    level.id = "0";
+    level.grid = rooms.map;
+    maps.levels.push_back(level);
+    // The robot drives through both rooms; its map frame is the world's.
+    for (int i = 0; i <= 80; ++i) {
+      const double x = 1.0 + 0.1 * i, y = 3.0 + 0.5 * std::sin(0.2 * i);
+      maps.trajectory.push_back({0.1 * i, {x, y, 0.0}});
+      maps.level_of.push_back(0);
+      TruthSample t;
+      t.timestamp = 0.1 * i;
+      t.pose.x = x;
+      t.pose.y = y;
+      t.level = "lab";
+      truth.push_back(t);
+    }
+  }
+};
+
+TEST(SemanticEvaluation, TheExtractedTwoRoomsMatchTheirTruth) {
+  const Evaluated ev;
+  DiagnosticList d;
+  const std::optional<script::Scene> truth = load(ev.truth_text, d);
+  ASSERT_TRUE(truth) << d.to_string();
+  const Building building = extract_building(ev.maps, ExtractionOptions{});
+  const std::optional<script::Scene> extracted = load(format_building_scene(building, "x"), d);
+  ASSERT_TRUE(extracted) << d.to_string();
+  const SemanticErrors e =
+      evaluate_semantics(*extracted, *truth, ev.maps, ev.truth, SemanticEvaluationOptions{});
+  EXPECT_LT(e.alignment_rmse, 1e-9);
+  // The walls' inner faces are what the laser saw: about 31 m of the 32 m of centre lines.
+  EXPECT_GT(e.truth_seen_length, 28.0);
+  EXPECT_GT(e.recall(), 0.95);
+  EXPECT_GT(e.precision(), 0.95);
+  EXPECT_EQ(e.truth_doors_seen, 1u);
+  EXPECT_EQ(e.doors_found, 1u);
+  EXPECT_LT(e.endpoint_error_mean, 0.05);
+}
+
+TEST(SemanticEvaluation, WallsOffByMoreThanTheToleranceDoNotMatch) {
+  const Evaluated ev;
+  DiagnosticList d;
+  const std::optional<script::Scene> truth = load(ev.truth_text, d);
+  // The partition 10 cm off its place, the outer walls right.
+  const std::string shifted =
+      "add level level_0 z=0 name=\"0\"\n"
+      "add wall a level=level_0 from=(0, 0) to=(10, 0) thickness=0.15\n"
+      "add wall b level=level_0 from=(10, 0) to=(10, 6) thickness=0.15\n"
+      "add wall c level=level_0 from=(10, 6) to=(0, 6) thickness=0.15\n"
+      "add wall f level=level_0 from=(0, 6) to=(0, 0) thickness=0.15\n"
+      "add wall g level=level_0 from=(5.1, 0) to=(5.1, 6) thickness=0.15\n";
+  const std::optional<script::Scene> extracted = load(shifted, d);
+  ASSERT_TRUE(truth && extracted) << d.to_string();
+  const SemanticErrors e =
+      evaluate_semantics(*extracted, *truth, ev.maps, ev.truth, SemanticEvaluationOptions{});
+  // 6 m of 38 m of extracted wall is off: precision about 84 %; and the partition's 5 m seen
+  // (beside its doorway) of the about 37 m seen are missed.
+  EXPECT_NEAR(e.precision(), 32.0 / 38.0, 0.02);
+  EXPECT_NEAR(e.recall(), 32.0 / 37.0, 0.02);
+  EXPECT_EQ(e.doors_found, 0u);
+}
+
+TEST(SemanticEvaluation, AFlightIsMatchedByKindAndItsErrorsMeasured) {
+  const Evaluated ev;
+  DiagnosticList d;
+  const std::optional<script::Scene> truth =
+      load(ev.truth_text +
+               "add level up z=1.5\n"
+               "add stairs flight level=lab to=up at=(2, 1) yaw=90 count=9 tread=0.3 width=1.2\n"
+               "add ramp slope level=lab to=up at=(7, 1) yaw=90 length=4 width=1.5\n",
+           d);
+  // Found: the stairs 10 cm further on, a riser more at the same height, 5 % narrower; no ramp.
+  const std::optional<script::Scene> extracted = load(
+      "add level level_0 z=0 name=\"0\"\nadd level level_1 z=1.5 name=\"1\"\n"
+      "add stairs s0 level=level_0 to=level_1 at=(2, 1.1) yaw=90 count=10 tread=0.3 "
+      "width=1.14\n",
+      d);
+  ASSERT_TRUE(truth && extracted) << d.to_string();
+  const SemanticErrors e =
+      evaluate_semantics(*extracted, *truth, ev.maps, ev.truth, SemanticEvaluationOptions{});
+  EXPECT_EQ(e.extracted_flights, 1u);
+  ASSERT_EQ(e.flights.size(), 2u);
+  const FlightMatch& stairs = e.flights[0].kind == "stairs" ? e.flights[0] : e.flights[1];
+  const FlightMatch& ramp = e.flights[0].kind == "stairs" ? e.flights[1] : e.flights[0];
+  EXPECT_EQ(stairs.truth_id, "flight");
+  EXPECT_EQ(stairs.found_id, "s0");
+  EXPECT_NEAR(stairs.position_error, 0.1, 1e-6);
+  EXPECT_NEAR(stairs.yaw_error_deg, 0.0, 1e-6);
+  EXPECT_NEAR(stairs.width_error, -0.05, 1e-6);
+  EXPECT_EQ(stairs.count_error, 1);
+  EXPECT_NEAR(stairs.rise_error, 9.0 / 10.0 - 1.0, 1e-6);  // 1.5 m over 10 risers, not 9
+  EXPECT_NEAR(stairs.tread_error, 0.0, 1e-6);
+  EXPECT_EQ(ramp.truth_id, "slope");
+  EXPECT_TRUE(ramp.found_id.empty());  // not found
+}
+
+}  // namespace
+}  // namespace storey::semantics
