@@ -19,10 +19,10 @@ struct SimulateArgs {
 int run_simulate(SimulateArgs args) {
   sim::SimulateRequest& request = args.request;
   DiagnosticList diagnostics;
-  if (!args.config.empty() && !sim::read_sim_settings(args.config, &request.settings, diagnostics))
+  if (!args.config.empty() && !sim::read_sim_options(args.config, &request.options, diagnostics))
     return report(diagnostics);
   if (args.print_config) {
-    std::fputs(sim::format_sim_settings(request.settings).c_str(), stdout);
+    std::fputs(sim::format_sim_options(request.options).c_str(), stdout);
     return 0;
   }
   if (args.world.empty() || request.path.empty() || args.output.empty())

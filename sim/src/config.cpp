@@ -19,122 +19,120 @@ using detail::kNoLimit;
 // code), its range (rates are positive, positions and angles of the mounts of any sign, the rest
 // 0 or more) and where it lives. No comments: the file documents itself by its names
 // (docs/dataset-format.md).
-const std::vector<detail::SettingKey<SimSettings>>& keys() {
-  static const std::vector<detail::SettingKey<SimSettings>> list = {
+const std::vector<detail::SettingKey<SimOptions>>& keys() {
+  static const std::vector<detail::SettingKey<SimOptions>> list = {
       {"robot", "speed", 1.0, 0, kNoLimit,
-       [](SimSettings& s) { return detail::SettingRef{&s.robot.speed}; }, ""},
+       [](SimOptions& s) { return detail::SettingRef{&s.robot.speed}; }, ""},
       {"robot", "turn_rate_deg", kRadiansPerDegree, 0, kNoLimit,
-       [](SimSettings& s) { return detail::SettingRef{&s.robot.turn_rate}; }, ""},
+       [](SimOptions& s) { return detail::SettingRef{&s.robot.turn_rate}; }, ""},
       {"robot", "acceleration", 1.0, 0, kNoLimit,
-       [](SimSettings& s) { return detail::SettingRef{&s.robot.acceleration}; }, ""},
+       [](SimOptions& s) { return detail::SettingRef{&s.robot.acceleration}; }, ""},
       {"robot", "track_length", 1.0, 0, kNoLimit,
-       [](SimSettings& s) { return detail::SettingRef{&s.robot.track_length}; }, ""},
+       [](SimOptions& s) { return detail::SettingRef{&s.robot.track_length}; }, ""},
       {"robot", "track_gauge", 1.0, 0, kNoLimit,
-       [](SimSettings& s) { return detail::SettingRef{&s.robot.track_gauge}; }, ""},
+       [](SimOptions& s) { return detail::SettingRef{&s.robot.track_gauge}; }, ""},
       {"robot", "max_climb", 1.0, 0, kNoLimit,
-       [](SimSettings& s) { return detail::SettingRef{&s.robot.max_climb}; }, ""},
+       [](SimOptions& s) { return detail::SettingRef{&s.robot.max_climb}; }, ""},
       {"robot", "rate", 1.0, detail::kPositive, kNoLimit,
-       [](SimSettings& s) { return detail::SettingRef{&s.robot.rate}; }, ""},
+       [](SimOptions& s) { return detail::SettingRef{&s.robot.rate}; }, ""},
       {"laser", "readings", 1, 1, 3600,
-       [](SimSettings& s) {
+       [](SimOptions& s) {
          return detail::SettingRef{nullptr, &s.laser.readings};
        },
        ""},
       {"laser", "rate", 1.0, detail::kPositive, kNoLimit,
-       [](SimSettings& s) { return detail::SettingRef{&s.laser.rate}; }, ""},
+       [](SimOptions& s) { return detail::SettingRef{&s.laser.rate}; }, ""},
       {"laser", "max_range", 1.0, 0, kNoLimit,
-       [](SimSettings& s) { return detail::SettingRef{&s.laser.max_range}; }, ""},
+       [](SimOptions& s) { return detail::SettingRef{&s.laser.max_range}; }, ""},
       {"laser", "range_sigma", 1.0, 0, kNoLimit,
-       [](SimSettings& s) { return detail::SettingRef{&s.laser.range_sigma}; }, ""},
+       [](SimOptions& s) { return detail::SettingRef{&s.laser.range_sigma}; }, ""},
       {"laser", "dropout", 1.0, 0, kNoLimit,
-       [](SimSettings& s) { return detail::SettingRef{&s.laser.dropout}; }, ""},
+       [](SimOptions& s) { return detail::SettingRef{&s.laser.dropout}; }, ""},
       {"odometry", "translation_sigma", 1.0, 0, kNoLimit,
-       [](SimSettings& s) { return detail::SettingRef{&s.odometry.translation_sigma}; }, ""},
+       [](SimOptions& s) { return detail::SettingRef{&s.odometry.translation_sigma}; }, ""},
       {"odometry", "rotation_sigma", 1.0, 0, kNoLimit,
-       [](SimSettings& s) { return detail::SettingRef{&s.odometry.rotation_sigma}; }, ""},
+       [](SimOptions& s) { return detail::SettingRef{&s.odometry.rotation_sigma}; }, ""},
       {"odometry", "drift_per_metre_deg", kRadiansPerDegree, 0, kNoLimit,
-       [](SimSettings& s) { return detail::SettingRef{&s.odometry.drift_per_metre}; }, ""},
+       [](SimOptions& s) { return detail::SettingRef{&s.odometry.drift_per_metre}; }, ""},
       {"odometry", "scale", 1.0, 0, kNoLimit,
-       [](SimSettings& s) { return detail::SettingRef{&s.odometry.scale}; }, ""},
+       [](SimOptions& s) { return detail::SettingRef{&s.odometry.scale}; }, ""},
       {"imu", "rate", 1.0, detail::kPositive, kNoLimit,
-       [](SimSettings& s) { return detail::SettingRef{&s.imu.rate}; }, ""},
+       [](SimOptions& s) { return detail::SettingRef{&s.imu.rate}; }, ""},
       {"imu", "angle_sigma_deg", kRadiansPerDegree, 0, kNoLimit,
-       [](SimSettings& s) { return detail::SettingRef{&s.imu.angle_sigma}; }, ""},
+       [](SimOptions& s) { return detail::SettingRef{&s.imu.angle_sigma}; }, ""},
       {"imu", "angle_bias_sigma_deg", kRadiansPerDegree, 0, kNoLimit,
-       [](SimSettings& s) { return detail::SettingRef{&s.imu.angle_bias_sigma}; }, ""},
+       [](SimOptions& s) { return detail::SettingRef{&s.imu.angle_bias_sigma}; }, ""},
       {"imu", "yaw_drift_deg", kRadiansPerDegree, 0, kNoLimit,
-       [](SimSettings& s) { return detail::SettingRef{&s.imu.yaw_drift}; }, ""},
+       [](SimOptions& s) { return detail::SettingRef{&s.imu.yaw_drift}; }, ""},
       {"imu", "accel_sigma", 1.0, 0, kNoLimit,
-       [](SimSettings& s) { return detail::SettingRef{&s.imu.accel_sigma}; }, ""},
+       [](SimOptions& s) { return detail::SettingRef{&s.imu.accel_sigma}; }, ""},
       {"imu", "accel_bias_sigma", 1.0, 0, kNoLimit,
-       [](SimSettings& s) { return detail::SettingRef{&s.imu.accel_bias_sigma}; }, ""},
+       [](SimOptions& s) { return detail::SettingRef{&s.imu.accel_bias_sigma}; }, ""},
       {"stereo", "rate", 1.0, detail::kPositive, kNoLimit,
-       [](SimSettings& s) { return detail::SettingRef{&s.stereo.rate}; }, ""},
+       [](SimOptions& s) { return detail::SettingRef{&s.stereo.rate}; }, ""},
       {"stereo", "disparity_sigma", 1.0, 0, kNoLimit,
-       [](SimSettings& s) { return detail::SettingRef{&s.stereo.disparity_sigma}; }, ""},
+       [](SimOptions& s) { return detail::SettingRef{&s.stereo.disparity_sigma}; }, ""},
       {"stereo", "min_disparity", 1.0, 0, kNoLimit,
-       [](SimSettings& s) { return detail::SettingRef{&s.stereo.min_disparity}; }, ""},
+       [](SimOptions& s) { return detail::SettingRef{&s.stereo.min_disparity}; }, ""},
       {"stereo", "max_disparity", 1.0, 0, kNoLimit,
-       [](SimSettings& s) { return detail::SettingRef{&s.stereo.max_disparity}; }, ""},
+       [](SimOptions& s) { return detail::SettingRef{&s.stereo.max_disparity}; }, ""},
       {"stereo", "texture_threshold", 1.0, 0, kNoLimit,
-       [](SimSettings& s) { return detail::SettingRef{&s.stereo.texture_threshold}; }, ""},
+       [](SimOptions& s) { return detail::SettingRef{&s.stereo.texture_threshold}; }, ""},
       {"camera", "width", 1, 1, 8192,
-       [](SimSettings& s) {
+       [](SimOptions& s) {
          return detail::SettingRef{nullptr, &s.calibration.camera.width};
        },
        ""},
       {"camera", "height", 1, 1, 8192,
-       [](SimSettings& s) {
+       [](SimOptions& s) {
          return detail::SettingRef{nullptr, &s.calibration.camera.height};
        },
        ""},
       {"camera", "fx", 1.0, 0, kNoLimit,
-       [](SimSettings& s) { return detail::SettingRef{&s.calibration.camera.fx}; }, ""},
+       [](SimOptions& s) { return detail::SettingRef{&s.calibration.camera.fx}; }, ""},
       {"camera", "fy", 1.0, 0, kNoLimit,
-       [](SimSettings& s) { return detail::SettingRef{&s.calibration.camera.fy}; }, ""},
+       [](SimOptions& s) { return detail::SettingRef{&s.calibration.camera.fy}; }, ""},
       {"camera", "cx", 1.0, 0, kNoLimit,
-       [](SimSettings& s) { return detail::SettingRef{&s.calibration.camera.cx}; }, ""},
+       [](SimOptions& s) { return detail::SettingRef{&s.calibration.camera.cx}; }, ""},
       {"camera", "cy", 1.0, 0, kNoLimit,
-       [](SimSettings& s) { return detail::SettingRef{&s.calibration.camera.cy}; }, ""},
+       [](SimOptions& s) { return detail::SettingRef{&s.calibration.camera.cy}; }, ""},
       {"camera", "baseline", 1.0, 0, kNoLimit,
-       [](SimSettings& s) { return detail::SettingRef{&s.calibration.camera.baseline}; }, ""},
+       [](SimOptions& s) { return detail::SettingRef{&s.calibration.camera.baseline}; }, ""},
       {"camera", "mount_x", 1.0, -kNoLimit, kNoLimit,
-       [](SimSettings& s) { return detail::SettingRef{&s.calibration.camera.camera_to_robot.x}; },
+       [](SimOptions& s) { return detail::SettingRef{&s.calibration.camera.camera_to_robot.x}; },
        ""},
       {"camera", "mount_y", 1.0, -kNoLimit, kNoLimit,
-       [](SimSettings& s) { return detail::SettingRef{&s.calibration.camera.camera_to_robot.y}; },
+       [](SimOptions& s) { return detail::SettingRef{&s.calibration.camera.camera_to_robot.y}; },
        ""},
       {"camera", "mount_z", 1.0, -kNoLimit, kNoLimit,
-       [](SimSettings& s) { return detail::SettingRef{&s.calibration.camera.camera_to_robot.z}; },
+       [](SimOptions& s) { return detail::SettingRef{&s.calibration.camera.camera_to_robot.z}; },
        ""},
       {"camera", "mount_roll_deg", kRadiansPerDegree, -kNoLimit, kNoLimit,
-       [](SimSettings& s) {
-         return detail::SettingRef{&s.calibration.camera.camera_to_robot.roll};
-       },
+       [](SimOptions& s) { return detail::SettingRef{&s.calibration.camera.camera_to_robot.roll}; },
        ""},
       {"camera", "mount_pitch_deg", kRadiansPerDegree, -kNoLimit, kNoLimit,
-       [](SimSettings& s) {
+       [](SimOptions& s) {
          return detail::SettingRef{&s.calibration.camera.camera_to_robot.pitch};
        },
        ""},
       {"camera", "mount_yaw_deg", kRadiansPerDegree, -kNoLimit, kNoLimit,
-       [](SimSettings& s) { return detail::SettingRef{&s.calibration.camera.camera_to_robot.yaw}; },
+       [](SimOptions& s) { return detail::SettingRef{&s.calibration.camera.camera_to_robot.yaw}; },
        ""},
       {"laser_mount", "x", 1.0, -kNoLimit, kNoLimit,
-       [](SimSettings& s) { return detail::SettingRef{&s.calibration.laser_to_robot.x}; }, ""},
+       [](SimOptions& s) { return detail::SettingRef{&s.calibration.laser_to_robot.x}; }, ""},
       {"laser_mount", "y", 1.0, -kNoLimit, kNoLimit,
-       [](SimSettings& s) { return detail::SettingRef{&s.calibration.laser_to_robot.y}; }, ""},
+       [](SimOptions& s) { return detail::SettingRef{&s.calibration.laser_to_robot.y}; }, ""},
       {"laser_mount", "z", 1.0, -kNoLimit, kNoLimit,
-       [](SimSettings& s) { return detail::SettingRef{&s.calibration.laser_to_robot.z}; }, ""},
+       [](SimOptions& s) { return detail::SettingRef{&s.calibration.laser_to_robot.z}; }, ""},
       {"laser_mount", "yaw_deg", kRadiansPerDegree, -kNoLimit, kNoLimit,
-       [](SimSettings& s) { return detail::SettingRef{&s.calibration.laser_to_robot.yaw}; }, ""},
+       [](SimOptions& s) { return detail::SettingRef{&s.calibration.laser_to_robot.yaw}; }, ""},
   };
   return list;
 }
 
 }  // namespace
 
-Calibration SimSettings::default_calibration() {
+Calibration SimOptions::default_calibration() {
   Calibration c;
   c.camera.width = 640;
   c.camera.height = 480;
@@ -148,8 +146,8 @@ Calibration SimSettings::default_calibration() {
   return c;
 }
 
-bool read_sim_settings(const std::filesystem::path& path, SimSettings* s,
-                       DiagnosticList& diagnostics) {
+bool read_sim_options(const std::filesystem::path& path, SimOptions* s,
+                      DiagnosticList& diagnostics) {
   bool ok = detail::read_settings(path, keys(), s, diagnostics);
   for (const auto& [value, what] :
        {std::pair{s->robot.speed, "robot.speed"}, std::pair{s->calibration.camera.fx, "camera.fx"},
@@ -162,8 +160,8 @@ bool read_sim_settings(const std::filesystem::path& path, SimSettings* s,
   return ok;
 }
 
-std::string format_sim_settings(const SimSettings& settings) {
-  return detail::format_settings(keys(), settings,
+std::string format_sim_options(const SimOptions& options) {
+  return detail::format_settings(keys(), options,
                                  "# storey simulate settings (metres, seconds, degrees)\n");
 }
 

@@ -195,8 +195,8 @@ std::string drive_script(Draw& draw, const Corridor& c) {
 }
 
 // The robot's speed and the sensors' noise and mount, drawn.
-void draw_settings(Draw& draw, SimSettings* out) {
-  SimSettings& settings = *out;
+void draw_options(Draw& draw, SimOptions* out) {
+  SimOptions& settings = *out;
   settings.robot.speed = draw.uniform(0.25, 0.4);
   settings.stereo.rate = 4.0;
   settings.stereo.disparity_sigma = draw.uniform(0.05, 0.25);
@@ -218,7 +218,7 @@ GroundWorld make_ground_world(unsigned long long seed) {
   w.script += clutter_script(draw, c);
   w.script += furniture_script(draw, c);
   w.script += drive_script(draw, c);
-  draw_settings(draw, &w.settings);
+  draw_options(draw, &w.options);
   return w;
 }
 
@@ -240,7 +240,7 @@ bool ensure_ground_world(unsigned long long seed, const std::filesystem::path& d
   request.path = "drive";
   request.output = directory / "run";
   request.seed = seed;
-  request.settings = world.settings;
+  request.options = world.options;
   request.egl = egl;
   request.progress = progress;
   SimulateReport report;

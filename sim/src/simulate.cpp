@@ -56,7 +56,7 @@ class Simulation {
   Simulation(const SimulateRequest& request, const World& world,
              const std::vector<std::pair<std::string, double>>& levels, DiagnosticList& diagnostics)
       : r_(request),
-        s_(request.settings),
+        s_(request.options),
         world_(world),
         levels_(levels),
         diagnostics_(diagnostics) {}
@@ -437,7 +437,7 @@ class Simulation {
 
  private:
   const SimulateRequest& r_;
-  const SimSettings& s_;
+  const SimOptions& s_;
   const World& world_;
   const std::vector<std::pair<std::string, double>>& levels_;
   DiagnosticList& diagnostics_;
@@ -500,7 +500,7 @@ std::optional<Route> route_of(const script::Scene& scene, const SimulateRequest&
     return std::nullopt;
   }
   route.speed =
-      path->find_given("speed") ? path->value("speed")->number : request.settings.robot.speed;
+      path->find_given("speed") ? path->value("speed")->number : request.options.robot.speed;
   return route;
 }
 
@@ -597,8 +597,8 @@ bool simulate(const SimulateRequest& request, SimulateReport* report, Diagnostic
   Dataset d;
   d.name = fmt::format("{} along {}", request.world.filename().string(), request.path);
   d.seed = request.seed;
-  d.calibration = request.settings.calibration;
-  d.calibration.laser_max_range = request.settings.laser.max_range;
+  d.calibration = request.options.calibration;
+  d.calibration.laser_max_range = request.options.laser.max_range;
   sim.record(&d);
   if (request.stereo && !sim.stereo(*model, temporary, &d)) return false;
 
@@ -617,7 +617,7 @@ bool simulate(const SimulateRequest& request, SimulateReport* report, Diagnostic
   if (!write("laser.clf", format_carmen_log(d)) || !write("imu.csv", format_imu_csv(d)) ||
       (request.stereo && !write("stereo/frames.csv", format_stereo_csv(d))) ||
       !write("calib.yaml", format_calibration_yaml(d.calibration)) ||
-      !write("settings.yaml", format_sim_settings(request.settings)) ||
+      !write("settings.yaml", format_sim_options(request.options)) ||
       !write("truth/poses.csv", format_truth_csv(d)) || !write("truth/world.glb", glb) ||
       !write("truth/levels.yaml", levels_yaml) || !write("dataset.yaml", format_dataset_yaml(d)))
     return false;

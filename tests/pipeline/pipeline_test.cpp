@@ -62,7 +62,7 @@ const TourRun& tour() {
     request.path = "tour";
     request.output = base / "run";
     // A quarter of the camera's pixels: a quicker render, still enough features for the steps.
-    CameraCalibration& c = request.settings.calibration.camera;
+    CameraCalibration& c = request.options.calibration.camera;
     c.width /= 2;
     c.height /= 2;
     c.fx /= 2;

@@ -12,46 +12,46 @@ namespace {
 
 namespace fs = std::filesystem;
 
-TEST(SimSettings, ReadBackWhatIsPrintedAndRejectUnknownKeys) {
-  SimSettings s;
+TEST(SimOptions, ReadBackWhatIsPrintedAndRejectUnknownKeys) {
+  SimOptions s;
   s.laser.range_sigma = 0.03;
   s.imu.yaw_drift = 0.001;
   const fs::path dir = fs::temp_directory_path() / "storey_sim_settings";
   fs::create_directories(dir);
   std::string why;
-  ASSERT_TRUE(write_file_atomically(dir / "s.yaml", format_sim_settings(s), &why));
-  SimSettings back;
+  ASSERT_TRUE(write_file_atomically(dir / "s.yaml", format_sim_options(s), &why));
+  SimOptions back;
   DiagnosticList d;
-  ASSERT_TRUE(read_sim_settings(dir / "s.yaml", &back, d)) << d.to_string();
+  ASSERT_TRUE(read_sim_options(dir / "s.yaml", &back, d)) << d.to_string();
   EXPECT_NEAR(back.laser.range_sigma, 0.03, 1e-9);
   EXPECT_NEAR(back.imu.yaw_drift, 0.001, 1e-6);
-  EXPECT_EQ(format_sim_settings(back), format_sim_settings(s));
+  EXPECT_EQ(format_sim_options(back), format_sim_options(s));
   // The camera and the laser mounts are settings too.
   ASSERT_TRUE(write_file_atomically(
       dir / "mounts.yaml",
       "camera:\n  width: 320\n  mount_pitch_deg: 40\n  mount_y: -0.045\nlaser_mount:\n  z: 0.5\n",
       &why));
-  SimSettings mounts;
+  SimOptions mounts;
   DiagnosticList m;
-  ASSERT_TRUE(read_sim_settings(dir / "mounts.yaml", &mounts, m)) << m.to_string();
+  ASSERT_TRUE(read_sim_options(dir / "mounts.yaml", &mounts, m)) << m.to_string();
   EXPECT_EQ(mounts.calibration.camera.width, 320);
   EXPECT_NEAR(mounts.calibration.camera.camera_to_robot.pitch, 40 * kRadiansPerDegree, 1e-9);
   EXPECT_NEAR(mounts.calibration.camera.camera_to_robot.y, -0.045, 1e-9);
   EXPECT_NEAR(mounts.calibration.laser_to_robot.z, 0.5, 1e-9);
   ASSERT_TRUE(write_file_atomically(dir / "fx.yaml", "camera:\n  baseline: 0\n", &why));
   DiagnosticList fx;
-  EXPECT_FALSE(read_sim_settings(dir / "fx.yaml", &mounts, fx));
+  EXPECT_FALSE(read_sim_options(dir / "fx.yaml", &mounts, fx));
   EXPECT_NE(fx.to_string().find("camera.baseline must be positive"), std::string::npos)
       << fx.to_string();
   ASSERT_TRUE(write_file_atomically(dir / "bad.yaml", "laser:\n  rnage_sigma: 0.1\n", &why));
   DiagnosticList bad;
-  EXPECT_FALSE(read_sim_settings(dir / "bad.yaml", &back, bad));
+  EXPECT_FALSE(read_sim_options(dir / "bad.yaml", &back, bad));
   EXPECT_NE(bad.to_string().find("bad.yaml:2:3: error: unknown setting 'laser.rnage_sigma'"),
             std::string::npos)
       << bad.to_string();
 }
 
-TEST(SimSettings, RatesArePositiveCountsWholeAndMountsOfAnySign) {
+TEST(SimOptions, RatesArePositiveCountsWholeAndMountsOfAnySign) {
   const fs::path dir = fs::temp_directory_path() / "storey_sim_settings";
   fs::create_directories(dir);
   std::string why;
@@ -59,9 +59,9 @@ TEST(SimSettings, RatesArePositiveCountsWholeAndMountsOfAnySign) {
                                     "laser:\n  readings: 4000\n  rate: 0\nimu:\n  accel_sigma: -1\n"
                                     "laser_mount:\n  yaw_deg: -90\n  x: nope\n",
                                     &why));
-  SimSettings s;
+  SimOptions s;
   DiagnosticList d;
-  EXPECT_FALSE(read_sim_settings(dir / "ranges.yaml", &s, d));
+  EXPECT_FALSE(read_sim_options(dir / "ranges.yaml", &s, d));
   const std::string text = d.to_string();
   EXPECT_NE(text.find("ranges.yaml:2:13: error: 'laser.readings' must be a whole number in 1 .. "
                       "3600"),

@@ -12,7 +12,7 @@ TEST(GroundWorld, OddSeedsAreStairsEvenOnesRampsAndEachSeedIsOneWorld) {
     const GroundWorld a = make_ground_world(seed), b = make_ground_world(seed);
     EXPECT_EQ(a.element, seed % 2 == 1 ? "stairs" : "ramp") << seed;
     EXPECT_EQ(a.script, b.script) << seed;
-    EXPECT_EQ(a.settings.robot.speed, b.settings.robot.speed) << seed;
+    EXPECT_EQ(a.options.robot.speed, b.options.robot.speed) << seed;
   }
   EXPECT_NE(make_ground_world(3).script, make_ground_world(5).script);
 }
@@ -36,9 +36,9 @@ TEST(GroundWorld, TheScriptLoadsWithItsLevelsFlightAndPath) {
     EXPECT_GT(z, 0.2) << seed;
     EXPECT_LT(z, 1.7) << seed;
     // The sensors' noise is drawn within its ranges.
-    EXPECT_GE(w.settings.robot.speed, 0.25);
-    EXPECT_LE(w.settings.robot.speed, 0.4);
-    EXPECT_DOUBLE_EQ(w.settings.stereo.rate, 4.0);
+    EXPECT_GE(w.options.robot.speed, 0.25);
+    EXPECT_LE(w.options.robot.speed, 0.4);
+    EXPECT_DOUBLE_EQ(w.options.stereo.rate, 4.0);
   }
 }
 

@@ -28,7 +28,7 @@ struct SimRun {
   fs::path dir;
 };
 
-SimRun simulate_world(const std::string& name, const std::string& script, SimSettings settings = {},
+SimRun simulate_world(const std::string& name, const std::string& script, SimOptions settings = {},
                       bool stereo = false, unsigned long long seed = 1) {
   SimRun run;
   const fs::path base = fs::temp_directory_path() / ("storey_sim_" + name);
@@ -41,7 +41,7 @@ SimRun simulate_world(const std::string& name, const std::string& script, SimSet
   r.path = "p";
   r.output = base / "run";
   r.seed = seed;
-  r.settings = settings;
+  r.options = settings;
   r.stereo = stereo;
   SimulateReport report;
   run.ok = simulate(r, &report, run.diagnostics);
@@ -50,8 +50,8 @@ SimRun simulate_world(const std::string& name, const std::string& script, SimSet
   return run;
 }
 
-SimSettings noiseless() {
-  SimSettings s;
+SimOptions noiseless() {
+  SimOptions s;
   s.laser.range_sigma = 0;
   s.laser.dropout = 0;
   s.odometry = {0, 0, 0, 1.0};
@@ -75,7 +75,7 @@ TEST(Simulator, LaserRaysHitTheWallWhereGeometrySays) {
   // room's other walls; never shorter than the wall allows.
   EXPECT_GE(first.ranges[0], 4.0);
   // The laser mounted 10 cm further forward sees the wall 10 cm nearer.
-  SimSettings forward = noiseless();
+  SimOptions forward = noiseless();
   forward.calibration.laser_to_robot.x = 0.25;
   SimRun moved = simulate_world("laser_mount", kRoom, forward);
   ASSERT_TRUE(moved.ok && moved.dataset) << moved.diagnostics.to_string();
@@ -111,7 +111,7 @@ TEST(Simulator, TheImuPitchShowsAFiveCentimetreStep) {
 }
 
 TEST(Simulator, OdometryDriftHasTheConfiguredStatistics) {
-  SimSettings s = noiseless();
+  SimOptions s = noiseless();
   s.odometry.translation_sigma = 0.05;
   s.odometry.scale = 1.02;
   const std::string script =
@@ -145,7 +145,7 @@ TEST(Simulator, OdometryDriftHasTheConfiguredStatistics) {
 }
 
 TEST(Simulator, StereoDisparityIsFocalTimesBaselineOverDepth) {
-  SimSettings s = noiseless();
+  SimOptions s = noiseless();
   s.stereo.disparity_sigma = 0;
   const std::string script =
       "add floor f points=[(-5, -5), (15, -5), (15, 5), (-5, 5)]\n"

@@ -13,7 +13,7 @@
 
 namespace storey::sim {
 
-struct RobotSettings {
+struct RobotOptions {
   double speed = 0.3;         // m/s, when the path gives none
   double turn_rate = 0.6;     // rad/s, at most
   double acceleration = 0.5;  // m/s^2, at most
@@ -23,7 +23,7 @@ struct RobotSettings {
   double rate = 100.0;        // Hz, the internal simulation step
 };
 
-struct LaserSettings {
+struct LaserOptions {
   double rate = 10.0;         // Hz
   int readings = 180;         // over 180 deg, from -90 deg, one degree apart
   double max_range = 30.0;    // m: no return reads this
@@ -32,9 +32,9 @@ struct LaserSettings {
 };
 
 // The odometry error model (storey/core/odometry_noise.hpp).
-using OdometrySettings = OdometryNoise;
+using OdometryOptions = OdometryNoise;
 
-struct ImuSettings {
+struct ImuOptions {
   double rate = 10.0;               // Hz
   double angle_sigma = 0.003;       // rad (about 0.2 deg)
   double angle_bias_sigma = 0.005;  // rad, a constant per run drawn from N(0, this)
@@ -43,7 +43,7 @@ struct ImuSettings {
   double accel_bias_sigma = 0.01;   // m/s^2, a constant per run and axis
 };
 
-struct StereoSettings {
+struct StereoOptions {
   double rate = 1.0;               // Hz
   double disparity_sigma = 0.1;    // pixels, Gaussian
   double min_disparity = 0.5;      // pixels; below: invalid (too far)
@@ -52,21 +52,21 @@ struct StereoSettings {
                                    // below which stereo matching fails (a hole)
 };
 
-struct SimSettings {
-  RobotSettings robot;
-  LaserSettings laser;
-  OdometrySettings odometry;
-  ImuSettings imu;
-  StereoSettings stereo;
+struct SimOptions {
+  RobotOptions robot;
+  LaserOptions laser;
+  OdometryOptions odometry;
+  ImuOptions imu;
+  StereoOptions stereo;
   Calibration calibration = default_calibration();
 
   static Calibration default_calibration();
 };
 
 // Reads settings over the defaults; file:line errors for unknown keys and bad values.
-bool read_sim_settings(const std::filesystem::path& path, SimSettings* settings,
-                       DiagnosticList& diagnostics);
-// The settings as YAML, every key present (read_sim_settings reads it back).
-std::string format_sim_settings(const SimSettings& settings);
+bool read_sim_options(const std::filesystem::path& path, SimOptions* options,
+                      DiagnosticList& diagnostics);
+// The settings as YAML, every key present (read_sim_options reads it back).
+std::string format_sim_options(const SimOptions& options);
 
 }  // namespace storey::sim

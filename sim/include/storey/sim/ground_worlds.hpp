@@ -15,9 +15,9 @@
 namespace storey::sim {
 
 struct GroundWorld {
-  std::string script;    // a scene script, levels `low` and `high`, path `drive`
-  std::string element;   // "stairs" or "ramp": what joins the levels
-  SimSettings settings;  // the sensors' noise, the camera's mount and the stereo rate drawn too
+  std::string script;   // a scene script, levels `low` and `high`, path `drive`
+  std::string element;  // "stairs" or "ramp": what joins the levels
+  SimOptions options;   // the sensors' noise, the camera's mount and the stereo rate drawn too
 };
 
 // Odd and even seeds alternate stairs and ramps.

@@ -19,7 +19,7 @@ struct SimulateRequest {
   std::string path;              // a `navigate path` of the world: points, or a trajectory file
   std::filesystem::path output;  // the dataset directory (written whole, then renamed)
   unsigned long long seed = 1;
-  SimSettings settings;
+  SimOptions options;
   bool stereo = true;  // false: no camera (no EGL needed)
   renderer::EglOptions egl;
   std::function<void(double)> progress;  // fraction of the path driven
