@@ -7,7 +7,7 @@ configure_file(src/builtin_model.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/builtin_mode
 # OpenCV's core is public: the debug images are cv::Mat. No SLAM: any SLAM's maps will do.
 storey_add_module(semantics
   SOURCES ${CMAKE_CURRENT_BINARY_DIR}/builtin_model.cpp src/building.cpp src/evaluation.cpp
-          src/flights.cpp src/ground_classifier.cpp src/ground_frames.cpp
+          src/flight_steps.cpp src/flights.cpp src/ground_classifier.cpp src/ground_frames.cpp
           src/ground_fusion.cpp src/ground_imu_check.cpp src/ground_labels.cpp src/ground_profile.cpp
           src/ground_training.cpp src/options.cpp src/wall_geometry.cpp src/walls.cpp
   PUBLIC storey::core storey::script opencv_core

@@ -61,9 +61,10 @@ storey_test(pipeline_test
 storey_test(semantics_test
   SOURCES semantics/walls_test.cpp semantics/building_test.cpp semantics/ground_profile_test.cpp
           semantics/ground_classifier_test.cpp semantics/ground_training_test.cpp
-          semantics/evaluation_test.cpp
+          semantics/evaluation_test.cpp semantics/flights_test.cpp
           semantics/options_test.cpp
-  LIBS storey::semantics storey::script opencv_core)
+  LIBS storey::semantics storey::script opencv_core
+  INCLUDES ${PROJECT_SOURCE_DIR}/semantics/src)
 
 storey_test(cli_test
   SOURCES cli/cli_test.cpp cli/cli_stages_test.cpp
