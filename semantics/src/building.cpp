@@ -388,7 +388,7 @@ void snap_flights_to_walls(Building* building, double max_deg) {
     double best = max_deg * kPi / 180.0, turn = 0.0;
     for (double d : building->levels[f.level].walls.dominant_directions)
       for (int k = 0; k < 4; ++k) {
-        const double delta = std::remainder(d + k * kPi / 2.0 - f.yaw, 2.0 * kPi);
+        const double delta = wrap_angle(d + k * kPi / 2.0 - f.yaw);
         if (std::abs(delta) < best) best = std::abs(delta), turn = delta;
       }
     f.yaw += turn;
@@ -570,8 +570,7 @@ std::string format_building_scene(const Building& building, const std::string& t
     const Eigen::Vector2d middle = at + 0.5 * f.length *
                                             Eigen::Vector2d(std::cos(f.yaw + l.transform.dtheta),
                                                             std::sin(f.yaw + l.transform.dtheta));
-    const std::string yaw =
-        number(std::remainder(f.yaw + l.transform.dtheta, 2.0 * kPi) * 180.0 / kPi);
+    const std::string yaw = number(wrap_angle(f.yaw + l.transform.dtheta) * 180.0 / kPi);
     const bool to = f.to_level && *f.to_level < level_ids.size();
     out += fmt::format("\n# {} seen in {} stereo frames ({:.1f} to {:.1f} s){}\n", f.kind, f.frames,
                        f.first_seen, f.last_seen,

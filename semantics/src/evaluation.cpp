@@ -456,7 +456,7 @@ void match_flights(const script::Scene& extracted, const script::Scene& truth,
     if (best) {
       m.found_id = best->id;
       m.position_error = (best->foot - t.foot).norm();
-      m.yaw_error_deg = std::abs(std::remainder(best->yaw - t.yaw, 2.0 * kPi)) * 180.0 / kPi;
+      m.yaw_error_deg = std::abs(wrap_angle(best->yaw - t.yaw)) * 180.0 / kPi;
       m.width_error = (best->width - t.width) / t.width;
       if (t.kind == "stairs") {
         m.rise_error = (best->rise - t.rise) / t.rise;

@@ -334,7 +334,7 @@ bool measure(const Detection& det, const std::filesystem::path& dir, const Datas
     const Eigen::Vector2d building =
         Eigen::Rotation2Dd(a.dtheta) * edge + Eigen::Vector2d(a.dx, a.dy);
     edge = Eigen::Rotation2Dd(-b.dtheta) * (building - Eigen::Vector2d(b.dx, b.dy));
-    out->yaw = std::remainder(view->heading + kPi + a.dtheta - b.dtheta, 2.0 * kPi);
+    out->yaw = wrap_angle(view->heading + kPi + a.dtheta - b.dtheta);
   }
   out->at = edge;
   return true;

@@ -25,7 +25,7 @@ std::optional<double> check_time(const ImuTrack& track, double t, const GroundFu
   const Eigen::Vector2d origin(start->pose.x, start->pose.y);
   const Eigen::Vector2d heading(std::cos(start->pose.theta), std::sin(start->pose.theta));
   for (auto it = start; it != track.odometry.end(); ++it) {
-    double turn = std::remainder(it->pose.theta - start->pose.theta, 2.0 * kPi);
+    double turn = wrap_angle(it->pose.theta - start->pose.theta);
     if (std::abs(turn) > o.max_turn_deg * kRadiansPerDegree) break;
     if ((Eigen::Vector2d(it->pose.x, it->pose.y) - origin).dot(heading) >= o.check_distance) {
       if (it->timestamp > 0.0) return it->timestamp;

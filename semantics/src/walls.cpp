@@ -414,8 +414,7 @@ void find_leaves(const WallExtractionOptions& o, WallExtraction* out) {
           d.hinge_at_end = j == 1;
           // The door element turns a start-hinged leaf to wall_yaw + open, an end-hinged one to
           // wall_yaw + pi - open.
-          d.open =
-              std::remainder(j == 0 ? leaf_yaw - wall_yaw : wall_yaw + kPi - leaf_yaw, 2.0 * kPi);
+          d.open = wrap_angle(j == 0 ? leaf_yaw - wall_yaw : wall_yaw + kPi - leaf_yaw);
           chosen = k;
         }
     }

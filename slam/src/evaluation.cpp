@@ -18,15 +18,11 @@
 namespace storey::slam {
 namespace {
 
-double wrap(double a) {
-  return std::remainder(a, 2.0 * kPi);
-}
-
 // a^-1 * b for planar poses.
 Pose2 between(const Pose2& a, const Pose2& b) {
   const double c = std::cos(a.theta), s = std::sin(a.theta);
   const double dx = b.x - a.x, dy = b.y - a.y;
-  return {c * dx + s * dy, -s * dx + c * dy, wrap(b.theta - a.theta)};
+  return {c * dx + s * dy, -s * dx + c * dy, wrap_angle(b.theta - a.theta)};
 }
 
 void mean_std(const std::vector<double>& v, double* mean, double* sd) {
@@ -152,7 +148,7 @@ PlanarRpe planar_rpe(const std::vector<Pose2>& estimate, const std::vector<Pose2
     const double c = std::cos(a.theta), s = std::sin(a.theta);
     const double dx = b.x - a.x, dy = b.y - a.y;
     *t = Eigen::Vector2d(c * dx + s * dy, -s * dx + c * dy);
-    *turn = std::remainder(b.theta - a.theta, 2.0 * kPi);
+    *turn = wrap_angle(b.theta - a.theta);
   };
   // The true path's length from the first pose to each.
   std::vector<double> along(n, 0.0);
@@ -170,7 +166,7 @@ PlanarRpe planar_rpe(const std::vector<Pose2>& estimate, const std::vector<Pose2
     double re = 0.0, rt = 0.0;
     relative(estimate[i], estimate[j], &te, &re);
     relative(truth[i], truth[j], &tt, &rt);
-    const double dr = std::remainder(re - rt, 2.0 * kPi);
+    const double dr = wrap_angle(re - rt);
     sum_t += (te - tt).squaredNorm();
     sum_r += dr * dr;
     ++out.pairs;

@@ -163,7 +163,7 @@ void fuse_imu_heading(const std::vector<ImuReading>& imu, std::vector<ScanInput>
     if (k + 1 >= imu.size() || t <= a.timestamp) return a.yaw;
     const ImuReading& b = imu[k + 1];
     const double f = (t - a.timestamp) / std::max(1e-9, b.timestamp - a.timestamp);
-    return a.yaw + f * std::remainder(b.yaw - a.yaw, 2.0 * kPi);
+    return a.yaw + f * wrap_angle(b.yaw - a.yaw);
   };
   std::vector<ScanInput>& in = *inputs;
   Rigid2 fused = in.empty() ? Rigid2() : in.front().odometry;
@@ -173,7 +173,7 @@ void fuse_imu_heading(const std::vector<ImuReading>& imu, std::vector<ScanInput>
     const double yaw = yaw_at(in[i].scan->timestamp);
     const Rigid2 step = previous_odometry.inverse() * in[i].odometry;
     previous_odometry = in[i].odometry;
-    fused = fused * Rigid2(step.translation(), std::remainder(yaw - previous_yaw, 2.0 * kPi));
+    fused = fused * Rigid2(step.translation(), wrap_angle(yaw - previous_yaw));
     previous_yaw = yaw;
     in[i].odometry = fused;
   }
@@ -284,7 +284,7 @@ void fuse_transition_turn(const Dataset& recording, const std::vector<ScanInput>
   const double chain_yaw = yaw_of(motion.linear());
   const auto add = [&](double yaw, double var) {
     // Unwrapped next to the chain's turn.
-    const double y = chain_yaw + std::remainder(yaw - chain_yaw, 2.0 * kPi);
+    const double y = chain_yaw + wrap_angle(yaw - chain_yaw);
     sum += y / var;
     sum_w += 1.0 / var;
   };
