@@ -328,7 +328,7 @@ class Simulation {
     o.height = cam.height;
     o.depth = true;
     o.color = true;
-    std::string why;
+    // The renderer's reason, reported as this run's other failures are (fail()).
     DiagnosticList made;
     auto renderer = renderer::Renderer::create(model, o, {}, made);
     if (!renderer) return fail(made.items().front().message);
