@@ -31,7 +31,7 @@ storey_test(script_test
   SOURCES script/lexer_test.cpp script/parser_test.cpp script/checker_test.cpp
           script/interpreter_test.cpp script/validate_test.cpp script/elements_test.cpp
           script/gltf_writer_test.cpp script/formatter_test.cpp script/export_test.cpp
-          script/docs_test.cpp script/textures_test.cpp
+          script/docs_test.cpp script/textures_test.cpp script/schema_test.cpp
   LIBS storey::script assimp::assimp TinyGLTF::TinyGLTF nlohmann_json::nlohmann_json fmt::fmt
   INCLUDES ${PROJECT_SOURCE_DIR}/script/src)
 

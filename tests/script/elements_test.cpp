@@ -251,6 +251,19 @@ TEST(Elements, ModelIsImportedThroughAssimp) {
   EXPECT_TRUE(built.geometries[0].scale.isApprox(Eigen::Vector3d(2, 2, 2), 1e-6));
 }
 
+TEST(Elements, ModelWithoutAScaleHasTheDocumentedScaleOfOne) {
+  const auto dir = storey::script::testing::temp_dir("model-unscaled");
+  storey::script::testing::write(dir / "tri.obj", "v 0 0 0\nv 1 0 0\nv 0 2 0\nf 1 2 3\n");
+  storey::script::testing::write(dir / "a.scene", "add model m file=\"tri.obj\" at=(0,0)\n");
+  DiagnosticList d;
+  auto scene = load_scene(dir / "a.scene", LoadOptions{}, d);
+  ASSERT_TRUE(scene) << d.to_string();
+  BuiltScene built;
+  ASSERT_TRUE(build_scene(*scene, &built, d)) << d.to_string();
+  ASSERT_EQ(built.geometries.size(), 1u);
+  EXPECT_TRUE(built.geometries[0].scale.isApprox(Eigen::Vector3d(1, 1, 1), 1e-12));
+}
+
 TEST(Elements, UnreadableModelIsAnErrorAtItsFileParameter) {
   Built b = build("add model m file=\"missing.obj\" at=(0,0)\n");
   EXPECT_FALSE(b.ok);
