@@ -10,7 +10,9 @@ if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE RelWithDebInfo CACHE STRING "Build type" FORCE)
 endif()
 
-option(STOREY_WERROR "Treat warnings as errors" ON)
+# Off by default: a user's build (any build type, a newer compiler) never fails on a warning. CI and
+# developers turn it on (.ci/run, -DSTOREY_WERROR=ON).
+option(STOREY_WERROR "Treat warnings as errors (CI and developers' builds)" OFF)
 option(STOREY_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(STOREY_FUZZ "Build the libFuzzer harnesses (needs clang)" OFF)
 option(STOREY_BUILD_TESTS "Build the tests" ON)
@@ -25,6 +27,13 @@ endif()
 add_library(storey_build_flags INTERFACE)
 target_compile_options(storey_build_flags INTERFACE -Wall -Wextra -Wpedantic
   $<$<BOOL:${STOREY_WERROR}>:-Werror>)
+# GCC 12 at -O3 (Release) reports libstdc++'s own std::string code: -Wrestrict in appends (GCC bug
+# 105329) and -Wmaybe-uninitialized in temporaries' moves (bug 107138). Nothing of storey's to fix,
+# so those two are off for Release builds with GCC before 13; every other build keeps them.
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
+  target_compile_options(storey_build_flags INTERFACE
+    $<$<CONFIG:Release>:-Wno-restrict -Wno-maybe-uninitialized>)
+endif()
 if(STOREY_SANITIZE)
   # -O1 as the sanitizers' documentation advises: a Debug build's -O0 makes the SLAM tests (Ceres
   # autodiff, Eigen) some 70 times slower than RelWithDebInfo.

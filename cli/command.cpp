@@ -1,6 +1,8 @@
 // The helpers every subcommand of `storey` shares (command.hpp).
 #include "command.hpp"
 
+#include <fmt/format.h>
+
 #include <cstdio>
 #include <opencv2/imgcodecs.hpp>
 
@@ -25,6 +27,33 @@ int usage_error(const std::string& command, const std::string& message) {
   return kInputError;
 }
 
+int refuse_destroying_inputs(const std::filesystem::path& output, OutputKind kind,
+                             const std::vector<std::filesystem::path>& inputs) {
+  const std::optional<std::filesystem::path> input = input_destroyed_by(output, kind, inputs);
+  if (!input) return 0;
+  if (kind == OutputKind::kDirectory)
+    return fail(output.string(),
+                fmt::format("the output directory would replace the input '{}' (storey never "
+                            "writes over its input: choose another output)",
+                            input->string()));
+  return fail(output.string(),
+              fmt::format("is the input '{}' (storey never writes over its input: choose another "
+                          "output)",
+                          input->string()));
+}
+
+CLI::Validator seed_check() {
+  return CLI::Validator(
+      [](std::string& text) -> std::string {
+        const bool digits = !text.empty() && text.size() <= 20 &&
+                            text.find_first_not_of("0123456789") == std::string::npos;
+        // 20 digits fit only up to 18446744073709551615.
+        if (digits && (text.size() < 20 || text <= "18446744073709551615")) return "";
+        return "a seed is a whole number from 0 to 18446744073709551615, not '" + text + "'";
+      },
+      "SEED");
+}
+
 bool write_png(const std::filesystem::path& file, const cv::Mat& image, std::string* why) {
   std::vector<unsigned char> png;
   *why = "cannot encode the image";
@@ -35,12 +64,14 @@ bool write_png(const std::filesystem::path& file, const cv::Mat& image, std::str
 
 std::optional<script::GltfAsset> compile_script(const std::string& input,
                                                 const CompileConfig& config,
-                                                DiagnosticList& diagnostics) {
+                                                DiagnosticList& diagnostics,
+                                                std::vector<std::filesystem::path>* inputs) {
   ProgressBar bar("storey", ProgressBar::terminal_attached());
   script::LoadOptions load = config.load;
   load.progress = [&](double f) { bar.update("reading", f); };
   std::optional<script::Scene> scene = script::load_scene(input, load, diagnostics);
   if (!scene) return std::nullopt;
+  if (inputs != nullptr) *inputs = script::input_files(*scene);
   script::CompileOptions options = config.compile;
   options.progress = [&](double f) { bar.update("building", f); };
   return script::compile_scene(*scene, options, diagnostics);

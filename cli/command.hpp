@@ -14,6 +14,7 @@
 
 #include "compile_config.hpp"
 #include "storey/core/diagnostic.hpp"
+#include "storey/core/output_safety.hpp"
 #include "storey/script/compile.hpp"
 #include "storey/semantics/ground_classifier.hpp"
 
@@ -50,14 +51,24 @@ int fail(const std::string& path, const std::string& message);
 // Prints `storey COMMAND: error: message` (a wrong command line); kInputError.
 int usage_error(const std::string& command, const std::string& message);
 
+// kInputError, the reason printed, when writing `output` would destroy one of `inputs` (the
+// same file, or an input inside a directory output); 0 when it destroys none. Every command
+// checks its outputs so before it writes.
+int refuse_destroying_inputs(const std::filesystem::path& output, OutputKind kind,
+                             const std::vector<std::filesystem::path>& inputs);
+// A CLI11 check for seeds: a whole number of decimal digits from 0 to 2^64 - 1 (CLI11 itself
+// read -1 and 1e23 as 2^64 - 1 and said nothing).
+CLI::Validator seed_check();
 // An image as a PNG file, written whole or not at all.
 bool write_png(const std::filesystem::path& file, const cv::Mat& image, std::string* why);
 
 // Loads and compiles a script, with a progress bar on a terminal. The bar is gone (its line
-// cleared) when this returns, before any diagnostic is printed.
+// cleared) when this returns, before any diagnostic is printed. `inputs`, when given, receives
+// the files the scene was made from (script::input_files).
 std::optional<script::GltfAsset> compile_script(const std::string& input,
                                                 const CompileConfig& config,
-                                                DiagnosticList& diagnostics);
+                                                DiagnosticList& diagnostics,
+                                                std::vector<std::filesystem::path>* inputs = nullptr);
 
 // The stairs and ramps model: the built-in one, or the file `path` (--classifier); nullopt,
 // the error printed, when that file is no model.

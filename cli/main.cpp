@@ -38,6 +38,8 @@ int run(int argc, char** argv) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  // Before any thread starts: a SIGINT or SIGTERM then removes every temporary output.
+  storey::remove_temporaries_on_signal();
   try {
     return run(argc, argv);
   } catch (const std::bad_alloc&) {

@@ -67,7 +67,7 @@ storey_test(semantics_test
   INCLUDES ${PROJECT_SOURCE_DIR}/semantics/src)
 
 storey_test(cli_test
-  SOURCES cli/cli_test.cpp cli/cli_stages_test.cpp
+  SOURCES cli/cli_test.cpp cli/cli_stages_test.cpp cli/cli_safety_test.cpp
   LIBS storey::core storey::slam fmt::fmt)
 add_dependencies(cli_test storey)
 

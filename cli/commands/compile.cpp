@@ -33,9 +33,19 @@ int run_compile(const CompileArgs& args) {
   if (out.extension() != ".glb" && out.extension() != ".gltf")
     return fail(out.string(), "the output must end in .glb or .gltf");
   DiagnosticList diagnostics;
-  const std::optional<script::GltfAsset> asset = compile_script(args.input, config, diagnostics);
+  std::vector<std::filesystem::path> inputs;
+  const std::optional<script::GltfAsset> asset =
+      compile_script(args.input, config, diagnostics, &inputs);
   if (!asset) return report(diagnostics);
   report(diagnostics);  // warnings
+  if (!args.config_file.empty()) inputs.emplace_back(args.config_file);
+  std::filesystem::path bin = out;
+  bin.replace_extension(".bin");  // a .gltf's buffer beside it
+  for (const std::filesystem::path& written : {out, bin}) {
+    if (written == bin && out.extension() != ".gltf") continue;
+    if (const int refused = refuse_destroying_inputs(written, OutputKind::kFile, inputs))
+      return refused;
+  }
   DiagnosticList written;
   if (!script::write_gltf(*asset, out, written)) return report(written);
   return 0;

@@ -18,11 +18,14 @@ int run_export(const ExportArgs& args) {
     return script::export_gltf_file(args.input, args.output, exported) ? 0 : report(exported);
   }
   DiagnosticList diagnostics;
-  const std::optional<script::GltfAsset> asset = compile_script(args.input, {}, diagnostics);
+  std::vector<std::filesystem::path> inputs;
+  const std::optional<script::GltfAsset> asset =
+      compile_script(args.input, {}, diagnostics, &inputs);
   if (!asset) return report(diagnostics);
   DiagnosticList exported;  // the compiler's warnings are not printed, as before
-  return script::export_mesh(script::encode_glb(*asset), args.output, exported) ? 0
-                                                                                : report(exported);
+  return script::export_mesh(script::encode_glb(*asset), args.output, exported, inputs)
+             ? 0
+             : report(exported);
 }
 
 }  // namespace

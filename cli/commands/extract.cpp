@@ -43,11 +43,9 @@ std::optional<MultiLevelMap> read_maps(const std::string& input, DiagnosticList&
 
 // Adds the stairs and ramps of the run's stereo frames, placed by the maps' trajectory; false,
 // the error printed, when the run cannot give them.
-bool add_run_flights(const ExtractArgs& args, const MultiLevelMap& maps,
+bool add_run_flights(const ExtractArgs& args, const Dataset* run, const MultiLevelMap& maps,
                      const semantics::FlightOptions& options, semantics::Building* building,
                      DiagnosticList& diagnostics) {
-  const std::optional<Dataset> run = read_dataset(args.run_dir, diagnostics);
-  if (!run) return report(diagnostics), false;
   if (run->stereo.empty())
     return fail(args.run_dir, "has no stereo frames: no stairs or ramps can be found"), false;
   const std::optional<semantics::GroundClassifier> model = ground_classifier(args.classifier);
@@ -63,6 +61,30 @@ bool add_run_flights(const ExtractArgs& args, const MultiLevelMap& maps,
   return true;
 }
 
+// kInputError, the reason printed, when the script or a debug image would be written over one of
+// the files extract reads: the maps, the run's files, the classifier, the settings.
+int refuse_overwriting_inputs(const ExtractArgs& args, const Dataset* run) {
+  std::vector<fs::path> inputs = map_input_files(args.input);
+  for (const std::string& file : {args.config, args.classifier}) {
+    if (!file.empty()) inputs.emplace_back(file);
+  }
+  if (run != nullptr) {
+    const std::vector<fs::path> run_files = dataset_input_files(args.run_dir, *run);
+    inputs.insert(inputs.end(), run_files.begin(), run_files.end());
+  }
+  if (const int refused = refuse_destroying_inputs(args.output, OutputKind::kFile, inputs))
+    return refused;
+  if (args.debug_dir.empty()) return 0;
+  for (const fs::path& input : inputs) {
+    // The debug images are level_ID_STEP.png in --debug-dir.
+    if (input.filename().string().starts_with("level_") &&
+        refuse_destroying_inputs(fs::path(args.debug_dir) / input.filename(), OutputKind::kFile,
+                                 {input}) != 0)
+      return kInputError;
+  }
+  return 0;
+}
+
 int run_extract(const ExtractArgs& args, const semantics::ExtractionOptions& options) {
   if (args.input.empty() || args.output.empty())
     return usage_error("extract", "INPUT and -o are required");
@@ -73,6 +95,12 @@ int run_extract(const ExtractArgs& args, const semantics::ExtractionOptions& opt
                 "--run needs storey map's output directory (the run's trajectory), not one map");
   const std::optional<MultiLevelMap> maps = read_maps(args.input, diagnostics);
   if (!maps) return report(diagnostics);
+  std::optional<Dataset> run;
+  if (!args.run_dir.empty()) {
+    run = read_dataset(args.run_dir, diagnostics);
+    if (!run) return report(diagnostics);
+  }
+  if (const int refused = refuse_overwriting_inputs(args, run ? &*run : nullptr)) return refused;
   std::vector<std::string> image_errors;
   const auto debug = [&](const std::string& level, const semantics::WallDebugImages& images) {
     for (const auto& [name, image] : images.steps()) {
@@ -93,7 +121,7 @@ int run_extract(const ExtractArgs& args, const semantics::ExtractionOptions& opt
   for (const std::string& e : image_errors)
     std::fprintf(stderr, "%s: error: %s\n", args.debug_dir.c_str(), e.c_str());
   if (!args.run_dir.empty() &&
-      !add_run_flights(args, *maps, options.flights, &building, diagnostics))
+      !add_run_flights(args, &*run, *maps, options.flights, &building, diagnostics))
     return kInputError;
   std::size_t walls = 0, doors = 0, obstacles = 0, floors = 0;
   for (const semantics::LevelStructures& l : building.levels) {

@@ -60,6 +60,10 @@ int run_map(MapArgs args) {
   }
   if (args.input.empty() || args.output.empty())
     return usage_error("map", "INPUT and -o are required");
+  std::vector<std::filesystem::path> inputs = {args.input};
+  if (!args.config.empty()) inputs.emplace_back(args.config);
+  if (const int refused = refuse_destroying_inputs(args.output, OutputKind::kDirectory, inputs))
+    return refused;
   std::optional<Dataset> recording = read_recording(args.input, diagnostics);
   if (!recording) return report(diagnostics);
   if (recording->name.empty()) recording->name = args.input;

@@ -44,6 +44,25 @@ int run_render(RenderArgs args) {
     return fail(args.input, "nothing to write: give -o DIR for images or --video FILE.mp4");
   if (!args.video.empty() && std::filesystem::path(args.video).extension() != ".mp4")
     return fail(args.video, "the video must be an .mp4 file");
+  std::vector<std::filesystem::path> inputs = {args.input};
+  if (!request.trajectory.empty()) inputs.emplace_back(request.trajectory);
+  if (!request.compare.empty()) inputs.emplace_back(request.compare);
+  if (!args.video.empty()) {
+    if (const int refused = refuse_destroying_inputs(args.video, OutputKind::kFile, inputs))
+      return refused;
+  }
+  if (!args.output.empty()) {
+    // The frames' files in the directory (color_000000.png, ..., labels.json) must not be inputs.
+    for (const std::filesystem::path& input : inputs) {
+      const std::string name = input.filename().string();
+      const bool frame_name =
+          name == "labels.json" || name.starts_with("color_") || name.starts_with("depth_") ||
+          name.starts_with("labels_");
+      if (frame_name && refuse_destroying_inputs(std::filesystem::path(args.output) / name,
+                                                 OutputKind::kFile, {input}) != 0)
+        return kInputError;
+    }
+  }
   auto bar = std::make_unique<ProgressBar>("storey render", ProgressBar::terminal_attached());
   request.progress = [&](double f) { bar->update("frames", f); };
   DiagnosticList diagnostics;

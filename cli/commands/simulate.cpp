@@ -27,6 +27,10 @@ int run_simulate(SimulateArgs args) {
   }
   if (args.world.empty() || request.path.empty() || args.output.empty())
     return usage_error("simulate", "WORLD, --path and -o are required");
+  std::vector<std::filesystem::path> inputs = {args.world};
+  if (!args.config.empty()) inputs.emplace_back(args.config);
+  if (const int refused = refuse_destroying_inputs(args.output, OutputKind::kDirectory, inputs))
+    return refused;
   request.world = args.world;
   request.output = args.output;
   request.stereo = !args.no_stereo;
@@ -57,6 +61,7 @@ void add_simulate_command(CLI::App& app, CommandList& commands) {
   simulate->add_option("--path", args->request.path, "a navigate path of the world");
   simulate->add_option("-o,--output", args->output, "the dataset directory");
   simulate->add_option("--seed", args->request.seed, "seed of every random draw")
+      ->check(seed_check())
       ->capture_default_str();
   simulate->add_option("--config", args->config, "YAML file of robot and sensor settings");
   simulate->add_flag("--print-config", args->print_config, "print the effective settings and exit");

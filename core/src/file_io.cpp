@@ -11,8 +11,11 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <memory>
 #include <sstream>
 #include <system_error>
+
+#include "storey/core/output_safety.hpp"
 
 namespace storey {
 
@@ -57,6 +60,7 @@ AtomicFileWriter::~AtomicFileWriter() {
   if (!committed_ && !temporary_.empty()) {
     std::error_code ec;
     std::filesystem::remove(temporary_, ec);
+    unregister_temporary(temporary_);
   }
 }
 
@@ -71,6 +75,7 @@ bool AtomicFileWriter::open(std::string* error) {
     return false;
   }
   temporary_ = pattern;
+  register_temporary(temporary_);
   file_ = ::fdopen(fd, "wb");
   if (file_ == nullptr) {
     ::close(fd);
@@ -92,11 +97,13 @@ bool AtomicFileWriter::write(std::string_view bytes, std::string* error) {
   return true;
 }
 
-bool AtomicFileWriter::commit(std::string* error) {
+bool AtomicFileWriter::finish(std::string* error) {
+  if (finished_) return true;
   if (file_ == nullptr) {
     *error = "cannot write: file is not open";
     return false;
   }
+  // A full disk shows only here (the buffered bytes, then the close): both are checked.
   const bool flushed = std::fflush(file_) == 0;
   // mkstemp creates the file 0600; output files get the usual 0644 (less the umask).
   const mode_t mask = ::umask(0);
@@ -108,6 +115,12 @@ bool AtomicFileWriter::commit(std::string* error) {
     *error = fmt::format("cannot write: {}", std::strerror(errno));
     return false;
   }
+  finished_ = true;
+  return true;
+}
+
+bool AtomicFileWriter::commit(std::string* error) {
+  if (!finish(error)) return false;
   std::error_code ec;
   std::filesystem::rename(temporary_, target_, ec);
   if (ec) {
@@ -115,6 +128,7 @@ bool AtomicFileWriter::commit(std::string* error) {
     return false;
   }
   committed_ = true;
+  unregister_temporary(temporary_);
   return true;
 }
 
@@ -122,6 +136,33 @@ bool write_file_atomically(const std::filesystem::path& path, std::string_view b
                            std::string* error) {
   AtomicFileWriter writer(path);
   return writer.open(error) && writer.write(bytes, error) && writer.commit(error);
+}
+
+bool write_files_atomically(const std::vector<std::pair<std::filesystem::path, std::string>>& files,
+                            std::string* error) {
+  std::vector<std::unique_ptr<AtomicFileWriter>> writers;
+  for (const auto& [path, bytes] : files) {
+    std::error_code ec;
+    if (std::filesystem::is_directory(path, ec)) {
+      *error = path.string() + ": is a directory";
+      return false;
+    }
+    writers.push_back(std::make_unique<AtomicFileWriter>(path));
+    std::string why;
+    if (!writers.back()->open(&why) || !writers.back()->write(bytes, &why) ||
+        !writers.back()->finish(&why)) {
+      *error = path.string() + ": " + why;
+      return false;
+    }
+  }
+  for (std::size_t i = 0; i < writers.size(); ++i) {
+    std::string why;
+    if (!writers[i]->commit(&why)) {
+      *error = files[i].first.string() + ": " + why;
+      return false;
+    }
+  }
+  return true;
 }
 
 std::optional<std::string> read_text_file(const std::filesystem::path& path, std::string* why,
@@ -196,6 +237,7 @@ StagingDirectory::StagingDirectory(std::filesystem::path target) : target_(std::
 StagingDirectory::~StagingDirectory() {
   std::error_code ec;
   if (!committed_) std::filesystem::remove_all(temporary_, ec);
+  unregister_temporary(temporary_);
 }
 
 bool StagingDirectory::open(std::string* error) {
@@ -206,6 +248,7 @@ bool StagingDirectory::open(std::string* error) {
     return false;
   }
   std::filesystem::remove_all(temporary_, ec);
+  register_temporary(temporary_);
   if (!std::filesystem::create_directories(temporary_, ec)) {
     *error = fmt::format("cannot create a directory beside it: {}", ec.message());
     return false;

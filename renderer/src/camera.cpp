@@ -182,9 +182,22 @@ std::optional<Camera> view_camera(const Model& model, const std::string& name,
   return std::nullopt;
 }
 
+std::optional<std::size_t> planned_frames(double duration, double fps, std::size_t max_frames,
+                                          const SourceLocation& where,
+                                          DiagnosticList& diagnostics) {
+  const double count = std::floor(duration * fps + 1e-9) + 1;
+  if (!(count <= static_cast<double>(max_frames))) {
+    diagnostics.error(where, fmt::format("the walkthrough would have {:.0f} frames ({} s at {} "
+                                         "frames/s); at most {} are allowed",
+                                         count, duration, fps, max_frames));
+    return std::nullopt;
+  }
+  return static_cast<std::size_t>(count);
+}
+
 std::optional<Walkthrough> path_walkthrough(const Model& model, const std::string& name, double fps,
                                             PathInterpolation interpolation,
-                                            DiagnosticList& diagnostics) {
+                                            DiagnosticList& diagnostics, std::size_t max_frames) {
   const Animation* animation = nullptr;
   for (const Animation& a : model.animations)
     if (a.name == name) animation = &a;
@@ -207,7 +220,10 @@ std::optional<Walkthrough> path_walkthrough(const Model& model, const std::strin
   w.name = name;
   const double own = model.nodes[static_cast<std::size_t>(node)].fps;
   w.fps = fps > 0 ? fps : own > 0 ? own : 30.0;
-  const auto count = static_cast<std::size_t>(std::floor(animation->duration * w.fps + 1e-9)) + 1;
+  const std::optional<std::size_t> planned =
+      planned_frames(animation->duration, w.fps, max_frames, {model.source, 0, 0}, diagnostics);
+  if (!planned) return std::nullopt;
+  const std::size_t count = *planned;
   const std::optional<KeyTrack> track = linear_track(model, *animation, node);
   const int parent = model.nodes[static_cast<std::size_t>(node)].parent;
   const Matrix4d parent_world = parent >= 0 ? node_world(model, parent) : Matrix4d::Identity();

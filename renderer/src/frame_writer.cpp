@@ -5,6 +5,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <cstdio>
 #include <condition_variable>
 #include <deque>
 #include <mutex>
@@ -14,6 +16,7 @@
 #include <thread>
 
 #include "storey/core/file_io.hpp"
+#include "storey/core/output_safety.hpp"
 
 namespace storey::renderer {
 namespace {
@@ -162,6 +165,7 @@ FrameWriter::~FrameWriter() {
   if (!m.finished && !m.video_temporary.empty()) {
     std::error_code ec;
     std::filesystem::remove(m.video_temporary, ec);
+    unregister_temporary(m.video_temporary);
   }
 }
 
@@ -210,12 +214,14 @@ std::unique_ptr<FrameWriter> FrameWriter::create(const FrameOutputOptions& optio
     m.video_temporary =
         dir / fmt::format(".{}.{}.tmp.mp4", options.video.filename().string(), ::getpid());
     const int frame_width = options.real_images.empty() ? width : 2 * width;
+    register_temporary(m.video_temporary);
     m.video.open(m.video_temporary.string(), cv::CAP_FFMPEG,
                  cv::VideoWriter::fourcc('a', 'v', 'c', '1'), options.fps,
                  cv::Size(frame_width, height), true);
     if (!m.video.isOpened()) {
       std::error_code ec;
       std::filesystem::remove(m.video_temporary, ec);
+      unregister_temporary(m.video_temporary);
       m.video_temporary.clear();
       *error = {Severity::kError,
                 {options.video.string(), 0, 0},
@@ -259,6 +265,15 @@ bool FrameWriter::finish(Diagnostic* error) {
     return false;
   }
   if (!m.video_temporary.empty()) {
+    // OpenCV's writer reports no error from its last writes: a full disk leaves an MP4 without
+    // its index (the moov box, written at the end). Only a whole file is renamed into place.
+    std::string why;
+    if (!mp4_is_complete(m.video_temporary, &why)) {
+      *error = {Severity::kError,
+                {m.options.video.string(), 0, 0},
+                fmt::format("the video could not be written whole ({}; is the disk full?)", why)};
+      return false;
+    }
     std::error_code ec;
     std::filesystem::rename(m.video_temporary, m.options.video, ec);
     if (ec) {
@@ -269,7 +284,45 @@ bool FrameWriter::finish(Diagnostic* error) {
     }
   }
   m.finished = true;
+  unregister_temporary(m.video_temporary);
   return true;
+}
+
+bool mp4_is_complete(const std::filesystem::path& file, std::string* why) {
+  std::FILE* in = std::fopen(file.c_str(), "rb");
+  if (in == nullptr) {
+    *why = "cannot read it back";
+    return false;
+  }
+  std::error_code ec;
+  const std::uintmax_t size = std::filesystem::file_size(file, ec);
+  std::uintmax_t at = 0;
+  bool moov = false, mdat = false;
+  // The file is a sequence of boxes: a 32-bit big-endian size (1: a 64-bit size follows; 0: to
+  // the end), a 4-letter type. Complete when they tile the file and the index is among them.
+  while (!ec && at < size) {
+    unsigned char header[16];
+    if (std::fseek(in, static_cast<long>(at), SEEK_SET) != 0 || std::fread(header, 1, 8, in) != 8)
+      break;
+    std::uint64_t box = (std::uint64_t{header[0]} << 24) | (std::uint64_t{header[1]} << 16) |
+                        (std::uint64_t{header[2]} << 8) | header[3];
+    const std::string type(reinterpret_cast<const char*>(header + 4), 4);
+    if (box == 1) {
+      if (std::fread(header + 8, 1, 8, in) != 8) break;
+      box = 0;
+      for (int i = 8; i < 16; ++i) box = (box << 8) | header[i];
+    } else if (box == 0) {
+      box = size - at;
+    }
+    if (box < 8 || box > size - at) break;
+    moov = moov || type == "moov";
+    mdat = mdat || type == "mdat";
+    at += box;
+  }
+  std::fclose(in);
+  if (at == size && moov && mdat) return true;
+  *why = !moov ? "the MP4 has no index (moov box)" : "the MP4 ends inside a box";
+  return false;
 }
 
 }  // namespace storey::renderer

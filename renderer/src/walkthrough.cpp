@@ -102,13 +102,18 @@ bool render_walkthrough(const WalkthroughRequest& request, WalkthroughReport* re
     cameras.push_back(*c);
   } else if (!request.path.empty()) {
     std::optional<Walkthrough> w =
-        path_walkthrough(*model, request.path, request.fps, request.interpolation, diagnostics);
+        path_walkthrough(*model, request.path, request.fps, request.interpolation, diagnostics,
+                         request.max_frames);
     if (!w) return false;
     cameras = std::move(w->frames);
     fps = w->fps;
   } else if (!request.trajectory.empty()) {
     auto keys = read_trajectory(request.trajectory.string(), diagnostics);
     if (!keys) return false;
+    if (!keys->empty() &&
+        !planned_frames(keys->back().time - keys->front().time, fps, request.max_frames,
+                        {request.trajectory.string(), 0, 0}, diagnostics))
+      return false;
     cameras =
         keys_walkthrough(*keys, fps, request.fov * kRadiansPerDegree, request.interpolation).frames;
   } else if (!request.compare.empty()) {

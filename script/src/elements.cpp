@@ -15,6 +15,7 @@
 
 #include "build.hpp"
 #include "params.hpp"
+#include "regular_file_system.hpp"
 #include "storey/core/file_io.hpp"
 
 #include "storey/core/angles.hpp"
@@ -322,6 +323,17 @@ class SceneBuilder {
       z1 = z0 + thickness;
     }
     const std::string m = material(e);
+    const std::uint64_t work = triangulation_work(rings);
+    if (work > Limits{}.max_triangulation_work) {
+      std::size_t points = 0;
+      for (const auto& ring : rings) points += ring.size();
+      diagnostics_.error(
+          e.location_of("points"),
+          fmt::format("{} '{}': its outline is too jagged to triangulate: {} points, and one line "
+                      "across it meets {} edges (their product may be at most {}); simplify it",
+                      e.kind(), e.id(), points, work / points, Limits{}.max_triangulation_work));
+      return false;
+    }
     if (!mb.prism(m, rings, z0, z1)) {
       diagnostics_.error(
           e.location_of("points"),
@@ -462,13 +474,16 @@ class SceneBuilder {
   LoadedModel load_model(const Element& e, const std::string& file, bool y_up) {
     LoadedModel model;
     Assimp::Importer importer;
+    auto* files = new RegularFileSystem;  // a FIFO or a device is refused, never read forever
+    importer.SetIOHandler(files);         // the importer owns it
     const aiScene* ai = importer.ReadFile(
         file, aiProcess_Triangulate | aiProcess_GenSmoothNormals | aiProcess_PreTransformVertices |
                   aiProcess_SortByPType | aiProcess_ValidateDataStructure);
     if (ai == nullptr || ai->mRootNode == nullptr) {
-      diagnostics_.error(
-          e.location_of("file"),
-          fmt::format("model '{}': cannot read '{}': {}", e.id(), file, importer.GetErrorString()));
+      diagnostics_.error(e.location_of("file"),
+                         fmt::format("model '{}': cannot read '{}': {}", e.id(), file,
+                                     files->refused().empty() ? importer.GetErrorString()
+                                                              : files->refused()));
       return model;
     }
     for (unsigned mi = 0; mi < ai->mNumMaterials; ++mi) {

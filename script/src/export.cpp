@@ -12,9 +12,13 @@
 #include <memory>
 
 #include "storey/core/file_io.hpp"
+#include "storey/core/output_safety.hpp"
+#include "regular_file_system.hpp"
 
 namespace storey::script {
 namespace {
+
+using detail::RegularFileSystem;
 
 struct Format {
   const char* extension;
@@ -42,25 +46,24 @@ const std::vector<std::string>& export_extensions() {
 
 namespace {
 
+using OutputFiles = std::vector<std::pair<std::filesystem::path, std::string>>;
+
 // Embedded textures become files beside the output (NAME_texture0.png, ...), and materials name
-// those files: OBJ, Collada and the others refer to textures by file name.
-bool write_textures(aiScene* scene, const std::filesystem::path& path,
-                    DiagnosticList& diagnostics) {
+// those files: OBJ and Collada refer to textures by file name. STL and PLY have no materials, so
+// their textures are dropped.
+void move_textures_out(aiScene* scene, const std::filesystem::path& path, bool keep,
+                       OutputFiles* files) {
   std::vector<std::string> names(scene->mNumTextures);
-  for (unsigned i = 0; i < scene->mNumTextures; ++i) {
+  for (unsigned i = 0; keep && i < scene->mNumTextures; ++i) {
     const aiTexture* texture = scene->mTextures[i];
     if (texture->mHeight != 0) continue;  // only compressed (PNG/JPEG) images come from glTF
     std::string hint = texture->achFormatHint;
     if (hint.empty() || hint == "jpeg") hint = hint.empty() ? "png" : "jpg";
     names[i] = fmt::format("{}_texture{}.{}", path.stem().string(), i, hint);
-    const std::string_view bytes(reinterpret_cast<const char*>(texture->pcData), texture->mWidth);
-    std::string why;
-    if (!write_file_atomically(path.parent_path() / names[i], bytes, &why)) {
-      diagnostics.io_error({path.string(), 0, 0}, why);
-      return false;
-    }
+    files->emplace_back(path.parent_path() / names[i],
+                        std::string(reinterpret_cast<const char*>(texture->pcData), texture->mWidth));
   }
-  for (unsigned m = 0; m < scene->mNumMaterials; ++m) {
+  for (unsigned m = 0; keep && m < scene->mNumMaterials; ++m) {
     aiMaterial* material = scene->mMaterials[m];
     for (aiTextureType type : {aiTextureType_DIFFUSE, aiTextureType_BASE_COLOR}) {
       aiString file;
@@ -78,7 +81,6 @@ bool write_textures(aiScene* scene, const std::filesystem::path& path,
   delete[] scene->mTextures;
   scene->mTextures = nullptr;
   scene->mNumTextures = 0;
-  return true;
 }
 
 const Format* format_of(const std::filesystem::path& path, DiagnosticList& diagnostics) {
@@ -92,14 +94,16 @@ const Format* format_of(const std::filesystem::path& path, DiagnosticList& diagn
 }
 
 bool export_scene(Assimp::Importer& importer, const Format& format,
-                  const std::filesystem::path& path, DiagnosticList& diagnostics) {
+                  const std::filesystem::path& path, const std::vector<std::filesystem::path>& inputs,
+                  DiagnosticList& diagnostics) {
   const SourceLocation at{path.string(), 0, 0};
-  std::string why;
   // The node metadata (glTF extras, nested objects) is dropped: assimp 5.2 cannot copy nested
   // metadata when it exports, and none of these formats has a place for it.
   std::unique_ptr<aiScene> scene(importer.GetOrphanedScene());
   strip_metadata(scene->mRootNode);
-  if (!write_textures(scene.get(), path, diagnostics)) return false;
+  OutputFiles files;
+  const std::string id = format.assimp_id;
+  move_textures_out(scene.get(), path, id == "obj" || id == "collada", &files);
   Assimp::Exporter exporter;
   const aiExportDataBlob* blob = exporter.ExportToBlob(scene.get(), format.assimp_id);
   if (blob == nullptr) {
@@ -114,17 +118,23 @@ bool export_scene(Assimp::Importer& importer, const Format& format,
     std::filesystem::path side = path;
     side.replace_extension("." + name);
     const std::string placeholder = "$blobfile." + name;
-    for (std::size_t at = main.find(placeholder); at != std::string::npos;
-         at = main.find(placeholder, at)) {
-      main.replace(at, placeholder.size(), side.filename().string());
+    for (std::size_t place = main.find(placeholder); place != std::string::npos;
+         place = main.find(placeholder, place)) {
+      main.replace(place, placeholder.size(), side.filename().string());
     }
-    if (!write_file_atomically(
-            side, std::string_view(static_cast<const char*>(extra->data), extra->size), &why)) {
-      diagnostics.io_error(at, why);
+    files.emplace_back(side, std::string(static_cast<const char*>(extra->data), extra->size));
+  }
+  files.emplace_back(path, std::move(main));  // the main file last: it names the others
+  for (const auto& [file, bytes] : files) {
+    if (const auto input = input_destroyed_by(file, OutputKind::kFile, inputs)) {
+      diagnostics.error(at, fmt::format("would write '{}' over the input '{}' (storey never "
+                                        "writes over its input: choose another output)",
+                                        file.string(), input->string()));
       return false;
     }
   }
-  if (write_file_atomically(path, main, &why)) return true;
+  std::string why;
+  if (write_files_atomically(files, &why)) return true;
   diagnostics.io_error(at, why);
   return false;
 }
@@ -132,7 +142,7 @@ bool export_scene(Assimp::Importer& importer, const Format& format,
 }  // namespace
 
 bool export_mesh(const std::string& glb, const std::filesystem::path& path,
-                 DiagnosticList& diagnostics) {
+                 DiagnosticList& diagnostics, const std::vector<std::filesystem::path>& inputs) {
   const Format* format = format_of(path, diagnostics);
   if (format == nullptr) return false;
   Assimp::Importer importer;
@@ -142,7 +152,7 @@ bool export_mesh(const std::string& glb, const std::filesystem::path& path,
                       fmt::format("cannot read the glTF: {}", importer.GetErrorString()));
     return false;
   }
-  return export_scene(importer, *format, path, diagnostics);
+  return export_scene(importer, *format, path, inputs, diagnostics);
 }
 
 bool export_gltf_file(const std::filesystem::path& input, const std::filesystem::path& path,
@@ -150,12 +160,19 @@ bool export_gltf_file(const std::filesystem::path& input, const std::filesystem:
   const Format* format = format_of(path, diagnostics);
   if (format == nullptr) return false;
   Assimp::Importer importer;
+  // Only regular files are opened (a FIFO would never end), and the files read are the inputs.
+  auto* files = new RegularFileSystem;
+  importer.SetIOHandler(files);  // the importer owns it
   if (importer.ReadFile(input.string(), aiProcess_ValidateDataStructure) == nullptr) {
-    diagnostics.error({path.string(), 0, 0}, fmt::format("cannot read '{}': {}", input.string(),
-                                                         importer.GetErrorString()));
+    diagnostics.error({path.string(), 0, 0},
+                      fmt::format("cannot read '{}': {}", input.string(),
+                                  files->refused().empty() ? importer.GetErrorString()
+                                                           : files->refused()));
     return false;
   }
-  return export_scene(importer, *format, path, diagnostics);
+  std::vector<std::filesystem::path> inputs = files->opened();
+  inputs.push_back(input);
+  return export_scene(importer, *format, path, inputs, diagnostics);
 }
 
 }  // namespace storey::script

@@ -27,6 +27,7 @@ std::string format_number(double v) {
 bool Interpreter::run_main(std::string_view source, const std::string& path) {
   std::filesystem::path p(path);
   scene_.set_base_directory(p.parent_path());
+  scene_.add_script(p);
   auto file = std::make_unique<ParsedFile>();
   file->path = path;
   file->directory = p.parent_path();
@@ -338,6 +339,8 @@ void Interpreter::run_for(const Statement& s) {
     ~Leave() { --depth; }
   } leave{loop_depth_};
   for (long long i = 0; i < static_cast<long long>(count); ++i) {
+    // Each iteration counts, so that loops with empty bodies, nested, still end.
+    count_statement(s.name_at);
     scopes_.emplace_back();
     scopes_.back()[s.name] =
         Value::make_number(first.number + static_cast<double>(i) * step.number, d);
@@ -372,6 +375,7 @@ void Interpreter::run_include(const Statement& s) {
     file->directory = p.parent_path();
     file->source = std::move(*text);
     found = files_.emplace(key, std::move(file)).first;
+    scene_.add_script(p);
   }
   include_stack_.push_back(key);
   run_file(*found->second);

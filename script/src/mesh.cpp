@@ -5,6 +5,7 @@
 
 #include <cmath>
 #include <deque>
+#include <limits>
 #include <numbers>
 
 namespace storey::script::detail {
@@ -138,6 +139,27 @@ double signed_area(const std::vector<Eigen::Vector2d>& ring) {
     a += p.x() * q.y() - q.x() * p.y();
   }
   return 0.5 * a;
+}
+
+std::uint64_t triangulation_work(const std::vector<std::vector<Eigen::Vector2d>>& rings) {
+  double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+  std::uint64_t points = 0;
+  for (const auto& ring : rings) {
+    points += ring.size();
+    for (const Eigen::Vector2d& p : ring) lo = std::min(lo, p.x()), hi = std::max(hi, p.x());
+  }
+  constexpr int kLines = 64;
+  std::uint64_t most = 0;
+  for (int i = 0; i < kLines && hi > lo; ++i) {
+    const double x = lo + (hi - lo) * (i + 0.5) / kLines;
+    std::uint64_t crossings = 0;
+    for (const auto& ring : rings) {
+      for (std::size_t k = 0; k < ring.size(); ++k)
+        crossings += (ring[k].x() < x) != (ring[(k + 1) % ring.size()].x() < x) ? 1 : 0;
+    }
+    most = std::max(most, crossings);
+  }
+  return points * std::max<std::uint64_t>(most, 2);
 }
 
 bool triangulate(const std::vector<std::vector<Eigen::Vector2d>>& rings,

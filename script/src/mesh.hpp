@@ -60,6 +60,10 @@ Eigen::Vector2d planar_uv(const Eigen::Vector3d& p, const Eigen::Vector3d& n);
 
 // Triangulates polygons (the first the outline, the rest holes; any orientation) with the GLU
 // tessellator. Out: triangles as point triples. False on failure.
+// The tessellator's work for these rings: their points times the most edges that one of 64
+// vertical lines across them meets (its sweep keeps that many edges in a list).
+std::uint64_t triangulation_work(const std::vector<std::vector<Eigen::Vector2d>>& rings);
+
 bool triangulate(const std::vector<std::vector<Eigen::Vector2d>>& rings,
                  std::vector<Eigen::Vector2d>* triangles);
 

@@ -168,6 +168,24 @@ std::optional<Scene> load_scene(const std::filesystem::path& path, const LoadOpt
   return load_scene_from_string(*source, path.string(), options, diagnostics);
 }
 
+std::vector<std::filesystem::path> input_files(const Scene& scene) {
+  std::vector<std::filesystem::path> files = scene.scripts();
+  for (const Element& e : scene.elements()) {
+    for (const ParamSpec& p : e.spec().params) {
+      if (p.type != ParamType::kFile) continue;
+      const Value* v = e.value(p.name);
+      if (v == nullptr || v->text.empty()) continue;
+      std::filesystem::path file(v->text);
+      if (file.is_relative())
+        file = std::filesystem::path(e.location_of(p.name).path).parent_path() / file;
+      files.push_back(file.lexically_normal());
+    }
+  }
+  std::sort(files.begin() + static_cast<std::ptrdiff_t>(scene.scripts().size()), files.end());
+  files.erase(std::unique(files.begin(), files.end()), files.end());
+  return files;
+}
+
 std::optional<FlightFootprint> flight_footprint(const Element& e) {
   const bool stairs = e.kind() == "stairs";
   if (!stairs && e.kind() != "ramp") return std::nullopt;

@@ -14,3 +14,19 @@ add_executable(fuzz_gltf fuzz_gltf.cpp)
 target_link_libraries(fuzz_gltf PRIVATE storey::renderer storey_build_flags)
 target_compile_options(fuzz_gltf PRIVATE -fsanitize=fuzzer)
 target_link_options(fuzz_gltf PRIVATE -fsanitize=fuzzer)
+
+# Readers that take a path (fuzz_file.hpp writes the input to a file of the process's own):
+# the settings files of map, extract and simulate; the trajectory files; a scene's model files
+# through assimp, as the compiler's element builder reads them.
+add_executable(fuzz_settings fuzz_settings.cpp)
+target_link_libraries(fuzz_settings PRIVATE storey::slam storey::semantics storey::sim
+  storey_build_flags)
+add_executable(fuzz_trajectory fuzz_trajectory.cpp)
+target_link_libraries(fuzz_trajectory PRIVATE storey::core storey::renderer storey_build_flags)
+add_executable(fuzz_model fuzz_model.cpp)
+target_link_libraries(fuzz_model PRIVATE storey::script storey_build_flags)
+target_include_directories(fuzz_model PRIVATE ${PROJECT_SOURCE_DIR}/script/src)
+foreach(name fuzz_settings fuzz_trajectory fuzz_model)
+  target_compile_options(${name} PRIVATE -fsanitize=fuzzer)
+  target_link_options(${name} PRIVATE -fsanitize=fuzzer)
+endforeach()

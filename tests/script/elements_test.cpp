@@ -1,5 +1,7 @@
 // The element library: meshes with outward normals, UVs, openings, stairs, furniture, models.
 #include <gtest/gtest.h>
+#include <fmt/format.h>
+#include <sys/stat.h>
 
 #include <numbers>
 
@@ -194,6 +196,28 @@ TEST(Elements, FloorWithAHoleHasTheRightArea) {
   EXPECT_NEAR(bounds(geometry(slab, "f")).max().z(), 0.0, 1e-6);
 }
 
+TEST(Elements, AJaggedOutlineOverTheTessellatorsBudgetIsAnErrorNotAHang) {
+  // A star of 10,000 points whose radius jumps at every point: a line across it meets over a
+  // thousand edges, and the tessellator took 21 s (25,000 points: over 5 minutes).
+  std::string star = "add floor f points=[";
+  for (int i = 0; i < 10000; ++i) {
+    const double a = 2 * std::numbers::pi * i / 10000, r = i % 2 == 0 ? 10.0 : 5.0;
+    star += fmt::format("{}({:.5f}, {:.5f})", i == 0 ? "" : ", ", r * std::cos(a), r * std::sin(a));
+  }
+  Built b = build(star + "]\n");
+  EXPECT_FALSE(b.ok);
+  EXPECT_NE(b.errors.find("floor 'f': its outline is too jagged to triangulate: 10000 points"),
+            std::string::npos)
+      << b.errors.substr(0, 300);
+  // A smooth outline of as many points is far under the budget.
+  std::string circle = "add floor g points=[";
+  for (int i = 0; i < 10000; ++i) {
+    const double a = 2 * std::numbers::pi * i / 10000;
+    circle += fmt::format("{}({:.5f}, {:.5f})", i == 0 ? "" : ", ", 10 * std::cos(a), 10 * std::sin(a));
+  }
+  EXPECT_TRUE(build(circle + "]\n").ok);
+}
+
 TEST(Elements, LShapedFloorTriangulates) {
   Built b = build("add floor f points=[(0,0),(4,0),(4,1),(1,1),(1,3),(0,3)] thickness=0\n");
   ASSERT_TRUE(b.ok) << b.errors;
@@ -262,6 +286,17 @@ TEST(Elements, ModelWithoutAScaleHasTheDocumentedScaleOfOne) {
   ASSERT_TRUE(build_scene(*scene, &built, d)) << d.to_string();
   ASSERT_EQ(built.geometries.size(), 1u);
   EXPECT_TRUE(built.geometries[0].scale.isApprox(Eigen::Vector3d(1, 1, 1), 1e-12));
+}
+
+TEST(Elements, AModelThatIsAFifoIsAnErrorNotAHang) {
+  const auto dir = storey::script::testing::temp_dir("model-fifo");
+  ASSERT_EQ(::mkfifo((dir / "pipe.obj").c_str(), 0600), 0);
+  storey::script::testing::write(dir / "a.scene", "add model m file=\"pipe.obj\" at=(0,0)\n");
+  DiagnosticList d;
+  auto scene = load_scene(dir / "a.scene", LoadOptions{}, d);
+  BuiltScene built;
+  if (scene) EXPECT_FALSE(build_scene(*scene, &built, d));  // the builder reads models
+  EXPECT_NE(d.to_string().find("is not a regular file"), std::string::npos) << d.to_string();
 }
 
 TEST(Elements, UnreadableModelIsAnErrorAtItsFileParameter) {

@@ -169,6 +169,15 @@ TEST(Interpreter, NestedLoopsHitTheStatementLimit) {
   EXPECT_NE(d.to_string().find("more than 10000 statements"), std::string::npos) << d.to_string();
 }
 
+TEST(Interpreter, NestedEmptyLoopsHitTheStatementLimit) {
+  // Empty bodies run no statement: without counting iterations this ran for 10^14 of them.
+  DiagnosticList d;
+  EXPECT_FALSE(load_scene_from_string(
+      "for i in 0..10000000\n  for j in 0..10000000\n  end\nend\n", "t", LoadOptions{}, d));
+  EXPECT_NE(d.to_string().find("more than 20000000 statements"), std::string::npos)
+      << d.to_string();
+}
+
 TEST(Interpreter, FunctionsAndTupleArithmetic) {
   auto r = load(
       "let o = (1, 2)\nadd box b at=o + (3, 4) * 2 yaw=atan2(1, 1)\nadd box c at=(sqrt(16), max(1, "

@@ -41,7 +41,9 @@ TEST(SimOptions, ReadBackWhatIsPrintedAndRejectUnknownKeys) {
   ASSERT_TRUE(write_file_atomically(dir / "fx.yaml", "camera:\n  baseline: 0\n", &why));
   DiagnosticList fx;
   EXPECT_FALSE(read_sim_options(dir / "fx.yaml", &mounts, fx));
-  EXPECT_NE(fx.to_string().find("camera.baseline must be positive"), std::string::npos)
+  EXPECT_NE(fx.to_string().find("fx.yaml:2:13: error: 'camera.baseline' must be a number in 0.001 "
+                                 ".. 10"),
+            std::string::npos)
       << fx.to_string();
   ASSERT_TRUE(write_file_atomically(dir / "bad.yaml", "laser:\n  rnage_sigma: 0.1\n", &why));
   DiagnosticList bad;
@@ -67,10 +69,10 @@ TEST(SimOptions, RatesArePositiveCountsWholeAndMountsOfAnySign) {
                       "3600"),
             std::string::npos)
       << text;
-  EXPECT_NE(text.find("ranges.yaml:3:9: error: 'laser.rate' must be a number above 0"),
+  EXPECT_NE(text.find("ranges.yaml:3:9: error: 'laser.rate' must be a number in 0.1 .. 100"),
             std::string::npos)
       << text;
-  EXPECT_NE(text.find("ranges.yaml:5:16: error: 'imu.accel_sigma' must be a number at least 0"),
+  EXPECT_NE(text.find("ranges.yaml:5:16: error: 'imu.accel_sigma' must be a number in 0 .. 10"),
             std::string::npos)
       << text;
   EXPECT_NE(text.find("ranges.yaml:8:6: error: 'laser_mount.x' must be a number\n"),
@@ -78,6 +80,34 @@ TEST(SimOptions, RatesArePositiveCountsWholeAndMountsOfAnySign) {
       << text;
   EXPECT_EQ(text.find("laser_mount.yaw_deg"), std::string::npos) << text;  // -90 is a mount's
   EXPECT_NEAR(s.calibration.laser_to_robot.yaw, -90 * kRadiansPerDegree, 1e-12);
+}
+
+TEST(SimOptions, SettingsThatHungOrAbortedTheSimulatorAreErrors) {
+  const fs::path dir = fs::temp_directory_path() / "storey_sim_hostile_settings";
+  fs::create_directories(dir);
+  struct Case {
+    std::string yaml, expected;
+  };
+  const std::vector<Case> cases = {
+      {"robot:\n  rate: 1e-300\n", "s.yaml:2:9: error: 'robot.rate' must be a number in 10 .. 1000"},
+      {"robot:\n  rate: 1e12\n", "'robot.rate' must be a number in 10 .. 1000"},
+      {"stereo:\n  rate: 1e6\n", "'stereo.rate' must be a number in 0.01 .. 30"},
+      {"robot:\n  turn_rate_deg: 0\n", "'robot.turn_rate_deg' must be a number in 1 .. 1000"},
+      {"robot:\n  speed: .nan\n", "'robot.speed' must be a number in 0.01 .. 10"},
+      {"camera:\n  fx: -1\n", "'camera.fx' must be a number in 1 .. 100000"},
+      {"camera:\n  width: abc\n", "'camera.width' must be a whole number in 1 .. 8192"},
+      {"stereo:\n  min_disparity: 100\n", "stereo.min_disparity must be below stereo.max_disparity"},
+      {"laser:\n  rate: 50\nrobot:\n  rate: 20\n", "must be at most robot.rate"},
+      {"camera:\n  width: 100\n", "camera.cx and camera.cy must lie inside the image"},
+  };
+  for (const Case& c : cases) {
+    std::string why;
+    ASSERT_TRUE(write_file_atomically(dir / "s.yaml", c.yaml, &why)) << why;
+    SimOptions s;
+    DiagnosticList d;
+    EXPECT_FALSE(read_sim_options(dir / "s.yaml", &s, d)) << c.yaml;
+    EXPECT_NE(d.to_string().find(c.expected), std::string::npos) << c.yaml << d.to_string();
+  }
 }
 
 }  // namespace

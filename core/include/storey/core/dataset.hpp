@@ -128,4 +128,9 @@ bool read_truth_csv(const std::filesystem::path& path, Dataset* dataset,
 std::optional<Dataset> read_dataset(const std::filesystem::path& directory,
                                     DiagnosticList& diagnostics);
 
+// The files of a dataset directory that read_dataset reads (its manifest, the files the manifest
+// names, the stereo frames' images): a command writes over none of them.
+std::vector<std::filesystem::path> dataset_input_files(const std::filesystem::path& directory,
+                                                       const Dataset& dataset);
+
 }  // namespace storey

@@ -4,6 +4,7 @@
 
 #include <cstdint>
 #include <string>
+#include <string_view>
 #include <unordered_set>
 #include <vector>
 
@@ -30,8 +31,14 @@ struct Diagnostic {
   Cause cause = Cause::kInput;
 };
 
-// Renders "path:line:col: error: message" (or "path: error: message" without a line).
+// Renders "path:line:col: error: message" (or "path: error: message" without a line), the path
+// and message escaped by escape_for_terminal.
 std::string format_diagnostic(const Diagnostic& diagnostic);
+
+// Text that is safe to print: printable ASCII and well-formed UTF-8 stay; tab, newline and
+// carriage return become \t, \n, \r; every other control byte (ESC, NUL, DEL, C1) and every
+// byte of invalid UTF-8 becomes \xNN.
+std::string escape_for_terminal(std::string_view text);
 
 class DiagnosticList {
  public:

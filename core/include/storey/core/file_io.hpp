@@ -47,13 +47,17 @@ class AtomicFileWriter {
   // Opens the temporary file; false with *error on failure (directory missing, not writable).
   bool open(std::string* error);
   bool write(std::string_view bytes, std::string* error);
-  // Flushes, closes and renames the temporary file over the target.
+  // Flushes and closes the temporary file, false on any error (a full disk shows here): several
+  // files that belong together are all finished before any is committed.
+  bool finish(std::string* error);
+  // Finishes (when not done yet) and renames the temporary file over the target.
   bool commit(std::string* error);
 
  private:
   std::filesystem::path target_;
   std::filesystem::path temporary_;
   std::FILE* file_ = nullptr;
+  bool finished_ = false;
   bool committed_ = false;
 };
 
@@ -81,5 +85,11 @@ class StagingDirectory {
 // Writes bytes to path through an AtomicFileWriter.
 bool write_file_atomically(const std::filesystem::path& path, std::string_view bytes,
                            std::string* error);
+
+// Writes several files that belong together (a mesh, its material library, its textures): all are
+// written and finished before the first is renamed into place, so that an error (a full disk, a
+// path that is a directory) leaves none of them. False with *error naming the file.
+bool write_files_atomically(const std::vector<std::pair<std::filesystem::path, std::string>>& files,
+                            std::string* error);
 
 }  // namespace storey

@@ -43,4 +43,8 @@ bool write_multi_level_map(const MultiLevelMap& map, const std::filesystem::path
 std::optional<MultiLevelMap> read_multi_level_map(const std::filesystem::path& directory,
                                                   DiagnosticList& diagnostics);
 
+// The files read_multi_level_map (a directory) or read_map (a map_server YAML) reads: the YAML
+// files, the images they name and the trajectory; a command writes over none of them.
+std::vector<std::filesystem::path> map_input_files(const std::filesystem::path& maps);
+
 }  // namespace storey

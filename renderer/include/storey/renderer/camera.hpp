@@ -45,11 +45,22 @@ struct Walkthrough {
 // The camera of a node or a glTF camera called name (storey's `navigate view` ids).
 std::optional<Camera> view_camera(const Model& model, const std::string& name,
                                   DiagnosticList& diagnostics);
+// The most frames a walkthrough may have by default (more than 9 hours at 30 frames/s): a path
+// or trajectory with more is an error before any frame is planned.
+inline constexpr std::size_t kMaxWalkthroughFrames = 1'000'000;
+
+// The number of frames from 0 to `duration` s at `fps`, floor(duration * fps) + 1, or nullopt
+// with an error at `where` when that is more than `max_frames`.
+std::optional<std::size_t> planned_frames(double duration, double fps, std::size_t max_frames,
+                                          const SourceLocation& where,
+                                          DiagnosticList& diagnostics);
+
 // The frames of the animation called name, which must move a camera node. fps <= 0: the path's
-// own (storey's extras), else 30. frames = floor(duration * fps) + 1.
+// own (storey's extras), else 30. frames = floor(duration * fps) + 1, at most max_frames.
 std::optional<Walkthrough> path_walkthrough(const Model& model, const std::string& name, double fps,
                                             PathInterpolation interpolation,
-                                            DiagnosticList& diagnostics);
+                                            DiagnosticList& diagnostics,
+                                            std::size_t max_frames = kMaxWalkthroughFrames);
 // Frames along camera keys given in storey's world frame (script::camera_keys, a trajectory).
 Walkthrough keys_walkthrough(const std::vector<script::CameraKey>& keys, double fps, double yfov,
                              PathInterpolation interpolation);

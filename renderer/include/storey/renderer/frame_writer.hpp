@@ -28,6 +28,10 @@ struct FrameOutputOptions {
   int threads = 0;  // encoding threads; 0: one fewer than the machine's cores, at least one
 };
 
+// Whether an MP4 file is whole: its boxes tile the file and hold the media data and the index
+// (moov), which the encoder writes last. False with *why saying what is missing.
+bool mp4_is_complete(const std::filesystem::path& file, std::string* why);
+
 class FrameWriter {
  public:
   // Checks that the directory and the video can be written; nullptr with *error if not.

@@ -30,6 +30,7 @@ struct WalkthroughRequest {
   std::optional<std::pair<std::size_t, std::size_t>> frames;
   double fps = 0.0;   // paths and trajectories; <= 0: the path's own, else 30
   double fov = 60.0;  // degrees, for trajectories and side-by-side poses
+  std::size_t max_frames = kMaxWalkthroughFrames;  // a longer path or trajectory is an error
   PathInterpolation interpolation = PathInterpolation::kSmooth;
   EglOptions egl;
   RenderOptions render;

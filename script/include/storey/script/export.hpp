@@ -16,13 +16,16 @@ namespace storey::script {
 const std::vector<std::string>& export_extensions();
 
 // Converts a glTF asset (from compile_scene or read from a .glb) into the format named by the
-// path's extension, written atomically; OBJ also writes its .mtl beside it.
-// Embedded textures are written beside it as NAME_textureN.png; glTF extras are dropped (these
-// formats have no place for them). Errors are at `path`: an unknown extension or an asset assimp
-// cannot read is the input's, a file that cannot be written the system's (Cause::kIo).
+// path's extension. OBJ also writes its .mtl beside it, and OBJ and Collada the embedded
+// textures as NAME_textureN.png (STL and PLY have no textures: none is written). The files are
+// written together or not at all (write_files_atomically), and none may be one of `inputs` (the
+// files the asset was made from). glTF extras are dropped (these formats have no place for
+// them). Errors are at `path`: an unknown extension, an asset assimp cannot read or an output
+// that is an input are the input's, a file that cannot be written the system's (Cause::kIo).
 bool export_mesh(const std::string& glb, const std::filesystem::path& path,
-                 DiagnosticList& diagnostics);
-// The same from a .glb or .gltf file (with its .bin and images).
+                 DiagnosticList& diagnostics,
+                 const std::vector<std::filesystem::path>& inputs = {});
+// The same from a .glb or .gltf file (with its .bin and images), which is among the inputs.
 bool export_gltf_file(const std::filesystem::path& input, const std::filesystem::path& path,
                       DiagnosticList& diagnostics);
 

@@ -69,6 +69,9 @@ class Scene {
   const std::filesystem::path& base_directory() const { return base_directory_; }
   // Elements placed on the implicit level 'ground' (a script that declares no level).
   bool uses_implicit_level() const { return implicit_level_; }
+  // The scripts it was run from: the main script, then each included one once, in the order
+  // they were first read.
+  const std::vector<std::filesystem::path>& scripts() const { return scripts_; }
 
   // Building (the interpreter's side).
   Element& add(Element element);
@@ -76,6 +79,7 @@ class Scene {
   void set_start(std::string id) { start_ = std::move(id); }
   void set_base_directory(std::filesystem::path dir) { base_directory_ = std::move(dir); }
   void set_uses_implicit_level(bool uses) { implicit_level_ = uses; }
+  void add_script(std::filesystem::path path) { scripts_.push_back(std::move(path)); }
   void compact();  // drops removed elements (also done now and then by remove)
   std::size_t size() const { return index_.size(); }
   // The first level added (and not removed), or nullptr: the default level of elements.
@@ -89,6 +93,7 @@ class Scene {
   std::unordered_map<std::string, std::size_t> index_;
   std::string start_;
   std::filesystem::path base_directory_;
+  std::vector<std::filesystem::path> scripts_;
   bool implicit_level_ = false;
 };
 
@@ -107,6 +112,10 @@ std::optional<Scene> load_scene(const std::filesystem::path& path, const LoadOpt
 std::optional<Scene> load_scene_from_string(std::string_view source, const std::string& path,
                                             const LoadOptions& options,
                                             DiagnosticList& diagnostics);
+
+// Every file the scene was made from: its scripts and the files its elements' file parameters
+// name (models, textures), each once. A command writes over none of them.
+std::vector<std::filesystem::path> input_files(const Scene& scene);
 
 // The id of the level an element stands on ("ground" for the implicit level).
 std::string level_of(const Scene& scene, const Element& element);

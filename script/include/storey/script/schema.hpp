@@ -76,6 +76,10 @@ struct Limits {
   std::size_t max_path_points = 1'000'000;
   std::size_t max_include_depth = 64;
   std::uint64_t max_triangles = 50'000'000;
+  // A floor's or ceiling's points times the most edges of its outline and holes that one line
+  // across it meets: the tessellator's work grows with both (a jagged outline of 10,000 points
+  // took 21 s, of 25,000 points more than 5 minutes). About 4 s at the limit.
+  std::uint64_t max_triangulation_work = 2'000'000;
 };
 
 // The nearest of candidates to word by edit distance, for "did you mean ...?"; empty if none
