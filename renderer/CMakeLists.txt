@@ -1,5 +1,5 @@
 storey_add_module(renderer
-  SOURCES src/egl_context.cpp src/model.cpp src/gltf_accessors.cpp src/materials.cpp
+  SOURCES src/egl_context.cpp src/model.cpp src/gltf_files.cpp src/gltf_accessors.cpp src/materials.cpp
           src/animation.cpp src/camera.cpp src/renderer.cpp src/shaders.cpp src/label_colors.cpp
           src/frame_writer.cpp src/walkthrough.cpp src/tinygltf_implementation.cpp
   PUBLIC storey::core storey::script Eigen3::Eigen

@@ -120,10 +120,89 @@ void Loader::load_materials() {
   }
 }
 
+namespace {
+
+std::uint64_t big_endian(const unsigned char* p, int bytes) {
+  std::uint64_t v = 0;
+  for (int i = 0; i < bytes; ++i) v = (v << 8) | p[i];
+  return v;
+}
+
+std::uint64_t little_endian(const unsigned char* p, int bytes) {
+  std::uint64_t v = 0;
+  for (int i = bytes - 1; i >= 0; --i) v = (v << 8) | p[i];
+  return v;
+}
+
+std::optional<ImageSize> jpeg_size(const unsigned char* bytes, std::size_t size) {
+  // Markers after SOI: FF xx, then (but for RSTn, SOI, EOI and TEM) a 2-byte length that counts
+  // itself; a start of frame (C0..CF but DHT C4, JPG C8, DAC CC) holds precision, height, width.
+  std::size_t at = 2;
+  while (at + 4 <= size) {
+    if (bytes[at] != 0xFF) return std::nullopt;
+    const unsigned char marker = bytes[at + 1];
+    if (marker == 0xFF) {  // fill byte
+      ++at;
+      continue;
+    }
+    if ((marker >= 0xD0 && marker <= 0xD8) || marker == 0x01) {
+      at += 2;
+      continue;
+    }
+    if (marker == 0xD9 || marker == 0xDA) return std::nullopt;  // EOI or scan data before a frame
+    const std::size_t length = big_endian(bytes + at + 2, 2);
+    if (length < 2) return std::nullopt;
+    if (marker >= 0xC0 && marker <= 0xCF && marker != 0xC4 && marker != 0xC8 && marker != 0xCC) {
+      if (at + 9 > size || length < 7) return std::nullopt;
+      return ImageSize{big_endian(bytes + at + 7, 2), big_endian(bytes + at + 5, 2), "JPEG"};
+    }
+    at += 2 + length;
+  }
+  return std::nullopt;
+}
+
+std::optional<ImageSize> webp_size(const unsigned char* bytes, std::size_t size) {
+  // RIFF, size, WEBP, then the first chunk: VP8X (canvas), VP8L (lossless) or VP8 (lossy).
+  if (size < 30) return std::nullopt;
+  const unsigned char* chunk = bytes + 12;
+  if (std::memcmp(chunk, "VP8X", 4) == 0)
+    return ImageSize{little_endian(chunk + 12, 3) + 1, little_endian(chunk + 15, 3) + 1, "WebP"};
+  if (std::memcmp(chunk, "VP8L", 4) == 0 && chunk[8] == 0x2F) {
+    const std::uint64_t bits = little_endian(chunk + 9, 4);
+    return ImageSize{(bits & 0x3FFF) + 1, ((bits >> 14) & 0x3FFF) + 1, "WebP"};
+  }
+  if (std::memcmp(chunk, "VP8 ", 4) == 0 && chunk[11] == 0x9D && chunk[12] == 0x01 &&
+      chunk[13] == 0x2A)
+    return ImageSize{little_endian(chunk + 14, 2) & 0x3FFF, little_endian(chunk + 16, 2) & 0x3FFF,
+                     "WebP"};
+  return std::nullopt;
+}
+
+}  // namespace
+
+std::optional<ImageSize> image_size(const unsigned char* bytes, std::size_t size) {
+  // PNG: the signature, then the IHDR chunk (length, type, width, height, big-endian).
+  if (size >= 24 && std::memcmp(bytes, "\x89PNG\r\n\x1a\n", 8) == 0) {
+    if (std::memcmp(bytes + 12, "IHDR", 4) != 0) return std::nullopt;
+    return ImageSize{big_endian(bytes + 16, 4), big_endian(bytes + 20, 4), "PNG"};
+  }
+  if (size >= 4 && bytes[0] == 0xFF && bytes[1] == 0xD8) return jpeg_size(bytes, size);
+  if (size >= 12 && std::memcmp(bytes, "RIFF", 4) == 0 && std::memcmp(bytes + 8, "WEBP", 4) == 0)
+    return webp_size(bytes, size);
+  return std::nullopt;
+}
+
 bool decode_image(tinygltf::Image* image, const int index, std::string* err, std::string*, int, int,
-                  const unsigned char* bytes, int size, void* model) {
-  if (image->bufferView >= 0 && model) {
-    const auto& gltf = *static_cast<const tinygltf::Model*>(model);
+                  const unsigned char* bytes, int size, void* user) {
+  auto& context = *static_cast<LoadContext*>(user);
+  const std::string label =
+      fmt::format("image {} ('{}')", index, image->uri.empty() ? image->name : image->uri);
+  auto fail = [&](const std::string& why) {
+    if (err) *err += label + why + "\n";
+    return false;
+  };
+  if (image->bufferView >= 0 && context.gltf) {
+    const auto& gltf = *context.gltf;
     const auto view_index = static_cast<std::size_t>(image->bufferView);
     const tinygltf::BufferView* view =
         view_index < gltf.bufferViews.size() ? &gltf.bufferViews[view_index] : nullptr;
@@ -132,25 +211,51 @@ bool decode_image(tinygltf::Image* image, const int index, std::string* err, std
             ? &gltf.buffers[static_cast<std::size_t>(view->buffer)]
             : nullptr;
     if (!buffer || view->byteLength > buffer->data.size() ||
-        view->byteOffset > buffer->data.size() - view->byteLength) {
-      if (err)
-        *err += fmt::format("image {} ('{}'): its bufferView {} lies outside its buffer\n", index,
-                            image->uri.empty() ? image->name : image->uri, image->bufferView);
-      return false;
-    }
+        view->byteOffset > buffer->data.size() - view->byteLength)
+      return fail(fmt::format(": its bufferView {} lies outside its buffer", image->bufferView));
   }
+  // The size from the header, against the budget, before the decoder allocates anything; only
+  // the formats glTF images come in reach OpenCV (not its TIFF, EXR or HDR readers).
+  const std::optional<ImageSize> header =
+      size > 0 ? image_size(bytes, static_cast<std::size_t>(size)) : std::nullopt;
+  if (!header) return fail(" cannot be decoded: not a PNG, JPEG or WebP image");
+  const std::uint64_t pixels = header->width * header->height;
+  if (header->width == 0 || header->height == 0)
+    return fail(fmt::format(" cannot be decoded: its {} header gives a size of {} x {}",
+                            header->format, header->width, header->height));
+  if (pixels > context.max_image_pixels)
+    return fail(
+        fmt::format(" is {} x {} pixels, more than the limit of {} pixels for one image "
+                    "(the loader's max_image_pixels)",
+                    header->width, header->height, context.max_image_pixels));
+  const std::uint64_t max_total = context.max_total_image_pixels != 0
+                                      ? context.max_total_image_pixels
+                                      : (std::uint64_t{64} << 20) + 16 * context.input_bytes;
+  if (pixels > max_total || context.image_pixels > max_total - pixels)
+    return fail(
+        fmt::format(" ({} x {}) would pass the limit of {} pixels for all images of this "
+                    "file (the loader's max_total_image_pixels)",
+                    header->width, header->height, max_total));
+  context.image_pixels += pixels;
   cv::Mat decoded;
-  if (size > 0)
+  try {
     decoded = cv::imdecode(cv::Mat(1, size, CV_8UC1, const_cast<unsigned char*>(bytes)),
                            cv::IMREAD_UNCHANGED);
-  if (decoded.empty()) {
-    if (err)
-      *err += fmt::format("image {} ('{}') cannot be decoded\n", index,
-                          image->uri.empty() ? image->name : image->uri);
-    return false;
+  } catch (const cv::Exception&) {
+    decoded.release();  // OpenCV's words are not for the user: the same error as any bad image
+  }
+  if (decoded.empty() || static_cast<std::uint64_t>(decoded.cols) != header->width ||
+      static_cast<std::uint64_t>(decoded.rows) != header->height) {
+    if (!decoded.empty())  // a decoder that read another size than the header's
+      return fail(" cannot be decoded: its data do not match its header");
+    return fail(" cannot be decoded");
   }
   if (decoded.depth() == CV_16U) decoded.convertTo(decoded, CV_8U, 1.0 / 257.0);
-  cv::Mat rgba;
+  if (decoded.depth() != CV_8U)
+    return fail(fmt::format(" has an unsupported depth (OpenCV type {})", decoded.type()));
+  // Converted straight into the image's own pixels.
+  image->image.resize(static_cast<std::size_t>(pixels) * 4);
+  cv::Mat rgba(decoded.rows, decoded.cols, CV_8UC4, image->image.data());
   switch (decoded.channels()) {
     case 1:
       cv::cvtColor(decoded, rgba, cv::COLOR_GRAY2RGBA);
@@ -162,15 +267,14 @@ bool decode_image(tinygltf::Image* image, const int index, std::string* err, std
       cv::cvtColor(decoded, rgba, cv::COLOR_BGRA2RGBA);
       break;
     default:
-      if (err) *err += fmt::format("image {} has {} channels\n", index, decoded.channels());
-      return false;
+      image->image.clear();
+      return fail(fmt::format(" has {} channels", decoded.channels()));
   }
   image->width = rgba.cols;
   image->height = rgba.rows;
   image->component = 4;
   image->bits = 8;
   image->pixel_type = TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE;
-  image->image.assign(rgba.data, rgba.data + rgba.total() * 4);
   return true;
 }
 

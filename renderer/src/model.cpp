@@ -29,8 +29,13 @@ const std::set<std::string>& supported_extensions() {
 
 namespace detail {
 
-bool Loader::load(const LoadModelOptions& options, Model* out) {
+bool Loader::load(const LoadModelOptions& options, std::uint64_t input_bytes, Model* out) {
   model_.source = name_;
+  input_bytes_ = input_bytes;
+  max_decoded_bytes_ = options.max_decoded_bytes != 0
+                           ? options.max_decoded_bytes
+                           : (std::uint64_t{64} << 20) + 64 * input_bytes;
+  max_drawn_vertices_ = options.max_drawn_vertices;
   for (const std::string& ext : gltf_.extensionsRequired) {
     if (supported_extensions().count(ext)) continue;
     if (ext == "KHR_draco_mesh_compression" || ext == "EXT_meshopt_compression")
@@ -48,6 +53,7 @@ bool Loader::load(const LoadModelOptions& options, Model* out) {
   load_cameras();
   load_nodes();
   if (diagnostics_.has_errors()) return false;
+  count_accessor_uses();
   int scene = options.scene >= 0 ? options.scene : std::max(gltf_.defaultScene, 0);
   if (!gltf_.scenes.empty()) {
     if (scene >= static_cast<int>(gltf_.scenes.size())) {
@@ -141,7 +147,11 @@ void Loader::load_nodes() {
           const double mesh = number(v.Get("mesh"), -1), prim = number(v.Get("primitive"), -1);
           const double first = number(v.Get("first_index"), -1);
           const double count = number(v.Get("index_count"), -1);
-          if (mesh < 0 || prim < 0 || first < 0 || count < 0) continue;
+          // Casts only of values they hold (NaN fails every comparison).
+          constexpr double kMaxIndex = 2147483647.0, kMaxCount = 9007199254740992.0;
+          if (!(mesh >= 0 && mesh <= kMaxIndex && prim >= 0 && prim <= kMaxIndex && first >= 0 &&
+                first <= kMaxCount && count >= 0 && count <= kMaxCount))
+            continue;
           merged_ranges_[{static_cast<int>(mesh), static_cast<int>(prim)}].push_back(
               {static_cast<std::size_t>(first), static_cast<std::size_t>(count), out.kind});
         }
@@ -205,6 +215,7 @@ bool Loader::walk(int index, int parent, const Matrix4d& parent_world, const std
       return false;
     }
     const std::vector<int>& prims = mesh_primitives(n.mesh);
+    if (over_budget_) return false;
     for (int p : prims) {
       Instance inst;
       inst.primitive = p;
@@ -213,6 +224,14 @@ bool Loader::walk(int index, int parent, const Matrix4d& parent_world, const std
       inst.kind = kind_index(node.kind);
       // Exact bounds: every vertex, transformed.
       const Primitive& prim = model_.primitives[static_cast<std::size_t>(p)];
+      drawn_vertices_ += prim.vertex_count();
+      if (drawn_vertices_ > max_drawn_vertices_) {
+        error(fmt::format(
+            "node {}: its instances pass the limit of {} vertices drawn in all (a mesh's vertices "
+            "count once per node that draws it; the loader's max_drawn_vertices)",
+            index, max_drawn_vertices_));
+        return false;
+      }
       for (std::size_t v = 0; v < prim.vertex_count(); ++v) {
         const Eigen::Map<const Eigen::Vector3f> position(
             &prim.vertices[v * Primitive::kFloatsPerVertex]);
@@ -226,17 +245,62 @@ bool Loader::walk(int index, int parent, const Matrix4d& parent_world, const std
   return true;
 }
 
+std::optional<Loader::PrimitiveKey> Loader::primitive_key(const tinygltf::Mesh& mesh,
+                                                          int mesh_index, std::size_t k) const {
+  // storey's merged layout gives this primitive vertex kinds of its own: not shared.
+  if (mesh_index >= 0 && merged_ranges_.count({mesh_index, static_cast<int>(k)}))
+    return std::nullopt;
+  const tinygltf::Primitive& p = mesh.primitives[k];
+  auto attribute = [&](const std::string& name) {
+    const auto it = p.attributes.find(name);
+    return it == p.attributes.end() ? -1 : it->second;
+  };
+  const int set =
+      valid_index(p.material, texcoord_) ? texcoord_[static_cast<std::size_t>(p.material)] : 0;
+  return PrimitiveKey{p.mode,
+                      p.material,
+                      attribute("POSITION"),
+                      attribute("NORMAL"),
+                      attribute(fmt::format("TEXCOORD_{}", set)),
+                      attribute("COLOR_0"),
+                      p.indices};
+}
+
+void Loader::count_accessor_uses() {
+  std::set<PrimitiveKey> seen;
+  for (std::size_t m = 0; m < gltf_.meshes.size(); ++m)
+    for (std::size_t k = 0; k < gltf_.meshes[m].primitives.size(); ++k) {
+      // A shared primitive reads its accessors once, one of storey's merged ones each time.
+      const bool shared = primitive_key(gltf_.meshes[m], static_cast<int>(m), k).has_value();
+      const PrimitiveKey key = *primitive_key(gltf_.meshes[m], -1, k);
+      if (shared && !seen.insert(key).second) continue;
+      for (int accessor : {std::get<2>(key), std::get<3>(key), std::get<4>(key), std::get<5>(key),
+                           std::get<6>(key)})
+        if (accessor >= 0) ++accessor_uses_[accessor];
+    }
+}
+
 const std::vector<int>& Loader::mesh_primitives(int mesh) {
   auto it = mesh_cache_.find(mesh);
   if (it != mesh_cache_.end()) return it->second;
   std::vector<int>& list = mesh_cache_[mesh];
   const tinygltf::Mesh& m = gltf_.meshes[static_cast<std::size_t>(mesh)];
-  for (std::size_t k = 0; k < m.primitives.size(); ++k) {
-    Primitive p;
-    if (convert_primitive(m, mesh, k, &p)) {
-      list.push_back(static_cast<int>(model_.primitives.size()));
-      model_.primitives.push_back(std::move(p));
+  for (std::size_t k = 0; k < m.primitives.size() && !over_budget_; ++k) {
+    const std::optional<PrimitiveKey> key = primitive_key(m, mesh, k);
+    if (key) {
+      if (const auto hit = primitive_cache_.find(*key); hit != primitive_cache_.end()) {
+        if (hit->second >= 0) list.push_back(hit->second);
+        continue;
+      }
     }
+    Primitive p;
+    int index = -1;
+    if (convert_primitive(m, mesh, k, &p)) {
+      index = static_cast<int>(model_.primitives.size());
+      model_.primitives.push_back(std::move(p));
+      list.push_back(index);
+    }
+    if (key) primitive_cache_[*key] = index;
   }
   return list;
 }
@@ -252,11 +316,12 @@ bool Loader::convert_primitive(const tinygltf::Mesh& mesh, int mesh_index, std::
   }
   const auto position = p.attributes.find("POSITION");
   if (position == p.attributes.end()) return false;  // nothing to draw (allowed by the spec)
-  std::vector<float> pos, nrm, uv, col;
-  if (!read_floats(position->second, 3, &pos, what.c_str())) return false;
-  const std::size_t n = pos.size() / 3;
+  const Floats pos = floats(position->second, 3, what.c_str());
+  if (!pos) return false;
+  const std::size_t n = pos->size() / 3;
+  Floats nrm, uv, col;
   if (auto it = p.attributes.find("NORMAL"); it != p.attributes.end())
-    if (!read_floats(it->second, 3, &nrm, what.c_str())) return false;
+    if (!(nrm = floats(it->second, 3, what.c_str()))) return false;
   out->material = p.material;
   if (p.material >= static_cast<int>(model_.materials.size())) {
     error(fmt::format("{}: material {} does not exist", what, p.material));
@@ -264,25 +329,29 @@ bool Loader::convert_primitive(const tinygltf::Mesh& mesh, int mesh_index, std::
   }
   const int set = p.material >= 0 ? texcoord_[static_cast<std::size_t>(p.material)] : 0;
   if (auto it = p.attributes.find(fmt::format("TEXCOORD_{}", set)); it != p.attributes.end())
-    if (!read_floats(it->second, 2, &uv, what.c_str())) return false;
+    if (!(uv = floats(it->second, 2, what.c_str()))) return false;
+  std::size_t color_components = 0;  // 3 (RGB) or 4 (RGBA)
   if (auto it = p.attributes.find("COLOR_0"); it != p.attributes.end()) {
-    const auto& a = gltf_.accessors[static_cast<std::size_t>(
-        valid_index(it->second, gltf_.accessors) ? it->second : 0)];
-    const int comps = valid_index(it->second, gltf_.accessors)
-                          ? tinygltf::GetNumComponentsInType(static_cast<std::uint32_t>(a.type))
-                          : 4;
-    if (!read_floats(it->second, comps, &col, what.c_str())) return false;
-    if (comps == 3) {
-      std::vector<float> rgba;
-      for (std::size_t i = 0; i < n; ++i)
-        rgba.insert(rgba.end(), {col[i * 3], col[i * 3 + 1], col[i * 3 + 2], 1.0f});
-      col = std::move(rgba);
+    if (!valid_index(it->second, gltf_.accessors)) {
+      error(fmt::format("{}: accessor {} does not exist", what, it->second));
+      return false;
+    }
+    const int comps = tinygltf::GetNumComponentsInType(
+        static_cast<std::uint32_t>(gltf_.accessors[static_cast<std::size_t>(it->second)].type));
+    if (comps == 3 || comps == 4) {
+      if (!(col = floats(it->second, comps, what.c_str()))) return false;
+      color_components = static_cast<std::size_t>(comps);
     }
   }
+  // Attributes with another count than POSITION's are not used.
+  if (col && col->size() != n * color_components) col.reset();
+  if (uv && uv->size() != n * 2) uv.reset();
+  const bool flat = !nrm || nrm->size() != n * 3;  // no normals: flat shading, as the spec says
   std::vector<std::uint32_t> indices;
   if (p.indices >= 0) {
     if (!read_indices(p.indices, &indices)) return false;
   } else {
+    if (!charge(std::uint64_t{n} * sizeof(std::uint32_t), what)) return false;
     indices.resize(n);
     for (std::size_t i = 0; i < n; ++i) indices[i] = static_cast<std::uint32_t>(i);
   }
@@ -294,6 +363,11 @@ bool Loader::convert_primitive(const tinygltf::Mesh& mesh, int mesh_index, std::
   // Strips and fans to a triangle list.
   if (p.mode == TINYGLTF_MODE_TRIANGLE_STRIP || p.mode == TINYGLTF_MODE_TRIANGLE_FAN) {
     std::vector<std::uint32_t> list;
+    if (indices.size() > 2) {
+      if (!charge(std::uint64_t{indices.size() - 2} * 3 * sizeof(std::uint32_t), what))
+        return false;
+      list.reserve((indices.size() - 2) * 3);
+    }
     for (std::size_t i = 2; i < indices.size(); ++i) {
       if (p.mode == TINYGLTF_MODE_TRIANGLE_FAN)
         list.insert(list.end(), {indices[0], indices[i - 1], indices[i]});
@@ -305,35 +379,46 @@ bool Loader::convert_primitive(const tinygltf::Mesh& mesh, int mesh_index, std::
     indices = std::move(list);
   }
   indices.resize(indices.size() / 3 * 3);
-  if (col.size() != n * 4) col.clear();
-  if (uv.size() != n * 2) uv.clear();
-  const bool flat = nrm.size() != n * 3;  // no normals: flat shading, as the spec says
   // storey's merged layout: element nodes name index ranges of this primitive.
   std::vector<float> vertex_kind;
   if (auto it = merged_ranges_.find({mesh_index, static_cast<int>(k)});
       it != merged_ranges_.end() && p.mode != TINYGLTF_MODE_TRIANGLE_STRIP &&
       p.mode != TINYGLTF_MODE_TRIANGLE_FAN) {
+    if (!charge(std::uint64_t{n} * sizeof(float), what)) return false;
     vertex_kind.assign(n, 0.0f);
     for (const MergedRange& r : it->second) {
       const auto kind = static_cast<float>(kind_index(r.kind) + 1);
-      for (std::size_t i = r.first; i < r.first + r.count && i < indices.size(); ++i)
-        vertex_kind[indices[i]] = kind;
+      if (r.first >= indices.size()) continue;
+      const std::size_t end = r.first + std::min(r.count, indices.size() - r.first);
+      for (std::size_t i = r.first; i < end; ++i) vertex_kind[indices[i]] = kind;
     }
   }
+  // The drawn vertices and indices, within the budget before they are allocated.
+  const std::size_t drawn = flat ? indices.size() : n;
+  constexpr std::size_t kVertexBytes = Primitive::kFloatsPerVertex * sizeof(float);
+  if (!charge(std::uint64_t{drawn} * kVertexBytes +
+                  (flat ? std::uint64_t{indices.size()} * sizeof(std::uint32_t) : 0),
+              what))
+    return false;
+  out->vertices.reserve(drawn * Primitive::kFloatsPerVertex);
+  const std::vector<float>& position_of = *pos;
   auto emit = [&](std::size_t v, const Eigen::Vector3f& normal) {
+    const float* c = col ? &(*col)[v * color_components] : nullptr;
     out->vertices.insert(
         out->vertices.end(),
-        {pos[v * 3], pos[v * 3 + 1], pos[v * 3 + 2], normal.x(), normal.y(), normal.z(),
-         uv.empty() ? 0.0f : uv[v * 2], uv.empty() ? 0.0f : uv[v * 2 + 1],
-         col.empty() ? 1.0f : col[v * 4], col.empty() ? 1.0f : col[v * 4 + 1],
-         col.empty() ? 1.0f : col[v * 4 + 2], col.empty() ? 1.0f : col[v * 4 + 3],
+        {position_of[v * 3], position_of[v * 3 + 1], position_of[v * 3 + 2], normal.x(), normal.y(),
+         normal.z(), uv ? (*uv)[v * 2] : 0.0f, uv ? (*uv)[v * 2 + 1] : 0.0f, c ? c[0] : 1.0f,
+         c ? c[1] : 1.0f, c ? c[2] : 1.0f, c && color_components == 4 ? c[3] : 1.0f,
          vertex_kind.empty() ? 0.0f : vertex_kind[v]});
-    out->bounds.extend(Eigen::Vector3f(pos[v * 3], pos[v * 3 + 1], pos[v * 3 + 2]));
+    out->bounds.extend(
+        Eigen::Vector3f(position_of[v * 3], position_of[v * 3 + 1], position_of[v * 3 + 2]));
   };
   if (flat) {
+    out->indices.reserve(indices.size());
     for (std::size_t t = 0; t + 2 < indices.size(); t += 3) {
-      const Eigen::Map<const Eigen::Vector3f> a(&pos[indices[t] * 3]), b(&pos[indices[t + 1] * 3]),
-          c(&pos[indices[t + 2] * 3]);
+      const Eigen::Map<const Eigen::Vector3f> a(&position_of[std::size_t{indices[t]} * 3]),
+          b(&position_of[std::size_t{indices[t + 1]} * 3]),
+          c(&position_of[std::size_t{indices[t + 2]} * 3]);
       const Eigen::Vector3f normal = (b - a).cross(c - a).normalized();
       for (int j = 0; j < 3; ++j) {
         emit(indices[t + static_cast<std::size_t>(j)], normal);
@@ -342,7 +427,7 @@ bool Loader::convert_primitive(const tinygltf::Mesh& mesh, int mesh_index, std::
     }
   } else {
     for (std::size_t v = 0; v < n; ++v)
-      emit(v, Eigen::Vector3f(nrm[v * 3], nrm[v * 3 + 1], nrm[v * 3 + 2]));
+      emit(v, Eigen::Vector3f((*nrm)[v * 3], (*nrm)[v * 3 + 1], (*nrm)[v * 3 + 2]));
     out->indices = std::move(indices);
   }
   return !out->indices.empty();
@@ -385,6 +470,30 @@ std::optional<std::string> glb_container_error(std::string_view bytes) {
   return std::nullopt;
 }
 
+// Where JSON first nests arrays and objects deeper than max_depth (strings skipped), or nullopt:
+// tinygltf turns the JSON into its values by recursion, a level a call, and a file nested 20,000
+// deep overflowed the stack.
+std::optional<std::size_t> too_deep(std::string_view json, int max_depth) {
+  int depth = 0;
+  bool in_string = false;
+  for (std::size_t i = 0; i < json.size(); ++i) {
+    const char c = json[i];
+    if (in_string) {
+      if (c == '\\')
+        ++i;
+      else if (c == '"')
+        in_string = false;
+    } else if (c == '"') {
+      in_string = true;
+    } else if (c == '[' || c == '{') {
+      if (++depth > max_depth) return i;
+    } else if (c == ']' || c == '}') {
+      --depth;
+    }
+  }
+  return std::nullopt;
+}
+
 }  // namespace
 
 std::optional<Model> load_model_from_memory(std::string_view bytes,
@@ -392,55 +501,67 @@ std::optional<Model> load_model_from_memory(std::string_view bytes,
                                             const std::string& name,
                                             const LoadModelOptions& options,
                                             DiagnosticList& diagnostics) {
-  tinygltf::Model gltf;
-  tinygltf::TinyGLTF loader;
-  loader.SetImageLoader(detail::decode_image, &gltf);
-  if (!options.external_files) {
-    tinygltf::FsCallbacks closed{};
-    closed.FileExists = [](const std::string&, void*) { return false; };
-    closed.ExpandFilePath = [](const std::string& p, void*) { return p; };
-    closed.ReadWholeFile = [](std::vector<unsigned char>*, std::string* err, const std::string& p,
-                              void*) {
-      if (err) *err += "external file '" + p + "' is not allowed\n";
-      return false;
-    };
-    closed.WriteWholeFile = [](std::string*, const std::string&, const std::vector<unsigned char>&,
-                               void*) { return false; };
-    loader.SetFsCallbacks(closed);
-  }
-  std::string err, warn;
   if (bytes.size() > 0xffffffffu) {
     diagnostics.error({name, 0, 0}, "file is larger than 4 GiB");
     return std::nullopt;
   }
   const bool binary = bytes.size() >= 4 && bytes.substr(0, 4) == "glTF";
+  std::string_view json = bytes;
   if (binary) {
     if (const std::optional<std::string> why = glb_container_error(bytes)) {
       diagnostics.error({name, 0, 0}, "not a readable glTF 2.0 GLB: " + *why);
       return std::nullopt;
     }
+    json = bytes.substr(20, read_le32(bytes, 12));
   }
-  const std::string base = base_directory.string();
+  const char* const what = binary ? "GLB" : "file";
+  if (const std::optional<std::size_t> at = too_deep(json, options.max_json_depth)) {
+    diagnostics.error({name, 0, 0},
+                      fmt::format("not a readable glTF 2.0 {}: its JSON nests arrays and objects "
+                                  "more than {} deep (at byte {} of the JSON; the loader's "
+                                  "max_json_depth)",
+                                  what, options.max_json_depth, *at));
+    return std::nullopt;
+  }
+  tinygltf::Model gltf;
+  tinygltf::TinyGLTF loader;
+  detail::LoadContext context;
+  context.gltf = &gltf;
+  context.base = base_directory;
+  context.external_files = options.external_files;
+  context.allow_outside_uris = options.allow_outside_uris;
+  context.input_bytes = bytes.size();
+  context.max_image_pixels = options.max_image_pixels;
+  context.max_total_image_pixels = options.max_total_image_pixels;
+  loader.SetImageLoader(detail::decode_image, &context);
+  loader.SetFsCallbacks(detail::file_callbacks(&context));
+  std::string err, warn;
+  // The base directory is the callbacks' (LoadContext::base): tinygltf would also look in the
+  // working directory.
   const bool ok =
       binary ? loader.LoadBinaryFromMemory(&gltf, &err, &warn,
                                            reinterpret_cast<const unsigned char*>(bytes.data()),
-                                           static_cast<unsigned int>(bytes.size()), base)
+                                           static_cast<unsigned int>(bytes.size()), "")
              : loader.LoadASCIIFromString(&gltf, &err, &warn, bytes.data(),
-                                          static_cast<unsigned int>(bytes.size()), base);
+                                          static_cast<unsigned int>(bytes.size()), "");
+  if (!context.errors.empty()) {
+    // In storey's words, and also where tinygltf only warns (an image it could not read).
+    for (const std::string& e : context.errors) diagnostics.error({name, 0, 0}, e);
+    return std::nullopt;
+  }
   if (!ok) {
     std::string message = err.empty() ? warn : err;
     while (!message.empty() && (message.back() == '\n' || message.back() == ' '))
       message.pop_back();
     for (char& c : message)
       if (c == '\n') c = ';';
-    diagnostics.error({name, 0, 0},
-                      fmt::format("not a readable glTF 2.0 {}: {}", binary ? "GLB" : "file",
-                                  message.empty() ? "parse failed" : message));
+    diagnostics.error({name, 0, 0}, fmt::format("not a readable glTF 2.0 {}: {}", what,
+                                                message.empty() ? "parse failed" : message));
     return std::nullopt;
   }
   Model model;
   detail::Loader l(gltf, name, diagnostics);
-  if (!l.load(options, &model)) return std::nullopt;
+  if (!l.load(options, context.input_bytes, &model)) return std::nullopt;
   return model;
 }
 

@@ -71,14 +71,15 @@ bool read_compare_file(const std::filesystem::path& file, double fov, std::vecto
 
 }  // namespace
 
-std::optional<Model> load_input(const std::filesystem::path& input, DiagnosticList& diagnostics) {
-  if (is_gltf(input)) return load_model(input, {}, diagnostics);
+std::optional<Model> load_input(const std::filesystem::path& input, DiagnosticList& diagnostics,
+                                const LoadModelOptions& options) {
+  if (is_gltf(input)) return load_model(input, options, diagnostics);
   std::optional<script::Scene> scene = script::load_scene(input, {}, diagnostics);
   if (!scene) return std::nullopt;
   std::optional<script::GltfAsset> asset = script::compile_scene(*scene, {}, diagnostics);
   if (!asset) return std::nullopt;
   const std::string glb = script::encode_glb(*asset);
-  return load_model_from_memory(glb, input.parent_path(), input.string(), {}, diagnostics);
+  return load_model_from_memory(glb, input.parent_path(), input.string(), options, diagnostics);
 }
 
 bool render_walkthrough(const WalkthroughRequest& request, WalkthroughReport* report,
@@ -90,7 +91,7 @@ bool render_walkthrough(const WalkthroughRequest& request, WalkthroughReport* re
                       "give at most one of a view, a path, a trajectory and a comparison list");
     return false;
   }
-  std::optional<Model> model = load_input(request.input, diagnostics);
+  std::optional<Model> model = load_input(request.input, diagnostics, request.model);
   if (!model) return false;
 
   std::vector<Camera> cameras;

@@ -121,6 +121,26 @@ struct LoadModelOptions {
   // Whether URIs may name files (beside the .gltf, or anywhere); false allows only data URIs
   // and the GLB's own buffer, for input that is not trusted.
   bool external_files = true;
+  // Whether a URI may name a file outside the model's folder (an absolute path, '..', or a
+  // symbolic link that leads out); off, a glTF from elsewhere cannot read /etc/shadow as a
+  // texture. URLs (file://, http://, any scheme but data:) are never followed.
+  bool allow_outside_uris = false;
+
+  // Limits on input (docs/renderer.md, "Limits on input"): an absurd file is a clear error,
+  // found before the memory is allocated, not an out-of-memory or a crash.
+  // Deepest nesting of JSON arrays and objects; deeper is refused before the JSON is parsed.
+  int max_json_depth = 256;
+  // Bytes of vertex and index data decoded in all: accessors as floats or indices, and the
+  // vertices and indices drawn. 0: 64 MiB + 64 bytes per byte of input (the file and the
+  // external files it reads).
+  std::uint64_t max_decoded_bytes = 0;
+  // Vertices of all instances together (a mesh's vertices once per node that draws it).
+  std::uint64_t max_drawn_vertices = std::uint64_t{1} << 28;
+  // Pixels of one image, read from its header before it is decoded (16384: the largest side a
+  // GL texture has on common drivers).
+  std::uint64_t max_image_pixels = std::uint64_t{16384} * 16384;
+  // Pixels of all images together. 0: 64 Mi pixels + 16 per byte of input.
+  std::uint64_t max_total_image_pixels = 0;
 };
 
 // Loads a .glb or .gltf (by content, not by name) with external, embedded or data-URI buffers

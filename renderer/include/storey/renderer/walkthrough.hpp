@@ -33,6 +33,7 @@ struct WalkthroughRequest {
   std::size_t max_frames = kMaxWalkthroughFrames;  // a longer path or trajectory is an error
   PathInterpolation interpolation = PathInterpolation::kSmooth;
   EglOptions egl;
+  LoadModelOptions model;  // how a glTF is read: its URIs, the limits on input
   RenderOptions render;
   FrameOutputOptions output;             // its fps and real_images are filled in from the cameras
   std::function<void(double)> progress;  // fraction of frames done
@@ -46,7 +47,8 @@ struct WalkthroughReport {
 };
 
 // Loads the input: glTF as it is, a scene script compiled in memory first.
-std::optional<Model> load_input(const std::filesystem::path& input, DiagnosticList& diagnostics);
+std::optional<Model> load_input(const std::filesystem::path& input, DiagnosticList& diagnostics,
+                                const LoadModelOptions& options = {});
 
 bool render_walkthrough(const WalkthroughRequest& request, WalkthroughReport* report,
                         DiagnosticList& diagnostics);
