@@ -108,6 +108,8 @@ void add_render_command(CLI::App& app, CommandList& commands) {
                    "vertical field of view (deg) for trajectories and --compare")
       ->check(CLI::Range(1.0, 179.0))
       ->capture_default_str();
+  render->add_flag("--allow-outside-uris", request.model.allow_outside_uris,
+                   "let a .gltf's URIs name files outside its folder (absolute, '..', links)");
   render->add_flag("--unlit", args->unlit, "base colours only, no lighting");
   render->add_flag("--shadows", request.render.shadows, "sun shadows");
   render->add_option("--msaa", request.render.msaa, "samples per pixel for colour (1: off)")

@@ -305,6 +305,33 @@ TEST(CliRender, BadInputIsOneErrorLineAndStatus2) {
   EXPECT_NE(no_egl.output.find("egl: error: "), std::string::npos) << no_egl.output;
 }
 
+TEST(CliRender, UrisOutsideTheModelsFolderNeedAllowOutsideUris) {
+  const auto dir = temp_dir("render_outside_uris");
+  std::string quad;
+  for (float v : {0.f, 0.f, 0.f, 1.f, 0.f, 0.f, 1.f, 1.f, 0.f, 0.f, 1.f, 0.f})
+    quad.append(reinterpret_cast<const char*>(&v), 4);
+  write(dir / "quad.bin", quad);
+  fs::create_directories(dir / "model");
+  write(dir / "model" / "m.gltf", R"({"asset": {"version": "2.0"},
+    "buffers": [{"byteLength": 48, "uri": "../quad.bin"}],
+    "bufferViews": [{"buffer": 0, "byteLength": 48}],
+    "accessors": [{"bufferView": 0, "componentType": 5126, "count": 4, "type": "VEC3",
+                   "min": [0, 0, 0], "max": [1, 1, 0]}],
+    "meshes": [{"primitives": [{"attributes": {"POSITION": 0}, "mode": 6}]}],
+    "nodes": [{"mesh": 0}], "scenes": [{"nodes": [0]}]})");
+  const std::string model = (dir / "model" / "m.gltf").string();
+  CommandResult r = run("render " + model + " --size 32x24 -o " + (dir / "out").string());
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_NE(r.output.find(model + ": error: uri '../quad.bin' names a file outside the model's "
+                                  "folder"),
+            std::string::npos)
+      << r.output;
+  EXPECT_FALSE(fs::exists(dir / "out"));
+  r = run("render " + model + " --allow-outside-uris --size 32x24 -o " + (dir / "out").string());
+  EXPECT_EQ(r.status, 0) << r.output;
+  EXPECT_TRUE(fs::exists(dir / "out" / "frame_000000.png"));
+}
+
 TEST(CliRender, SideBySideWritesRealNextToRendered) {
   const auto dir = temp_dir("render_compare");
   write(dir / "a.scene", kRenderScene);
