@@ -644,9 +644,30 @@ class SceneBuilder {
       const bool png = bytes->size() > 8 && bytes->compare(0, 8, "\x89PNG\r\n\x1a\n") == 0;
       const bool jpeg = bytes->size() > 3 && static_cast<unsigned char>((*bytes)[0]) == 0xFF &&
                         static_cast<unsigned char>((*bytes)[1]) == 0xD8;
-      if ((!png && !jpeg) ||
+      const bool info =
+          (png || jpeg) &&
           stbi_info_from_memory(reinterpret_cast<const stbi_uc*>(bytes->data()),
-                                static_cast<int>(bytes->size()), &w, &h, &channels) == 0) {
+                                static_cast<int>(bytes->size()), &w, &h, &channels) != 0;
+      // The size from the header (stb's own check refuses a PNG over 2^30 bytes without saying
+      // why, so a PNG's IHDR is read here): a texture that claims 100000 x 100000 pixels would be
+      // embedded and then fail in every renderer.
+      std::uint64_t width = static_cast<std::uint64_t>(std::max(w, 0));
+      std::uint64_t height = static_cast<std::uint64_t>(std::max(h, 0));
+      if (png && bytes->size() >= 24 && bytes->compare(12, 4, "IHDR") == 0) {
+        width = height = 0;
+        for (std::size_t i = 0; i < 4; ++i) {
+          width = (width << 8) | static_cast<unsigned char>((*bytes)[16 + i]);
+          height = (height << 8) | static_cast<unsigned char>((*bytes)[20 + i]);
+        }
+      }
+      if ((png || jpeg) && width * height > Limits{}.max_texture_pixels) {
+        diagnostics_.error(element->location_of("texture"),
+                           fmt::format("material '{}': texture '{}' is {} x {} pixels; at most {} "
+                                       "pixels are allowed",
+                                       id, texture, width, height, Limits{}.max_texture_pixels));
+        return false;
+      }
+      if (!info) {
         diagnostics_.error(
             element->location_of("texture"),
             fmt::format("material '{}': texture '{}' is not a PNG or JPEG image", id, texture));

@@ -4,6 +4,8 @@
 #include <sys/stat.h>
 
 #include <numbers>
+#include <string>
+#include <tuple>
 
 #include "build.hpp"
 #include "test_util.hpp"
@@ -320,6 +322,34 @@ TEST(Elements, TextureFileMustBeAnImage) {
                                "' is not a PNG or JPEG image"),
             std::string::npos)
       << d.to_string();
+}
+
+// A texture whose header claims more pixels than storey render reads one image with is an error
+// at its parameter, read from the header (the JPEG passed stb and reached OpenCV's assertion
+// when rendered; the PNG was "not a PNG or JPEG image").
+TEST(Elements, TextureHeaderPastThePixelLimitIsAnError) {
+  const auto dir = storey::script::testing::temp_dir("texture_size");
+  const std::string png_ihdr =
+      std::string("\x89PNG\r\n\x1a\n\0\0\0\x0dIHDR\0\x01\x86\xa0\0\x01\x86\xa0\x08\x02\0\0\0", 29);
+  const std::string jpeg_sof = std::string(
+      "\xff\xd8\xff\xc0\0\x11\x08\xff\xff\xff\xff\x03\x01\x11\0\x02\x11\0\x03\x11\0\xff\xd9", 25);
+  for (const auto& [file, bytes, size] :
+       {std::tuple<std::string, std::string, std::string>{"big.png", png_ihdr, "100000 x 100000"},
+        {"big.jpg", jpeg_sof, "65535 x 65535"}}) {
+    storey::script::testing::write(dir / file, bytes);
+    storey::script::testing::write(dir / "a.scene", "add material m texture=\"" + file +
+                                                        "\"\nadd box b at=(0,0) material=m\n");
+    DiagnosticList d;
+    auto scene = load_scene(dir / "a.scene", LoadOptions{}, d);
+    ASSERT_TRUE(scene) << d.to_string();
+    BuiltScene built;
+    EXPECT_FALSE(build_scene(*scene, &built, d));
+    EXPECT_NE(
+        d.to_string().find("a.scene:1:24: error: material 'm': texture '" + (dir / file).string() +
+                           "' is " + size + " pixels; at most 268435456 pixels are allowed"),
+        std::string::npos)
+        << d.to_string();
+  }
 }
 
 }  // namespace

@@ -80,6 +80,8 @@ struct Limits {
   // across it meets: the tessellator's work grows with both (a jagged outline of 10,000 points
   // took 21 s, of 25,000 points more than 5 minutes). About 4 s at the limit.
   std::uint64_t max_triangulation_work = 2'000'000;
+  // Pixels of a `texture=` image, read from its header (storey render's limit for one image).
+  std::uint64_t max_texture_pixels = std::uint64_t{16384} * 16384;
 };
 
 // The nearest of candidates to word by edit distance, for "did you mean ...?"; empty if none
