@@ -9,17 +9,50 @@
 #include <cstdio>
 #include <condition_variable>
 #include <deque>
+#include <limits>
 #include <mutex>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <opencv2/videoio.hpp>
 #include <thread>
 
+#include "image_header.hpp"
 #include "storey/core/file_io.hpp"
 #include "storey/core/output_safety.hpp"
 
 namespace storey::renderer {
 namespace {
+
+// Pixels of a real image of a side-by-side comparison (the loader's default for one texture).
+constexpr std::uint64_t kMaxRealImagePixels = std::uint64_t{16384} * 16384;
+
+// A real image read as BGR: only a regular file (a FIFO would block cv::imread), its size
+// checked in its header where the format is known, and OpenCV's exceptions kept inside.
+cv::Mat read_real_image(const std::filesystem::path& path, std::string* why) {
+  const std::optional<std::string> bytes = read_file(path, why);
+  if (!bytes) return {};
+  if (bytes->size() > static_cast<std::size_t>(std::numeric_limits<int>::max())) {
+    *why = "the image is larger than 2 GiB";
+    return {};
+  }
+  const auto* data = reinterpret_cast<const unsigned char*>(bytes->data());
+  if (const std::optional<detail::ImageSize> size = detail::image_size(data, bytes->size());
+      size && size->width * size->height > kMaxRealImagePixels) {
+    *why = fmt::format("the image is {} x {} pixels; at most {} are read", size->width,
+                       size->height, kMaxRealImagePixels);
+    return {};
+  }
+  cv::Mat image;
+  try {
+    image = cv::imdecode(
+        cv::Mat(1, static_cast<int>(bytes->size()), CV_8UC1, const_cast<unsigned char*>(data)),
+        cv::IMREAD_COLOR);
+  } catch (const cv::Exception&) {
+    image.release();
+  }
+  if (image.empty()) *why = "cannot decode the image";
+  return image;
+}
 
 // A bounded queue of shared frames; pop() returns nullptr once closed and empty.
 class FrameQueue {
@@ -90,11 +123,12 @@ struct FrameWriter::Impl {
     cv::Mat rendered = bgr_of(f.color, f.width, f.height);
     if (options.real_images.empty()) return rendered;
     const std::size_t i = f.index - options.first_frame;
-    cv::Mat real;
-    if (i < options.real_images.size()) real = cv::imread(options.real_images[i].string());
+    std::string why = "cannot read the image";
+    cv::Mat real =
+        i < options.real_images.size() ? read_real_image(options.real_images[i], &why) : cv::Mat();
     if (real.empty()) {
       fail(i < options.real_images.size() ? options.real_images[i] : std::filesystem::path("?"),
-           "cannot read the image");
+           why);
       return rendered;
     }
     cv::resize(real, real, rendered.size(), 0, 0, cv::INTER_AREA);

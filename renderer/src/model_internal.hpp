@@ -17,6 +17,7 @@
 #include <utility>
 #include <vector>
 
+#include "image_header.hpp"
 #include "storey/core/diagnostic.hpp"
 #include "storey/renderer/model.hpp"
 
@@ -128,14 +129,6 @@ struct LoadContext {
 // percent-decoded; only regular files inside the model's folder (unless allowed) are read, never
 // a URL, a directory, a FIFO or a device.
 tinygltf::FsCallbacks file_callbacks(LoadContext* context);
-
-// Width and height from a PNG, JPEG or WebP header, without decoding; nullopt for anything else
-// or a header cut short (materials.cpp).
-struct ImageSize {
-  std::uint64_t width = 0, height = 0;
-  const char* format = "";
-};
-std::optional<ImageSize> image_size(const unsigned char* bytes, std::size_t size);
 
 // tinygltf's image callback (materials.cpp): PNG, JPEG and WebP to RGBA8, their size checked
 // against the pixel budget in the header first. `context` is the file's LoadContext: tinygltf

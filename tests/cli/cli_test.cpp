@@ -355,4 +355,27 @@ TEST(CliRender, SideBySideWritesRealNextToRendered) {
       << r.output;
 }
 
+// A real image that claims 100000 x 100000 pixels: one error line and status 2 (OpenCV's
+// assertion reached the user).
+TEST(CliRender, SideBySideRealImagePastThePixelLimitIsAClearError) {
+  const auto dir = temp_dir("render_compare_hostile");
+  write(dir / "a.scene", kRenderScene);
+  std::string png = "\x89PNG\r\n\x1a\n";
+  png +=
+      std::string("\0\0\0\x0dIHDR\0\x01\x86\xa0\0\x01\x86\xa0\x08\x02\0\0\0\x27\x30\x9c\x9f", 25);
+  png += std::string("\0\0\0\0IEND\xae\x42\x60\x82", 12);
+  write(dir / "big.png", png);
+  write(dir / "poses.txt", "big.png 3 0.5 1.6 90 10 0\n");
+  const CommandResult r =
+      run("render " + (dir / "a.scene").string() + " --compare " + (dir / "poses.txt").string() +
+          " --size 40x30 -o " + (dir / "side").string());
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_NE(
+      r.output.find((dir / "big.png").string() +
+                    ": error: the image is 100000 x 100000 pixels; at most 268435456 are read"),
+      std::string::npos)
+      << r.output;
+  EXPECT_EQ(r.output.find("OpenCV"), std::string::npos) << r.output;
+}
+
 }  // namespace
