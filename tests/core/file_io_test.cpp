@@ -72,6 +72,64 @@ TEST(FileIo, ATruncatedGzipFileGivesAWarningAndItsLinesUpToThere) {
       << diagnostics.to_string();
 }
 
+// A gzip file of `text` written with zlib.
+void write_gzip(const std::filesystem::path& path, const std::string& text,
+                const char* mode = "wb") {
+  gzFile gz = gzopen(path.c_str(), mode);
+  ASSERT_NE(gz, nullptr);
+  for (std::size_t at = 0; at < text.size(); at += 1 << 20) {
+    const std::size_t n = std::min<std::size_t>(1 << 20, text.size() - at);
+    ASSERT_EQ(gzwrite(gz, text.data() + at, static_cast<unsigned>(n)), static_cast<int>(n));
+  }
+  gzclose(gz);
+}
+
+TEST(FileIo, ALineLongerThanTheLimitIsAnErrorPlainOrGzip) {
+  const auto dir = temp_dir("long");
+  // 20 MiB of one line, a few kB compressed: it is not held whole to find that out.
+  const std::string text = "first line\nFLASER " + std::string(20 << 20, '1') + "\nlast\n";
+  write_gzip(dir / "bomb.gz", text);
+  std::string why;
+  ASSERT_TRUE(write_file_atomically(dir / "long.txt", text, &why));
+  for (const char* name : {"bomb.gz", "long.txt"}) {
+    DiagnosticList diagnostics;
+    std::vector<std::string> lines;
+    EXPECT_FALSE(for_each_line(dir / name, diagnostics, [&](std::uint32_t, const std::string& l) {
+      lines.push_back(l);
+      return true;
+    }));
+    EXPECT_EQ(lines, std::vector<std::string>{"first line"});
+    EXPECT_NE(diagnostics.to_string().find(std::string(name) +
+                                           ":2:1: error: line longer than 16777216 bytes"),
+              std::string::npos)
+        << diagnostics.to_string();
+  }
+  // A limit of its own.
+  LineLimits limits;
+  limits.max_line_bytes = 4;
+  DiagnosticList diagnostics;
+  EXPECT_FALSE(for_each_line_of(
+      "abc\nabcd\nabcde\n", "mem", diagnostics,
+      [](std::uint32_t, const std::string&) { return true; }, limits));
+  EXPECT_NE(diagnostics.to_string().find("mem:3:1: error: line longer than 4 bytes"),
+            std::string::npos)
+      << diagnostics.to_string();
+}
+
+TEST(FileIo, GzipMembersOneAfterAnotherAreOneText) {
+  const auto dir = temp_dir("members");
+  write_gzip(dir / "two.gz", "one\ntwo\n");
+  write_gzip(dir / "two.gz", "three\n", "ab");
+  DiagnosticList diagnostics;
+  std::vector<std::string> lines;
+  EXPECT_TRUE(for_each_line(dir / "two.gz", diagnostics, [&](std::uint32_t, const std::string& l) {
+    lines.push_back(l);
+    return true;
+  }));
+  EXPECT_EQ(lines, (std::vector<std::string>{"one", "two", "three"}));
+  EXPECT_FALSE(diagnostics.has_errors()) << diagnostics.to_string();
+}
+
 TEST(AtomicFileWriter, LeavesNothingBehindWithoutCommit) {
   const auto dir = temp_dir("abandon");
   {

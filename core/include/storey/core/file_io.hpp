@@ -23,12 +23,25 @@ std::optional<std::string> read_file(const std::filesystem::path& path, std::str
 std::optional<std::string> read_text_file(const std::filesystem::path& path, std::string* error,
                                           bool* truncated = nullptr);
 
+// Limits on the text for_each_line reads (docs/dataset-format.md, "Limits on input").
+struct LineLimits {
+  std::size_t max_line_bytes = std::size_t{16} << 20;     // a longer line is an error
+  std::uint64_t max_text_bytes = std::uint64_t{4} << 30;  // plain, or once decompressed
+};
+
 // Calls per_line(line number, text) for each line of a text file (plain or gzip) that is neither
-// blank nor a '#' comment, without a trailing '\r'. False when the file cannot be read (an
-// error in diagnostics) or per_line returned false for a line; stops after 50 errors. A gzip
-// file that ends early gives a warning, and its lines up to there are read.
+// blank nor a '#' comment, without a trailing '\r'. The file is read a chunk at a time: a line
+// longer than limits.max_line_bytes is `path:line:1: error: line longer than N bytes` (and the
+// end of reading), found without holding it. False when the file cannot be read (an error in
+// diagnostics) or per_line returned false for a line; stops after 50 errors. A gzip file that
+// ends early gives a warning, and its lines up to there are read.
 bool for_each_line(const std::filesystem::path& path, DiagnosticList& diagnostics,
-                   const std::function<bool(std::uint32_t, const std::string&)>& per_line);
+                   const std::function<bool(std::uint32_t, const std::string&)>& per_line,
+                   const LineLimits& limits = {});
+// The same on bytes in memory (plain or gzip), `name` in the diagnostics.
+bool for_each_line_of(std::string_view bytes, const std::string& name, DiagnosticList& diagnostics,
+                      const std::function<bool(std::uint32_t, const std::string&)>& per_line,
+                      const LineLimits& limits = {});
 
 // for_each_line for files of numbers: per_line(the first `count` numbers of the line) for each
 // line (a '#' starts a comment), and `path:line:1: error: expected 'EXPECTED'` where a line has
