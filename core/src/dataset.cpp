@@ -4,7 +4,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
+#include <limits>
 #include <sstream>
+#include <string_view>
 
 #include "storey/core/angles.hpp"
 #include "storey/core/file_io.hpp"
@@ -178,27 +181,45 @@ std::string format_dataset_yaml(const Dataset& d) {
 
 namespace {
 
+// A field of a line and its column (1-based).
+struct Field {
+  std::string_view text;
+  std::uint32_t column = 0;
+};
+
+// A number as strtod reads it, the whole field; beyond a double's range it is +-inf (std::stod
+// would throw), which the callers tell from a finite value.
+bool parse_double(std::string_view text, double* value) {
+  if (text.empty() || text.size() > 512) return false;
+  const std::string copy(text);
+  char* end = nullptr;
+  *value = std::strtod(copy.c_str(), &end);
+  return end == copy.c_str() + copy.size();
+}
+
 // One CARMEN log read line by line into a dataset: each message's fields checked and parsed; a
-// line that is not what its message needs is skipped with a warning (the first 20 of them).
+// line that is not what its message needs is skipped with a warning at its line and column
+// (the first 20 of them).
 class CarmenReader {
  public:
-  CarmenReader(const std::string& file, Dataset* d, DiagnosticList& diagnostics)
-      : file_(file), d_(d), diagnostics_(diagnostics) {}
+  CarmenReader(const std::string& file, Dataset* d, DiagnosticList& diagnostics,
+               const CarmenLimits& limits)
+      : file_(file), d_(d), diagnostics_(diagnostics), limits_(limits) {}
 
   // Always true: a bad line is skipped, never the end of the log.
   bool read_line(std::uint32_t line, const std::string& text) {
     line_ = line;
-    f_ = fields(text, ' ');
-    const std::string& type = f_[0];
+    if (!split(text)) return true;
+    const std::string_view type = f_[0].text;
     if (type == "ODOM") return read_odometry();
-    if (type == "FLASER" || type == "RLASER") return read_flaser(type);
+    if (type == "FLASER" || type == "RLASER") return read_flaser(std::string(type));
     const bool robot = type == "ROBOTLASER1";
     const bool raw =
         type.size() == 9 && type.rfind("RAWLASER", 0) == 0 && type[8] >= '1' && type[8] <= '4';
-    if (robot || raw) return read_robot_laser(type, robot);
+    if (robot || raw) return read_robot_laser(std::string(type), robot);
     if (type == "PARAM") {
-      if (f_.size() < 3) return skip("PARAM needs a name and a value");
-      d_->parameters.push_back({f_[1], f_[2]});
+      if (f_.size() < 3) return skip("PARAM needs a name and a value", 1);
+      d_->parameters.push_back({std::string(f_[1].text), std::string(f_[2].text)});
       return true;
     }
     return true;  // other CARMEN messages (NEFF, TRUEPOS, ...)
@@ -217,34 +238,71 @@ class CarmenReader {
   }
 
  private:
-  void warn(const std::string& what) {
-    if (++warnings_ <= 20) diagnostics_.warning({file_, line_, 1}, what);
+  // The line's fields (spaces or tabs), unless it has more than any message of at most
+  // max_readings readings and remissions has: those are counted first, so that a long line of
+  // short fields costs no more memory than the line.
+  bool split(const std::string& text) {
+    const std::size_t most = 2 * limits_.max_readings + 30;
+    std::size_t count = 0;
+    for (std::size_t i = 0; i < text.size(); ++i)
+      if (text[i] != ' ' && text[i] != '\t' &&
+          (i == 0 || text[i - 1] == ' ' || text[i - 1] == '\t'))
+        ++count;
+    f_.clear();
+    if (count > most) {
+      skip(fmt::format("{} fields, more than a message of at most {} readings has", count,
+                       limits_.max_readings),
+           1);
+      return false;
+    }
+    f_.reserve(count);
+    for (std::size_t i = 0; i < text.size();) {
+      if (text[i] == ' ' || text[i] == '\t') {
+        ++i;
+        continue;
+      }
+      const std::size_t from = i;
+      while (i < text.size() && text[i] != ' ' && text[i] != '\t') ++i;
+      f_.push_back(
+          {std::string_view(text).substr(from, i - from), static_cast<std::uint32_t>(from + 1)});
+    }
+    return !f_.empty();
   }
-  bool skip(const std::string& what) {
-    warn("skipped: " + what);
+  // The column of field i; the line's start where it has fewer (the message says how many).
+  std::uint32_t column(std::size_t i) const { return i < f_.size() ? f_[i].column : 1; }
+  void warn(const std::string& what, std::uint32_t column) {
+    if (++warnings_ <= 20) diagnostics_.warning({file_, line_, column}, what);
+  }
+  bool skip(const std::string& what, std::uint32_t column) {
+    warn("skipped: " + what, column);
     return true;
   }
-  // Fields from..from+count as numbers, into v_.
+  // Fields from..from+count as finite numbers, into v_; else bad_ is the field that is not.
   bool numbers(std::size_t from, std::size_t count) {
     v_.clear();
     for (std::size_t i = from; i < from + count; ++i) {
       double x = 0;
-      if (i >= f_.size() || !to_number(f_[i], &x)) return false;
+      if (i >= f_.size() || !parse_double(f_[i].text, &x) || !std::isfinite(x)) {
+        bad_ = i;
+        return false;
+      }
       v_.push_back(x);
     }
     return true;
   }
-  // n ranges from field `from`; NaN and values that are not positive are kept as 0.
+  // n ranges from field `from`. A reading beyond a double's range or "inf" is no return (kept
+  // as +inf, the laser's maximum); NaN and values that are not positive are kept as 0.
   bool ranges(std::size_t from, std::size_t n, std::vector<double>* out) {
-    if (from + n > f_.size()) return false;
+    out->reserve(n);
     for (std::size_t i = from; i < from + n; ++i) {
       double x = 0;
-      try {
-        x = std::stod(f_[i]);
-      } catch (...) {
+      if (i >= f_.size() || !parse_double(f_[i].text, &x)) {
+        bad_ = i;
         return false;
       }
-      if (!(x > 0.0) || !std::isfinite(x)) {
+      if (x == std::numeric_limits<double>::infinity()) {
+        // no return
+      } else if (!(x > 0.0) || !std::isfinite(x)) {
         x = 0.0;
         ++invalid_ranges_;
       }
@@ -252,22 +310,44 @@ class CarmenReader {
     }
     return true;
   }
-  bool count_at(std::size_t i, std::size_t* n) const {
+  // A count of readings at field i: a whole number from 0 to max_readings, else a skip.
+  bool count_at(std::size_t i, std::size_t* n, const std::string& what) {
     double x = 0;
-    if (i >= f_.size() || !to_number(f_[i], &x) || x < 0 || x > 100000 || x != std::floor(x))
+    if (i >= f_.size() || !parse_double(f_[i].text, &x) || !(x >= 0) ||
+        x > static_cast<double>(limits_.max_readings) || x != std::floor(x)) {
+      skip(fmt::format("{} '{}' is not a whole number from 0 to {}", what,
+                       i < f_.size() ? std::string(f_[i].text.substr(0, 40)) : std::string(),
+                       limits_.max_readings),
+           column(i));
       return false;
+    }
     *n = static_cast<std::size_t>(x);
     return true;
   }
+  // A field that is not what its place needs.
+  bool skip_bad(const std::string& type, const std::string& what) {
+    if (bad_ >= f_.size()) return skip(fmt::format("{} ends before {}", type, what), 1);
+    return skip(fmt::format("{}: field {} ('{}') of {} is not a number", type, bad_ + 1,
+                            std::string(f_[bad_].text.substr(0, 40)), what),
+                column(bad_));
+  }
+  // Exactly `count` fields.
+  bool has_fields(const std::string& what, std::size_t count) {
+    if (f_.size() == count) return true;
+    skip(fmt::format("{} needs {} fields, not {}", what, count, f_.size()), column(count));
+    return false;
+  }
   void stamp(double t) {
     if (t < last_time_ && ++backwards_ <= 5)
-      warn(fmt::format("timestamp {:.3f} is earlier than the line before ({:.3f})", t, last_time_));
+      warn(fmt::format("timestamp {:.3f} is earlier than the line before ({:.3f})", t, last_time_),
+           1);
     last_time_ = std::max(last_time_, t);
   }
 
   bool read_odometry() {
-    if (f_.size() < 10 || !numbers(1, 7))
-      return skip("ODOM needs x y theta tv rv accel ipc_timestamp ipc_hostname logger_timestamp");
+    if (!has_fields("ODOM x y theta tv rv accel ipc_timestamp ipc_hostname logger_timestamp", 10))
+      return true;
+    if (!numbers(1, 7)) return skip_bad("ODOM", "x y theta tv rv accel ipc_timestamp");
     OdometryReading r;
     r.pose = {v_[0], v_[1], v_[2]};
     r.tv = v_[3];
@@ -281,48 +361,64 @@ class CarmenReader {
 
   bool read_flaser(const std::string& type) {
     std::size_t n = 0;
-    if (!count_at(1, &n)) return skip(type + " needs the number of readings");
+    if (!count_at(1, &n, type + ": the number of readings")) return true;
+    if (n == 0) return skip(type + " without readings", column(1));
     LaserScan s;
     s.sensor = type;
-    if (f_.size() < 2 + n + 9 || !ranges(2, n, &s.ranges))
-      return skip(
-          fmt::format("{} with {} readings needs {} fields, not {}", type, n, n + 11, f_.size()));
-    if (!numbers(2 + n, 7)) return skip(type + ": bad pose or timestamp after the readings");
+    s.line = line_;
+    if (!has_fields(fmt::format("{} with {} readings", type, n), n + 11)) return true;
+    if (!ranges(2, n, &s.ranges)) return skip_bad(type, "the readings");
+    if (!numbers(2 + n, 7))
+      return skip_bad(type, "x y theta odom_x odom_y odom_theta ipc_timestamp");
     s.laser = {v_[0], v_[1], v_[2]};
     s.odometry = {v_[3], v_[4], v_[5]};
     s.timestamp = v_[6];
-    if (n == 0) return skip(type + " without readings");
     stamp(s.timestamp);
     d_->laser.push_back(std::move(s));
     return true;
   }
 
   // laser_type start_angle fov resolution max_range accuracy remission_mode n ranges
-  // num_remissions remissions [laser pose, robot pose, tv rv, safety x 3] ipc_timestamp …
+  // num_remissions remissions [laser pose, robot pose, tv rv, safety x 3] ipc_timestamp
+  // ipc_hostname logger_timestamp
   bool read_robot_laser(const std::string& type, bool robot) {
     LaserScan s;
     s.sensor = type;
+    s.line = line_;
     std::size_t n = 0, m = 0;
-    if (!numbers(1, 6) || !count_at(8, &n)) return skip(type + ": bad header before the readings");
+    if (!numbers(1, 6))
+      return skip_bad(type, "laser_type start_angle fov resolution max_range accuracy");
+    // Angles of a turn or two at most: beyond, a reading's direction is noise.
+    constexpr double kMaxAngle = 4.0 * 3.14159265358979323846;
+    if (std::abs(v_[1]) > kMaxAngle || std::abs(v_[3]) > kMaxAngle)
+      return skip(fmt::format("{}: start angle {} or resolution {} is not an angle within two "
+                              "turns",
+                              type, v_[1], v_[3]),
+                  column(2));
     s.start_angle = v_[1];
     s.angular_resolution = v_[3];
     s.max_range = v_[4];
-    if (!ranges(9, n, &s.ranges) || !count_at(9 + n, &m) || !numbers(10 + n, m))
-      return skip(fmt::format("{}: expected {} readings and the remissions", type, n));
+    if (!count_at(8, &n, type + ": the number of readings")) return true;
+    if (!ranges(9, n, &s.ranges)) return skip_bad(type, "the readings");
+    if (!count_at(9 + n, &m, type + ": the number of remissions")) return true;
+    if (!numbers(10 + n, m)) return skip_bad(type, "the remissions");
     s.remissions = v_;
     std::size_t at = 10 + n + m;
+    const std::size_t count = at + (robot ? 11 : 0) + 3;
+    if (!has_fields(fmt::format("{} with {} readings and {} remissions", type, n, m), count))
+      return true;
     if (robot) {
-      if (!numbers(at, 11)) return skip("ROBOTLASER1: bad poses after the readings");
+      if (!numbers(at, 11))
+        return skip_bad(type, "the laser and robot poses, tv rv and the safety distances");
       s.laser = {v_[0], v_[1], v_[2]};
       s.odometry = {v_[3], v_[4], v_[5]};
       at += 11;
     } else {
       s.has_pose = false;
     }
-    if (f_.size() < at + 3 || !numbers(at, 1))
-      return skip(type + ": no timestamp after the readings");
+    if (!numbers(at, 1)) return skip_bad(type, "ipc_timestamp");
     s.timestamp = v_[0];
-    if (n == 0) return skip(type + " without readings");
+    if (n == 0) return skip(type + " without readings", column(8));
     stamp(s.timestamp);
     d_->laser.push_back(std::move(s));
     return true;
@@ -331,29 +427,53 @@ class CarmenReader {
   const std::string file_;
   Dataset* d_;
   DiagnosticList& diagnostics_;
+  const CarmenLimits& limits_;
   std::uint32_t line_ = 0;
-  std::vector<std::string> f_;  // the line's fields
-  std::vector<double> v_;       // the numbers numbers() read
+  std::vector<Field> f_;   // the line's fields
+  std::vector<double> v_;  // the numbers numbers() read
+  std::size_t bad_ = 0;    // the field numbers() or ranges() could not read
   std::size_t warnings_ = 0, backwards_ = 0, invalid_ranges_ = 0;
   double last_time_ = -1e300;
 };
 
-}  // namespace
-
-bool read_carmen_log(const std::filesystem::path& path, Dataset* d, DiagnosticList& diagnostics) {
-  const std::string file = path.string();
-  const std::size_t scans_before = d->laser.size();
-  CarmenReader reader(file, d, diagnostics);
-  if (!for_each_line(path, diagnostics, [&](std::uint32_t line, const std::string& text) {
-        return reader.read_line(line, text);
-      }))
-    return false;
+// After the lines: a log without scans is an error.
+bool finish_carmen_log(CarmenReader& reader, const std::string& file, const Dataset& d,
+                       std::size_t scans_before, DiagnosticList& diagnostics) {
   reader.finish();
-  if (d->laser.size() == scans_before) {
+  if (d.laser.size() == scans_before) {
     diagnostics.error({file, 0, 0}, "no laser scans (FLASER, RLASER, ROBOTLASER1 or RAWLASER)");
     return false;
   }
   return true;
+}
+
+}  // namespace
+
+bool read_carmen_log(const std::filesystem::path& path, Dataset* d, DiagnosticList& diagnostics,
+                     const CarmenLimits& limits) {
+  const std::string file = path.string();
+  const std::size_t scans_before = d->laser.size();
+  CarmenReader reader(file, d, diagnostics, limits);
+  d->laser_file = file;
+  if (!for_each_line(
+          path, diagnostics,
+          [&](std::uint32_t line, const std::string& text) { return reader.read_line(line, text); },
+          limits.lines))
+    return false;
+  return finish_carmen_log(reader, file, *d, scans_before, diagnostics);
+}
+
+bool parse_carmen_log(std::string_view bytes, const std::string& name, Dataset* d,
+                      DiagnosticList& diagnostics, const CarmenLimits& limits) {
+  const std::size_t scans_before = d->laser.size();
+  CarmenReader reader(name, d, diagnostics, limits);
+  d->laser_file = name;
+  if (!for_each_line_of(
+          bytes, name, diagnostics,
+          [&](std::uint32_t line, const std::string& text) { return reader.read_line(line, text); },
+          limits.lines))
+    return false;
+  return finish_carmen_log(reader, name, *d, scans_before, diagnostics);
 }
 
 bool read_imu_csv(const std::filesystem::path& path, Dataset* d, DiagnosticList& diagnostics) {
@@ -413,7 +533,8 @@ bool read_calibration_yaml(const std::filesystem::path& path, Calibration* c,
   }
 }
 
-std::optional<Dataset> read_dataset(const std::filesystem::path& dir, DiagnosticList& diagnostics) {
+std::optional<Dataset> read_dataset(const std::filesystem::path& dir, DiagnosticList& diagnostics,
+                                    const CarmenLimits& limits) {
   Dataset d;
   const std::filesystem::path manifest = dir / "dataset.yaml";
   const std::optional<YAML::Node> loaded =
@@ -425,7 +546,7 @@ std::optional<Dataset> read_dataset(const std::filesystem::path& dir, Diagnostic
   auto file = [&](const char* key, const char* fallback) {
     return dir / (root[key] ? root[key].as<std::string>() : std::string(fallback));
   };
-  bool ok = read_carmen_log(file("laser", "laser.clf"), &d, diagnostics);
+  bool ok = read_carmen_log(file("laser", "laser.clf"), &d, diagnostics, limits);
   if (root["imu"]) ok = read_imu_csv(file("imu", "imu.csv"), &d, diagnostics) && ok;
   if (root["stereo"])
     ok = read_stereo_csv(file("stereo", "stereo/frames.csv"), &d, diagnostics) && ok;

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <limits>
 
 #include "storey/core/file_io.hpp"
 
@@ -170,6 +171,135 @@ TEST(Dataset, ReadsTheSharedCarmenLogs) {
   for (const Diagnostic& m : diagnostics.items())
     if (m.message.find("is earlier than the line before") != std::string::npos) ++earlier;
   EXPECT_EQ(earlier, 4u);
+}
+
+// A FLASER line of `n` readings (all `range`) with the pose fields given.
+std::string flaser(int n, const std::string& range = "1.0",
+                   const std::string& tail = "0 0 0 0 0 0 1.0 host 1.0") {
+  std::string line = "FLASER " + std::to_string(n);
+  for (int i = 0; i < n; ++i) line += " " + range;
+  return line + " " + tail + "\n";
+}
+
+TEST(CarmenLog, MoreReadingsThanDeclaredIsSkippedAtTheFirstExtraField) {
+  // 3 readings declared, 4 given: the pose and time would be read one column off.
+  const std::string log = flaser(3) + "FLASER 3 1.0 1.0 1.0 1.0 5 6 7 8 9 10 11 host 11\n";
+  Dataset d;
+  DiagnosticList diagnostics;
+  ASSERT_TRUE(parse_carmen_log(log, "extra.clf", &d, diagnostics));
+  ASSERT_EQ(d.laser.size(), 1u);
+  const std::string text = diagnostics.to_string();
+  // Field 15 (the first too many) starts at column 47.
+  EXPECT_NE(text.find("extra.clf:2:47: warning: skipped: FLASER with 3 readings needs 14 fields, "
+                      "not 15"),
+            std::string::npos)
+      << text;
+  EXPECT_EQ(d.laser[0].line, 1u);
+}
+
+TEST(CarmenLog, InfIsNoReturnAndNanNoReading) {
+  const std::string log = "FLASER 5 inf nan 1e400 -inf 2.5 0 0 0 0 0 0 1.0 host 1.0\n";
+  Dataset d;
+  DiagnosticList diagnostics;
+  ASSERT_TRUE(parse_carmen_log(log, "inf.clf", &d, diagnostics)) << diagnostics.to_string();
+  ASSERT_EQ(d.laser.size(), 1u);
+  const double inf = std::numeric_limits<double>::infinity();
+  EXPECT_EQ(d.laser[0].ranges, (std::vector<double>{inf, 0.0, inf, 0.0, 2.5}));
+  EXPECT_NE(diagnostics.to_string().find("2 readings were NaN or not positive"), std::string::npos)
+      << diagnostics.to_string();
+  EXPECT_EQ(diagnostics.to_string().find("needs"), std::string::npos) << diagnostics.to_string();
+}
+
+TEST(CarmenLog, AbsurdCountsAndNumbersAreSkippedWithTheirColumn) {
+  const std::string log = "FLASER 1000000000000 1 2 3\nFLASER -5 1\nFLASER 1e400 1\n" +
+                          flaser(2, "1.0", "0 0 x 0 0 0 1.0 host 1.0") +
+                          "ROBOTLASER1 0 -1.5 3.1 1e300 30 0.01 0 2 1 1 0 0 0 0 0 0 0 0 0 0 0 0 1 "
+                          "h 1\n" +
+                          flaser(2);
+  Dataset d;
+  DiagnosticList diagnostics;
+  ASSERT_TRUE(parse_carmen_log(log, "counts.clf", &d, diagnostics));
+  EXPECT_EQ(d.laser.size(), 1u);
+  const std::string text = diagnostics.to_string();
+  for (const char* expected :
+       {"counts.clf:1:8: warning: skipped: FLASER: the number of readings '1000000000000' is not a "
+        "whole number from 0 to 100000",
+        "counts.clf:2:8: warning: skipped: FLASER: the number of readings '-5'",
+        "counts.clf:3:8: warning: skipped: FLASER: the number of readings '1e400'",
+        "counts.clf:4:22: warning: skipped: FLASER: field 7 ('x')",
+        "counts.clf:5:15: warning: skipped: ROBOTLASER1: start angle -1.5 or resolution 1e+300"})
+    EXPECT_NE(text.find(expected), std::string::npos) << expected << "\n" << text;
+}
+
+TEST(CarmenLog, RobotLaserAndRawLaserNeedTheirFieldsExactly) {
+  // ROBOTLASER1: 8 header fields, n readings, m remissions, 11 poses and velocities, 3 times.
+  const std::string robot =
+      "ROBOTLASER1 0 -1.5 3.1 0.01 30 0.01 0 2 1.0 2.0 0 0 0 0 0 0 0 0 0 0 0 0 7.0 h 7.0";
+  const std::string raw = "RAWLASER1 0 -1.5 3.1 0.01 30 0.01 0 2 1.0 2.0 1 9 8.0 h 8.0";
+  const std::string log = robot + "\n" + robot + " 5\n" + raw + "\n" + raw + " 5\n";
+  Dataset d;
+  DiagnosticList diagnostics;
+  ASSERT_TRUE(parse_carmen_log(log, "robot.clf", &d, diagnostics));
+  ASSERT_EQ(d.laser.size(), 2u);
+  EXPECT_EQ(d.laser[0].timestamp, 7.0);
+  EXPECT_EQ(d.laser[1].timestamp, 8.0);
+  EXPECT_EQ(d.laser[1].remissions, std::vector<double>{9.0});
+  const std::string text = diagnostics.to_string();
+  EXPECT_NE(text.find("robot.clf:2:83: warning: skipped: ROBOTLASER1 with 2 readings and 0 "
+                      "remissions needs 26 fields, not 27"),
+            std::string::npos)
+      << text;
+  EXPECT_NE(text.find("robot.clf:4:61: warning: skipped: RAWLASER1 with 2 readings and 1 "
+                      "remissions needs 16 fields, not 17"),
+            std::string::npos)
+      << text;
+}
+
+TEST(CarmenLog, EmptyLogsAndLogsOfOnlyOdometryAreErrors) {
+  for (const std::string& log : {std::string(), std::string("# nothing\n\n"),
+                                 std::string("ODOM 0 0 0 0 0 0 1.0 host 1.0\n")}) {
+    Dataset d;
+    DiagnosticList diagnostics;
+    EXPECT_FALSE(parse_carmen_log(log, "none.clf", &d, diagnostics));
+    EXPECT_NE(diagnostics.to_string().find("none.clf: error: no laser scans"), std::string::npos)
+        << diagnostics.to_string();
+  }
+}
+
+TEST(CarmenLog, BytesInMemoryReadAsTheFileDoesPlainOrGzip) {
+  const fs::path dir = fs::temp_directory_path() / "storey_dataset_bytes";
+  fs::create_directories(dir);
+  const std::string log = flaser(3, "1.5") + "ODOM 1 2 0.5 0 0 0 2.0 host 2.0\n" +
+                          flaser(3, "2.5", "1 2 0.5 1 2 0.5 2.0 host 2.0");
+  std::string why;
+  ASSERT_TRUE(write_file_atomically(dir / "a.clf", log, &why));
+  Dataset from_file, from_bytes;
+  DiagnosticList d1, d2;
+  ASSERT_TRUE(read_carmen_log(dir / "a.clf", &from_file, d1));
+  ASSERT_TRUE(parse_carmen_log(log, "a.clf", &from_bytes, d2));
+  EXPECT_EQ(format_carmen_log(from_file), format_carmen_log(from_bytes));
+  EXPECT_EQ(from_bytes.laser.size(), 2u);
+  EXPECT_EQ(from_bytes.odometry.size(), 1u);
+}
+
+TEST(CarmenLog, ALineLongerThanTheLimitIsAnError) {
+  CarmenLimits limits;
+  limits.lines.max_line_bytes = 100;
+  Dataset d;
+  DiagnosticList diagnostics;
+  EXPECT_FALSE(parse_carmen_log(flaser(3) + flaser(50), "long.clf", &d, diagnostics, limits));
+  EXPECT_NE(diagnostics.to_string().find("long.clf:2:1: error: line longer than 100 bytes"),
+            std::string::npos)
+      << diagnostics.to_string();
+  // A line of more fields than a scan of max_readings has is skipped before it is split.
+  limits = CarmenLimits{};
+  limits.max_readings = 10;
+  DiagnosticList many;
+  EXPECT_TRUE(parse_carmen_log(flaser(3) + flaser(60), "many.clf", &d, many, limits));
+  EXPECT_NE(many.to_string().find("many.clf:2:1: warning: skipped: 71 fields, more than a message "
+                                  "of at most 10 readings has"),
+            std::string::npos)
+      << many.to_string();
 }
 
 }  // namespace

@@ -4,12 +4,15 @@
 // Writers give the same bytes for the same data; readers report file:line errors.
 #pragma once
 
+#include <cstdint>
 #include <filesystem>
 #include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "storey/core/diagnostic.hpp"
+#include "storey/core/file_io.hpp"
 
 namespace storey {
 
@@ -25,7 +28,8 @@ struct Pose3 {
 
 // A laser scan from a CARMEN log: FLASER and RLASER (n ranges over 180 degrees from -90
 // degrees), ROBOTLASER1 and RAWLASER1..4 (which state their angles and maximum range). Ranges
-// are in metres; a reading that is not a positive number in the log is kept as 0 (invalid).
+// are in metres; "inf" (or a number beyond a double's range) is no return, kept as +inf; NaN
+// and readings that are not positive are kept as 0 (invalid).
 struct LaserScan {
   std::string sensor = "FLASER";  // the message: FLASER, RLASER, ROBOTLASER1, RAWLASER1..4
   double timestamp = 0.0;
@@ -37,6 +41,7 @@ struct LaserScan {
   bool has_pose = true;                      // RAWLASER messages carry no pose
   Pose2 laser;                               // laser pose in the odometry frame
   Pose2 odometry;                            // robot pose by odometry
+  std::uint32_t line = 0;                    // the log's line it was read from (0: not read)
 
   double angle(std::size_t i) const {
     const double step = angular_resolution > 0.0
@@ -89,7 +94,8 @@ struct TruthSample {
 };
 
 struct Dataset {
-  std::string name;  // free text
+  std::string name;        // free text
+  std::string laser_file;  // the CARMEN log read (its path), for diagnostics at its lines
   std::vector<LaserScan> laser;
   std::vector<OdometryReading> odometry;
   std::vector<ImuReading> imu;
@@ -109,13 +115,24 @@ std::string format_calibration_yaml(const Calibration& calibration);
 std::string format_truth_csv(const Dataset& dataset);  // truth/poses.csv
 std::string format_dataset_yaml(const Dataset& dataset);
 
+// What a CARMEN log may hold (docs/dataset-format.md, "Limits on input").
+struct CarmenLimits {
+  LineLimits lines;                   // longest line, largest text (plain or decompressed)
+  std::size_t max_readings = 100000;  // readings (and remissions) of one scan at most
+};
+
 // Readers. Each returns false with file:line diagnostics.
 // read_carmen_log reads plain or gzip-compressed logs (by content): FLASER, RLASER, ROBOTLASER1,
-// RAWLASER1..4, ODOM and PARAM. It skips other messages; a malformed line is skipped with a
-// warning that gives its line, as are timestamps that go backwards and ranges that are NaN or
-// not positive (kept as 0). It fails only on a file it cannot read or one with no laser scans.
+// RAWLASER1..4, ODOM and PARAM. It skips other messages; a malformed line (a field count other
+// than its message's, a field that is not a number, more readings than limits.max_readings) is
+// skipped with a warning that gives its line and column, as are timestamps that go backwards
+// and ranges that are NaN or not positive (kept as 0). It fails on a file it cannot read, a line
+// longer than limits.lines.max_line_bytes, and a log with no laser scans.
 bool read_carmen_log(const std::filesystem::path& path, Dataset* dataset,
-                     DiagnosticList& diagnostics);
+                     DiagnosticList& diagnostics, const CarmenLimits& limits = {});
+// The same on a log's bytes in memory (plain or gzip), `name` in the diagnostics.
+bool parse_carmen_log(std::string_view bytes, const std::string& name, Dataset* dataset,
+                      DiagnosticList& diagnostics, const CarmenLimits& limits = {});
 bool read_imu_csv(const std::filesystem::path& path, Dataset* dataset, DiagnosticList& diagnostics);
 bool read_stereo_csv(const std::filesystem::path& path, Dataset* dataset,
                      DiagnosticList& diagnostics);
@@ -126,7 +143,7 @@ bool read_truth_csv(const std::filesystem::path& path, Dataset* dataset,
 
 // A whole dataset directory: dataset.yaml says which files are there.
 std::optional<Dataset> read_dataset(const std::filesystem::path& directory,
-                                    DiagnosticList& diagnostics);
+                                    DiagnosticList& diagnostics, const CarmenLimits& limits = {});
 
 // The files of a dataset directory that read_dataset reads (its manifest, the files the manifest
 // names, the stereo frames' images): a command writes over none of them.
