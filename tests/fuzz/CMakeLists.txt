@@ -1,6 +1,6 @@
 # libFuzzer harnesses (clang, -DSTOREY_FUZZ=ON) on arbitrary bytes: the scanner, parser and
 # formatter; the checker and interpreter with whole-scene validation; the whole compiler;
-# the renderer's glTF loader.
+# the renderer's glTF loader; the CARMEN log reader.
 foreach(name fuzz_parse fuzz_load fuzz_compile)
   add_executable(${name} ${name}.cpp)
   target_link_libraries(${name} PRIVATE storey::script storey_build_flags)
@@ -30,3 +30,9 @@ foreach(name fuzz_settings fuzz_trajectory fuzz_model)
   target_compile_options(${name} PRIVATE -fsanitize=fuzzer)
   target_link_options(${name} PRIVATE -fsanitize=fuzzer)
 endforeach()
+
+# The CARMEN log reader, plain or gzip, with its own corpus (tests/fuzz/carmen_corpus).
+add_executable(fuzz_carmen fuzz_carmen.cpp)
+target_link_libraries(fuzz_carmen PRIVATE storey::core storey_build_flags)
+target_compile_options(fuzz_carmen PRIVATE -fsanitize=fuzzer)
+target_link_options(fuzz_carmen PRIVATE -fsanitize=fuzzer)
