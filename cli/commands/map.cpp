@@ -1,7 +1,10 @@
 // storey map: SLAM over a recording (a dataset directory or a CARMEN log), its multi-level map
 // and trajectory written as a directory of map_server maps.
+#include <fmt/format.h>
+
 #include <cstdio>
 #include <memory>
+#include <string>
 
 #include "../command.hpp"
 #include "storey/core/level_maps.hpp"
@@ -23,11 +26,12 @@ struct MapArgs {
 };
 
 // The recording at `input`: a dataset directory or a CARMEN log.
-std::optional<Dataset> read_recording(const std::string& input, DiagnosticList& diagnostics) {
+std::optional<Dataset> read_recording(const std::string& input, const CarmenLimits& limits,
+                                      DiagnosticList& diagnostics) {
   std::error_code ec;
-  if (std::filesystem::is_directory(input, ec)) return read_dataset(input, diagnostics);
+  if (std::filesystem::is_directory(input, ec)) return read_dataset(input, diagnostics, limits);
   Dataset log;
-  if (read_carmen_log(input, &log, diagnostics)) return log;
+  if (read_carmen_log(input, &log, diagnostics, limits)) return log;
   return std::nullopt;
 }
 
@@ -38,13 +42,21 @@ void print_mapping_report(const MultiLevelMap& map, const slam::MappingReport& r
                  "(%d pairs by IMU and odometry)\n",
                  t.start, t.end, t.from_level, t.to_level, t.motion.translation().z(), t.frames,
                  t.fallback_pairs);
+  // Without a usable clock there is no data time to compare with.
+  const std::string data = result.usable_clock
+                               ? fmt::format("{:.0f} s of data", result.data_seconds)
+                               : std::string("the log has no usable clock");
+  const std::string speed =
+      result.usable_clock ? fmt::format(" ({:.0f}x real time)",
+                                        result.data_seconds / std::max(result.wall_seconds, 1e-9))
+                          : std::string();
   std::fprintf(stderr,
-               "mapped %zu scans (%.0f s of data, %zu transitions) into %zu level(s): %zu "
-               "in the graphs, %zu submaps, %zu loop closures, in %.2f s (%.0fx real time)\n",
-               map.trajectory.size(), result.data_seconds, result.transitions.size(),
-               map.levels.size(), result.slam.scans, result.slam.submaps,
+               "mapped %zu scans (%s, %zu transitions) into %zu level(s): %zu "
+               "in the graphs, %zu submaps, %zu loop closures, in %.2f s%s\n",
+               map.trajectory.size(), data.c_str(), result.transitions.size(), map.levels.size(),
+               result.slam.scans, result.slam.submaps,
                result.slam.loop_closures - result.slam.rejected_loop_closures, result.wall_seconds,
-               result.data_seconds / std::max(result.wall_seconds, 1e-9));
+               speed.c_str());
 }
 
 int run_map(MapArgs args) {
@@ -64,7 +76,8 @@ int run_map(MapArgs args) {
   if (!args.config.empty()) inputs.emplace_back(args.config);
   if (const int refused = refuse_destroying_inputs(args.output, OutputKind::kDirectory, inputs))
     return refused;
-  std::optional<Dataset> recording = read_recording(args.input, diagnostics);
+  std::optional<Dataset> recording =
+      read_recording(args.input, options.carmen_limits(), diagnostics);
   if (!recording) return report(diagnostics);
   if (recording->name.empty()) recording->name = args.input;
   auto bar = std::make_unique<ProgressBar>("storey map", ProgressBar::terminal_attached());

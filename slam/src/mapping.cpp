@@ -135,6 +135,22 @@ std::vector<Transition> detect_transitions(const std::vector<ImuReading>& imu,
 
 namespace {
 
+// Whether the scans' timestamps can time the log (MappingReport::usable_clock): a few steps
+// back are a clock's jitter (the Intel log has 4 in 910 scans), more are no clock.
+bool usable_clock(const std::vector<LaserScan>& laser) {
+  constexpr double kMaxGap = 86400.0;  // s; a longer pause between two scans is a broken clock
+  std::size_t backwards = 0;
+  for (std::size_t i = 0; i < laser.size(); ++i) {
+    if (!std::isfinite(laser[i].timestamp)) return false;
+    if (i == 0) continue;
+    const double step = laser[i].timestamp - laser[i - 1].timestamp;
+    if (step < 0.0) ++backwards;
+    if (std::abs(step) > kMaxGap) return false;
+  }
+  return laser.size() >= 2 && laser.back().timestamp > laser.front().timestamp &&
+         backwards * 20 <= laser.size();
+}
+
 // Warnings (scans out of time order) and the error of a recording with nothing to map.
 bool check_recording(const Dataset& recording, const std::string& name,
                      DiagnosticList& diagnostics) {
@@ -423,9 +439,17 @@ void add_statistics(const SlamStatistics& s, SlamStatistics* total) {
   total->rejected_loop_closures += s.rejected_loop_closures;
   total->optimizations += s.optimizations;
   total->empty_scans += s.empty_scans;
+  total->failed_optimizations += s.failed_optimizations;
 }
 
 }  // namespace
+
+CarmenLimits MappingOptions::carmen_limits() const {
+  CarmenLimits limits;
+  limits.lines.max_line_bytes = static_cast<std::size_t>(input_max_line_bytes);
+  limits.max_readings = static_cast<std::size_t>(input_max_readings);
+  return limits;
+}
 
 std::vector<double> level_heights(std::vector<Transition>* transitions, const LevelOptions& lo) {
   std::vector<double> level_z = {0.0}, level_var = {0.0};
@@ -472,6 +496,18 @@ std::optional<MultiLevelMap> map_recording(const Dataset& recording, const Mappi
     return std::nullopt;
   }
   std::vector<ScanInput> inputs = scan_inputs(recording);
+  // Odometry the robot cannot have driven is not believed, each fault a warning at its line.
+  const std::string log = recording.laser_file.empty() ? name : recording.laser_file;
+  constexpr std::size_t kMaxFaultWarnings = 20;
+  std::size_t fault_warnings = 0;
+  const std::size_t faults = believe_odometry(
+      &inputs, options.slam.filter, [&](const ScanInput& in, const std::string& what) {
+        if (fault_warnings++ < kMaxFaultWarnings)
+          diagnostics.warning({log, in.scan->line, 1}, what);
+      });
+  if (faults > kMaxFaultWarnings)
+    diagnostics.warning({log, 0, 0}, fmt::format("{} more odometry faults were not believed",
+                                                 faults - kMaxFaultWarnings));
   // Odometry as the wheels read it: its turn through a transition is one of the three measured
   // (the IMU's is another), so it must not be the IMU's heading.
   const std::vector<ScanInput> wheels = inputs;
@@ -498,6 +534,15 @@ std::optional<MultiLevelMap> map_recording(const Dataset& recording, const Mappi
   // 3) 1D SLAM on z; 4) 2D SLAM per level; 5) the levels' alignment.
   const std::vector<double> level_z = level_heights(&transitions, options.levels);
   const LevelRuns runs = map_levels(inputs, transitions, level_z.size(), options, progress);
+  const auto failed = [&]() {
+    for (const auto& slam : runs.slams)
+      if (!slam->failure().empty()) {
+        diagnostics.error({log, 0, 0}, slam->failure());
+        return true;
+      }
+    return false;
+  };
+  if (failed()) return std::nullopt;
   std::vector<std::vector<Rigid2>> poses(level_z.size());
   for (std::size_t k = 0; k < level_z.size(); ++k) poses[k] = runs.slams[k]->trajectory();
   const std::vector<LevelAlignment> alignment =
@@ -512,6 +557,7 @@ std::optional<MultiLevelMap> map_recording(const Dataset& recording, const Mappi
     l.transform = alignment[k];
     l.transform.dz = level_z[k];
     l.grid = runs.slams[k]->occupancy_grid(options.map_resolution);
+    if (failed()) return std::nullopt;
     l.scans = runs.scans_of[k].size();
     out.levels.push_back(std::move(l));
     add_statistics(runs.slams[k]->statistics(), &total);
@@ -530,8 +576,15 @@ std::optional<MultiLevelMap> map_recording(const Dataset& recording, const Mappi
     diagnostics.warning({name, 0, 0},
                         fmt::format("{} scan(s) had no usable reading; their poses follow odometry",
                                     total.empty_scans));
+  if (total.failed_optimizations > 0)
+    diagnostics.warning({log, 0, 0},
+                        fmt::format("{} pose graph optimisation(s) gave non-finite poses; the "
+                                    "estimate before each was kept",
+                                    total.failed_optimizations));
   if (progress) progress(1.0);
   if (report) {
+    report->usable_clock = usable_clock(recording.laser);
+    report->odometry_faults = faults;
     report->slam = total;
     report->transitions = transitions;
     report->data_seconds = recording.laser.back().timestamp - recording.laser.front().timestamp;

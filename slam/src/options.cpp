@@ -24,12 +24,12 @@ const std::vector<Key>& keys() {
          return detail::SettingRef{&o.slam.filter.min_range, nullptr};
        },
        "m; shorter readings are dropped (the robot itself)"},
-      {"filter", "max_range", 1, 0.1, kInf,
+      {"filter", "max_range", 1, 0.1, 1000,
        [](MappingOptions& o) {
          return detail::SettingRef{&o.slam.filter.max_range, nullptr};
        },
        "m; longer readings (and the laser's own maximum) are rays with no return"},
-      {"filter", "missing_data_ray_length", 1, 0, kInf,
+      {"filter", "missing_data_ray_length", 1, 0, 1000,
        [](MappingOptions& o) {
          return detail::SettingRef{&o.slam.filter.missing_data_ray_length, nullptr};
        },
@@ -55,6 +55,17 @@ const std::vector<Key>& keys() {
          return detail::SettingRef{&o.slam.filter.max_node_interval, nullptr};
        },
        "s; or this long passed (others are matched for their pose only)"},
+      {"filter", "max_odometry_step", 1, 0.01, 1e6,
+       [](MappingOptions& o) {
+         return detail::SettingRef{&o.slam.filter.max_odometry_step, nullptr};
+       },
+       "m; odometry moving further between two scans (or a laser mounted further from the "
+       "robot) is a fault of the log: a warning, and no motion"},
+      {"filter", "max_odometry_turn_deg", kRadiansPerDegree, 0.1, 180,
+       [](MappingOptions& o) {
+         return detail::SettingRef{&o.slam.filter.max_odometry_turn, nullptr};
+       },
+       "deg; or turning more (180: any finite turn)"},
       {"submaps", "resolution", 1, 0.005, 1,
        [](MappingOptions& o) {
          return detail::SettingRef{&o.slam.local.grid.resolution, nullptr};
@@ -372,9 +383,8 @@ const std::vector<Key>& keys() {
        },
        "deg"},
       {"pose_graph", "loop_translation_sigma", 1, 1e-6, kInf,
-       [](MappingOptions& o) {
-         return detail::SettingRef{&o.slam.graph.loop_translation_sigma, nullptr};
-       },
+       [](MappingOptions&
+              o) { return detail::SettingRef{&o.slam.graph.loop_translation_sigma, nullptr}; },
        "m; a loop closure's"},
       {"pose_graph", "loop_rotation_sigma_deg", kRadiansPerDegree, 1e-6, kInf,
        [](MappingOptions& o) {
@@ -522,6 +532,15 @@ const std::vector<Key>& keys() {
        [](MappingOptions& o) { return detail::SettingRef{nullptr, nullptr, &o.imu_heading}; },
        "the IMU's heading turns the prediction between scans (odometry keeps the "
        "distances)"},
+      {"mapping", "max_map_cells", 1, 1e4, 1e10,
+       [](MappingOptions& o) { return detail::SettingRef{&o.slam.max_map_cells, nullptr}; },
+       "cells of any one grid (a submap, a level's map); a log that needs more is an error"},
+      {"input", "max_line_bytes", 1, 1024, 1 << 30,
+       [](MappingOptions& o) { return detail::SettingRef{nullptr, &o.input_max_line_bytes}; },
+       "bytes of the longest line of the CARMEN log; a longer line is an error"},
+      {"input", "max_readings", 1, 1, 10000000,
+       [](MappingOptions& o) { return detail::SettingRef{nullptr, &o.input_max_readings}; },
+       "readings (or remissions) of one scan at most; a line with more is skipped"},
   };
   return list;
 }

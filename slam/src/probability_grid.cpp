@@ -37,8 +37,13 @@ void ProbabilityGrid::copy_row(int i, int j, int count, float* out) const {
 }
 
 Eigen::Vector2i ProbabilityGrid::cell_of(const Eigen::Vector2d& p) const {
-  return {static_cast<int>(std::floor(p.x() / options_.resolution)),
-          static_cast<int>(std::floor(p.y() / options_.resolution))};
+  // Clamped so that a point far off (or NaN) is a cell far off, not an overflow (here or in
+  // cast(), which sums two such differences).
+  const auto to_cell = [&](double v) {
+    const double c = std::floor(v / options_.resolution);
+    return static_cast<int>(std::isnan(c) ? 0.0 : std::clamp(c, -5e8, 5e8));
+  };
+  return {to_cell(p.x()), to_cell(p.y())};
 }
 
 void ProbabilityGrid::grow_to_include(const Eigen::Vector2i& lo, const Eigen::Vector2i& hi) {
@@ -143,7 +148,7 @@ void ProbabilityGrid::cast(const Eigen::Vector2d& from, const Eigen::Vector2d& t
   }
 }
 
-void ProbabilityGrid::insert(const Eigen::Vector2d& origin,
+bool ProbabilityGrid::insert(const Eigen::Vector2d& origin,
                              const std::vector<Eigen::Vector2d>& hits,
                              const std::vector<Eigen::Vector2d>& misses) {
   Eigen::Vector2i lo = cell_of(origin), hi = lo;
@@ -153,6 +158,15 @@ void ProbabilityGrid::insert(const Eigen::Vector2d& origin,
       lo = lo.cwiseMin(c);
       hi = hi.cwiseMax(c);
     }
+  if (options_.max_cells > 0.0) {
+    // The grid's size after growing, margin included, before any of it is allocated.
+    Eigen::Vector2d low = lo.cast<double>().array() - 16.0, high = hi.cast<double>().array() + 16.0;
+    if (!empty()) {
+      low = low.cwiseMin(min_cell_.cast<double>());
+      high = high.cwiseMax((min_cell_ + size_).cast<double>());
+    }
+    if ((high.x() - low.x() + 1.0) * (high.y() - low.y() + 1.0) > options_.max_cells) return false;
+  }
   if (!finished_.empty()) {  // after finish(): back to floats
     cells_.resize(finished_.size());
     for (std::size_t i = 0; i < finished_.size(); ++i) cells_[i] = decode(finished_[i]);
@@ -171,6 +185,7 @@ void ProbabilityGrid::insert(const Eigen::Vector2d& origin,
     cast(origin, p);
     update(cell_of(p), miss_odds_, miss);
   }
+  return true;
 }
 
 }  // namespace storey::slam

@@ -3,6 +3,7 @@
 #include "storey/slam/slam_2d.hpp"
 
 #include <ceres/ceres.h>
+#include <fmt/format.h>
 
 #include <Eigen/Eigenvalues>
 
@@ -132,6 +133,14 @@ double scan_conditioning(const PointCloud& hits, Eigen::Vector2d* weakest = null
   return hi > 0.0 ? eig.eigenvalues()(0) / hi : 0.0;
 }
 
+bool finite(const Rigid2& r) {
+  return std::isfinite(r.x()) && std::isfinite(r.y()) && std::isfinite(r.theta());
+}
+
+bool finite(const std::array<double, 3>& p) {
+  return std::isfinite(p[0]) && std::isfinite(p[1]) && std::isfinite(p[2]);
+}
+
 PointCloud voxel_filter(const PointCloud& points, double size) {
   if (size <= 0.0) return points;
   std::unordered_map<std::uint64_t, bool> seen;
@@ -185,6 +194,8 @@ struct Slam2d::Impl {
     PointCloud hits, misses;
   };
   std::vector<Rays> rays;
+  // What stopped the mapping (a grid beyond max_map_cells): later scans are not mapped.
+  mutable std::string failure;
 
   explicit Impl(const Slam2dOptions& o) : options(o) {}
 
@@ -289,11 +300,19 @@ struct Slam2d::Impl {
     for (std::size_t i = 0; i < submaps.size(); ++i)
       submap_params[i] = {submaps[i]->global.x(), submaps[i]->global.y(),
                           submaps[i]->global.theta()};
+    // Non-finite values never reach the solver: the graph is left as it is.
+    if (!std::all_of(node_params.begin(), node_params.end(),
+                     [](const std::array<double, 3>& p) { return finite(p); }) ||
+        !std::all_of(submap_params.begin(), submap_params.end(),
+                     [](const std::array<double, 3>& p) { return finite(p); })) {
+      ++stats.failed_optimizations;
+      return;
+    }
     // Angles unwrapped along the chain so that residuals need no large wraps.
     ceres::Problem problem;
     const PoseGraphOptions& g = options.graph;
     for (const Constraint& c : constraints) {
-      if (c.rejected) continue;
+      if (c.rejected || !finite(c.relative)) continue;
       const double ts = c.loop ? g.loop_translation_sigma : g.submap_translation_sigma;
       const double rs = c.loop ? g.loop_rotation_sigma : g.submap_rotation_sigma;
       problem.AddResidualBlock(new ceres::AutoDiffCostFunction<RelativePoseCost, 3, 3, 3>(
@@ -313,6 +332,7 @@ struct Slam2d::Impl {
         continue;
       }
       const Rigid2 relative = nodes[i - 1].local.inverse() * n.local;
+      if (!finite(relative)) continue;
       problem.AddResidualBlock(
           new ceres::AutoDiffCostFunction<RelativePoseCost, 3, 3, 3>(new RelativePoseCost(
               relative, g.consecutive_translation_sigma, g.consecutive_rotation_sigma)),
@@ -326,6 +346,14 @@ struct Slam2d::Impl {
     solver.logging_type = ceres::SILENT;
     ceres::Solver::Summary summary;
     ceres::Solve(solver, &problem, &summary);
+    // A solve that left any pose non-finite keeps the estimate from before it.
+    if (!std::all_of(node_params.begin(), node_params.end(),
+                     [](const std::array<double, 3>& p) { return finite(p); }) ||
+        !std::all_of(submap_params.begin(), submap_params.end(),
+                     [](const std::array<double, 3>& p) { return finite(p); })) {
+      ++stats.failed_optimizations;
+      return;
+    }
     for (std::size_t i = 0; i < nodes.size(); ++i)
       nodes[i].global = Rigid2(node_params[i][0], node_params[i][1], node_params[i][2]);
     for (std::size_t i = 0; i < submaps.size(); ++i)
@@ -409,8 +437,10 @@ struct Slam2d::Impl {
     r.origin = laser_in_robot.translation();
     for (std::size_t i = 0; i < scan.ranges.size(); ++i) {
       const double range = scan.ranges[i];
-      if (!std::isfinite(range) || range < f.min_range) continue;
+      // +inf is no return (a ray to the laser's maximum); NaN no reading.
+      if (std::isnan(range) || range < f.min_range) continue;
       const double a = scan.angle(i);
+      if (!std::isfinite(a)) continue;
       const Eigen::Vector2d dir(std::cos(a), std::sin(a));
       const double max_range =
           scan.max_range > 0.0 ? std::min(scan.max_range, f.max_range) : f.max_range;
@@ -501,7 +531,9 @@ struct Slam2d::Impl {
   // Submaps: one started at the first scan and whenever the newest is half full.
   void start_submap_if_due(const Node& node) {
     if (active.empty() || submaps[active.back()]->inserted >= options.local.scans_per_submap / 2) {
-      auto s = std::make_unique<Submap>(options.local.grid);
+      ProbabilityGridOptions grid = options.local.grid;
+      grid.max_cells = options.max_map_cells;
+      auto s = std::make_unique<Submap>(grid);
       s->local = Rigid2(node.local.translation(), 0.0);
       s->global = global_from_local() * s->local;
       if (nodes.empty()) s->global = s->local;
@@ -529,7 +561,13 @@ struct Slam2d::Impl {
     const Eigen::Vector2d origin = node.local * r.origin;
     for (std::size_t a : active) {
       Submap& s = *submaps[a];
-      s.grid.insert(origin, hits, misses);
+      if (!s.grid.insert(origin, hits, misses)) {
+        failure = fmt::format(
+            "a submap would grow beyond mapping.max_map_cells ({:.0f} cells) at scan {}; the "
+            "scans' poses spread further than a laser sees",
+            options.max_map_cells, scan_refs.size());
+        return;
+      }
       ++s.inserted;
       s.nodes.push_back(index);
       s.centre_sum += node.local.translation();
@@ -558,8 +596,12 @@ struct Slam2d::Impl {
     }
   }
 
-  void add(const LaserScan& scan, const Rigid2& odom, const Rigid2& laser_in_robot) {
+  void add(const LaserScan& scan, const Rigid2& odometry, const Rigid2& laser_in_robot_given) {
+    if (!failure.empty()) return;
     const ScanFilterOptions& f = options.filter;
+    // Non-finite odometry or mount (believe_odometry keeps them from a log) is no motion.
+    const Rigid2 odom = finite(odometry) ? odometry : last_odometry;
+    const Rigid2 laser_in_robot = finite(laser_in_robot_given) ? laser_in_robot_given : Rigid2();
     Rays r = scan_rays(scan, laser_in_robot);
     Node node;
     node.points = voxel_filter(r.hits, f.voxel_size);
@@ -618,6 +660,7 @@ struct Slam2d::Impl {
     start_submap_if_due(node);
     const std::size_t index = nodes.size();
     insert_node(std::move(node), std::move(r));
+    if (!failure.empty()) return;
     close_loops_and_optimize(index);
   }
 };
@@ -635,6 +678,7 @@ void Slam2d::set_next_pose(const Rigid2& pose, double translation_sigma, double 
 }
 
 void Slam2d::finish() {
+  if (!impl_->failure.empty()) return;
   // Loop closures against the submaps still being built, then the final optimisation.
   for (std::size_t a : std::vector<std::size_t>(impl_->active)) {
     if (impl_->submaps[a]->nodes.size() < 2) continue;
@@ -647,6 +691,10 @@ void Slam2d::finish() {
 std::vector<Rigid2> Slam2d::trajectory() const {
   std::vector<Rigid2> out;
   out.reserve(impl_->scan_refs.size());
+  if (!impl_->failure.empty()) {  // not to be used (failure())
+    out.resize(impl_->scan_refs.size());
+    return out;
+  }
   for (const Impl::ScanRef& r : impl_->scan_refs)
     out.push_back(impl_->nodes[r.node].global * r.relative);
   return out;
@@ -668,6 +716,16 @@ OccupancyGrid Slam2d::occupancy_grid(double resolution) const {
   const double margin = 1.0;
   lo.array() -= margin;
   hi.array() += margin;
+  const double cells =
+      std::ceil((hi.x() - lo.x()) / resolution) * std::ceil((hi.y() - lo.y()) / resolution);
+  if (!impl_->failure.empty() || !(cells <= impl_->options.max_map_cells)) {
+    if (impl_->failure.empty())
+      impl_->failure = fmt::format(
+          "the map would need {:.3g} cells ({:.6g} x {:.6g} m at {} m), more than "
+          "mapping.max_map_cells ({:.0f})",
+          cells, hi.x() - lo.x(), hi.y() - lo.y(), resolution, impl_->options.max_map_cells);
+    return OccupancyGrid(resolution, Eigen::Vector2d::Zero(), 1, 1);
+  }
   OccupancyGrid grid(resolution, lo, static_cast<int>(std::ceil((hi.x() - lo.x()) / resolution)),
                      static_cast<int>(std::ceil((hi.y() - lo.y()) / resolution)));
   for (std::size_t i = 0; i < impl_->nodes.size(); ++i) {
@@ -681,6 +739,10 @@ OccupancyGrid Slam2d::occupancy_grid(double resolution) const {
 
 const SlamStatistics& Slam2d::statistics() const {
   return impl_->stats;
+}
+
+std::string Slam2d::failure() const {
+  return impl_->failure;
 }
 
 }  // namespace storey::slam

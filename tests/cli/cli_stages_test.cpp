@@ -151,6 +151,58 @@ TEST(CliMap, BadInputIsAnErrorWithStatus2AndNoOutput) {
       << r.output;
 }
 
+TEST(CliMap, HostileLogsAreStatus2WithoutOutputOrWarningsWithAMap) {
+  const fs::path dir = temp_dir("map_hostile");
+  // One line of 17 MiB: rejected without holding it, and no map directory.
+  write(dir / "long.clf", "FLASER 3 " + std::string(17 << 20, '1') + "\n");
+  CommandResult r = run("map " + (dir / "long.clf").string() + " -o " + (dir / "out").string());
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_NE(r.output.find("long.clf:1:1: error: line longer than 16777216 bytes"),
+            std::string::npos)
+      << r.output;
+  EXPECT_FALSE(fs::exists(dir / "out"));
+  // A map larger than mapping.max_map_cells is an error naming it.
+  write(dir / "room.clf", room_log(20));
+  write(dir / "small.yaml", "mapping:\n  max_map_cells: 10000\n");
+  r = run("map " + (dir / "room.clf").string() + " -o " + (dir / "out").string() + " --config " +
+          (dir / "small.yaml").string());
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_NE(r.output.find("error: a submap would grow beyond mapping.max_map_cells"),
+            std::string::npos)
+      << r.output;
+  EXPECT_FALSE(fs::exists(dir / "out"));
+  // One scan's odometry 1000 m off: a warning at its line, and the map of the room.
+  std::string log = room_log(20), jumped;
+  std::size_t start = 0, line = 0, jump_line = 0;
+  for (std::size_t end; (end = log.find('\n', start)) != std::string::npos; start = end + 1) {
+    std::string l = log.substr(start, end - start);
+    ++line;
+    if (l.rfind("FLASER", 0) == 0 && jump_line == 0 && line > 10) {
+      std::vector<std::string> f;
+      for (std::size_t a = 0, b = 0; b != std::string::npos; a = b + 1)
+        f.push_back(l.substr(a, (b = l.find(' ', a)) - a));
+      const std::size_t n = std::stoul(f[1]);
+      f[2 + n] = f[5 + n] = "1000";
+      l.clear();
+      for (const std::string& x : f) l += (l.empty() ? "" : " ") + x;
+      jump_line = line;
+    }
+    jumped += l + "\n";
+  }
+  write(dir / "jump.clf", jumped);
+  r = run("map " + (dir / "jump.clf").string() + " -o " + (dir / "out").string());
+  EXPECT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find(fmt::format("jump.clf:{}:1: warning: odometry moves", jump_line)),
+            std::string::npos)
+      << r.output;
+  EXPECT_TRUE(fs::exists(dir / "out" / "level_0.pgm"));
+  // The room is 12 x 8 m: its map is the room's size, not a kilometre's.
+  std::string why;
+  const std::optional<std::string> pgm = storey::read_file(dir / "out" / "level_0.pgm", &why);
+  ASSERT_TRUE(pgm) << why;
+  EXPECT_LT(pgm->size(), 2000000u);
+}
+
 TEST(CliMap, DamagedLogsAreMappedWithWarnings) {
   const fs::path dir = temp_dir("map_damaged");
   std::vector<std::string> lines;

@@ -5,6 +5,9 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+
+#include "slam_test_util.hpp"
 #include "storey/slam/options.hpp"
 
 namespace storey::slam {
@@ -88,6 +91,116 @@ TEST(MapRecording, AnUnknownBackEndIsAnError) {
   EXPECT_FALSE(map_recording(recording, options, diagnostics, nullptr));
   EXPECT_NE(diagnostics.to_string().find("run: error: no SLAM back end 'nope'"), std::string::npos)
       << diagnostics.to_string();
+}
+
+// A drive through the test room: `n` scans 0.1 m apart, each with its line in a log.
+Dataset room_drive(int n) {
+  Dataset d;
+  d.name = "drive";
+  d.laser_file = "drive.clf";
+  const std::vector<test::Segment> room = test::test_room();
+  for (int i = 0; i < n; ++i) {
+    const Rigid2 pose(0.1 * i, 0.5, 0.02 * i);
+    LaserScan s = test::scan_at(room, pose, 20.0, 180);
+    s.odometry = pose.to_pose();
+    s.laser = s.odometry;
+    s.timestamp = 0.2 * i;
+    s.line = static_cast<std::uint32_t>(10 + i);
+    d.laser.push_back(s);
+  }
+  return d;
+}
+
+TEST(BelieveOdometry, JumpsAndFarMountsAreNoMotionAndTheRestStaysAsItWas) {
+  Dataset d = room_drive(5);
+  std::vector<ScanInput> inputs = scan_inputs(d);
+  const std::vector<ScanInput> before = inputs;
+  EXPECT_EQ(believe_odometry(&inputs, ScanFilterOptions{}), 0u);
+  for (std::size_t i = 0; i < inputs.size(); ++i)
+    EXPECT_EQ(inputs[i].odometry.x(), before[i].odometry.x());
+  // One reading 1000 m off (and its laser pose with it): two steps not believed.
+  d.laser[2].odometry.x += 1000.0;
+  d.laser[2].laser.x += 1000.0;
+  inputs = scan_inputs(d);
+  std::vector<std::uint32_t> lines;
+  EXPECT_EQ(
+      believe_odometry(&inputs, ScanFilterOptions{},
+                       [&](const ScanInput& in, const std::string& what) {
+                         lines.push_back(in.scan->line);
+                         EXPECT_NE(what.find("filter.max_odometry_step (10 m)"), std::string::npos)
+                             << what;
+                       }),
+      2u);
+  EXPECT_EQ(lines, (std::vector<std::uint32_t>{12, 13}));
+  // From the identity: scan 1's step, none to 2 and to 3, then scan 4's.
+  EXPECT_NEAR(inputs[0].odometry.x(), 0.0, 1e-12);
+  EXPECT_NEAR(inputs[2].odometry.x(), inputs[1].odometry.x(), 1e-12);
+  EXPECT_NEAR(inputs[3].odometry.x(), inputs[1].odometry.x(), 1e-12);
+  EXPECT_NEAR((inputs[4].odometry.translation() - inputs[3].odometry.translation()).norm(), 0.1,
+              1e-9);
+  // 1e308 overflows the step to inf: not believed either, and nothing is left non-finite.
+  d = room_drive(3);
+  d.laser[1].odometry = {1e308, -1e308, 1e308};
+  inputs = scan_inputs(d);
+  EXPECT_GE(believe_odometry(&inputs, ScanFilterOptions{}), 2u);
+  for (const ScanInput& in : inputs) {
+    EXPECT_TRUE(std::isfinite(in.odometry.x()) && std::isfinite(in.odometry.theta()));
+    EXPECT_TRUE(std::isfinite(in.laser_in_robot.x()));
+  }
+}
+
+TEST(MapRecording, AnOdometryJumpIsAWarningAtItsLineAndTheMapStaysTheRoomsSize) {
+  for (const double jump : {1000.0, 1e5, 1e20, 1e308}) {
+    Dataset d = room_drive(40);
+    d.laser[20].odometry.x = jump;
+    d.laser[20].laser.x = jump;
+    DiagnosticList diagnostics;
+    MappingReport report;
+    const std::optional<MultiLevelMap> map =
+        map_recording(d, MappingOptions{}, diagnostics, &report);
+    ASSERT_TRUE(map) << diagnostics.to_string();
+    EXPECT_NE(diagnostics.to_string().find("drive.clf:30:1: warning: odometry moves"),
+              std::string::npos)
+        << diagnostics.to_string();
+    EXPECT_EQ(report.odometry_faults, 2u);
+    // The room is 12 x 8 m and the laser sees 20 m.
+    const OccupancyGrid& g = map->levels[0].grid;
+    EXPECT_LT(g.width() * g.resolution(), 60.0) << jump;
+    EXPECT_LT(g.height() * g.resolution(), 60.0) << jump;
+    // The drive's end where it was (3.9 m on), the jump matched away.
+    const Pose2& last = map->trajectory.back().pose;
+    EXPECT_TRUE(std::isfinite(last.x) && std::isfinite(last.y));
+    EXPECT_NEAR(std::hypot(last.x, last.y), 3.9, 0.3) << jump;
+  }
+}
+
+TEST(MapRecording, AMapBeyondMaxMapCellsIsAnErrorNamingTheSetting) {
+  Dataset d = room_drive(10);
+  MappingOptions options;
+  options.slam.max_map_cells = 1e4;
+  DiagnosticList diagnostics;
+  EXPECT_FALSE(map_recording(d, options, diagnostics, nullptr));
+  EXPECT_NE(diagnostics.to_string().find("drive.clf: error: a submap would grow beyond "
+                                         "mapping.max_map_cells (10000 cells)"),
+            std::string::npos)
+      << diagnostics.to_string();
+}
+
+TEST(MapRecording, ALogWithoutAClockSaysSo) {
+  Dataset d = room_drive(12);
+  MappingReport report;
+  DiagnosticList diagnostics;
+  ASSERT_TRUE(map_recording(d, MappingOptions{}, diagnostics, &report));
+  EXPECT_TRUE(report.usable_clock);
+  // All 0 (orebro's), wrapping negative, and going back and forth: mapped all the same.
+  for (int kind = 0; kind < 3; ++kind) {
+    for (std::size_t i = 0; i < d.laser.size(); ++i)
+      d.laser[i].timestamp = kind == 0   ? 0.0
+                             : kind == 1 ? (i < 6 ? 2147483.0 + i : -2147483.0 + i)
+                                         : (i % 2 ? 5.0 : 1.0) + 0.01 * i;
+    ASSERT_TRUE(map_recording(d, MappingOptions{}, diagnostics, &report)) << kind;
+    EXPECT_FALSE(report.usable_clock) << kind;
+  }
 }
 
 }  // namespace

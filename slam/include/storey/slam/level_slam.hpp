@@ -6,6 +6,7 @@
 #pragma once
 
 #include <cstddef>
+#include <string>
 #include <vector>
 
 #include "storey/core/dataset.hpp"
@@ -23,6 +24,7 @@ struct SlamStatistics {
   std::size_t loop_full_searches = 0;       // loop searches that needed branch and bound
   std::size_t ambiguous_loop_closures = 0;  // matches dropped by the uniqueness test
   std::size_t empty_scans = 0;  // scans with no usable reading (kept with odometry's motion)
+  std::size_t failed_optimizations = 0;  // solves left non-finite: the estimate before kept
   // The motion model's calibrated scales at the end (1: the sigmas as configured).
   double translation_sigma_scale = 1.0, rotation_sigma_scale = 1.0;
   // Wall seconds: in add_scan in all, searching loop closures (there or at the end), and
@@ -51,6 +53,9 @@ class LevelSlam {
   // The level's occupancy grid at `resolution` m per cell.
   virtual OccupancyGrid occupancy_grid(double resolution) const = 0;
   virtual const SlamStatistics& statistics() const = 0;
+  // What stopped the back end from mapping the level (a grid beyond its cell limit); empty
+  // when nothing did. The trajectory and grid are not to be used then.
+  virtual std::string failure() const { return {}; }
 };
 
 }  // namespace storey::slam

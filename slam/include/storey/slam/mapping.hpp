@@ -60,6 +60,10 @@ struct MappingOptions {
   // The IMU's heading (a gyro's, which drifts far less than wheels do on turns) replaces
   // odometry's turns between scans; odometry keeps the distances.
   bool imu_heading = true;
+  // Limits on the CARMEN log read (CarmenLimits; docs/dataset-format.md, "Limits on input").
+  int input_max_line_bytes = 16 << 20;  // bytes
+  int input_max_readings = 100000;
+  CarmenLimits carmen_limits() const;
 };
 
 // The 2D SLAM back ends by name: "grid" (Slam2d).
@@ -102,6 +106,10 @@ struct MappingReport {
   std::vector<Transition> transitions;
   double wall_seconds = 0.0;
   double data_seconds = 0.0;  // from the first scan to the last
+  // False where the scans' timestamps cannot time the log: all equal, going backwards more than
+  // now and then, not finite, or a gap of more than a day (data_seconds means nothing then).
+  bool usable_clock = true;
+  std::size_t odometry_faults = 0;  // steps and mounts not believed (believe_odometry)
 };
 
 // A recording with IMU readings is cut at its transitions into levels (1D SLAM on z, the motion

@@ -15,6 +15,7 @@ struct ProbabilityGridOptions {
   double miss_probability = 0.4;  // a cell a ray passes through (Cartographer: 0.49)
   double min_probability = 0.1;   // probabilities are kept within [min, max]
   double max_probability = 0.9;
+  double max_cells = 0.0;  // insert() grows the grid to at most this many cells (0: no limit)
 };
 
 class ProbabilityGrid {
@@ -53,8 +54,9 @@ class ProbabilityGrid {
 
   // One scan from the laser at `origin`: `hits` are returns, `misses` the ends of rays that came
   // back with nothing (cleared but not marked). Each cell changes at most once per scan, a hit
-  // winning over a miss.
-  void insert(const Eigen::Vector2d& origin, const std::vector<Eigen::Vector2d>& hits,
+  // winning over a miss. False, and nothing inserted, where the grid would grow beyond
+  // options.max_cells.
+  bool insert(const Eigen::Vector2d& origin, const std::vector<Eigen::Vector2d>& hits,
               const std::vector<Eigen::Vector2d>& misses);
 
  private:

@@ -7,6 +7,7 @@
 #include <cstddef>
 #include <functional>
 #include <memory>
+#include <string>
 #include <vector>
 
 #include "storey/core/dataset.hpp"
@@ -29,6 +30,10 @@ struct ScanFilterOptions {
   double min_node_distance = 0.2;  // m
   double min_node_angle = 0.05;    // rad
   double max_node_interval = 5.0;  // s
+  // Odometry between consecutive scans that moves further or turns more than this (or is not
+  // finite) is a fault of the log, not motion: it is not believed (believe_odometry).
+  double max_odometry_step = 10.0;                    // m
+  double max_odometry_turn = 3.14159265358979323846;  // rad (pi: any finite turn)
 };
 
 struct LocalSlamOptions {
@@ -133,6 +138,9 @@ struct Slam2dOptions {
   LocalSlamOptions local;
   LoopClosureOptions loop;
   PoseGraphOptions graph;
+  // Cells of any one grid (a submap, the level's map): a log that needs more fails with
+  // failure() naming mapping.max_map_cells, before the grid is allocated.
+  double max_map_cells = 1e8;
 };
 
 // The grid SLAM back end (LevelSlam): scan matching into submaps, loop closure by branch and
@@ -154,6 +162,7 @@ class Slam2d : public LevelSlam {
   // The occupancy grid of every scan at its optimised pose.
   OccupancyGrid occupancy_grid(double resolution) const override;
   const SlamStatistics& statistics() const override;
+  std::string failure() const override;
 
  private:
   struct Impl;
@@ -167,6 +176,17 @@ struct ScanInput {
   Rigid2 odometry, laser_in_robot;
 };
 std::vector<ScanInput> scan_inputs(const Dataset& log);
+
+// Odometry a log's scans cannot have had: a step between consecutive scans further than
+// filter.max_odometry_step, a turn beyond max_odometry_turn, a laser mount further than
+// max_odometry_step from the robot, or values that are not finite. Each such step becomes no
+// motion (the scan matcher then finds the scan's pose around the last one) and each mount the
+// one before; `fault(input, what)` is told of each. Where one was found, the odometry chain is
+// rebuilt from the identity out of the believed steps; otherwise the inputs stay as they are.
+// Returns the number of faults.
+std::size_t believe_odometry(
+    std::vector<ScanInput>* inputs, const ScanFilterOptions& filter,
+    const std::function<void(const ScanInput&, const std::string&)>& fault = {});
 
 struct TimedTrajectory {
   std::vector<double> timestamps;
