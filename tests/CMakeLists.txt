@@ -25,7 +25,7 @@ storey_test(core_test
           core/occupancy_grid_test.cpp core/odometry_noise_test.cpp core/level_maps_test.cpp
           core/time_series_test.cpp core/statistics_test.cpp core/rotation_test.cpp
           core/trajectory_test.cpp
-  LIBS storey::core ZLIB::ZLIB)
+  LIBS storey::core ZLIB::ZLIB opencv_core opencv_imgproc opencv_imgcodecs)
 
 storey_test(script_test
   SOURCES script/lexer_test.cpp script/parser_test.cpp script/checker_test.cpp

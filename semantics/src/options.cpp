@@ -294,6 +294,11 @@ const std::vector<detail::SettingKey<ExtractionOptions>>& keys() {
          return detail::SettingRef{&o.flights.fusion.view.max_angle_deg, nullptr, nullptr};
        },
        "deg; looking across a flight more than this, a frame is left alone"},
+      {"maps", "max_megapixels", 1, 0.01, 2000,
+       [](ExtractionOptions& o) {
+         return detail::SettingRef{&o.max_map_megapixels, nullptr, nullptr};
+       },
+       "million pixels (width x height); a larger map image is refused before it is read"},
   };
   return list;
 }

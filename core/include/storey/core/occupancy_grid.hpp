@@ -4,7 +4,9 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <cstdint>
 #include <filesystem>
+#include <functional>
 #include <optional>
 #include <string>
 #include <vector>
@@ -64,8 +66,28 @@ class OccupancyGrid {
 // occupied_thresh and free_thresh; the PGM (P5) has 0 for occupied, 254 free, 205 unknown.
 // Both files are written atomically.
 bool write_map(const OccupancyGrid& grid, const std::filesystem::path& yaml, std::string* error);
-// Reads a map_server map (P5 or P2 PGM); cells become log-odds of their thresholds' side.
+
+// Limits on a map read (docs/semantics.md, "Limits on input").
+struct MapReadOptions {
+  // width x height of the image; a larger one is refused from its header, before its pixels are
+  // read (a grid takes 4 bytes a pixel, so the default is at most about 400 MB)
+  std::uint64_t max_pixels = 100'000'000;
+};
+
+// Reads a map_server map as map_server does: the image a PGM or PPM (P2, P3, P5, P6, 8 or 16
+// bits), PNG, JPEG or BMP, colours averaged, with its mode (trinary, scale or raw), negate,
+// occupied_thresh and free_thresh. Occupied cells get log-odds 2, free ones -2, unknown 0, and
+// the scale and raw modes' values between them the log-odds of their probability.
 std::optional<OccupancyGrid> read_map(const std::filesystem::path& yaml,
-                                      DiagnosticList& diagnostics);
+                                      DiagnosticList& diagnostics,
+                                      const MapReadOptions& options = {});
+
+// The same from the YAML's text (named `yaml` in diagnostics) and a reader of the image's bytes
+// (given the image's path as the YAML names it, made relative to the YAML's folder).
+using ReadBytes = std::function<std::optional<std::string>(const std::filesystem::path& path,
+                                                           std::string* why)>;
+std::optional<OccupancyGrid> parse_map(const std::string& text, const std::filesystem::path& yaml,
+                                       const ReadBytes& read_image, DiagnosticList& diagnostics,
+                                       const MapReadOptions& options = {});
 
 }  // namespace storey

@@ -43,6 +43,8 @@ struct ExtractionOptions {
   FloorOptions floors;
   ObstacleOptions obstacles;
   FlightOptions flights;  // the stairs and ramps of a run (storey extract --run)
+  // million pixels; a larger map image is refused from its header (MapReadOptions::max_pixels)
+  double max_map_megapixels = 100.0;
 };
 
 // An outline in the map frame, counter-clockwise.
