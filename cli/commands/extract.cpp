@@ -28,10 +28,11 @@ struct ExtractArgs {
 };
 
 // The maps at `input`: storey map's directory, or one map_server map as level "0".
-std::optional<MultiLevelMap> read_maps(const std::string& input, DiagnosticList& diagnostics) {
+std::optional<MultiLevelMap> read_maps(const std::string& input, const MapReadOptions& options,
+                                       DiagnosticList& diagnostics) {
   std::error_code ec;
-  if (fs::is_directory(input, ec)) return read_multi_level_map(input, diagnostics);
-  std::optional<OccupancyGrid> grid = read_map(input, diagnostics);
+  if (fs::is_directory(input, ec)) return read_multi_level_map(input, diagnostics, options);
+  std::optional<OccupancyGrid> grid = read_map(input, diagnostics, options);
   if (!grid) return std::nullopt;
   MultiLevelMap maps;
   LevelMap level;
@@ -93,7 +94,9 @@ int run_extract(const ExtractArgs& args, const semantics::ExtractionOptions& opt
   if (!args.run_dir.empty() && fs::is_regular_file(args.input, ec))
     return fail(args.input,
                 "--run needs storey map's output directory (the run's trajectory), not one map");
-  const std::optional<MultiLevelMap> maps = read_maps(args.input, diagnostics);
+  MapReadOptions limits;
+  limits.max_pixels = static_cast<std::uint64_t>(options.max_map_megapixels * 1e6);
+  const std::optional<MultiLevelMap> maps = read_maps(args.input, limits, diagnostics);
   if (!maps) return report(diagnostics);
   std::optional<Dataset> run;
   if (!args.run_dir.empty()) {

@@ -50,6 +50,9 @@ std::vector<unsigned char> trajectory_image(const LevelMap& level,
   return png;
 }
 
+// More levels than a building has: each level's map is read whole.
+constexpr std::size_t kMaxLevels = 1000;
+
 std::string num(double v) {
   return fmt::format("{:.6f}", v);
 }
@@ -111,34 +114,98 @@ bool write_multi_level_map(const MultiLevelMap& map, const fs::path& directory,
 }
 
 std::optional<MultiLevelMap> read_multi_level_map(const fs::path& directory,
-                                                  DiagnosticList& diagnostics) {
+                                                  DiagnosticList& diagnostics,
+                                                  const MapReadOptions& options) {
   const fs::path file = directory / "levels.yaml";
+  const std::string where = file.string();
   const std::optional<YAML::Node> loaded =
       detail::load_yaml(file, diagnostics, "cannot open: No such file or directory");
   if (!loaded) return std::nullopt;
   const YAML::Node& root = *loaded;
-  MultiLevelMap out;
-  try {
-    for (const YAML::Node& n : root["levels"]) {
-      LevelMap l;
-      l.id = n["id"].as<std::string>();
-      l.z = n["z"].as<double>();
-      const YAML::Node t = n["transform"];
-      l.transform = {t["dx"].as<double>(), t["dy"].as<double>(), t["dz"].as<double>(),
-                     t["dtheta"].as<double>()};
-      l.scans = n["scans"].as<std::size_t>();
-      const std::optional<OccupancyGrid> grid =
-          read_map(directory / n["map"].as<std::string>(), diagnostics);
-      if (!grid) return std::nullopt;
-      l.grid = *grid;
-      out.levels.push_back(std::move(l));
-    }
-  } catch (const YAML::Exception& e) {
-    diagnostics.error({file.string(), static_cast<std::uint32_t>(e.mark.line + 1),
-                       static_cast<std::uint32_t>(e.mark.column + 1)},
+  const auto at = [&](const YAML::Node& n) { return detail::yaml_location(where, n); };
+  const YAML::Node list = root.IsMap() ? root["levels"] : YAML::Node();
+  if (!list.IsDefined() || !list.IsSequence()) {
+    diagnostics.error(at(list.IsDefined() ? list : root),
                       "expected levels: a list of {id, z, transform, map, scans}");
     return std::nullopt;
   }
+  if (list.size() > kMaxLevels) {
+    diagnostics.error(at(list), fmt::format("{} levels, more than the limit of {}", list.size(),
+                                            kMaxLevels));
+    return std::nullopt;
+  }
+  MultiLevelMap out;
+  const std::size_t errors = diagnostics.error_count();
+  // A number of a level: finite and within 10,000 km (or a turn's thousand for an angle).
+  const auto number = [&](const YAML::Node& n, const char* name, double limit, double* value) {
+    bool ok = n.IsDefined() && n.IsScalar();
+    if (ok) {
+      try {
+        *value = n.as<double>();
+      } catch (const YAML::Exception&) {
+        ok = false;
+      }
+    }
+    if (!ok || !std::isfinite(*value) || std::abs(*value) > limit)
+      diagnostics.error(n.IsDefined() ? at(n) : at(list),
+                        fmt::format("a level's {} must be a number in -{} .. {}", name,
+                                    detail::yaml_number(limit), detail::yaml_number(limit)));
+  };
+  for (const YAML::Node& n : list) {
+    if (!n.IsMap()) {
+      diagnostics.error(at(n), "expected a level: {id, z, transform, map, scans}");
+      continue;
+    }
+    LevelMap l;
+    const YAML::Node id = n["id"];
+    // The id names the level's files and is written into the scene script.
+    l.id = id.IsDefined() && id.IsScalar() ? id.Scalar() : "";
+    if (l.id.empty() || l.id.size() > 64 ||
+        l.id.find_first_not_of("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789_") !=
+            std::string::npos) {
+      diagnostics.error(id.IsDefined() ? at(id) : at(n),
+                        "a level's id must be 1 to 64 letters, digits or '_'");
+      continue;
+    }
+    if (std::any_of(out.levels.begin(), out.levels.end(),
+                    [&](const LevelMap& o) { return o.id == l.id; })) {
+      diagnostics.error(at(id), fmt::format("level '{}' is listed twice", l.id));
+      continue;
+    }
+    number(n["z"], "z", 1e7, &l.z);
+    const YAML::Node t = n["transform"];
+    if (!t.IsMap()) {
+      diagnostics.error(t.IsDefined() ? at(t) : at(n),
+                        "a level's transform must be {dx, dy, dz, dtheta}");
+    } else {
+      number(t["dx"], "dx", 1e7, &l.transform.dx);
+      number(t["dy"], "dy", 1e7, &l.transform.dy);
+      number(t["dz"], "dz", 1e7, &l.transform.dz);
+      number(t["dtheta"], "dtheta", 1e3, &l.transform.dtheta);
+    }
+    double scans = 0;
+    number(n["scans"], "scans", 1e12, &scans);
+    if (scans < 0 || scans != std::floor(scans))
+      diagnostics.error(at(n["scans"]), "a level's scans must be a whole number");
+    l.scans = static_cast<std::size_t>(std::max(scans, 0.0));
+    // The level's map: a file in the directory, named without a folder above it.
+    const YAML::Node map = n["map"];
+    const fs::path name = map.IsDefined() && map.IsScalar() ? fs::path(map.Scalar()) : fs::path();
+    const bool inside = !name.empty() && name.is_relative() && !name.has_root_name() &&
+                        std::none_of(name.begin(), name.end(),
+                                     [](const fs::path& part) { return part == ".."; });
+    if (!inside) {
+      diagnostics.error(map.IsDefined() ? at(map) : at(n),
+                        "a level's map must be a file in the maps directory (level_ID.yaml)");
+      continue;
+    }
+    if (diagnostics.error_count() > errors) continue;
+    const std::optional<OccupancyGrid> grid = read_map(directory / name, diagnostics, options);
+    if (!grid) continue;
+    l.grid = *grid;
+    out.levels.push_back(std::move(l));
+  }
+  if (diagnostics.error_count() > errors) return std::nullopt;
   if (!read_trajectory_2d(directory / "trajectory.txt", &out.trajectory, diagnostics))
     return std::nullopt;
   // The level column.

@@ -4,6 +4,8 @@
 
 #include <filesystem>
 
+#include "storey/core/file_io.hpp"
+
 namespace storey {
 namespace {
 
@@ -51,6 +53,67 @@ TEST(LevelMaps, WrittenMapsReadBack) {
   DiagnosticList d2;
   EXPECT_FALSE(write_multi_level_map(map, other, d2));
   EXPECT_TRUE(fs::exists(other / "mine.txt"));
+}
+
+// A maps directory whose levels.yaml is `levels`, with one good map level_0.yaml beside it.
+std::string read_error(const std::string& name, const std::string& levels) {
+  const fs::path dir = fs::temp_directory_path() / ("storey_level_maps_" + name);
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  std::string why;
+  EXPECT_TRUE(write_file_atomically(dir / "levels.yaml", levels, &why));
+  EXPECT_TRUE(write_map(OccupancyGrid(0.05, {0, 0}, 4, 4), dir / "level_0.yaml", &why));
+  EXPECT_TRUE(write_file_atomically(dir / "trajectory.txt", "0 0 0 0 0\n", &why));
+  DiagnosticList d;
+  EXPECT_FALSE(read_multi_level_map(dir, d)) << levels;
+  std::string text = d.to_string();
+  for (std::size_t at; (at = text.find(dir.string() + "/")) != std::string::npos;)
+    text.erase(at, dir.string().size() + 1);
+  fs::remove_all(dir);
+  return text;
+}
+
+constexpr const char* kLevel =
+    "  - id: \"0\"\n    z: 0\n    transform: {dx: 0, dy: 0, dz: 0, dtheta: 0}\n"
+    "    map: level_0.yaml\n    scans: 1\n";
+
+TEST(LevelMaps, ADuplicatedLevelIdIsAnErrorAtIt) {
+  EXPECT_EQ(read_error("twice", std::string("levels:\n") + kLevel + kLevel),
+            "levels.yaml:7:9: error: level '0' is listed twice\n");
+}
+
+TEST(LevelMaps, NumbersMustBeFiniteAndIdsPlain) {
+  std::string level = kLevel;
+  level.replace(level.find("z: 0"), 4, "z: .nan");
+  EXPECT_EQ(read_error("nan", "levels:\n" + level),
+            "levels.yaml:3:8: error: a level's z must be a number in -10000000 .. 10000000\n");
+  level = kLevel;
+  level.replace(level.find("dtheta: 0"), 9, "dtheta: .inf");
+  EXPECT_EQ(read_error("inf", "levels:\n" + level),
+            "levels.yaml:4:46: error: a level's dtheta must be a number in -1000 .. 1000\n");
+  level = kLevel;
+  level.replace(level.find("\"0\""), 3, "\"a b\"");
+  EXPECT_EQ(read_error("id", "levels:\n" + level),
+            "levels.yaml:2:9: error: a level's id must be 1 to 64 letters, digits or '_'\n");
+  EXPECT_EQ(read_error("list", "levels: 3\n"),
+            "levels.yaml:1:9: error: expected levels: a list of {id, z, transform, map, scans}\n");
+}
+
+TEST(LevelMaps, AMapOutsideTheDirectoryIsRefused) {
+  for (const char* name : {"../level_0.yaml", "/etc/passwd"}) {
+    std::string level = kLevel;
+    level.replace(level.find("level_0.yaml"), 12, name);
+    EXPECT_EQ(read_error("outside", "levels:\n" + level),
+              "levels.yaml:5:10: error: a level's map must be a file in the maps directory "
+              "(level_ID.yaml)\n");
+  }
+}
+
+TEST(LevelMaps, AHugeLevelCountIsRefusedBeforeReadingMaps) {
+  std::string levels = "levels:\n";
+  for (int i = 0; i < 1001; ++i) levels += "  - {}\n";
+  EXPECT_EQ(read_error("many", levels),
+            "levels.yaml:2:3: error: 1001 levels, more than the limit of 1000\n");
 }
 
 }  // namespace

@@ -39,9 +39,11 @@ struct MultiLevelMap {
 bool write_multi_level_map(const MultiLevelMap& map, const std::filesystem::path& directory,
                            DiagnosticList& diagnostics);
 
-// Reads MAPS/levels.yaml and the level maps it names.
+// Reads MAPS/levels.yaml and the level maps it names (files in MAPS; at most 1000 levels, each
+// id unique, of letters, digits and '_'; every number finite).
 std::optional<MultiLevelMap> read_multi_level_map(const std::filesystem::path& directory,
-                                                  DiagnosticList& diagnostics);
+                                                  DiagnosticList& diagnostics,
+                                                  const MapReadOptions& options = {});
 
 // The files read_multi_level_map (a directory) or read_map (a map_server YAML) reads: the YAML
 // files, the images they name and the trajectory; a command writes over none of them.
