@@ -55,11 +55,15 @@ bool to_number(const std::string& text, double* value) {
 // Calls per_line(line_number, text) for each line that is not blank or a comment.
 // Rows of a CSV file with the header `columns` (the header line is optional): each row must
 // have as many fields as the header names, non-empty, the first `numbers` of them numbers.
+// The first column is a timestamp, and the rows' timestamps must increase (the readers of a
+// recording look readings up by time: a file out of order, or with one time on every row, would
+// be read as something else).
 template <typename F>
 bool each_csv_row(const std::filesystem::path& path, DiagnosticList& diagnostics,
                   const std::string& columns, std::size_t numbers, F per_row) {
   const std::size_t count = fields(columns, ',').size();
-  bool first = true;
+  bool first = true, any = false;
+  double last = 0.0;
   return for_each_line(path, diagnostics, [&](std::uint32_t line, const std::string& text) {
     if (first) {
       first = false;
@@ -74,21 +78,104 @@ bool each_csv_row(const std::filesystem::path& path, DiagnosticList& diagnostics
       diagnostics.error({path.string(), line, 1}, "expected " + columns);
       return false;
     }
-    per_row(f, v);
-    return true;
+    if (any && !(v[0] > last)) {
+      diagnostics.error({path.string(), line, 1},
+                        fmt::format("timestamps must increase: {} is not after {} on the row "
+                                    "before",
+                                    f[0], num(last)));
+      return false;
+    }
+    any = true;
+    last = v[0];
+    return per_row(line, f, v);
   });
 }
 
-Pose3 read_pose3(const YAML::Node& n) {
-  Pose3 p;
-  p.x = n["x"].as<double>(0.0);
-  p.y = n["y"].as<double>(0.0);
-  p.z = n["z"].as<double>(0.0);
-  p.roll = n["roll"].as<double>(0.0) * kRadiansPerDegree;
-  p.pitch = n["pitch"].as<double>(0.0) * kRadiansPerDegree;
-  p.yaw = n["yaw"].as<double>(0.0) * kRadiansPerDegree;
-  return p;
+// A path a dataset file names: relative to the dataset directory and inside it.
+bool inside_directory(const std::string& text) {
+  const std::filesystem::path p(text);
+  return !text.empty() && p.is_relative() && !p.has_root_name() &&
+         std::none_of(p.begin(), p.end(), [](const std::filesystem::path& q) { return q == ".."; });
 }
+
+// The numbers of a YAML file, each checked where it is: present (or its default), a number,
+// finite and in range; every problem an error at its line and column.
+class YamlNumbers {
+ public:
+  YamlNumbers(std::string file, DiagnosticList& diagnostics)
+      : file_(std::move(file)), diagnostics_(diagnostics) {}
+
+  // `node[key]` into *out, in [min, max]; missing is an error unless `optional` (then *out is
+  // kept). `prefix` names the key's section in messages ("camera.").
+  void number(const YAML::Node& node, const char* prefix, const char* key, double min, double max,
+              double* out, bool optional = false) {
+    const YAML::Node n = node.IsMap() ? node[key] : YAML::Node(YAML::NodeType::Undefined);
+    if (!n.IsDefined()) {
+      if (!optional) fail(detail::yaml_location(file_, node), fmt::format("{}{} is missing", prefix, key));
+      return;
+    }
+    double v = 0.0;
+    bool ok = n.IsScalar();
+    if (ok) {
+      try {
+        v = n.as<double>();
+      } catch (const YAML::Exception&) {
+        ok = false;
+      }
+    }
+    if (!ok || !std::isfinite(v) || v < min || v > max) {
+      const std::string range =
+          min == std::numeric_limits<double>::min()
+              ? fmt::format("above 0 and at most {}", detail::yaml_number(max))
+              : fmt::format("in {} .. {}", detail::yaml_number(min), detail::yaml_number(max));
+      fail(detail::yaml_location(file_, n), fmt::format("{}{} must be a number {}", prefix, key, range));
+      return;
+    }
+    *out = v;
+  }
+  void whole(const YAML::Node& node, const char* prefix, const char* key, int min, int max,
+             int* out, bool optional) {
+    double v = *out;
+    const std::size_t before = errors_;
+    number(node, prefix, key, min, max, &v, optional);
+    if (errors_ == before && v != std::floor(v))
+      fail(detail::yaml_location(file_, node[key]),
+           fmt::format("{}{} must be a whole number in {} .. {}", prefix, key, min, max));
+    else if (errors_ == before)
+      *out = static_cast<int>(v);
+  }
+  // A pose {x, y, z, roll, pitch, yaw} (m, deg); missing keys are 0.
+  Pose3 pose(const YAML::Node& node, const char* prefix) {
+    Pose3 p;
+    if (node.IsDefined() && !node.IsMap()) {
+      fail(detail::yaml_location(file_, node),
+           fmt::format("{} must be {{x, y, z, roll, pitch, yaw}}", prefix));
+      return p;
+    }
+    const std::string dot = std::string(prefix) + ".";
+    number(node, dot.c_str(), "x", -1e3, 1e3, &p.x, true);
+    number(node, dot.c_str(), "y", -1e3, 1e3, &p.y, true);
+    number(node, dot.c_str(), "z", -1e3, 1e3, &p.z, true);
+    double roll = 0, pitch = 0, yaw = 0;
+    number(node, dot.c_str(), "roll", -360, 360, &roll, true);
+    number(node, dot.c_str(), "pitch", -360, 360, &pitch, true);
+    number(node, dot.c_str(), "yaw", -360, 360, &yaw, true);
+    p.roll = roll * kRadiansPerDegree;
+    p.pitch = pitch * kRadiansPerDegree;
+    p.yaw = yaw * kRadiansPerDegree;
+    return p;
+  }
+  bool ok() const { return errors_ == 0; }
+
+ private:
+  void fail(const SourceLocation& at, const std::string& message) {
+    ++errors_;
+    diagnostics_.error(at, message);
+  }
+  std::string file_;
+  DiagnosticList& diagnostics_;
+  std::size_t errors_ = 0;
+};
 
 }  // namespace
 
@@ -478,27 +565,38 @@ bool parse_carmen_log(std::string_view bytes, const std::string& name, Dataset* 
 
 bool read_imu_csv(const std::filesystem::path& path, Dataset* d, DiagnosticList& diagnostics) {
   return each_csv_row(path, diagnostics, "timestamp,roll_deg,pitch_deg,yaw_deg,ax,ay,az", 7,
-                      [&](const std::vector<std::string>& f, const std::vector<double>& v) {
-                        (void)f;
+                      [&](std::uint32_t, const std::vector<std::string>&,
+                          const std::vector<double>& v) {
                         d->imu.push_back({v[0], v[1] * kRadiansPerDegree, v[2] * kRadiansPerDegree,
                                           v[3] * kRadiansPerDegree, v[4], v[5], v[6]});
+                        return true;
                       });
 }
 
 bool read_stereo_csv(const std::filesystem::path& path, Dataset* d, DiagnosticList& diagnostics) {
   return each_csv_row(path, diagnostics, "timestamp,left,disparity", 1,
-                      [&](const std::vector<std::string>& f, const std::vector<double>& v) {
+                      [&](std::uint32_t line, const std::vector<std::string>& f,
+                          const std::vector<double>& v) {
+                        if (!inside_directory(f[1]) || !inside_directory(f[2])) {
+                          diagnostics.error({path.string(), line, 1},
+                                            "a frame's images must be files in the dataset "
+                                            "directory (relative paths without '..')");
+                          return false;
+                        }
                         d->stereo.push_back({v[0], f[1], f[2]});
+                        return true;
                       });
 }
 
 bool read_truth_csv(const std::filesystem::path& path, Dataset* d, DiagnosticList& diagnostics) {
   return each_csv_row(path, diagnostics, "timestamp,x,y,z,roll_deg,pitch_deg,yaw_deg,level", 7,
-                      [&](const std::vector<std::string>& f, const std::vector<double>& v) {
+                      [&](std::uint32_t, const std::vector<std::string>& f,
+                          const std::vector<double>& v) {
                         d->truth.push_back({v[0],
                                             {v[1], v[2], v[3], v[4] * kRadiansPerDegree,
                                              v[5] * kRadiansPerDegree, v[6] * kRadiansPerDegree},
                                             f[7]});
+                        return true;
                       });
 }
 
@@ -507,54 +605,109 @@ bool read_calibration_yaml(const std::filesystem::path& path, Calibration* c,
   const std::optional<YAML::Node> loaded =
       detail::load_yaml(path, diagnostics, "cannot open: No such file or directory");
   if (!loaded) return false;
-  try {
-    const YAML::Node& root = *loaded;
-    const YAML::Node cam = root["camera"];
-    if (!cam) {
-      diagnostics.error({path.string(), 0, 0}, "no 'camera' section");
-      return false;
-    }
-    c->camera.width = cam["width"].as<int>(640);
-    c->camera.height = cam["height"].as<int>(480);
-    c->camera.fx = cam["fx"].as<double>();
-    c->camera.fy = cam["fy"].as<double>();
-    c->camera.cx = cam["cx"].as<double>();
-    c->camera.cy = cam["cy"].as<double>();
-    c->camera.baseline = cam["baseline"].as<double>();
-    c->camera.camera_to_robot = read_pose3(cam["camera_to_robot"]);
-    c->laser_to_robot = read_pose3(root["laser_to_robot"]);
-    c->laser_max_range = root["laser_max_range"].as<double>(30.0);
-    return true;
-  } catch (const YAML::Exception& e) {
-    diagnostics.error({path.string(), static_cast<std::uint32_t>(e.mark.line + 1),
-                       static_cast<std::uint32_t>(e.mark.column + 1)},
-                      e.msg);
+  const YAML::Node& root = *loaded;
+  const YAML::Node cam = root.IsMap() ? root["camera"] : YAML::Node(YAML::NodeType::Undefined);
+  if (!cam.IsDefined() || !cam.IsMap()) {
+    diagnostics.error(detail::yaml_location(path.string(), cam.IsDefined() ? cam : root),
+                      "no 'camera' section");
     return false;
   }
+  // The ranges hold any real camera and robot: a focal length up to 10^5 pixels, a baseline up
+  // to 10 m, sensors within a kilometre of the robot's origin.
+  Calibration read = *c;
+  YamlNumbers n(path.string(), diagnostics);
+  constexpr double kAbove0 = std::numeric_limits<double>::min();
+  read.camera.width = 640;
+  read.camera.height = 480;
+  n.whole(cam, "camera.", "width", 1, 100000, &read.camera.width, true);
+  n.whole(cam, "camera.", "height", 1, 100000, &read.camera.height, true);
+  n.number(cam, "camera.", "fx", kAbove0, 1e5, &read.camera.fx);
+  n.number(cam, "camera.", "fy", kAbove0, 1e5, &read.camera.fy);
+  n.number(cam, "camera.", "cx", -1e5, 1e5, &read.camera.cx);
+  n.number(cam, "camera.", "cy", -1e5, 1e5, &read.camera.cy);
+  n.number(cam, "camera.", "baseline", kAbove0, 10, &read.camera.baseline);
+  read.camera.camera_to_robot = n.pose(cam["camera_to_robot"], "camera.camera_to_robot");
+  read.laser_to_robot = n.pose(root["laser_to_robot"], "laser_to_robot");
+  read.laser_max_range = 30.0;
+  n.number(root, "", "laser_max_range", kAbove0, 1e4, &read.laser_max_range, true);
+  if (!n.ok()) return false;
+  *c = read;
+  return true;
 }
 
 std::optional<Dataset> read_dataset(const std::filesystem::path& dir, DiagnosticList& diagnostics,
                                     const CarmenLimits& limits) {
   Dataset d;
   const std::filesystem::path manifest = dir / "dataset.yaml";
+  const std::string where = manifest.string();
   const std::optional<YAML::Node> loaded =
       detail::load_yaml(manifest, diagnostics, "cannot open: not a storey dataset directory");
   if (!loaded) return std::nullopt;
   const YAML::Node& root = *loaded;
-  d.name = root["name"].as<std::string>("");
-  if (root["simulated"]) d.seed = root["simulated"]["seed"].as<unsigned long long>(0);
-  auto file = [&](const char* key, const char* fallback) {
-    return dir / (root[key] ? root[key].as<std::string>() : std::string(fallback));
+  if (!root.IsMap()) {
+    diagnostics.error(detail::yaml_location(where, root),
+                      "expected a dataset manifest: format, laser, imu, stereo, calibration");
+    return std::nullopt;
+  }
+  bool ok = true;
+  // A text value of the manifest; an error at it when it is not one.
+  const auto text = [&](const YAML::Node& n, const char* key, std::string* out) {
+    if (!n.IsDefined()) return false;
+    if (!n.IsScalar()) {
+      diagnostics.error(detail::yaml_location(where, n), fmt::format("'{}' must be text", key));
+      ok = false;
+      return false;
+    }
+    *out = n.Scalar();
+    return true;
   };
-  bool ok = read_carmen_log(file("laser", "laser.clf"), &d, diagnostics, limits);
-  if (root["imu"]) ok = read_imu_csv(file("imu", "imu.csv"), &d, diagnostics) && ok;
-  if (root["stereo"])
-    ok = read_stereo_csv(file("stereo", "stereo/frames.csv"), &d, diagnostics) && ok;
-  if (root["calibration"])
-    ok =
-        read_calibration_yaml(file("calibration", "calib.yaml"), &d.calibration, diagnostics) && ok;
-  if (root["truth"] && root["truth"]["poses"])
-    ok = read_truth_csv(dir / root["truth"]["poses"].as<std::string>(), &d, diagnostics) && ok;
+  text(root["name"], "name", &d.name);
+  if (const YAML::Node sim = root["simulated"]; sim.IsDefined() && !sim.IsMap()) {
+    diagnostics.error(detail::yaml_location(where, sim), "'simulated' must be {seed}");
+    ok = false;
+  } else if (sim.IsDefined()) {
+    double seed = 0;
+    YamlNumbers n(where, diagnostics);
+    n.number(sim, "simulated.", "seed", 0, 9007199254740992.0, &seed, true);
+    if (n.ok() && seed == std::floor(seed))
+      d.seed = static_cast<unsigned long long>(seed);
+    else if (n.ok())
+      diagnostics.error(detail::yaml_location(where, sim["seed"]),
+                        "simulated.seed must be a whole number");
+    ok = n.ok() && ok;
+  }
+  // The file a key names (or its usual name), inside the dataset directory.
+  const auto file = [&](const YAML::Node& n, const char* key, const char* fallback,
+                        std::filesystem::path* out) {
+    std::string name = fallback;
+    if (n.IsDefined() && !text(n, key, &name)) return false;
+    if (!inside_directory(name)) {
+      diagnostics.error(detail::yaml_location(where, n),
+                        fmt::format("'{}' must name a file in the dataset directory", key));
+      ok = false;
+      return false;
+    }
+    *out = dir / name;
+    return true;
+  };
+  std::filesystem::path path;
+  if (file(root["laser"], "laser", "laser.clf", &path))
+    ok = read_carmen_log(path, &d, diagnostics, limits) && ok;
+  if (root["imu"] && file(root["imu"], "imu", "imu.csv", &path))
+    ok = read_imu_csv(path, &d, diagnostics) && ok;
+  if (root["stereo"] && file(root["stereo"], "stereo", "stereo/frames.csv", &path))
+    ok = read_stereo_csv(path, &d, diagnostics) && ok;
+  if (root["calibration"] && file(root["calibration"], "calibration", "calib.yaml", &path))
+    ok = read_calibration_yaml(path, &d.calibration, diagnostics) && ok;
+  if (const YAML::Node truth = root["truth"]; truth.IsDefined()) {
+    if (!truth.IsMap()) {
+      diagnostics.error(detail::yaml_location(where, truth),
+                        "'truth' must be {poses, world, script}");
+      ok = false;
+    } else if (truth["poses"] && file(truth["poses"], "truth.poses", "", &path)) {
+      ok = read_truth_csv(path, &d, diagnostics) && ok;
+    }
+  }
   if (!ok) return std::nullopt;
   return d;
 }

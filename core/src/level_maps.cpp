@@ -123,7 +123,7 @@ std::optional<MultiLevelMap> read_multi_level_map(const fs::path& directory,
   if (!loaded) return std::nullopt;
   const YAML::Node& root = *loaded;
   const auto at = [&](const YAML::Node& n) { return detail::yaml_location(where, n); };
-  const YAML::Node list = root.IsMap() ? root["levels"] : YAML::Node();
+  const YAML::Node list = root.IsMap() ? root["levels"] : YAML::Node(YAML::NodeType::Undefined);
   if (!list.IsDefined() || !list.IsSequence()) {
     diagnostics.error(at(list.IsDefined() ? list : root),
                       "expected levels: a list of {id, z, transform, map, scans}");

@@ -143,6 +143,85 @@ TEST(Dataset, ReadsRobotLaserAndRawLaserMessages) {
 }
 
 // The shared CARMEN logs: the Intel lab (plain), ACES and Freiburg 079 (gzip).
+// The diagnostics of reading the sample dataset with one file replaced by `text`, the
+// directory's path left out.
+std::string error_with(const std::string& file, const std::string& text) {
+  const fs::path dir = write_sample(sample(), "storey_dataset_hostile");
+  std::string why;
+  EXPECT_TRUE(write_file_atomically(dir / file, text, &why));
+  DiagnosticList d;
+  EXPECT_FALSE(read_dataset(dir, d)) << file << ": " << text;
+  std::string out = d.to_string();
+  for (std::size_t at; (at = out.find(dir.string() + "/")) != std::string::npos;)
+    out.erase(at, dir.string().size() + 1);
+  return out;
+}
+
+std::string calibration_with(const std::string& line, const std::string& replacement) {
+  std::string text = format_calibration_yaml(sample().calibration);
+  const std::size_t at = text.find(line);
+  EXPECT_NE(at, std::string::npos) << line;
+  text.replace(at, line.size(), replacement);
+  return error_with("calib.yaml", text);
+}
+
+TEST(Dataset, EveryCalibrationNumberIsRangeCheckedAtItsLine) {
+  EXPECT_EQ(calibration_with("fx: 410.500000", "fx: -1"),
+            "calib.yaml:5:7: error: camera.fx must be a number above 0 and at most 100000\n");
+  EXPECT_EQ(calibration_with("fx: 410.500000", "fx: .nan"),
+            "calib.yaml:5:7: error: camera.fx must be a number above 0 and at most 100000\n");
+  EXPECT_EQ(calibration_with("baseline: 0.090000", "baseline: 0"),
+            "calib.yaml:9:13: error: camera.baseline must be a number above 0 and at most 10\n");
+  EXPECT_EQ(calibration_with("width: 640", "width: abc"),
+            "calib.yaml:3:10: error: camera.width must be a number in 1 .. 100000\n");
+  EXPECT_EQ(calibration_with("height: 480", "height: 480.5"),
+            "calib.yaml:4:11: error: camera.height must be a whole number in 1 .. 100000\n");
+  EXPECT_EQ(calibration_with("laser_max_range: 30.000000", "laser_max_range: .inf"),
+            "calib.yaml:12:18: error: laser_max_range must be a number above 0 and at most "
+            "10000\n");
+  EXPECT_EQ(calibration_with("  fy: 400.000000\n", ""),
+            "calib.yaml:3:3: error: camera.fy is missing\n");
+  EXPECT_NE(calibration_with("roll: 0.000000", "roll: .nan").find(
+                "camera.camera_to_robot.roll must be a number in -360 .. 360"),
+            std::string::npos);
+}
+
+TEST(Dataset, TimestampsMustIncrease) {
+  EXPECT_EQ(error_with("imu.csv",
+                       "timestamp,roll_deg,pitch_deg,yaw_deg,ax,ay,az\n1,0,0,0,0,0,9.8\n"
+                       "0.5,0,0,0,0,0,9.8\n"),
+            "imu.csv:3:1: error: timestamps must increase: 0.5 is not after 1.000000 on the row "
+            "before\n");
+  EXPECT_EQ(error_with("imu.csv",
+                       "timestamp,roll_deg,pitch_deg,yaw_deg,ax,ay,az\n2,0,0,0,0,0,9.8\n"
+                       "2,0,0,0,0,0,9.8\n"),
+            "imu.csv:3:1: error: timestamps must increase: 2 is not after 2.000000 on the row "
+            "before\n");
+  EXPECT_NE(error_with("truth/poses.csv",
+                       "timestamp,x,y,z,roll_deg,pitch_deg,yaw_deg,level\n1,0,0,0,0,0,0,a\n"
+                       "0,0,0,0,0,0,0,a\n")
+                .find("truth/poses.csv:3:1: error: timestamps must increase"),
+            std::string::npos);
+  EXPECT_NE(error_with("stereo/frames.csv", "timestamp,left,disparity\n1,a.png,b.png\n0,a.png,b.png\n")
+                .find("stereo/frames.csv:3:1: error: timestamps must increase"),
+            std::string::npos);
+}
+
+TEST(Dataset, FilesOutsideTheDatasetAndBrokenManifestsAreErrors) {
+  EXPECT_EQ(error_with("stereo/frames.csv", "timestamp,left,disparity\n0,../../etc/passwd,b.png\n"),
+            "stereo/frames.csv:2:1: error: a frame's images must be files in the dataset "
+            "directory (relative paths without '..')\n");
+  EXPECT_EQ(error_with("dataset.yaml", "laser: /dev/zero\n"),
+            "dataset.yaml:1:8: error: 'laser' must name a file in the dataset directory\n");
+  EXPECT_EQ(error_with("dataset.yaml", "laser: [a, b]\n"),
+            "dataset.yaml:1:8: error: 'laser' must be text\n");
+  EXPECT_EQ(error_with("dataset.yaml", "simulated: 3\nlaser: laser.clf\n"),
+            "dataset.yaml:1:12: error: 'simulated' must be {seed}\n");
+  EXPECT_EQ(error_with("dataset.yaml", "just text"),
+            "dataset.yaml:1:1: error: expected a dataset manifest: format, laser, imu, stereo, "
+            "calibration\n");
+}
+
 TEST(Dataset, ReadsTheSharedCarmenLogs) {
   const fs::path data = STOREY_SHARED_DATA;
   if (!fs::exists(data / "carmen/intel-raw.clf"))
