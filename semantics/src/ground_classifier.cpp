@@ -107,47 +107,73 @@ std::vector<float> ground_features(const GroundProfile& profile, Tilt tilt) {
 std::optional<GroundClassifier> GroundClassifier::from_text(const std::string& text,
                                                             const std::string& source,
                                                             DiagnosticList& diagnostics) {
+  // Every problem reads "not a ground classifier (why)": a file given by --classifier that is
+  // something else, or damaged, never shows OpenCV's own text.
   const auto fail = [&](const std::string& why) {
-    diagnostics.error({source, 0, 0}, why);
+    diagnostics.error({source, 0, 0}, fmt::format("not a ground classifier ({})", why));
     return std::nullopt;
   };
   try {
     cv::FileStorage fs(
         text, cv::FileStorage::READ | cv::FileStorage::MEMORY | cv::FileStorage::FORMAT_YAML);
     const cv::FileNode info = fs["storey_ground_classifier"];
-    if (!fs.isOpened() || info.empty()) {
-      return fail("not a storey ground classifier (no storey_ground_classifier node)");
+    if (!fs.isOpened() || info.empty() || !info.isMap()) {
+      return fail("no storey_ground_classifier node");
     }
     if (static_cast<int>(info["version"]) != kFormatVersion) {
-      return fail(fmt::format("format version {} (this storey reads {})",
+      return fail(fmt::format("format version {}; this storey reads {}",
                               static_cast<int>(info["version"]), kFormatVersion));
     }
     GroundClassifier c;
-    c.profile_.min_distance = static_cast<double>(info["min_distance"]);
-    c.profile_.max_distance = static_cast<double>(info["max_distance"]);
-    c.profile_.bin = static_cast<double>(info["bin"]);
-    c.profile_.far_distance = static_cast<double>(info["far_distance"]);
-    c.profile_.far_bin = static_cast<double>(info["far_bin"]);
-    c.profile_.half_width = static_cast<double>(info["half_width"]);
-    c.profile_.min_points = static_cast<int>(info["min_points"]);
-    c.profile_.stride = static_cast<int>(info["stride"]);
+    // The profile's numbers, each in a range that keeps its bins few (a bin of 10^-12 m would
+    // ask for 10^12 of them).
+    std::string bad;
+    const auto real = [&](const char* key, double min, double max) {
+      const cv::FileNode n = info[key];
+      const double v = n.isReal() || n.isInt() ? static_cast<double>(n) : std::nan("");
+      if (!(v >= min && v <= max) && bad.empty())
+        bad = fmt::format("{} must be a number in {} .. {}", key, min, max);
+      return v;
+    };
+    const auto whole = [&](const char* key, int min, int max) {
+      const cv::FileNode n = info[key];
+      const int v = n.isInt() ? static_cast<int>(n) : min - 1;
+      if ((v < min || v > max) && bad.empty())
+        bad = fmt::format("{} must be a whole number in {} .. {}", key, min, max);
+      return v;
+    };
+    c.profile_.min_distance = real("min_distance", 0, 100);
+    c.profile_.max_distance = real("max_distance", 0, 100);
+    c.profile_.bin = real("bin", 0.001, 10);
+    c.profile_.far_distance = real("far_distance", 0, 100);
+    c.profile_.far_bin = real("far_bin", 0, 10);
+    c.profile_.half_width = real("half_width", 0, 100);
+    c.profile_.min_points = whole("min_points", 0, 1000000);
+    c.profile_.stride = whole("stride", 1, 1000);
+    if (bad.empty() && c.profile_.far_bin > 0 && c.profile_.far_bin < 0.001)
+      bad = "far_bin must be 0 or at least 0.001";
+    if (!bad.empty()) return fail(bad);
     auto net = std::make_shared<Net>();
     net->ann = cv::ml::ANN_MLP::create();
     net->ann->read(fs["opencv_ml_ann_mlp"]);
     const cv::Mat layers = net->ann->getLayerSizes();
-    if (layers.total() < 2 || !net->ann->isTrained()) {
+    if (layers.total() < 2 || layers.type() != CV_32S || !net->ann->isTrained()) {
       return fail("the network in the file is not trained");
     }
     net->inputs = layers.at<int>(0);
     const int bins = static_cast<int>(profile_bin_edges(c.profile_).size()) - 1;
     if (net->inputs != 3 * bins + 2 ||
         layers.at<int>(static_cast<int>(layers.total()) - 1) != kGroundClassCount) {
-      return fail("the network's inputs or outputs do not fit its profile");
+      return fail(fmt::format(
+          "the network has {} inputs and {} outputs; its profile gives {} features and there are "
+          "{} classes",
+          net->inputs, layers.at<int>(static_cast<int>(layers.total()) - 1), 3 * bins + 2,
+          kGroundClassCount));
     }
     c.net_ = std::move(net);
     return c;
-  } catch (const cv::Exception& e) {
-    return fail(e.what());
+  } catch (const cv::Exception&) {
+    return fail("OpenCV cannot read it as a YAML model");
   }
 }
 

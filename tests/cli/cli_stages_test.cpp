@@ -342,7 +342,7 @@ TEST(CliExtract, RunAddsStairsAndRampsAndItsBadInputIsAnError) {
   r = run("extract " + (dir / "maps").string() + " --run " + (dir / "run").string() +
           " --classifier " + (dir / "model.yml").string() + " -o " + (dir / "out.scene").string());
   EXPECT_EQ(r.status, 2) << r.output;
-  EXPECT_NE(r.output.find("model.yml: error: not a storey ground classifier"), std::string::npos)
+  EXPECT_NE(r.output.find("model.yml: error: not a ground classifier (no storey_ground_classifier node)"), std::string::npos)
       << r.output;
   r = run("extract " + (dir / "maps" / "level_0.yaml").string() + " --run " +
           (dir / "run").string() + " -o " + (dir / "out.scene").string());

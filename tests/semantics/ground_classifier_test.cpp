@@ -113,9 +113,28 @@ TEST(GroundClassifier, LearnsSeparableClassesAndReadsBackWhatItWrites) {
 TEST(GroundClassifier, AFileThatIsNoModelIsAnError) {
   DiagnosticList d;
   EXPECT_FALSE(GroundClassifier::from_text("%YAML:1.0\nsomething: 1\n", "m.yml", d));
-  EXPECT_NE(d.to_string().find("m.yml: error: not a storey ground classifier"), std::string::npos)
-      << d.to_string();
+  EXPECT_EQ(d.to_string(),
+            "m.yml: error: not a ground classifier (no storey_ground_classifier node)\n");
   EXPECT_FALSE(d.has_io_errors());
+  // Garbage that OpenCV cannot parse: our words, not OpenCV's exception text.
+  DiagnosticList garbage;
+  EXPECT_FALSE(GroundClassifier::from_text(std::string("\x7f\x45LF\0\1{[: ,", 11), "g.yml", garbage));
+  EXPECT_EQ(garbage.to_string(),
+            "g.yml: error: not a ground classifier (OpenCV cannot read it as a YAML model)\n");
+  // The built-in model with its bin made tiny (10^12 bins) or its network cut off.
+  const std::string builtin = GroundClassifier::builtin().to_text();
+  std::string tiny = builtin;
+  const std::size_t bin = tiny.find("   bin: ");
+  ASSERT_NE(bin, std::string::npos);
+  tiny.replace(bin, tiny.find('\n', bin) - bin, "   bin: 1.0e-12");
+  DiagnosticList small;
+  EXPECT_FALSE(GroundClassifier::from_text(tiny, "t.yml", small));
+  EXPECT_EQ(small.to_string(),
+            "t.yml: error: not a ground classifier (bin must be a number in 0.001 .. 10)\n");
+  DiagnosticList cut;
+  EXPECT_FALSE(GroundClassifier::from_text(builtin.substr(0, builtin.size() / 2), "c.yml", cut));
+  EXPECT_NE(cut.to_string().find("c.yml: error: not a ground classifier ("), std::string::npos)
+      << cut.to_string();
   DiagnosticList missing;
   EXPECT_FALSE(GroundClassifier::read("/nonexistent/model.yml", missing));
   EXPECT_NE(missing.to_string().find("/nonexistent/model.yml: error: "), std::string::npos);
