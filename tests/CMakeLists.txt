@@ -63,7 +63,7 @@ storey_test(semantics_test
           semantics/ground_classifier_test.cpp semantics/ground_training_test.cpp
           semantics/evaluation_test.cpp semantics/flights_test.cpp
           semantics/options_test.cpp
-  LIBS storey::semantics storey::script opencv_core
+  LIBS storey::semantics storey::script opencv_core opencv_imgcodecs
   INCLUDES ${PROJECT_SOURCE_DIR}/semantics/src)
 
 storey_test(cli_test

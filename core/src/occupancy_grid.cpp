@@ -240,8 +240,8 @@ std::uint32_t little_endian(const std::string& b, std::size_t at, int n) {
   return v;
 }
 
-// The width and height a PNG, JPEG or BMP declares in its header; false when it is none of
-// them, or its header is cut short.
+}  // namespace
+
 bool image_header_size(const std::string& b, long long* width, long long* height,
                        std::string* why) {
   if (b.size() >= 24 && b.compare(0, 8, "\x89PNG\r\n\x1a\n") == 0 && b.compare(12, 4, "IHDR") == 0) {
@@ -292,6 +292,8 @@ bool image_header_size(const std::string& b, long long* width, long long* height
   *why = "not an image map_server's maps use here (PGM, PPM, PNG, JPEG or BMP)";
   return false;
 }
+
+namespace {
 
 bool read_map_image(const std::string& bytes, const MapReadOptions& options, MapImage* out,
                     std::string* why) {

@@ -102,8 +102,11 @@ std::vector<FlightPoint> flight_points(const FlightView& view, const std::filesy
     const std::size_t k = nearest_pose(maps, frames.frames.timestamps[f]);
     if (maps.level_of[k] != view.level) continue;
     const Pose2& p = maps.trajectory[k].pose;
-    const cv::Mat raw = cv::imread((dir / run.stereo[f].disparity).string(), cv::IMREAD_UNCHANGED);
-    if (raw.empty() || raw.type() != CV_16U) continue;
+    // Read once already by read_ground_frames, which reported a bad one.
+    cv::Mat raw;
+    DiagnosticList ignored;
+    if (!read_disparity(dir / run.stereo[f].disparity, run.calibration.camera, &raw, ignored))
+      continue;
     cv::Mat disparity;
     raw.convertTo(disparity, CV_32F, 1.0 / 256.0);
     const Eigen::Rotation2Dd turn(p.theta);

@@ -5,6 +5,8 @@
 
 #include <opencv2/imgcodecs.hpp>
 
+#include "storey/core/file_io.hpp"
+#include "storey/core/occupancy_grid.hpp"
 #include "storey/core/time_series.hpp"
 #include "storey/semantics/ground_classifier.hpp"
 
@@ -13,6 +15,42 @@ namespace storey::semantics {
 Tilt tilt_at(const std::vector<ImuReading>& imu, double t) {
   const ImuReading* r = nearest_reading(imu, t);
   return r ? Tilt{r->roll, r->pitch} : Tilt{};
+}
+
+// A frame's disparity image: a 16-bit PNG of the calibration's size, its size read from its
+// header before it is decoded (a header claiming 10^10 pixels is refused, not allocated).
+bool read_disparity(const std::filesystem::path& file, const CameraCalibration& camera,
+                    cv::Mat* out, DiagnosticList& diagnostics) {
+  std::string why;
+  const std::optional<std::string> bytes = read_file(file, &why);
+  long long width = 0, height = 0;
+  if (!bytes) {
+    diagnostics.error({file.string(), 0, 0}, why);
+    return false;
+  }
+  if (!image_header_size(*bytes, &width, &height, &why)) {
+    diagnostics.error({file.string(), 0, 0}, "not a 16-bit disparity PNG");
+    return false;
+  }
+  if (width != camera.width || height != camera.height) {
+    diagnostics.error({file.string(), 0, 0},
+                      fmt::format("the disparity image is {} x {} pixels, the calibration's "
+                                  "camera {} x {}",
+                                  width, height, camera.width, camera.height));
+    return false;
+  }
+  try {
+    *out = cv::imdecode(
+        cv::Mat(1, static_cast<int>(bytes->size()), CV_8U, const_cast<char*>(bytes->data())),
+        cv::IMREAD_UNCHANGED);
+  } catch (const cv::Exception&) {
+    out->release();
+  }
+  if (out->empty() || out->type() != CV_16U || out->cols != width || out->rows != height) {
+    diagnostics.error({file.string(), 0, 0}, "not a 16-bit disparity PNG");
+    return false;
+  }
+  return true;
 }
 
 bool read_ground_frames(const std::filesystem::path& dir, const Dataset& d,
@@ -24,14 +62,8 @@ bool read_ground_frames(const std::filesystem::path& dir, const Dataset& d,
     if (progress)
       progress(static_cast<double>(out->timestamps.size()) / static_cast<double>(d.stereo.size()));
     const std::filesystem::path file = dir / f.disparity;
-    std::error_code ec;
     cv::Mat raw;
-    if (std::filesystem::is_regular_file(file, ec))
-      raw = cv::imread(file.string(), cv::IMREAD_UNCHANGED);
-    if (raw.empty() || raw.type() != CV_16U) {
-      diagnostics.error({file.string(), 0, 0}, "not a 16-bit disparity PNG");
-      return false;
-    }
+    if (!read_disparity(file, d.calibration.camera, &raw, diagnostics)) return false;
     cv::Mat disparity;
     raw.convertTo(disparity, CV_32F, 1.0 / 256.0);
     const Tilt tilt = tilt_at(d.imu, f.timestamp);

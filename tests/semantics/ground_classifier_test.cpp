@@ -3,8 +3,10 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <opencv2/imgcodecs.hpp>
 
 #include "storey/core/angles.hpp"
+#include "storey/core/file_io.hpp"
 #include "storey/script/scene.hpp"
 
 namespace storey::semantics {
@@ -139,6 +141,35 @@ TEST(GroundClassifier, AFileThatIsNoModelIsAnError) {
   EXPECT_FALSE(GroundClassifier::read("/nonexistent/model.yml", missing));
   EXPECT_NE(missing.to_string().find("/nonexistent/model.yml: error: "), std::string::npos);
   EXPECT_TRUE(missing.has_io_errors());
+}
+
+TEST(GroundFrames, ADisparityImageIsCheckedAndNamed) {
+  const std::filesystem::path dir = std::filesystem::temp_directory_path() / "storey_disparity";
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  CameraCalibration camera;
+  camera.width = 4;
+  camera.height = 3;
+  ASSERT_TRUE(cv::imwrite((dir / "good.png").string(), cv::Mat(3, 4, CV_16U, cv::Scalar(512))));
+  ASSERT_TRUE(cv::imwrite((dir / "wide.png").string(), cv::Mat(3, 5, CV_16U, cv::Scalar(512))));
+  ASSERT_TRUE(cv::imwrite((dir / "eight.png").string(), cv::Mat(3, 4, CV_8U, cv::Scalar(2))));
+  std::string why;
+  ASSERT_TRUE(write_file_atomically(dir / "text.png", "not an image", &why));
+  cv::Mat out;
+  DiagnosticList d;
+  EXPECT_TRUE(read_disparity(dir / "good.png", camera, &out, d)) << d.to_string();
+  EXPECT_EQ(out.at<std::uint16_t>(2, 3), 512);
+  for (const char* name : {"wide.png", "eight.png", "text.png", "missing.png"})
+    EXPECT_FALSE(read_disparity(dir / name, camera, &out, d)) << name;
+  const std::string text = d.to_string();
+  EXPECT_NE(text.find("wide.png: error: the disparity image is 5 x 3 pixels, the calibration's "
+                      "camera 4 x 3"),
+            std::string::npos)
+      << text;
+  EXPECT_NE(text.find("eight.png: error: not a 16-bit disparity PNG"), std::string::npos) << text;
+  EXPECT_NE(text.find("text.png: error: not a 16-bit disparity PNG"), std::string::npos) << text;
+  EXPECT_NE(text.find("missing.png: error: cannot open"), std::string::npos) << text;
+  std::filesystem::remove_all(dir);
 }
 
 TEST(GroundClassifier, TheBuiltInModelLoadsAndReadsItsProfile) {

@@ -90,4 +90,10 @@ std::optional<OccupancyGrid> parse_map(const std::string& text, const std::files
                                        const ReadBytes& read_image, DiagnosticList& diagnostics,
                                        const MapReadOptions& options = {});
 
+// The width and height a PNG, JPEG or BMP declares in its header, read before any pixel is
+// decoded (so that a header claiming 10^10 pixels is refused without allocating them); false
+// with *why when the bytes are none of these or the header is cut short.
+bool image_header_size(const std::string& bytes, long long* width, long long* height,
+                       std::string* why);
+
 }  // namespace storey

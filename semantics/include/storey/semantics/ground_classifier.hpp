@@ -165,6 +165,10 @@ bool read_ground_frames(const std::filesystem::path& dataset_directory, const Da
                         const GroundLabelOptions& labels, RunGroundFrames* out,
                         DiagnosticList& diagnostics,
                         const std::function<void(double)>& progress = {});
+// One frame's disparity image (CV_16U, disparity x 256): a 16-bit PNG of the calibration's
+// size, checked from its header before it is decoded; false with an error naming the file.
+bool read_disparity(const std::filesystem::path& file, const CameraCalibration& camera,
+                    cv::Mat* out, DiagnosticList& diagnostics);
 
 // A 5 x 5 count of frames: rows the truth, columns the classification.
 struct ConfusionMatrix {
