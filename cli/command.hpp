@@ -5,6 +5,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include <cmath>
 #include <filesystem>
 #include <functional>
 #include <opencv2/core/mat.hpp>
@@ -41,6 +42,21 @@ void add_extract_command(CLI::App& app, CommandList& commands);
 void add_train_commands(CLI::App& app, CommandList& commands);  // train ground-classifier
 void add_map_command(CLI::App& app, CommandList& commands);
 void add_eval_commands(CLI::App& app, CommandList& commands);  // eval slam, eval semantics
+
+// A number option's check: CLI::Range lets NaN through (every comparison with it is false), so
+// a real option takes finite_range, which refuses NaN and the infinities as well.
+inline CLI::Validator finite_range(double min, double max) {
+  CLI::Validator range = CLI::Range(min, max);
+  return CLI::Validator(
+      [range](std::string& text) {
+        double v = 0.0;
+        if (!CLI::detail::lexical_cast(text, v) || !std::isfinite(v))
+          return "Value " + text + " is not a finite number";
+        std::string copy = text;
+        return range(copy);
+      },
+      range.get_description());
+}
 
 // Prints the diagnostics; kInputError when one is an error, else 0.
 int report(const DiagnosticList& diagnostics);

@@ -7,10 +7,14 @@
 #include <functional>
 #include <vector>
 
+#include "storey/core/yaml_file.hpp"
 #include "storey/script/schema.hpp"
 
 namespace storey::cli {
 namespace {
+
+// A limit is at most this: beyond it, it no longer limits anything a machine could hold.
+constexpr long long kMaxLimit = 1'000'000'000;
 
 // A limit that the loader honours, with its comment for --print-config.
 struct LimitField {
@@ -43,18 +47,9 @@ std::vector<std::string> names(std::initializer_list<const char*> list) {
 }  // namespace
 
 bool read_config(const std::string& path, CompileConfig* config, DiagnosticList& diagnostics) {
-  YAML::Node root;
-  try {
-    root = YAML::LoadFile(path);
-  } catch (const YAML::BadFile&) {
-    diagnostics.error({path, 0, 0}, "cannot open");
-    return false;
-  } catch (const YAML::ParserException& e) {
-    diagnostics.error({path, static_cast<std::uint32_t>(e.mark.line + 1),
-                       static_cast<std::uint32_t>(e.mark.column + 1)},
-                      e.msg);
-    return false;
-  }
+  const std::optional<YAML::Node> loaded = detail::load_yaml(path, diagnostics, "cannot open");
+  if (!loaded) return false;
+  const YAML::Node root = *loaded;
   if (root.IsNull()) return true;
   if (!root.IsMap()) {
     diagnostics.error(at(path, root), "expected a mapping of options (layout, limits)");
@@ -62,7 +57,7 @@ bool read_config(const std::string& path, CompileConfig* config, DiagnosticList&
   }
   const std::size_t errors = diagnostics.error_count();
   for (const auto& entry : root) {
-    const std::string key = entry.first.as<std::string>();
+    const std::string key = entry.first.Scalar();
     const YAML::Node& value = entry.second;
     if (key == "layout") {
       const std::string layout = value.IsScalar() ? value.as<std::string>() : "";
@@ -79,7 +74,7 @@ bool read_config(const std::string& path, CompileConfig* config, DiagnosticList&
         continue;
       }
       for (const auto& limit : value) {
-        const std::string name = limit.first.as<std::string>();
+        const std::string name = limit.first.Scalar();
         const LimitField* field = nullptr;
         std::vector<std::string> known;
         for (const LimitField& f : kLimitFields) {
@@ -98,9 +93,9 @@ bool read_config(const std::string& path, CompileConfig* config, DiagnosticList&
           n = limit.second.as<long long>();
         } catch (const YAML::Exception&) {
         }
-        if (n < 1) {
+        if (n < 1 || n > kMaxLimit) {
           diagnostics.error(at(path, limit.second),
-                            fmt::format("'{}' is a whole number of at least 1", name));
+                            fmt::format("'{}' is a whole number in 1 .. {}", name, kMaxLimit));
           continue;
         }
         config->load.limits.*(field->field) = static_cast<std::size_t>(n);

@@ -88,6 +88,7 @@ void add_eval_commands(CLI::App& app, CommandList& commands) {
   eval_slam->add_option("--log", args->log,
                         "a CARMEN log whose odometry poses are the trajectory (the baseline)");
   eval_slam->add_option("--tolerance", args->tolerance, "seconds within which times match")
+      ->check(finite_range(0.0, 10.0))
       ->capture_default_str();
   commands.push_back({eval_slam, [args] {
                         return args->truth.empty() ? run_eval_slam_relations(*args)

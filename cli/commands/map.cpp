@@ -109,7 +109,7 @@ void add_map_command(CLI::App& app, CommandList& commands) {
       mapper
           ->add_option("--resolution", args->resolution,
                        "m per cell of the written maps (over the settings' mapping.map_resolution)")
-          ->check(CLI::Range(0.005, 1.0))
+          ->check(finite_range(0.005, 1.0))
           ->capture_default_str();
   args->backend_option =
       mapper

@@ -102,11 +102,11 @@ void add_render_command(CLI::App& app, CommandList& commands) {
                    "write no colour PNGs (only depth, labels or video)");
   render->add_option("--frames", args->frames, "frames FIRST:LAST of the walkthrough, inclusive");
   render->add_option("--fps", request.fps, "frame rate of paths and trajectories")
-      ->check(CLI::Range(0.01, 1000.0));
+      ->check(finite_range(0.01, 1000.0));
   render
       ->add_option("--fov", request.fov,
                    "vertical field of view (deg) for trajectories and --compare")
-      ->check(CLI::Range(1.0, 179.0))
+      ->check(finite_range(1.0, 179.0))
       ->capture_default_str();
   render->add_flag("--allow-outside-uris", request.model.allow_outside_uris,
                    "let a .gltf's URIs name files outside its folder (absolute, '..', links)");

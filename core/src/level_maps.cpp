@@ -136,7 +136,8 @@ std::optional<MultiLevelMap> read_multi_level_map(const fs::path& directory,
   }
   MultiLevelMap out;
   const std::size_t errors = diagnostics.error_count();
-  // A number of a level: finite and within 10,000 km (or a turn's thousand for an angle).
+  // A number of a level: finite and within 3 km (a map's own extent, occupancy_grid.cpp), or a
+  // thousand radians for an angle.
   const auto number = [&](const YAML::Node& n, const char* name, double limit, double* value) {
     bool ok = n.IsDefined() && n.IsScalar();
     if (ok) {
@@ -172,15 +173,15 @@ std::optional<MultiLevelMap> read_multi_level_map(const fs::path& directory,
       diagnostics.error(at(id), fmt::format("level '{}' is listed twice", l.id));
       continue;
     }
-    number(n["z"], "z", 1e7, &l.z);
+    number(n["z"], "z", 3000, &l.z);
     const YAML::Node t = n["transform"];
     if (!t.IsMap()) {
       diagnostics.error(t.IsDefined() ? at(t) : at(n),
                         "a level's transform must be {dx, dy, dz, dtheta}");
     } else {
-      number(t["dx"], "dx", 1e7, &l.transform.dx);
-      number(t["dy"], "dy", 1e7, &l.transform.dy);
-      number(t["dz"], "dz", 1e7, &l.transform.dz);
+      number(t["dx"], "dx", 3000, &l.transform.dx);
+      number(t["dy"], "dy", 3000, &l.transform.dy);
+      number(t["dz"], "dz", 3000, &l.transform.dz);
       number(t["dtheta"], "dtheta", 1e3, &l.transform.dtheta);
     }
     double scans = 0;

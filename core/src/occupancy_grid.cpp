@@ -17,6 +17,7 @@ namespace {
 
 constexpr float kFree = -0.4f, kOccupied = 0.85f, kClamp = 8.0f;
 constexpr double kOccupiedThreshold = 0.65, kFreeThreshold = 0.196;
+constexpr double kMaxExtent = 3000.0;  // m; see parse_map
 
 }  // namespace
 
@@ -394,7 +395,9 @@ std::optional<OccupancyGrid> parse_map(const std::string& text, const std::files
   } else {
     image = image_node.Scalar();
   }
-  // 0.1 mm to 100 m a cell; an origin within 10,000 km (UTM coordinates fit).
+  // 0.1 mm to 100 m a cell; the map within 3 km of its frame's origin, so that a building made
+  // of it, each level moved by its transform (as much again), stays within the 10 km of any
+  // point that a scene script holds.
   double resolution = 0.05, ox = 0, oy = 0, yaw = 0, occupied = 0.65, free = 0.196, negate = 0;
   number(root["resolution"], "resolution", 1e-4, 100, &resolution);
   const YAML::Node origin = root["origin"];
@@ -403,8 +406,8 @@ std::optional<OccupancyGrid> parse_map(const std::string& text, const std::files
   } else if (!origin.IsSequence() || origin.size() < 2 || origin.size() > 3) {
     diagnostics.error(where(origin), "origin must be [x, y, yaw]");
   } else {
-    number(origin[0], "origin's x", -1e7, 1e7, &ox);
-    number(origin[1], "origin's y", -1e7, 1e7, &oy);
+    number(origin[0], "origin's x", -kMaxExtent, kMaxExtent, &ox);
+    number(origin[1], "origin's y", -kMaxExtent, kMaxExtent, &oy);
     if (origin.size() == 3) number(origin[2], "origin's yaw", -1e3, 1e3, &yaw);
   }
   if (const YAML::Node n = root["negate"]; n.IsDefined()) {
@@ -451,6 +454,14 @@ std::optional<OccupancyGrid> parse_map(const std::string& text, const std::files
   MapImage picture;
   if (!read_map_image(*bytes, options, &picture, &why)) {
     diagnostics.error({path.string(), 0, 0}, why);
+    return std::nullopt;
+  }
+  const double far_x = ox + resolution * picture.width, far_y = oy + resolution * picture.height;
+  if (std::abs(far_x) > kMaxExtent || std::abs(far_y) > kMaxExtent) {
+    diagnostics.error({file, 0, 0},
+                      fmt::format("the map reaches ({:.1f}, {:.1f}) m, more than {} m from its "
+                                  "frame's origin",
+                                  far_x, far_y, kMaxExtent));
     return std::nullopt;
   }
   // map_server's image_loader: the channels' mean (with alpha in trinary mode, as it does),

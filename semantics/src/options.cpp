@@ -5,8 +5,6 @@
 namespace storey::semantics {
 namespace {
 
-using detail::kNoLimit;
-
 const std::vector<detail::SettingKey<ExtractionOptions>>& keys() {
   static const std::vector<detail::SettingKey<ExtractionOptions>> list = {
       {"walls", "occupied_threshold", 1, 0, 1,
@@ -24,17 +22,17 @@ const std::vector<detail::SettingKey<ExtractionOptions>>& keys() {
          return detail::SettingRef{&o.walls.close_gap, nullptr, nullptr};
        },
        "m; wall pixels closer than this are joined before the Hough transform"},
-      {"walls", "hough_vote_length", 1, 0, kNoLimit,
+      {"walls", "hough_vote_length", 1, 0, 1000,
        [](ExtractionOptions& o) {
          return detail::SettingRef{&o.walls.hough_vote_length, nullptr, nullptr};
        },
        "m; a Hough line needs as many votes as cells in this (step 2)"},
-      {"walls", "hough_min_length", 1, 0, kNoLimit,
+      {"walls", "hough_min_length", 1, 0, 1000,
        [](ExtractionOptions& o) {
          return detail::SettingRef{&o.walls.hough_min_length, nullptr, nullptr};
        },
        "m; shorter Hough segments are not reported"},
-      {"walls", "hough_max_gap", 1, 0, kNoLimit,
+      {"walls", "hough_max_gap", 1, 0, 1000,
        [](ExtractionOptions& o) {
          return detail::SettingRef{&o.walls.hough_max_gap, nullptr, nullptr};
        },
@@ -49,12 +47,12 @@ const std::vector<detail::SettingKey<ExtractionOptions>>& keys() {
          return detail::SettingRef{&o.walls.dominant_min_share, nullptr, nullptr};
        },
        "a dominant direction holds this share of the segments' length at least"},
-      {"walls", "min_segment_length", 1, 0, kNoLimit,
+      {"walls", "min_segment_length", 1, 0, 1000,
        [](ExtractionOptions& o) {
          return detail::SettingRef{&o.walls.min_segment_length, nullptr, nullptr};
        },
        "m; shorter segments are dropped (step 3; chairs, tables)"},
-      {"walls", "overlap_width", 1, 0, kNoLimit,
+      {"walls", "overlap_width", 1, 0, 1000,
        [](ExtractionOptions& o) {
          return detail::SettingRef{&o.walls.overlap_width, nullptr, nullptr};
        },
@@ -69,57 +67,57 @@ const std::vector<detail::SettingKey<ExtractionOptions>>& keys() {
          return detail::SettingRef{&o.walls.merge_angle_deg, nullptr, nullptr};
        },
        "deg; parallel within this"},
-      {"walls", "merge_offset", 1, 0, kNoLimit,
+      {"walls", "merge_offset", 1, 0, 1000,
        [](ExtractionOptions& o) {
          return detail::SettingRef{&o.walls.merge_offset, nullptr, nullptr};
        },
        "m; lines this near, and"},
-      {"walls", "merge_gap", 1, 0, kNoLimit,
+      {"walls", "merge_gap", 1, 0, 1000,
        [](ExtractionOptions& o) {
          return detail::SettingRef{&o.walls.merge_gap, nullptr, nullptr};
        },
        "m; ends this near along them, are one wall"},
-      {"walls", "min_thickness", 1, 0, kNoLimit,
+      {"walls", "min_thickness", 1, 0, 1000,
        [](ExtractionOptions& o) {
          return detail::SettingRef{&o.walls.min_thickness, nullptr, nullptr};
        },
        "m; two parallel faces this far apart at least,"},
-      {"walls", "max_thickness", 1, 0, kNoLimit,
+      {"walls", "max_thickness", 1, 0, 1000,
        [](ExtractionOptions& o) {
          return detail::SettingRef{&o.walls.max_thickness, nullptr, nullptr};
        },
        "m; and at most, are one wall's"},
-      {"walls", "default_thickness", 1, 0, kNoLimit,
+      {"walls", "default_thickness", 1, 0, 1000,
        [](ExtractionOptions& o) {
          return detail::SettingRef{&o.walls.default_thickness, nullptr, nullptr};
        },
        "m; a wall seen from one side, its centre line behind the face"},
-      {"walls", "join_distance", 1, 0, kNoLimit,
+      {"walls", "join_distance", 1, 0, 1000,
        [](ExtractionOptions& o) {
          return detail::SettingRef{&o.walls.join_distance, nullptr, nullptr};
        },
        "m; extremities this near join (step 4), and T junctions"},
-      {"walls", "min_structure_length", 1, 0, kNoLimit,
+      {"walls", "min_structure_length", 1, 0, 1000,
        [](ExtractionOptions& o) {
          return detail::SettingRef{&o.walls.min_structure_length, nullptr, nullptr};
        },
        "m; joined walls shorter in all than this,"},
-      {"walls", "max_furniture_size", 1, 0, kNoLimit,
+      {"walls", "max_furniture_size", 1, 0, 1000,
        [](ExtractionOptions& o) {
          return detail::SettingRef{&o.walls.max_furniture_size, nullptr, nullptr};
        },
        "m; that fit in this square, are furniture (left to the obstacles)"},
-      {"walls", "door_min_width", 1, 0, kNoLimit,
+      {"walls", "door_min_width", 1, 0, 1000,
        [](ExtractionOptions& o) {
          return detail::SettingRef{&o.walls.door_min_width, nullptr, nullptr};
        },
        "m; a gap between collinear walls the laser saw through, this wide at least,"},
-      {"walls", "door_max_width", 1, 0, kNoLimit,
+      {"walls", "door_max_width", 1, 0, 1000,
        [](ExtractionOptions& o) {
          return detail::SettingRef{&o.walls.door_max_width, nullptr, nullptr};
        },
        "m; and at most, is a doorway"},
-      {"walls", "leaf_reach", 1, 0, kNoLimit,
+      {"walls", "leaf_reach", 1, 0, 1000,
        [](ExtractionOptions& o) {
          return detail::SettingRef{&o.walls.leaf_reach, nullptr, nullptr};
        },
@@ -129,22 +127,22 @@ const std::vector<detail::SettingKey<ExtractionOptions>>& keys() {
          return detail::SettingRef{&o.walls.leaf_length_tolerance, nullptr, nullptr};
        },
        "as long as the opening within this share, is the door's leaf"},
-      {"floors", "close_gap", 1, 0, kNoLimit,
+      {"floors", "close_gap", 1, 0, 1000,
        [](ExtractionOptions& o) {
          return detail::SettingRef{&o.floors.close_gap, nullptr, nullptr};
        },
        "m; free space closer than this is one"},
-      {"floors", "min_area", 1, 0, kNoLimit,
+      {"floors", "min_area", 1, 0, 1e6,
        [](ExtractionOptions& o) {
          return detail::SettingRef{&o.floors.min_area, nullptr, nullptr};
        },
        "m2; smaller free regions are no floor"},
-      {"floors", "simplify", 1, 0, kNoLimit,
+      {"floors", "simplify", 1, 0, 1000,
        [](ExtractionOptions& o) {
          return detail::SettingRef{&o.floors.simplify, nullptr, nullptr};
        },
        "m; the outline's largest deviation from the free space's edge"},
-      {"obstacles", "wall_margin", 1, 0, kNoLimit,
+      {"obstacles", "wall_margin", 1, 0, 1000,
        [](ExtractionOptions& o) {
          return detail::SettingRef{&o.obstacles.wall_margin, nullptr, nullptr};
        },
@@ -154,17 +152,17 @@ const std::vector<detail::SettingKey<ExtractionOptions>>& keys() {
          return detail::SettingRef{nullptr, &o.obstacles.min_cells, nullptr};
        },
        "cells; smaller clusters are noise"},
-      {"obstacles", "cluster_gap", 1, 0, kNoLimit,
+      {"obstacles", "cluster_gap", 1, 0, 1000,
        [](ExtractionOptions& o) {
          return detail::SettingRef{&o.obstacles.cluster_gap, nullptr, nullptr};
        },
        "m; occupied cells this near are one obstacle"},
-      {"obstacles", "height", 1, 0, kNoLimit,
+      {"obstacles", "height", 1, 0, 1000,
        [](ExtractionOptions& o) {
          return detail::SettingRef{&o.obstacles.height, nullptr, nullptr};
        },
        "m; written as the obstacle's height (a 2D laser does not see it)"},
-      {"obstacles", "max_size", 1, 0, kNoLimit,
+      {"obstacles", "max_size", 1, 0, 1000,
        [](ExtractionOptions& o) {
          return detail::SettingRef{&o.obstacles.max_size, nullptr, nullptr};
        },
@@ -174,7 +172,7 @@ const std::vector<detail::SettingKey<ExtractionOptions>>& keys() {
          return detail::SettingRef{&o.obstacles.min_free_around, nullptr, nullptr};
        },
        "share of the cells two and three cells around an obstacle seen free, at least"},
-      {"flights", "min_frames", 1, 1, kNoLimit,
+      {"flights", "min_frames", 1, 1, 1e6,
        [](ExtractionOptions& o) {
          return detail::SettingRef{nullptr, &o.flights.min_frames, nullptr};
        },
@@ -194,12 +192,12 @@ const std::vector<detail::SettingKey<ExtractionOptions>>& keys() {
          return detail::SettingRef{&o.flights.level_pitch_deg, nullptr, nullptr};
        },
        "deg; frames with the robot tilted more are not measured from"},
-      {"flights", "crossing_time", 1, 0, kNoLimit,
+      {"flights", "crossing_time", 1, 0, 100000,
        [](ExtractionOptions& o) {
          return detail::SettingRef{&o.flights.crossing_time, nullptr, nullptr};
        },
        "s after a detection within which the level change is its"},
-      {"flights", "merge_distance", 1, 0, kNoLimit,
+      {"flights", "merge_distance", 1, 0, 1000,
        [](ExtractionOptions& o) {
          return detail::SettingRef{&o.flights.merge_distance, nullptr, nullptr};
        },
@@ -214,7 +212,7 @@ const std::vector<detail::SettingKey<ExtractionOptions>>& keys() {
          return detail::SettingRef{&o.flights.fusion.stay, nullptr, nullptr};
        },
        "the probability that a frame keeps the class of the one before (Viterbi)"},
-      {"fusion", "check_distance", 1, 0, kNoLimit,
+      {"fusion", "check_distance", 1, 0, 1000,
        [](ExtractionOptions& o) {
          return detail::SettingRef{&o.flights.fusion.check_distance, nullptr, nullptr};
        },
@@ -224,12 +222,12 @@ const std::vector<detail::SettingKey<ExtractionOptions>>& keys() {
          return detail::SettingRef{&o.flights.fusion.max_turn_deg, nullptr, nullptr};
        },
        "deg; turning more on the way, the detection is not checked"},
-      {"fusion", "min_climb", 1, 0, kNoLimit,
+      {"fusion", "min_climb", 1, 0, 1000,
        [](ExtractionOptions& o) {
          return detail::SettingRef{&o.flights.fusion.min_climb, nullptr, nullptr};
        },
        "m; climbing less, a detection was a false positive"},
-      {"fusion", "hold", 1, 0, kNoLimit,
+      {"fusion", "hold", 1, 0, 100000,
        [](ExtractionOptions& o) {
          return detail::SettingRef{&o.flights.fusion.hold, nullptr, nullptr};
        },
@@ -249,37 +247,37 @@ const std::vector<detail::SettingKey<ExtractionOptions>>& keys() {
          return detail::SettingRef{&o.flights.fusion.min_tilt_deg, nullptr, nullptr};
        },
        "deg of tilt (less the level pitch) that places a flight"},
-      {"fusion", "min_length", 1, 0, kNoLimit,
+      {"fusion", "min_length", 1, 0, 1000,
        [](ExtractionOptions& o) {
          return detail::SettingRef{&o.flights.fusion.min_length, nullptr, nullptr};
        },
        "m; a placed flight is at least this long"},
-      {"fusion", "place_width", 1, 0, kNoLimit,
+      {"fusion", "place_width", 1, 0, 1000,
        [](ExtractionOptions& o) {
          return detail::SettingRef{&o.flights.fusion.place_width, nullptr, nullptr};
        },
        "m; the width a placed flight is labelled with"},
-      {"fusion", "stairs_up_shift", 1, 0, kNoLimit,
+      {"fusion", "stairs_up_shift", 1, 0, 1000,
        [](ExtractionOptions& o) {
          return detail::SettingRef{&o.flights.fusion.stairs_up_shift, nullptr, nullptr};
        },
        "m; going up, a flight's edges lie this far on from where the robot tilts"},
-      {"fusion", "stairs_down_shift", 1, 0, kNoLimit,
+      {"fusion", "stairs_down_shift", 1, 0, 1000,
        [](ExtractionOptions& o) {
          return detail::SettingRef{&o.flights.fusion.stairs_down_shift, nullptr, nullptr};
        },
        "m; going down, this far back"},
-      {"fusion", "view_near", 1, 0, kNoLimit,
+      {"fusion", "view_near", 1, 0, 1000,
        [](ExtractionOptions& o) {
          return detail::SettingRef{&o.flights.fusion.view.near, nullptr, nullptr};
        },
        "m; a frame labelled by a placed flight looks at the ground from here"},
-      {"fusion", "view_far", 1, 0, kNoLimit,
+      {"fusion", "view_far", 1, 0, 1000,
        [](ExtractionOptions& o) {
          return detail::SettingRef{&o.flights.fusion.view.far, nullptr, nullptr};
        },
        "m; to here"},
-      {"fusion", "view_step", 1, 0.01, kNoLimit,
+      {"fusion", "view_step", 1, 0.01, 1000,
        [](ExtractionOptions& o) {
          return detail::SettingRef{&o.flights.fusion.view.step, nullptr, nullptr};
        },

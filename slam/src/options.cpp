@@ -13,13 +13,11 @@
 namespace storey::slam {
 namespace {
 
-constexpr double kInf = std::numeric_limits<double>::infinity();
-
 using Key = detail::SettingKey<MappingOptions>;
 
 const std::vector<Key>& keys() {
   static const std::vector<Key> list = {
-      {"filter", "min_range", 1, 0, kInf,
+      {"filter", "min_range", 1, 0, 1000,
        [](MappingOptions& o) {
          return detail::SettingRef{&o.slam.filter.min_range, nullptr};
        },
@@ -39,7 +37,7 @@ const std::vector<Key>& keys() {
          return detail::SettingRef{&o.slam.filter.voxel_size, nullptr};
        },
        "m; scan matching uses one point per voxel of this size"},
-      {"filter", "min_node_distance", 1, 0, kInf,
+      {"filter", "min_node_distance", 1, 0, 1000,
        [](MappingOptions& o) {
          return detail::SettingRef{&o.slam.filter.min_node_distance, nullptr};
        },
@@ -50,7 +48,7 @@ const std::vector<Key>& keys() {
          return detail::SettingRef{&o.slam.filter.min_node_angle, nullptr};
        },
        "deg; or turned this much"},
-      {"filter", "max_node_interval", 1, 0, kInf,
+      {"filter", "max_node_interval", 1, 0, 100000,
        [](MappingOptions& o) {
          return detail::SettingRef{&o.slam.filter.max_node_interval, nullptr};
        },
@@ -106,7 +104,7 @@ const std::vector<Key>& keys() {
          return detail::SettingRef{&o.slam.local.search.angular_window, nullptr};
        },
        "deg; and +- this in heading"},
-      {"local_matching", "angular_step_range", 1, 0.1, kInf,
+      {"local_matching", "angular_step_range", 1, 0.1, 1000,
        [](MappingOptions& o) {
          return detail::SettingRef{&o.slam.local.search.angular_step_range, nullptr};
        },
@@ -129,37 +127,37 @@ const std::vector<Key>& keys() {
        "the search's grids are made anew after this many scans (the refinement reads "
        "the "
        "live submap)"},
-      {"local_matching", "occupied_space_weight", 1, 0, kInf,
+      {"local_matching", "occupied_space_weight", 1, 0, 1e6,
        [](MappingOptions& o) {
          return detail::SettingRef{&o.slam.local.refine.occupied_space_weight, nullptr};
        },
        "least squares: the weight of the grid under the points"},
-      {"local_matching", "translation_sigma", 1, 1e-4, kInf,
+      {"local_matching", "translation_sigma", 1, 1e-4, 1000,
        [](MappingOptions& o) {
          return detail::SettingRef{&o.slam.local.translation_sigma, nullptr};
        },
        "m; odometry's translation error at rest (motion model)"},
-      {"local_matching", "translation_sigma_per_metre", 1, 0, kInf,
+      {"local_matching", "translation_sigma_per_metre", 1, 0, 1000,
        [](MappingOptions& o) {
          return detail::SettingRef{&o.slam.local.translation_sigma_per_metre, nullptr};
        },
        "m per metre driven"},
-      {"local_matching", "translation_sigma_per_radian", 1, 0, kInf,
+      {"local_matching", "translation_sigma_per_radian", 1, 0, 1000,
        [](MappingOptions& o) {
          return detail::SettingRef{&o.slam.local.translation_sigma_per_radian, nullptr};
        },
        "m per radian turned"},
-      {"local_matching", "rotation_sigma_deg", kRadiansPerDegree, 1e-4, kInf,
+      {"local_matching", "rotation_sigma_deg", kRadiansPerDegree, 1e-4, 360,
        [](MappingOptions& o) {
          return detail::SettingRef{&o.slam.local.rotation_sigma, nullptr};
        },
        "deg; odometry's heading error at rest"},
-      {"local_matching", "rotation_sigma_per_radian", 1, 0, kInf,
+      {"local_matching", "rotation_sigma_per_radian", 1, 0, 1e6,
        [](MappingOptions& o) {
          return detail::SettingRef{&o.slam.local.rotation_sigma_per_radian, nullptr};
        },
        "rad per radian turned"},
-      {"local_matching", "rotation_sigma_per_metre", 1, 0, kInf,
+      {"local_matching", "rotation_sigma_per_metre", 1, 0, 1e6,
        [](MappingOptions& o) {
          return detail::SettingRef{&o.slam.local.rotation_sigma_per_metre, nullptr};
        },
@@ -181,22 +179,22 @@ const std::vector<Key>& keys() {
        },
        "only scans whose normals' smaller/larger eigenvalue ratio is at least this "
        "count (they fix their pose)"},
-      {"local_matching", "calibration_min_scale", 1, 1e-3, kInf,
+      {"local_matching", "calibration_min_scale", 1, 1e-3, 1e6,
        [](MappingOptions& o) {
          return detail::SettingRef{&o.slam.local.calibration_min_scale, nullptr};
        },
        "the calibrated sigmas are at least this times the configured ones"},
-      {"local_matching", "calibration_max_scale", 1, 1e-3, kInf,
+      {"local_matching", "calibration_max_scale", 1, 1e-3, 1e6,
        [](MappingOptions& o) {
          return detail::SettingRef{&o.slam.local.calibration_max_scale, nullptr};
        },
        "and at most this times"},
-      {"local_matching", "motion_penalty", 1, 0, kInf,
+      {"local_matching", "motion_penalty", 1, 0, 1e6,
        [](MappingOptions& o) {
          return detail::SettingRef{&o.slam.local.motion_penalty, nullptr};
        },
        "correlative score lost per squared sigma away from odometry's prediction"},
-      {"local_matching", "prior_weight", 1, 0, kInf,
+      {"local_matching", "prior_weight", 1, 0, 1e6,
        [](MappingOptions& o) {
          return detail::SettingRef{&o.slam.local.prior_weight, nullptr};
        },
@@ -207,7 +205,7 @@ const std::vector<Key>& keys() {
        },
        "scans whose normals' smaller/larger eigenvalue ratio is below this see one "
        "straight wall"},
-      {"local_matching", "degenerate_prior_weight", 1, 0, kInf,
+      {"local_matching", "degenerate_prior_weight", 1, 0, 1e6,
        [](MappingOptions& o) {
          return detail::SettingRef{&o.slam.local.degenerate_prior_weight, nullptr};
        },
@@ -222,7 +220,7 @@ const std::vector<Key>& keys() {
          return detail::SettingRef{nullptr, &o.slam.local.min_scans_to_match};
        },
        "scans are matched against a submap once it holds this many (before: odometry)"},
-      {"loop_closure", "max_distance", 1, 0, kInf,
+      {"loop_closure", "max_distance", 1, 0, 1000,
        [](MappingOptions& o) {
          return detail::SettingRef{&o.slam.loop.max_distance, nullptr};
        },
@@ -237,7 +235,7 @@ const std::vector<Key>& keys() {
          return detail::SettingRef{&o.slam.loop.search.angular_window, nullptr};
        },
        "deg; and +- this in heading"},
-      {"loop_closure", "angular_step_range", 1, 0.1, kInf,
+      {"loop_closure", "angular_step_range", 1, 0.1, 1000,
        [](MappingOptions& o) {
          return detail::SettingRef{&o.slam.loop.search.angular_step_range, nullptr};
        },
@@ -254,18 +252,18 @@ const std::vector<Key>& keys() {
        },
        "mean probability under the scan's points for a loop closure (Cartographer: "
        "0.55)"},
-      {"loop_closure", "max_correction", 1, 0, kInf,
+      {"loop_closure", "max_correction", 1, 0, 1000,
        [](MappingOptions& o) {
          return detail::SettingRef{&o.slam.loop.max_correction, nullptr};
        },
        "m; a loop closure moves a scan at most this plus the drift of both ends since "
        "their last loop closures (0: no limit)"},
-      {"loop_closure", "drift_per_metre", 1, 0, kInf,
+      {"loop_closure", "drift_per_metre", 1, 0, 1000,
        [](MappingOptions& o) {
          return detail::SettingRef{&o.slam.loop.drift_per_metre, nullptr};
        },
        "m per metre driven since the last loop closure"},
-      {"loop_closure", "drift_per_radian", 1, 0, kInf,
+      {"loop_closure", "drift_per_radian", 1, 0, 1000,
        [](MappingOptions& o) {
          return detail::SettingRef{&o.slam.loop.drift_per_radian, nullptr};
        },
@@ -276,17 +274,17 @@ const std::vector<Key>& keys() {
        },
        "deg; the search covers this plus the heading drift of both ends since their last "
        "loop closures, within its angular window (0: the whole window)"},
-      {"loop_closure", "heading_drift_per_metre", 1, 0, kInf,
+      {"loop_closure", "heading_drift_per_metre", 1, 0, 1e6,
        [](MappingOptions& o) {
          return detail::SettingRef{&o.slam.loop.heading_drift_per_metre, nullptr};
        },
        "rad per metre driven since the last loop closure"},
-      {"loop_closure", "heading_drift_per_radian", 1, 0, kInf,
+      {"loop_closure", "heading_drift_per_radian", 1, 0, 1e6,
        [](MappingOptions& o) {
          return detail::SettingRef{&o.slam.loop.heading_drift_per_radian, nullptr};
        },
        "rad per radian turned since the last loop closure"},
-      {"loop_closure", "ambiguity_radius", 1, 0, kInf,
+      {"loop_closure", "ambiguity_radius", 1, 0, 1000,
        [](MappingOptions& o) {
          return detail::SettingRef{&o.slam.loop.search.ambiguity_radius, nullptr};
        },
@@ -320,7 +318,7 @@ const std::vector<Key>& keys() {
        "least squares from the estimate first: a score this much above min_score is a "
        "loop "
        "closure without the search (negative: always search)"},
-      {"loop_closure", "quick_max_move", 1, 0, kInf,
+      {"loop_closure", "quick_max_move", 1, 0, 1000,
        [](MappingOptions& o) {
          return detail::SettingRef{&o.slam.loop.quick_max_move, nullptr};
        },
@@ -337,17 +335,17 @@ const std::vector<Key>& keys() {
        "scans whose normals' smaller/larger eigenvalue ratio is below this (one "
        "straight wall) "
        "close no loops"},
-      {"loop_closure", "occupied_space_weight", 1, 0, kInf,
+      {"loop_closure", "occupied_space_weight", 1, 0, 1e6,
        [](MappingOptions& o) {
          return detail::SettingRef{&o.slam.loop.refine.occupied_space_weight, nullptr};
        },
        "least squares refinement of a match"},
-      {"loop_closure", "translation_weight", 1, 0, kInf,
+      {"loop_closure", "translation_weight", 1, 0, 1e6,
        [](MappingOptions& o) {
          return detail::SettingRef{&o.slam.loop.refine.translation_weight, nullptr};
        },
        ""},
-      {"loop_closure", "rotation_weight", 1, 0, kInf,
+      {"loop_closure", "rotation_weight", 1, 0, 1e6,
        [](MappingOptions& o) {
          return detail::SettingRef{&o.slam.loop.refine.rotation_weight, nullptr};
        },
@@ -362,39 +360,40 @@ const std::vector<Key>& keys() {
          return detail::SettingRef{nullptr, &o.slam.graph.optimize_every_n_scans};
        },
        "the graph is optimised after this many new scans"},
-      {"pose_graph", "consecutive_translation_sigma", 1, 1e-6, kInf,
+      {"pose_graph", "consecutive_translation_sigma", 1, 1e-6, 1000,
        [](MappingOptions& o) {
          return detail::SettingRef{&o.slam.graph.consecutive_translation_sigma, nullptr};
        },
        "m; local SLAM's motion between two scans"},
-      {"pose_graph", "consecutive_rotation_sigma_deg", kRadiansPerDegree, 1e-6, kInf,
+      {"pose_graph", "consecutive_rotation_sigma_deg", kRadiansPerDegree, 1e-6, 360,
        [](MappingOptions& o) {
          return detail::SettingRef{&o.slam.graph.consecutive_rotation_sigma, nullptr};
        },
        "deg"},
-      {"pose_graph", "submap_translation_sigma", 1, 1e-6, kInf,
+      {"pose_graph", "submap_translation_sigma", 1, 1e-6, 1000,
        [](MappingOptions& o) {
          return detail::SettingRef{&o.slam.graph.submap_translation_sigma, nullptr};
        },
        "m; a scan's pose in the submaps it was added to"},
-      {"pose_graph", "submap_rotation_sigma_deg", kRadiansPerDegree, 1e-6, kInf,
+      {"pose_graph", "submap_rotation_sigma_deg", kRadiansPerDegree, 1e-6, 360,
        [](MappingOptions& o) {
          return detail::SettingRef{&o.slam.graph.submap_rotation_sigma, nullptr};
        },
        "deg"},
-      {"pose_graph", "loop_translation_sigma", 1, 1e-6, kInf,
-       [](MappingOptions&
-              o) { return detail::SettingRef{&o.slam.graph.loop_translation_sigma, nullptr}; },
+      {"pose_graph", "loop_translation_sigma", 1, 1e-6, 1000,
+       [](MappingOptions& o) {
+         return detail::SettingRef{&o.slam.graph.loop_translation_sigma, nullptr};
+       },
        "m; a loop closure's"},
-      {"pose_graph", "loop_rotation_sigma_deg", kRadiansPerDegree, 1e-6, kInf,
+      {"pose_graph", "loop_rotation_sigma_deg", kRadiansPerDegree, 1e-6, 360,
        [](MappingOptions& o) {
          return detail::SettingRef{&o.slam.graph.loop_rotation_sigma, nullptr};
        },
        "deg"},
-      {"pose_graph", "huber_scale", 1, 1e-6, kInf,
+      {"pose_graph", "huber_scale", 1, 1e-6, 1e6,
        [](MappingOptions& o) { return detail::SettingRef{&o.slam.graph.huber_scale, nullptr}; },
        "sigmas; loop closures further off than this count linearly"},
-      {"pose_graph", "loop_outlier_sigmas", 1, 0, kInf,
+      {"pose_graph", "loop_outlier_sigmas", 1, 0, 1e6,
        [](MappingOptions&
               o) { return detail::SettingRef{&o.slam.graph.loop_outlier_sigmas, nullptr}; },
        "sigmas; loop closures left further off after an optimisation are dropped (0: "
@@ -406,57 +405,57 @@ const std::vector<Key>& keys() {
        [](MappingOptions&
               o) { return detail::SettingRef{&o.transitions.pitch_threshold, nullptr}; },
        "deg; IMU readings with |pitch| above this are between two planes"},
-      {"transitions", "join_gap", 1, 0, kInf,
+      {"transitions", "join_gap", 1, 0, 100000,
        [](MappingOptions& o) { return detail::SettingRef{&o.transitions.join_gap, nullptr}; },
        "s; excursions closer than this are one transition"},
-      {"transitions", "margin", 1, 0, kInf,
+      {"transitions", "margin", 1, 0, 100000,
        [](MappingOptions& o) { return detail::SettingRef{&o.transitions.margin, nullptr}; },
        "s; a transition starts and ends this much wider"},
-      {"levels", "merge_distance", 1, 0, kInf,
+      {"levels", "merge_distance", 1, 0, 1000,
        [](MappingOptions& o) { return detail::SettingRef{&o.levels.merge_distance, nullptr}; },
        "m; a level reached again is the nearest known one within max(this, 3 sigma)"},
-      {"levels", "dz_sigma", 1, 0, kInf,
+      {"levels", "dz_sigma", 1, 0, 1000,
        [](MappingOptions& o) { return detail::SettingRef{&o.levels.dz_sigma, nullptr}; },
        "m; each transition's height error"},
-      {"levels", "dz_sigma_per_metre", 1, 0, kInf,
+      {"levels", "dz_sigma_per_metre", 1, 0, 1000,
        [](MappingOptions& o) { return detail::SettingRef{&o.levels.dz_sigma_per_metre, nullptr}; },
        "m per metre climbed"},
-      {"levels", "translation_sigma_per_frame", 1, 0, kInf,
+      {"levels", "translation_sigma_per_frame", 1, 0, 1000,
        [](MappingOptions&
               o) { return detail::SettingRef{&o.levels.translation_sigma_per_frame, nullptr}; },
        "m; a re-entered level's first position, per stereo frame of the transition"},
-      {"levels", "fallback_sigma_factor", 1, 1, kInf,
+      {"levels", "fallback_sigma_factor", 1, 1, 1e6,
        [](MappingOptions&
               o) { return detail::SettingRef{&o.levels.fallback_sigma_factor, nullptr}; },
        "that many times wider when IMU and odometry stood in for stereo"},
-      {"levels", "visual_yaw_sigma_per_pair_deg", kRadiansPerDegree, 1e-6, kInf,
+      {"levels", "visual_yaw_sigma_per_pair_deg", kRadiansPerDegree, 1e-6, 360,
        [](MappingOptions& o) {
          return detail::SettingRef{&o.levels.visual_yaw_sigma_per_pair, nullptr};
        },
        "deg; the stereo chain's turn through a transition, per frame pair"},
-      {"levels", "odometry_yaw_sigma_deg", kRadiansPerDegree, 1e-6, kInf,
+      {"levels", "odometry_yaw_sigma_deg", kRadiansPerDegree, 1e-6, 360,
        [](MappingOptions& o) { return detail::SettingRef{&o.levels.odometry_yaw_sigma, nullptr}; },
        "deg; odometry's turn through a transition"},
-      {"levels", "odometry_yaw_sigma_per_metre_deg", kRadiansPerDegree, 0, kInf,
+      {"levels", "odometry_yaw_sigma_per_metre_deg", kRadiansPerDegree, 0, 360,
        [](MappingOptions& o) {
          return detail::SettingRef{&o.levels.odometry_yaw_sigma_per_metre, nullptr};
        },
        "deg per metre driven through it"},
-      {"levels", "imu_yaw_sigma_deg", kRadiansPerDegree, 0, kInf,
+      {"levels", "imu_yaw_sigma_deg", kRadiansPerDegree, 0, 360,
        [](MappingOptions& o) { return detail::SettingRef{&o.levels.imu_yaw_sigma, nullptr}; },
        "deg; the IMU's heading change through a transition (0: not used)"},
-      {"levels", "imu_yaw_window", 1, 0, kInf,
+      {"levels", "imu_yaw_window", 1, 0, 100000,
        [](MappingOptions& o) { return detail::SettingRef{&o.levels.imu_yaw_window, nullptr}; },
        "s; the IMU's heading at either end is the mean of its readings this near"},
-      {"levels", "odometry_agreement", 1, 0, kInf,
+      {"levels", "odometry_agreement", 1, 0, 1000,
        [](MappingOptions& o) { return detail::SettingRef{&o.levels.odometry_agreement, nullptr}; },
        "m; a frame pair's stereo motion is used only this near odometry's, in the "
        "plane"},
-      {"levels", "odometry_agreement_per_metre", 1, 0, kInf,
+      {"levels", "odometry_agreement_per_metre", 1, 0, 1000,
        [](MappingOptions&
               o) { return detail::SettingRef{&o.levels.odometry_agreement_per_metre, nullptr}; },
        "m per metre driven"},
-      {"levels", "vertical_agreement", 1, 0, kInf,
+      {"levels", "vertical_agreement", 1, 0, 1000,
        [](MappingOptions& o) { return detail::SettingRef{&o.levels.vertical_agreement, nullptr}; },
        "m; and this near the IMU's climb"},
       {"visual_odometry", "max_features", 1, 3, 100000,
@@ -467,7 +466,7 @@ const std::vector<Key>& keys() {
        [](MappingOptions&
               o) { return detail::SettingRef{&o.visual_odometry.feature_quality, nullptr}; },
        "a corner's strength relative to the strongest"},
-      {"visual_odometry", "min_feature_distance", 1, 0, kInf,
+      {"visual_odometry", "min_feature_distance", 1, 0, 1e6,
        [](MappingOptions&
               o) { return detail::SettingRef{&o.visual_odometry.min_feature_distance, nullptr}; },
        "pixels between corners"},
@@ -477,20 +476,20 @@ const std::vector<Key>& keys() {
       {"visual_odometry", "klt_levels", 1, 0, 10,
        [](MappingOptions& o) { return detail::SettingRef{nullptr, &o.visual_odometry.klt_levels}; },
        "pyramid levels above the image"},
-      {"visual_odometry", "min_disparity", 1, 0, kInf,
+      {"visual_odometry", "min_disparity", 1, 0, 1e6,
        [](MappingOptions&
               o) { return detail::SettingRef{&o.visual_odometry.min_disparity, nullptr}; },
        "pixels; points with less are too far to trust"},
-      {"visual_odometry", "disparity_sigma", 1, 1e-6, kInf,
+      {"visual_odometry", "disparity_sigma", 1, 1e-6, 1e6,
        [](MappingOptions&
               o) { return detail::SettingRef{&o.visual_odometry.disparity_sigma, nullptr}; },
        "pixels; the disparity's error"},
-      {"visual_odometry", "inlier_pixels", 1, 0.01, kInf,
+      {"visual_odometry", "inlier_pixels", 1, 0.01, 1e6,
        [](MappingOptions&
               o) { return detail::SettingRef{&o.visual_odometry.inlier_pixels, nullptr}; },
        "pixels; a match the motion moves this near where frame b sees it (and its "
        "disparity within 3 disparity_sigma) is an inlier"},
-      {"visual_odometry", "max_rotation_error_deg", kRadiansPerDegree, 0, kInf,
+      {"visual_odometry", "max_rotation_error_deg", kRadiansPerDegree, 0, 360,
        [](MappingOptions& o) {
          return detail::SettingRef{&o.visual_odometry.max_rotation_error, nullptr};
        },
@@ -510,11 +509,11 @@ const std::vector<Key>& keys() {
        [](MappingOptions&
               o) { return detail::SettingRef{nullptr, &o.visual_odometry.bundle_window}; },
        "frames per window of the bundle adjustment (0 or 1: frame pairs only)"},
-      {"visual_odometry", "pixel_sigma", 1, 1e-6, kInf,
+      {"visual_odometry", "pixel_sigma", 1, 1e-6, 1e6,
        [](MappingOptions&
               o) { return detail::SettingRef{&o.visual_odometry.pixel_sigma, nullptr}; },
        "pixels; a tracked feature's position error in bundle adjustment"},
-      {"visual_odometry", "outlier_sigmas", 1, 0.1, kInf,
+      {"visual_odometry", "outlier_sigmas", 1, 0.1, 1e6,
        [](MappingOptions&
               o) { return detail::SettingRef{&o.visual_odometry.outlier_sigmas, nullptr}; },
        "sightings further off are dropped and the window solved again"},

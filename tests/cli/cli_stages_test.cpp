@@ -388,3 +388,36 @@ TEST(CliExtract, PrintConfigReadsBackAndErrorsHaveLines) {
   EXPECT_NE(r.output.find("bad.yaml:3:3: error: unknown setting 'walls.bogus'"), std::string::npos)
       << r.output;
 }
+
+namespace {
+
+// Hostile input to the stages' commands: each a clear diagnostic and status 2, never "a bug",
+// and no output file.
+TEST(CliHostile, BrokenMapsAndNumbersAreInputErrors) {
+  const auto dir = temp_dir("hostile");
+  // A 3 x 3 PGM: a free room with walls.
+  std::string pgm = "P5\n3 3\n255\n";
+  for (int i = 0; i < 9; ++i) pgm += static_cast<char>(i == 4 ? 254 : 0);
+  write(dir / "m.pgm", pgm);
+  const auto extract_with = [&](const std::string& yaml) {
+    write(dir / "m.yaml", yaml);
+    return run("extract " + (dir / "m.yaml").string() + " -o " + (dir / "out.scene").string());
+  };
+  for (const char* yaml :
+       {"image: m.pgm\nresolution: .inf\norigin: [0, 0, 0]\n",
+        "image: m.pgm\nresolution: 0.05\norigin: [.nan, 0, 0]\n",
+        "image: m.pgm\nresolution: 0.05\norigin: [0, 0, 0]\noccupied_thresh: 0.1\n"
+        "free_thresh: 0.6\n"}) {
+    const CommandResult r = extract_with(yaml);
+    EXPECT_EQ(r.status, 2) << yaml << r.output;
+    EXPECT_NE(r.output.find("m.yaml:"), std::string::npos) << r.output;
+    EXPECT_EQ(r.output.find("a bug"), std::string::npos) << r.output;
+    EXPECT_FALSE(fs::exists(dir / "out.scene"));
+  }
+  const CommandResult nan = run("map --resolution nan --print-config");
+  EXPECT_EQ(nan.status, 2) << nan.output;
+  EXPECT_NE(nan.output.find("--resolution: Value nan is not a finite number"), std::string::npos)
+      << nan.output;
+}
+
+}  // namespace

@@ -86,7 +86,7 @@ TEST(LevelMaps, NumbersMustBeFiniteAndIdsPlain) {
   std::string level = kLevel;
   level.replace(level.find("z: 0"), 4, "z: .nan");
   EXPECT_EQ(read_error("nan", "levels:\n" + level),
-            "levels.yaml:3:8: error: a level's z must be a number in -10000000 .. 10000000\n");
+            "levels.yaml:3:8: error: a level's z must be a number in -3000 .. 3000\n");
   level = kLevel;
   level.replace(level.find("dtheta: 0"), 9, "dtheta: .inf");
   EXPECT_EQ(read_error("inf", "levels:\n" + level),

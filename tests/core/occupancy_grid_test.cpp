@@ -214,7 +214,10 @@ TEST(MapReader, EveryNumberIsCheckedAtItsLineAndColumn) {
   EXPECT_EQ(error("image: m.pgm\nresolution: .inf\norigin: [0, 0, 0]\n"),
             "map.yaml:2:13: error: resolution must be a number in 0.0001 .. 100\n");
   EXPECT_EQ(error("image: m.pgm\nresolution: 0.05\norigin: [.nan, 0, 0]\n"),
-            "map.yaml:3:10: error: origin's x must be a number in -10000000 .. 10000000\n");
+            "map.yaml:3:10: error: origin's x must be a number in -3000 .. 3000\n");
+  EXPECT_EQ(error("image: m.pgm\nresolution: 100\norigin: [2950, 0, 0]\n"),
+            "map.yaml: error: the map reaches (3050.0, 100.0) m, more than 3000 m from its "
+            "frame's origin\n");
   EXPECT_EQ(error("image: m.pgm\nresolution: 0.05\norigin: [0, 0, 0]\noccupied_thresh: 0.1\n"
                   "free_thresh: 0.6\n"),
             "map.yaml:5:14: error: free_thresh (0.6) must be below occupied_thresh (0.1)\n");

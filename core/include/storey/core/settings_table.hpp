@@ -67,14 +67,14 @@ bool read_settings(const std::filesystem::path& path, const std::vector<SettingK
   }
   bool ok = true;
   for (const auto& section : *loaded) {
-    const std::string name = section.first.as<std::string>();
+    const std::string name = section.first.Scalar();
     if (!section.second.IsMap()) {
       diagnostics.error(where(section.first), fmt::format("'{}' must be a section", name));
       ok = false;
       continue;
     }
     for (const auto& entry : section.second) {
-      const std::string key = entry.first.as<std::string>();
+      const std::string key = entry.first.Scalar();
       const SettingKey<Options>* found = nullptr;
       for (const SettingKey<Options>& k : keys)
         if (name == k.section && key == k.name) found = &k;
