@@ -150,8 +150,9 @@ struct MapImage {
 
 std::string pixel_limit_text(long long width, long long height, std::uint64_t limit) {
   return fmt::format(
-      "the image declares {} x {} pixels, more than the limit of {} (maps.max_pixels)", width,
-      height, limit);
+      "the image declares {} x {} pixels, more than the limit of {} (storey extract's setting "
+      "maps.max_megapixels)",
+      width, height, limit);
 }
 
 // A netpbm grey map or pixmap (P2, P3, P5, P6; maxval up to 65535): the header read and its size

@@ -186,7 +186,7 @@ TEST(MapReader, AnImageOverThePixelLimitIsRefusedFromItsHeader) {
   EXPECT_FALSE(parse(kMapYaml, png, d));
   EXPECT_EQ(d.to_string(),
             "map.png: error: the image declares 100000 x 100000 pixels, more than the limit of "
-            "100000000 (maps.max_pixels)\n");
+            "100000000 (storey extract's setting maps.max_megapixels)\n");
   // The limit is a setting: a 5-pixel image over a limit of 4.
   MapReadOptions small;
   small.max_pixels = 4;
