@@ -1,6 +1,8 @@
 # libFuzzer harnesses (clang, -DSTOREY_FUZZ=ON) on arbitrary bytes: the scanner, parser and
 # formatter; the checker and interpreter with whole-scene validation; the whole compiler;
 # the renderer's glTF loader; the CARMEN log reader.
+
+# the renderer's glTF loader; the map reader and the dataset's small files.
 foreach(name fuzz_parse fuzz_load fuzz_compile)
   add_executable(${name} ${name}.cpp)
   target_link_libraries(${name} PRIVATE storey::script storey_build_flags)
@@ -36,3 +38,12 @@ add_executable(fuzz_carmen fuzz_carmen.cpp)
 target_link_libraries(fuzz_carmen PRIVATE storey::core storey_build_flags)
 target_compile_options(fuzz_carmen PRIVATE -fsanitize=fuzzer)
 target_link_options(fuzz_carmen PRIVATE -fsanitize=fuzzer)
+
+# The map_server map reader and the dataset's small files, with their own corpora
+# (tests/fuzz/map_corpus, tests/fuzz/dataset_corpus).
+foreach(name fuzz_map fuzz_dataset)
+  add_executable(${name} ${name}.cpp)
+  target_link_libraries(${name} PRIVATE storey::core storey_build_flags)
+  target_compile_options(${name} PRIVATE -fsanitize=fuzzer)
+  target_link_options(${name} PRIVATE -fsanitize=fuzzer)
+endforeach()
