@@ -109,7 +109,9 @@ class YamlNumbers {
   // kept). `prefix` names the key's section in messages ("camera.").
   void number(const YAML::Node& node, const char* prefix, const char* key, double min, double max,
               double* out, bool optional = false) {
-    const YAML::Node n = node.IsMap() ? node[key] : YAML::Node(YAML::NodeType::Undefined);
+    // A missing key's node is a "zombie": asking it anything but IsDefined throws.
+    const YAML::Node n =
+        node.IsDefined() && node.IsMap() ? node[key] : YAML::Node(YAML::NodeType::Undefined);
     if (!n.IsDefined()) {
       if (!optional) fail(detail::yaml_location(file_, node), fmt::format("{}{} is missing", prefix, key));
       return;
@@ -147,7 +149,8 @@ class YamlNumbers {
   // A pose {x, y, z, roll, pitch, yaw} (m, deg); missing keys are 0.
   Pose3 pose(const YAML::Node& node, const char* prefix) {
     Pose3 p;
-    if (node.IsDefined() && !node.IsMap()) {
+    if (!node.IsDefined()) return p;
+    if (!node.IsMap()) {
       fail(detail::yaml_location(file_, node),
            fmt::format("{} must be {{x, y, z, roll, pitch, yaw}}", prefix));
       return p;

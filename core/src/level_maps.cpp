@@ -175,7 +175,7 @@ std::optional<MultiLevelMap> read_multi_level_map(const fs::path& directory,
     }
     number(n["z"], "z", 3000, &l.z);
     const YAML::Node t = n["transform"];
-    if (!t.IsMap()) {
+    if (!t.IsDefined() || !t.IsMap()) {
       diagnostics.error(t.IsDefined() ? at(t) : at(n),
                         "a level's transform must be {dx, dy, dz, dtheta}");
     } else {

@@ -181,6 +181,18 @@ TEST(Dataset, EveryCalibrationNumberIsRangeCheckedAtItsLine) {
             "10000\n");
   EXPECT_EQ(calibration_with("  fy: 400.000000\n", ""),
             "calib.yaml:3:3: error: camera.fy is missing\n");
+  // Without the camera's pose, which is then 0 (found by fuzz_dataset: asking a missing key's
+  // node whether it is a mapping threw YAML::InvalidNode out of the reader).
+  std::string text = format_calibration_yaml(sample().calibration);
+  text.replace(text.find("  camera_to_robot:"), 17, "  camera_to_robbot:");
+  const fs::path file = fs::temp_directory_path() / "storey_calib_no_pose.yaml";
+  std::string why;
+  ASSERT_TRUE(write_file_atomically(file, text, &why));
+  Calibration c;
+  DiagnosticList d;
+  EXPECT_TRUE(read_calibration_yaml(file, &c, d)) << d.to_string();
+  EXPECT_EQ(c.camera.camera_to_robot.pitch, 0.0);
+  EXPECT_EQ(c.camera.fx, 410.5);
   EXPECT_NE(calibration_with("roll: 0.000000", "roll: .nan").find(
                 "camera.camera_to_robot.roll must be a number in -360 .. 360"),
             std::string::npos);
