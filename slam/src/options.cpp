@@ -104,7 +104,7 @@ const std::vector<Key>& keys() {
          return detail::SettingRef{&o.slam.local.search.angular_window, nullptr};
        },
        "deg; and +- this in heading"},
-      {"local_matching", "angular_step_range", 1, 0.1, 1000,
+      {"local_matching", "angular_step_range", 1, 0.1, 1e9,
        [](MappingOptions& o) {
          return detail::SettingRef{&o.slam.local.search.angular_step_range, nullptr};
        },
@@ -235,7 +235,7 @@ const std::vector<Key>& keys() {
          return detail::SettingRef{&o.slam.loop.search.angular_window, nullptr};
        },
        "deg; and +- this in heading"},
-      {"loop_closure", "angular_step_range", 1, 0.1, 1000,
+      {"loop_closure", "angular_step_range", 1, 0.1, 1e9,
        [](MappingOptions& o) {
          return detail::SettingRef{&o.slam.loop.search.angular_step_range, nullptr};
        },

@@ -310,7 +310,7 @@ TEST(CliExtract, BadMapsAreErrorsWithStatus2AndNoOutput) {
   write(dir / "badres.yaml", "image: blank.pgm\nresolution: -1\norigin: [0, 0, 0]\n");
   r = run("extract " + (dir / "badres.yaml").string() + " -o " + (dir / "out.scene").string());
   EXPECT_EQ(r.status, 2) << r.output;
-  EXPECT_NE(r.output.find("badres.yaml: error: resolution must be positive"), std::string::npos)
+  EXPECT_NE(r.output.find("badres.yaml:2:13: error: resolution must be a number in 0.0001 .. 100"), std::string::npos)
       << r.output;
   EXPECT_FALSE(fs::exists(dir / "out.scene"));
   r = run("extract " + (dir / "missing").string() + " -o " + (dir / "out.scene").string());
@@ -382,7 +382,7 @@ TEST(CliExtract, PrintConfigReadsBackAndErrorsHaveLines) {
   r = run("extract --config " + (dir / "bad.yaml").string() + " --print-config");
   EXPECT_EQ(r.status, 2);
   EXPECT_NE(
-      r.output.find("bad.yaml:2:18: error: 'walls.overlap_width' must be a number at least 0"),
+      r.output.find("bad.yaml:2:18: error: 'walls.overlap_width' must be a number in 0 .. 1000"),
       std::string::npos)
       << r.output;
   EXPECT_NE(r.output.find("bad.yaml:3:3: error: unknown setting 'walls.bogus'"), std::string::npos)
