@@ -81,10 +81,9 @@ bool write_png(const std::filesystem::path& file, const cv::Mat& image, std::str
 // Loads and compiles a script, with a progress bar on a terminal. The bar is gone (its line
 // cleared) when this returns, before any diagnostic is printed. `inputs`, when given, receives
 // the files the scene was made from (script::input_files).
-std::optional<script::GltfAsset> compile_script(const std::string& input,
-                                                const CompileConfig& config,
-                                                DiagnosticList& diagnostics,
-                                                std::vector<std::filesystem::path>* inputs = nullptr);
+std::optional<script::GltfAsset> compile_script(
+    const std::string& input, const CompileConfig& config, DiagnosticList& diagnostics,
+    std::vector<std::filesystem::path>* inputs = nullptr);
 
 // The stairs and ramps model: the built-in one, or the file `path` (--classifier); nullopt,
 // the error printed, when that file is no model.

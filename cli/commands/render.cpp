@@ -55,9 +55,8 @@ int run_render(RenderArgs args) {
     // The frames' files in the directory (color_000000.png, ..., labels.json) must not be inputs.
     for (const std::filesystem::path& input : inputs) {
       const std::string name = input.filename().string();
-      const bool frame_name =
-          name == "labels.json" || name.starts_with("color_") || name.starts_with("depth_") ||
-          name.starts_with("labels_");
+      const bool frame_name = name == "labels.json" || name.starts_with("color_") ||
+                              name.starts_with("depth_") || name.starts_with("labels_");
       if (frame_name && refuse_destroying_inputs(std::filesystem::path(args.output) / name,
                                                  OutputKind::kFile, {input}) != 0)
         return kInputError;

@@ -113,7 +113,8 @@ class YamlNumbers {
     const YAML::Node n =
         node.IsDefined() && node.IsMap() ? node[key] : YAML::Node(YAML::NodeType::Undefined);
     if (!n.IsDefined()) {
-      if (!optional) fail(detail::yaml_location(file_, node), fmt::format("{}{} is missing", prefix, key));
+      if (!optional)
+        fail(detail::yaml_location(file_, node), fmt::format("{}{} is missing", prefix, key));
       return;
     }
     double v = 0.0;
@@ -130,7 +131,8 @@ class YamlNumbers {
           min == std::numeric_limits<double>::min()
               ? fmt::format("above 0 and at most {}", detail::yaml_number(max))
               : fmt::format("in {} .. {}", detail::yaml_number(min), detail::yaml_number(max));
-      fail(detail::yaml_location(file_, n), fmt::format("{}{} must be a number {}", prefix, key, range));
+      fail(detail::yaml_location(file_, n),
+           fmt::format("{}{} must be a number {}", prefix, key, range));
       return;
     }
     *out = v;
@@ -567,40 +569,40 @@ bool parse_carmen_log(std::string_view bytes, const std::string& name, Dataset* 
 }
 
 bool read_imu_csv(const std::filesystem::path& path, Dataset* d, DiagnosticList& diagnostics) {
-  return each_csv_row(path, diagnostics, "timestamp,roll_deg,pitch_deg,yaw_deg,ax,ay,az", 7,
-                      [&](std::uint32_t, const std::vector<std::string>&,
-                          const std::vector<double>& v) {
-                        d->imu.push_back({v[0], v[1] * kRadiansPerDegree, v[2] * kRadiansPerDegree,
-                                          v[3] * kRadiansPerDegree, v[4], v[5], v[6]});
-                        return true;
-                      });
+  return each_csv_row(
+      path, diagnostics, "timestamp,roll_deg,pitch_deg,yaw_deg,ax,ay,az", 7,
+      [&](std::uint32_t, const std::vector<std::string>&, const std::vector<double>& v) {
+        d->imu.push_back({v[0], v[1] * kRadiansPerDegree, v[2] * kRadiansPerDegree,
+                          v[3] * kRadiansPerDegree, v[4], v[5], v[6]});
+        return true;
+      });
 }
 
 bool read_stereo_csv(const std::filesystem::path& path, Dataset* d, DiagnosticList& diagnostics) {
-  return each_csv_row(path, diagnostics, "timestamp,left,disparity", 1,
-                      [&](std::uint32_t line, const std::vector<std::string>& f,
-                          const std::vector<double>& v) {
-                        if (!inside_directory(f[1]) || !inside_directory(f[2])) {
-                          diagnostics.error({path.string(), line, 1},
-                                            "a frame's images must be files in the dataset "
-                                            "directory (relative paths without '..')");
-                          return false;
-                        }
-                        d->stereo.push_back({v[0], f[1], f[2]});
-                        return true;
-                      });
+  return each_csv_row(
+      path, diagnostics, "timestamp,left,disparity", 1,
+      [&](std::uint32_t line, const std::vector<std::string>& f, const std::vector<double>& v) {
+        if (!inside_directory(f[1]) || !inside_directory(f[2])) {
+          diagnostics.error({path.string(), line, 1},
+                            "a frame's images must be files in the dataset "
+                            "directory (relative paths without '..')");
+          return false;
+        }
+        d->stereo.push_back({v[0], f[1], f[2]});
+        return true;
+      });
 }
 
 bool read_truth_csv(const std::filesystem::path& path, Dataset* d, DiagnosticList& diagnostics) {
-  return each_csv_row(path, diagnostics, "timestamp,x,y,z,roll_deg,pitch_deg,yaw_deg,level", 7,
-                      [&](std::uint32_t, const std::vector<std::string>& f,
-                          const std::vector<double>& v) {
-                        d->truth.push_back({v[0],
-                                            {v[1], v[2], v[3], v[4] * kRadiansPerDegree,
-                                             v[5] * kRadiansPerDegree, v[6] * kRadiansPerDegree},
-                                            f[7]});
-                        return true;
-                      });
+  return each_csv_row(
+      path, diagnostics, "timestamp,x,y,z,roll_deg,pitch_deg,yaw_deg,level", 7,
+      [&](std::uint32_t, const std::vector<std::string>& f, const std::vector<double>& v) {
+        d->truth.push_back({v[0],
+                            {v[1], v[2], v[3], v[4] * kRadiansPerDegree, v[5] * kRadiansPerDegree,
+                             v[6] * kRadiansPerDegree},
+                            f[7]});
+        return true;
+      });
 }
 
 bool read_calibration_yaml(const std::filesystem::path& path, Calibration* c,

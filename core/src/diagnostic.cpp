@@ -16,10 +16,14 @@ std::size_t utf8_sequence(std::string_view text, std::size_t i) {
   const unsigned char lead = byte(i);
   std::size_t n = 0;
   std::uint32_t code = 0;
-  if (lead >= 0xc2 && lead <= 0xdf) n = 2, code = lead & 0x1f;
-  else if (lead >= 0xe0 && lead <= 0xef) n = 3, code = lead & 0x0f;
-  else if (lead >= 0xf0 && lead <= 0xf4) n = 4, code = lead & 0x07;
-  else return 0;
+  if (lead >= 0xc2 && lead <= 0xdf)
+    n = 2, code = lead & 0x1f;
+  else if (lead >= 0xe0 && lead <= 0xef)
+    n = 3, code = lead & 0x0f;
+  else if (lead >= 0xf0 && lead <= 0xf4)
+    n = 4, code = lead & 0x07;
+  else
+    return 0;
   if (i + n > text.size()) return 0;
   for (std::size_t k = 1; k < n; ++k) {
     if ((byte(i + k) & 0xc0) != 0x80) return 0;
@@ -48,7 +52,7 @@ std::string escape_for_terminal(std::string_view text) {
       out.append(text.substr(i, n));
       i += n;
     } else {
-      out += c == '\t' ? std::string("\\t")
+      out += c == '\t'   ? std::string("\\t")
              : c == '\n' ? std::string("\\n")
              : c == '\r' ? std::string("\\r")
                          : fmt::format("\\x{:02x}", c);

@@ -37,8 +37,8 @@ std::string text_of(const YAML::Node& node, const char* key) {
 void add_map_server_files(const fs::path& yaml, std::vector<fs::path>* files) {
   files->push_back(yaml);
   const std::string image = text_of(root_of(yaml), "image");
-  if (!image.empty()) files->push_back(fs::path(image).is_absolute() ? fs::path(image)
-                                                                     : yaml.parent_path() / image);
+  if (!image.empty())
+    files->push_back(fs::path(image).is_absolute() ? fs::path(image) : yaml.parent_path() / image);
 }
 
 }  // namespace

@@ -130,8 +130,8 @@ std::optional<MultiLevelMap> read_multi_level_map(const fs::path& directory,
     return std::nullopt;
   }
   if (list.size() > kMaxLevels) {
-    diagnostics.error(at(list), fmt::format("{} levels, more than the limit of {}", list.size(),
-                                            kMaxLevels));
+    diagnostics.error(at(list),
+                      fmt::format("{} levels, more than the limit of {}", list.size(), kMaxLevels));
     return std::nullopt;
   }
   MultiLevelMap out;
@@ -192,9 +192,9 @@ std::optional<MultiLevelMap> read_multi_level_map(const fs::path& directory,
     // The level's map: a file in the directory, named without a folder above it.
     const YAML::Node map = n["map"];
     const fs::path name = map.IsDefined() && map.IsScalar() ? fs::path(map.Scalar()) : fs::path();
-    const bool inside = !name.empty() && name.is_relative() && !name.has_root_name() &&
-                        std::none_of(name.begin(), name.end(),
-                                     [](const fs::path& part) { return part == ".."; });
+    const bool inside =
+        !name.empty() && name.is_relative() && !name.has_root_name() &&
+        std::none_of(name.begin(), name.end(), [](const fs::path& part) { return part == ".."; });
     if (!inside) {
       diagnostics.error(map.IsDefined() ? at(map) : at(n),
                         "a level's map must be a file in the maps directory (level_ID.yaml)");

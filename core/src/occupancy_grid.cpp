@@ -4,8 +4,8 @@
 
 #include <Eigen/Geometry>
 #include <algorithm>
-#include <cmath>
 #include <cctype>
+#include <cmath>
 #include <cstdlib>
 #include <opencv2/imgcodecs.hpp>
 
@@ -140,9 +140,8 @@ struct MapImage {
                       static_cast<std::size_t>(col)) *
                          static_cast<std::size_t>(channels) +
                      static_cast<std::size_t>(channel)];
-    const std::size_t at =
-        static_cast<std::size_t>(col) * static_cast<std::size_t>(channels) +
-        static_cast<std::size_t>(channel);
+    const std::size_t at = static_cast<std::size_t>(col) * static_cast<std::size_t>(channels) +
+                           static_cast<std::size_t>(channel);
     return pixels.depth() == CV_16U ? pixels.ptr<std::uint16_t>(row)[at]
                                     : pixels.ptr<unsigned char>(row)[at];
   }
@@ -175,7 +174,8 @@ bool read_pnm(const std::string& bytes, const MapReadOptions& options, MapImage*
     }
     const std::size_t start = at;
     *value = 0;
-    while (at < bytes.size() && at - start < 10 && std::isdigit(static_cast<unsigned char>(bytes[at])))
+    while (at < bytes.size() && at - start < 10 &&
+           std::isdigit(static_cast<unsigned char>(bytes[at])))
       *value = *value * 10 + (bytes[at++] - '0');
     return at > start && at - start < 10 &&
            (at == bytes.size() || std::isspace(static_cast<unsigned char>(bytes[at])) ||
@@ -203,8 +203,8 @@ bool read_pnm(const std::string& bytes, const MapReadOptions& options, MapImage*
     }
   } else if (bytes.size() - at + 1 < 2 * count) {
     // Every value of a plain image takes a digit and a space at least.
-    *why = fmt::format("the image is truncated ({} x {} pixels need {} values)", width, height,
-                       count);
+    *why =
+        fmt::format("the image is truncated ({} x {} pixels need {} values)", width, height, count);
     return false;
   }
   out->width = static_cast<int>(width);
@@ -246,7 +246,8 @@ std::uint32_t little_endian(const std::string& b, std::size_t at, int n) {
 
 bool image_header_size(const std::string& b, long long* width, long long* height,
                        std::string* why) {
-  if (b.size() >= 24 && b.compare(0, 8, "\x89PNG\r\n\x1a\n") == 0 && b.compare(12, 4, "IHDR") == 0) {
+  if (b.size() >= 24 && b.compare(0, 8, "\x89PNG\r\n\x1a\n") == 0 &&
+      b.compare(12, 4, "IHDR") == 0) {
     *width = big_endian(b, 16, 4);
     *height = big_endian(b, 20, 4);
     return true;
@@ -278,8 +279,7 @@ bool image_header_size(const std::string& b, long long* width, long long* height
         continue;
       }
       const std::uint32_t length = big_endian(b, at + 2, 2);
-      if (marker >= 0xC0 && marker <= 0xCF && marker != 0xC4 && marker != 0xC8 &&
-          marker != 0xCC) {
+      if (marker >= 0xC0 && marker <= 0xCF && marker != 0xC4 && marker != 0xC8 && marker != 0xCC) {
         if (at + 9 > b.size()) break;
         *height = big_endian(b, at + 5, 2);
         *width = big_endian(b, at + 7, 2);
@@ -299,8 +299,8 @@ namespace {
 
 bool read_map_image(const std::string& bytes, const MapReadOptions& options, MapImage* out,
                     std::string* why) {
-  if (bytes.size() >= 2 && bytes[0] == 'P' && (bytes[1] == '2' || bytes[1] == '3' ||
-                                               bytes[1] == '5' || bytes[1] == '6'))
+  if (bytes.size() >= 2 && bytes[0] == 'P' &&
+      (bytes[1] == '2' || bytes[1] == '3' || bytes[1] == '5' || bytes[1] == '6'))
     return read_pnm(bytes, options, out, why);
   long long width = 0, height = 0;
   if (!image_header_size(bytes, &width, &height, why)) return false;
@@ -308,8 +308,7 @@ bool read_map_image(const std::string& bytes, const MapReadOptions& options, Map
     *why = fmt::format("the image declares {} x {} pixels", width, height);
     return false;
   }
-  if (static_cast<std::uint64_t>(width) * static_cast<std::uint64_t>(height) >
-      options.max_pixels) {
+  if (static_cast<std::uint64_t>(width) * static_cast<std::uint64_t>(height) > options.max_pixels) {
     *why = pixel_limit_text(width, height, options.max_pixels);
     return false;
   }
@@ -380,9 +379,9 @@ std::optional<OccupancyGrid> parse_map(const std::string& text, const std::files
       return;
     }
     if (!ok || !std::isfinite(v) || v < min || v > max) {
-      diagnostics.error(where(node), fmt::format("{} must be a number in {} .. {}", name,
-                                                 detail::yaml_number(min),
-                                                 detail::yaml_number(max)));
+      diagnostics.error(where(node),
+                        fmt::format("{} must be a number in {} .. {}", name,
+                                    detail::yaml_number(min), detail::yaml_number(max)));
       return;
     }
     *out = v;
@@ -426,10 +425,10 @@ std::optional<OccupancyGrid> parse_map(const std::string& text, const std::files
     number(root["occupied_thresh"], "occupied_thresh", 0, 1, &occupied);
   if (root["free_thresh"].IsDefined()) number(root["free_thresh"], "free_thresh", 0, 1, &free);
   if (!(free < occupied))
-    diagnostics.error(where(root["free_thresh"].IsDefined() ? root["free_thresh"]
-                                                            : root["occupied_thresh"]),
-                      fmt::format("free_thresh ({}) must be below occupied_thresh ({})",
-                                  detail::yaml_number(free), detail::yaml_number(occupied)));
+    diagnostics.error(
+        where(root["free_thresh"].IsDefined() ? root["free_thresh"] : root["occupied_thresh"]),
+        fmt::format("free_thresh ({}) must be below occupied_thresh ({})",
+                    detail::yaml_number(free), detail::yaml_number(occupied)));
   MapMode mode = MapMode::kTrinary;
   if (const YAML::Node m = root["mode"]; m.IsDefined()) {
     const std::string name = m.IsScalar() ? m.Scalar() : "";

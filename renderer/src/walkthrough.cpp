@@ -102,9 +102,8 @@ bool render_walkthrough(const WalkthroughRequest& request, WalkthroughReport* re
     if (!c) return false;
     cameras.push_back(*c);
   } else if (!request.path.empty()) {
-    std::optional<Walkthrough> w =
-        path_walkthrough(*model, request.path, request.fps, request.interpolation, diagnostics,
-                         request.max_frames);
+    std::optional<Walkthrough> w = path_walkthrough(
+        *model, request.path, request.fps, request.interpolation, diagnostics, request.max_frames);
     if (!w) return false;
     cameras = std::move(w->frames);
     fps = w->fps;

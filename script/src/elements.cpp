@@ -480,10 +480,10 @@ class SceneBuilder {
         file, aiProcess_Triangulate | aiProcess_GenSmoothNormals | aiProcess_PreTransformVertices |
                   aiProcess_SortByPType | aiProcess_ValidateDataStructure);
     if (ai == nullptr || ai->mRootNode == nullptr) {
-      diagnostics_.error(e.location_of("file"),
-                         fmt::format("model '{}': cannot read '{}': {}", e.id(), file,
-                                     files->refused().empty() ? importer.GetErrorString()
-                                                              : files->refused()));
+      diagnostics_.error(
+          e.location_of("file"),
+          fmt::format("model '{}': cannot read '{}': {}", e.id(), file,
+                      files->refused().empty() ? importer.GetErrorString() : files->refused()));
       return model;
     }
     for (unsigned mi = 0; mi < ai->mNumMaterials; ++mi) {

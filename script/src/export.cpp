@@ -11,9 +11,9 @@
 #include <cstdlib>
 #include <memory>
 
+#include "regular_file_system.hpp"
 #include "storey/core/file_io.hpp"
 #include "storey/core/output_safety.hpp"
-#include "regular_file_system.hpp"
 
 namespace storey::script {
 namespace {
@@ -60,8 +60,9 @@ void move_textures_out(aiScene* scene, const std::filesystem::path& path, bool k
     std::string hint = texture->achFormatHint;
     if (hint.empty() || hint == "jpeg") hint = hint.empty() ? "png" : "jpg";
     names[i] = fmt::format("{}_texture{}.{}", path.stem().string(), i, hint);
-    files->emplace_back(path.parent_path() / names[i],
-                        std::string(reinterpret_cast<const char*>(texture->pcData), texture->mWidth));
+    files->emplace_back(
+        path.parent_path() / names[i],
+        std::string(reinterpret_cast<const char*>(texture->pcData), texture->mWidth));
   }
   for (unsigned m = 0; keep && m < scene->mNumMaterials; ++m) {
     aiMaterial* material = scene->mMaterials[m];
@@ -94,8 +95,8 @@ const Format* format_of(const std::filesystem::path& path, DiagnosticList& diagn
 }
 
 bool export_scene(Assimp::Importer& importer, const Format& format,
-                  const std::filesystem::path& path, const std::vector<std::filesystem::path>& inputs,
-                  DiagnosticList& diagnostics) {
+                  const std::filesystem::path& path,
+                  const std::vector<std::filesystem::path>& inputs, DiagnosticList& diagnostics) {
   const SourceLocation at{path.string(), 0, 0};
   // The node metadata (glTF extras, nested objects) is dropped: assimp 5.2 cannot copy nested
   // metadata when it exports, and none of these formats has a place for it.
@@ -164,10 +165,10 @@ bool export_gltf_file(const std::filesystem::path& input, const std::filesystem:
   auto* files = new RegularFileSystem;
   importer.SetIOHandler(files);  // the importer owns it
   if (importer.ReadFile(input.string(), aiProcess_ValidateDataStructure) == nullptr) {
-    diagnostics.error({path.string(), 0, 0},
-                      fmt::format("cannot read '{}': {}", input.string(),
-                                  files->refused().empty() ? importer.GetErrorString()
-                                                           : files->refused()));
+    diagnostics.error(
+        {path.string(), 0, 0},
+        fmt::format("cannot read '{}': {}", input.string(),
+                    files->refused().empty() ? importer.GetErrorString() : files->refused()));
     return false;
   }
   std::vector<std::filesystem::path> inputs = files->opened();

@@ -28,7 +28,9 @@ class RegularFileSystem : public Assimp::DefaultIOSystem {
   }
   bool Exists(const char* file) const override {
     struct stat info {};
-    return ::stat(file, &info) == 0 && S_ISREG(info.st_mode);
+    if (::stat(file, &info) != 0) return false;
+    if (!S_ISREG(info.st_mode)) refused_ = std::string(file) + " is not a regular file";
+    return S_ISREG(info.st_mode);
   }
   const std::vector<std::filesystem::path>& opened() const { return opened_; }
   // Why the last file that exists but is not a regular file was refused; empty if none was.
@@ -36,7 +38,7 @@ class RegularFileSystem : public Assimp::DefaultIOSystem {
 
  private:
   std::vector<std::filesystem::path> opened_;
-  std::string refused_;
+  mutable std::string refused_;  // Exists() is const in assimp's interface
 };
 
 }  // namespace storey::script::detail

@@ -18,8 +18,8 @@ using detail::kNoLimit;
 // Every setting: its place in the file, its unit factor (file value x factor = the value in the
 // code), its range and where it lives. The ranges are what a robot could be (a speed of 1 cm/s
 // to 10 m/s, a simulation step of 1 to 100 ms, a stereo frame at most 30 times a second): a
-// setting outside them made the simulator abort in Embree, hang or run out of memory. No comments: the file documents itself by its names
-// (docs/dataset-format.md).
+// setting outside them made the simulator abort in Embree, hang or run out of memory. No comments:
+// the file documents itself by its names (docs/dataset-format.md).
 const std::vector<detail::SettingKey<SimOptions>>& keys() {
   static const std::vector<detail::SettingKey<SimOptions>> list = {
       {"robot", "speed", 1.0, 0.01, 10,
@@ -57,8 +57,8 @@ const std::vector<detail::SettingKey<SimOptions>>& keys() {
        [](SimOptions& s) { return detail::SettingRef{&s.odometry.drift_per_metre}; }, ""},
       {"odometry", "scale", 1.0, 0.5, 2,
        [](SimOptions& s) { return detail::SettingRef{&s.odometry.scale}; }, ""},
-      {"imu", "rate", 1.0, 1, 1000,
-       [](SimOptions& s) { return detail::SettingRef{&s.imu.rate}; }, ""},
+      {"imu", "rate", 1.0, 1, 1000, [](SimOptions& s) { return detail::SettingRef{&s.imu.rate}; },
+       ""},
       {"imu", "angle_sigma_deg", kRadiansPerDegree, 0, 10,
        [](SimOptions& s) { return detail::SettingRef{&s.imu.angle_sigma}; }, ""},
       {"imu", "angle_bias_sigma_deg", kRadiansPerDegree, 0, 10,

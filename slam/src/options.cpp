@@ -381,9 +381,8 @@ const std::vector<Key>& keys() {
        },
        "deg"},
       {"pose_graph", "loop_translation_sigma", 1, 1e-6, 1000,
-       [](MappingOptions& o) {
-         return detail::SettingRef{&o.slam.graph.loop_translation_sigma, nullptr};
-       },
+       [](MappingOptions&
+              o) { return detail::SettingRef{&o.slam.graph.loop_translation_sigma, nullptr}; },
        "m; a loop closure's"},
       {"pose_graph", "loop_rotation_sigma_deg", kRadiansPerDegree, 1e-6, 360,
        [](MappingOptions& o) {

@@ -79,12 +79,12 @@ TEST(CliSafety, NoCommandWritesOverItsInput) {
 TEST(CliSafety, ExportWritesItsFilesTogetherOrNone) {
   const auto dir = temp_dir("safety_export");
   write(dir / "a.scene",
-        "add material m pattern=checker\n"
+        "add material m pattern=tiles\n"
         "add floor f points=[(0, 0), (4, 0), (4, 4), (0, 4)] material=m\n");
   // -o names a directory: nothing is written beside it (no .mtl, no texture).
   fs::create_directories(dir / "taken.obj");
-  const CommandResult r = run("export " + (dir / "a.scene").string() + " -o " +
-                              (dir / "taken.obj").string());
+  const CommandResult r =
+      run("export " + (dir / "a.scene").string() + " -o " + (dir / "taken.obj").string());
   EXPECT_EQ(r.status, 2) << r.output;
   EXPECT_FALSE(fs::exists(dir / "taken.mtl"));
   EXPECT_FALSE(fs::exists(dir / "taken_texture0.png"));
@@ -100,13 +100,15 @@ TEST(CliSafety, ExportWritesItsFilesTogetherOrNone) {
       run("export " + (dir / "a.scene").string() + " -o " + (dir / "mesh.obj").string());
   ASSERT_EQ(obj.status, 0) << obj.output;
   EXPECT_TRUE(fs::exists(dir / "mesh.mtl"));
+  EXPECT_TRUE(fs::exists(dir / "mesh_texture0.png"));  // OBJ does use them
 }
 
 // Runs `storey ARGS` in `dir`, sends it `signal_number` after `delay`, and returns its wait status.
 int interrupted_run(const std::string& args, int signal_number, std::chrono::milliseconds delay) {
   const pid_t child = ::fork();
   if (child == 0) {
-    const std::string command = std::string("exec ") + STOREY_BINARY + " " + args + " >/dev/null 2>&1";
+    const std::string command =
+        std::string("exec ") + STOREY_BINARY + " " + args + " >/dev/null 2>&1";
     ::execl("/bin/sh", "sh", "-c", command.c_str(), static_cast<char*>(nullptr));
     ::_exit(127);
   }
@@ -123,18 +125,18 @@ TEST(CliSafety, ASignalLeavesNoTemporaryOutput) {
   ASSERT_TRUE(fs::exists(world)) << world;
   // simulate stages its dataset in a hidden directory; render encodes its video in a hidden file.
   for (int signal_number : {SIGTERM, SIGINT}) {
-    const int status = interrupted_run("simulate " + world.string() + " --path survey -o " +
-                                           (dir / "run").string(),
-                                       signal_number, std::chrono::milliseconds(1500));
+    const int status = interrupted_run(
+        "simulate " + world.string() + " --path survey -o " + (dir / "run").string(), signal_number,
+        std::chrono::milliseconds(1500));
     ASSERT_TRUE(WIFSIGNALED(status)) << "the run ended before the signal: make it longer";
     EXPECT_EQ(WTERMSIG(status), signal_number);
     EXPECT_FALSE(fs::exists(dir / "run"));
     EXPECT_TRUE(temporaries_under(dir).empty()) << temporaries_under(dir).front();
   }
-  const int status = interrupted_run(
-      "render " + world.string() + " --path survey --size 320x240 --no-color --video " +
-          (dir / "walk.mp4").string(),
-      SIGTERM, std::chrono::milliseconds(2500));
+  const int status = interrupted_run("render " + world.string() +
+                                         " --path survey --size 320x240 --no-color --video " +
+                                         (dir / "walk.mp4").string(),
+                                     SIGTERM, std::chrono::milliseconds(2500));
   ASSERT_TRUE(WIFSIGNALED(status)) << "the render ended before the signal: make it longer";
   EXPECT_FALSE(fs::exists(dir / "walk.mp4"));
   EXPECT_TRUE(temporaries_under(dir).empty()) << temporaries_under(dir).front();
@@ -153,11 +155,11 @@ TEST(CliSafety, AVideoOnAFullDiskIsAnErrorAndNoFile) {
                             (dir / "small").string() + "' >/dev/null 2>&1";
   if (std::system(probe.c_str()) != 0)
     GTEST_SKIP() << "cannot mount a small tmpfs here (no mount namespace): full disk not tried";
-  const std::string command =
-      mount + " sh -c 'mount -t tmpfs -o size=64k tmpfs " + (dir / "small").string() + " && " +
-      STOREY_BINARY + " render " + (dir / "a.scene").string() +
-      " --path p --size 640x480 --video " + (dir / "small" / "walk.mp4").string() +
-      " ; echo status=$? ; ls -a " + (dir / "small").string() + "' 2>&1";
+  const std::string command = mount + " sh -c 'mount -t tmpfs -o size=64k tmpfs " +
+                              (dir / "small").string() + " && " + STOREY_BINARY + " render " +
+                              (dir / "a.scene").string() + " --path p --size 640x480 --video " +
+                              (dir / "small" / "walk.mp4").string() + " ; echo status=$? ; ls -a " +
+                              (dir / "small").string() + "' 2>&1";
   FILE* pipe = ::popen(command.c_str(), "r");
   ASSERT_NE(pipe, nullptr);
   std::string output;

@@ -310,7 +310,8 @@ TEST(CliExtract, BadMapsAreErrorsWithStatus2AndNoOutput) {
   write(dir / "badres.yaml", "image: blank.pgm\nresolution: -1\norigin: [0, 0, 0]\n");
   r = run("extract " + (dir / "badres.yaml").string() + " -o " + (dir / "out.scene").string());
   EXPECT_EQ(r.status, 2) << r.output;
-  EXPECT_NE(r.output.find("badres.yaml:2:13: error: resolution must be a number in 0.0001 .. 100"), std::string::npos)
+  EXPECT_NE(r.output.find("badres.yaml:2:13: error: resolution must be a number in 0.0001 .. 100"),
+            std::string::npos)
       << r.output;
   EXPECT_FALSE(fs::exists(dir / "out.scene"));
   r = run("extract " + (dir / "missing").string() + " -o " + (dir / "out.scene").string());
@@ -342,7 +343,9 @@ TEST(CliExtract, RunAddsStairsAndRampsAndItsBadInputIsAnError) {
   r = run("extract " + (dir / "maps").string() + " --run " + (dir / "run").string() +
           " --classifier " + (dir / "model.yml").string() + " -o " + (dir / "out.scene").string());
   EXPECT_EQ(r.status, 2) << r.output;
-  EXPECT_NE(r.output.find("model.yml: error: not a ground classifier (no storey_ground_classifier node)"), std::string::npos)
+  EXPECT_NE(
+      r.output.find("model.yml: error: not a ground classifier (no storey_ground_classifier node)"),
+      std::string::npos)
       << r.output;
   r = run("extract " + (dir / "maps" / "level_0.yaml").string() + " --run " +
           (dir / "run").string() + " -o " + (dir / "out.scene").string());

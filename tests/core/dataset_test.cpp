@@ -193,8 +193,8 @@ TEST(Dataset, EveryCalibrationNumberIsRangeCheckedAtItsLine) {
   EXPECT_TRUE(read_calibration_yaml(file, &c, d)) << d.to_string();
   EXPECT_EQ(c.camera.camera_to_robot.pitch, 0.0);
   EXPECT_EQ(c.camera.fx, 410.5);
-  EXPECT_NE(calibration_with("roll: 0.000000", "roll: .nan").find(
-                "camera.camera_to_robot.roll must be a number in -360 .. 360"),
+  EXPECT_NE(calibration_with("roll: 0.000000", "roll: .nan")
+                .find("camera.camera_to_robot.roll must be a number in -360 .. 360"),
             std::string::npos);
 }
 
@@ -214,9 +214,10 @@ TEST(Dataset, TimestampsMustIncrease) {
                        "0,0,0,0,0,0,0,a\n")
                 .find("truth/poses.csv:3:1: error: timestamps must increase"),
             std::string::npos);
-  EXPECT_NE(error_with("stereo/frames.csv", "timestamp,left,disparity\n1,a.png,b.png\n0,a.png,b.png\n")
-                .find("stereo/frames.csv:3:1: error: timestamps must increase"),
-            std::string::npos);
+  EXPECT_NE(
+      error_with("stereo/frames.csv", "timestamp,left,disparity\n1,a.png,b.png\n0,a.png,b.png\n")
+          .find("stereo/frames.csv:3:1: error: timestamps must increase"),
+      std::string::npos);
 }
 
 TEST(Dataset, FilesOutsideTheDatasetAndBrokenManifestsAreErrors) {

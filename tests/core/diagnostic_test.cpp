@@ -63,15 +63,15 @@ namespace {
 
 TEST(Diagnostic, InputBytesAreShownEscaped) {
   // A terminal escape sequence, a NUL, a bell and invalid UTF-8 from an input file.
-  const std::string message = std::string("unexpected '\x1b[2J\x07' then '") + '\0' +
-                              "' and '\xff\xc3(' and 'caf\xc3\xa9'";
-  const std::string text = format_diagnostic(
-      {Severity::kError, {std::string("evil\x1b]0;x\x07.scene"), 1, 2}, message});
+  const std::string message =
+      std::string("unexpected '\x1b[2J\x07' then '") + '\0' + "' and '\xff\xc3(' and 'caf\xc3\xa9'";
+  const std::string text =
+      format_diagnostic({Severity::kError, {std::string("evil\x1b]0;x\x07.scene"), 1, 2}, message});
   EXPECT_EQ(text,
             "evil\\x1b]0;x\\x07.scene:1:2: error: unexpected '\\x1b[2J\\x07' then '\\x00' and "
             "'\\xff\\xc3(' and 'café'");
   EXPECT_EQ(escape_for_terminal("a\tb\nc\rd\x7f"), "a\\tb\\nc\\rd\\x7f");
-  EXPECT_EQ(escape_for_terminal("\xc2\x9b"), "\\xc2\\x9b");          // C1 CSI
+  EXPECT_EQ(escape_for_terminal("\xc2\x9b"), "\\xc2\\x9b");           // C1 CSI
   EXPECT_EQ(escape_for_terminal("\xed\xa0\x80"), "\\xed\\xa0\\x80");  // a surrogate
   EXPECT_EQ(escape_for_terminal("\xe2\x82\xac \xf0\x9f\x8f\xa0"), "\xe2\x82\xac \xf0\x9f\x8f\xa0");
 }

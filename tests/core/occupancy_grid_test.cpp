@@ -72,8 +72,7 @@ std::optional<OccupancyGrid> parse(const std::string& yaml, const std::string& i
                                    DiagnosticList& d, const MapReadOptions& options = {}) {
   return parse_map(
       yaml, "map.yaml",
-      [&](const fs::path&, std::string*) { return std::optional<std::string>(image); }, d,
-      options);
+      [&](const fs::path&, std::string*) { return std::optional<std::string>(image); }, d, options);
 }
 
 std::string encoded(const cv::Mat& image, const char* extension = ".png") {
@@ -198,7 +197,8 @@ TEST(MapReader, AnImageOverThePixelLimitIsRefusedFromItsHeader) {
   DiagnosticList g;
   png.replace(16, 8, std::string("\0\0\0\x05\0\0\0\x01", 8));
   EXPECT_FALSE(parse(kMapYaml, png + "garbage", g));
-  EXPECT_EQ(g.to_string(), "map.png: error: the image (5 x 1 pixels by its header) does not decode\n");
+  EXPECT_EQ(g.to_string(),
+            "map.png: error: the image (5 x 1 pixels by its header) does not decode\n");
   DiagnosticList t;
   EXPECT_FALSE(parse(kMapYaml, "GIF89a....", t));
   EXPECT_NE(t.to_string().find("not an image"), std::string::npos) << t.to_string();

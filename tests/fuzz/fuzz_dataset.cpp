@@ -14,8 +14,8 @@ namespace {
 
 const std::filesystem::path& directory() {
   static const std::filesystem::path dir = [] {
-    const std::filesystem::path d =
-        std::filesystem::temp_directory_path() / ("storey_fuzz_dataset_" + std::to_string(getpid()));
+    const std::filesystem::path d = std::filesystem::temp_directory_path() /
+                                    ("storey_fuzz_dataset_" + std::to_string(getpid()));
     std::filesystem::create_directories(d / "stereo");
     std::filesystem::create_directories(d / "truth");
     return d;
@@ -37,11 +37,21 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   storey::Dataset d;
   storey::DiagnosticList diagnostics;
   switch (which) {
-    case 0: storey::read_imu_csv(file, &d, diagnostics); break;
-    case 1: storey::read_stereo_csv(file, &d, diagnostics); break;
-    case 2: storey::read_calibration_yaml(file, &d.calibration, diagnostics); break;
-    case 3: storey::read_truth_csv(file, &d, diagnostics); break;
-    default: storey::read_dataset(directory(), diagnostics); break;
+    case 0:
+      storey::read_imu_csv(file, &d, diagnostics);
+      break;
+    case 1:
+      storey::read_stereo_csv(file, &d, diagnostics);
+      break;
+    case 2:
+      storey::read_calibration_yaml(file, &d.calibration, diagnostics);
+      break;
+    case 3:
+      storey::read_truth_csv(file, &d, diagnostics);
+      break;
+    default:
+      storey::read_dataset(directory(), diagnostics);
+      break;
   }
   return 0;
 }

@@ -1,6 +1,6 @@
 // The element library: meshes with outward normals, UVs, openings, stairs, furniture, models.
-#include <gtest/gtest.h>
 #include <fmt/format.h>
+#include <gtest/gtest.h>
 #include <sys/stat.h>
 
 #include <numbers>
@@ -215,7 +215,8 @@ TEST(Elements, AJaggedOutlineOverTheTessellatorsBudgetIsAnErrorNotAHang) {
   std::string circle = "add floor g points=[";
   for (int i = 0; i < 10000; ++i) {
     const double a = 2 * std::numbers::pi * i / 10000;
-    circle += fmt::format("{}({:.5f}, {:.5f})", i == 0 ? "" : ", ", 10 * std::cos(a), 10 * std::sin(a));
+    circle +=
+        fmt::format("{}({:.5f}, {:.5f})", i == 0 ? "" : ", ", 10 * std::cos(a), 10 * std::sin(a));
   }
   EXPECT_TRUE(build(circle + "]\n").ok);
 }
@@ -297,7 +298,9 @@ TEST(Elements, AModelThatIsAFifoIsAnErrorNotAHang) {
   DiagnosticList d;
   auto scene = load_scene(dir / "a.scene", LoadOptions{}, d);
   BuiltScene built;
-  if (scene) EXPECT_FALSE(build_scene(*scene, &built, d));  // the builder reads models
+  if (scene) {
+    EXPECT_FALSE(build_scene(*scene, &built, d));  // the builder reads models
+  }
   EXPECT_NE(d.to_string().find("is not a regular file"), std::string::npos) << d.to_string();
 }
 

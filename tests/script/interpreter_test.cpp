@@ -172,8 +172,8 @@ TEST(Interpreter, NestedLoopsHitTheStatementLimit) {
 TEST(Interpreter, NestedEmptyLoopsHitTheStatementLimit) {
   // Empty bodies run no statement: without counting iterations this ran for 10^14 of them.
   DiagnosticList d;
-  EXPECT_FALSE(load_scene_from_string(
-      "for i in 0..10000000\n  for j in 0..10000000\n  end\nend\n", "t", LoadOptions{}, d));
+  EXPECT_FALSE(load_scene_from_string("for i in 0..10000000\n  for j in 0..10000000\n  end\nend\n",
+                                      "t", LoadOptions{}, d));
   EXPECT_NE(d.to_string().find("more than 20000000 statements"), std::string::npos)
       << d.to_string();
 }

@@ -59,8 +59,8 @@ TEST(Schema, EveryDefaultHasTheShapeOfAConvertedValue) {
       if (!p.default_value) continue;
       ++checked;
       EXPECT_TRUE(has_converted_shape(p.type, *p.default_value))
-          << kind.name << "." << p.name << " (" << param_type_name(p.type)
-          << ") defaults to " << p.default_value->to_source();
+          << kind.name << "." << p.name << " (" << param_type_name(p.type) << ") defaults to "
+          << p.default_value->to_source();
     }
   }
   EXPECT_GT(checked, 50);

@@ -120,7 +120,8 @@ TEST(GroundClassifier, AFileThatIsNoModelIsAnError) {
   EXPECT_FALSE(d.has_io_errors());
   // Garbage that OpenCV cannot parse: our words, not OpenCV's exception text.
   DiagnosticList garbage;
-  EXPECT_FALSE(GroundClassifier::from_text(std::string("\x7f\x45LF\0\1{[: ,", 11), "g.yml", garbage));
+  EXPECT_FALSE(
+      GroundClassifier::from_text(std::string("\x7f\x45LF\0\1{[: ,", 11), "g.yml", garbage));
   EXPECT_EQ(garbage.to_string(),
             "g.yml: error: not a ground classifier (OpenCV cannot read it as a YAML model)\n");
   // The built-in model with its bin made tiny (10^12 bins) or its network cut off.

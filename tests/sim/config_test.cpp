@@ -42,7 +42,7 @@ TEST(SimOptions, ReadBackWhatIsPrintedAndRejectUnknownKeys) {
   DiagnosticList fx;
   EXPECT_FALSE(read_sim_options(dir / "fx.yaml", &mounts, fx));
   EXPECT_NE(fx.to_string().find("fx.yaml:2:13: error: 'camera.baseline' must be a number in 0.001 "
-                                 ".. 10"),
+                                ".. 10"),
             std::string::npos)
       << fx.to_string();
   ASSERT_TRUE(write_file_atomically(dir / "bad.yaml", "laser:\n  rnage_sigma: 0.1\n", &why));
@@ -75,7 +75,7 @@ TEST(SimOptions, RatesArePositiveCountsWholeAndMountsOfAnySign) {
   EXPECT_NE(text.find("ranges.yaml:5:16: error: 'imu.accel_sigma' must be a number in 0 .. 10"),
             std::string::npos)
       << text;
-  EXPECT_NE(text.find("ranges.yaml:8:6: error: 'laser_mount.x' must be a number\n"),
+  EXPECT_NE(text.find("ranges.yaml:8:6: error: 'laser_mount.x' must be a number in -10 .. 10\n"),
             std::string::npos)
       << text;
   EXPECT_EQ(text.find("laser_mount.yaw_deg"), std::string::npos) << text;  // -90 is a mount's
@@ -89,14 +89,16 @@ TEST(SimOptions, SettingsThatHungOrAbortedTheSimulatorAreErrors) {
     std::string yaml, expected;
   };
   const std::vector<Case> cases = {
-      {"robot:\n  rate: 1e-300\n", "s.yaml:2:9: error: 'robot.rate' must be a number in 10 .. 1000"},
+      {"robot:\n  rate: 1e-300\n",
+       "s.yaml:2:9: error: 'robot.rate' must be a number in 10 .. 1000"},
       {"robot:\n  rate: 1e12\n", "'robot.rate' must be a number in 10 .. 1000"},
       {"stereo:\n  rate: 1e6\n", "'stereo.rate' must be a number in 0.01 .. 30"},
       {"robot:\n  turn_rate_deg: 0\n", "'robot.turn_rate_deg' must be a number in 1 .. 1000"},
       {"robot:\n  speed: .nan\n", "'robot.speed' must be a number in 0.01 .. 10"},
       {"camera:\n  fx: -1\n", "'camera.fx' must be a number in 1 .. 100000"},
       {"camera:\n  width: abc\n", "'camera.width' must be a whole number in 1 .. 8192"},
-      {"stereo:\n  min_disparity: 100\n", "stereo.min_disparity must be below stereo.max_disparity"},
+      {"stereo:\n  min_disparity: 100\n",
+       "stereo.min_disparity must be below stereo.max_disparity"},
       {"laser:\n  rate: 50\nrobot:\n  rate: 20\n", "must be at most robot.rate"},
       {"camera:\n  width: 100\n", "camera.cx and camera.cy must lie inside the image"},
   };

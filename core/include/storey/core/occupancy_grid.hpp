@@ -84,8 +84,8 @@ std::optional<OccupancyGrid> read_map(const std::filesystem::path& yaml,
 
 // The same from the YAML's text (named `yaml` in diagnostics) and a reader of the image's bytes
 // (given the image's path as the YAML names it, made relative to the YAML's folder).
-using ReadBytes = std::function<std::optional<std::string>(const std::filesystem::path& path,
-                                                           std::string* why)>;
+using ReadBytes =
+    std::function<std::optional<std::string>(const std::filesystem::path& path, std::string* why)>;
 std::optional<OccupancyGrid> parse_map(const std::string& text, const std::filesystem::path& yaml,
                                        const ReadBytes& read_image, DiagnosticList& diagnostics,
                                        const MapReadOptions& options = {});

@@ -52,8 +52,7 @@ inline constexpr std::size_t kMaxWalkthroughFrames = 1'000'000;
 // The number of frames from 0 to `duration` s at `fps`, floor(duration * fps) + 1, or nullopt
 // with an error at `where` when that is more than `max_frames`.
 std::optional<std::size_t> planned_frames(double duration, double fps, std::size_t max_frames,
-                                          const SourceLocation& where,
-                                          DiagnosticList& diagnostics);
+                                          const SourceLocation& where, DiagnosticList& diagnostics);
 
 // The frames of the animation called name, which must move a camera node. fps <= 0: the path's
 // own (storey's extras), else 30. frames = floor(duration * fps) + 1, at most max_frames.
