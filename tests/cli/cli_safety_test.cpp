@@ -174,3 +174,23 @@ TEST(CliSafety, AVideoOnAFullDiskIsAnErrorAndNoFile) {
 }
 
 }  // namespace
+
+namespace {
+
+TEST(CliSafety, AWalkthroughIsPlannedBeforeItsFramesAreMade) {
+  const auto dir = temp_dir("safety_frames");
+  write(dir / "a.scene", "add floor f points=[(0, 0), (6, 0), (6, 4), (0, 4)]\n");
+  // 5 * 10^5 s at 1000 frames/s: 5 * 10^8 cameras, refused before one is made.
+  write(dir / "long.txt", "0 1 1 1.6 0 0 0\n500000 5 3 1.6 90 0 0\n");
+  const CommandResult r =
+      run("render " + (dir / "a.scene").string() + " --trajectory " + (dir / "long.txt").string() +
+          " --fps 1000 -o " + (dir / "frames").string());
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_NE(r.output.find("long.txt: error: the walkthrough would have 500000001 frames"),
+            std::string::npos)
+      << r.output;
+  EXPECT_NE(r.output.find("at most 1000000 are allowed"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(dir / "frames" / "color_000000.png"));
+}
+
+}  // namespace
