@@ -334,8 +334,9 @@ TEST(Elements, TextureHeaderPastThePixelLimitIsAnError) {
   const auto dir = storey::script::testing::temp_dir("texture_size");
   const std::string png_ihdr =
       std::string("\x89PNG\r\n\x1a\n\0\0\0\x0dIHDR\0\x01\x86\xa0\0\x01\x86\xa0\x08\x02\0\0\0", 29);
-  const std::string jpeg_sof = std::string(
-      "\xff\xd8\xff\xc0\0\x11\x08\xff\xff\xff\xff\x03\x01\x11\0\x02\x11\0\x03\x11\0\xff\xd9", 25);
+  static const char kJpegSof[] =
+      "\xff\xd8\xff\xc0\0\x11\x08\xff\xff\xff\xff\x03\x01\x11\0\x02\x11\0\x03\x11\0\xff\xd9";
+  const std::string jpeg_sof(kJpegSof, sizeof kJpegSof - 1);  // not past the literal's end
   for (const auto& [file, bytes, size] :
        {std::tuple<std::string, std::string, std::string>{"big.png", png_ihdr, "100000 x 100000"},
         {"big.jpg", jpeg_sof, "65535 x 65535"}}) {
