@@ -300,11 +300,13 @@ struct Slam2d::Impl {
     for (std::size_t i = 0; i < submaps.size(); ++i)
       submap_params[i] = {submaps[i]->global.x(), submaps[i]->global.y(),
                           submaps[i]->global.theta()};
+    const auto all_finite = [&] {
+      const auto is_finite = [](const std::array<double, 3>& p) { return finite(p); };
+      return std::all_of(node_params.begin(), node_params.end(), is_finite) &&
+             std::all_of(submap_params.begin(), submap_params.end(), is_finite);
+    };
     // Non-finite values never reach the solver: the graph is left as it is.
-    if (!std::all_of(node_params.begin(), node_params.end(),
-                     [](const std::array<double, 3>& p) { return finite(p); }) ||
-        !std::all_of(submap_params.begin(), submap_params.end(),
-                     [](const std::array<double, 3>& p) { return finite(p); })) {
+    if (!all_finite()) {
       ++stats.failed_optimizations;
       return;
     }
@@ -347,10 +349,7 @@ struct Slam2d::Impl {
     ceres::Solver::Summary summary;
     ceres::Solve(solver, &problem, &summary);
     // A solve that left any pose non-finite keeps the estimate from before it.
-    if (!std::all_of(node_params.begin(), node_params.end(),
-                     [](const std::array<double, 3>& p) { return finite(p); }) ||
-        !std::all_of(submap_params.begin(), submap_params.end(),
-                     [](const std::array<double, 3>& p) { return finite(p); })) {
+    if (!all_finite()) {
       ++stats.failed_optimizations;
       return;
     }
