@@ -160,22 +160,12 @@ TEST(CliSafety, AVideoOnAFullDiskIsAnErrorAndNoFile) {
                               (dir / "a.scene").string() + " --path p --size 640x480 --video " +
                               (dir / "small" / "walk.mp4").string() + " ; echo status=$? ; ls -a " +
                               (dir / "small").string() + "' 2>&1";
-  FILE* pipe = ::popen(command.c_str(), "r");
-  ASSERT_NE(pipe, nullptr);
-  std::string output;
-  char buffer[4096];
-  std::size_t n = 0;
-  while ((n = std::fread(buffer, 1, sizeof buffer, pipe)) > 0) output.append(buffer, n);
-  ::pclose(pipe);
+  const std::string output = run_shell(command).output;
   EXPECT_NE(output.find("status=2"), std::string::npos) << output;
   EXPECT_NE(output.find("walk.mp4: error:"), std::string::npos) << output;
   EXPECT_EQ(output.find("walk.mp4\n"), std::string::npos) << output;  // no video left
   EXPECT_EQ(output.find(".tmp"), std::string::npos) << output;        // no temporary left
 }
-
-}  // namespace
-
-namespace {
 
 TEST(CliSafety, AWalkthroughIsPlannedBeforeItsFramesAreMade) {
   const auto dir = temp_dir("safety_frames");

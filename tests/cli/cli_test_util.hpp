@@ -21,9 +21,9 @@ struct CommandResult {
   std::string output;  // stdout and stderr together
 };
 
-inline CommandResult run_with_env(const std::string& env, const std::string& args) {
+// Runs a shell command line: its exit status and its standard output.
+inline CommandResult run_shell(const std::string& command) {
   CommandResult r;
-  const std::string command = env + " " + std::string(STOREY_BINARY) + " " + args + " 2>&1";
   FILE* pipe = ::popen(command.c_str(), "r");
   if (pipe == nullptr) return r;
   std::array<char, 4096> buffer{};
@@ -33,6 +33,10 @@ inline CommandResult run_with_env(const std::string& env, const std::string& arg
   const int status = ::pclose(pipe);
   r.status = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
   return r;
+}
+
+inline CommandResult run_with_env(const std::string& env, const std::string& args) {
+  return run_shell(env + " " + std::string(STOREY_BINARY) + " " + args + " 2>&1");
 }
 
 inline CommandResult run(const std::string& args) {
