@@ -6,6 +6,7 @@
 #   build/bench/slam_bench        2D SLAM on the Intel log: relation errors, speed, memory
 #   build/bench/slam_relation_audit  the Intel log's scans against its reference relations
 #   build/bench/slam_noise_bench  2D SLAM on ACES and Freiburg 079 with odometry noise: ATE
+#   build/bench/slam_logs_bench   2D SLAM on every shared corrected log, four odometry noises, seeds
 #   build/bench/semantics_bench   walls, doorways, floors, obstacles: the survey against its world, real maps
 #   build/bench/flights_bench     stairs and ramps end to end on held-out generated worlds
 #   build/bench/vo_bench          stereo visual odometry through a simulated run's transitions
@@ -44,3 +45,8 @@ target_compile_definitions(slam_noise_bench PRIVATE STOREY_SOURCE_DIR="${PROJECT
 add_executable(vo_bench vo_bench.cpp)
 target_link_libraries(vo_bench PRIVATE storey::slam fmt::fmt storey_build_flags)
 target_compile_definitions(vo_bench PRIVATE STOREY_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+add_executable(slam_logs_bench slam_logs_bench.cpp)
+target_link_libraries(slam_logs_bench PRIVATE storey::slam fmt::fmt CLI11::CLI11 opencv_imgcodecs
+  storey_build_flags)
+target_compile_definitions(slam_logs_bench PRIVATE STOREY_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -271,6 +271,63 @@ std::string format_dataset_yaml(const Dataset& d) {
   return out;
 }
 
+std::size_t carmen_readings_per_half_turn(std::size_t readings) {
+  if (readings == 181) return 180;
+  if (readings == 361) return 360;
+  return std::max<std::size_t>(readings, 1);
+}
+
+double carmen_angular_step(std::size_t readings) {
+  return 3.14159265358979323846 / static_cast<double>(carmen_readings_per_half_turn(readings));
+}
+
+ScanClock scan_clock(const std::vector<LaserScan>& scans, double max_jitter) {
+  constexpr double kMaxGap = 86400.0;  // s; a longer pause between two scans is a broken clock
+  ScanClock clock;
+  if (scans.size() < 2) {
+    clock.problem = "fewer than two scans";
+    return clock;
+  }
+  std::size_t backwards = 0, standing = 0;
+  for (std::size_t i = 0; i < scans.size(); ++i) {
+    if (!std::isfinite(scans[i].timestamp)) {
+      clock.problem = fmt::format("scan {} has no finite timestamp", i + 1);
+      return clock;
+    }
+    if (i == 0) continue;
+    const double step = scans[i].timestamp - scans[i - 1].timestamp;
+    if (step < -max_jitter) {
+      clock.problem = fmt::format("the timestamps go back {:.6g} s at scan {}", -step, i + 1);
+      return clock;
+    }
+    if (step > kMaxGap) {
+      clock.problem = fmt::format("the timestamps jump {:.6g} s at scan {}", step, i + 1);
+      return clock;
+    }
+    if (step < 0.0) ++backwards;
+    if (step == 0.0) ++standing;
+  }
+  const std::size_t steps = scans.size() - 1;
+  if (standing * 2 > steps) {
+    clock.problem =
+        fmt::format("{} of {} scans have the timestamp of the scan before", standing, steps);
+    return clock;
+  }
+  if (backwards * 20 > steps) {
+    clock.problem = fmt::format("{} of {} scans have a timestamp earlier than the scan before",
+                                backwards, steps);
+    return clock;
+  }
+  clock.seconds = scans.back().timestamp - scans.front().timestamp;
+  if (!(clock.seconds > 0.0)) {
+    clock.problem = "the last scan is not later than the first";
+    clock.seconds = 0.0;
+    return clock;
+  }
+  clock.usable = true;
+  return clock;
+}
+
 namespace {
 
 // A field of a line and its column (1-based).

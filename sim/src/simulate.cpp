@@ -284,7 +284,10 @@ class Simulation {
       const Vector3d origin = st.position + R * laser_offset;
       const int n = s_.laser.readings;
       for (int k = 0; k < n; ++k) {
-        const double a = -kPi / 2 + k * kPi / n;
+        const double a =
+            -kPi / 2 +
+            k * kPi /
+                static_cast<double>(carmen_readings_per_half_turn(static_cast<std::size_t>(n)));
         const Vector3d dir = R * laser_R * Vector3d(std::cos(a), std::sin(a), 0);
         double range = s_.laser.max_range;
         if (uniform(laser_rng) >= s_.laser.dropout) {

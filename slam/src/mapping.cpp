@@ -135,28 +135,20 @@ std::vector<Transition> detect_transitions(const std::vector<ImuReading>& imu,
 
 namespace {
 
-// Whether the scans' timestamps can time the log (MappingReport::usable_clock): a few steps
-// back are a clock's jitter (the Intel log has 4 in 910 scans), more are no clock.
-bool usable_clock(const std::vector<LaserScan>& laser) {
-  constexpr double kMaxGap = 86400.0;  // s; a longer pause between two scans is a broken clock
-  std::size_t backwards = 0;
-  for (std::size_t i = 0; i < laser.size(); ++i) {
-    if (!std::isfinite(laser[i].timestamp)) return false;
-    if (i == 0) continue;
-    const double step = laser[i].timestamp - laser[i - 1].timestamp;
-    if (step < 0.0) ++backwards;
-    if (std::abs(step) > kMaxGap) return false;
-  }
-  return laser.size() >= 2 && laser.back().timestamp > laser.front().timestamp &&
-         backwards * 20 <= laser.size();
-}
-
 // Warnings (scans out of time order) and the error of a recording with nothing to map.
 bool check_recording(const Dataset& recording, const std::string& name,
                      DiagnosticList& diagnostics) {
   if (recording.laser.empty()) {
     diagnostics.error({name, 0, 0}, "no laser scans to map");
     return false;
+  }
+  const ScanClock clock = scan_clock(recording.laser);
+  if (!clock.usable) {
+    diagnostics.warning({name, 0, 0},
+                        fmt::format("the scans' timestamps are no clock ({}): the scans are mapped "
+                                    "in the order recorded, and no durations or rates are given",
+                                    clock.problem));
+    return true;
   }
   std::size_t backwards = 0;
   for (std::size_t i = 1; i < recording.laser.size(); ++i)
@@ -583,7 +575,7 @@ std::optional<MultiLevelMap> map_recording(const Dataset& recording, const Mappi
                                     total.failed_optimizations));
   if (progress) progress(1.0);
   if (report) {
-    report->usable_clock = usable_clock(recording.laser);
+    report->usable_clock = scan_clock(recording.laser).usable;
     report->odometry_faults = faults;
     report->slam = total;
     report->transitions = transitions;

@@ -1,10 +1,12 @@
 #include "storey/core/dataset.hpp"
 
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 
 #include <filesystem>
 #include <limits>
 
+#include "storey/core/angles.hpp"
 #include "storey/core/file_io.hpp"
 
 namespace storey {
@@ -300,6 +302,79 @@ TEST(CarmenLog, InfIsNoReturnAndNanNoReading) {
   EXPECT_NE(diagnostics.to_string().find("2 readings were NaN or not positive"), std::string::npos)
       << diagnostics.to_string();
   EXPECT_EQ(diagnostics.to_string().find("needs"), std::string::npos) << diagnostics.to_string();
+}
+
+TEST(CarmenLog, FlaserAnglesFollowCarmensConvention) {
+  // 180 or 181 readings are 1 degree apart from -90 degrees, 360 or 361 half a degree: the last
+  // of 181 is at +90 degrees, the last of 180 at +89; other counts share 180 degrees.
+  constexpr double kDegree = kPi / 180.0;
+  for (const auto& [n, last_deg] :
+       std::vector<std::pair<std::size_t, double>>{{180, 89.0},
+                                                   {181, 90.0},
+                                                   {360, 89.5},
+                                                   {361, 90.0},
+                                                   {90, 88.0},
+                                                   {541, 180.0 * 540 / 541 - 90.0}}) {
+    std::string log = fmt::format("FLASER {}", n);
+    for (std::size_t i = 0; i < n; ++i) log += " 2.0";
+    log += " 0 0 0 0 0 0 1.0 host 1.0\n";
+    Dataset d;
+    DiagnosticList diagnostics;
+    ASSERT_TRUE(parse_carmen_log(log, "angles.clf", &d, diagnostics)) << diagnostics.to_string();
+    ASSERT_EQ(d.laser.size(), 1u);
+    EXPECT_NEAR(d.laser[0].angle(0), -90.0 * kDegree, 1e-12) << n;
+    EXPECT_NEAR(d.laser[0].angle(n - 1), last_deg * kDegree, 1e-12) << n;
+  }
+  EXPECT_DOUBLE_EQ(carmen_angular_step(181), kDegree);
+  EXPECT_DOUBLE_EQ(carmen_angular_step(361), 0.5 * kDegree);
+  EXPECT_DOUBLE_EQ(carmen_angular_step(180), kPi / 180.0);  // the simulator's, as before
+  // A scan that states its resolution keeps it.
+  LaserScan stated;
+  stated.ranges.assign(181, 1.0);
+  stated.angular_resolution = 0.25 * kDegree;
+  EXPECT_NEAR(stated.angle(180), (-90.0 + 45.0) * kDegree, 1e-12);
+}
+
+TEST(ScanClock, ClocksThatStandOrJumpBackAreNoClock) {
+  const auto scans = [](const std::vector<double>& times) {
+    std::vector<LaserScan> out(times.size());
+    for (std::size_t i = 0; i < times.size(); ++i) out[i].timestamp = times[i];
+    return out;
+  };
+  std::vector<double> steady;
+  for (int i = 0; i < 100; ++i) steady.push_back(1000.0 + 0.2 * i);
+  const ScanClock good = scan_clock(scans(steady));
+  EXPECT_TRUE(good.usable) << good.problem;
+  EXPECT_NEAR(good.seconds, 19.8, 1e-9);
+  // A few small steps back are a clock's jitter.
+  std::vector<double> jitter = steady;
+  std::swap(jitter[10], jitter[11]);
+  EXPECT_TRUE(scan_clock(scans(jitter)).usable);
+  // All 0 (orebro's log).
+  const ScanClock zeros = scan_clock(scans(std::vector<double>(100, 0.0)));
+  EXPECT_FALSE(zeros.usable);
+  EXPECT_NE(zeros.problem.find("99 of 99 scans have the timestamp of the scan before"),
+            std::string::npos)
+      << zeros.problem;
+  // Printed to 6 digits: 1.23457e+09 for a minute, then 1.23458e+09.
+  std::vector<double> coarse(100, 1.23457e9);
+  for (int i = 60; i < 100; ++i) coarse[static_cast<std::size_t>(i)] = 1.23458e9;
+  EXPECT_FALSE(scan_clock(scans(coarse)).usable);
+  // A counter that wraps negative.
+  std::vector<double> wrapped = steady;
+  for (std::size_t i = 50; i < wrapped.size(); ++i) wrapped[i] = -2147483.0 + 0.2 * i;
+  const ScanClock wrap = scan_clock(scans(wrapped));
+  EXPECT_FALSE(wrap.usable);
+  EXPECT_NE(wrap.problem.find("go back"), std::string::npos) << wrap.problem;
+  EXPECT_NE(wrap.problem.find("at scan 51"), std::string::npos) << wrap.problem;
+  // Back and forth, and not finite.
+  std::vector<double> zigzag;
+  for (int i = 0; i < 100; ++i) zigzag.push_back((i % 2 ? 0.5 : 0.0) + 0.01 * i);
+  EXPECT_FALSE(scan_clock(scans(zigzag)).usable);
+  std::vector<double> nan = steady;
+  nan[3] = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_FALSE(scan_clock(scans(nan)).usable);
+  EXPECT_FALSE(scan_clock(scans({5.0})).usable);
 }
 
 TEST(CarmenLog, AbsurdCountsAndNumbersAreSkippedWithTheirColumn) {

@@ -198,8 +198,13 @@ TEST(MapRecording, ALogWithoutAClockSaysSo) {
       d.laser[i].timestamp = kind == 0   ? 0.0
                              : kind == 1 ? (i < 6 ? 2147483.0 + i : -2147483.0 + i)
                                          : (i % 2 ? 5.0 : 1.0) + 0.01 * i;
-    ASSERT_TRUE(map_recording(d, MappingOptions{}, diagnostics, &report)) << kind;
+    DiagnosticList warnings;
+    ASSERT_TRUE(map_recording(d, MappingOptions{}, warnings, &report)) << kind;
     EXPECT_FALSE(report.usable_clock) << kind;
+    // A warning each, and every scan mapped in the order recorded.
+    EXPECT_NE(warnings.to_string().find("the scans' timestamps are no clock"), std::string::npos)
+        << kind << warnings.to_string();
+    EXPECT_GT(report.slam.scans, 1u) << kind;
   }
 }
 

@@ -26,17 +26,24 @@ struct Pose3 {
   double x = 0.0, y = 0.0, z = 0.0, roll = 0.0, pitch = 0.0, yaw = 0.0;
 };
 
-// A laser scan from a CARMEN log: FLASER and RLASER (n ranges over 180 degrees from -90
-// degrees), ROBOTLASER1 and RAWLASER1..4 (which state their angles and maximum range). Ranges
-// are in metres; "inf" (or a number beyond a double's range) is no return, kept as +inf; NaN
-// and readings that are not positive are kept as 0 (invalid).
+// The angle between the readings of a scan that states none (FLASER, RLASER), after CARMEN's
+// convention (and GMapping's reader): 1 degree for 180 or 181 readings, 0.5 degree for 360 or
+// 361, and pi / n otherwise. That is pi over carmen_readings_per_half_turn: 180 for 181
+// readings (the 181st is at +90 degrees), 360 for 361, n otherwise.
+std::size_t carmen_readings_per_half_turn(std::size_t readings);
+double carmen_angular_step(std::size_t readings);
+
+// A laser scan from a CARMEN log: FLASER and RLASER (n ranges from -90 degrees, as
+// carmen_angular_step spaces them), ROBOTLASER1 and RAWLASER1..4 (which state their angles and
+// maximum range). Ranges are in metres; "inf" (or a number beyond a double's range) is no return,
+// kept as +inf; NaN and readings that are not positive are kept as 0 (invalid).
 struct LaserScan {
   std::string sensor = "FLASER";  // the message: FLASER, RLASER, ROBOTLASER1, RAWLASER1..4
   double timestamp = 0.0;
   std::vector<double> ranges;                // m
   std::vector<double> remissions;            // ROBOTLASER1 and RAWLASER only
   double start_angle = -1.5707963267948966;  // rad, reading 0, in the laser's frame
-  double angular_resolution = 0.0;           // rad between readings; 0: pi / ranges.size()
+  double angular_resolution = 0.0;           // rad between readings; 0: carmen_angular_step
   double max_range = 0.0;                    // m, 0: not stated (FLASER, RLASER)
   bool has_pose = true;                      // RAWLASER messages carry no pose
   Pose2 laser;                               // laser pose in the odometry frame
@@ -44,9 +51,8 @@ struct LaserScan {
   std::uint32_t line = 0;                    // the log's line it was read from (0: not read)
 
   double angle(std::size_t i) const {
-    const double step = angular_resolution > 0.0
-                            ? angular_resolution
-                            : 3.14159265358979323846 / static_cast<double>(ranges.size());
+    const double step =
+        angular_resolution > 0.0 ? angular_resolution : carmen_angular_step(ranges.size());
     return start_angle + step * static_cast<double>(i);
   }
 };
@@ -105,6 +111,18 @@ struct Dataset {
   std::vector<std::pair<std::string, std::string>> parameters;  // CARMEN PARAM lines
   unsigned long long seed = 0;  // simulated sets: the seed they were made with
 };
+
+// Whether the scans' timestamps are a clock that durations and rates can be read from. They
+// are not when one is not finite, when the clock stands (the scans share a few values: all 0,
+// or printed with too few digits), when it jumps back by more than max_jitter seconds (a
+// counter that wrapped negative) or forth by more than a day, or when more than 1 in 20 steps
+// go back (a clock's jitter is a few).
+struct ScanClock {
+  bool usable = false;
+  std::string problem;   // why not, in words, for a warning ("" when usable)
+  double seconds = 0.0;  // from the first scan to the last, when usable
+};
+ScanClock scan_clock(const std::vector<LaserScan>& scans, double max_jitter = 1.0);
 
 // Text of the files. Numbers are printed with fixed precision so that the same data gives the
 // same bytes.

@@ -12,7 +12,6 @@
 #pragma once
 
 #include <cstdint>
-#include <random>
 
 #include "storey/core/dataset.hpp"
 
@@ -36,5 +35,25 @@ Pose2 advance_odometry(const Pose2& odometry, double distance, double direction,
 // ODOM messages are dropped: the scans carry the odometry. Scans without a pose are left out of
 // the model and keep none.
 void add_odometry_noise(Dataset* log, const OdometryNoise& noise, std::uint64_t seed);
+
+// A second model, of another shape: the noise of each step is drawn in the robot's frame, as
+// GMapping's motion model and most SLAM benchmarks draw it. The true motion between two
+// consecutive scans, (dx, dy) along and across the first one's heading and the turn da, with d
+// its length and a = |da|, becomes
+//   dx + N(0, translation_per_metre d),  dy + N(0, translation_per_metre d),
+//   da + N(0, rotation_per_radian a + rotation_per_metre d)
+// and the odometry pose is moved by it. Its errors are unbiased and grow with each step, not
+// with its square root: a robot that creeps (many short steps) drifts less than one that jumps.
+struct StepOdometryNoise {
+  double translation_per_metre = 0.05;                 // m per metre of the step
+  double rotation_per_radian = 0.05;                   // rad per radian of the step's turn
+  double rotation_per_metre = 0.00872664625997164788;  // rad per metre (0.5 deg/m)
+};
+// The steps of issue 19's two noise levels: 0.5 and 2 deg of heading per metre.
+StepOdometryNoise moderate_step_noise();
+StepOdometryNoise harsh_step_noise();
+
+// As add_odometry_noise, with the step model.
+void add_step_odometry_noise(Dataset* log, const StepOdometryNoise& noise, std::uint64_t seed);
 
 }  // namespace storey

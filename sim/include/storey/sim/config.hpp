@@ -25,7 +25,7 @@ struct RobotOptions {
 
 struct LaserOptions {
   double rate = 10.0;         // Hz
-  int readings = 180;         // over 180 deg, from -90 deg, one degree apart
+  int readings = 180;         // from -90 deg, spaced as CARMEN's (carmen_angular_step): 1 deg apart
   double max_range = 30.0;    // m: no return reads this
   double range_sigma = 0.01;  // m, Gaussian
   double dropout = 0.002;     // probability that a reading is lost (reads max_range)

@@ -106,8 +106,8 @@ struct MappingReport {
   std::vector<Transition> transitions;
   double wall_seconds = 0.0;
   double data_seconds = 0.0;  // from the first scan to the last
-  // False where the scans' timestamps cannot time the log: all equal, going backwards more than
-  // now and then, not finite, or a gap of more than a day (data_seconds means nothing then).
+  // False where the scans' timestamps cannot time the log (scan_clock says why; data_seconds
+  // means nothing then).
   bool usable_clock = true;
   std::size_t odometry_faults = 0;  // steps and mounts not believed (believe_odometry)
 };
