@@ -115,6 +115,31 @@ RunResult run_one(const fs::path& path, const std::string& noise, int seed,
                   truth.size());
     return r;
   }
+  if (std::getenv("SLAM_LOGS_BENCH_STEPS")) {
+    // Debugging: the steps whose heading change differs most from the truth's.
+    std::vector<std::pair<double, std::size_t>> steps;
+    for (std::size_t i = 1; i < estimate.size(); ++i) {
+      const double e = wrap_angle((estimate[i].theta - estimate[i - 1].theta) -
+                                  (truth[i].theta - truth[i - 1].theta));
+      steps.push_back({std::abs(e), i});
+    }
+    std::sort(steps.rbegin(), steps.rend());
+    for (std::size_t k = 0; k < std::min<std::size_t>(5, steps.size()); ++k)
+    {
+      const std::size_t i = steps[k].second;
+      std::fprintf(stderr,
+                   "  step %zu: heading off by %.2f deg (true turn %.1f deg, %.2f m; odometry off "
+                   "by %.2f deg)\n",
+                   i, steps[k].first * kDegreesPerRadian,
+                   wrap_angle(truth[i].theta - truth[i - 1].theta) * kDegreesPerRadian,
+                   std::hypot(truth[i].x - truth[i - 1].x, truth[i].y - truth[i - 1].y),
+                   wrap_angle((odometry[i].theta - odometry[i - 1].theta) -
+                              (truth[i].theta - truth[i - 1].theta)) *
+                       kDegreesPerRadian);
+    }
+    std::fprintf(stderr, "  calibrated scales %.3f %.3f\n", stats.translation_sigma_scale,
+                 stats.rotation_sigma_scale);
+  }
   const slam::PlanarAte ate = slam::planar_ate(positions(estimate), positions(truth));
   const slam::PlanarRpe rpe = slam::planar_rpe(estimate, truth, 1.0);
   r.scans = log.laser.size();
@@ -192,11 +217,13 @@ int main(int argc, char** argv) {
   CLI::App app{"2D SLAM on the shared SLAM-corrected logs with odometry noise of several shapes"};
   std::string config, logs_filter, maps_dir;
   std::vector<std::string> noises = {"exact", "sim", "moderate", "harsh"};
-  int seeds = 5;
+  int seeds = 5, first_seed = 1;
   app.add_option("--config", config, "settings of storey map --config (defaults without)");
   app.add_option("--logs", logs_filter, "only the logs whose name holds this");
   app.add_option("--noise", noises, "exact, sim, moderate, harsh")->delimiter(',');
   app.add_option("--seeds", seeds, "seeds 1 .. N of each noise")->check(CLI::Range(1, 1000));
+  app.add_option("--first-seed", first_seed, "seeds first .. first + N - 1 (held-out checks)")
+      ->check(CLI::Range(1, 1000000));
   app.add_option("--maps", maps_dir, "a directory for each run's map PNG");
   CLI11_PARSE(app, argc, argv);
   slam::Slam2dOptions options;
@@ -234,7 +261,8 @@ int main(int argc, char** argv) {
     const std::string name = log_name(path);
     for (const std::string& noise : noises) {
       const int n = noise == "exact" ? 1 : seeds;
-      for (int seed = 1; seed <= n; ++seed) {
+      const int first = noise == "exact" ? 1 : first_seed;
+      for (int seed = first; seed < first + n; ++seed) {
         const RunResult r = run_in_child(path, noise, seed, options, maps_dir);
         if (!r.ok) {
           fmt::print("{:<13} {:<8} {:>4} failed: {}\n", name, noise, seed, r.error);

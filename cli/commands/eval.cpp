@@ -1,12 +1,14 @@
 // storey eval slam: a trajectory's relative-pose errors against relations (Kuemmerle et al.
-// 2009), or storey map's maps against a simulated run's truth. storey eval semantics is in
-// eval_semantics.cpp.
+// 2009), its ATE against a pose file, or storey map's maps against a simulated run's truth. storey
+// eval semantics is in eval_semantics.cpp.
 #include <cstdio>
+#include <filesystem>
 
 #include "../command.hpp"
 #include "storey/core/angles.hpp"
 #include "storey/core/dataset.hpp"
 #include "storey/core/level_maps.hpp"
+#include "storey/core/trajectory.hpp"
 #include "storey/slam/evaluation.hpp"
 
 namespace storey::cli {
@@ -16,9 +18,50 @@ void add_eval_semantics_command(CLI::App& eval, CommandList& commands);
 namespace {
 
 struct EvalSlamArgs {
-  std::string relations, trajectory, log, truth, maps;
+  std::string relations, trajectory, log, truth, maps, truth_poses;
   double tolerance = 0.011;
 };
+
+// Reference poses: a CARMEN log's scans (a SLAM-corrected log) or lines "timestamp x y theta".
+bool read_reference_poses(const std::string& path, std::vector<TimedPose>* poses,
+                          DiagnosticList& diagnostics) {
+  const auto ends_with = [&](const std::string& end) {
+    return path.size() >= end.size() &&
+           path.compare(path.size() - end.size(), end.size(), end) == 0;
+  };
+  if (!(ends_with(".log") || ends_with(".log.gz") || ends_with(".clf") || ends_with(".clf.gz")))
+    return read_trajectory_2d(path, poses, diagnostics);
+  Dataset log;
+  if (!read_carmen_log(path, &log, diagnostics)) return false;
+  for (const LaserScan& s : log.laser)
+    if (s.has_pose) poses->push_back({s.timestamp, s.odometry});
+  return true;
+}
+
+// A trajectory (--trajectory, or storey map's --maps) against --truth-poses: ATE and RPE.
+int run_eval_slam_poses(const EvalSlamArgs& args) {
+  DiagnosticList diagnostics;
+  if (args.trajectory.empty() == args.maps.empty())
+    return usage_error("eval slam", "--truth-poses needs one of --trajectory and --maps");
+  std::vector<TimedPose> estimate, reference;
+  const std::string trajectory =
+      args.trajectory.empty() ? (std::filesystem::path(args.maps) / "trajectory.txt").string()
+                              : args.trajectory;
+  if (!read_trajectory_2d(trajectory, &estimate, diagnostics) ||
+      !read_reference_poses(args.truth_poses, &reference, diagnostics))
+    return report(diagnostics);
+  report(diagnostics);  // warnings of the readers
+  const slam::PoseFileErrors e = slam::pose_file_errors(estimate, reference, args.tolerance);
+  if (!e.problem.empty()) return fail(args.truth_poses, e.problem);
+  if (e.paired < 2) return fail(args.truth_poses, "fewer than two poses are paired");
+  std::printf("poses paired: %zu of %zu (%s)\n", e.paired, estimate.size(),
+              e.by_index ? "by index: no usable clock" : "by time");
+  std::printf("ATE (m):             rms %.4f  max %.4f  (after the best rigid fit in the plane)\n",
+              e.ate.rmse, e.ate.max);
+  std::printf("RPE over 1 m:        %.4f m  %.3f deg  (%zu pairs)\n", e.rpe.translation_rmse,
+              e.rpe.rotation_rmse * kDegreesPerRadian, e.rpe.pairs);
+  return 0;
+}
 
 // The maps' levels, ATE, RPE and height errors against the simulated run's truth.
 int run_eval_slam_truth(const EvalSlamArgs& args) {
@@ -82,7 +125,11 @@ void add_eval_commands(CLI::App& app, CommandList& commands) {
                         "relations file (t1 t2 dx dy dz roll pitch yaw)");
   eval_slam->add_option("--truth", args->truth,
                         "a simulated dataset, whose truth/ is the reference");
-  eval_slam->add_option("--maps", args->maps, "storey map's output, measured against --truth");
+  eval_slam->add_option("--maps", args->maps,
+                        "storey map's output, measured against --truth or --truth-poses");
+  eval_slam->add_option("--truth-poses", args->truth_poses,
+                        "reference poses for an ATE: a SLAM-corrected CARMEN log (.log, .log.gz, "
+                        ".clf) or lines 'timestamp x y theta'");
   eval_slam->add_option("--trajectory", args->trajectory,
                         "trajectory: lines 'timestamp x y theta'");
   eval_slam->add_option("--log", args->log,
@@ -91,6 +138,7 @@ void add_eval_commands(CLI::App& app, CommandList& commands) {
       ->check(finite_range(0.0, 10.0))
       ->capture_default_str();
   commands.push_back({eval_slam, [args] {
+                        if (!args->truth_poses.empty()) return run_eval_slam_poses(*args);
                         return args->truth.empty() ? run_eval_slam_relations(*args)
                                                    : run_eval_slam_truth(*args);
                       }});

@@ -282,20 +282,27 @@ double carmen_angular_step(std::size_t readings) {
 }
 
 ScanClock scan_clock(const std::vector<LaserScan>& scans, double max_jitter) {
+  std::vector<double> timestamps;
+  timestamps.reserve(scans.size());
+  for (const LaserScan& s : scans) timestamps.push_back(s.timestamp);
+  return timestamp_clock(timestamps, max_jitter);
+}
+
+ScanClock timestamp_clock(const std::vector<double>& t, double max_jitter) {
   constexpr double kMaxGap = 86400.0;  // s; a longer pause between two scans is a broken clock
   ScanClock clock;
-  if (scans.size() < 2) {
+  if (t.size() < 2) {
     clock.problem = "fewer than two scans";
     return clock;
   }
   std::size_t backwards = 0, standing = 0;
-  for (std::size_t i = 0; i < scans.size(); ++i) {
-    if (!std::isfinite(scans[i].timestamp)) {
+  for (std::size_t i = 0; i < t.size(); ++i) {
+    if (!std::isfinite(t[i])) {
       clock.problem = fmt::format("scan {} has no finite timestamp", i + 1);
       return clock;
     }
     if (i == 0) continue;
-    const double step = scans[i].timestamp - scans[i - 1].timestamp;
+    const double step = t[i] - t[i - 1];
     if (step < -max_jitter) {
       clock.problem = fmt::format("the timestamps go back {:.6g} s at scan {}", -step, i + 1);
       return clock;
@@ -307,7 +314,7 @@ ScanClock scan_clock(const std::vector<LaserScan>& scans, double max_jitter) {
     if (step < 0.0) ++backwards;
     if (step == 0.0) ++standing;
   }
-  const std::size_t steps = scans.size() - 1;
+  const std::size_t steps = t.size() - 1;
   if (standing * 2 > steps) {
     clock.problem =
         fmt::format("{} of {} scans have the timestamp of the scan before", standing, steps);
@@ -318,7 +325,7 @@ ScanClock scan_clock(const std::vector<LaserScan>& scans, double max_jitter) {
                                 backwards, steps);
     return clock;
   }
-  clock.seconds = scans.back().timestamp - scans.front().timestamp;
+  clock.seconds = t.back() - t.front();
   if (!(clock.seconds > 0.0)) {
     clock.problem = "the last scan is not later than the first";
     clock.seconds = 0.0;

@@ -178,6 +178,63 @@ PlanarRpe planar_rpe(const std::vector<Pose2>& estimate, const std::vector<Pose2
   return out;
 }
 
+PoseFileErrors pose_file_errors(const std::vector<TimedPose>& estimate,
+                                const std::vector<TimedPose>& reference, double tolerance) {
+  PoseFileErrors out;
+  const auto times = [](const std::vector<TimedPose>& poses) {
+    std::vector<double> t;
+    for (const TimedPose& p : poses) t.push_back(p.timestamp);
+    return t;
+  };
+  const ScanClock ours = timestamp_clock(times(estimate));
+  const ScanClock theirs = timestamp_clock(times(reference));
+  std::vector<Eigen::Vector2d> a, b;
+  std::vector<Pose2> pa, pb;
+  const auto pair = [&](const Pose2& x, const Pose2& y) {
+    a.emplace_back(x.x, x.y);
+    b.emplace_back(y.x, y.y);
+    pa.push_back(x);
+    pb.push_back(y);
+  };
+  if (ours.usable && theirs.usable) {
+    std::vector<std::size_t> order(reference.size());
+    for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
+    std::stable_sort(order.begin(), order.end(), [&](std::size_t x, std::size_t y) {
+      return reference[x].timestamp < reference[y].timestamp;
+    });
+    for (const TimedPose& p : estimate) {
+      const auto it =
+          std::lower_bound(order.begin(), order.end(), p.timestamp,
+                           [&](std::size_t i, double t) { return reference[i].timestamp < t; });
+      std::size_t best = order.size();
+      double best_gap = tolerance;
+      for (auto k = it == order.begin() ? it : it - 1; k != order.end() && k <= it; ++k) {
+        const double gap = std::abs(reference[*k].timestamp - p.timestamp);
+        if (gap <= best_gap) {
+          best_gap = gap;
+          best = static_cast<std::size_t>(k - order.begin());
+        }
+      }
+      if (best < order.size()) pair(p.pose, reference[order[best]].pose);
+    }
+    if (a.empty()) out.problem = fmt::format("no pose has a reference pose within {} s", tolerance);
+  } else if (estimate.size() == reference.size()) {
+    out.by_index = true;
+    for (std::size_t i = 0; i < estimate.size(); ++i) pair(estimate[i].pose, reference[i].pose);
+  } else {
+    out.problem =
+        fmt::format("{} has no clock ({}), and {} poses cannot be paired with {} by index",
+                    ours.usable ? "the reference" : "the trajectory",
+                    ours.usable ? theirs.problem : ours.problem, estimate.size(), reference.size());
+  }
+  out.paired = a.size();
+  if (out.paired >= 2) {
+    out.ate = planar_ate(a, b);
+    out.rpe = planar_rpe(pa, pb, 1.0);
+  }
+  return out;
+}
+
 TruthErrors truth_errors(const MultiLevelMap& map, const std::vector<TruthSample>& truth) {
   TruthErrors out;
   out.levels = map.levels.size();

@@ -82,6 +82,39 @@ TEST(CliEval, SlamRelationsOfATrajectory) {
   EXPECT_EQ(r.status, 2);
 }
 
+TEST(CliEval, SlamAteAgainstAPoseFileByTimeOrByIndex) {
+  const auto dir = temp_dir("eval_poses");
+  // The estimate is the reference moved by a rigid motion (a quarter turn and 1 m): no error.
+  write(dir / "t.txt", "10 1 0 1.5707963\n11 1 1 1.5707963\n12 1 2 1.5707963\n13 1 3 1.5707963\n");
+  write(dir / "ref.txt", "10 0 0 0\n11 -1 0 0\n12 -2 0 0\n13 -3 0 0\n");
+  CommandResult r = run("eval slam --trajectory " + (dir / "t.txt").string() + " --truth-poses " +
+                        (dir / "ref.txt").string());
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("poses paired: 4 of 4 (by time)"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("rms 0.0000"), std::string::npos) << r.output;
+  // A reference without a clock (all 0) is paired by index; as a CARMEN log, its scans' poses.
+  write(dir / "ref.log",
+        "FLASER 3 1 1 1 0 0 0 0 0 0 0 h 0\nFLASER 3 1 1 1 0 0 0 -1 0 0 0 h 0\n"
+        "FLASER 3 1 1 1 0 0 0 -2 0 0 0 h 0\nFLASER 3 1 1 1 0 0 0 -3.4 0 0 0 h 0\n");
+  r = run("eval slam --trajectory " + (dir / "t.txt").string() + " --truth-poses " +
+          (dir / "ref.log").string());
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("poses paired: 4 of 4 (by index: no usable clock)"), std::string::npos)
+      << r.output;
+  EXPECT_EQ(r.output.find("rms 0.0000"), std::string::npos) << r.output;
+  // Neither by time nor by index: an error that says why.
+  write(dir / "short.log", "FLASER 3 1 1 1 0 0 0 0 0 0 0 h 0\nFLASER 3 1 1 1 0 0 0 -1 0 0 0 h 0\n");
+  r = run("eval slam --trajectory " + (dir / "t.txt").string() + " --truth-poses " +
+          (dir / "short.log").string());
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.output.find("short.log: error: the reference has no clock"), std::string::npos)
+      << r.output;
+  EXPECT_NE(r.output.find("4 poses cannot be paired with 2 by index"), std::string::npos)
+      << r.output;
+  r = run("eval slam --truth-poses " + (dir / "ref.txt").string());
+  EXPECT_EQ(r.status, 2);
+}
+
 }  // namespace
 
 // A CARMEN log drawn in the test: the slam tests' room, a drive east and back, exact odometry.

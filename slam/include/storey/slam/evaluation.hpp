@@ -68,6 +68,20 @@ struct PlanarRpe {
 PlanarRpe planar_rpe(const std::vector<Pose2>& estimate, const std::vector<Pose2>& truth,
                      double delta, const std::vector<std::size_t>& segment = {});
 
+// A trajectory against reference poses (a pose file, a SLAM-corrected log's poses): each pose
+// paired with the reference pose nearest in time (within `tolerance` seconds) where both have a
+// clock (timestamp_clock), otherwise by index where both have as many poses; then the ATE and
+// the RPE over 1 m of the pairs. `problem` says why nothing could be paired.
+struct PoseFileErrors {
+  std::size_t paired = 0;
+  bool by_index = false;
+  PlanarAte ate;
+  PlanarRpe rpe;
+  std::string problem;
+};
+PoseFileErrors pose_file_errors(const std::vector<TimedPose>& estimate,
+                                const std::vector<TimedPose>& reference, double tolerance = 0.011);
+
 // Against a simulated run's truth: per level found, the truth level most of its scans were on,
 // its absolute trajectory error after the best rigid fit in the plane (Sturm et al. 2012's
 // ATE), its relative pose error over 1 m, and its height error against the median truth height of
