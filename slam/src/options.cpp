@@ -305,6 +305,11 @@ const std::vector<Key>& keys() {
          return detail::SettingRef{nullptr, &o.slam.loop.sample_every};
        },
        "one scan in this many is searched against each finished submap"},
+      {"loop_closure", "max_closures_per_scan", 1, 0, 1000000,
+       [](MappingOptions& o) {
+         return detail::SettingRef{nullptr, &o.slam.loop.max_closures_per_scan};
+       },
+       "a scan with loop closures to this many submaps is searched no further (0: no limit)"},
       {"loop_closure", "min_scan_gap", 1, 0, 1000000,
        [](MappingOptions& o) {
          return detail::SettingRef{nullptr, &o.slam.loop.min_scan_gap};

@@ -67,6 +67,7 @@ struct Node {
   // instead of by its motion from the scan before.
   double entry_translation_sigma = 0.0, entry_rotation_sigma = 0.0;
   Rigid2 entry_pose;
+  int loop_closures = 0;  // found for it (LoopClosureOptions::max_closures_per_scan)
 };
 
 struct Constraint {
@@ -230,6 +231,9 @@ struct Slam2d::Impl {
     const Node& n = nodes[node];
     if (n.empty || n.points.empty()) return;
     if (n.conditioning < options.loop.min_conditioning) return;
+    if (options.loop.max_closures_per_scan > 0 &&
+        n.loop_closures >= options.loop.max_closures_per_scan)
+      return;
     if (std::find(n.submaps.begin(), n.submaps.end(), submap) != n.submaps.end()) return;
     if (options.loop.sample_every > 1 && node % static_cast<std::size_t>(options.loop.sample_every))
       return;
@@ -285,6 +289,7 @@ struct Slam2d::Impl {
       if (match_score(s.grid, n.points, refined) < lo.search.min_score) return;
     }
     constraints.push_back({submap, node, s.local.inverse() * refined, true});
+    ++nodes[node].loop_closures;
     ++stats.loop_closures;
     // The map now holds the newest scans where this closure put them.
     if (node + 1 == nodes.size() || (!s.nodes.empty() && s.nodes.back() + 1 == nodes.size()))
@@ -587,8 +592,17 @@ struct Slam2d::Impl {
       active.erase(active.begin());
       finish_submap(done);
     }
+    // The nearest finished submaps first, so that the closure budget goes to them.
+    std::vector<std::pair<double, std::size_t>> finished;
+    const Eigen::Vector2d at = nodes[index].global.translation();
     for (std::size_t s = 0; s < submaps.size(); ++s)
-      if (submaps[s]->finished) try_loop_closure(s, index);
+      if (submaps[s]->finished) {
+        const Submap& m = *submaps[s];
+        const Eigen::Vector2d centre = m.global * (m.local.inverse() * m.local_centre());
+        finished.push_back({(centre - at).squaredNorm(), s});
+      }
+    std::sort(finished.begin(), finished.end());
+    for (const auto& [distance, s] : finished) try_loop_closure(s, index);
     if (++since_optimization >= static_cast<std::size_t>(options.graph.optimize_every_n_scans)) {
       since_optimization = 0;
       optimize_rejecting_outliers(options.graph.max_iterations);

@@ -80,10 +80,13 @@ struct LocalSlamOptions {
 
 struct LoopClosureOptions {
   double max_distance = 10.0;  // m; submaps whose centre is further from the scan are skipped
-  // +- 2 m, +- 30 deg, score 0.55 (Cartographer's min_score), the heading step set by 10 m;
-  // the uniqueness test: no pose further than 0.3 m from the match within 0.02 of its score.
-  // (A step set by 5 m halves the Intel log's search time, but the test site's survey then
-  // misses loop closures: street ATE 2.2 to 3.1 cm.)
+  // +- 2 m, +- 30 deg at most, score 0.55 (Cartographer's min_score), the heading step set by
+  // 10 m; the uniqueness test: no pose further than 0.3 m from the match within 0.02 of its
+  // score. The window searched is the drift both ends gathered (max_correction below) within
+  // these. (+- 4 m and 45 deg close the loops of fhw's building that odometry of another noise
+  // let drift further, issue 19: ATE 0.38 .. 0.90 m, then 0.17 .. 0.58 m; but they close false
+  // ones in the test site's street: 9 cm, then 33 cm. A step set by 5 m halves the Intel log's
+  // search time, but the test site's survey then misses loop closures: street ATE 2.2 to 3.1 cm.)
   CorrelativeSearchOptions search{.linear_window = 2.0,
                                   .angular_window = 0.52,
                                   .min_score = 0.55,
@@ -92,6 +95,10 @@ struct LoopClosureOptions {
                                   .ambiguity_margin = 0.02};
   int branch_and_bound_depth = 5;  // precomputed grids of 1 .. 2^(depth-1) cells
   int sample_every = 3;            // try one scan in this many against each finished submap
+  // A scan with loop closures to this many submaps is searched no further (0: no limit): a
+  // corridor driven twenty times would otherwise be searched against every earlier pass, most
+  // searches failing, the graph no better for the ones that succeed.
+  int max_closures_per_scan = 3;
   int min_scan_gap = 30;  // submaps with a scan nearer than this in the recording are skipped
   // Least squares from the graph's estimate first: a score this much above min_score, reached
   // within quick_max_move, is a loop closure without the search (a negative margin: always
