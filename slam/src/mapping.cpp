@@ -161,6 +161,33 @@ bool check_recording(const Dataset& recording, const std::string& name,
   return true;
 }
 
+// Stretches of at least kStandingScans scans over which odometry did not move (a robot left
+// standing, a log recorded with the wheels off): a warning each, as the motion filter keeps only
+// one scan in filter.max_node_interval of them in the map.
+void warn_standing_still(const std::vector<ScanInput>& inputs, const std::string& log,
+                         DiagnosticList& diagnostics) {
+  constexpr std::size_t kStandingScans = 600;
+  constexpr std::size_t kMaxWarnings = 5;
+  std::size_t warnings = 0, first = 0;
+  for (std::size_t i = 1; i <= inputs.size(); ++i) {
+    const bool moved = i == inputs.size() || [&] {
+      const Rigid2 step = inputs[i - 1].odometry.inverse() * inputs[i].odometry;
+      return !(step.translation().norm() < 1e-4 && std::abs(step.theta()) < 1e-5);
+    }();
+    if (!moved) continue;
+    if (i - first >= kStandingScans && warnings++ < kMaxWarnings) {
+      const LaserScan& a = *inputs[first].scan;
+      const LaserScan& b = *inputs[i - 1].scan;
+      diagnostics.warning(
+          {log, a.line, 1},
+          fmt::format("the robot stands still for {} scans ({:.0f} s of the log's clock) up to "
+                      "line {}: they join the map once every filter.max_node_interval",
+                      i - first, b.timestamp - a.timestamp, b.line));
+    }
+    first = i;
+  }
+}
+
 // Odometry's motion between scans with the IMU's turn; the IMU's heading read at each scan from
 // its two readings around it.
 void fuse_imu_heading(const std::vector<ImuReading>& imu, std::vector<ScanInput>* inputs) {
@@ -500,6 +527,7 @@ std::optional<MultiLevelMap> map_recording(const Dataset& recording, const Mappi
   if (faults > kMaxFaultWarnings)
     diagnostics.warning({log, 0, 0}, fmt::format("{} more odometry faults were not believed",
                                                  faults - kMaxFaultWarnings));
+  warn_standing_still(inputs, log, diagnostics);
   // Odometry as the wheels read it: its turn through a transition is one of the three measured
   // (the IMU's is another), so it must not be the IMU's heading.
   const std::vector<ScanInput> wheels = inputs;

@@ -5,6 +5,8 @@
 
 #include <gtest/gtest.h>
 
+#include <limits>
+
 #include <cmath>
 
 #include "slam_test_util.hpp"
@@ -172,6 +174,49 @@ TEST(MapRecording, AnOdometryJumpIsAWarningAtItsLineAndTheMapStaysTheRoomsSize) 
     EXPECT_TRUE(std::isfinite(last.x) && std::isfinite(last.y));
     EXPECT_NEAR(std::hypot(last.x, last.y), 3.9, 0.3) << jump;
   }
+}
+
+TEST(MapRecording, ARobotStandingForMinutesAndALaserSeeingNothingAreBoundedWarnings) {
+  // 40 scans of the drive, then 10 minutes standing at scan 20 (3000 scans 0.2 s apart), then
+  // 30 scans with no return at all (+inf), then the rest of the drive.
+  const Dataset drive = room_drive(40);
+  Dataset d = drive;
+  d.laser.assign(drive.laser.begin(), drive.laser.begin() + 21);
+  double t = d.laser.back().timestamp;
+  std::uint32_t line = d.laser.back().line;
+  for (int i = 0; i < 3000; ++i) {
+    LaserScan s = drive.laser[20];
+    s.timestamp = t += 0.2;
+    s.line = ++line;
+    d.laser.push_back(s);
+  }
+  for (int i = 0; i < 30; ++i) {
+    LaserScan s = drive.laser[20];
+    s.ranges.assign(s.ranges.size(), std::numeric_limits<double>::infinity());
+    s.timestamp = t += 0.2;
+    s.line = ++line;
+    d.laser.push_back(s);
+  }
+  for (std::size_t i = 21; i < drive.laser.size(); ++i) {
+    LaserScan s = drive.laser[i];
+    s.timestamp = t += 0.2;
+    s.line = ++line;
+    d.laser.push_back(s);
+  }
+  DiagnosticList diagnostics;
+  MappingReport report;
+  const std::optional<MultiLevelMap> map = map_recording(d, MappingOptions{}, diagnostics, &report);
+  ASSERT_TRUE(map) << diagnostics.to_string();
+  const std::string text = diagnostics.to_string();
+  EXPECT_NE(text.find("drive.clf:30:1: warning: the robot stands still for 3031 scans (606 s"),
+            std::string::npos)
+      << text;
+  EXPECT_NE(text.find("30 scan(s) had no usable reading"), std::string::npos) << text;
+  // Every scan has a pose; the standing scans joined the map once per 5 s, not 3000 times.
+  EXPECT_EQ(map->trajectory.size(), d.laser.size());
+  EXPECT_LT(report.slam.scans, 40u + 606u / 5u + 10u);
+  const Pose2& last = map->trajectory.back().pose;
+  EXPECT_NEAR(std::hypot(last.x, last.y), 3.9, 0.3);
 }
 
 TEST(MapRecording, AMapBeyondMaxMapCellsIsAnErrorNamingTheSetting) {
