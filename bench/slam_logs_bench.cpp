@@ -137,6 +137,20 @@ RunResult run_one(const fs::path& path, const std::string& noise, int seed,
                               (truth[i].theta - truth[i - 1].theta)) *
                        kDegreesPerRadian);
     }
+    if (const char* range = std::getenv("SLAM_LOGS_BENCH_RANGE")) {
+      std::size_t from = 0, to = 0;
+      if (std::sscanf(range, "%zu-%zu", &from, &to) == 2)
+        for (std::size_t i = std::max<std::size_t>(from, 1); i <= to && i < estimate.size(); ++i)
+          std::fprintf(stderr, "  %zu: slam %+.2f odometry %+.2f deg (turn %+.1f, %.2f m)\n", i,
+                       wrap_angle((estimate[i].theta - estimate[i - 1].theta) -
+                                  (truth[i].theta - truth[i - 1].theta)) *
+                           kDegreesPerRadian,
+                       wrap_angle((odometry[i].theta - odometry[i - 1].theta) -
+                                  (truth[i].theta - truth[i - 1].theta)) *
+                           kDegreesPerRadian,
+                       wrap_angle(truth[i].theta - truth[i - 1].theta) * kDegreesPerRadian,
+                       std::hypot(truth[i].x - truth[i - 1].x, truth[i].y - truth[i - 1].y));
+    }
     std::fprintf(stderr, "  calibrated scales %.3f %.3f\n", stats.translation_sigma_scale,
                  stats.rotation_sigma_scale);
   }
