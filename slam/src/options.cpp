@@ -235,6 +235,17 @@ const std::vector<Key>& keys() {
          return detail::SettingRef{&o.slam.loop.search.angular_window, nullptr};
        },
        "deg; and +- this in heading"},
+      {"loop_closure", "degenerate_linear_window", 1, 0, 100,
+       [](MappingOptions& o) {
+         return detail::SettingRef{&o.slam.loop.degenerate_linear_window, nullptr};
+       },
+       "m; the window of scans that see one straight wall (below "
+       "local_matching.degenerate_conditioning), which slide along it"},
+      {"loop_closure", "degenerate_angular_window_deg", kRadiansPerDegree, 0, 180,
+       [](MappingOptions& o) {
+         return detail::SettingRef{&o.slam.loop.degenerate_angular_window, nullptr};
+       },
+       "deg; and their heading window"},
       {"loop_closure", "angular_step_range", 1, 0.1, 1e9,
        [](MappingOptions& o) {
          return detail::SettingRef{&o.slam.loop.search.angular_step_range, nullptr};
@@ -305,6 +316,23 @@ const std::vector<Key>& keys() {
          return detail::SettingRef{nullptr, &o.slam.loop.sample_every};
        },
        "one scan in this many is searched against each finished submap"},
+      {"loop_closure", "agreement_scans", 1, 0, 1000000,
+       [](MappingOptions& o) {
+         return detail::SettingRef{nullptr, &o.slam.loop.agreement_scans};
+       },
+       "scans; a loop closure correcting the graph by more than max_correction is believed "
+       "only when another within this many scans agrees with it (0: each believed alone)"},
+      {"loop_closure", "agreement_distance", 1, 0, 100,
+       [](MappingOptions& o) {
+         return detail::SettingRef{&o.slam.loop.agreement_distance, nullptr};
+       },
+       "m; two such closures agree when the motion between their scans they imply is this near "
+       "the graph's"},
+      {"loop_closure", "agreement_angle_deg", kRadiansPerDegree, 0, 180,
+       [](MappingOptions& o) {
+         return detail::SettingRef{&o.slam.loop.agreement_angle, nullptr};
+       },
+       "deg; and this near in heading"},
       {"loop_closure", "max_closures_per_scan", 1, 0, 1000000,
        [](MappingOptions& o) {
          return detail::SettingRef{nullptr, &o.slam.loop.max_closures_per_scan};
@@ -356,19 +384,15 @@ const std::vector<Key>& keys() {
        },
        ""},
       {"loop_closure", "cache_mb", 1, 1, 100000,
-       [](MappingOptions& o) {
-         return detail::SettingRef{&o.slam.loop.cache_mb, nullptr};
-       },
+       [](MappingOptions& o) { return detail::SettingRef{&o.slam.loop.cache_mb, nullptr}; },
        "MiB of precomputed grids kept for reuse"},
       {"pose_graph", "optimize_every_n_scans", 1, 1, 100000,
-       [](MappingOptions& o) {
-         return detail::SettingRef{nullptr, &o.slam.graph.optimize_every_n_scans};
-       },
+       [](MappingOptions&
+              o) { return detail::SettingRef{nullptr, &o.slam.graph.optimize_every_n_scans}; },
        "the graph is optimised after this many new scans"},
       {"pose_graph", "consecutive_translation_sigma", 1, 1e-6, 1000,
-       [](MappingOptions& o) {
-         return detail::SettingRef{&o.slam.graph.consecutive_translation_sigma, nullptr};
-       },
+       [](MappingOptions&
+              o) { return detail::SettingRef{&o.slam.graph.consecutive_translation_sigma, nullptr}; },
        "m; local SLAM's motion between two scans"},
       {"pose_graph", "consecutive_rotation_sigma_deg", kRadiansPerDegree, 1e-6, 360,
        [](MappingOptions& o) {
@@ -376,9 +400,8 @@ const std::vector<Key>& keys() {
        },
        "deg"},
       {"pose_graph", "submap_translation_sigma", 1, 1e-6, 1000,
-       [](MappingOptions& o) {
-         return detail::SettingRef{&o.slam.graph.submap_translation_sigma, nullptr};
-       },
+       [](MappingOptions&
+              o) { return detail::SettingRef{&o.slam.graph.submap_translation_sigma, nullptr}; },
        "m; a scan's pose in the submaps it was added to"},
       {"pose_graph", "submap_rotation_sigma_deg", kRadiansPerDegree, 1e-6, 360,
        [](MappingOptions& o) {

@@ -10,6 +10,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <deque>
 #include <limits>
 #include <list>
 #include <map>
@@ -186,6 +187,15 @@ struct Slam2d::Impl {
   std::unique_ptr<PrecomputationGrids> local_grids;  // of the submap scans are matched against
   std::size_t local_grids_submap = 0;
   int local_grids_age = 0;
+  // Loop closures that correct the graph by more than max_correction, waiting for another that
+  // agrees with them (LoopClosureOptions::agreement_scans); the most recent kept.
+  struct PendingClosure {
+    std::size_t submap, node;
+    Rigid2 relative;  // the node's pose in the submap's frame
+    Rigid2 global;    // and the node's pose in the map frame it implies
+    bool accepted = false;
+  };
+  std::deque<PendingClosure> pending_closures;
   // Precomputed grids of finished submaps, most recently used first.
   std::list<std::pair<std::size_t, std::unique_ptr<PrecomputationGrids>>> cache;
   std::size_t cache_bytes = 0;
@@ -273,6 +283,11 @@ struct Slam2d::Impl {
         (refined.translation() - initial.translation()).norm() > lo.quick_max_move) {
       ++stats.loop_full_searches;
       CorrelativeSearchOptions search = lo.search;
+      if (n.conditioning < options.local.degenerate_conditioning) {
+        // A scan of one straight wall slides along it: the narrower window.
+        search.linear_window = std::min(search.linear_window, lo.degenerate_linear_window);
+        search.angular_window = std::min(search.angular_window, lo.degenerate_angular_window);
+      }
       if (lo.max_correction > 0.0) search.linear_window = std::min(search.linear_window, plausible);
       if (lo.max_heading_correction > 0.0)
         search.angular_window =
@@ -288,12 +303,59 @@ struct Slam2d::Impl {
       refined = refine_match(s.grid, n.points, m->pose, m->pose, lo.refine);
       if (match_score(s.grid, n.points, refined) < lo.search.min_score) return;
     }
-    constraints.push_back({submap, node, s.local.inverse() * refined, true});
-    ++nodes[node].loop_closures;
+    const Rigid2 correction = initial.inverse() * refined;
+    const bool agrees_with_graph =
+        lo.agreement_scans <= 0 || (correction.translation().norm() <= lo.max_correction &&
+                                    std::abs(correction.theta()) <= lo.max_heading_correction);
+    const PendingClosure closure{submap, node, s.local.inverse() * refined,
+                                 s.global * s.local.inverse() * refined};
+    if (agrees_with_graph) {
+      accept_loop_closure(closure);
+      return;
+    }
+    // A closure that corrects the graph by more must agree with another such closure of a scan
+    // nearby in the recording: both imply the same motion between their two scans as local SLAM
+    // measured. A false match (a corridor shifted along itself, a room that looks like another)
+    // rarely finds a partner that is false the same way.
+    for (PendingClosure& other : pending_closures) {
+      if (other.node == node) continue;
+      const auto gap = static_cast<long>(other.node) - static_cast<long>(node);
+      if (std::abs(gap) > lo.agreement_scans) continue;
+      const Rigid2 implied = other.global.inverse() * closure.global;
+      const Rigid2 measured = nodes[other.node].global.inverse() * nodes[node].global;
+      const Rigid2 e = implied.inverse() * measured;
+      if (e.translation().norm() > lo.agreement_distance ||
+          std::abs(normalize_angle(e.theta())) > lo.agreement_angle)
+        continue;
+      if (!other.accepted) {
+        other.accepted = true;
+        accept_loop_closure(other);
+      }
+      PendingClosure confirmed = closure;
+      confirmed.accepted = true;
+      accept_loop_closure(confirmed);
+      remember_pending(confirmed);
+      return;
+    }
+    ++stats.unconfirmed_loop_closures;
+    remember_pending(closure);
+  }
+
+  // A loop closure believed: a constraint of the graph.
+  void accept_loop_closure(const PendingClosure& c) {
+    const Submap& s = *submaps[c.submap];
+    constraints.push_back({c.submap, c.node, c.relative, true});
+    ++nodes[c.node].loop_closures;
     ++stats.loop_closures;
     // The map now holds the newest scans where this closure put them.
-    if (node + 1 == nodes.size() || (!s.nodes.empty() && s.nodes.back() + 1 == nodes.size()))
+    if (c.node + 1 == nodes.size() || (!s.nodes.empty() && s.nodes.back() + 1 == nodes.size()))
       drift = heading_drift = 0.0;
+  }
+
+  void remember_pending(const PendingClosure& c) {
+    constexpr std::size_t kMaxPending = 256;
+    if (pending_closures.size() >= kMaxPending) pending_closures.pop_front();
+    pending_closures.push_back(c);
   }
 
   void optimize(int max_iterations) {

@@ -23,6 +23,9 @@ struct SlamStatistics {
   std::size_t rejected_loop_closures = 0;   // found, then dropped as outliers
   std::size_t loop_full_searches = 0;       // loop searches that needed branch and bound
   std::size_t ambiguous_loop_closures = 0;  // matches dropped by the uniqueness test
+  // Matches that corrected the graph too much to be believed alone, and found no other to agree
+  // with when they were made (one may confirm them later).
+  std::size_t unconfirmed_loop_closures = 0;
   std::size_t empty_scans = 0;  // scans with no usable reading (kept with odometry's motion)
   std::size_t failed_optimizations = 0;  // solves left non-finite: the estimate before kept
   // The motion model's calibrated scales at the end (1: the sigmas as configured).

@@ -80,21 +80,27 @@ struct LocalSlamOptions {
 
 struct LoopClosureOptions {
   double max_distance = 10.0;  // m; submaps whose centre is further from the scan are skipped
-  // +- 2 m, +- 30 deg at most, score 0.55 (Cartographer's min_score), the heading step set by
+  // +- 4 m, +- 45 deg at most, score 0.55 (Cartographer's min_score), the heading step set by
   // 10 m; the uniqueness test: no pose further than 0.3 m from the match within 0.02 of its
   // score. The window searched is the drift both ends gathered (max_correction below) within
-  // these. (+- 4 m and 45 deg close the loops of fhw's building that odometry of another noise
-  // let drift further, issue 19: ATE 0.38 .. 0.90 m, then 0.17 .. 0.58 m; but they close false
-  // ones in the test site's street: 9 cm, then 33 cm. A step set by 5 m halves the Intel log's
-  // search time, but the test site's survey then misses loop closures: street ATE 2.2 to 3.1 cm.)
-  CorrelativeSearchOptions search{.linear_window = 2.0,
-                                  .angular_window = 0.52,
+  // these. Scans that see one straight wall (scan_conditioning below
+  // local.degenerate_conditioning) search within degenerate_linear_window and
+  // degenerate_angular_window instead. (Issue 19: at +- 2 m and 30 deg for every scan, loops
+  // that odometry of another noise let drift further were never closed: fhw's runs 0.28 ..
+  // 0.90 m ATE, 0.17 .. 0.58 m at 4 m and 45 deg; but at 4 m and 45 deg for every scan too, the
+  // test site's street closed false loops along its facade: 9 cm, then 30 cm; 8 cm with the
+  // narrower window for its degenerate scans. A step set by 5 m halves the Intel log's search
+  // time, but the test site's survey then misses loop closures: street ATE 2.2 to 3.1 cm.)
+  CorrelativeSearchOptions search{.linear_window = 4.0,
+                                  .angular_window = 0.785398163397448,
                                   .min_score = 0.55,
                                   .angular_step_range = 10.0,
                                   .ambiguity_radius = 0.3,
                                   .ambiguity_margin = 0.02};
-  int branch_and_bound_depth = 5;  // precomputed grids of 1 .. 2^(depth-1) cells
-  int sample_every = 3;            // try one scan in this many against each finished submap
+  double degenerate_linear_window = 2.0;    // m
+  double degenerate_angular_window = 0.52;  // rad (30 deg)
+  int branch_and_bound_depth = 5;           // precomputed grids of 1 .. 2^(depth-1) cells
+  int sample_every = 3;  // try one scan in this many against each finished submap
   // A scan with loop closures to this many submaps is searched no further (0: no limit): a
   // corridor driven twenty times would otherwise be searched against every earlier pass, most
   // searches failing, the graph no better for the ones that succeed.
@@ -120,7 +126,18 @@ struct LoopClosureOptions {
   // And in heading: the search covers max_heading_correction plus the heading drift of both ends
   // (heading_drift_per_metre, heading_drift_per_radian; three sigmas of a level entry's), within
   // its angular window. 0: the whole window.
-  double max_heading_correction = 0.1;     // rad
+  double max_heading_correction = 0.1;  // rad
+  // A loop closure that moves its scan from the graph's estimate further than max_correction
+  // or max_heading_correction is believed only when another such closure, of a scan at most
+  // agreement_scans away in the recording, implies the same motion between the two scans as the
+  // graph holds, within agreement_distance and agreement_angle (0 scans: each closure is
+  // believed alone). Off by default: on the corrected logs with issue 19's noise it held back
+  // the true closures that correct a long loop's drift (fhw 0.38 .. 0.90 m ATE became 0.40 ..
+  // 1.65 m; at 0.5 m and 5 deg, no better), and the test site's false ones are shifted the same
+  // way in neighbouring scans, so they agree.
+  int agreement_scans = 0;
+  double agreement_distance = 0.2;         // m
+  double agreement_angle = 0.035;          // rad (2 deg)
   double heading_drift_per_metre = 0.01;   // rad per metre
   double heading_drift_per_radian = 0.05;  // rad per radian
   LeastSquaresMatchOptions refine{.occupied_space_weight = 20.0, .rotation_weight = 1.0};
