@@ -75,7 +75,7 @@ void write_map_png(const OccupancyGrid& grid, const fs::path& path) {
 }
 
 RunResult run_one(const fs::path& path, const std::string& noise, int seed,
-                  const slam::Slam2dOptions& options, const fs::path& maps) {
+                  const slam::Slam2dOptions& options, const fs::path& maps, int worst_steps) {
   RunResult r;
   Dataset log;
   DiagnosticList diagnostics;
@@ -115,8 +115,9 @@ RunResult run_one(const fs::path& path, const std::string& noise, int seed,
                   truth.size());
     return r;
   }
-  if (std::getenv("SLAM_LOGS_BENCH_STEPS")) {
-    // Debugging: the steps whose heading change differs most from the truth's.
+  if (worst_steps > 0) {
+    // The steps whose heading change differs most from the truth's, beside odometry's error
+    // there: where a run broke.
     std::vector<std::pair<double, std::size_t>> steps;
     for (std::size_t i = 1; i < estimate.size(); ++i) {
       const double e = wrap_angle((estimate[i].theta - estimate[i - 1].theta) -
@@ -124,35 +125,17 @@ RunResult run_one(const fs::path& path, const std::string& noise, int seed,
       steps.push_back({std::abs(e), i});
     }
     std::sort(steps.rbegin(), steps.rend());
-    for (std::size_t k = 0; k < std::min<std::size_t>(5, steps.size()); ++k)
-    {
-      const std::size_t i = steps[k].second;
+    steps.resize(std::min(steps.size(), static_cast<std::size_t>(worst_steps)));
+    for (const auto& [error, i] : steps)
       std::fprintf(stderr,
-                   "  step %zu: heading off by %.2f deg (true turn %.1f deg, %.2f m; odometry off "
-                   "by %.2f deg)\n",
-                   i, steps[k].first * kDegreesPerRadian,
+                   "  %s %s %d, step %zu: heading off by %.2f deg (true turn %.1f deg over %.2f "
+                   "m; odometry off by %.2f deg)\n",
+                   log_name(path).c_str(), noise.c_str(), seed, i, error * kDegreesPerRadian,
                    wrap_angle(truth[i].theta - truth[i - 1].theta) * kDegreesPerRadian,
                    std::hypot(truth[i].x - truth[i - 1].x, truth[i].y - truth[i - 1].y),
                    wrap_angle((odometry[i].theta - odometry[i - 1].theta) -
                               (truth[i].theta - truth[i - 1].theta)) *
                        kDegreesPerRadian);
-    }
-    if (const char* range = std::getenv("SLAM_LOGS_BENCH_RANGE")) {
-      std::size_t from = 0, to = 0;
-      if (std::sscanf(range, "%zu-%zu", &from, &to) == 2)
-        for (std::size_t i = std::max<std::size_t>(from, 1); i <= to && i < estimate.size(); ++i)
-          std::fprintf(stderr, "  %zu: slam %+.2f odometry %+.2f deg (turn %+.1f, %.2f m)\n", i,
-                       wrap_angle((estimate[i].theta - estimate[i - 1].theta) -
-                                  (truth[i].theta - truth[i - 1].theta)) *
-                           kDegreesPerRadian,
-                       wrap_angle((odometry[i].theta - odometry[i - 1].theta) -
-                                  (truth[i].theta - truth[i - 1].theta)) *
-                           kDegreesPerRadian,
-                       wrap_angle(truth[i].theta - truth[i - 1].theta) * kDegreesPerRadian,
-                       std::hypot(truth[i].x - truth[i - 1].x, truth[i].y - truth[i - 1].y));
-    }
-    std::fprintf(stderr, "  calibrated scales %.3f %.3f\n", stats.translation_sigma_scale,
-                 stats.rotation_sigma_scale);
   }
   const slam::PlanarAte ate = slam::planar_ate(positions(estimate), positions(truth));
   const slam::PlanarRpe rpe = slam::planar_rpe(estimate, truth, 1.0);
@@ -178,7 +161,7 @@ RunResult run_one(const fs::path& path, const std::string& noise, int seed,
 
 // run_one in a child process: its result through a pipe, its peak memory from wait4.
 RunResult run_in_child(const fs::path& path, const std::string& noise, int seed,
-                       const slam::Slam2dOptions& options, const fs::path& maps) {
+                       const slam::Slam2dOptions& options, const fs::path& maps, int worst_steps) {
   int fds[2];
   RunResult r;
   if (pipe(fds) != 0) {
@@ -189,7 +172,7 @@ RunResult run_in_child(const fs::path& path, const std::string& noise, int seed,
   const pid_t pid = fork();
   if (pid == 0) {
     close(fds[0]);
-    const RunResult result = run_one(path, noise, seed, options, maps);
+    const RunResult result = run_one(path, noise, seed, options, maps, worst_steps);
     const ssize_t written = write(fds[1], &result, sizeof result);
     _exit(written == static_cast<ssize_t>(sizeof result) ? 0 : 1);
   }
@@ -231,7 +214,7 @@ int main(int argc, char** argv) {
   CLI::App app{"2D SLAM on the shared SLAM-corrected logs with odometry noise of several shapes"};
   std::string config, logs_filter, maps_dir;
   std::vector<std::string> noises = {"exact", "sim", "moderate", "harsh"};
-  int seeds = 5, first_seed = 1;
+  int seeds = 5, first_seed = 1, worst_steps = 0;
   app.add_option("--config", config, "settings of storey map --config (defaults without)");
   app.add_option("--logs", logs_filter, "only the logs whose name holds this");
   app.add_option("--noise", noises, "exact, sim, moderate, harsh")->delimiter(',');
@@ -239,6 +222,9 @@ int main(int argc, char** argv) {
   app.add_option("--first-seed", first_seed, "seeds first .. first + N - 1 (held-out checks)")
       ->check(CLI::Range(1, 1000000));
   app.add_option("--maps", maps_dir, "a directory for each run's map PNG");
+  app.add_option("--worst-steps", worst_steps,
+                 "print each run's N steps whose heading is furthest off (to stderr)")
+      ->check(CLI::Range(0, 100000));
   CLI11_PARSE(app, argc, argv);
   slam::Slam2dOptions options;
   DiagnosticList d;
@@ -277,7 +263,7 @@ int main(int argc, char** argv) {
       const int n = noise == "exact" ? 1 : seeds;
       const int first = noise == "exact" ? 1 : first_seed;
       for (int seed = first; seed < first + n; ++seed) {
-        const RunResult r = run_in_child(path, noise, seed, options, maps_dir);
+        const RunResult r = run_in_child(path, noise, seed, options, maps_dir, worst_steps);
         if (!r.ok) {
           fmt::print("{:<13} {:<8} {:>4} failed: {}\n", name, noise, seed, r.error);
           continue;
