@@ -338,6 +338,12 @@ const std::vector<Key>& keys() {
          return detail::SettingRef{nullptr, &o.slam.loop.max_closures_per_scan};
        },
        "a scan with loop closures to this many submaps is searched no further (0: no limit)"},
+      {"loop_closure", "max_failed_searches_per_scan", 1, 0, 1000000,
+       [](MappingOptions& o) {
+         return detail::SettingRef{nullptr, &o.slam.loop.max_failed_searches_per_scan};
+       },
+       "a scan whose branch-and-bound searches failed this many times is searched no further "
+       "(0: no limit)"},
       {"loop_closure", "min_scan_gap", 1, 0, 1000000,
        [](MappingOptions& o) {
          return detail::SettingRef{nullptr, &o.slam.loop.min_scan_gap};
@@ -379,9 +385,8 @@ const std::vector<Key>& keys() {
        },
        ""},
       {"loop_closure", "rotation_weight", 1, 0, 1e6,
-       [](MappingOptions& o) {
-         return detail::SettingRef{&o.slam.loop.refine.rotation_weight, nullptr};
-       },
+       [](MappingOptions&
+              o) { return detail::SettingRef{&o.slam.loop.refine.rotation_weight, nullptr}; },
        ""},
       {"loop_closure", "cache_mb", 1, 1, 100000,
        [](MappingOptions& o) { return detail::SettingRef{&o.slam.loop.cache_mb, nullptr}; },

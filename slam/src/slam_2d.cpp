@@ -68,7 +68,8 @@ struct Node {
   // instead of by its motion from the scan before.
   double entry_translation_sigma = 0.0, entry_rotation_sigma = 0.0;
   Rigid2 entry_pose;
-  int loop_closures = 0;  // found for it (LoopClosureOptions::max_closures_per_scan)
+  int loop_closures = 0;    // found for it (LoopClosureOptions::max_closures_per_scan)
+  int failed_searches = 0;  // branch-and-bound searches of it that found no loop closure
 };
 
 struct Constraint {
@@ -244,6 +245,9 @@ struct Slam2d::Impl {
     if (options.loop.max_closures_per_scan > 0 &&
         n.loop_closures >= options.loop.max_closures_per_scan)
       return;
+    if (options.loop.max_failed_searches_per_scan > 0 &&
+        n.failed_searches >= options.loop.max_failed_searches_per_scan)
+      return;
     if (std::find(n.submaps.begin(), n.submaps.end(), submap) != n.submaps.end()) return;
     if (options.loop.sample_every > 1 && node % static_cast<std::size_t>(options.loop.sample_every))
       return;
@@ -295,13 +299,19 @@ struct Slam2d::Impl {
                                                 nodes[s.nodes.back()].heading_drift);
       const std::optional<CorrelativeMatch> m =
           match_correlative(precomputed(submap), n.points, initial, search);
-      if (!m) return;
+      if (!m) {
+        ++nodes[node].failed_searches;
+        return;
+      }
       if (m->ambiguous) {
         ++stats.ambiguous_loop_closures;
         return;
       }
       refined = refine_match(s.grid, n.points, m->pose, m->pose, lo.refine);
-      if (match_score(s.grid, n.points, refined) < lo.search.min_score) return;
+      if (match_score(s.grid, n.points, refined) < lo.search.min_score) {
+        ++nodes[node].failed_searches;
+        return;
+      }
     }
     const Rigid2 correction = initial.inverse() * refined;
     const bool agrees_with_graph =

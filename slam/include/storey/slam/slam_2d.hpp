@@ -105,6 +105,11 @@ struct LoopClosureOptions {
   // corridor driven twenty times would otherwise be searched against every earlier pass, most
   // searches failing, the graph no better for the ones that succeed.
   int max_closures_per_scan = 3;
+  // And a scan whose branch-and-bound searches failed this many times (0: no limit): the search
+  // work of a scan is then bounded. (Issue 19: Freiburg 079 80 s to 39 s, ATE 7.1 cm either
+  // way; the Intel log 16 s to 11 s, 0.059 to 0.057 m; the test site's survey 19 s to 13 s,
+  // ATE within 1 mm a level.)
+  int max_failed_searches_per_scan = 5;
   int min_scan_gap = 30;  // submaps with a scan nearer than this in the recording are skipped
   // Least squares from the graph's estimate first: a score this much above min_score, reached
   // within quick_max_move, is a loop closure without the search (a negative margin: always
