@@ -37,9 +37,24 @@ struct Drive {
   std::vector<Rigid2> truth, odometry;
 };
 
-Drive simulate(double translation_noise, double rotation_noise, double fov, unsigned seed) {
+// East along y = 0 and back, `passes` times (turning on the spot at each end): a corridor
+// driven again and again.
+std::vector<Rigid2> back_and_forth(int passes) {
+  std::vector<Rigid2> poses;
+  Rigid2 p(0.0, 0.0, 0.0);
+  poses.push_back(p);
+  for (int k = 0; k < passes; ++k) {
+    for (int i = 0; i < 12; ++i) poses.push_back(p = p * Rigid2(0.5, 0.0, 0.0));
+    for (int i = 0; i < 6; ++i)
+      poses.push_back(p = p * Rigid2(0.0, 0.0, 3.14159265358979323846 / 6));
+  }
+  return poses;
+}
+
+Drive simulate(double translation_noise, double rotation_noise, double fov, unsigned seed,
+               const std::vector<Rigid2>& truth = room_drive()) {
   Drive d;
-  d.truth = room_drive();
+  d.truth = truth;
   std::mt19937 rng(seed);
   std::normal_distribution<double> n(0.0, 1.0);
   Rigid2 odo = d.truth.front();
@@ -129,6 +144,57 @@ TEST(Slam2d, CalibratesItsMotionModelToTheOdometry) {
   for (std::size_t i = 0; i < d.scans.size(); ++i)
     slam.add_scan(d.scans[i], d.odometry[i], Rigid2());
   EXPECT_EQ(slam.statistics().translation_sigma_scale, 1.0);
+}
+
+// The loop closure budgets bound the work per scan: at most max_closures_per_scan closures and
+// max_failed_searches_per_scan failed searches a scan; a closure that corrects the graph more
+// than max_correction waits, with agreement_scans, for another that agrees with it.
+TEST(Slam2d, LoopClosureBudgetsAndAgreementBoundWhatIsBelieved) {
+  const Drive d = simulate(0.05, 0.05, 3.14159265358979323846, 7, back_and_forth(8));
+  const auto run = [&](const Slam2dOptions& o) {
+    Slam2d slam(o);
+    for (std::size_t i = 0; i < d.scans.size(); ++i)
+      slam.add_scan(d.scans[i], d.odometry[i], Rigid2());
+    slam.finish();
+    EXPECT_LT(worst_absolute_error(slam.trajectory(), d.truth), 0.05);
+    return slam.statistics();
+  };
+  Slam2dOptions unlimited;
+  unlimited.loop.max_closures_per_scan = 0;
+  unlimited.loop.max_failed_searches_per_scan = 0;
+  const SlamStatistics all = run(unlimited);
+  ASSERT_GT(all.loop_closures, 0u);
+  Slam2dOptions one = unlimited;
+  one.loop.max_closures_per_scan = 1;
+  const SlamStatistics capped = run(one);
+  EXPECT_GT(capped.loop_closures, 0u);
+  EXPECT_LE(capped.loop_closures, capped.scans);
+  EXPECT_LT(capped.loop_closures, all.loop_closures);
+  // A score no match reaches: every search fails, and each scan is searched until it failed
+  // once (every third scan is searched).
+  Slam2dOptions failing = unlimited;
+  failing.loop.search.min_score = 0.95;
+  failing.loop.quick_accept_margin = 0.0;
+  const SlamStatistics failed = run(failing);
+  failing.loop.max_failed_searches_per_scan = 1;
+  const SlamStatistics bounded = run(failing);
+  EXPECT_EQ(failed.loop_closures, 0u);
+  EXPECT_GT(failed.loop_searches, bounded.loop_searches);
+  EXPECT_LE(bounded.loop_searches, bounded.scans / 3 + 1);
+  // Every closure corrects the graph by more than 1 mm: each must find another that agrees.
+  Slam2dOptions agreeing = unlimited;
+  agreeing.loop.max_correction = 0.001;
+  agreeing.loop.max_heading_correction = 1e-4;
+  agreeing.loop.agreement_scans = 30;
+  const SlamStatistics agreed = run(agreeing);
+  EXPECT_GT(agreed.loop_closures, 0u);
+  EXPECT_GT(agreed.unconfirmed_loop_closures, 0u);
+  // With no tolerance at all nothing agrees: only closures that correct by under 1 mm remain.
+  agreeing.loop.agreement_distance = 0.0;
+  agreeing.loop.agreement_angle = 0.0;
+  const SlamStatistics strict = run(agreeing);
+  EXPECT_LT(strict.loop_closures, agreed.loop_closures / 4);
+  EXPECT_GT(strict.unconfirmed_loop_closures, agreed.unconfirmed_loop_closures);
 }
 
 }  // namespace
