@@ -325,8 +325,8 @@ struct Slam2d::Impl {
     }
     // A closure that corrects the graph by more must agree with another such closure of a scan
     // nearby in the recording: both imply the same motion between their two scans as local SLAM
-    // measured. A false match (a corridor shifted along itself, a room that looks like another)
-    // rarely finds a partner that is false the same way.
+    // measured. A chance false match (a room that looks like another) rarely finds a partner
+    // false the same way; a corridor or facade shifted along itself can (docs/slam.md).
     for (PendingClosure& other : pending_closures) {
       if (other.node == node) continue;
       const auto gap = static_cast<long>(other.node) - static_cast<long>(node);

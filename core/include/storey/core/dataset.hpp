@@ -122,9 +122,9 @@ struct ScanClock {
   std::string problem;   // why not, in words, for a warning ("" when usable)
   double seconds = 0.0;  // from the first scan to the last, when usable
 };
-ScanClock scan_clock(const std::vector<LaserScan>& scans, double max_jitter = 1.0);
+ScanClock scan_clock(const std::vector<LaserScan>& scans, double max_jitter = 10.0);
 // The same for timestamps of anything (poses of a trajectory).
-ScanClock timestamp_clock(const std::vector<double>& timestamps, double max_jitter = 1.0);
+ScanClock timestamp_clock(const std::vector<double>& timestamps, double max_jitter = 10.0);
 
 // Text of the files. Numbers are printed with fixed precision so that the same data gives the
 // same bytes.
