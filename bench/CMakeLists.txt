@@ -47,6 +47,5 @@ target_link_libraries(vo_bench PRIVATE storey::slam fmt::fmt storey_build_flags)
 target_compile_definitions(vo_bench PRIVATE STOREY_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 add_executable(slam_logs_bench slam_logs_bench.cpp)
-target_link_libraries(slam_logs_bench PRIVATE storey::slam fmt::fmt CLI11::CLI11 opencv_imgcodecs
-  storey_build_flags)
+target_link_libraries(slam_logs_bench PRIVATE storey::slam fmt::fmt CLI11::CLI11 storey_build_flags)
 target_compile_definitions(slam_logs_bench PRIVATE STOREY_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

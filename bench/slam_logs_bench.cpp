@@ -18,13 +18,14 @@
 #include <cstring>
 #include <filesystem>
 #include <map>
-#include <opencv2/core.hpp>
-#include <opencv2/imgcodecs.hpp>
 #include <optional>
 
 #include "storey/core/angles.hpp"
 #include "storey/core/dataset.hpp"
+#include "storey/core/file_io.hpp"
+#include "storey/core/level_maps.hpp"
 #include "storey/core/odometry_noise.hpp"
+#include "storey/core/statistics.hpp"
 #include "storey/slam/evaluation.hpp"
 #include "storey/slam/options.hpp"
 #include "storey/slam/slam_2d.hpp"
@@ -61,17 +62,6 @@ std::vector<Eigen::Vector2d> positions(const std::vector<Pose2>& poses) {
   std::vector<Eigen::Vector2d> out;
   for (const Pose2& p : poses) out.emplace_back(p.x, p.y);
   return out;
-}
-
-// Grey levels of the map: occupied black, free white, unknown grey; y up.
-void write_map_png(const OccupancyGrid& grid, const fs::path& path) {
-  cv::Mat image(grid.height(), grid.width(), CV_8UC1);
-  for (int row = 0; row < grid.height(); ++row)
-    for (int col = 0; col < grid.width(); ++col) {
-      const float l = grid.log_odds(col, row);
-      image.at<std::uint8_t>(grid.height() - 1 - row, col) = l > 0.5f ? 0 : (l < -0.5f ? 254 : 205);
-    }
-  cv::imwrite(path.string(), image);
 }
 
 RunResult run_one(const fs::path& path, const std::string& noise, int seed,
@@ -153,8 +143,16 @@ RunResult run_one(const fs::path& path, const std::string& noise, int seed,
   r.rejected = stats.rejected_loop_closures;
   r.loop_seconds = stats.loop_seconds;
   r.optimization_seconds = stats.optimization_seconds;
-  if (!maps.empty())
-    write_map_png(map, maps / fmt::format("{}_{}_{}.png", log_name(path), noise, seed));
+  if (!maps.empty()) {
+    std::vector<TimedPose> trajectory;
+    for (std::size_t i = 0; i < estimate.size(); ++i)
+      trajectory.push_back({t.timestamps[i], estimate[i]});
+    const std::vector<unsigned char> png = trajectory_png(map, trajectory);
+    std::string why;
+    if (!write_file_atomically(maps / fmt::format("{}_{}_{}.png", log_name(path), noise, seed),
+                               std::string(png.begin(), png.end()), &why))
+      std::fprintf(stderr, "%s\n", why.c_str());
+  }
   r.ok = true;
   return r;
 }
@@ -199,13 +197,6 @@ RunResult run_in_child(const fs::path& path, const std::string& noise, int seed,
   }
   r.peak_mb = static_cast<double>(usage.ru_maxrss) / 1024.0;
   return r;
-}
-
-double median(std::vector<double> v) {
-  if (v.empty()) return 0.0;
-  std::sort(v.begin(), v.end());
-  const std::size_t n = v.size();
-  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
 }
 
 }  // namespace

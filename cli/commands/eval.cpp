@@ -25,16 +25,12 @@ struct EvalSlamArgs {
 // Reference poses: a CARMEN log's scans (a SLAM-corrected log) or lines "timestamp x y theta".
 bool read_reference_poses(const std::string& path, std::vector<TimedPose>* poses,
                           DiagnosticList& diagnostics) {
-  const auto ends_with = [&](const std::string& end) {
-    return path.size() >= end.size() &&
-           path.compare(path.size() - end.size(), end.size(), end) == 0;
-  };
-  if (!(ends_with(".log") || ends_with(".log.gz") || ends_with(".clf") || ends_with(".clf.gz")))
+  if (!(path.ends_with(".log") || path.ends_with(".log.gz") || path.ends_with(".clf") ||
+        path.ends_with(".clf.gz")))
     return read_trajectory_2d(path, poses, diagnostics);
   Dataset log;
   if (!read_carmen_log(path, &log, diagnostics)) return false;
-  for (const LaserScan& s : log.laser)
-    if (s.has_pose) poses->push_back({s.timestamp, s.odometry});
+  *poses = slam::odometry_trajectory(log);  // a corrected log's poses are its odometry
   return true;
 }
 

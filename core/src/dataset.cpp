@@ -314,6 +314,7 @@ ScanClock timestamp_clock(const std::vector<double>& t, double max_jitter) {
     if (step < 0.0) ++backwards;
     if (step == 0.0) ++standing;
   }
+  clock.backwards = backwards;
   const std::size_t steps = t.size() - 1;
   if (standing * 2 > steps) {
     clock.problem =

@@ -15,13 +15,9 @@
 
 namespace storey {
 namespace fs = std::filesystem;
-namespace {
 
-// The map in grey (occupied dark, free white, unknown mid-grey), the level's trajectory in red
-// from a green start to a blue end; small maps are scaled up so that the path stays visible.
-std::vector<unsigned char> trajectory_image(const LevelMap& level,
-                                            const std::vector<TimedPose>& poses) {
-  const OccupancyGrid& g = level.grid;
+std::vector<unsigned char> trajectory_png(const OccupancyGrid& g,
+                                          const std::vector<TimedPose>& poses) {
   cv::Mat image(g.height(), g.width(), CV_8UC3);
   for (int row = 0; row < g.height(); ++row)
     for (int col = 0; col < g.width(); ++col) {
@@ -49,6 +45,8 @@ std::vector<unsigned char> trajectory_image(const LevelMap& level,
   cv::imencode(".png", image, png);
   return png;
 }
+
+namespace {
 
 // More levels than a building has: each level's map is read whole.
 constexpr std::size_t kMaxLevels = 1000;
@@ -90,7 +88,7 @@ bool write_multi_level_map(const MultiLevelMap& map, const fs::path& directory,
     std::vector<TimedPose> poses;
     for (std::size_t k = 0; k < map.trajectory.size(); ++k)
       if (map.level_of[k] == i) poses.push_back(map.trajectory[k]);
-    const std::vector<unsigned char> png = trajectory_image(l, poses);
+    const std::vector<unsigned char> png = trajectory_png(l.grid, poses);
     if (!write_file_atomically(
             stage.path() / (name + "_trajectory.png"),
             std::string_view(reinterpret_cast<const char*>(png.data()), png.size()), &why))

@@ -25,6 +25,44 @@ Pose2 between(const Pose2& a, const Pose2& b) {
   return {c * dx + s * dy, -s * dx + c * dy, wrap_angle(b.theta - a.theta)};
 }
 
+// Timestamps in time order, for the one nearest a given time.
+class NearestInTime {
+ public:
+  explicit NearestInTime(const std::vector<double>& timestamps)
+      : timestamps_(timestamps), order_(timestamps.size()) {
+    for (std::size_t i = 0; i < order_.size(); ++i) order_[i] = i;
+    std::sort(order_.begin(), order_.end(),
+              [&](std::size_t a, std::size_t b) { return timestamps_[a] < timestamps_[b]; });
+  }
+  // The index of the timestamp nearest t, or -1 when none is within `tolerance`.
+  long find(double t, double tolerance) const {
+    auto it = std::lower_bound(order_.begin(), order_.end(), t,
+                               [&](std::size_t i, double value) { return timestamps_[i] < value; });
+    long best = -1;
+    double best_dt = tolerance;
+    for (auto c : {it, it == order_.begin() ? it : it - 1}) {
+      if (c == order_.end()) continue;
+      const double dt = std::abs(timestamps_[*c] - t);
+      if (dt <= best_dt) {
+        best_dt = dt;
+        best = static_cast<long>(*c);
+      }
+    }
+    return best;
+  }
+
+ private:
+  const std::vector<double>& timestamps_;
+  std::vector<std::size_t> order_;
+};
+
+std::vector<double> timestamps_of(const std::vector<TimedPose>& poses) {
+  std::vector<double> t;
+  t.reserve(poses.size());
+  for (const TimedPose& p : poses) t.push_back(p.timestamp);
+  return t;
+}
+
 void mean_std(const std::vector<double>& v, double* mean, double* sd) {
   if (v.empty()) return;
   double sum = 0, sum2 = 0;
@@ -54,29 +92,11 @@ std::vector<TimedPose> odometry_trajectory(const Dataset& log) {
 std::vector<MatchedRelation> match_relations(const std::vector<double>& timestamps,
                                              const std::vector<Relation>& relations,
                                              double tolerance) {
-  std::vector<std::size_t> order(timestamps.size());
-  for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
-  std::sort(order.begin(), order.end(),
-            [&](std::size_t a, std::size_t b) { return timestamps[a] < timestamps[b]; });
-  // The pose nearest in time, if within the tolerance.
-  auto find = [&](double t) -> long {
-    auto it = std::lower_bound(order.begin(), order.end(), t,
-                               [&](std::size_t i, double value) { return timestamps[i] < value; });
-    long best = -1;
-    double best_dt = tolerance;
-    for (auto c : {it, it == order.begin() ? it : it - 1}) {
-      if (c == order.end()) continue;
-      const double dt = std::abs(timestamps[*c] - t);
-      if (dt <= best_dt) {
-        best_dt = dt;
-        best = static_cast<long>(*c);
-      }
-    }
-    return best;
-  };
+  const NearestInTime nearest(timestamps);
   std::vector<MatchedRelation> out;
   for (std::size_t i = 0; i < relations.size(); ++i) {
-    const long a = find(relations[i].t1), b = find(relations[i].t2);
+    const long a = nearest.find(relations[i].t1, tolerance);
+    const long b = nearest.find(relations[i].t2, tolerance);
     if (a < 0 || b < 0 || a == b) continue;
     out.push_back({i, static_cast<std::size_t>(a), static_cast<std::size_t>(b)});
   }
@@ -87,11 +107,9 @@ RelationErrors relation_errors(const std::vector<TimedPose>& trajectory,
                                const std::vector<Relation>& relations, double tolerance) {
   RelationErrors r;
   r.total = relations.size();
-  std::vector<double> timestamps;
-  timestamps.reserve(trajectory.size());
-  for (const TimedPose& p : trajectory) timestamps.push_back(p.timestamp);
   std::vector<double> translation, rotation;
-  for (const MatchedRelation& m : match_relations(timestamps, relations, tolerance)) {
+  for (const MatchedRelation& m :
+       match_relations(timestamps_of(trajectory), relations, tolerance)) {
     const Pose2 estimated = between(trajectory[m.first].pose, trajectory[m.second].pose);
     const Pose2 error = between(relations[m.relation].delta, estimated);
     translation.push_back(std::hypot(error.x, error.y));
@@ -181,13 +199,10 @@ PlanarRpe planar_rpe(const std::vector<Pose2>& estimate, const std::vector<Pose2
 PoseFileErrors pose_file_errors(const std::vector<TimedPose>& estimate,
                                 const std::vector<TimedPose>& reference, double tolerance) {
   PoseFileErrors out;
-  const auto times = [](const std::vector<TimedPose>& poses) {
-    std::vector<double> t;
-    for (const TimedPose& p : poses) t.push_back(p.timestamp);
-    return t;
-  };
-  const ScanClock ours = timestamp_clock(times(estimate));
-  const ScanClock theirs = timestamp_clock(times(reference));
+  const std::vector<double> estimate_times = timestamps_of(estimate);
+  const std::vector<double> reference_times = timestamps_of(reference);
+  const ScanClock ours = timestamp_clock(estimate_times);
+  const ScanClock theirs = timestamp_clock(reference_times);
   std::vector<Eigen::Vector2d> a, b;
   std::vector<Pose2> pa, pb;
   const auto pair = [&](const Pose2& x, const Pose2& y) {
@@ -197,25 +212,10 @@ PoseFileErrors pose_file_errors(const std::vector<TimedPose>& estimate,
     pb.push_back(y);
   };
   if (ours.usable && theirs.usable) {
-    std::vector<std::size_t> order(reference.size());
-    for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
-    std::stable_sort(order.begin(), order.end(), [&](std::size_t x, std::size_t y) {
-      return reference[x].timestamp < reference[y].timestamp;
-    });
-    for (const TimedPose& p : estimate) {
-      const auto it =
-          std::lower_bound(order.begin(), order.end(), p.timestamp,
-                           [&](std::size_t i, double t) { return reference[i].timestamp < t; });
-      std::size_t best = order.size();
-      double best_gap = tolerance;
-      for (auto k = it == order.begin() ? it : it - 1; k != order.end() && k <= it; ++k) {
-        const double gap = std::abs(reference[*k].timestamp - p.timestamp);
-        if (gap <= best_gap) {
-          best_gap = gap;
-          best = static_cast<std::size_t>(k - order.begin());
-        }
-      }
-      if (best < order.size()) pair(p.pose, reference[order[best]].pose);
+    const NearestInTime nearest(reference_times);
+    for (std::size_t i = 0; i < estimate.size(); ++i) {
+      const long k = nearest.find(estimate_times[i], tolerance);
+      if (k >= 0) pair(estimate[i].pose, reference[static_cast<std::size_t>(k)].pose);
     }
     if (a.empty()) out.problem = fmt::format("no pose has a reference pose within {} s", tolerance);
   } else if (estimate.size() == reference.size()) {

@@ -136,13 +136,12 @@ std::vector<Transition> detect_transitions(const std::vector<ImuReading>& imu,
 namespace {
 
 // Warnings (scans out of time order) and the error of a recording with nothing to map.
-bool check_recording(const Dataset& recording, const std::string& name,
+bool check_recording(const Dataset& recording, const ScanClock& clock, const std::string& name,
                      DiagnosticList& diagnostics) {
   if (recording.laser.empty()) {
     diagnostics.error({name, 0, 0}, "no laser scans to map");
     return false;
   }
-  const ScanClock clock = scan_clock(recording.laser);
   if (!clock.usable) {
     diagnostics.warning({name, 0, 0},
                         fmt::format("the scans' timestamps are no clock ({}): the scans are mapped "
@@ -150,14 +149,11 @@ bool check_recording(const Dataset& recording, const std::string& name,
                                     clock.problem));
     return true;
   }
-  std::size_t backwards = 0;
-  for (std::size_t i = 1; i < recording.laser.size(); ++i)
-    if (recording.laser[i].timestamp < recording.laser[i - 1].timestamp) ++backwards;
-  if (backwards > 0)
+  if (clock.backwards > 0)
     diagnostics.warning({name, 0, 0},
                         fmt::format("{} scan(s) have a timestamp earlier than the scan before; "
                                     "mapped in the order recorded",
-                                    backwards));
+                                    clock.backwards));
   return true;
 }
 
@@ -509,7 +505,8 @@ std::optional<MultiLevelMap> map_recording(const Dataset& recording, const Mappi
   const auto start = std::chrono::steady_clock::now();
   std::string name = recording.name;
   if (name.empty()) name.assign("recording");
-  if (!check_recording(recording, name, diagnostics)) return std::nullopt;
+  const ScanClock clock = scan_clock(recording.laser);
+  if (!check_recording(recording, clock, name, diagnostics)) return std::nullopt;
   if (!make_level_slam(options)) {
     diagnostics.error({name, 0, 0}, fmt::format("no SLAM back end '{}'", options.backend));
     return std::nullopt;
@@ -603,7 +600,7 @@ std::optional<MultiLevelMap> map_recording(const Dataset& recording, const Mappi
                                     total.failed_optimizations));
   if (progress) progress(1.0);
   if (report) {
-    report->usable_clock = scan_clock(recording.laser).usable;
+    report->usable_clock = clock.usable;
     report->odometry_faults = faults;
     report->slam = total;
     report->transitions = transitions;

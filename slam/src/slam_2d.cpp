@@ -50,6 +50,8 @@ struct Submap {
   Eigen::Vector2d local_centre() const {
     return nodes.empty() ? local.translation() : Eigen::Vector2d(centre_sum / nodes.size());
   }
+  // The same in the map frame, as the graph has it now.
+  Eigen::Vector2d global_centre() const { return global * (local.inverse() * local_centre()); }
 };
 
 struct Node {
@@ -256,8 +258,7 @@ struct Slam2d::Impl {
     const auto first = static_cast<long>(s.nodes.front()), last = static_cast<long>(s.nodes.back());
     const auto at = static_cast<long>(node);
     if (at + gap > first && at < last + gap) return;
-    const Eigen::Vector2d centre = s.global * (s.local.inverse() * s.local_centre());
-    if ((centre - n.global.translation()).norm() > options.loop.max_distance) return;
+    if ((s.global_centre() - n.global.translation()).norm() > options.loop.max_distance) return;
     // The node's pose in the submap's grid frame (local SLAM's frame when the submap was built).
     const Rigid2 initial = s.local * s.global.inverse() * n.global;
     // Only where the robot stands in space the submap saw free: elsewhere (another room within
@@ -668,11 +669,8 @@ struct Slam2d::Impl {
     std::vector<std::pair<double, std::size_t>> finished;
     const Eigen::Vector2d at = nodes[index].global.translation();
     for (std::size_t s = 0; s < submaps.size(); ++s)
-      if (submaps[s]->finished) {
-        const Submap& m = *submaps[s];
-        const Eigen::Vector2d centre = m.global * (m.local.inverse() * m.local_centre());
-        finished.push_back({(centre - at).squaredNorm(), s});
-      }
+      if (submaps[s]->finished)
+        finished.push_back({(submaps[s]->global_centre() - at).squaredNorm(), s});
     std::sort(finished.begin(), finished.end());
     for (const auto& [distance, s] : finished) try_loop_closure(s, index);
     if (++since_optimization >= static_cast<std::size_t>(options.graph.optimize_every_n_scans)) {

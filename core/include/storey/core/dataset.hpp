@@ -119,8 +119,9 @@ struct Dataset {
 // go back (a clock's jitter is a few).
 struct ScanClock {
   bool usable = false;
-  std::string problem;   // why not, in words, for a warning ("" when usable)
-  double seconds = 0.0;  // from the first scan to the last, when usable
+  std::string problem;        // why not, in words, for a warning ("" when usable)
+  double seconds = 0.0;       // from the first scan to the last, when usable
+  std::size_t backwards = 0;  // steps back, all of them where the clock is usable (its jitter)
 };
 ScanClock scan_clock(const std::vector<LaserScan>& scans, double max_jitter = 10.0);
 // The same for timestamps of anything (poses of a trajectory).

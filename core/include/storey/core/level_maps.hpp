@@ -33,6 +33,12 @@ struct MultiLevelMap {
   std::vector<std::size_t> level_of;  // per trajectory entry, an index into levels
 };
 
+// A map in grey (occupied dark, free white, unknown mid-grey) with a trajectory over it in red
+// from a green start to a blue end, as a PNG; small maps are scaled up so that the path stays
+// visible (MAPS/level_ID_trajectory.png).
+std::vector<unsigned char> trajectory_png(const OccupancyGrid& grid,
+                                          const std::vector<TimedPose>& poses);
+
 // MAPS/levels.yaml, MAPS/level_ID.{pgm,yaml} (map_server), MAPS/level_ID_trajectory.png (the
 // trajectory drawn over the map) and MAPS/trajectory.txt ("timestamp x y theta level"). The
 // directory is made whole or not at all; an existing MAPS must be an earlier output.
