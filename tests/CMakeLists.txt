@@ -4,7 +4,7 @@ include(GoogleTest)
 
 set(STOREY_SHARED_DATA "${PROJECT_SOURCE_DIR}/../shared/data")
 
-# One executable per module; the private headers of a module are visible to its own tests.
+#One executable per module; the private headers of a module are visible to its own tests.
 function(storey_test name)
   cmake_parse_arguments(T "" "TIMEOUT" "SOURCES;LIBS;INCLUDES" ${ARGN})
   if(NOT T_TIMEOUT)
@@ -12,7 +12,7 @@ function(storey_test name)
   endif()
   add_executable(${name} ${T_SOURCES})
   target_link_libraries(${name} PRIVATE ${T_LIBS} GTest::gtest_main storey_build_flags)
-  target_include_directories(${name} PRIVATE ${T_INCLUDES})
+  target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/tests ${T_INCLUDES})
   target_compile_definitions(${name} PRIVATE
     STOREY_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     STOREY_SHARED_DATA="${STOREY_SHARED_DATA}"
@@ -51,8 +51,8 @@ storey_test(slam_test
           slam/visual_odometry_test.cpp slam/mapping_test.cpp slam/probability_grid_test.cpp
   LIBS storey::slam)
 
-# The stages end to end: simulates a tour, maps it and extracts its building; seconds in
-# RelWithDebInfo, minutes under the sanitizers.
+#The stages end to end : simulates a tour, maps it and extracts its building; seconds in
+#RelWithDebInfo, minutes under the sanitizers.
 storey_test(pipeline_test
   SOURCES pipeline/pipeline_test.cpp
   LIBS storey::slam storey::sim storey::semantics storey::script
@@ -71,11 +71,11 @@ storey_test(cli_test
   LIBS storey::core storey::slam fmt::fmt)
 add_dependencies(cli_test storey)
 
-# Writes the ```scene blocks of a markdown file as files (for the validator test below).
+#Writes the ```scene blocks of a markdown file as files(for the validator test below).
 add_executable(extract_snippets script/extract_snippets.cpp)
 target_link_libraries(extract_snippets PRIVATE storey::core storey_build_flags)
 
-# Every example and every documented snippet through the Khronos glTF-Validator.
+#Every example and every documented snippet through the Khronos glTF - Validator.
 find_program(STOREY_NODE node)
 set(STOREY_VALIDATOR "${PROJECT_SOURCE_DIR}/tools/validator/validate.mjs")
 if(STOREY_NODE AND EXISTS "${PROJECT_SOURCE_DIR}/tools/validator/node_modules/gltf-validator")
@@ -95,7 +95,7 @@ if(STOREY_FUZZ)
   add_subdirectory(fuzz)
 endif()
 
-# find_package(storey) from an installed tree, in a program of its own.
+#find_package(storey) from an installed tree, in a program of its own.
 if(NOT STOREY_SANITIZE AND NOT STOREY_FUZZ)
   add_test(NAME cmake_package
     COMMAND ${CMAKE_COMMAND} -DBUILD=${PROJECT_BINARY_DIR} -DSOURCE=${PROJECT_SOURCE_DIR}
@@ -103,7 +103,7 @@ if(NOT STOREY_SANITIZE AND NOT STOREY_FUZZ)
   set_tests_properties(cmake_package PROPERTIES TIMEOUT 300)
 endif()
 
-# Every C++ file is in the layout of .clang-format.
+#Every C++ file is in the layout of.clang - format.
 find_program(STOREY_CLANG_FORMAT clang-format)
 if(STOREY_CLANG_FORMAT)
   file(GLOB_RECURSE storey_sources CONFIGURE_DEPENDS

@@ -10,6 +10,7 @@
 #include <filesystem>
 #include <string>
 
+#include "scratch_path.hpp"
 #include "storey/core/file_io.hpp"
 
 namespace cli_test {
@@ -44,7 +45,7 @@ inline CommandResult run(const std::string& args) {
 }
 
 inline fs::path temp_dir(const std::string& name) {
-  auto dir = fs::temp_directory_path() / ("storey_cli_" + name);
+  auto dir = storey::scratch_path("storey_cli_" + name);
   fs::remove_all(dir);
   fs::create_directories(dir);
   return dir;

@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <limits>
 
+#include "scratch_path.hpp"
 #include "storey/core/angles.hpp"
 #include "storey/core/file_io.hpp"
 
@@ -38,7 +39,7 @@ Dataset sample() {
 }
 
 fs::path write_sample(const Dataset& d, const std::string& name) {
-  const fs::path dir = fs::temp_directory_path() / name;
+  const fs::path dir = storey::scratch_path(name);
   fs::remove_all(dir);
   fs::create_directories(dir / "stereo");
   fs::create_directories(dir / "truth");
@@ -81,7 +82,7 @@ TEST(Dataset, RoundTripsThroughTheReaders) {
 }
 
 TEST(Dataset, MalformedLinesAreSkippedWithTheirNumbers) {
-  const fs::path dir = fs::temp_directory_path() / "storey_dataset_bad";
+  const fs::path dir = storey::scratch_path("storey_dataset_bad");
   fs::create_directories(dir);
   std::string why;
   ASSERT_TRUE(write_file_atomically(
@@ -118,7 +119,7 @@ TEST(Dataset, MalformedLinesAreSkippedWithTheirNumbers) {
 }
 
 TEST(Dataset, ReadsRobotLaserAndRawLaserMessages) {
-  const fs::path dir = fs::temp_directory_path() / "storey_dataset_robotlaser";
+  const fs::path dir = storey::scratch_path("storey_dataset_robotlaser");
   fs::create_directories(dir);
   std::string why;
   // ROBOTLASER1: type, start, fov, resolution, max range, accuracy, remission mode, 3 ranges,
@@ -187,7 +188,7 @@ TEST(Dataset, EveryCalibrationNumberIsRangeCheckedAtItsLine) {
   // node whether it is a mapping threw YAML::InvalidNode out of the reader).
   std::string text = format_calibration_yaml(sample().calibration);
   text.replace(text.find("  camera_to_robot:"), 17, "  camera_to_robbot:");
-  const fs::path file = fs::temp_directory_path() / "storey_calib_no_pose.yaml";
+  const fs::path file = storey::scratch_path("storey_calib_no_pose.yaml");
   std::string why;
   ASSERT_TRUE(write_file_atomically(file, text, &why));
   Calibration c;
@@ -434,7 +435,7 @@ TEST(CarmenLog, EmptyLogsAndLogsOfOnlyOdometryAreErrors) {
 }
 
 TEST(CarmenLog, BytesInMemoryReadAsTheFileDoesPlainOrGzip) {
-  const fs::path dir = fs::temp_directory_path() / "storey_dataset_bytes";
+  const fs::path dir = storey::scratch_path("storey_dataset_bytes");
   fs::create_directories(dir);
   const std::string log = flaser(3, "1.5") + "ODOM 1 2 0.5 0 0 0 2.0 host 2.0\n" +
                           flaser(3, "2.5", "1 2 0.5 1 2 0.5 2.0 host 2.0");

@@ -6,12 +6,13 @@
 #include <zlib.h>
 
 #include <filesystem>
+#include "scratch_path.hpp"
 
 namespace storey {
 namespace {
 
 std::filesystem::path temp_dir(const std::string& name) {
-  auto dir = std::filesystem::temp_directory_path() / ("storey_file_io_" + name);
+  auto dir = storey::scratch_path("storey_file_io_" + name);
   std::filesystem::remove_all(dir);
   std::filesystem::create_directories(dir);
   return dir;

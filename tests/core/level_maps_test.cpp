@@ -4,6 +4,7 @@
 
 #include <filesystem>
 
+#include "scratch_path.hpp"
 #include "storey/core/file_io.hpp"
 
 namespace storey {
@@ -12,7 +13,7 @@ namespace {
 namespace fs = std::filesystem;
 
 TEST(LevelMaps, WrittenMapsReadBack) {
-  const fs::path dir = fs::temp_directory_path() / "storey_level_maps_test";
+  const fs::path dir = storey::scratch_path("storey_level_maps_test");
   fs::remove_all(dir);
   MultiLevelMap map;
   for (int i = 0; i < 2; ++i) {
@@ -46,7 +47,7 @@ TEST(LevelMaps, WrittenMapsReadBack) {
   EXPECT_DOUBLE_EQ(back->trajectory[3].pose.x, 0.3);
   EXPECT_TRUE(fs::exists(dir / "level_1_trajectory.png"));
   // A directory that is not a map is never replaced.
-  const fs::path other = fs::temp_directory_path() / "storey_level_maps_other";
+  const fs::path other = storey::scratch_path("storey_level_maps_other");
   fs::create_directories(other);
   std::FILE* f = std::fopen((other / "mine.txt").c_str(), "w");
   std::fclose(f);
@@ -57,7 +58,7 @@ TEST(LevelMaps, WrittenMapsReadBack) {
 
 // A maps directory whose levels.yaml is `levels`, with one good map level_0.yaml beside it.
 std::string read_error(const std::string& name, const std::string& levels) {
-  const fs::path dir = fs::temp_directory_path() / ("storey_level_maps_" + name);
+  const fs::path dir = storey::scratch_path("storey_level_maps_" + name);
   fs::remove_all(dir);
   fs::create_directories(dir);
   std::string why;

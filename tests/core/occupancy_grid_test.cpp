@@ -9,6 +9,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "scratch_path.hpp"
 #include "storey/core/file_io.hpp"
 
 namespace storey {
@@ -40,7 +41,7 @@ TEST(OccupancyGrid, RaysClearTheWayAndMarkTheirEnds) {
 TEST(OccupancyGrid, MapServerFilesRoundTrip) {
   OccupancyGrid g(0.05, {-1, -5}, 80, 200);
   for (int k = 0; k < 3; ++k) g.add_scan(wall_scan(), {0, 0, 0}, 30.0);
-  const fs::path dir = fs::temp_directory_path() / "storey_map_test";
+  const fs::path dir = storey::scratch_path("storey_map_test");
   fs::create_directories(dir);
   std::string why;
   ASSERT_TRUE(write_map(g, dir / "level.yaml", &why)) << why;
@@ -232,7 +233,7 @@ TEST(MapReader, EveryNumberIsCheckedAtItsLineAndColumn) {
 }
 
 TEST(MapReader, AFifoIsRefusedNotWaitedOn) {
-  const fs::path dir = fs::temp_directory_path() / "storey_map_fifo";
+  const fs::path dir = storey::scratch_path("storey_map_fifo");
   fs::remove_all(dir);
   fs::create_directories(dir);
   ASSERT_EQ(mkfifo((dir / "map.pgm").c_str(), 0600), 0);

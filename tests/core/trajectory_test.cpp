@@ -4,6 +4,7 @@
 
 #include <filesystem>
 
+#include "scratch_path.hpp"
 #include "storey/core/file_io.hpp"
 
 namespace storey {
@@ -12,7 +13,7 @@ namespace {
 namespace fs = std::filesystem;
 
 TEST(Trajectory, AWrittenTrajectoryReadsBack) {
-  const fs::path file = fs::temp_directory_path() / "storey_trajectory_test.txt";
+  const fs::path file = storey::scratch_path("storey_trajectory_test.txt");
   const std::vector<TimedPose> trajectory = {{0.5, {1.0, 2.0, 0.25}}, {1.5, {-1.0, 0.5, -3.0}}};
   std::string why;
   ASSERT_TRUE(write_file_atomically(file, format_trajectory_2d(trajectory), &why)) << why;
@@ -26,7 +27,7 @@ TEST(Trajectory, AWrittenTrajectoryReadsBack) {
 }
 
 TEST(Trajectory, ALineShortOfNumbersIsAnErrorAtItsLine) {
-  const fs::path file = fs::temp_directory_path() / "storey_trajectory_bad.txt";
+  const fs::path file = storey::scratch_path("storey_trajectory_bad.txt");
   std::string why;
   ASSERT_TRUE(write_file_atomically(file, "# t x y theta\n0 1 2 3\n1 2 nan 3\n", &why)) << why;
   std::vector<TimedPose> read;

@@ -6,6 +6,7 @@
 
 #include <filesystem>
 
+#include "scratch_path.hpp"
 #include "storey/core/dataset.hpp"
 #include "storey/core/file_io.hpp"
 #include "storey/script/scene.hpp"
@@ -48,8 +49,7 @@ const TourRun& tour() {
   static const TourRun run = [] {
     TourRun r;
     // One directory per process: ctest runs the tests below side by side, each simulating.
-    const fs::path base =
-        fs::temp_directory_path() / ("storey_mapping_tour_" + std::to_string(::getpid()));
+    const fs::path base = storey::scratch_path("storey_mapping_tour_" + std::to_string(::getpid()));
     fs::remove_all(base);
     fs::create_directories(base);
     const fs::path site = fs::path(STOREY_SOURCE_DIR) / "examples" / "test-site";
@@ -176,8 +176,7 @@ TEST(MapRecording, TheToursMapsGiveTheBuildingsWalls) {
 TEST(GroundWorld, TheStairsOfAWorldNotTrainedOnAreFoundMeasuredAndPlaced) {
   const sim::GroundWorld world = sim::make_ground_world(kStairsWorldSeed);
   ASSERT_EQ(world.element, "stairs");
-  const fs::path base =
-      fs::temp_directory_path() / ("storey_ground_world_" + std::to_string(::getpid()));
+  const fs::path base = storey::scratch_path("storey_ground_world_" + std::to_string(::getpid()));
   fs::remove_all(base);
   fs::create_directories(base);
   DiagnosticList d;

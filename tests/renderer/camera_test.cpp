@@ -7,6 +7,7 @@
 
 #include "renderer_test_util.hpp"
 
+#include "scratch_path.hpp"
 #include "storey/core/angles.hpp"
 
 namespace storey::renderer {
@@ -84,7 +85,7 @@ TEST(Camera, SmoothPathsHaveNoCornerWhereLinearOnesDo) {
 }
 
 TEST(Camera, TrajectoryFilesAreFollowed) {
-  const auto dir = std::filesystem::temp_directory_path() / "storey_camera_test";
+  const auto dir = storey::scratch_path("storey_camera_test");
   std::filesystem::create_directories(dir);
   {
     std::ofstream f(dir / "t.txt");

@@ -7,6 +7,7 @@
 #include <opencv2/videoio.hpp>
 
 #include "renderer_test_util.hpp"
+#include "scratch_path.hpp"
 #include "storey/core/file_io.hpp"
 
 namespace storey::renderer {
@@ -35,7 +36,7 @@ Frame synthetic(std::size_t index, int w, int h) {
 }
 
 fs::path fresh(const std::string& name) {
-  const fs::path dir = fs::temp_directory_path() / name;
+  const fs::path dir = storey::scratch_path(name);
   fs::remove_all(dir);
   return dir;
 }

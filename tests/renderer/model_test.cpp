@@ -12,6 +12,7 @@
 #include <set>
 
 #include "renderer_test_util.hpp"
+#include "scratch_path.hpp"
 #include "storey/core/file_io.hpp"
 
 namespace storey::renderer {
@@ -220,7 +221,7 @@ TEST(Model, MissingCorruptAndTruncatedFilesAreErrors) {
   DiagnosticList d;
   EXPECT_FALSE(load("/nonexistent/model.glb", &d));
   EXPECT_NE(d.to_string().find("/nonexistent/model.glb: error:"), std::string::npos);
-  const fs::path dir = fs::temp_directory_path() / "storey_model_test";
+  const fs::path dir = storey::scratch_path("storey_model_test");
   fs::create_directories(dir);
   std::string why;
   ASSERT_TRUE(write_file_atomically(dir / "corrupt.glb", "glTF\x02\0\0\0garbage", &why));
@@ -249,7 +250,7 @@ TEST(Model, MissingCorruptAndTruncatedFilesAreErrors) {
 
 TEST(Model, AMissingTextureIsAnError) {
   REQUIRE_SHARED("gltf/BoxTextured-glTF/BoxTextured.gltf");
-  const fs::path dir = fs::temp_directory_path() / "storey_missing_texture";
+  const fs::path dir = storey::scratch_path("storey_missing_texture");
   fs::remove_all(dir);
   fs::create_directories(dir);
   for (const char* f : {"BoxTextured.gltf", "BoxTextured0.bin"})
@@ -545,7 +546,7 @@ TEST(Model, ImagesPastThePixelLimitsAreRefusedFromTheirHeader) {
 }
 
 TEST(Model, UrisMayNotLeaveTheModelsFolder) {
-  const fs::path dir = fs::temp_directory_path() / "storey_model_uris";
+  const fs::path dir = storey::scratch_path("storey_model_uris");
   fs::remove_all(dir);
   fs::create_directories(dir / "model" / "sub");
   std::string why;
@@ -600,7 +601,7 @@ TEST(Model, UrisMayNotLeaveTheModelsFolder) {
 }
 
 TEST(Model, UrisNamingADirectoryOrAFifoAreClearErrors) {
-  const fs::path dir = fs::temp_directory_path() / "storey_model_special_uris";
+  const fs::path dir = storey::scratch_path("storey_model_special_uris");
   fs::remove_all(dir);
   fs::create_directories(dir / "folder");
   ASSERT_EQ(::mkfifo((dir / "fifo").c_str(), 0600), 0);

@@ -11,6 +11,7 @@
 #include <set>
 #include <string>
 #include <vector>
+#include "scratch_path.hpp"
 
 namespace storey::renderer {
 namespace {
@@ -30,7 +31,7 @@ struct Fixture {
   fs::path dir, scene, out;
 
   explicit Fixture(const std::string& name, const std::string& script = kScene) {
-    dir = fs::temp_directory_path() / ("storey_walkthrough_" + name);
+    dir = storey::scratch_path("storey_walkthrough_" + name);
     fs::remove_all(dir);
     fs::create_directories(dir);
     scene = dir / "wall.scene";

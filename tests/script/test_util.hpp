@@ -7,6 +7,7 @@
 #include <optional>
 #include <string>
 
+#include "scratch_path.hpp"
 #include "storey/core/file_io.hpp"
 #include "storey/script/compile.hpp"
 #include "storey/script/scene.hpp"
@@ -39,7 +40,7 @@ inline GltfAsset compile(const std::string& source, GltfLayout layout = GltfLayo
 }
 
 inline std::filesystem::path temp_dir(const std::string& name) {
-  auto dir = std::filesystem::temp_directory_path() / ("storey_test_" + name);
+  auto dir = storey::scratch_path("storey_test_" + name);
   std::filesystem::remove_all(dir);
   std::filesystem::create_directories(dir);
   return dir;

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <opencv2/imgcodecs.hpp>
 
+#include "scratch_path.hpp"
 #include "storey/core/angles.hpp"
 #include "storey/core/file_io.hpp"
 #include "storey/script/scene.hpp"
@@ -145,7 +146,7 @@ TEST(GroundClassifier, AFileThatIsNoModelIsAnError) {
 }
 
 TEST(GroundFrames, ADisparityImageIsCheckedAndNamed) {
-  const std::filesystem::path dir = std::filesystem::temp_directory_path() / "storey_disparity";
+  const std::filesystem::path dir = storey::scratch_path("storey_disparity");
   std::filesystem::remove_all(dir);
   std::filesystem::create_directories(dir);
   CameraCalibration camera;

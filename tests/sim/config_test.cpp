@@ -4,6 +4,7 @@
 
 #include <filesystem>
 
+#include "scratch_path.hpp"
 #include "storey/core/angles.hpp"
 #include "storey/core/file_io.hpp"
 
@@ -16,7 +17,7 @@ TEST(SimOptions, ReadBackWhatIsPrintedAndRejectUnknownKeys) {
   SimOptions s;
   s.laser.range_sigma = 0.03;
   s.imu.yaw_drift = 0.001;
-  const fs::path dir = fs::temp_directory_path() / "storey_sim_settings";
+  const fs::path dir = storey::scratch_path("storey_sim_settings");
   fs::create_directories(dir);
   std::string why;
   ASSERT_TRUE(write_file_atomically(dir / "s.yaml", format_sim_options(s), &why));
@@ -54,7 +55,7 @@ TEST(SimOptions, ReadBackWhatIsPrintedAndRejectUnknownKeys) {
 }
 
 TEST(SimOptions, RatesArePositiveCountsWholeAndMountsOfAnySign) {
-  const fs::path dir = fs::temp_directory_path() / "storey_sim_settings";
+  const fs::path dir = storey::scratch_path("storey_sim_settings");
   fs::create_directories(dir);
   std::string why;
   ASSERT_TRUE(write_file_atomically(dir / "ranges.yaml",
@@ -83,7 +84,7 @@ TEST(SimOptions, RatesArePositiveCountsWholeAndMountsOfAnySign) {
 }
 
 TEST(SimOptions, SettingsThatHungOrAbortedTheSimulatorAreErrors) {
-  const fs::path dir = fs::temp_directory_path() / "storey_sim_hostile_settings";
+  const fs::path dir = storey::scratch_path("storey_sim_hostile_settings");
   fs::create_directories(dir);
   struct Case {
     std::string yaml, expected;

@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <opencv2/imgcodecs.hpp>
 
+#include "scratch_path.hpp"
 #include "storey/core/angles.hpp"
 #include "storey/core/dataset.hpp"
 #include "storey/core/file_io.hpp"
@@ -31,7 +32,7 @@ struct SimRun {
 SimRun simulate_world(const std::string& name, const std::string& script, SimOptions settings = {},
                       bool stereo = false, unsigned long long seed = 1) {
   SimRun run;
-  const fs::path base = fs::temp_directory_path() / ("storey_sim_" + name);
+  const fs::path base = storey::scratch_path("storey_sim_" + name);
   fs::remove_all(base);
   fs::create_directories(base);
   std::string why;
@@ -218,7 +219,7 @@ TEST(Simulator, BadWorldsAreClearErrorsAndLeaveNoDataset) {
   // No temporary directory is left beside the output either.
   for (const char* name : {"no_floor", "wall"})
     for (const auto& e :
-         fs::directory_iterator(fs::temp_directory_path() / ("storey_sim_" + std::string(name))))
+         fs::directory_iterator(storey::scratch_path("storey_sim_" + std::string(name))))
       EXPECT_EQ(e.path().filename().string().find(".partial"), std::string::npos) << e.path();
 }
 
@@ -243,7 +244,7 @@ TEST(ExampleWorlds, EveryPathIsDrivenThroughItsLevels) {
   };
   for (const Case& c : cases) {
     SCOPED_TRACE(c.world);
-    const fs::path out = fs::temp_directory_path() / "storey_sim_examples" / c.path;
+    const fs::path out = storey::scratch_path("storey_sim_examples") / c.path;
     fs::create_directories(out.parent_path());
     SimulateRequest r;
     r.world = fs::path(STOREY_SOURCE_DIR) / c.world;

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <filesystem>
 
+#include "scratch_path.hpp"
 #include "storey/core/file_io.hpp"
 
 namespace storey::slam {
@@ -99,7 +100,7 @@ TEST(RelationErrors, TheIntelRawOdometryGivesTheBenchmarksFigures) {
 }
 
 TEST(Trajectory2d, RoundTripsAndReportsBadLines) {
-  const fs::path dir = fs::temp_directory_path() / "storey_slam_eval";
+  const fs::path dir = storey::scratch_path("storey_slam_eval");
   fs::create_directories(dir);
   std::string why;
   const std::vector<TimedPose> t = square();

@@ -4,6 +4,7 @@
 
 #include <filesystem>
 
+#include "scratch_path.hpp"
 #include "storey/core/file_io.hpp"
 
 namespace storey::slam {
@@ -12,7 +13,7 @@ namespace {
 namespace fs = std::filesystem;
 
 fs::path write_yaml(const std::string& name, const std::string& text) {
-  const fs::path dir = fs::temp_directory_path() / "storey_slam_options_test";
+  const fs::path dir = storey::scratch_path("storey_slam_options_test");
   fs::create_directories(dir);
   std::string why;
   EXPECT_TRUE(write_file_atomically(dir / name, text, &why)) << why;
