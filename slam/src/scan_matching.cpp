@@ -25,6 +25,9 @@ bool by_score(const Candidate& a, const Candidate& b) {
 
 class Search {
  public:
+  // `cells` per angle: the points' cells at the window's centre, counted from the grids'
+  // min_cell. Points that fall outside the grids at every offset of the window score 0 wherever
+  // the search puts them, so they are left out of the sums (the mean still counts them).
   Search(const PrecomputationGrids& grids, std::vector<std::vector<Eigen::Vector2i>> cells,
          std::vector<double> angle_penalty, int window, double cell_penalty)
       : grids_(grids),
@@ -35,15 +38,29 @@ class Search {
         lo_(grids.min_probability()),
         scale_((grids.max_probability() - grids.min_probability()) /
                (255.0 * static_cast<double>(cells_.front().size()))) {
-    for (const std::vector<Eigen::Vector2i>& c : cells_) {
-      Box b{c.front(), c.front()};
+    for (int h = 0; h < grids.depth(); ++h) levels_.push_back(grids.level(h));
+    // The top level's values cover the most: cells from margin - offset to width - offset -
+    // margin - 1 of the base (beyond, its margin of zeros).
+    const PrecomputationGrids::LevelView& top = levels_.back();
+    const int m = top.margin;
+    const Eigen::Vector2i lowest(m - top.offset - window, m - top.offset - window);
+    const Eigen::Vector2i highest(top.width - top.offset - m - 1 + window,
+                                  top.height - top.offset - m - 1 + window);
+    for (std::vector<Eigen::Vector2i>& c : cells_) {
+      c.erase(std::remove_if(c.begin(), c.end(),
+                             [&](const Eigen::Vector2i& p) {
+                               return (p.array() < lowest.array()).any() ||
+                                      (p.array() > highest.array()).any();
+                             }),
+              c.end());
+      Box b{Eigen::Vector2i::Zero(), Eigen::Vector2i::Zero()};
+      if (!c.empty()) b = {c.front(), c.front()};
       for (const Eigen::Vector2i& p : c) {
         b.min = b.min.cwiseMin(p);
         b.max = b.max.cwiseMax(p);
       }
       boxes_.push_back(b);
     }
-    for (int h = 0; h < grids.depth(); ++h) levels_.push_back(grids.level(h));
   }
 
   // The bound over the 2^h x 2^h offsets from (c.x, c.y): the largest mean probability less
@@ -79,6 +96,10 @@ class Search {
 
   Candidate branch_and_bound(std::vector<Candidate>& candidates, int h, double min_score,
                              bool* found) {
+    if (candidates.empty()) {
+      *found = false;
+      return Candidate{};
+    }
     if (h == 0) {
       for (const Candidate& c : candidates) {
         if (excluded(c, 0)) continue;
@@ -203,14 +224,15 @@ struct PriorCost {
 
 }  // namespace
 
-PrecomputationGrids::PrecomputationGrids(const ProbabilityGrid& grid, int depth) {
-  rebuild(grid, depth);
+PrecomputationGrids::PrecomputationGrids(const ProbabilityGrid& grid, int depth, int margin) {
+  rebuild(grid, depth, margin);
 }
 
-void PrecomputationGrids::rebuild(const ProbabilityGrid& grid, int depth) {
+void PrecomputationGrids::rebuild(const ProbabilityGrid& grid, int depth, int margin) {
   resolution_ = grid.resolution();
   min_probability_ = grid.options().min_probability;
   max_probability_ = grid.options().max_probability;
+  margin = std::max(margin, 0);
   // Only the box of known cells: a submap grid has room to grow around it.
   min_cell_ = grid.known_min();
   levels_.resize(static_cast<std::size_t>(std::max(depth, 1)));
@@ -218,15 +240,36 @@ void PrecomputationGrids::rebuild(const ProbabilityGrid& grid, int depth) {
   const int height = grid.known_cells() ? grid.known_max().y() - min_cell_.y() + 1 : 0;
   const float lo = static_cast<float>(min_probability_);
   const float scale = 255.0f / static_cast<float>(max_probability_ - min_probability_);
+  // Level h holds (width + 2^h - 1) x (height + 2^h - 1) values, stored with `margin` zeros
+  // on every side: in the level's own coordinates u, v (the array without its margin),
+  // value (u, v) is cells[(v + margin) * stride + u + margin].
+  const auto allocate = [margin](Level& l, int w, int h, int extra) {
+    l.margin = margin;
+    l.offset = extra + margin;
+    l.width = w + extra + 2 * margin;
+    l.height = h + extra + 2 * margin;
+    l.cells.resize(static_cast<std::size_t>(l.width) * static_cast<std::size_t>(l.height));
+    // The margin's zeros; the values within are all written below.
+    if (margin == 0) return;
+    const auto stride = static_cast<std::size_t>(l.width), m = static_cast<std::size_t>(margin);
+    std::uint8_t* cells = l.cells.data();
+    std::fill_n(cells, m * stride, std::uint8_t{0});
+    std::fill_n(cells + (static_cast<std::size_t>(l.height) - m) * stride, m * stride,
+                std::uint8_t{0});
+    for (std::size_t v = m; v + m < static_cast<std::size_t>(l.height); ++v) {
+      std::fill_n(cells + v * stride, m, std::uint8_t{0});
+      std::fill_n(cells + (v + 1) * stride - m, m, std::uint8_t{0});
+    }
+  };
+  const auto row_of = [margin](Level& l, int v) {
+    return l.cells.data() + static_cast<std::size_t>(v + margin) * l.width + margin;
+  };
   Level& base = levels_[0];
-  base.offset = 0;
-  base.width = width;
-  base.height = height;
-  base.cells.resize(static_cast<std::size_t>(width) * static_cast<std::size_t>(height));
+  allocate(base, width, height, 0);
   std::vector<float> row(static_cast<std::size_t>(width));
   for (int y = 0; y < height; ++y) {
     grid.copy_row(min_cell_.x(), min_cell_.y() + y, width, row.data());
-    std::uint8_t* out = base.cells.data() + static_cast<std::size_t>(y) * width;
+    std::uint8_t* out = row_of(base, y);
     for (int x = 0; x < width; ++x) {
       const float p = row[static_cast<std::size_t>(x)];
       out[x] = p == 0.0f
@@ -238,35 +281,32 @@ void PrecomputationGrids::rebuild(const ProbabilityGrid& grid, int depth) {
   // P_h(x, y) = max of P_(h-1) at (x - half | x, y - half | y), 0 outside; first along rows.
   std::vector<std::uint8_t> rows;
   for (int h = 1; h < depth; ++h) {
-    const Level& prev = levels_[static_cast<std::size_t>(h - 1)];
+    Level& prev = levels_[static_cast<std::size_t>(h - 1)];
     const int w = 1 << h, half = w / 2;
+    const int prev_width = width + half - 1, prev_height = height + half - 1;
+    const int lw = width + w - 1, lh = height + w - 1;
     Level& l = levels_[static_cast<std::size_t>(h)];
-    l.offset = w - 1;
-    l.width = width + w - 1;
-    l.height = height + w - 1;
-    rows.resize(static_cast<std::size_t>(l.width) * static_cast<std::size_t>(prev.height));
-    for (int y = 0; y < prev.height; ++y) {
-      const std::uint8_t* in = prev.cells.data() + static_cast<std::size_t>(y) * prev.width;
-      std::uint8_t* out = rows.data() + static_cast<std::size_t>(y) * l.width;
-      for (int x = 0; x < l.width; ++x) {
-        const std::uint8_t a = x - half >= 0 && x - half < prev.width ? in[x - half] : 0;
-        const std::uint8_t b = x < prev.width ? in[x] : 0;
+    allocate(l, width, height, w - 1);
+    rows.resize(static_cast<std::size_t>(lw) * static_cast<std::size_t>(prev_height));
+    for (int y = 0; y < prev_height; ++y) {
+      const std::uint8_t* in = row_of(prev, y);
+      std::uint8_t* out = rows.data() + static_cast<std::size_t>(y) * lw;
+      for (int x = 0; x < lw; ++x) {
+        const std::uint8_t a = x - half >= 0 && x - half < prev_width ? in[x - half] : 0;
+        const std::uint8_t b = x < prev_width ? in[x] : 0;
         out[x] = std::max(a, b);
       }
     }
-    l.cells.resize(static_cast<std::size_t>(l.width) * static_cast<std::size_t>(l.height));
-    for (int y = 0; y < l.height; ++y) {
-      std::uint8_t* out = l.cells.data() + static_cast<std::size_t>(y) * l.width;
-      const bool has_a = y - half >= 0 && y - half < prev.height, has_b = y < prev.height;
+    for (int y = 0; y < lh; ++y) {
+      std::uint8_t* out = row_of(l, y);
+      const bool has_a = y - half >= 0 && y - half < prev_height, has_b = y < prev_height;
       const std::uint8_t* a =
-          has_a ? rows.data() + static_cast<std::size_t>(y - half) * l.width : nullptr;
-      const std::uint8_t* b = has_b ? rows.data() + static_cast<std::size_t>(y) * l.width : nullptr;
+          has_a ? rows.data() + static_cast<std::size_t>(y - half) * lw : nullptr;
+      const std::uint8_t* b = has_b ? rows.data() + static_cast<std::size_t>(y) * lw : nullptr;
       if (a && b)
-        for (int x = 0; x < l.width; ++x) out[x] = std::max(a[x], b[x]);
+        for (int x = 0; x < lw; ++x) out[x] = std::max(a[x], b[x]);
       else if (a || b)
-        std::copy_n(a ? a : b, l.width, out);
-      else
-        std::fill_n(out, l.width, std::uint8_t{0});
+        std::copy_n(a ? a : b, lw, out);
     }
   }
 }
@@ -314,13 +354,18 @@ std::optional<CorrelativeMatch> match_correlative(const PrecomputationGrids& gri
                 options.motion_penalty * cell * cell);
   const int top = grids.depth() - 1;
   const int w = 1 << top;
+  const double lowest_threshold =
+      options.min_score - 1e-9 -
+      (options.ambiguity_radius > 0.0 ? std::max(options.ambiguity_margin, 0.0) : 0.0);
   std::vector<Candidate> candidates;
   for (int a = 0; a < static_cast<int>(angles.size()); ++a)
     for (int x = -window; x <= window; x += w)
       for (int y = -window; y <= window; y += w) {
         Candidate c{a, x, y, 0.0};
         c.score = search.score(top, c);
-        candidates.push_back(c);
+        // A bound at or below every threshold searched for (the match's, the uniqueness
+        // test's) is never looked into.
+        if (c.score > lowest_threshold) candidates.push_back(c);
       }
   std::sort(candidates.begin(), candidates.end(), by_score);
   bool found = false;

@@ -227,8 +227,15 @@ struct Slam2d::Impl {
         cache.splice(cache.begin(), cache, it);
         return *cache.front().second;
       }
+    // A margin for windows up to 1 m (the drift allowed is mostly less): their searches read
+    // the grids without a bounds test.
+    const LoopClosureOptions& lo = options.loop;
+    const double resolution = submaps[submap]->grid.resolution();
+    const int margin =
+        2 * static_cast<int>(std::ceil(std::min(lo.search.linear_window, 1.0) / resolution)) +
+        (1 << std::max(lo.branch_and_bound_depth - 1, 0));
     auto grids = std::make_unique<PrecomputationGrids>(submaps[submap]->grid,
-                                                       options.loop.branch_and_bound_depth);
+                                                       lo.branch_and_bound_depth, margin);
     cache_bytes += grids->bytes();
     cache.emplace_front(submap, std::move(grids));
     while (cache.size() > 1 &&
@@ -558,10 +565,15 @@ struct Slam2d::Impl {
     }
     // The search's grids may be a few scans old; the refinement below reads the live grid.
     if (!local_grids || local_grids_submap != m || ++local_grids_age >= l.precompute_every) {
+      // A margin for the window: the search reads the grids without a bounds test.
+      const int margin =
+          2 * static_cast<int>(std::ceil(search.linear_window / s.grid.resolution())) +
+          (1 << std::max(l.branch_and_bound_depth - 1, 0));
       if (local_grids)
-        local_grids->rebuild(s.grid, l.branch_and_bound_depth);
+        local_grids->rebuild(s.grid, l.branch_and_bound_depth, margin);
       else
-        local_grids = std::make_unique<PrecomputationGrids>(s.grid, l.branch_and_bound_depth);
+        local_grids =
+            std::make_unique<PrecomputationGrids>(s.grid, l.branch_and_bound_depth, margin);
       local_grids_submap = m;
       local_grids_age = 0;
     }

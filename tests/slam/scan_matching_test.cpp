@@ -245,5 +245,41 @@ TEST(CorrelativeScanMatcher, ScoresAreTheMeanOfTheCellsUnderThePointsInsideTheGr
   EXPECT_GT(outside[1], 0);
 }
 
+// A margin of zeros around the grids only spares the search its bounds tests: the values, and
+// every match (in windows smaller and larger than the margin covers, of points inside the
+// grid and beyond it), are those without.
+TEST(CorrelativeScanMatcher, AMarginAroundTheGridsChangesNoMatch) {
+  const auto room = test::test_room();
+  const ProbabilityGrid grid = grid_of(room, Rigid2(0, 0, 0));
+  const PrecomputationGrids plain(grid, 5), padded(grid, 5, 24);
+  const PrecomputationGrids::LevelView a = plain.level(4), b = padded.level(4);
+  EXPECT_EQ(b.margin, 24);
+  EXPECT_EQ(b.width, a.width + 48);
+  for (int h = 0; h < 5; ++h)
+    for (int y = -40; y < grid.size().y() + 40; y += 3)
+      for (int x = -40; x < grid.size().x() + 40; x += 3)
+        ASSERT_EQ(plain.value(h, x, y), padded.value(h, x, y)) << h << ": " << x << "," << y;
+  const PointCloud points = points_of(test::scan_at(room, Rigid2(-0.31, 0.17, -0.05)));
+  for (const double window : {0.2, 0.5, 2.0}) {
+    CorrelativeSearchOptions o;
+    o.linear_window = window;
+    o.angular_window = 0.2;
+    o.min_score = 0.3;
+    o.ambiguity_radius = 0.3;
+    o.ambiguity_margin = 0.02;
+    for (const Rigid2& start : {Rigid2(), Rigid2(1.5, -2.0, 0.1)}) {
+      const auto m = match_correlative(plain, points, start, o);
+      const auto n = match_correlative(padded, points, start, o);
+      ASSERT_EQ(m.has_value(), n.has_value()) << window;
+      if (!m) continue;
+      EXPECT_EQ(m->score, n->score) << window;
+      EXPECT_EQ(m->ambiguous, n->ambiguous) << window;
+      EXPECT_EQ(m->pose.x(), n->pose.x()) << window;
+      EXPECT_EQ(m->pose.y(), n->pose.y()) << window;
+      EXPECT_EQ(m->pose.theta(), n->pose.theta()) << window;
+    }
+  }
+}
+
 }  // namespace
 }  // namespace storey::slam

@@ -18,11 +18,14 @@ using PointCloud = std::vector<Eigen::Vector2d>;
 
 // Grid maxima over squares of 1, 2, 4 ... 2^(depth-1) cells: the bounds that let the search
 // discard a whole square of translations at once. Values are probabilities scaled to 0..255.
+// Each level is stored with `margin` cells of 0 around it: a search of +- w cells on grids of
+// depth d reads every candidate's points without a bounds test where the margin is at least
+// 2 w + 2^(d-1) (the points that fall outside at every offset are left out of its sums).
 class PrecomputationGrids {
  public:
-  PrecomputationGrids(const ProbabilityGrid& grid, int depth);
+  PrecomputationGrids(const ProbabilityGrid& grid, int depth, int margin = 0);
   // The same for a grid that changed, reusing the memory.
-  void rebuild(const ProbabilityGrid& grid, int depth);
+  void rebuild(const ProbabilityGrid& grid, int depth, int margin = 0);
   int depth() const { return static_cast<int>(levels_.size()); }
   double resolution() const { return resolution_; }
   const Eigen::Vector2i& min_cell() const { return min_cell_; }
@@ -39,20 +42,21 @@ class PrecomputationGrids {
                    static_cast<std::size_t>(x)];
   }
   // Level h as an array, for the search's inner loop: cell (x, y) counted from min_cell is
-  // cells[(y + offset) * width + x + offset] while 0 <= x + offset < width (and y likewise).
+  // cells[(y + offset) * width + x + offset] while 0 <= x + offset < width (and y likewise);
+  // the outer `margin` cells of every side are 0.
   struct LevelView {
     const std::uint8_t* cells;
-    int offset, width, height;
+    int offset, width, height, margin;
   };
   LevelView level(int h) const {
     const Level& l = levels_[static_cast<std::size_t>(h)];
-    return {l.cells.data(), l.offset, l.width, l.height};
+    return {l.cells.data(), l.offset, l.width, l.height, l.margin};
   }
   std::size_t bytes() const;
 
  private:
   struct Level {
-    int offset = 0, width = 0, height = 0;
+    int offset = 0, width = 0, height = 0, margin = 0;
     std::vector<std::uint8_t> cells;
   };
   double resolution_ = 0.05, min_probability_ = 0.1, max_probability_ = 0.9;
