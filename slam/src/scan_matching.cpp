@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 namespace storey::slam {
 namespace {
@@ -26,10 +27,12 @@ bool by_score(const Candidate& a, const Candidate& b) {
 class Search {
  public:
   // `cells` per angle: the points' cells at the window's centre, counted from the grids'
-  // min_cell. Points that fall outside the grids at every offset of the window score 0 wherever
-  // the search puts them, so they are left out of the sums (the mean still counts them).
+  // min_cell, the `near` first (the others are beyond Group's reach). Points that fall outside
+  // the grids (and `slack` cells beyond) at every offset of the window score 0 wherever the
+  // search puts them, so they are left out of the sums (the mean still counts them).
   Search(const PrecomputationGrids& grids, std::vector<std::vector<Eigen::Vector2i>> cells,
-         std::vector<double> angle_penalty, int window, double cell_penalty)
+         std::size_t near, std::vector<double> angle_penalty, int window, double cell_penalty,
+         int slack = 0)
       : grids_(grids),
         cells_(std::move(cells)),
         angle_penalty_(std::move(angle_penalty)),
@@ -43,48 +46,96 @@ class Search {
     // margin - 1 of the base (beyond, its margin of zeros).
     const PrecomputationGrids::LevelView& top = levels_.back();
     const int m = top.margin;
-    const Eigen::Vector2i lowest(m - top.offset - window, m - top.offset - window);
-    const Eigen::Vector2i highest(top.width - top.offset - m - 1 + window,
-                                  top.height - top.offset - m - 1 + window);
-    for (std::vector<Eigen::Vector2i>& c : cells_) {
-      c.erase(std::remove_if(c.begin(), c.end(),
-                             [&](const Eigen::Vector2i& p) {
-                               return (p.array() < lowest.array()).any() ||
-                                      (p.array() > highest.array()).any();
-                             }),
-              c.end());
+    const int reach = window + slack;
+    const Eigen::Vector2i lowest(m - top.offset - reach, m - top.offset - reach);
+    const Eigen::Vector2i highest(top.width - top.offset - m - 1 + reach,
+                                  top.height - top.offset - m - 1 + reach);
+    const auto outside = [&](const Eigen::Vector2i& p) {
+      return (p.array() < lowest.array()).any() || (p.array() > highest.array()).any();
+    };
+    const auto box_of = [](auto begin, auto end) {
       Box b{Eigen::Vector2i::Zero(), Eigen::Vector2i::Zero()};
-      if (!c.empty()) b = {c.front(), c.front()};
-      for (const Eigen::Vector2i& p : c) {
-        b.min = b.min.cwiseMin(p);
-        b.max = b.max.cwiseMax(p);
+      if (begin != end) b = {*begin, *begin};
+      for (auto p = begin; p != end; ++p) {
+        b.min = b.min.cwiseMin(*p);
+        b.max = b.max.cwiseMax(*p);
       }
-      boxes_.push_back(b);
+      return b;
+    };
+    for (std::vector<Eigen::Vector2i>& c : cells_) {
+      const auto split = c.begin() + static_cast<std::ptrdiff_t>(std::min(near, c.size()));
+      const auto near_end = std::remove_if(c.begin(), split, outside);
+      const auto far_end = std::remove_if(split, c.end(), outside);
+      const auto kept = std::copy(split, far_end, near_end);
+      c.erase(kept, c.end());
+      const std::size_t n = static_cast<std::size_t>(near_end - c.begin());
+      parts_.push_back({n, box_of(c.begin(), c.end()),
+                        box_of(c.begin(), c.begin() + static_cast<std::ptrdiff_t>(n)),
+                        box_of(c.begin() + static_cast<std::ptrdiff_t>(n), c.end())});
     }
   }
 
   // The bound over the 2^h x 2^h offsets from (c.x, c.y): the largest mean probability less
   // the smallest motion penalty among them.
   double score(int h, const Candidate& c) const {
-    const std::vector<Eigen::Vector2i>& cells = cells_[static_cast<std::size_t>(c.angle)];
-    const PrecomputationGrids::LevelView& l = levels_[static_cast<std::size_t>(h)];
-    const Box& b = boxes_[static_cast<std::size_t>(c.angle)];
-    const int x0 = c.x + l.offset, y0 = c.y + l.offset;
-    std::int64_t sum = 0;
-    if (b.min.x() + x0 >= 0 && b.min.y() + y0 >= 0 && b.max.x() + x0 < l.width &&
-        b.max.y() + y0 < l.height) {
-      // Every point falls inside the grid: no test per point.
-      const std::uint8_t* base = l.cells + static_cast<std::ptrdiff_t>(y0) * l.width + x0;
-      for (const Eigen::Vector2i& p : cells)
-        sum += base[static_cast<std::ptrdiff_t>(p.y()) * l.width + p.x()];
-    } else {
-      for (const Eigen::Vector2i& p : cells) sum += grids_.value(h, p.x() + c.x, p.y() + c.y);
+    return lo_ + scale_ * static_cast<double>(sum(h, c.angle, c.x, c.y, Part::all)) -
+           square_penalty(h, c.x, c.y) - angle_penalty_[static_cast<std::size_t>(c.angle)];
+  }
+
+  // Angles taken together (match_correlative): `count` of them from `first`, whose near
+  // points' cells lie within `shift` cells of those at the angle `centre`, each way.
+  struct Group {
+    int first, count, centre;
+    double penalty;  // the smallest angle penalty among them
+  };
+  void set_groups(std::vector<Group> groups, int shift) {
+    groups_ = std::move(groups);
+    shift_ = shift;
+  }
+
+  // The bound over group c.angle's angles and the 2^(top-1) x 2^(top-1) offsets from (c.x,
+  // c.y). For the near points, the top level (which bounds 2^top cells) read `shift` cells
+  // before the centre angle's cells covers every cell a point takes at any of those poses, as
+  // 2^(top-1) + 2 shift is at most 2^top; the far points, which move further, add the most
+  // that level top - 1 gives them at any one of the angles.
+  double group_score(const Candidate& c) const {
+    const Group& g = groups_[static_cast<std::size_t>(c.angle)];
+    const int top = grids_.depth() - 1;
+    std::int64_t far = 0;
+    for (int a = g.first; a < g.first + g.count; ++a)
+      far = std::max(far, sum(top - 1, a, c.x, c.y, Part::far));
+    const std::int64_t near = sum(top, g.centre, c.x - shift_, c.y - shift_, Part::near);
+    return lo_ + scale_ * static_cast<double>(near + far) - square_penalty(top - 1, c.x, c.y) -
+           g.penalty;
+  }
+
+  // The best pose of the groups' candidates (group_score, sorted) above min_score: each group
+  // good enough is split into its angles at level top - 1, and those searched as below.
+  Candidate search_groups(const std::vector<Candidate>& roots, double min_score, bool* found) {
+    const int h = grids_.depth() - 2;
+    Candidate best;
+    best.score = min_score;
+    *found = false;
+    std::vector<Candidate> children;
+    for (const Candidate& root : roots) {
+      if (root.score <= best.score) break;
+      if (excluded(root, h)) continue;
+      const Group& g = groups_[static_cast<std::size_t>(root.angle)];
+      children.clear();
+      for (int a = g.first; a < g.first + g.count; ++a) {
+        Candidate child{a, root.x, root.y, 0.0};
+        child.score = score(h, child);
+        if (child.score > best.score) children.push_back(child);
+      }
+      std::sort(children.begin(), children.end(), by_score);
+      bool child_found = false;
+      const Candidate b = branch_and_bound(children, h, best.score, &child_found);
+      if (child_found && b.score > best.score) {
+        best = b;
+        *found = true;
+      }
     }
-    const int w = 1 << h;
-    const auto nearest = [w](int o) { return o > 0 ? o : (o + w - 1 < 0 ? o + w - 1 : 0); };
-    const double dx = nearest(c.x), dy = nearest(c.y);
-    return lo_ + scale_ * static_cast<double>(sum) - cell_penalty_ * (dx * dx + dy * dy) -
-           angle_penalty_[static_cast<std::size_t>(c.angle)];
+    return best;
   }
 
   // Offsets within `radius` cells of (x, y), at any angle, are left out of later searches.
@@ -146,18 +197,58 @@ class Search {
     return fx * fx + fy * fy <= exclude_r2_;
   }
 
+  enum class Part { all, near, far };
+  // The sum of level h's values under angle `angle`'s points (of `part`) moved by (x, y)
+  // cells.
+  std::int64_t sum(int h, int angle, int x, int y, Part part) const {
+    const std::vector<Eigen::Vector2i>& cells = cells_[static_cast<std::size_t>(angle)];
+    const Parts& parts = parts_[static_cast<std::size_t>(angle)];
+    const Box& b = part == Part::all ? parts.all : part == Part::near ? parts.near : parts.far;
+    const std::size_t first = part == Part::far ? parts.near_count : 0;
+    const std::size_t last = part == Part::near ? parts.near_count : cells.size();
+    if (first == last) return 0;
+    const PrecomputationGrids::LevelView& l = levels_[static_cast<std::size_t>(h)];
+    const int x0 = x + l.offset, y0 = y + l.offset;
+    std::int64_t total = 0;
+    if (b.min.x() + x0 >= 0 && b.min.y() + y0 >= 0 && b.max.x() + x0 < l.width &&
+        b.max.y() + y0 < l.height) {
+      // Every point falls inside the grid: no test per point.
+      const std::uint8_t* base = l.cells + static_cast<std::ptrdiff_t>(y0) * l.width + x0;
+      for (std::size_t i = first; i < last; ++i)
+        total += base[static_cast<std::ptrdiff_t>(cells[i].y()) * l.width + cells[i].x()];
+    } else {
+      for (std::size_t i = first; i < last; ++i)
+        total += grids_.value(h, cells[i].x() + x, cells[i].y() + y);
+    }
+    return total;
+  }
+
+  // The smallest translation penalty over the 2^h x 2^h offsets from (x, y).
+  double square_penalty(int h, int x, int y) const {
+    const int w = 1 << h;
+    const auto nearest = [w](int o) { return o > 0 ? o : (o + w - 1 < 0 ? o + w - 1 : 0); };
+    const double dx = nearest(x), dy = nearest(y);
+    return cell_penalty_ * (dx * dx + dy * dy);
+  }
+
   struct Box {
     Eigen::Vector2i min, max;  // of an angle's cells
   };
+  struct Parts {
+    std::size_t near_count;  // the near points come first
+    Box all, near, far;
+  };
   const PrecomputationGrids& grids_;
   std::vector<std::vector<Eigen::Vector2i>> cells_;
-  std::vector<Box> boxes_;
+  std::vector<Parts> parts_;
   std::vector<PrecomputationGrids::LevelView> levels_;
   std::vector<double> angle_penalty_;
   int window_;
   double cell_penalty_, lo_, scale_;
   int exclude_x_ = 0, exclude_y_ = 0;
   double exclude_r2_ = -1.0;
+  std::vector<Group> groups_;
+  int shift_ = 0;
 };
 
 // The grid as ceres::BiCubicInterpolator reads it: the cost 1 - p at each cell centre, the
@@ -329,6 +420,14 @@ std::optional<CorrelativeMatch> match_correlative(const PrecomputationGrids& gri
                                std::acos(std::clamp(1.0 - r * r / (2.0 * far * far), -1.0, 1.0)));
   const int n_angles = static_cast<int>(std::ceil(options.angular_window / step));
   const int window = static_cast<int>(std::ceil(options.linear_window / r));
+  // The points the angular step was set by first (the near ones: see the groups below).
+  PointCloud ordered;
+  ordered.reserve(points.size());
+  for (const Eigen::Vector2d& p : points)
+    if (p.norm() <= far) ordered.push_back(p);
+  const std::size_t near = ordered.size();
+  for (const Eigen::Vector2d& p : points)
+    if (!(p.norm() <= far)) ordered.push_back(p);
   std::vector<std::vector<Eigen::Vector2i>> cells;
   std::vector<double> angles;
   for (int k = -n_angles; k <= n_angles; ++k) {
@@ -336,8 +435,8 @@ std::optional<CorrelativeMatch> match_correlative(const PrecomputationGrids& gri
     angles.push_back(theta);
     const Rigid2 pose(initial.translation(), theta);
     std::vector<Eigen::Vector2i> c;
-    c.reserve(points.size());
-    for (const Eigen::Vector2d& p : points) {
+    c.reserve(ordered.size());
+    for (const Eigen::Vector2d& p : ordered) {
       const Eigen::Vector2d w = pose * p;
       c.emplace_back(static_cast<int>(std::floor(w.x() / r)) - grids.min_cell().x(),
                      static_cast<int>(std::floor(w.y() / r)) - grids.min_cell().y());
@@ -350,26 +449,51 @@ std::optional<CorrelativeMatch> match_correlative(const PrecomputationGrids& gri
     angle_penalty.push_back(options.motion_penalty * a * a);
   }
   const double cell = r / options.translation_sigma;
-  Search search(grids, std::move(cells), std::move(angle_penalty), window,
-                options.motion_penalty * cell * cell);
   const int top = grids.depth() - 1;
-  const int w = 1 << top;
+  // Angles in groups (Search::group_score): a near point (at most `far` away) moves at most
+  // far * k * step from the group's centre angle k steps away, so less than 2^(top-2) cells
+  // while k <= half_group; the top level then bounds a group of 2 half_group + 1 angles over a
+  // square of 2^(top-1) cells, one sum of the near points for what would be as many.
+  const int shift = top >= 2 ? 1 << (top - 2) : 0;
+  int half_group = 0;
+  while (shift > 0 && half_group < 2 * n_angles &&
+         far * (half_group + 1) * step / r <= shift - 0.01)
+    ++half_group;
+  std::vector<Search::Group> groups;
+  if (half_group > 0)
+    for (int first = 0; first < static_cast<int>(angles.size()); first += 2 * half_group + 1) {
+      const int count = std::min(2 * half_group + 1, static_cast<int>(angles.size()) - first);
+      double penalty = std::numeric_limits<double>::infinity();
+      for (int a = first; a < first + count; ++a)
+        penalty = std::min(penalty, angle_penalty[static_cast<std::size_t>(a)]);
+      groups.push_back({first, count, first + count / 2, penalty});
+    }
+  Search search(grids, std::move(cells), near, std::move(angle_penalty), window,
+                options.motion_penalty * cell * cell, groups.empty() ? 0 : shift);
   const double lowest_threshold =
       options.min_score - 1e-9 -
       (options.ambiguity_radius > 0.0 ? std::max(options.ambiguity_margin, 0.0) : 0.0);
+  // A bound at or below every threshold searched for (the match's, the uniqueness test's) is
+  // never looked into.
   std::vector<Candidate> candidates;
-  for (int a = 0; a < static_cast<int>(angles.size()); ++a)
+  const bool grouped = !groups.empty();
+  const int w = grouped ? 1 << (top - 1) : 1 << top;
+  const int roots = grouped ? static_cast<int>(groups.size()) : static_cast<int>(angles.size());
+  if (grouped) search.set_groups(std::move(groups), shift);
+  for (int a = 0; a < roots; ++a)
     for (int x = -window; x <= window; x += w)
       for (int y = -window; y <= window; y += w) {
         Candidate c{a, x, y, 0.0};
-        c.score = search.score(top, c);
-        // A bound at or below every threshold searched for (the match's, the uniqueness
-        // test's) is never looked into.
+        c.score = grouped ? search.group_score(c) : search.score(top, c);
         if (c.score > lowest_threshold) candidates.push_back(c);
       }
   std::sort(candidates.begin(), candidates.end(), by_score);
+  const auto run = [&](double min_score, bool* found) {
+    return grouped ? search.search_groups(candidates, min_score, found)
+                   : search.branch_and_bound(candidates, top, min_score, found);
+  };
   bool found = false;
-  const Candidate best = search.branch_and_bound(candidates, top, options.min_score - 1e-9, &found);
+  const Candidate best = run(options.min_score - 1e-9, &found);
   if (!found) return std::nullopt;
   CorrelativeMatch m;
   m.pose = Rigid2(initial.translation() + Eigen::Vector2d(best.x, best.y) * r,
@@ -380,8 +504,7 @@ std::optional<CorrelativeMatch> match_correlative(const PrecomputationGrids& gri
     // itself, a row of like doors) makes the match ambiguous.
     search.exclude(best.x, best.y, options.ambiguity_radius / r);
     bool second_found = false;
-    const Candidate second = search.branch_and_bound(
-        candidates, top, best.score - options.ambiguity_margin - 1e-9, &second_found);
+    const Candidate second = run(best.score - options.ambiguity_margin - 1e-9, &second_found);
     if (second_found) {
       m.ambiguous = true;
       m.second_score = second.score;

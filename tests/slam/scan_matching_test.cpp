@@ -206,6 +206,40 @@ TEST(CorrelativeScanMatcher, BranchAndBoundEqualsExhaustiveSearch) {
   EXPECT_NEAR(fast->pose.theta(), slow->pose.theta(), 1e-9);
 }
 
+// Grids of depth 3 and more bound groups of neighbouring angles at once, the points the angular
+// step was set by apart from the further ones (angular_step_range): the same best match as the
+// exhaustive search of one level, with and without far points, windows small and large.
+TEST(CorrelativeScanMatcher, GroupsOfAnglesFindWhatTheExhaustiveSearchFinds) {
+  const auto room = test::test_room();
+  const ProbabilityGrid grid = grid_of(room, Rigid2(0, 0, 0));
+  const PrecomputationGrids exhaustive(grid, 1);
+  int compared = 0;
+  for (const Rigid2& truth :
+       {Rigid2(0.27, -0.12, 0.08), Rigid2(-0.35, 0.3, -0.1), Rigid2(0.1, 0.42, 0.15)})
+    for (const double step_range : {1e9, 2.0})
+      for (const double window : {0.3, 0.8})
+        for (const int depth : {3, 5, 6}) {
+          CorrelativeSearchOptions o;
+          o.linear_window = window;
+          o.angular_window = 0.25;
+          o.angular_step_range = step_range;
+          o.motion_penalty = 0.0;
+          o.translation_sigma = 0.2;
+          o.rotation_sigma = 0.1;
+          const PointCloud points = points_of(test::scan_at(room, truth));
+          const auto fast =
+              match_correlative(PrecomputationGrids(grid, depth), points, Rigid2(), o);
+          const auto slow = match_correlative(exhaustive, points, Rigid2(), o);
+          ASSERT_TRUE(fast && slow);
+          EXPECT_DOUBLE_EQ(fast->score, slow->score) << step_range << " " << window << " " << depth;
+          EXPECT_NEAR(fast->pose.x(), slow->pose.x(), 1e-9);
+          EXPECT_NEAR(fast->pose.y(), slow->pose.y(), 1e-9);
+          EXPECT_NEAR(fast->pose.theta(), slow->pose.theta(), 1e-9);
+          ++compared;
+        }
+  EXPECT_EQ(compared, 36);
+}
+
 // The search reads the grids without a bounds test where all of a candidate's points fall
 // inside them, and with one elsewhere: the best score of a scan's near points (all inside) and
 // of all its points (some beyond the walls' cells, through the doorway) is the checked mean of
