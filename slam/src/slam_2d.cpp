@@ -565,10 +565,11 @@ struct Slam2d::Impl {
     }
     // The search's grids may be a few scans old; the refinement below reads the live grid.
     if (!local_grids || local_grids_submap != m || ++local_grids_age >= l.precompute_every) {
-      // A margin for the window: the search reads the grids without a bounds test.
-      const int margin =
-          2 * static_cast<int>(std::ceil(search.linear_window / s.grid.resolution())) +
-          (1 << std::max(l.branch_and_bound_depth - 1, 0));
+      // A margin for the window (up to 1 m: a level entry's may be wider): the search reads
+      // the grids without a bounds test.
+      const int margin = 2 * static_cast<int>(std::ceil(std::min(search.linear_window, 1.0) /
+                                                        s.grid.resolution())) +
+                         (1 << std::max(l.branch_and_bound_depth - 1, 0));
       if (local_grids)
         local_grids->rebuild(s.grid, l.branch_and_bound_depth, margin);
       else
