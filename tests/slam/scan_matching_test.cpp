@@ -207,8 +207,9 @@ TEST(CorrelativeScanMatcher, BranchAndBoundEqualsExhaustiveSearch) {
 }
 
 // Grids of depth 3 and more bound groups of neighbouring angles at once, the points the angular
-// step was set by apart from the further ones (angular_step_range): the same best match as the
-// exhaustive search of one level, with and without far points, windows small and large.
+// step was set by apart from the further ones (angular_step_range): the same best match, and
+// the same best pose away from it, as the exhaustive search of one level, with and without far
+// points, windows small and large.
 TEST(CorrelativeScanMatcher, GroupsOfAnglesFindWhatTheExhaustiveSearchFinds) {
   const auto room = test::test_room();
   const ProbabilityGrid grid = grid_of(room, Rigid2(0, 0, 0));
@@ -226,6 +227,10 @@ TEST(CorrelativeScanMatcher, GroupsOfAnglesFindWhatTheExhaustiveSearchFinds) {
           o.motion_penalty = 0.0;
           o.translation_sigma = 0.2;
           o.rotation_sigma = 0.1;
+          // The best pose further than 0.1 m from the match, too, which the bounds of poses
+          // far from the best must hold for.
+          o.ambiguity_radius = 0.1;
+          o.ambiguity_margin = 0.5;
           const PointCloud points = points_of(test::scan_at(room, truth));
           const auto fast =
               match_correlative(PrecomputationGrids(grid, depth), points, Rigid2(), o);
@@ -235,9 +240,65 @@ TEST(CorrelativeScanMatcher, GroupsOfAnglesFindWhatTheExhaustiveSearchFinds) {
           EXPECT_NEAR(fast->pose.x(), slow->pose.x(), 1e-9);
           EXPECT_NEAR(fast->pose.y(), slow->pose.y(), 1e-9);
           EXPECT_NEAR(fast->pose.theta(), slow->pose.theta(), 1e-9);
+          EXPECT_EQ(fast->ambiguous, slow->ambiguous);
+          EXPECT_DOUBLE_EQ(fast->second_score, slow->second_score)
+              << step_range << " " << window << " " << depth;
           ++compared;
         }
   EXPECT_EQ(compared, 36);
+}
+
+// The same best score on a grid of isolated posts, where a bound that missed a cell a point can
+// reach would miss the match: posts seen from poses turned and moved within the window, near
+// (within the step's range) and far.
+TEST(CorrelativeScanMatcher, GroupsOfAnglesFindIsolatedPosts) {
+  PointCloud posts;
+  for (int i = 0; i < 24; ++i) {
+    const double a = 0.61 * i, r = i % 3 == 0 ? 7.5 : 1.0 + 0.13 * i;
+    posts.emplace_back(r * std::cos(a), r * std::sin(a));
+  }
+  ProbabilityGrid grid{ProbabilityGridOptions{}};
+  for (int i = 0; i < 10; ++i) grid.insert({0, 0}, posts, {});
+  const PrecomputationGrids exhaustive(grid, 1);
+  int compared = 0;
+  for (int k = 0; k < 16; ++k) {
+    // Poses spread over the window: offsets to either side and headings between the groups'
+    // centres.
+    const Rigid2 at(0.05 * ((k * 7) % 11 - 5), 0.05 * ((k * 5) % 9 - 4),
+                    0.013 * ((k * 3) % 19 - 9));
+    PointCloud seen;
+    for (const Eigen::Vector2d& p : posts) seen.push_back(at.inverse() * p);
+    for (const int depth : {5, 6}) {
+      CorrelativeSearchOptions o;
+      o.linear_window = 0.4;
+      o.angular_window = 0.15;
+      o.angular_step_range = 4.0;
+      o.ambiguity_radius = 0.1;
+      o.ambiguity_margin = 0.5;
+      const auto fast = match_correlative(PrecomputationGrids(grid, depth), seen, Rigid2(), o);
+      const auto slow = match_correlative(exhaustive, seen, Rigid2(), o);
+      ASSERT_TRUE(fast && slow);
+      // Posts make ties: the pose found may be another of the same score, which it must have.
+      EXPECT_DOUBLE_EQ(fast->score, slow->score) << k << " " << depth;
+      CorrelativeSearchOptions at_pose;
+      at_pose.linear_window = 0.0;
+      at_pose.angular_window = 0.0;
+      at_pose.min_score = -1.0;
+      const auto there = match_correlative(exhaustive, seen, fast->pose, at_pose);
+      ASSERT_TRUE(there);
+      EXPECT_DOUBLE_EQ(there->score, fast->score) << k << " " << depth;
+      EXPECT_DOUBLE_EQ(fast->second_score, slow->second_score) << k << " " << depth;
+      // With the threshold just below the best, only the bounds of the match's own squares
+      // keep it from being pruned.
+      o.min_score = slow->score - 1e-9;
+      o.ambiguity_radius = 0.0;
+      const auto tight = match_correlative(PrecomputationGrids(grid, depth), seen, Rigid2(), o);
+      ASSERT_TRUE(tight) << k << " " << depth;
+      EXPECT_DOUBLE_EQ(tight->score, slow->score);
+      ++compared;
+    }
+  }
+  EXPECT_EQ(compared, 32);
 }
 
 // The search reads the grids without a bounds test where all of a candidate's points fall
