@@ -113,29 +113,12 @@ class Search {
   // good enough is split into its angles at level top - 1, and those searched as below.
   Candidate search_groups(const std::vector<Candidate>& roots, double min_score, bool* found) {
     const int h = grids_.depth() - 2;
-    Candidate best;
-    best.score = min_score;
-    *found = false;
-    std::vector<Candidate> children;
-    for (const Candidate& root : roots) {
-      if (root.score <= best.score) break;
-      if (excluded(root, h)) continue;
-      const Group& g = groups_[static_cast<std::size_t>(root.angle)];
-      children.clear();
-      for (int a = g.first; a < g.first + g.count; ++a) {
-        Candidate child{a, root.x, root.y, 0.0};
-        child.score = score(h, child);
-        if (child.score > best.score) children.push_back(child);
-      }
-      std::sort(children.begin(), children.end(), by_score);
-      bool child_found = false;
-      const Candidate b = branch_and_bound(children, h, best.score, &child_found);
-      if (child_found && b.score > best.score) {
-        best = b;
-        *found = true;
-      }
-    }
-    return best;
+    return descend(roots, h, h, min_score, found,
+                   [&](const Candidate& root, std::vector<Candidate>& children) {
+                     const Group& g = groups_[static_cast<std::size_t>(root.angle)];
+                     for (int a = g.first; a < g.first + g.count; ++a)
+                       children.push_back({a, root.x, root.y, 0.0});
+                   });
   }
 
   // Offsets within `radius` cells of (x, y), at any angle, are left out of later searches.
@@ -145,7 +128,7 @@ class Search {
     exclude_r2_ = radius * radius;
   }
 
-  Candidate branch_and_bound(std::vector<Candidate>& candidates, int h, double min_score,
+  Candidate branch_and_bound(const std::vector<Candidate>& candidates, int h, double min_score,
                              bool* found) {
     if (candidates.empty()) {
       *found = false;
@@ -160,25 +143,36 @@ class Search {
       *found = false;
       return candidates.front();
     }
+    const int half = 1 << (h - 1);
+    return descend(candidates, h, h - 1, min_score, found,
+                   [&](const Candidate& c, std::vector<Candidate>& children) {
+                     for (int dx : {0, half})
+                       for (int dy : {0, half})
+                         if (c.x + dx <= window_ && c.y + dy <= window_)
+                           children.push_back({c.angle, c.x + dx, c.y + dy, 0.0});
+                   });
+  }
+
+ private:
+  // The best of `candidates` (their bounds at level h, sorted) above min_score: each good
+  // enough is split by `split(candidate, children)` into candidates of level child_h, which are
+  // scored, sorted and searched in turn.
+  template <typename Split>
+  Candidate descend(const std::vector<Candidate>& candidates, int h, int child_h, double min_score,
+                    bool* found, const Split& split) {
     Candidate best;
     best.score = min_score;
     *found = false;
-    const int half = 1 << (h - 1);
     std::vector<Candidate> children;
     for (const Candidate& c : candidates) {
       if (c.score <= best.score) break;
       if (excluded(c, h)) continue;
       children.clear();
-      for (int dx : {0, half})
-        for (int dy : {0, half}) {
-          Candidate child{c.angle, c.x + dx, c.y + dy, 0.0};
-          if (child.x > window_ || child.y > window_) continue;
-          child.score = score(h - 1, child);
-          children.push_back(child);
-        }
+      split(c, children);
+      for (Candidate& child : children) child.score = score(child_h, child);
       std::sort(children.begin(), children.end(), by_score);
       bool child_found = false;
-      const Candidate b = branch_and_bound(children, h - 1, best.score, &child_found);
+      const Candidate b = branch_and_bound(children, child_h, best.score, &child_found);
       if (child_found && b.score > best.score) {
         best = b;
         *found = true;
@@ -187,7 +181,6 @@ class Search {
     return best;
   }
 
- private:
   // Whether every offset of the 2^h x 2^h square from (c.x, c.y) is excluded.
   bool excluded(const Candidate& c, int h) const {
     if (exclude_r2_ < 0.0) return false;
@@ -400,6 +393,11 @@ void PrecomputationGrids::rebuild(const ProbabilityGrid& grid, int depth, int ma
         std::copy_n(a ? a : b, lw, out);
     }
   }
+}
+
+int search_margin(double linear_window, double resolution, int depth) {
+  const double window = std::clamp(linear_window, 0.0, 1.0);
+  return 2 * static_cast<int>(std::ceil(window / resolution)) + (1 << std::max(depth - 1, 0));
 }
 
 std::size_t PrecomputationGrids::bytes() const {

@@ -227,15 +227,12 @@ struct Slam2d::Impl {
         cache.splice(cache.begin(), cache, it);
         return *cache.front().second;
       }
-    // A margin for windows up to 1 m (the drift allowed is mostly less): their searches read
-    // the grids without a bounds test.
+    // The drift allowed is mostly less than search_margin's 1 m.
     const LoopClosureOptions& lo = options.loop;
-    const double resolution = submaps[submap]->grid.resolution();
-    const int margin =
-        2 * static_cast<int>(std::ceil(std::min(lo.search.linear_window, 1.0) / resolution)) +
-        (1 << std::max(lo.branch_and_bound_depth - 1, 0));
-    auto grids = std::make_unique<PrecomputationGrids>(submaps[submap]->grid,
-                                                       lo.branch_and_bound_depth, margin);
+    const ProbabilityGrid& grid = submaps[submap]->grid;
+    auto grids = std::make_unique<PrecomputationGrids>(
+        grid, lo.branch_and_bound_depth,
+        search_margin(lo.search.linear_window, grid.resolution(), lo.branch_and_bound_depth));
     cache_bytes += grids->bytes();
     cache.emplace_front(submap, std::move(grids));
     while (cache.size() > 1 &&
@@ -565,11 +562,8 @@ struct Slam2d::Impl {
     }
     // The search's grids may be a few scans old; the refinement below reads the live grid.
     if (!local_grids || local_grids_submap != m || ++local_grids_age >= l.precompute_every) {
-      // A margin for the window (up to 1 m: a level entry's may be wider): the search reads
-      // the grids without a bounds test.
-      const int margin = 2 * static_cast<int>(std::ceil(std::min(search.linear_window, 1.0) /
-                                                        s.grid.resolution())) +
-                         (1 << std::max(l.branch_and_bound_depth - 1, 0));
+      const int margin =
+          search_margin(search.linear_window, s.grid.resolution(), l.branch_and_bound_depth);
       if (local_grids)
         local_grids->rebuild(s.grid, l.branch_and_bound_depth, margin);
       else

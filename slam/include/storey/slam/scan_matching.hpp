@@ -64,6 +64,11 @@ class PrecomputationGrids {
   std::vector<Level> levels_;
 };
 
+// The margin for grids of `depth` levels at `resolution` that a search of +- linear_window
+// reads without a bounds test, for windows up to 1 m (a wider one pays the test at its edges,
+// rather than every grid its memory).
+int search_margin(double linear_window, double resolution, int depth);
+
 struct CorrelativeSearchOptions {
   double linear_window = 0.3;       // m; the search covers +- this in x and y
   double angular_window = 0.35;     // rad; and +- this in heading
