@@ -416,8 +416,30 @@ std::optional<CorrelativeMatch> match_correlative(const PrecomputationGrids& gri
   far = std::min(far, std::max(r, options.angular_step_range));
   const double step = std::min(options.max_angular_step,
                                std::acos(std::clamp(1.0 - r * r / (2.0 * far * far), -1.0, 1.0)));
-  const int n_angles = static_cast<int>(std::ceil(options.angular_window / step));
-  const int window = static_cast<int>(std::ceil(options.linear_window / r));
+  // The window's centre scores `centre`, and no pose more than max_probability: a pose whose
+  // motion penalty is more than their difference (and the uniqueness test's margin) scores
+  // below the centre and below the uniqueness test's threshold, so the window ends where the
+  // penalty reaches that. An exact bound, and narrow where odometry is good.
+  double linear_window = options.linear_window, angular_window = options.angular_window;
+  if (options.motion_penalty > 0.0) {
+    std::int64_t sum = 0;
+    for (const Eigen::Vector2d& p : points) {
+      const Eigen::Vector2d w = initial * p;
+      sum += grids.value(0, static_cast<int>(std::floor(w.x() / r)) - grids.min_cell().x(),
+                         static_cast<int>(std::floor(w.y() / r)) - grids.min_cell().y());
+    }
+    const double lo = grids.min_probability(), hi = grids.max_probability();
+    const double centre =
+        lo + (hi - lo) / (255.0 * static_cast<double>(points.size())) * static_cast<double>(sum);
+    const double spread =
+        hi - centre + 1e-9 +
+        (options.ambiguity_radius > 0.0 ? std::max(options.ambiguity_margin, 0.0) : 0.0);
+    const double reach = std::sqrt(spread / options.motion_penalty);
+    linear_window = std::min(linear_window, reach * options.translation_sigma);
+    angular_window = std::min(angular_window, reach * options.rotation_sigma);
+  }
+  const int n_angles = static_cast<int>(std::ceil(angular_window / step));
+  const int window = static_cast<int>(std::ceil(linear_window / r));
   // The points the angular step was set by first (the near ones: see the groups below).
   PointCloud ordered;
   ordered.reserve(points.size());

@@ -125,6 +125,54 @@ TEST(CorrelativeScanMatcher, FindsThePoseWithinTheWindow) {
   EXPECT_FALSE(match_correlative(pre, points, Rigid2(0.2, 0.0, 0.0), o));
 }
 
+// The motion penalty ends the window where it exceeds what scores can differ by (0.8 here,
+// penalty 0.002 a squared sigma: 20 sigmas): the best pose of the whole window is still found
+// when it lies 14 sigmas off, and no pose of the window scores better after its penalty; one
+// 30 sigmas off is out of reach, whatever it scores.
+TEST(CorrelativeScanMatcher, AMotionPenaltyEndsTheWindowWhereNoPoseCanWin) {
+  const auto room = test::test_room();
+  const ProbabilityGrid grid = grid_of(room, Rigid2(0, 0, 0));
+  const PrecomputationGrids pre(grid, 5);
+  CorrelativeSearchOptions o;
+  o.linear_window = 0.3;
+  o.angular_window = 0.35;
+  o.motion_penalty = 0.002;
+  o.translation_sigma = 0.02;
+  o.rotation_sigma = 0.005;
+  const auto penalised = [&](const PointCloud& points, const Rigid2& pose) {
+    const double d = pose.translation().norm() / o.translation_sigma;
+    const double a = pose.theta() / o.rotation_sigma;
+    return match_score(grid, points, pose) - o.motion_penalty * (d * d + a * a);
+  };
+  const Rigid2 near_truth(0.1, 0.0, 0.07);  // 5 and 14 sigmas
+  const PointCloud points = points_of(test::scan_at(room, near_truth));
+  const auto m = match_correlative(pre, points, Rigid2(), o);
+  ASSERT_TRUE(m);  // the penalty pulls it a little towards the centre
+  EXPECT_NEAR(m->pose.x(), near_truth.x(), 0.03);
+  EXPECT_NEAR(m->pose.theta(), near_truth.theta(), 0.02);
+  EXPECT_GT(m->pose.theta(), 0.055);  // 11 sigmas
+  // The search's scores are of 8-bit cells: within 0.004 of match_score's.
+  EXPECT_GE(m->score, penalised(points, near_truth) - 0.004);
+  for (int i = -6; i <= 6; ++i)
+    for (int j = -6; j <= 6; ++j)
+      for (int k = -7; k <= 7; ++k) {
+        const Rigid2 pose(0.05 * i, 0.05 * j, 0.05 * k);
+        EXPECT_GE(m->score, penalised(points, pose) - 0.004) << i << " " << j << " " << k;
+      }
+  // The scan taken 0.15 rad (30 sigmas) off: beyond reach, the match stays near the centre.
+  const auto far =
+      match_correlative(pre, points_of(test::scan_at(room, Rigid2(0, 0, 0.15))), Rigid2(), o);
+  ASSERT_TRUE(far);
+  EXPECT_LT(std::abs(far->pose.theta()), 0.11);
+  // With sigmas ten times wider it is within reach.
+  o.translation_sigma *= 10.0;
+  o.rotation_sigma *= 10.0;
+  const auto found =
+      match_correlative(pre, points_of(test::scan_at(room, Rigid2(0, 0, 0.15))), Rigid2(), o);
+  ASSERT_TRUE(found);
+  EXPECT_NEAR(found->pose.theta(), 0.15, 0.01);
+}
+
 // A corridor 2 m wide and 60 m long, as a submap sees it after scans every 10 cm along 10 m
 // of it: two continuous walls (the ends lie beyond the laser's 20 m).
 std::vector<test::Segment> corridor() {
