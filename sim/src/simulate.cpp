@@ -11,6 +11,7 @@
 #include <opencv2/imgproc.hpp>
 #include <random>
 #include <thread>
+#include <unordered_map>
 
 #include "storey/core/angles.hpp"
 #include "storey/core/dataset.hpp"
@@ -53,18 +54,27 @@ struct Failure {
 
 class Simulation {
  public:
+  // `level_of_element`: the level of each element the robot can stand on but flights (stairs,
+  // ramps, steps), by element id.
   Simulation(const SimulateRequest& request, const World& world,
-             const std::vector<std::pair<std::string, double>>& levels, DiagnosticList& diagnostics)
+             const std::vector<std::pair<std::string, double>>& levels,
+             const std::unordered_map<std::string, std::string>& level_of_element,
+             DiagnosticList& diagnostics)
       : r_(request),
         s_(request.options),
         world_(world),
         levels_(levels),
+        level_of_element_(level_of_element),
         diagnostics_(diagnostics) {}
 
-  // Ground height under (x, y), looking down from above z_ref; nullopt: no floor.
+  struct Ground {
+    double height = 0.0;
+    int triangle = -1;  // World's
+  };
+  // The ground under (x, y), looking down from above z_ref; nullopt: no floor.
   // Only surfaces that face up carry the robot: a ray that starts inside a door leaf or a
   // table meets its underside first, and goes on.
-  std::optional<double> ground(double x, double y, double z_ref) const {
+  std::optional<Ground> ground_under(double x, double y, double z_ref) const {
     const double top = z_ref + s_.robot.max_climb + 0.05;
     double travelled = 0.0;
     for (int k = 0; k < 16; ++k) {
@@ -72,10 +82,14 @@ class Simulation {
       if (!hit) return std::nullopt;
       travelled += hit->distance;
       // Embree's geometric normal follows the triangle's winding: counter-clockwise faces out.
-      if (hit->face.z() > 0.5) return top - travelled;
+      if (hit->face.z() > 0.5) return Ground{top - travelled, hit->triangle};
       travelled += 1e-4;
     }
     return std::nullopt;
+  }
+  std::optional<double> ground(double x, double y, double z_ref) const {
+    const std::optional<Ground> g = ground_under(x, y, z_ref);
+    return g ? std::optional<double>(g->height) : std::nullopt;
   }
 
   // z, pitch and roll of a tracked robot at (x, y, yaw). Each track rests on the upper convex
@@ -215,6 +229,17 @@ class Simulation {
     return true;
   }
 
+  // The level of the floor under the robot; on a flight (or over no floor), nullopt: the robot
+  // is still on the level it left until it stands on another's floor.
+  std::optional<std::string> level_under(const State& st) const {
+    const std::optional<Ground> g = ground_under(st.position.x(), st.position.y(), st.position.z());
+    if (!g || g->triangle < 0) return std::nullopt;
+    const auto it = level_of_element_.find(world_.element_of(g->triangle));
+    if (it == level_of_element_.end()) return std::nullopt;
+    return it->second;
+  }
+
+  // By height alone, where no floor says: the highest level the robot is on or above.
   std::string level_at(double z) const {
     std::string best;
     double best_z = -1e18;
@@ -249,14 +274,21 @@ class Simulation {
     const Vector3d laser_offset(cal.laser_to_robot.x, cal.laser_to_robot.y, cal.laser_to_robot.z);
     const Matrix3d laser_R =
         rotation_rpy(cal.laser_to_robot.roll, cal.laser_to_robot.pitch, cal.laser_to_robot.yaw);
+    // Split levels a few centimetres apart make height alone ambiguous: a stair from the lower
+    // one passes the upper one's height; the floor under the robot tells.
+    std::string level;
     for (std::size_t i = 0; i < states_.size(); i += step) {
       const State& st = states_[i];
       const Matrix3d R = st.R();
       // Truth.
+      if (const std::optional<std::string> under = level_under(st))
+        level = *under;
+      else if (level.empty())
+        level = level_at(st.position.z());
       d->truth.push_back(
           {st.t,
            {st.position.x(), st.position.y(), st.position.z(), st.roll, st.pitch, st.yaw},
-           level_at(st.position.z())});
+           level});
       // Odometry: the true increment along the ground, with scale error, noise and drift.
       if (previous != nullptr) {
         const double dd = (st.position - previous->position).norm();
@@ -443,6 +475,7 @@ class Simulation {
   const SimOptions& s_;
   const World& world_;
   const std::vector<std::pair<std::string, double>>& levels_;
+  const std::unordered_map<std::string, std::string>& level_of_element_;
   DiagnosticList& diagnostics_;
   std::vector<State> states_;
   double path_length_ = 0.0;
@@ -532,18 +565,49 @@ bool write_floor_textures(const renderer::Model& model,
   return true;
 }
 
-// The world's scripts (the main one and those beside it, which it may include) into truth/.
-bool copy_world_scripts(const fs::path& world,
-                        const std::function<bool(const fs::path&, const std::string&)>& write) {
-  std::string why;
-  for (const auto& e :
-       fs::directory_iterator(world.parent_path().empty() ? fs::path(".") : world.parent_path())) {
-    if (e.path().extension() != ".scene") continue;
-    const std::optional<std::string> text = read_file(e.path(), &why);
-    if (text && !write(fs::path("truth") /
-                           (e.path() == world ? fs::path("world.scene") : e.path().filename()),
-                       *text))
+// The files the world was made from into truth/: its script as truth/world.scene, and what it
+// includes or names (scripts, models, textures) where the script's folder has them, so that
+// truth/world.scene loads as the world did. Files outside that folder are named in a warning:
+// the truth's copy of the world cannot reach them by the same relative paths.
+bool copy_world_files(const script::Scene& scene, const fs::path& world,
+                      const std::function<bool(const fs::path&, const std::string&)>& write,
+                      DiagnosticList& diagnostics) {
+  std::error_code ec;
+  const fs::path main = fs::weakly_canonical(world, ec);
+  const fs::path folder = main.parent_path();
+  bool first = true;
+  for (const fs::path& file : script::input_files(scene)) {
+    const fs::path canonical = fs::weakly_canonical(file, ec);
+    fs::path target;
+    if (first || canonical == main) {
+      target = "world.scene";
+    } else {
+      const fs::path relative = canonical.lexically_relative(folder);
+      if (relative.empty() || *relative.begin() == "..") {
+        diagnostics.warning({file.string(), 0, 0},
+                            "lies outside the world's folder: truth/ has no copy of it, so "
+                            "truth/world.scene cannot use it");
+        continue;
+      }
+      // The names the simulator gives its own truth files.
+      if (relative == "world.scene" || relative == "world.glb" || relative == "poses.csv" ||
+          relative == "levels.yaml" || *relative.begin() == "floor_textures") {
+        diagnostics.error({file.string(), 0, 0},
+                          fmt::format("the world {} uses it, and truth/{} is the simulator's own "
+                                      "(the world as simulated): rename it",
+                                      world.string(), relative.generic_string()));
+        return false;
+      }
+      target = relative;
+    }
+    first = false;
+    std::string why;
+    const std::optional<std::string> bytes = read_file(file, &why);
+    if (!bytes) {
+      diagnostics.error({file.string(), 0, 0}, why);
       return false;
+    }
+    if (!write(fs::path("truth") / target, *bytes)) return false;
   }
   return true;
 }
@@ -595,7 +659,12 @@ bool simulate(const SimulateRequest& request, SimulateReport* report, Diagnostic
     return false;
   }
 
-  Simulation sim(request, *world, levels, diagnostics);
+  std::unordered_map<std::string, std::string> level_of_element;
+  for (const script::Element& e : scene->elements())
+    if (e.kind() != "stairs" && e.kind() != "ramp" && e.kind() != "step" && e.kind() != "level" &&
+        e.kind() != "view" && e.kind() != "path")
+      level_of_element[e.id()] = script::level_of(*scene, e);
+  Simulation sim(request, *world, levels, level_of_element, diagnostics);
   if (!sim.drive(waypoints, speed)) return false;
   Dataset d;
   d.name = fmt::format("{} along {}", request.world.filename().string(), request.path);
@@ -608,6 +677,8 @@ bool simulate(const SimulateRequest& request, SimulateReport* report, Diagnostic
   // Files.
   auto write = [&](const fs::path& name, const std::string& text) {
     std::string err;
+    std::error_code made;
+    fs::create_directories((temporary / name).parent_path(), made);
     if (!write_file_atomically(temporary / name, text, &err)) {
       diagnostics.error({(out / name).string(), 0, 0}, err);
       return false;
@@ -625,7 +696,7 @@ bool simulate(const SimulateRequest& request, SimulateReport* report, Diagnostic
       !write("truth/levels.yaml", levels_yaml) || !write("dataset.yaml", format_dataset_yaml(d)))
     return false;
   if (!write_floor_textures(*model, write)) return false;
-  if (!copy_world_scripts(request.world, write)) return false;
+  if (!copy_world_files(*scene, request.world, write, diagnostics)) return false;
   if (!stage.commit(&why)) {
     diagnostics.error({out.string(), 0, 0}, why);
     return false;

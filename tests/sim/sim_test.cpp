@@ -9,6 +9,7 @@
 #include "storey/core/angles.hpp"
 #include "storey/core/dataset.hpp"
 #include "storey/core/file_io.hpp"
+#include "storey/script/scene.hpp"
 #include "storey/sim/simulate.hpp"
 
 namespace storey::sim {
@@ -109,6 +110,87 @@ TEST(Simulator, TheImuPitchShowsAFiveCentimetreStep) {
   EXPECT_EQ(run.dataset->truth.front().level, "upper");
   EXPECT_EQ(run.dataset->truth.back().level, "lower");
   EXPECT_NEAR(run.dataset->truth.back().pose.z, -0.05, 1e-4);
+}
+
+// Split levels 10 cm apart: a stair from the lower one to a floor 1.05 m up passes the upper
+// split level's height on its way, but the robot is on that level only where its floor is. The
+// truth labels the stair with the level the robot left until it stands on the floor above.
+TEST(Simulator, TruthLevelsFollowTheFloorUnderTheRobotNotItsHeightAlone) {
+  const std::string script =
+      "add level hall z=0 height=3\nadd level split z=0.1 height=3\n"
+      "add level gallery z=1.05 height=3\n"
+      "add floor a level=hall points=[(-2, -2), (4, -2), (4, 2), (-2, 2)]\n"
+      "add floor b level=split points=[(-2, 3), (4, 3), (4, 7), (-2, 7)]\n"
+      "add floor c level=gallery points=[(5.68, -2), (10, -2), (10, 2), (5.68, 2)]\n"
+      "add stairs s level=hall to=gallery at=(4, 0) yaw=0 count=6 width=1.2\n"
+      "navigate path p level=hall speed=0.3 points=[(0, 0), (8.5, 0)]\n";
+  SimRun run = simulate_world("split_stair", script, noiseless());
+  ASSERT_TRUE(run.ok && run.dataset) << run.diagnostics.to_string();
+  const auto& t = run.dataset->truth;
+  ASSERT_FALSE(t.empty());
+  EXPECT_EQ(t.front().level, "hall");
+  EXPECT_NEAR(t.back().pose.z, 1.05, 0.01);
+  EXPECT_EQ(t.back().level, "gallery");
+  int changes = 0, on_stair_between = 0;
+  for (std::size_t i = 0; i < t.size(); ++i) {
+    EXPECT_NE(t[i].level, "split") << "at x = " << t[i].pose.x << ", z = " << t[i].pose.z;
+    if (i > 0 && t[i].level != t[i - 1].level) ++changes;
+    if (t[i].pose.z > 0.15 && t[i].pose.z < 1.0) {
+      ++on_stair_between;
+      EXPECT_EQ(t[i].level, "hall");
+    }
+  }
+  EXPECT_EQ(changes, 1);
+  EXPECT_GT(on_stair_between, 5);
+}
+
+// truth/ holds the world as it was simulated: its script as world.scene whatever its name, even
+// named without a folder, and what it includes, at the same relative paths so that the copy
+// loads; scripts beside it that it does not use stay out, and a file that would take one of the
+// simulator's own truth names is an error.
+TEST(Simulator, TruthHoldsTheWorldItsIncludesAndNothingElse) {
+  const fs::path base = storey::scratch_path("storey_sim_truth_copy");
+  fs::remove_all(base);
+  fs::create_directories(base / "rooms");
+  std::string why;
+  ASSERT_TRUE(write_file_atomically(base / "building.scene",
+                                    std::string("include \"rooms/walls.scene\"\n") + kRoom, &why));
+  ASSERT_TRUE(write_file_atomically(base / "rooms" / "walls.scene",
+                                    "add wall w2 from=(-4, -5) to=(-4, 5) thickness=0.2\n", &why));
+  ASSERT_TRUE(
+      write_file_atomically(base / "unrelated.scene", "add wall x from=(0, 0) to=(1, 0)\n", &why));
+  const fs::path before = fs::current_path();
+  fs::current_path(base);
+  SimulateRequest r;
+  r.world = "building.scene";  // no folder
+  r.path = "p";
+  r.output = "run";
+  r.options = noiseless();
+  SimulateReport report;
+  DiagnosticList diagnostics;
+  const bool ok = simulate(r, &report, diagnostics);
+  fs::current_path(before);
+  ASSERT_TRUE(ok) << diagnostics.to_string();
+  const fs::path truth = base / "run" / "truth";
+  EXPECT_TRUE(fs::exists(truth / "world.scene"));
+  EXPECT_FALSE(fs::exists(truth / "building.scene"));
+  EXPECT_TRUE(fs::exists(truth / "rooms" / "walls.scene"));
+  EXPECT_FALSE(fs::exists(truth / "unrelated.scene"));
+  DiagnosticList d;
+  const std::optional<script::Scene> copy = script::load_scene(truth / "world.scene", {}, d);
+  ASSERT_TRUE(copy) << d.to_string();
+  EXPECT_NE(copy->find("w2"), nullptr);
+  EXPECT_EQ(copy->find("x"), nullptr);
+  // An included file by the name of the simulator's own truth: an error, and no run.
+  ASSERT_TRUE(write_file_atomically(base / "clash.scene",
+                                    std::string("include \"world.scene\"\n") + kRoom, &why));
+  ASSERT_TRUE(write_file_atomically(base / "world.scene", "", &why));
+  r.world = base / "clash.scene";
+  r.output = base / "clash_run";
+  DiagnosticList clash;
+  EXPECT_FALSE(simulate(r, &report, clash));
+  EXPECT_NE(clash.to_string().find("rename it"), std::string::npos) << clash.to_string();
+  EXPECT_FALSE(fs::exists(base / "clash_run"));
 }
 
 TEST(Simulator, OdometryDriftHasTheConfiguredStatistics) {
