@@ -22,22 +22,39 @@ void print_semantic_errors(const semantics::SemanticErrors& e,
                            const semantics::SemanticEvaluationOptions& options) {
   std::printf("maps aligned to the truth within %.3f m rms (one fit for all levels)\n",
               e.alignment_rmse);
-  std::printf("%-6s %-12s %8s %12s %12s %9s %14s %12s %10s\n", "level", "truth level", "fit m",
-              "truth seen m", "recalled m", "recall", "extracted m", "matched m", "precision");
+  std::printf("%-6s %-12s %8s %12s %12s %9s %14s %12s %10s %8s %8s %10s\n", "level", "truth level",
+              "fit m", "truth seen m", "recalled m", "recall", "extracted m", "matched m",
+              "precision", "twice m", "other m", "floor IoU");
   for (const semantics::LevelSemanticErrors& l : e.per_level)
-    std::printf("%-6s %-12s %8.3f %12.2f %12.2f %8.1f%% %14.2f %12.2f %9.1f%%\n", l.level.c_str(),
-                l.truth_level.c_str(), l.alignment_rmse, l.truth_seen_length, l.recalled_length,
-                100.0 * l.recalled_length / std::max(l.truth_seen_length, 1e-9), l.extracted_length,
-                l.precise_length, 100.0 * l.precise_length / std::max(l.extracted_length, 1e-9));
-  std::printf("walls: recall %.1f%%, precision %.1f%% by length (within %.0f cm and %.0f deg)\n",
-              100.0 * e.recall(), 100.0 * e.precision(), 100.0 * options.distance,
-              options.angle_deg);
+    std::printf(
+        "%-6s %-12s %8.3f %12.2f %12.2f %8.1f%% %14.2f %12.2f %9.1f%% %8.2f %8.2f %9.1f%%\n",
+        l.level.c_str(), l.truth_level.c_str(), l.alignment_rmse, l.truth_seen_length,
+        l.recalled_length, 100.0 * l.recalled_length / std::max(l.truth_seen_length, 1e-9),
+        l.extracted_length, l.precise_length,
+        100.0 * l.precise_length / std::max(l.extracted_length, 1e-9), l.duplicate_length,
+        l.wrong_level_length, 100.0 * l.floor_iou);
+  std::printf(
+      "walls: recall %.1f%%, precision %.1f%% by length (within %.0f cm and %.0f deg; "
+      "%.2f m written twice and %.2f m on another level than the truth's count as "
+      "false)\n",
+      100.0 * e.recall(), 100.0 * e.precision(), 100.0 * options.distance, options.angle_deg,
+      e.duplicate_length, e.wrong_level_length);
+  std::printf("levels, poses by truth level (rows) and map level:\n");
+  for (const auto& [truth_level, found] : e.level_assignment) {
+    std::printf("  %-12s", truth_level.c_str());
+    for (const auto& [level, count] : found) std::printf(" %s: %zu", level.c_str(), count);
+    std::printf("\n");
+  }
+  std::printf("elements, extracted / world:");
+  for (const auto& [kind, counts] : e.element_counts)
+    std::printf(" %s %zu/%zu", kind.c_str(), counts.first, counts.second);
+  std::printf("\n");
   std::printf("wall ends: %zu within 0.5 m of a truth wall's end, %.3f m from it on average\n",
               e.endpoints, e.endpoint_error_mean);
   std::printf("doorways: %zu of %zu seen found (within %.1f m), centres %.3f m off on average\n",
               e.doors_found, e.truth_doors_seen, options.door_distance, e.door_centre_error_mean);
-  std::printf("stairs and ramps: %zu in the world, %zu extracted\n", e.flights.size(),
-              e.extracted_flights);
+  std::printf("stairs and ramps: %zu in the world, %zu extracted, %zu of them false\n",
+              e.flights.size(), e.extracted_flights, e.false_flights);
   for (const semantics::FlightMatch& f : e.flights) {
     if (f.found_id.empty()) {
       std::printf("  %s %s: not found\n", f.kind.c_str(), f.truth_id.c_str());

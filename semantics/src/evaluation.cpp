@@ -18,6 +18,9 @@ struct Line {
   double thickness = 0.0;
   double bottom = 0.0, top = 0.0;  // m, absolute
   std::string id;
+  std::string level;  // the element's level; empty for a slab's edge (a wall to any level)
+  // And the levels whose floors it bounds (a wall between split levels is both's).
+  std::vector<std::string> bounds;
   bool face = false;  // a slab's edge: a face, not a centre line
   double length() const { return (to - from).norm(); }
   Eigen::Vector2d direction() const { return (to - from).normalized(); }
@@ -54,6 +57,7 @@ std::vector<Line> walls_of(const script::Scene& scene, const std::string& level 
     l.bottom = level_z(scene, e) + number_of(e, "base", 0.0);
     l.top = l.bottom + number_of(e, "height", 3.0);
     l.id = e.id();
+    l.level = script::level_of(scene, e);
     out.push_back(l);
   }
   return out;
@@ -84,6 +88,61 @@ std::vector<Line> slab_edges_of(const script::Scene& scene) {
       out.push_back(l);
     }
   }
+  return out;
+}
+
+// The floors of a level as polygons.
+std::vector<std::vector<Eigen::Vector2d>> floors_of(const script::Scene& scene,
+                                                    const std::string& level) {
+  std::vector<std::vector<Eigen::Vector2d>> out;
+  for (const script::Element& e : scene.elements()) {
+    if (e.kind() != "floor" || script::level_of(scene, e) != level) continue;
+    const script::Value* points = e.value("points");
+    if (!points || points->items.size() < 3) continue;
+    std::vector<Eigen::Vector2d> polygon;
+    for (const script::Value& p : points->items)
+      if (p.items.size() >= 2) polygon.emplace_back(p.items[0].number, p.items[1].number);
+    if (polygon.size() >= 3) out.push_back(std::move(polygon));
+  }
+  return out;
+}
+
+struct FloorOverlap {
+  double iou = 0.0, area = 0.0, truth_area = 0.0;  // m^2
+};
+
+// The union of `found` against the union of `truth`, rasterised at 5 cm (coarser where the
+// floors span more than 200 m).
+FloorOverlap floor_overlap(const std::vector<std::vector<Eigen::Vector2d>>& found,
+                           const std::vector<std::vector<Eigen::Vector2d>>& truth) {
+  FloorOverlap out;
+  if (found.empty() && truth.empty()) return out;
+  Eigen::Vector2d lo(1e300, 1e300), hi(-1e300, -1e300);
+  for (const auto* set : {&found, &truth})
+    for (const auto& polygon : *set)
+      for (const Eigen::Vector2d& p : polygon) {
+        lo = lo.cwiseMin(p);
+        hi = hi.cwiseMax(p);
+      }
+  const double cell = std::max(0.05, (hi - lo).maxCoeff() / 4000.0);
+  const int w = static_cast<int>(std::ceil((hi.x() - lo.x()) / cell)) + 2;
+  const int h = static_cast<int>(std::ceil((hi.y() - lo.y()) / cell)) + 2;
+  const auto paint = [&](const std::vector<std::vector<Eigen::Vector2d>>& polygons) {
+    cv::Mat mask = cv::Mat::zeros(h, w, CV_8U);
+    for (const auto& polygon : polygons) {
+      std::vector<cv::Point> pts;
+      for (const Eigen::Vector2d& p : polygon)
+        pts.emplace_back(static_cast<int>(std::lround((p.x() - lo.x()) / cell)) + 1,
+                         static_cast<int>(std::lround((p.y() - lo.y()) / cell)) + 1);
+      cv::fillPoly(mask, std::vector<std::vector<cv::Point>>{pts}, cv::Scalar(255));
+    }
+    return mask;
+  };
+  const cv::Mat a = paint(found), b = paint(truth);
+  const double both = cv::countNonZero(a & b), either = cv::countNonZero(a | b);
+  out.iou = either > 0 ? both / either : 0.0;
+  out.area = cv::countNonZero(a) * cell * cell;
+  out.truth_area = cv::countNonZero(b) * cell * cell;
   return out;
 }
 
@@ -278,6 +337,14 @@ void make_level_view(std::size_t i, const MultiLevelMap& maps, const script::Sce
     l.from = fit.to_world(l.from);
     l.to = fit.to_world(l.to);
   }
+  std::vector<std::vector<Eigen::Vector2d>> floors =
+      floors_of(extracted, extracted_level.empty() ? "-" : extracted_level);
+  for (auto& polygon : floors)
+    for (Eigen::Vector2d& p : polygon) p = fit.to_world(p);
+  const FloorOverlap overlap = floor_overlap(floors, floors_of(truth, v.e.truth_level));
+  v.e.floor_iou = overlap.iou;
+  v.e.floor_area = overlap.area;
+  v.e.truth_floor_area = overlap.truth_area;
   const OccupancyGrid* grid = &level.grid;
   const Eigen::Rotation2Dd level_turn(level.transform.dtheta);
   const Eigen::Vector2d level_shift(level.transform.dx, level.transform.dy);
@@ -322,9 +389,48 @@ void make_level_view(std::size_t i, const MultiLevelMap& maps, const script::Sce
   };
 }
 
+// Whether a truth wall belongs to a level of the maps: a wall element to its own level, a slab's
+// edge to any level whose plane cuts it.
+bool on_level(const Line& t, const LevelView& v) {
+  return t.level.empty() || t.level == v.e.truth_level ||
+         std::find(t.bounds.begin(), t.bounds.end(), v.e.truth_level) != t.bounds.end();
+}
+
+// The levels whose floors come within half the wall's thickness and 10 cm of it, at any of its
+// samples: the wall bounds those levels' floors.
+void find_bounded_levels(const script::Scene& truth, const SemanticEvaluationOptions& o,
+                         std::vector<Line>* walls) {
+  std::map<std::string, std::vector<std::vector<cv::Point2f>>> floors;
+  for (const script::Element& e : truth.elements())
+    if (e.kind() == "level")
+      for (const auto& polygon : floors_of(truth, e.id())) {
+        std::vector<cv::Point2f> pts;
+        for (const Eigen::Vector2d& p : polygon)
+          pts.emplace_back(static_cast<float>(p.x()), static_cast<float>(p.y()));
+        floors[e.id()].push_back(std::move(pts));
+      }
+  for (Line& l : *walls) {
+    if (l.face) continue;
+    const double margin = 0.5 * l.thickness + 0.1;
+    for (const auto& [level, polygons] : floors) {
+      if (level == l.level) continue;
+      bool near = false;
+      for (const Eigen::Vector2d& s : samples(l, std::max(o.step, 0.25))) {
+        for (const auto& polygon : polygons)
+          near = near ||
+                 cv::pointPolygonTest(
+                     polygon, cv::Point2f(static_cast<float>(s.x()), static_cast<float>(s.y())),
+                     true) >= -margin;
+        if (near) break;
+      }
+      if (near) l.bounds.push_back(level);
+    }
+  }
+}
+
 // Recall over the building: a piece of truth wall any level saw counts once, and is recalled
-// when a wall extracted on any level whose plane cuts it matches it (a wall seen through a door
-// from the level below is the upper level's).
+// when a wall extracted on its own level matches it (a wall seen through a door from the level
+// below is the upper level's, and recalled only there).
 void measure_recall(const std::vector<Line>& truth_walls, const SemanticEvaluationOptions& o,
                     std::vector<LevelView>* level_views, SemanticErrors* result) {
   std::vector<LevelView>& views = *level_views;
@@ -340,7 +446,7 @@ void measure_recall(const std::vector<Line>& truth_walls, const SemanticEvaluati
       if (seen_by.empty()) continue;
       bool hit = false;
       for (std::size_t k = 0; k < views.size() && !hit; ++k) {
-        if (!views[k].cuts[w]) continue;
+        if (!views[k].cuts[w] || !on_level(t, views[k])) continue;
         for (const Line& f : views[k].found)
           if (matches(s, t.direction(), f, t.face ? 0.5 * f.thickness : 0.0, o)) {
             hit = true;
@@ -367,8 +473,13 @@ double measure_precision(const std::vector<Line>& truth_walls,
   std::vector<LevelView>& views = *level_views;
   SemanticErrors& out = *result;
   double endpoint_sum = 0.0;
+  // Per truth wall, per sample piece: the extracted wall that matched it first (-1: none).
+  std::vector<std::vector<int>> claim_table;
+  for (const Line& t : truth_walls) claim_table.emplace_back(samples(t, o.step).size(), -1);
+  int next_wall = 0;
   for (LevelView& v : views) {
     for (const Line& f : v.found) {
+      const int wall_id = next_wall++;
       const double piece = f.length() / static_cast<double>(samples(f, o.step).size());
       for (const Eigen::Vector2d& s : samples(f, o.step)) {
         // A door's opening is no wall (as the truth's openings are not seen).
@@ -377,12 +488,35 @@ double measure_precision(const std::vector<Line>& truth_walls,
             }))
           continue;
         v.e.extracted_length += piece;
-        bool hit = false;
+        // The first extracted wall to match a piece of truth wall of its level takes it; another
+        // that matches only taken pieces writes it twice.
+        bool hit = false, taken = false, elsewhere = false;
         for (std::size_t w = 0; w < truth_walls.size() && !hit; ++w) {
           const Line& t = truth_walls[w];
-          hit = v.cuts[w] && matches(s, f.direction(), t, t.face ? 0.5 * f.thickness : 0.0, o);
+          if (!v.cuts[w] || !matches(s, f.direction(), t, t.face ? 0.5 * f.thickness : 0.0, o))
+            continue;
+          if (!on_level(t, v)) {
+            elsewhere = true;
+            continue;
+          }
+          std::vector<int>& owners = claim_table[w];
+          const double along = t.direction().dot(s - t.from) / t.length();
+          const auto k = static_cast<std::size_t>(
+              std::clamp(static_cast<long>(std::floor(along * static_cast<double>(owners.size()))),
+                         0L, static_cast<long>(owners.size()) - 1));
+          if (owners[k] < 0 || owners[k] == wall_id) {
+            owners[k] = wall_id;
+            hit = true;
+          } else {
+            taken = true;
+          }
         }
-        if (hit) v.e.precise_length += piece;
+        if (hit)
+          v.e.precise_length += piece;
+        else if (taken)
+          v.e.duplicate_length += piece;
+        else if (elsewhere)
+          v.e.wrong_level_length += piece;
         const Eigen::Vector2d n(-f.direction().y(), f.direction().x());
         v.mark(s + n * 0.1, piece, hit ? cv::Scalar(200, 100, 30) : cv::Scalar(0, 140, 255));
       }
@@ -400,6 +534,8 @@ double measure_precision(const std::vector<Line>& truth_walls,
     }
     out.extracted_length += v.e.extracted_length;
     out.precise_length += v.e.precise_length;
+    out.duplicate_length += v.e.duplicate_length;
+    out.wrong_level_length += v.e.wrong_level_length;
   }
   return endpoint_sum;
 }
@@ -468,6 +604,10 @@ void match_flights(const script::Scene& extracted, const script::Scene& truth,
     }
     out.flights.push_back(m);
   }
+  for (const FlightShape& f : found)
+    if (std::none_of(out.flights.begin(), out.flights.end(),
+                     [&](const FlightMatch& m) { return m.found_id == f.id; }))
+      ++out.false_flights;
 }
 
 }  // namespace
@@ -493,6 +633,7 @@ SemanticErrors evaluate_semantics(const script::Scene& extracted, const script::
 
   std::vector<Line> truth_walls = walls_of(truth);
   for (const Line& l : slab_edges_of(truth)) truth_walls.push_back(l);
+  find_bounded_levels(truth, o, &truth_walls);
   const std::vector<Door> truth_doors = doors_of(truth);
   // The extracted script's level ids by the maps' ("level_0" is map level "0").
   std::map<std::string, std::size_t> map_level_of;
@@ -522,6 +663,16 @@ SemanticErrors evaluate_semantics(const script::Scene& extracted, const script::
   out.door_centre_error_mean =
       out.doors_found ? door_sum / static_cast<double>(out.doors_found) : 0.0;
   match_flights(extracted, truth, map_level_of, fits, global, &out);
+  for (const auto& [level, votes] : pairs.truth_levels)
+    for (const auto& [truth_level, count] : votes)
+      out.level_assignment[truth_level][maps.levels[level].id] += static_cast<std::size_t>(count);
+  for (const auto* scene : {&extracted, &truth})
+    for (const script::Element& e : scene->elements()) {
+      if (e.kind() == "level" || e.kind() == "view" || e.kind() == "path" || e.kind() == "material")
+        continue;
+      auto& counts = out.element_counts[e.kind()];
+      ++(scene == &extracted ? counts.first : counts.second);
+    }
   return out;
 }
 

@@ -126,5 +126,90 @@ TEST(SemanticEvaluation, AFlightIsMatchedByKindAndItsErrorsMeasured) {
   EXPECT_TRUE(ramp.found_id.empty());  // not found
 }
 
+// Every metre written twice is false, and so is a wall of another level (a 4 m wall of a pit
+// below the lab, which the lab's laser plane cuts); a wall that bounds two levels' floors counts
+// on either, once. The floors' overlap, the level of every pose, the elements by kind and the
+// flights that match nothing are measured too.
+TEST(SemanticEvaluation, DuplicatesAndWallsOfOtherLevelsAreNotPrecise) {
+  const Evaluated ev;
+  DiagnosticList d;
+  const std::optional<script::Scene> truth =
+      load(ev.truth_text +
+               "add level pit z=-1\n"
+               "add wall deep level=pit from=(0, -3) to=(10, -3) thickness=0.15 height=4\n"
+               "add floor lab_floor level=lab points=[(0, 0), (10, 0), (10, 6), (0, 6)]\n",
+           d);
+  const std::string walls =
+      "add level level_0 z=0 name=\"0\"\nadd level level_1 z=1.5 name=\"1\"\n"
+      "add wall a level=level_0 from=(0, 0) to=(10, 0) thickness=0.15\n"
+      "add wall b level=level_0 from=(10, 0) to=(10, 6) thickness=0.15\n"
+      "add wall c level=level_0 from=(10, 6) to=(0, 6) thickness=0.15\n"
+      "add wall f level=level_0 from=(0, 6) to=(0, 0) thickness=0.15\n"
+      "add wall g level=level_0 from=(5, 0) to=(5, 6) thickness=0.15\n"
+      "add floor half level=level_0 points=[(0, 0), (5, 0), (5, 6), (0, 6)]\n";
+  const std::optional<script::Scene> once = load(walls, d);
+  // The same, with the south wall written again 2 cm off, the pit's wall, and a false stair.
+  const std::optional<script::Scene> twice =
+      load(walls +
+               "add wall a2 level=level_0 from=(0, 0.02) to=(10, 0.02) thickness=0.15\n"
+               "add wall p level=level_0 from=(0, -3) to=(10, -3) thickness=0.15\n"
+               "add stairs s level=level_0 to=level_1 at=(2, 2) yaw=0 count=8\n",
+           d);
+  ASSERT_TRUE(truth && once && twice) << d.to_string();
+  const SemanticErrors a =
+      evaluate_semantics(*once, *truth, ev.maps, ev.truth, SemanticEvaluationOptions{});
+  const SemanticErrors b =
+      evaluate_semantics(*twice, *truth, ev.maps, ev.truth, SemanticEvaluationOptions{});
+  EXPECT_GT(a.precision(), 0.95);
+  EXPECT_NEAR(a.duplicate_length, 0.0, 1e-9);
+  EXPECT_NEAR(b.duplicate_length, 10.0, 0.2);
+  EXPECT_NEAR(b.wrong_level_length, 10.0, 0.2);
+  EXPECT_NEAR(b.extracted_length, a.extracted_length + 20.0, 0.2);
+  EXPECT_NEAR(b.precise_length, a.precise_length, 0.2);
+  EXPECT_NEAR(b.recall(), a.recall(), 1e-9);
+  // Half the lab's floor.
+  ASSERT_EQ(a.per_level.size(), 1u);
+  EXPECT_NEAR(a.per_level[0].floor_iou, 0.5, 0.02);
+  EXPECT_NEAR(a.per_level[0].truth_floor_area, 60.0, 1.0);
+  EXPECT_NEAR(a.per_level[0].floor_area, 30.0, 1.0);
+  // Every pose on the lab, which is map level 0.
+  ASSERT_EQ(b.level_assignment.size(), 1u);
+  EXPECT_EQ(b.level_assignment.at("lab").at("0"), ev.truth.size());
+  EXPECT_EQ(b.element_counts.at("wall").first, 7u);
+  EXPECT_EQ(b.element_counts.at("wall").second, 6u);
+  EXPECT_EQ(b.element_counts.at("stairs").first, 1u);
+  EXPECT_EQ(b.element_counts.at("stairs").second, 0u);
+  EXPECT_EQ(b.false_flights, 1u);
+  EXPECT_EQ(a.false_flights, 0u);
+}
+
+// A wall between split levels bounds both floors: either level may write it, once.
+TEST(SemanticEvaluation, AWallBetweenSplitLevelsCountsOnEitherOnce) {
+  const Evaluated ev;
+  DiagnosticList d;
+  // The lab's south wall also bounds a corridor 5 cm lower, south of it.
+  const std::optional<script::Scene> truth =
+      load(ev.truth_text +
+               "add level corridor z=-0.05\n"
+               "add floor corridor_floor level=corridor points=[(0, -2), (10, -2), (10, -0.075), "
+               "(0, -0.075)]\n",
+           d);
+  ASSERT_TRUE(truth) << d.to_string();
+  // The poses on the corridor: the map's level is the corridor.
+  std::vector<TruthSample> poses = ev.truth;
+  for (TruthSample& t : poses) t.level = "corridor";
+  const std::optional<script::Scene> extracted = load(
+      "add level level_0 z=0 name=\"0\"\n"
+      "add wall a level=level_0 from=(0, 0) to=(10, 0) thickness=0.15\n",
+      d);
+  ASSERT_TRUE(extracted) << d.to_string();
+  const SemanticErrors e =
+      evaluate_semantics(*extracted, *truth, ev.maps, poses, SemanticEvaluationOptions{});
+  ASSERT_EQ(e.per_level.size(), 1u);
+  EXPECT_EQ(e.per_level[0].truth_level, "corridor");
+  EXPECT_NEAR(e.wrong_level_length, 0.0, 1e-9);
+  EXPECT_NEAR(e.precise_length, 10.0, 0.2);
+}
+
 }  // namespace
 }  // namespace storey::semantics

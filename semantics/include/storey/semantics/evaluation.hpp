@@ -1,12 +1,14 @@
 // Measuring an extracted building against a simulated world's truth: walls by length (recall
-// and precision within a distance and an angle of the truth's centre lines), their ends, and
-// the doorways. The truth's walls are the vertical structure the laser's plane cuts on each
-// level: wall elements, and the edges of floor slabs thick enough to reach it. The extracted script
-// is in the maps' frame; the run's true poses against the maps' trajectory give the rigid motion to
-// the world's.
+// and precision within a distance and an angle of the truth's centre lines, every metre
+// written twice or on the wrong level counted false), their ends, the doorways, the floors'
+// areas, the flights, and the levels the poses were put on. The truth's walls are the vertical
+// structure the laser's plane cuts on each level: wall elements, and the edges of floor slabs thick
+// enough to reach it. The extracted script is in the maps' frame; the run's true poses against the
+// maps' trajectory give the rigid motion to the world's.
 #pragma once
 
 #include <Eigen/Core>
+#include <map>
 #include <opencv2/core.hpp>
 #include <string>
 #include <vector>
@@ -32,9 +34,18 @@ struct LevelSemanticErrors {
   std::string level, truth_level;
   double alignment_rmse = 0.0;     // m, this level's trajectory fitted to the truth on its own
   double truth_seen_length = 0.0;  // m of truth walls the laser saw from this level
-  double recalled_length = 0.0;    // m of those matched by walls extracted on any level
+  double recalled_length = 0.0;    // m of those matched by walls extracted on their own level
   double extracted_length = 0.0;   // m of extracted walls
-  double precise_length = 0.0;     // m of those matched by truth walls
+  // m of those matched by truth walls of the level's truth level (or slab edges), each piece of
+  // truth wall by one extracted wall only.
+  double precise_length = 0.0;
+  // m of extracted walls that matched only pieces of truth wall another extracted wall had
+  // matched (written twice), or only truth walls of another level (seen through an opening or
+  // over a parapet): neither is precise.
+  double duplicate_length = 0.0, wrong_level_length = 0.0;
+  // The level's extracted floors against its truth level's floors, in the world's frame:
+  // intersection over union of their areas (0 where either has none), and the areas (m^2).
+  double floor_iou = 0.0, floor_area = 0.0, truth_floor_area = 0.0;
 };
 
 // A flight of stairs or a ramp of the truth and the extracted one that matches it (the same
@@ -65,6 +76,13 @@ struct SemanticErrors {
   double alignment_rmse = 0.0;          // m, the maps' trajectory against the truth
   std::vector<FlightMatch> flights;     // one per truth flight
   std::size_t extracted_flights = 0;    // stairs and ramps in the extracted script
+  std::size_t false_flights = 0;        // extracted ones that match no truth flight
+  double duplicate_length = 0.0, wrong_level_length = 0.0;  // m, over all levels
+  // Where the map put the robot against where it was: poses by truth level, then by the map's.
+  std::map<std::string, std::map<std::string, std::size_t>> level_assignment;
+  // Elements by kind (walls, doors, floors, stairs, ramps, steps, columns, obstacles): how
+  // many the extraction wrote and how many the world has.
+  std::map<std::string, std::pair<std::size_t, std::size_t>> element_counts;
 };
 
 // Per level, the map (three pixels a cell, top row first) with the truth's walls the laser saw
