@@ -313,6 +313,51 @@ void drop_walls_of_other_levels(Building* building, const std::vector<double>& r
   }
 }
 
+// Split levels (a step between them) see the walls between them from both sides, and both
+// bound a floor of each: the wall is written once, on the first level, and a later level's
+// copy goes when walls of the first cover at least 80 % of it (parallel within 5 deg, within
+// 10 cm of its line).
+void drop_shared_walls(Building* building, double max_gap) {
+  if (max_gap <= 0.0) return;
+  const std::size_t n = building->levels.size();
+  for (std::size_t j = 1; j < n; ++j) {
+    LevelStructures& l = building->levels[j];
+    std::vector<bool> drop(l.walls.walls.size(), false);
+    for (std::size_t k = 0; k < l.walls.walls.size(); ++k) {
+      const WallSegment& w = l.walls.walls[k];
+      const Eigen::Vector2d a = to_building(l.transform, w.from),
+                            b = to_building(l.transform, w.to);
+      const double length = (b - a).norm();
+      if (length < 1e-6) continue;
+      const Eigen::Vector2d d = (b - a) / length, nrm(-d.y(), d.x());
+      std::vector<std::pair<double, double>> covered;  // along the wall, from a
+      for (std::size_t i = 0; i < j; ++i) {
+        const LevelStructures& m = building->levels[i];
+        if (std::abs(m.z - l.z) > max_gap) continue;
+        for (const WallSegment& o : m.walls.walls) {
+          const Eigen::Vector2d c = to_building(m.transform, o.from),
+                                e = to_building(m.transform, o.to);
+          if ((e - c).norm() < 1e-6) continue;
+          if (std::abs((e - c).normalized().dot(d)) < std::cos(5.0 * kPi / 180.0)) continue;
+          if (std::abs(nrm.dot(c - a)) > 0.1 || std::abs(nrm.dot(e - a)) > 0.1) continue;
+          const double u = std::clamp(d.dot(c - a), 0.0, length);
+          const double v = std::clamp(d.dot(e - a), 0.0, length);
+          if (std::abs(v - u) > 0.0) covered.emplace_back(std::min(u, v), std::max(u, v));
+        }
+      }
+      std::sort(covered.begin(), covered.end());
+      double total = 0.0, reach = 0.0;
+      for (const auto& [from, to] : covered) {
+        if (to <= reach) continue;
+        total += to - std::max(from, reach);
+        reach = to;
+      }
+      drop[k] = total >= 0.8 * length;
+    }
+    l.walls.shared_walls += drop_walls(&l.walls, drop);
+  }
+}
+
 }  // namespace
 
 Building extract_building(
@@ -337,6 +382,7 @@ Building extract_building(
     resolutions.push_back(l.grid.resolution());
   }
   drop_walls_of_other_levels(&building, resolutions);
+  drop_shared_walls(&building, options.shared_wall_level_gap);
   return building;
 }
 

@@ -292,6 +292,12 @@ const std::vector<detail::SettingKey<ExtractionOptions>>& keys() {
          return detail::SettingRef{&o.flights.fusion.view.max_angle_deg, nullptr, nullptr};
        },
        "deg; looking across a flight more than this, a frame is left alone"},
+      {"building", "shared_wall_level_gap", 1, 0, 100,
+       [](ExtractionOptions& o) {
+         return detail::SettingRef{&o.shared_wall_level_gap, nullptr, nullptr};
+       },
+       "m; levels at most this far apart in height write the walls between them once (0: "
+       "each its own)"},
       {"maps", "max_megapixels", 1, 0.01, 2000,
        [](ExtractionOptions& o) {
          return detail::SettingRef{&o.max_map_megapixels, nullptr, nullptr};

@@ -141,7 +141,7 @@ TEST(MapRecording, FindsTheThreeLevelsTheirHeightsAndMapsEachWithinFiveCentimetr
 }
 
 // The next stage on the same maps: the building's walls against the world the tour was driven
-// through (docs/semantics.md; the survey, which sees more, gives 97 % and 97 %). The levels are
+// through (docs/semantics.md; the survey, which sees more, gives 97.6 % and 97.1 %). The levels are
 // fitted to the world one by one: their alignment to each other is SLAM's, 12 cm off here.
 TEST(MapRecording, TheToursMapsGiveTheBuildingsWalls) {
   const TourRun& run = tour();
@@ -163,10 +163,14 @@ TEST(MapRecording, TheToursMapsGiveTheBuildingsWalls) {
   for (const semantics::LevelSemanticErrors& l : e.per_level) EXPECT_LT(l.alignment_rmse, 0.05);
   // The tour sees less than the survey, much of it in passing through doors (the laboratory's
   // partition as dots from the office), and a shelf stands against the office's east wall:
-  // recall 82 % and precision 88 % here.
+  // recall 82 % and precision 80 % here, every metre written twice or on another level counted
+  // false (88 % before they were): the corridor writes 7.1 m of the laboratory's walls again,
+  // its alignment to the laboratory 12 cm off (SLAM's), beyond the 10 cm within which split
+  // levels' shared walls are written once, and 3.3 m of the laboratory's match only the
+  // corridor's walls.
   EXPECT_GT(e.truth_seen_length, 50.0);  // 68 m, each piece once
   EXPECT_GT(e.recall(), 0.75);
-  EXPECT_GT(e.precision(), 0.8);
+  EXPECT_GT(e.precision(), 0.75);
   EXPECT_LT(e.endpoint_error_mean, 0.1);
 }
 

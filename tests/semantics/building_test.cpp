@@ -62,6 +62,32 @@ TEST(Building, TwoRoomsBecomeAScriptThatLoadsWithFloorWallsDoorAndObstacle) {
   EXPECT_NE(text.find("occupied cells no wall explains"), std::string::npos);
 }
 
+// Split levels 5 cm apart see the same walls: each is written once, on the first level. Storeys
+// 3 m apart have walls of their own where their plans coincide, and the setting at 0 keeps
+// every level's.
+TEST(Building, SplitLevelsWriteTheWallsTheyShareOnce) {
+  const painted::TwoRooms rooms;
+  const auto walls_per_level = [&](double second_z, double gap) {
+    MultiLevelMap maps;
+    for (const double z : {0.0, second_z}) {
+      LevelMap level;
+      level.id = std::to_string(maps.levels.size());
+      level.grid = rooms.map;
+      level.z = z;
+      maps.levels.push_back(level);
+    }
+    ExtractionOptions o;
+    o.shared_wall_level_gap = gap;
+    const Building b = extract_building(maps, o);
+    return std::make_pair(b.levels[0].walls.walls.size(), b.levels[1].walls.walls.size());
+  };
+  const auto split = walls_per_level(-0.05, 1.0);
+  EXPECT_EQ(split.first, 5u);
+  EXPECT_EQ(split.second, 0u);
+  EXPECT_EQ(walls_per_level(3.0, 1.0), std::make_pair(std::size_t{5}, std::size_t{5}));
+  EXPECT_EQ(walls_per_level(-0.05, 0.0), std::make_pair(std::size_t{5}, std::size_t{5}));
+}
+
 TEST(Building, IdsStayWhenTheMapChangesALittle) {
   const painted::TwoRooms rooms;
   Building a, b;

@@ -43,6 +43,10 @@ struct ExtractionOptions {
   FloorOptions floors;
   ObstacleOptions obstacles;
   FlightOptions flights;  // the stairs and ramps of a run (storey extract --run)
+  // Levels at most this far apart in height (split levels, a step between them) share the
+  // walls between them: a wall both write is kept on the first level only (0: each keeps its
+  // own). Storeys further apart have walls of their own where their plans coincide.
+  double shared_wall_level_gap = 1.0;  // m
   // million pixels; a larger map image is refused from its header (MapReadOptions::max_pixels)
   double max_map_megapixels = 100.0;
 };

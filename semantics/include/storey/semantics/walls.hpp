@@ -110,6 +110,7 @@ struct WallExtraction {
   std::vector<WallSegment> walls;
   std::size_t furniture_segments = 0;  // dropped as furniture (WallExtractionOptions)
   std::size_t other_levels_walls = 0;  // dropped as another level's (extract_building)
+  std::size_t shared_walls = 0;        // dropped as written by a level near in height (the same)
   std::size_t flight_walls = 0;        // dropped as a flight's sides (drop_walls_in_flights)
   std::vector<Doorway> doorways;
   std::vector<double> dominant_directions;  // rad in [0, pi), strongest first
