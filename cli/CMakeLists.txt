@@ -9,6 +9,7 @@ add_executable(storey
   commands/export.cpp
   commands/extract.cpp
   commands/fmt.cpp
+  commands/generate.cpp
   commands/kinds.cpp
   commands/map.cpp
   commands/render.cpp

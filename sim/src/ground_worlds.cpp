@@ -6,6 +6,8 @@
 #include "storey/core/file_io.hpp"
 #include "storey/sim/simulate.hpp"
 
+#include "draw.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <random>
@@ -13,23 +15,6 @@
 
 namespace storey::sim {
 namespace {
-
-class Draw {
- public:
-  explicit Draw(unsigned long long seed) : rng_(seed * 2654435761ull + 97) {}
-  double uniform(double lo, double hi) {
-    return std::uniform_real_distribution<double>(lo, hi)(rng_);
-  }
-  int integer(int lo, int hi) { return std::uniform_int_distribution<int>(lo, hi)(rng_); }
-  bool chance(double p) { return uniform(0.0, 1.0) < p; }
-  template <typename T>
-  const T& pick(const std::vector<T>& v) {
-    return v[static_cast<std::size_t>(integer(0, static_cast<int>(v.size()) - 1))];
-  }
-
- private:
-  std::mt19937_64 rng_;
-};
 
 // The corridor and its flight, as drawn: the flight along +x from x = start, centred on
 // y = centre, up to the high level at `height`; the corridor `half` wide either side of y = 0,

@@ -54,8 +54,8 @@ struct Failure {
 
 class Simulation {
  public:
-  // `level_of_element`: the level of each element the robot can stand on but flights (stairs,
-  // ramps, steps), by element id.
+  // `level_of_element`: the level of each floor, by element id. (The top of a wall is as high
+  // as the floor of the storey above, and a ray down may meet either first.)
   Simulation(const SimulateRequest& request, const World& world,
              const std::vector<std::pair<std::string, double>>& levels,
              const std::unordered_map<std::string, std::string>& level_of_element,
@@ -229,8 +229,8 @@ class Simulation {
     return true;
   }
 
-  // The level of the floor under the robot; on a flight (or over no floor), nullopt: the robot
-  // is still on the level it left until it stands on another's floor.
+  // The level of the floor under the robot; on a flight (or over anything but a floor),
+  // nullopt: the robot is still on the level it left until it stands on another's floor.
   std::optional<std::string> level_under(const State& st) const {
     const std::optional<Ground> g = ground_under(st.position.x(), st.position.y(), st.position.z());
     if (!g || g->triangle < 0) return std::nullopt;
@@ -661,9 +661,7 @@ bool simulate(const SimulateRequest& request, SimulateReport* report, Diagnostic
 
   std::unordered_map<std::string, std::string> level_of_element;
   for (const script::Element& e : scene->elements())
-    if (e.kind() != "stairs" && e.kind() != "ramp" && e.kind() != "step" && e.kind() != "level" &&
-        e.kind() != "view" && e.kind() != "path")
-      level_of_element[e.id()] = script::level_of(*scene, e);
+    if (e.kind() == "floor") level_of_element[e.id()] = script::level_of(*scene, e);
   Simulation sim(request, *world, levels, level_of_element, diagnostics);
   if (!sim.drive(waypoints, speed)) return false;
   Dataset d;

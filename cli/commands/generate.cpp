@@ -1,0 +1,59 @@
+// storey generate building: a random multi-level building as a scene script, with its survey
+// path (sim/include/storey/sim/buildings.hpp).
+#include <cstdio>
+#include <memory>
+#include <string>
+
+#include "../command.hpp"
+#include "storey/core/file_io.hpp"
+#include "storey/sim/buildings.hpp"
+
+namespace storey::cli {
+namespace {
+
+struct GenerateBuildingArgs {
+  unsigned long long seed = 1;
+  int min_storeys = 1, max_storeys = 3;
+  double split_level_chance = 0.5;
+  std::string output;
+};
+
+int run_generate_building(const GenerateBuildingArgs& args) {
+  if (args.output.empty()) return usage_error("generate building", "-o FILE is required");
+  if (args.min_storeys > args.max_storeys)
+    return usage_error("generate building", "--min-storeys is more than --max-storeys");
+  sim::BuildingGeneratorOptions options;
+  options.min_storeys = args.min_storeys;
+  options.max_storeys = args.max_storeys;
+  options.split_level_chance = args.split_level_chance;
+  const sim::GeneratedBuilding b = sim::generate_building(args.seed, options);
+  std::string why;
+  if (!write_file_atomically(args.output, b.script, &why)) return fail(args.output, why);
+  std::printf("%s: %d storey(s)%s, %d rooms, %d closed doors, a survey of %.0f m (path survey)\n",
+              args.output.c_str(), b.storeys, b.split_level ? " and a split level" : "", b.rooms,
+              b.closed_doors, b.survey_length);
+  return 0;
+}
+
+}  // namespace
+
+void add_generate_command(CLI::App& app, CommandList& commands) {
+  CLI::App* generate = app.add_subcommand("generate", "Generate worlds to test the pipeline on");
+  generate->require_subcommand(1);
+  auto args = std::make_shared<GenerateBuildingArgs>();
+  CLI::App* building = generate->add_subcommand(
+      "building", "A random multi-level building with a survey path (`survey`), by seed");
+  building->add_option("--seed", args->seed, "the same seed gives the same building")
+      ->check(CLI::Range(0ull, 1000000000000ull));
+  building->add_option("--min-storeys", args->min_storeys, "storeys at least")
+      ->check(CLI::Range(1, 3));
+  building->add_option("--max-storeys", args->max_storeys, "and at most")->check(CLI::Range(1, 3));
+  building
+      ->add_option("--split-level-chance", args->split_level_chance,
+                   "the chance of a split level a step up in the ground storey's east part")
+      ->check(CLI::Range(0.0, 1.0));
+  building->add_option("-o,--output", args->output, "the scene script to write")->required();
+  commands.push_back({building, [args] { return run_generate_building(*args); }});
+}
+
+}  // namespace storey::cli

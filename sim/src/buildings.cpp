@@ -1,0 +1,395 @@
+#include "storey/sim/buildings.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <string>
+#include <vector>
+
+#include "draw.hpp"
+
+namespace storey::sim {
+namespace {
+
+// Walls: outer ones this thick, partitions and corridor walls thinner.
+constexpr double kOuter = 0.2, kInner = 0.12;
+// The robot's clearances the plan keeps (SimOptions' robot: tracks 0.7 m long, 0.38 m apart):
+// the points it turns on are this far from any wall, leaf or piece of furniture.
+constexpr double kTurnClearance = 0.55;
+
+std::string xy(double x, double y) {
+  return fmt::format("({:.3f}, {:.3f})", x, y);
+}
+
+struct Room {
+  double x0 = 0.0, x1 = 0.0;  // along the corridor
+  bool north = true;          // which side of the corridor
+  double door_x = 0.0;        // the corridor door's centre
+  double centre_y = 0.0;      // where the survey turns inside it
+};
+
+// One storey's plan: the corridor's rooms on either side, east of the stair hall; the ground
+// storey's east part may be a split level (the rooms east of `split_x`).
+struct Storey {
+  int index = 0;
+  double z = 0.0;
+  std::string level, split_level;
+  std::vector<Room> rooms;
+};
+
+// Cuts [x0, x1] into rooms between min_w and max_w wide (the last two share what is left).
+std::vector<double> cuts_along(Draw& draw, double x0, double x1, double min_w, double max_w) {
+  std::vector<double> cuts{x0};
+  double x = x0;
+  while (x1 - x > max_w) {
+    double w = draw.uniform(min_w, max_w);
+    if (x1 - (x + w) < min_w) w = 0.5 * (x1 - x);
+    x += w;
+    cuts.push_back(x);
+  }
+  cuts.push_back(x1);
+  return cuts;
+}
+
+class Generator {
+ public:
+  Generator(unsigned long long seed, const BuildingGeneratorOptions& o) : draw_(seed), seed_(seed) {
+    const int lo = std::clamp(o.min_storeys, 1, 3), hi = std::clamp(o.max_storeys, lo, 3);
+    storeys_ = draw_.integer(lo, hi);
+    width_ = draw_.uniform(16.0, 26.0);
+    depth_ = draw_.uniform(10.0, 13.0);
+    corridor_ = draw_.uniform(1.9, 2.4);
+    yc_ = 0.5 * depth_ + draw_.uniform(-0.5, 0.5);
+    height_ = draw_.uniform(2.8, 3.3);
+    count_ = static_cast<int>(std::lround(height_ / 0.17));
+    const double rise = height_ / count_;
+    // The simulated robot climbs a riser at most 0.58 of its tread (ground_worlds.cpp).
+    tread_ = std::max(draw_.uniform(0.27, 0.31), rise / 0.58 + 0.005);
+    stair_width_ = draw_.uniform(1.0, 1.3);
+    top_ = 1.6;
+    foot_ = top_ + count_ * tread_;
+    hall_end_ = foot_ + 1.5;  // the survey turns 0.6 m past the foot, 0.9 m from the rooms
+    upper_band_ = depth_ - kOuter / 2 - 0.3 - stair_width_ / 2;
+    lane_ = 0.5 * (yc_ + stair_width_ / 2 + upper_band_ - stair_width_ / 2);
+    split_ = storeys_ >= 1 && width_ - hall_end_ >= 8.0 && draw_.chance(o.split_level_chance);
+    if (split_) {
+      split_x_ = hall_end_ + draw_.uniform(4.0, width_ - hall_end_ - 4.0);
+      split_rise_ = draw_.uniform(0.08, 0.20);
+    }
+    materials_floor_ = {"tiles", "carpet", "wood", "concrete"};
+    materials_wall_ = {"plaster", "brick", "concrete"};
+  }
+
+  GeneratedBuilding run() {
+    GeneratedBuilding out;
+    out.storeys = storeys_;
+    out.split_level = split_;
+    const char* names[] = {"ground", "first", "second"};
+    for (int k = 0; k < storeys_; ++k) {
+      Storey s;
+      s.index = k;
+      s.z = k * height_;
+      s.level = names[k];
+      if (k == 0 && split_) s.split_level = "split";
+      plan_rooms(&s);
+      out.rooms += static_cast<int>(s.rooms.size());
+      plans_.push_back(std::move(s));
+    }
+    std::string& t = script_;
+    t += fmt::format(
+        "# A building made by `storey generate building --seed {}`: {} storey(s) {:.2f} m high, "
+        "{:.1f} x {:.1f} m,\n# rooms either side of a corridor {:.2f} m wide, a stair hall at "
+        "the west end{}.\n# The path `survey` visits every room, climbs to the top storey and "
+        "comes back down.\n\n",
+        seed_, storeys_, height_, width_, depth_, corridor_,
+        split_ ? fmt::format(", and the ground storey's east part a split level {:.0f} cm up",
+                             100.0 * split_rise_)
+               : "");
+    for (const Storey& s : plans_) {
+      t += fmt::format("add level {} z={:.3f} height={:.3f}\n", s.level, s.z, height_);
+      if (!s.split_level.empty())
+        t += fmt::format("add level {} z={:.3f} height={:.3f}\n", s.split_level, split_rise_,
+                         height_ - split_rise_);
+    }
+    for (const Storey& s : plans_) write_storey(s);
+    write_survey(&out);
+    out.closed_doors = closed_doors_;
+    out.script = std::move(script_);
+    return out;
+  }
+
+ private:
+  const std::string& level_at(const Storey& s, double x) const {
+    return !s.split_level.empty() && x >= split_x_ ? s.split_level : s.level;
+  }
+
+  void plan_rooms(Storey* s) {
+    for (const bool north : {true, false}) {
+      std::vector<double> cuts;
+      const auto add = [&](double a, double b) {
+        const std::vector<double> c = cuts_along(draw_, a, b, 3.2, 6.0);
+        cuts.insert(cuts.end(), cuts.empty() ? c.begin() : c.begin() + 1, c.end());
+      };
+      if (!s->split_level.empty()) {
+        add(hall_end_, split_x_);
+        add(split_x_, width_);
+      } else {
+        add(hall_end_, width_);
+      }
+      for (std::size_t i = 0; i + 1 < cuts.size(); ++i) {
+        Room r;
+        r.x0 = cuts[i];
+        r.x1 = cuts[i + 1];
+        r.north = north;
+        r.door_x = r.x1 - 1.0;
+        const double inner = north ? yc_ + corridor_ / 2 : yc_ - corridor_ / 2;
+        const double outer = north ? depth_ - kOuter / 2 : kOuter / 2;
+        r.centre_y = 0.5 * (inner + outer);
+        s->rooms.push_back(r);
+      }
+    }
+  }
+
+  void wall(const std::string& id, const std::string& level, double x0, double y0, double x1,
+            double y1, double thickness, const std::string& material, double height = 0.0) {
+    script_ += fmt::format("add wall {} level={} from={} to={} thickness={:.2f} material={}{}\n",
+                           id, level, xy(x0, y0), xy(x1, y1), thickness, material,
+                           height > 0.0 ? fmt::format(" height={:.2f}", height) : "");
+  }
+
+  void write_storey(const Storey& s) {
+    const int k = s.index;
+    std::string& t = script_;
+    const std::string wall_material = draw_.pick(materials_wall_);
+    const double wall_height = height_;
+    t += fmt::format("\n# ---- storey {} ({}, z = {:.2f} m) ----\n", k, s.level, s.z);
+    // Floors: the ground storey's (and its split level's), or one with a hole over the stair
+    // from the storey below.
+    const std::string floor_material = draw_.pick(materials_floor_);
+    const double east = s.split_level.empty() ? width_ : split_x_;
+    if (k == 0) {
+      t += fmt::format("add floor floor{} level={} points=[{}, {}, {}, {}] material={}\n", k,
+                       s.level, xy(0, 0), xy(east, 0), xy(east, depth_), xy(0, depth_),
+                       floor_material);
+      if (!s.split_level.empty())
+        t += fmt::format(
+            "add floor floor{}_split level={} points=[{}, {}, {}, {}] thickness={:.3f} "
+            "material={}\n",
+            k, s.split_level, xy(split_x_, 0), xy(width_, 0), xy(width_, depth_),
+            xy(split_x_, depth_), split_rise_ + 0.05, draw_.pick(materials_floor_));
+    } else {
+      const double band = k == 1 ? yc_ : upper_band_;
+      const double h0 = band - stair_width_ / 2 - 0.05, h1 = band + stair_width_ / 2 + 0.05;
+      t += fmt::format(
+          "add floor floor{} level={} points=[{}, {}, {}, {}] holes=[[{}, {}, {}, {}]] "
+          "material={}\n",
+          k, s.level, xy(0, 0), xy(width_, 0), xy(width_, depth_), xy(0, depth_), xy(top_, h0),
+          xy(foot_, h0), xy(foot_, h1), xy(top_, h1), floor_material);
+      // Rails round the hole (the robot drives beside them).
+      wall(fmt::format("rail{}_n", k), s.level, top_, h1 + 0.03, foot_, h1 + 0.03, 0.05, "wood",
+           1.0);
+      wall(fmt::format("rail{}_s", k), s.level, top_, h0 - 0.03, foot_, h0 - 0.03, 0.05, "wood",
+           1.0);
+      wall(fmt::format("rail{}_e", k), s.level, foot_ + 0.03, h0 - 0.03, foot_ + 0.03, h1 + 0.03,
+           0.05, "wood", 1.0);
+    }
+    // The stair up from this storey: from the hall's corridor line (the ground storey) or its
+    // north part (the first), climbing west to the landing.
+    if (k + 1 < storeys_) {
+      const double band = k == 0 ? yc_ : upper_band_;
+      t += fmt::format(
+          "add stairs stairs{}{} level={} to={} at={} yaw=180 count={} tread={:.3f} "
+          "width={:.2f} material=concrete\n",
+          k, k + 1, s.level, plans_[static_cast<std::size_t>(k + 1)].level, xy(foot_, band), count_,
+          tread_, stair_width_);
+    }
+    // Outer walls, split where the split level begins.
+    const auto outer = [&](const std::string& id, double x0, double y0, double x1, double y1,
+                           const std::string& level) {
+      const bool lower = !s.split_level.empty() && level == s.split_level;
+      wall(id, level, x0, y0, x1, y1, kOuter, wall_material,
+           lower ? wall_height - split_rise_ : wall_height);
+    };
+    const double inner_n = yc_ + corridor_ / 2, inner_s = yc_ - corridor_ / 2;
+    outer(fmt::format("w{}_west", k), 0, depth_, 0, 0, s.level);
+    if (s.split_level.empty()) {
+      outer(fmt::format("w{}_south", k), 0, 0, width_, 0, s.level);
+      outer(fmt::format("w{}_north", k), 0, depth_, width_, depth_, s.level);
+    } else {
+      outer(fmt::format("w{}_south", k), 0, 0, split_x_, 0, s.level);
+      outer(fmt::format("w{}_north", k), 0, depth_, split_x_, depth_, s.level);
+      outer(fmt::format("w{}_south_split", k), split_x_, 0, width_, 0, s.split_level);
+      outer(fmt::format("w{}_north_split", k), split_x_, depth_, width_, depth_, s.split_level);
+    }
+    outer(fmt::format("w{}_east", k), width_, 0, width_, depth_, level_at(s, width_));
+    if (!s.split_level.empty())
+      t += fmt::format("add step step{} level={} to={} at={} yaw=0 width={:.2f}\n", k, s.level,
+                       s.split_level, xy(split_x_, yc_), corridor_ - kInner - 0.02);
+    // The corridor's walls, a piece per level, and the walls between the hall and the rooms.
+    std::vector<std::pair<double, double>> pieces = {{hall_end_, east}};
+    if (!s.split_level.empty()) pieces.push_back({split_x_, width_});
+    for (std::size_t p = 0; p < pieces.size(); ++p) {
+      const auto [a, b] = pieces[p];
+      const std::string& level = level_at(s, a);
+      const double height = level == s.level ? wall_height : wall_height - split_rise_;
+      const std::string n_id = fmt::format("corridor{}_n{}", k, p);
+      const std::string s_id = fmt::format("corridor{}_s{}", k, p);
+      wall(n_id, level, a, inner_n, b, inner_n, kInner, wall_material, height);
+      // The south wall runs east to west, so that its doors' leaves, like the north's, swing
+      // into the rooms (to the wall's left).
+      wall(s_id, level, b, inner_s, a, inner_s, kInner, wall_material, height);
+      for (const Room& r : s.rooms) {
+        if (r.x0 < a - 1e-9 || r.x1 > b + 1e-9) continue;
+        const std::string id = fmt::format("door{}_{}{}", k, r.north ? "n" : "s",
+                                           static_cast<int>(std::lround(r.x0 * 10)));
+        t += fmt::format("add door {} wall={} offset={:.3f} width=0.9 open=90\n", id,
+                         r.north ? n_id : s_id, r.north ? r.door_x - a : b - r.door_x);
+      }
+    }
+    wall(fmt::format("hall{}_n", k), s.level, hall_end_, inner_n, hall_end_, depth_, kInner,
+         wall_material, wall_height);
+    wall(fmt::format("hall{}_s", k), s.level, hall_end_, 0, hall_end_, inner_s, kInner,
+         wall_material, wall_height);
+    // Partitions between rooms; some with a second door 1 m from the partition's far end (its
+    // leaf into the room to the east, away from the survey's line and the furniture there),
+    // open or closed.
+    for (const Room& r : s.rooms) {
+      if (r.x1 >= width_ - 1e-9) continue;
+      const std::string& level = level_at(s, r.x1 - 0.01);
+      const bool at_split = !s.split_level.empty() && std::abs(r.x1 - split_x_) < 1e-9;
+      const double height = level == s.level && !at_split ? wall_height : wall_height - split_rise_;
+      const std::string id = fmt::format("part{}_{}{}", k, r.north ? "n" : "s",
+                                         static_cast<int>(std::lround(r.x1 * 10)));
+      const std::string& part_level = at_split ? s.split_level : level;
+      const double y0 = r.north ? inner_n : kOuter / 2, y1 = r.north ? depth_ : inner_s;
+      wall(id, part_level, r.x1, y0, r.x1, y1, kInner, wall_material, height);
+      if (!at_split && draw_.chance(0.4)) {
+        const bool closed = draw_.chance(0.5);
+        if (closed) ++closed_doors_;
+        const double offset = (y1 - y0) - 1.0;
+        t += fmt::format("add door {}_door wall={} offset={:.3f} width=0.9 open={}\n", id, id,
+                         offset, closed ? 0 : -90);
+      }
+    }
+    // Furniture against the outer wall in the west part of a room, a column in a wide one,
+    // windows in the outer walls.
+    for (const Room& r : s.rooms) {
+      const std::string& level = level_at(s, 0.5 * (r.x0 + r.x1));
+      const int tag = static_cast<int>(std::lround(r.x0 * 10));
+      const char* side = r.north ? "n" : "s";
+      if (draw_.chance(0.75)) {
+        struct Piece {
+          const char* kind;
+          double w, d;
+        };
+        const std::vector<Piece> pieces_ = {
+            {"desk", 1.6, 0.8}, {"cabinet", 0.8, 0.45}, {"shelf", 0.9, 0.35}, {"table", 1.2, 0.8}};
+        const Piece& p = draw_.pick(pieces_);
+        const double cx = r.x0 + kInner / 2 + 0.05 + p.w / 2;
+        // Clear of the survey's line into the room (door_x) by the turning clearance.
+        if (cx + p.w / 2 <= r.door_x - kTurnClearance) {
+          const double cy =
+              r.north ? depth_ - kOuter / 2 - 0.03 - p.d / 2 : kOuter / 2 + 0.03 + p.d / 2;
+          t += fmt::format("add {} {}{}_{}{} level={} at={} yaw={}\n", p.kind, p.kind, k, side, tag,
+                           level, xy(cx, cy), r.north ? 180 : 0);
+        }
+      }
+      if (r.x1 - r.x0 >= 4.5 && draw_.chance(0.4))
+        t += fmt::format("add column col{}_{}{} level={} at={} radius=0.15\n", k, side, tag, level,
+                         xy(r.x0 + 0.9, r.centre_y));
+      if (draw_.chance(0.5)) {
+        const double a = !s.split_level.empty() && r.x0 >= split_x_ - 1e-9 ? split_x_ : 0.0;
+        const std::string wall_id = fmt::format("w{}_{}{}", k, r.north ? "north" : "south",
+                                                !s.split_level.empty() && a > 0.0 ? "_split" : "");
+        t += fmt::format("add window win{}_{}{} wall={} offset={:.3f} width=1.2 sill=0.9\n", k,
+                         side, tag, wall_id, 0.5 * (r.x0 + r.x1) - a);
+      }
+    }
+  }
+
+  // The survey: along the ground storey's corridor and into every room, up each stair to the
+  // top storey, and back down, the ground storey's corridor again at the end.
+  void write_survey(GeneratedBuilding* out) {
+    std::vector<std::pair<double, double>> p;
+    const auto go = [&](double x, double y) {
+      if (p.empty() || std::hypot(x - p.back().first, y - p.back().second) > 1e-3)
+        p.push_back({x, y});
+    };
+    const auto rooms = [&](const Storey& s) {
+      go(width_ - 1.0, yc_);
+      std::vector<Room> order = s.rooms;
+      std::sort(order.begin(), order.end(),
+                [](const Room& a, const Room& b) { return a.door_x > b.door_x; });
+      for (const Room& r : order) {
+        go(r.door_x, yc_);
+        go(r.door_x, r.centre_y);
+        go(r.door_x, yc_);
+      }
+    };
+    const double landing = top_ - 0.6, past = foot_ + 0.6;
+    go(hall_end_ + 0.4, yc_);
+    for (int k = 0; k < storeys_; ++k) {
+      const Storey& s = plans_[static_cast<std::size_t>(k)];
+      if (k > 0) {
+        // Off the landing by the lane between the stairs, round the hole's east rail.
+        const double band = k == 1 ? yc_ : upper_band_;
+        go(landing, band);
+        go(landing, lane_);
+        go(past, lane_);
+        go(past, yc_);
+      }
+      rooms(s);
+      if (k + 1 < storeys_) {
+        const double band = k == 0 ? yc_ : upper_band_;
+        go(past, yc_);
+        if (band != yc_) {
+          go(past, lane_);
+          go(past, band);
+        }
+        go(landing, band);  // up
+      }
+    }
+    // Down again, storey by storey, the corridor of each in passing.
+    for (int k = storeys_ - 1; k > 0; --k) {
+      const double band = k == 1 ? yc_ : upper_band_;
+      go(past, yc_);
+      go(past, lane_);
+      go(landing, lane_);
+      go(landing, band);
+      go(past, band);  // down
+      if (band != yc_) go(past, lane_);
+      go(past, yc_);
+      go(0.5 * (hall_end_ + width_), yc_);
+    }
+    go(width_ - 1.0, yc_);
+    script_ += "\nnavigate path survey level=ground speed=0.4 points=[\n";
+    for (std::size_t i = 0; i < p.size(); ++i) {
+      if (i > 0)
+        out->survey_length +=
+            std::hypot(p[i].first - p[i - 1].first, p[i].second - p[i - 1].second);
+      script_ += "  " + xy(p[i].first, p[i].second) + ",\n";
+    }
+    script_ += "]\n";
+  }
+
+  Draw draw_;
+  unsigned long long seed_;
+  int storeys_ = 1, count_ = 0, closed_doors_ = 0;
+  double width_ = 0, depth_ = 0, corridor_ = 0, yc_ = 0, height_ = 0, tread_ = 0;
+  double stair_width_ = 0, top_ = 0, foot_ = 0, hall_end_ = 0, upper_band_ = 0, lane_ = 0;
+  bool split_ = false;
+  double split_x_ = 0, split_rise_ = 0;
+  std::vector<std::string> materials_floor_, materials_wall_;
+  std::vector<Storey> plans_;
+  std::string script_;
+};
+
+}  // namespace
+
+GeneratedBuilding generate_building(unsigned long long seed,
+                                    const BuildingGeneratorOptions& options) {
+  return Generator(seed, options).run();
+}
+
+}  // namespace storey::sim

@@ -1,0 +1,98 @@
+#include "storey/sim/buildings.hpp"
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <map>
+#include <set>
+
+#include "scratch_path.hpp"
+#include "storey/core/dataset.hpp"
+#include "storey/core/file_io.hpp"
+#include "storey/script/scene.hpp"
+#include "storey/sim/simulate.hpp"
+
+namespace storey::sim {
+namespace {
+
+namespace fs = std::filesystem;
+
+// Every seed gives a script the checker takes, the same one each time; over seeds, one to three
+// storeys, split levels and not, closed doors between rooms.
+TEST(BuildingGenerator, EverySeedGivesAValidScriptAndTheSameOneTwice) {
+  std::set<int> storeys;
+  int split = 0, closed = 0;
+  for (unsigned long long seed = 1; seed <= 30; ++seed) {
+    const GeneratedBuilding b = generate_building(seed);
+    EXPECT_EQ(b.script, generate_building(seed).script) << seed;
+    DiagnosticList d;
+    const std::optional<script::Scene> scene =
+        script::load_scene_from_string(b.script, "generated.scene", {}, d);
+    ASSERT_TRUE(scene) << "seed " << seed << ":\n" << d.to_string();
+    ASSERT_NE(scene->find("survey"), nullptr);
+    int levels = 0;
+    for (const script::Element& e : scene->elements()) levels += e.kind() == "level";
+    EXPECT_EQ(levels, b.storeys + (b.split_level ? 1 : 0)) << seed;
+    storeys.insert(b.storeys);
+    split += b.split_level;
+    closed += b.closed_doors;
+    EXPECT_GE(b.rooms, 2 * b.storeys);
+  }
+  EXPECT_EQ(storeys, (std::set<int>{1, 2, 3}));
+  EXPECT_GT(split, 3);
+  EXPECT_LT(split, 27);
+  EXPECT_GT(closed, 0);
+  EXPECT_NE(generate_building(1).script, generate_building(2).script);
+  BuildingGeneratorOptions one;
+  one.max_storeys = 1;
+  EXPECT_EQ(generate_building(3, one).storeys, 1);
+}
+
+// The survey drives: the robot reaches every level the building has and enters every level but
+// the top one twice (up, then down again), on two seeds with three storeys, one with a split
+// level.
+TEST(BuildingGenerator, TheSurveyVisitsEveryLevelAndComesBackDown) {
+  int simulated = 0;
+  for (unsigned long long seed = 1; seed <= 40 && simulated < 2; ++seed) {
+    BuildingGeneratorOptions o;
+    o.min_storeys = 3;
+    o.split_level_chance = simulated == 0 ? 1.0 : 0.0;
+    const GeneratedBuilding b = generate_building(seed, o);
+    if (b.split_level != (simulated == 0)) continue;
+    const fs::path base = storey::scratch_path("storey_building_" + std::to_string(seed));
+    fs::remove_all(base);
+    fs::create_directories(base);
+    std::string why;
+    ASSERT_TRUE(write_file_atomically(base / "world.scene", b.script, &why)) << why;
+    SimulateRequest r;
+    r.world = base / "world.scene";
+    r.path = "survey";
+    r.output = base / "run";
+    r.seed = seed;
+    r.stereo = false;  // the laser, odometry and IMU only
+    SimulateReport report;
+    DiagnosticList d;
+    ASSERT_TRUE(simulate(r, &report, d)) << "seed " << seed << ":\n" << d.to_string();
+    const std::optional<Dataset> run = read_dataset(r.output, d);
+    ASSERT_TRUE(run) << d.to_string();
+    // The levels in the order the robot was on them, each stay once.
+    std::vector<std::string> visits;
+    for (const TruthSample& t : run->truth)
+      if (visits.empty() || visits.back() != t.level) visits.push_back(t.level);
+    std::map<std::string, int> entered;
+    for (const std::string& v : visits) ++entered[v];
+    EXPECT_EQ(entered.size(), static_cast<std::size_t>(b.storeys + (b.split_level ? 1 : 0)));
+    EXPECT_EQ(entered["second"], 1);
+    EXPECT_GE(entered["first"], 2);
+    EXPECT_GE(entered["ground"], 2);
+    if (b.split_level) {
+      EXPECT_GE(entered["split"], 2);
+    }
+    EXPECT_NEAR(report.path_length, b.survey_length, 0.05 * b.survey_length);
+    ++simulated;
+  }
+  EXPECT_EQ(simulated, 2);
+}
+
+}  // namespace
+}  // namespace storey::sim
