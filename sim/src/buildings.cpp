@@ -72,7 +72,7 @@ class Generator {
     hall_end_ = foot_ + 1.5;  // the survey turns 0.6 m past the foot, 0.9 m from the rooms
     upper_band_ = depth_ - kOuter / 2 - 0.3 - stair_width_ / 2;
     lane_ = 0.5 * (yc_ + stair_width_ / 2 + upper_band_ - stair_width_ / 2);
-    split_ = storeys_ >= 1 && width_ - hall_end_ >= 8.0 && draw_.chance(o.split_level_chance);
+    split_ = width_ - hall_end_ >= 8.0 && draw_.chance(o.split_level_chance);
     if (split_) {
       split_x_ = hall_end_ + draw_.uniform(4.0, width_ - hall_end_ - 4.0);
       split_rise_ = draw_.uniform(0.08, 0.20);
@@ -283,9 +283,9 @@ class Generator {
           const char* kind;
           double w, d;
         };
-        const std::vector<Piece> pieces_ = {
+        const std::vector<Piece> furniture = {
             {"desk", 1.6, 0.8}, {"cabinet", 0.8, 0.45}, {"shelf", 0.9, 0.35}, {"table", 1.2, 0.8}};
-        const Piece& p = draw_.pick(pieces_);
+        const Piece& p = draw_.pick(furniture);
         const double cx = r.x0 + kInner / 2 + 0.05 + p.w / 2;
         // Clear of the survey's line into the room (door_x) by the turning clearance.
         if (cx + p.w / 2 <= r.door_x - kTurnClearance) {
