@@ -9,6 +9,7 @@
 #   build/bench/slam_logs_bench   2D SLAM on every shared corrected log, four odometry noises, seeds
 #   build/bench/semantics_bench   walls, doorways, floors, obstacles: the survey against its world, real maps
 #   build/bench/flights_bench     stairs and ramps end to end on held-out generated worlds
+#   build/bench/buildings_bench   generated buildings through the whole pipeline, default settings
 #   build/bench/vo_bench          stereo visual odometry through a simulated run's transitions
 add_executable(compile_bench compile_bench.cpp)
 target_link_libraries(compile_bench PRIVATE storey::script fmt::fmt storey_build_flags)
@@ -49,3 +50,7 @@ target_compile_definitions(vo_bench PRIVATE STOREY_SOURCE_DIR="${PROJECT_SOURCE_
 add_executable(slam_logs_bench slam_logs_bench.cpp)
 target_link_libraries(slam_logs_bench PRIVATE storey::slam fmt::fmt CLI11::CLI11 storey_build_flags)
 target_compile_definitions(slam_logs_bench PRIVATE STOREY_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+add_executable(buildings_bench buildings_bench.cpp)
+target_link_libraries(buildings_bench PRIVATE storey::semantics storey::sim storey::slam
+  storey::script CLI11::CLI11 fmt::fmt opencv_core opencv_imgproc opencv_imgcodecs storey_build_flags)
