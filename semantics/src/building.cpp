@@ -565,6 +565,9 @@ std::string format_building_scene(const Building& building, const std::string& t
     if (l.walls.flight_walls > 0)
       out += fmt::format("# ({} more the laser saw were the sides of stairs or a ramp)\n",
                          l.walls.flight_walls);
+    if (l.walls.shared_walls > 0)
+      out += fmt::format("# ({} more are written on a level near in height that shares them)\n",
+                         l.walls.shared_walls);
     for (std::size_t f = 0; f < l.floors.size(); ++f) {
       Eigen::Vector2d centre = Eigen::Vector2d::Zero();
       for (const Eigen::Vector2d& p : l.floors[f]) centre += building_frame(p);

@@ -389,8 +389,8 @@ void make_level_view(std::size_t i, const MultiLevelMap& maps, const script::Sce
   };
 }
 
-// Whether a truth wall belongs to a level of the maps: a wall element to its own level, a slab's
-// edge to any level whose plane cuts it.
+// Whether a truth wall belongs to a level of the maps: a wall element to its own level and to
+// those whose floors it bounds, a slab's edge to any level whose plane cuts it.
 bool on_level(const Line& t, const LevelView& v) {
   return t.level.empty() || t.level == v.e.truth_level ||
          std::find(t.bounds.begin(), t.bounds.end(), v.e.truth_level) != t.bounds.end();
