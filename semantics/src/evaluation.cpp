@@ -150,6 +150,7 @@ struct Door {
   Eigen::Vector2d centre;
   std::string wall, level;  // the wall's id and its level's
   double width = 0.0;
+  bool closed = false;  // its leaf in the opening (`open` 0): the laser sees a wall
 };
 
 std::vector<Door> doors_of(const script::Scene& scene) {
@@ -163,7 +164,8 @@ std::vector<Door> doors_of(const script::Scene& scene) {
     const auto from = point_of(*w, "from"), to = point_of(*w, "to");
     if (!from || !to || (*to - *from).norm() < 1e-6) continue;
     out.push_back({*from + number_of(e, "offset", 0.0) * (*to - *from).normalized(), w->id(),
-                   script::level_of(scene, *w), number_of(e, "width", 0.9)});
+                   script::level_of(scene, *w), number_of(e, "width", 0.9),
+                   number_of(e, "open", 0.0) == 0.0});
   }
   return out;
 }
@@ -540,8 +542,9 @@ double measure_precision(const std::vector<Line>& truth_walls,
   return endpoint_sum;
 }
 
-// Doorways: a truth door in a wall some level's plane cuts, seen near its opening, is found by an
-// extracted door of any level near its centre. Returns the sum of the found ones' distances.
+// Doorways: a truth door that is open, in a wall some level's plane cuts, seen near its
+// opening, is found by an extracted door of any level near its centre. Returns the sum of the found
+// ones' distances.
 double measure_doorways(const std::vector<Line>& truth_walls, const std::vector<Door>& truth_doors,
                         const std::vector<Door>& extracted_doors,
                         const SemanticEvaluationOptions& o, const std::vector<LevelView>& views,
@@ -549,6 +552,7 @@ double measure_doorways(const std::vector<Line>& truth_walls, const std::vector<
   SemanticErrors& out = *result;
   double door_sum = 0.0;
   for (const Door& d : truth_doors) {
+    if (d.closed) continue;  // no doorway to see
     bool seen = false;
     for (const LevelView& v : views)
       for (std::size_t w = 0; w < truth_walls.size() && !seen; ++w)

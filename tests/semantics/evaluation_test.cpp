@@ -67,6 +67,15 @@ TEST(SemanticEvaluation, TheExtractedTwoRoomsMatchTheirTruth) {
   EXPECT_EQ(e.truth_doors_seen, 1u);
   EXPECT_EQ(e.doors_found, 1u);
   EXPECT_LT(e.endpoint_error_mean, 0.05);
+  // A closed door in the south wall (its leaf in the opening: the laser sees the wall the map
+  // has) is no doorway to find.
+  const std::optional<script::Scene> closed =
+      load(ev.truth_text + "add door shut wall=s offset=7 width=0.9 open=0\n", d);
+  ASSERT_TRUE(closed) << d.to_string();
+  const SemanticErrors c =
+      evaluate_semantics(*extracted, *closed, ev.maps, ev.truth, SemanticEvaluationOptions{});
+  EXPECT_EQ(c.truth_doors_seen, 1u);
+  EXPECT_EQ(c.doors_found, 1u);
 }
 
 TEST(SemanticEvaluation, WallsOffByMoreThanTheToleranceDoNotMatch) {
