@@ -276,6 +276,23 @@ Eigen::Vector2d to_building(const LevelAlignment& a, const Eigen::Vector2d& p) {
   return Eigen::Rotation2Dd(a.dtheta) * p + Eigen::Vector2d(a.dx, a.dy);
 }
 
+// Where wall c-e lies on wall a-b (parallel within 5 deg, both ends within 10 cm of its line):
+// the stretch of a-b it covers, as distances from a within [0, |b - a|]; nullopt when it does
+// not lie on it.
+std::optional<std::pair<double, double>> overlap_along(const Eigen::Vector2d& a,
+                                                       const Eigen::Vector2d& b,
+                                                       const Eigen::Vector2d& c,
+                                                       const Eigen::Vector2d& e) {
+  const double length = (b - a).norm();
+  if (length < 1e-6 || (e - c).norm() < 1e-6) return std::nullopt;
+  const Eigen::Vector2d d = (b - a) / length, nrm(-d.y(), d.x());
+  if (std::abs((e - c).normalized().dot(d)) < std::cos(5.0 * kPi / 180.0)) return std::nullopt;
+  if (std::abs(nrm.dot(c - a)) > 0.1 || std::abs(nrm.dot(e - a)) > 0.1) return std::nullopt;
+  const double u = std::clamp(d.dot(c - a), 0.0, length);
+  const double v = std::clamp(d.dot(e - a), 0.0, length);
+  return std::make_pair(std::min(u, v), std::max(u, v));
+}
+
 // A wall seen from one level through an opening of another (the laboratory's walls through its
 // doors from the corridor below) bounds none of this level's floors, while the other level has
 // it bounding one of its own: it is the other level's, and dropped here.
@@ -293,19 +310,15 @@ void drop_walls_of_other_levels(Building* building, const std::vector<double>& r
       const WallSegment& w = l.walls.walls[k];
       const Eigen::Vector2d a = to_building(l.transform, w.from),
                             b = to_building(l.transform, w.to);
-      const Eigen::Vector2d d = (b - a).normalized(), nrm(-d.y(), d.x());
       for (std::size_t j = 0; j < n && !drop[k]; ++j) {
         if (j == i) continue;
         const LevelStructures& m = building->levels[j];
         for (std::size_t q = 0; q < m.walls.walls.size() && !drop[k]; ++q) {
           if (!own[j][q]) continue;
-          const Eigen::Vector2d c = to_building(m.transform, m.walls.walls[q].from),
-                                e = to_building(m.transform, m.walls.walls[q].to);
-          if (std::abs((e - c).normalized().dot(d)) < std::cos(5.0 * kPi / 180.0)) continue;
-          if (std::abs(nrm.dot(c - a)) > 0.1 || std::abs(nrm.dot(e - a)) > 0.1) continue;
-          const double u = d.dot(c - a), v = d.dot(e - a), length = (b - a).norm();
-          const double overlap = std::min(std::max(u, v), length) - std::max(std::min(u, v), 0.0);
-          drop[k] = overlap >= 0.5 * length;
+          const std::optional<std::pair<double, double>> along =
+              overlap_along(a, b, to_building(m.transform, m.walls.walls[q].from),
+                            to_building(m.transform, m.walls.walls[q].to));
+          drop[k] = along && along->second - along->first >= 0.5 * (b - a).norm();
         }
       }
     }
@@ -329,21 +342,15 @@ void drop_shared_walls(Building* building, double max_gap) {
                             b = to_building(l.transform, w.to);
       const double length = (b - a).norm();
       if (length < 1e-6) continue;
-      const Eigen::Vector2d d = (b - a) / length, nrm(-d.y(), d.x());
       std::vector<std::pair<double, double>> covered;  // along the wall, from a
       for (std::size_t i = 0; i < j; ++i) {
         const LevelStructures& m = building->levels[i];
         if (std::abs(m.z - l.z) > max_gap) continue;
-        for (const WallSegment& o : m.walls.walls) {
-          const Eigen::Vector2d c = to_building(m.transform, o.from),
-                                e = to_building(m.transform, o.to);
-          if ((e - c).norm() < 1e-6) continue;
-          if (std::abs((e - c).normalized().dot(d)) < std::cos(5.0 * kPi / 180.0)) continue;
-          if (std::abs(nrm.dot(c - a)) > 0.1 || std::abs(nrm.dot(e - a)) > 0.1) continue;
-          const double u = std::clamp(d.dot(c - a), 0.0, length);
-          const double v = std::clamp(d.dot(e - a), 0.0, length);
-          if (std::abs(v - u) > 0.0) covered.emplace_back(std::min(u, v), std::max(u, v));
-        }
+        for (const WallSegment& o : m.walls.walls)
+          if (const auto along = overlap_along(a, b, to_building(m.transform, o.from),
+                                               to_building(m.transform, o.to));
+              along && along->second > along->first)
+            covered.push_back(*along);
       }
       std::sort(covered.begin(), covered.end());
       double total = 0.0, reach = 0.0;
