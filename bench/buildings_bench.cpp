@@ -22,6 +22,7 @@
 
 #include "storey/core/dataset.hpp"
 #include "storey/core/file_io.hpp"
+#include "storey/core/statistics.hpp"
 #include "storey/script/scene.hpp"
 #include "storey/semantics/building.hpp"
 #include "storey/semantics/evaluation.hpp"
@@ -53,21 +54,6 @@ struct Row {
   double seconds = 0.0;
   std::vector<semantics::SemanticEvaluationImage> images;
 };
-
-double median_of(std::vector<double> v) {
-  if (v.empty()) return 0.0;
-  std::sort(v.begin(), v.end());
-  return v[v.size() / 2];
-}
-
-double percentile(std::vector<double> v, double p) {
-  if (v.empty()) return 0.0;
-  std::sort(v.begin(), v.end());
-  const double at = p * static_cast<double>(v.size() - 1);
-  const auto i = static_cast<std::size_t>(std::floor(at));
-  const std::size_t j = std::min(i + 1, v.size() - 1);
-  return v[i] + (at - static_cast<double>(i)) * (v[j] - v[i]);
-}
 
 // The extracted level heights against the truth levels their poses were on (the map level's
 // majority), the worst difference.
@@ -150,7 +136,7 @@ bool bench_building(const fs::path& work, unsigned long long seed, Row* row) {
   row->ends = e.endpoint_error_mean;
   std::vector<double> ious;
   for (const semantics::LevelSemanticErrors& l : e.per_level) ious.push_back(l.floor_iou);
-  row->floor_iou = median_of(ious);
+  row->floor_iou = quantile(ious, 0.5);
   row->flights = e.flights.size();
   for (const semantics::FlightMatch& f : e.flights) row->flights_found += !f.found_id.empty();
   row->false_flights = e.false_flights;
@@ -249,8 +235,8 @@ int main(int argc, char** argv) {
     return v;
   };
   const auto line = [&](const char* name, std::vector<double> v, const char* target) {
-    std::printf("%-28s %9.3f %9.3f %9.3f   %s\n", name, median_of(v), percentile(v, 0.1),
-                percentile(v, 0.9), target);
+    std::printf("%-28s %9.3f %9.3f %9.3f   %s\n", name, quantile(v, 0.5), quantile(v, 0.1),
+                quantile(v, 0.9), target);
   };
   std::printf("\n%zu of %d buildings through every stage\n", rows.size(), seeds);
   std::printf("%-28s %9s %9s %9s   %s\n", "figure", "median", "10th", "90th", "issue 20's target");
