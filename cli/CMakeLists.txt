@@ -12,6 +12,7 @@ add_executable(storey
   commands/generate.cpp
   commands/kinds.cpp
   commands/map.cpp
+  commands/plan.cpp
   commands/render.cpp
   commands/simulate.cpp
   commands/train.cpp)

@@ -43,6 +43,7 @@ void add_train_commands(CLI::App& app, CommandList& commands);  // train ground-
 void add_map_command(CLI::App& app, CommandList& commands);
 void add_eval_commands(CLI::App& app, CommandList& commands);     // eval slam, eval semantics
 void add_generate_command(CLI::App& app, CommandList& commands);  // generate building
+void add_plan_command(CLI::App& app, CommandList& commands);
 
 // A number option's check: CLI::Range lets NaN through (every comparison with it is false), so
 // a real option takes finite_range, which refuses NaN and the infinities as well.

@@ -25,6 +25,7 @@ int run(int argc, char** argv) {
   add_map_command(app, commands);
   add_eval_commands(app, commands);
   add_generate_command(app, commands);
+  add_plan_command(app, commands);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

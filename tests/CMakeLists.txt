@@ -44,6 +44,7 @@ storey_test(renderer_test
 
 storey_test(sim_test
   SOURCES sim/sim_test.cpp sim/buildings_test.cpp sim/config_test.cpp sim/ground_worlds_test.cpp
+          sim/survey_plan_test.cpp
   LIBS storey::sim opencv_core opencv_imgcodecs fmt::fmt)
 
 storey_test(slam_test

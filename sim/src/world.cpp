@@ -13,7 +13,8 @@ World::~World() {
   if (device_) rtcReleaseDevice(static_cast<RTCDevice>(device_));
 }
 
-std::unique_ptr<World> World::create(const renderer::Model& model, std::string* error) {
+std::unique_ptr<World> World::create(const renderer::Model& model, std::string* error,
+                                     bool with_glass) {
   std::unique_ptr<World> w(new World());
   RTCDevice device = rtcNewDevice(nullptr);
   if (device == nullptr) {
@@ -28,7 +29,7 @@ std::unique_ptr<World> World::create(const renderer::Model& model, std::string* 
     const renderer::Primitive& p = model.primitives[static_cast<std::size_t>(inst.primitive)];
     const renderer::Material* m =
         p.material >= 0 ? &model.materials[static_cast<std::size_t>(p.material)] : nullptr;
-    if (m != nullptr && m->alpha_mode == renderer::AlphaMode::kBlend) continue;  // glass
+    if (!with_glass && m != nullptr && m->alpha_mode == renderer::AlphaMode::kBlend) continue;
     auto [it, added] = element_of_node.emplace(inst.node, static_cast<int>(w->elements_.size()));
     if (added) {
       w->elements_.push_back(model.nodes[static_cast<std::size_t>(inst.node)].name);

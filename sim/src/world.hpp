@@ -1,6 +1,7 @@
 // The simulated world for the sensors that are not cameras: the triangles of a compiled scene
 // in storey's frame (z up), in an Embree scene, for laser rays, the ground under the robot's
-// tracks and collisions. Glass (BLEND materials) is left out: the laser does not see it.
+// tracks and collisions. Glass (BLEND materials) is left out (the laser does not see it) unless
+// `with_glass` (a survey plan, for which glass is as solid as any wall).
 #pragma once
 
 #include <Eigen/Core>
@@ -15,7 +16,8 @@ namespace storey::sim {
 
 class World {
  public:
-  static std::unique_ptr<World> create(const renderer::Model& model, std::string* error);
+  static std::unique_ptr<World> create(const renderer::Model& model, std::string* error,
+                                       bool with_glass = false);
   ~World();
   World(const World&) = delete;
   World& operator=(const World&) = delete;

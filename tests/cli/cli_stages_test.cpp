@@ -65,6 +65,48 @@ TEST(CliSimulate, WritesADatasetAndReportsBadInput) {
 
 namespace {
 
+// storey plan writes a script that includes the world and adds a path the simulator drives;
+// a world it cannot survey is status 2 with the place named, and no script.
+TEST(CliPlan, WritesAPathTheSimulatorDrivesAndNamesWhatItCannotReach) {
+  const auto dir = temp_dir("plan");
+  const std::string rooms =
+      "add level ground z=0 height=2.8\n"
+      "add floor f points=[(0, 0), (10, 0), (10, 5), (0, 5)]\n"
+      "add wall s from=(0, 0) to=(10, 0)\n"
+      "add wall e from=(10, 0) to=(10, 5)\n"
+      "add wall n from=(10, 5) to=(0, 5)\n"
+      "add wall w from=(0, 5) to=(0, 0)\n"
+      "add wall middle from=(5, 0) to=(5, 5)\n";
+  fs::create_directories(dir / "worlds");
+  write(dir / "worlds" / "rooms.scene", rooms + "add door d wall=middle offset=2.5 open=90\n");
+  CommandResult r = run("plan " + (dir / "worlds" / "rooms.scene").string() + " -o " +
+                        (dir / "plan.scene").string() + " --name tour --speed 0.5");
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("path tour"), std::string::npos) << r.output;
+  std::string why;
+  const std::string text = storey::read_file(dir / "plan.scene", &why).value_or("");
+  EXPECT_NE(text.find("include \"worlds/rooms.scene\""), std::string::npos) << text;
+  EXPECT_NE(text.find("navigate path tour level=ground speed=0.50 points=["), std::string::npos)
+      << text;
+  r = run("simulate " + (dir / "plan.scene").string() + " --path tour --no-stereo -o " +
+          (dir / "run").string());
+  ASSERT_EQ(r.status, 0) << r.output;
+  // Without the door, the east room cannot be reached.
+  write(dir / "worlds" / "closed.scene", rooms);
+  r = run("plan " + (dir / "worlds" / "closed.scene").string() + " -o " +
+          (dir / "closed-plan.scene").string());
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_NE(r.output.find("closed.scene: error: a room of"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(dir / "closed-plan.scene"));
+  // The world itself is never written over.
+  r = run("plan " + (dir / "worlds" / "rooms.scene").string() + " -o " +
+          (dir / "worlds" / "rooms.scene").string());
+  EXPECT_EQ(r.status, 2) << r.output;
+  r = run("plan " + (dir / "worlds" / "rooms.scene").string() + " -o " +
+          (dir / "p.scene").string() + " --start 1 2 3");
+  EXPECT_NE(r.status, 0) << r.output;
+}
+
 TEST(CliEval, SlamRelationsOfATrajectory) {
   const auto dir = temp_dir("eval");
   write(dir / "t.txt", "# t x y theta\n10 0 0 0\n11 1 0 0\n12 2 0 0\n");
