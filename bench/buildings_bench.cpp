@@ -30,6 +30,7 @@
 #include "storey/semantics/ground_classifier.hpp"
 #include "storey/sim/buildings.hpp"
 #include "storey/sim/simulate.hpp"
+#include "storey/sim/survey_plan.hpp"
 #include "storey/slam/evaluation.hpp"
 #include "storey/slam/mapping.hpp"
 
@@ -76,7 +77,7 @@ double worst_height(const script::Scene& extracted, const script::Scene& truth,
   return worst;
 }
 
-bool bench_building(const fs::path& work, unsigned long long seed, Row* row) {
+bool bench_building(const fs::path& work, unsigned long long seed, bool planned, Row* row) {
   const auto start = std::chrono::steady_clock::now();
   const sim::GeneratedBuilding b = sim::generate_building(seed);
   row->seed = seed;
@@ -86,14 +87,28 @@ bool bench_building(const fs::path& work, unsigned long long seed, Row* row) {
   std::error_code ec;
   fs::create_directories(dir, ec);
   std::string why;
-  if (!write_file_atomically(dir / "world.scene", b.script, &why)) {
-    std::fprintf(stderr, "%s: error: %s\n", (dir / "world.scene").c_str(), why.c_str());
+  // With --planned, the world is building.scene and the simulator drives plan.scene (which
+  // includes it): truth/world.scene is the name the simulator keeps for the script it drives.
+  const fs::path world = dir / (planned ? "building.scene" : "world.scene");
+  if (!write_file_atomically(world, b.script, &why)) {
+    std::fprintf(stderr, "%s: error: %s\n", world.c_str(), why.c_str());
     return false;
   }
   DiagnosticList d;
   sim::SimulateRequest r;
-  r.world = dir / "world.scene";
+  r.world = world;
   r.path = "survey";
+  if (planned) {
+    const std::optional<sim::SurveyPlan> plan = sim::plan_survey_of_file(world, {}, d);
+    if (!plan || !write_file_atomically(
+                     dir / "plan.scene",
+                     sim::format_survey_script(*plan, "building.scene", "planned", 0.4), &why)) {
+      std::fprintf(stderr, "seed %llu: no plan:\n%s%s\n", seed, d.to_string().c_str(), why.c_str());
+      return false;
+    }
+    r.world = dir / "plan.scene";
+    r.path = "planned";
+  }
   r.output = dir / "run";
   r.seed = seed;
   sim::SimulateReport report;
@@ -208,6 +223,10 @@ int main(int argc, char** argv) {
   app.add_option("--first-seed", first, "the first building's seed");
   app.add_option("--work", work, "a directory for the worlds and their runs");
   app.add_option("--sheet", sheet, "the contact sheet PNG (default WORK/contact_sheet.png)");
+  bool planned = false;
+  app.add_flag("--planned", planned,
+               "drive storey plan's tour (at the generator's 0.4 m/s) instead of the generator's "
+               "survey");
   CLI11_PARSE(app, argc, argv);
   if (sheet.empty()) sheet = (fs::path(work) / "contact_sheet.png").string();
   std::printf("%-6s %3s %5s %7s %6s %7s %7s %7s %7s %7s %7s %6s %8s %7s %6s %7s\n", "seed", "st",
@@ -216,7 +235,7 @@ int main(int argc, char** argv) {
   std::vector<Row> rows;
   for (int i = 0; i < seeds; ++i) {
     Row r;
-    if (!bench_building(work, first + static_cast<unsigned long long>(i), &r)) continue;
+    if (!bench_building(work, first + static_cast<unsigned long long>(i), planned, &r)) continue;
     std::printf(
         "%-6llu %3d %5s %3zu/%-3zu %6s %6.1f%% %7.3f %7.3f %6.1f%% %6.1f%% %7.3f %5.1f%% "
         "%4zu/%-3zu "
