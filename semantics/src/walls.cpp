@@ -218,6 +218,19 @@ std::vector<Gap> close_gaps(const Cells& cells, const WallExtractionOptions& o,
   const double res = cells.resolution();
   std::vector<Segment>& kept = *segments;
   std::vector<Gap> gaps;
+  // Which of kept are walls joined across a gap here. Two of them that overlap are one wall
+  // joined two ways (the pieces either side of a doorway paired crosswise, 2 merge_offset
+  // allowing it): they merge, where other overlapping pieces were left as merge_collinear had them.
+  std::vector<char> joined(kept.size(), 0);
+  const auto merge = [&](std::size_t i, std::size_t j) {
+    Segment m = merged(kept[i], kept[j]);
+    m.thickness = std::max(kept[i].thickness, kept[j].thickness);
+    m.faces = std::min(kept[i].faces, kept[j].faces);
+    kept[i] = m;
+    joined[i] = 1;
+    kept.erase(kept.begin() + static_cast<std::ptrdiff_t>(j));
+    joined.erase(joined.begin() + static_cast<std::ptrdiff_t>(j));
+  };
   for (bool changed = true; changed;) {
     changed = false;
     for (std::size_t i = 0; i < kept.size() && !changed; ++i)
@@ -234,7 +247,11 @@ std::vector<Gap> close_gaps(const Cells& cells, const WallExtractionOptions& o,
           g.a = s.a + e.hi * d;
           g.b = s.a;
         } else {
-          continue;  // overlapping: merged above
+          if (joined[i] && joined[j]) {
+            merge(i, j);
+            changed = true;
+          }
+          continue;  // other overlapping pieces: merged above, or not one wall
         }
         const double gap = g.length();
         bool door = false;
@@ -253,11 +270,7 @@ std::vector<Gap> close_gaps(const Cells& cells, const WallExtractionOptions& o,
                 doorway.driven || segments_cross(trajectory[k - 1], trajectory[k], g.a, g.b);
           gaps.push_back(doorway);
         }
-        Segment m = merged(s, kept[j]);
-        m.thickness = std::max(s.thickness, kept[j].thickness);
-        m.faces = std::min(s.faces, kept[j].faces);
-        kept[i] = m;
-        kept.erase(kept.begin() + static_cast<std::ptrdiff_t>(j));
+        merge(i, j);
         changed = true;
       }
   }
@@ -380,7 +393,18 @@ void place_doorways(const std::vector<Gap>& gaps, const WallExtractionOptions& o
     const WallSegment& w = out->walls[*wall];
     Doorway d{*wall, (w.to - w.from).normalized().dot(centre - w.from), (g.b - g.a).norm(),
               g.driven};
-    out->doorways.push_back(d);
+    // Two gaps on one wall that overlap are one doorway seen twice (the lines either side of
+    // it merged into the wall two ways): the one driven through, else the wider, stays.
+    const auto overlaps = [&](const Doorway& e) {
+      return e.wall == d.wall && std::abs(e.offset - d.offset) < 0.5 * (e.width + d.width);
+    };
+    const auto same = std::find_if(out->doorways.begin(), out->doorways.end(), overlaps);
+    if (same == out->doorways.end()) {
+      out->doorways.push_back(d);
+    } else if (d.driven_through > same->driven_through ||
+               (d.driven_through == same->driven_through && d.width > same->width)) {
+      *same = d;
+    }
   }
 }
 

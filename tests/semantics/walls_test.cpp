@@ -86,6 +86,35 @@ TEST(WallExtraction, ADoorwayTheTrajectoryCrossesIsDrivenThrough) {
   EXPECT_TRUE(e.doorways[0].driven_through);
 }
 
+// A partition whose pieces either side of its doorway stand a little off one line (here two
+// thin walls 12 cm apart, the doorway 30 cm further along in one): the pieces join crosswise, two
+// ways, and that is one wall with one doorway, not two walls with overlapping doorways (no script
+// takes those: issue 20's planned surveys met it).
+TEST(WallExtraction, APartitionJoinedTwoWaysIsOneWallWithOneDoorway) {
+  TwoRooms rooms;
+  rooms.walls = {{{0, 0}, {10, 0}, 0.15},        {{10, 0}, {10, 6}, 0.15},
+                 {{10, 6}, {0, 6}, 0.15},        {{0, 6}, {0, 0}, 0.15},
+                 {{4.94, 0}, {4.94, 2.5}, 0.05}, {{4.94, 3.5}, {4.94, 6}, 0.05},
+                 {{5.06, 0}, {5.06, 2.8}, 0.05}, {{5.06, 3.8}, {5.06, 6}, 0.05}};
+  rooms.map = paint(rooms.walls, rooms.inside);
+  const WallExtraction e = extract_walls(rooms.map, WallExtractionOptions{}, {});
+  int partitions = 0, doorways = 0;
+  for (const WallSegment& w : e.walls)
+    if (std::abs(w.from.x() - 5.0) < 0.1 && std::abs(w.to.x() - 5.0) < 0.1) ++partitions;
+  for (const Doorway& d : e.doorways) {
+    const WallSegment& w = e.walls[d.wall];
+    const Eigen::Vector2d centre = w.from + d.offset * (w.to - w.from).normalized();
+    if (std::abs(centre.x() - 5.0) < 0.1) ++doorways;
+    for (const Doorway& other : e.doorways) {
+      if (&other != &d && other.wall == d.wall) {
+        EXPECT_GE(std::abs(other.offset - d.offset), 0.5 * (other.width + d.width)) << describe(e);
+      }
+    }
+  }
+  EXPECT_EQ(partitions, 1) << describe(e);
+  EXPECT_EQ(doorways, 1) << describe(e);
+}
+
 TEST(WallExtraction, ALeafStandingOpenInADoorwayIsTheDoorsNotAWall) {
   TwoRooms rooms;
   // The leaf, 0.9 m, hinged at the doorway's upper jamb and turned into the right room.
