@@ -53,6 +53,11 @@ void print_semantic_errors(const semantics::SemanticErrors& e,
               e.endpoints, e.endpoint_error_mean);
   std::printf("doorways: %zu of %zu seen found (within %.1f m), centres %.3f m off on average\n",
               e.doors_found, e.truth_doors_seen, options.door_distance, e.door_centre_error_mean);
+  for (const auto& [id, centre] : e.missed_doors)
+    std::printf("  door %s at (%.2f, %.2f): not found\n", id.c_str(), centre.x(), centre.y());
+  std::printf("doors extracted where the world has none: %zu", e.false_doors.size());
+  for (const std::string& id : e.false_doors) std::printf(" %s", id.c_str());
+  std::printf("\n");
   std::printf("stairs and ramps: %zu in the world, %zu extracted, %zu of them false\n",
               e.flights.size(), e.extracted_flights, e.false_flights);
   for (const semantics::FlightMatch& f : e.flights) {

@@ -147,6 +147,7 @@ FloorOverlap floor_overlap(const std::vector<std::vector<Eigen::Vector2d>>& foun
 }
 
 struct Door {
+  std::string id;
   Eigen::Vector2d centre;
   std::string wall, level;  // the wall's id and its level's
   double width = 0.0;
@@ -163,8 +164,8 @@ std::vector<Door> doors_of(const script::Scene& scene) {
     if (!w) continue;
     const auto from = point_of(*w, "from"), to = point_of(*w, "to");
     if (!from || !to || (*to - *from).norm() < 1e-6) continue;
-    out.push_back({*from + number_of(e, "offset", 0.0) * (*to - *from).normalized(), w->id(),
-                   script::level_of(scene, *w), number_of(e, "width", 0.9),
+    out.push_back({e.id(), *from + number_of(e, "offset", 0.0) * (*to - *from).normalized(),
+                   w->id(), script::level_of(scene, *w), number_of(e, "width", 0.9),
                    number_of(e, "open", 0.0) == 0.0});
   }
   return out;
@@ -564,7 +565,15 @@ double measure_doorways(const std::vector<Line>& truth_walls, const std::vector<
     if (best < o.door_distance) {
       ++out.doors_found;
       door_sum += best;
+    } else {
+      out.missed_doors.emplace_back(d.id, d.centre);
     }
+  }
+  // Extracted doors with no truth door (open or closed) near: false.
+  for (const Door& x : extracted_doors) {
+    double best = o.door_distance;
+    for (const Door& d : truth_doors) best = std::min(best, (x.centre - d.centre).norm());
+    if (best >= o.door_distance) out.false_doors.push_back(x.id);
   }
   return door_sum;
 }

@@ -209,13 +209,30 @@ std::vector<Segment> pair_faces(const std::vector<Segment>& kept, const Cells& c
   return walls;
 }
 
+// A gap in a wall line of this thickness is a doorway: door-sized, the laser saw through it, and
+// free space on both sides of the line.
+bool is_doorway(const Cells& cells, const Segment& g, double thickness,
+                const WallExtractionOptions& o) {
+  const double res = cells.resolution();
+  if (g.length() < o.door_min_width || g.length() > o.door_max_width) return false;
+  const double reach = std::max(3.5 * res, 0.5 * thickness + 2.0 * res);
+  return free_share(cells, g, 0.0, 0.15, 0.85) > 0.6 &&
+         free_share(cells, g, reach, 0.2, 0.8) > 0.5 &&
+         free_share(cells, g, -reach, 0.2, 0.8) > 0.5;
+}
+
+bool driven_through(const Segment& g, const std::vector<Eigen::Vector2d>& trajectory) {
+  for (std::size_t k = 1; k < trajectory.size(); ++k)
+    if (segments_cross(trajectory[k - 1], trajectory[k], g.a, g.b)) return true;
+  return false;
+}
+
 // Gaps between collinear walls: a doorway where the laser saw through and both sides are free,
 // else closed when within join_distance (the holes the paper's step 4 closes). The walls either
 // side of a gap become one; the doorways are returned.
 std::vector<Gap> close_gaps(const Cells& cells, const WallExtractionOptions& o,
                             const std::vector<Eigen::Vector2d>& trajectory,
                             std::vector<Segment>* segments) {
-  const double res = cells.resolution();
   std::vector<Segment>& kept = *segments;
   std::vector<Gap> gaps;
   // Which of kept are walls joined across a gap here. Two of them that overlap are one wall
@@ -253,28 +270,101 @@ std::vector<Gap> close_gaps(const Cells& cells, const WallExtractionOptions& o,
           }
           continue;  // other overlapping pieces: merged above, or not one wall
         }
-        const double gap = g.length();
-        bool door = false;
-        if (gap >= o.door_min_width && gap <= o.door_max_width) {
-          const double through = free_share(cells, g, 0.0, 0.15, 0.85);
-          const double reach =
-              std::max(3.5 * res, 0.5 * std::max(s.thickness, kept[j].thickness) + 2.0 * res);
-          door = through > 0.6 && free_share(cells, g, reach, 0.2, 0.8) > 0.5 &&
-                 free_share(cells, g, -reach, 0.2, 0.8) > 0.5;
-        }
-        if (!door && gap > o.join_distance) continue;
-        if (door) {
-          Gap doorway{g.a, g.b, false};
-          for (std::size_t k = 1; k < trajectory.size(); ++k)
-            doorway.driven =
-                doorway.driven || segments_cross(trajectory[k - 1], trajectory[k], g.a, g.b);
-          gaps.push_back(doorway);
-        }
+        const bool door = is_doorway(cells, g, std::max(s.thickness, kept[j].thickness), o);
+        if (!door && g.length() > o.join_distance) continue;
+        if (door) gaps.push_back({g.a, g.b, driven_through(g, trajectory)});
         merge(i, j);
         changed = true;
       }
   }
   return gaps;
+}
+
+// Beyond the paper: a doorway beside a corner. Its jamb on the corner's side is a stub of wall
+// shorter than min_segment_length (step 3 dropped it), so no two collinear walls bound the gap.
+// From a wall's end at p, along its line (u outward), to the face of a wall across the line at
+// `face`: the laser saw through a door-sized run, then a stub of occupied cells as thin as the
+// wall (not a cabinet standing there) up to that face. The doorway, if so.
+std::optional<Segment> doorway_before(const Cells& cells, const Segment& s,
+                                      const Eigen::Vector2d& p, const Eigen::Vector2d& u,
+                                      double face, const WallExtractionOptions& o) {
+  const double res = cells.resolution(), step = 0.5 * res;
+  const Eigen::Vector2d n = s.normal();
+  const double half = std::max(0.5 * s.thickness, res);
+  const auto occupied = [&](double t) {
+    for (double c = -half; c <= half + 1e-9; c += step)
+      if (cells.at(p + t * u + c * n) == Cell::kOccupied) return true;
+    return false;
+  };
+  // The run seen through, from the wall's end (within a few cells of it).
+  double t = 0.0;
+  while (t < 3.0 * res && (cells.at(p + t * u) != Cell::kFree || occupied(t))) t += step;
+  const double from = t;
+  while (t < face && !occupied(t)) t += step;
+  const double to = t;
+  if (from >= 3.0 * res || to >= face) return std::nullopt;
+  // The stub: occupied on the line all the way to the face across, thin: free or unseen beside
+  // its middle.
+  const double stub = face - to;
+  if (stub < 2.0 * res || stub > o.join_distance) return std::nullopt;
+  int samples = 0, solid = 0, inside = 0, beside = 0;
+  for (double q = to; q < face; q += step, ++samples) {
+    solid += occupied(q) ? 1 : 0;
+    // Beside the stub's middle (its ends meet the face across and perhaps a leaf at the jamb).
+    if (q < to + 2.0 * res || q > face - 2.0 * res) continue;
+    ++inside;
+    for (double side : {-1.0, 1.0})
+      for (double c = half + 2.0 * res; c <= half + 0.3; c += step)
+        if (cells.at(p + q * u + side * c * n) == Cell::kOccupied) {
+          ++beside;
+          break;
+        }
+  }
+  if (solid < 0.9 * samples || beside > 0.2 * inside) return std::nullopt;
+  Segment g;
+  g.a = p + from * u;
+  g.b = p + to * u;
+  if (!is_doorway(cells, g, s.thickness, o)) return std::nullopt;
+  return g;
+}
+
+// Each wall's ends: the walls across its line ahead, nearest first (a door's leaf standing open
+// across it may come before the corner), the first with a doorway before it. The wall then runs
+// on to that wall with the doorway in it.
+void doorways_beside_corners(const Cells& cells, const WallExtractionOptions& o,
+                             const std::vector<Eigen::Vector2d>& trajectory,
+                             std::vector<Segment>* segments, std::vector<Gap>* gaps) {
+  const double res = cells.resolution();
+  const double corner_angle = 30.0 * kRadiansPerDegree;
+  std::vector<Segment>& kept = *segments;
+  for (std::size_t i = 0; i < kept.size(); ++i)
+    for (int end = 0; end < 2; ++end) {
+      const Segment& s = kept[i];
+      const Eigen::Vector2d p = end == 0 ? s.a : s.b;
+      const Eigen::Vector2d u = end == 0 ? Eigen::Vector2d(-s.direction()) : s.direction();
+      // (distance to the crossing, distance to the face) of each wall across, ahead within a
+      // doorway's width and a stub's length.
+      std::vector<std::pair<double, double>> across;
+      for (std::size_t j = 0; j < kept.size(); ++j) {
+        const double angle = line_angle(s.angle(), kept[j].angle());
+        if (j == i || angle < corner_angle) continue;
+        const auto x = crossing(s, kept[j]);
+        if (!x) continue;
+        const double along = kept[j].direction().dot(*x - kept[j].a), t = u.dot(*x - p);
+        if (along < -res || along > kept[j].length() + res || t <= o.door_min_width ||
+            t > o.door_max_width + o.join_distance)
+          continue;
+        across.emplace_back(t, t - 0.5 * kept[j].thickness / std::sin(angle));
+      }
+      std::sort(across.begin(), across.end());
+      for (const auto& [ahead, face] : across) {
+        const std::optional<Segment> g = doorway_before(cells, s, p, u, face, o);
+        if (!g) continue;
+        gaps->push_back({g->a, g->b, driven_through(*g, trajectory)});
+        (end == 0 ? kept[i].a : kept[i].b) = p + ahead * u;
+        break;
+      }
+    }
 }
 
 // Step 4: extremities joined. The nearest extremity of another wall within join_distance: both
@@ -517,7 +607,8 @@ WallExtraction extract_walls(const OccupancyGrid& map, const WallExtractionOptio
   const std::vector<Segment> suppressed = kept;
   merge_collinear(cells, o, &kept);
   kept = pair_faces(kept, cells, o);
-  const std::vector<Gap> gaps = close_gaps(cells, o, trajectory, &kept);
+  std::vector<Gap> gaps = close_gaps(cells, o, trajectory, &kept);
+  doorways_beside_corners(cells, o, trajectory, &kept, &gaps);
   join_extremities(res, o, &kept);
   keep_structures(kept, res, o, &out);
   place_doorways(gaps, o, &out);

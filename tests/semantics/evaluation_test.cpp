@@ -66,6 +66,7 @@ TEST(SemanticEvaluation, TheExtractedTwoRoomsMatchTheirTruth) {
   EXPECT_GT(e.precision(), 0.95);
   EXPECT_EQ(e.truth_doors_seen, 1u);
   EXPECT_EQ(e.doors_found, 1u);
+  EXPECT_TRUE(e.false_doors.empty());
   EXPECT_LT(e.endpoint_error_mean, 0.05);
   // A closed door in the south wall (its leaf in the opening: the laser sees the wall the map
   // has) is no doorway to find.
@@ -99,6 +100,20 @@ TEST(SemanticEvaluation, WallsOffByMoreThanTheToleranceDoNotMatch) {
   EXPECT_NEAR(e.precision(), 32.0 / 38.0, 0.02);
   EXPECT_NEAR(e.recall(), 32.0 / 37.0, 0.02);
   EXPECT_EQ(e.doors_found, 0u);
+  // The doorway seen and not found is named, at its centre.
+  ASSERT_EQ(e.missed_doors.size(), 1u);
+  EXPECT_EQ(e.missed_doors[0].first, "d");
+  EXPECT_NEAR(e.missed_doors[0].second.x(), 5.0, 1e-9);
+  EXPECT_NEAR(e.missed_doors[0].second.y(), 3.0, 1e-9);
+  // A door where the world has none is false; one in the truth's closed door is not.
+  const std::optional<script::Scene> doors = load(
+      shifted + "add door x wall=c offset=2 width=0.9\nadd door y wall=a offset=7 width=0.9\n", d);
+  const std::optional<script::Scene> closed =
+      load(ev.truth_text + "add door shut wall=s offset=7 width=0.9 open=0\n", d);
+  ASSERT_TRUE(doors && closed) << d.to_string();
+  const SemanticErrors f =
+      evaluate_semantics(*doors, *closed, ev.maps, ev.truth, SemanticEvaluationOptions{});
+  EXPECT_EQ(f.false_doors, std::vector<std::string>{"x"});
 }
 
 TEST(SemanticEvaluation, AFlightIsMatchedByKindAndItsErrorsMeasured) {

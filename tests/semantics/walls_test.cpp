@@ -115,6 +115,35 @@ TEST(WallExtraction, APartitionJoinedTwoWaysIsOneWallWithOneDoorway) {
   EXPECT_EQ(doorways, 1) << describe(e);
 }
 
+// A doorway next to a corner: the partition's jamb on the corner's side is a stub of 43 cm, shorter
+// than a wall segment may be, so no two walls bound the doorway. It is found all the same, and
+// the partition runs on to the wall it meets.
+TEST(WallExtraction, ADoorwayBesideACornerIsFoundWithItsStub) {
+  TwoRooms rooms;
+  rooms.walls[4] = {{5, 0}, {5, 4.6}, 0.15};
+  rooms.walls[5] = {{5, 5.5}, {5, 6}, 0.15};
+  rooms.map = paint(rooms.walls, rooms.inside);
+  const WallExtraction e = extract_walls(rooms.map, WallExtractionOptions{}, {});
+  ASSERT_EQ(e.doorways.size(), 1u) << describe(e);
+  const WallSegment& w = e.walls[e.doorways[0].wall];
+  const Eigen::Vector2d centre = w.from + e.doorways[0].offset * (w.to - w.from).normalized();
+  EXPECT_NEAR(centre.x(), 5.0, 0.05) << describe(e);
+  EXPECT_NEAR(centre.y(), 5.05, 0.1) << describe(e);
+  EXPECT_NEAR(e.doorways[0].width, 0.9, 0.1) << describe(e);
+  EXPECT_GT(std::max(w.from.y(), w.to.y()), 5.85) << describe(e);
+}
+
+// The same opening with a cabinet against the wall where the stub stood (60 cm wide, 50 cm
+// deep) is no doorway: what stands beside the corner is not as thin as the partition.
+TEST(WallExtraction, ACabinetInACornerIsNoStubOfADoorway) {
+  TwoRooms rooms;
+  rooms.walls[4] = {{5, 0}, {5, 4.6}, 0.15};
+  rooms.walls[5] = {{5, 5.4}, {5, 6}, 0.6};
+  rooms.map = paint(rooms.walls, rooms.inside);
+  const WallExtraction e = extract_walls(rooms.map, WallExtractionOptions{}, {});
+  EXPECT_TRUE(e.doorways.empty()) << describe(e);
+}
+
 TEST(WallExtraction, ALeafStandingOpenInADoorwayIsTheDoorsNotAWall) {
   TwoRooms rooms;
   // The leaf, 0.9 m, hinged at the doorway's upper jamb and turned into the right room.

@@ -11,6 +11,7 @@
 #include <map>
 #include <opencv2/core.hpp>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "storey/core/dataset.hpp"
@@ -73,10 +74,14 @@ struct SemanticErrors {
   double endpoint_error_mean = 0.0;  // m
   std::size_t truth_doors_seen = 0, doors_found = 0;
   double door_centre_error_mean = 0.0;  // m
-  double alignment_rmse = 0.0;          // m, the maps' trajectory against the truth
-  std::vector<FlightMatch> flights;     // one per truth flight
-  std::size_t extracted_flights = 0;    // stairs and ramps in the extracted script
-  std::size_t false_flights = 0;        // extracted ones that match no truth flight
+  // The open truth doors seen but not found: id, and the centre of their opening in the world.
+  std::vector<std::pair<std::string, Eigen::Vector2d>> missed_doors;
+  // The extracted doors with no truth door (open or closed) within door_distance: their ids.
+  std::vector<std::string> false_doors;
+  double alignment_rmse = 0.0;        // m, the maps' trajectory against the truth
+  std::vector<FlightMatch> flights;   // one per truth flight
+  std::size_t extracted_flights = 0;  // stairs and ramps in the extracted script
+  std::size_t false_flights = 0;      // extracted ones that match no truth flight
   double duplicate_length = 0.0, wrong_level_length = 0.0;  // m, over all levels
   // Where the map put the robot against where it was: poses by truth level, then by the map's.
   std::map<std::string, std::map<std::string, std::size_t>> level_assignment;
