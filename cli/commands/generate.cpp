@@ -13,7 +13,7 @@ namespace {
 
 struct GenerateBuildingArgs {
   unsigned long long seed = 1;
-  int min_storeys = 1, max_storeys = 3;
+  int min_storeys = 1, max_storeys = 4;
   double split_level_chance = 0.5;
   std::string output;
 };
@@ -29,9 +29,14 @@ int run_generate_building(const GenerateBuildingArgs& args) {
   const sim::GeneratedBuilding b = sim::generate_building(args.seed, options);
   std::string why;
   if (!write_file_atomically(args.output, b.script, &why)) return fail(args.output, why);
-  std::printf("%s: %d storey(s)%s, %d rooms, %d closed doors, a survey of %.0f m (path survey)\n",
-              args.output.c_str(), b.storeys, b.split_level ? " and a split level" : "", b.rooms,
-              b.closed_doors, b.survey_length);
+  std::printf(
+      "%s: %d storey(s)%s, %d rooms, %d closed doors, %d glass walls, a survey of %.0f m (path "
+      "survey)\n",
+      args.output.c_str(), b.storeys,
+      !b.split_level ? ""
+      : b.ramp       ? " and a split level up a ramp"
+                     : " and a split level up a step",
+      b.rooms, b.closed_doors, b.glass_walls, b.survey_length);
   return 0;
 }
 
@@ -46,8 +51,8 @@ void add_generate_command(CLI::App& app, CommandList& commands) {
   building->add_option("--seed", args->seed, "the same seed gives the same building")
       ->check(CLI::Range(0ull, 1000000000000ull));
   building->add_option("--min-storeys", args->min_storeys, "storeys at least")
-      ->check(CLI::Range(1, 3));
-  building->add_option("--max-storeys", args->max_storeys, "and at most")->check(CLI::Range(1, 3));
+      ->check(CLI::Range(1, 4));
+  building->add_option("--max-storeys", args->max_storeys, "and at most")->check(CLI::Range(1, 4));
   building
       ->add_option("--split-level-chance", args->split_level_chance,
                    "the chance of a split level a step up in the ground storey's east part")

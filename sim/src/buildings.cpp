@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "draw.hpp"
@@ -17,6 +18,8 @@ constexpr double kOuter = 0.2, kInner = 0.12;
 // The robot's clearances the plan keeps (SimOptions' robot: tracks 0.7 m long, 0.38 m apart):
 // the points it turns on are this far from any wall, leaf or piece of furniture.
 constexpr double kTurnClearance = 0.55;
+// A ramp up to a split level: 1:12 to 1:8 (short rises may be steeper).
+constexpr std::pair<double, double> kRampSlopeDeg = {4.76, 7.13};
 
 std::string xy(double x, double y) {
   return fmt::format("({:.3f}, {:.3f})", x, y);
@@ -55,7 +58,7 @@ std::vector<double> cuts_along(Draw& draw, double x0, double x1, double min_w, d
 class Generator {
  public:
   Generator(unsigned long long seed, const BuildingGeneratorOptions& o) : draw_(seed), seed_(seed) {
-    const int lo = std::clamp(o.min_storeys, 1, 3), hi = std::clamp(o.max_storeys, lo, 3);
+    const int lo = std::clamp(o.min_storeys, 1, 4), hi = std::clamp(o.max_storeys, lo, 4);
     storeys_ = draw_.integer(lo, hi);
     width_ = draw_.uniform(16.0, 26.0);
     depth_ = draw_.uniform(10.0, 13.0);
@@ -76,6 +79,10 @@ class Generator {
     if (split_) {
       split_x_ = hall_end_ + draw_.uniform(4.0, width_ - hall_end_ - 4.0);
       split_rise_ = draw_.uniform(0.08, 0.20);
+      // Its way up across the corridor: a ramp at 1:12 or a single step.
+      ramp_ = draw_.chance(0.6);
+      ramp_slope_deg_ = draw_.uniform(kRampSlopeDeg.first, kRampSlopeDeg.second);
+      ramp_length_ = split_rise_ / std::tan(ramp_slope_deg_ * 3.14159265358979323846 / 180.0);
     }
     materials_floor_ = {"tiles", "carpet", "wood", "concrete"};
     materials_wall_ = {"plaster", "brick", "concrete"};
@@ -85,7 +92,7 @@ class Generator {
     GeneratedBuilding out;
     out.storeys = storeys_;
     out.split_level = split_;
-    const char* names[] = {"ground", "first", "second"};
+    const char* names[] = {"ground", "first", "second", "third"};
     for (int k = 0; k < storeys_; ++k) {
       Storey s;
       s.index = k;
@@ -112,14 +119,21 @@ class Generator {
         t += fmt::format("add level {} z={:.3f} height={:.3f}\n", s.split_level, split_rise_,
                          height_ - split_rise_);
     }
+    out.ramp = ramp_;
     for (const Storey& s : plans_) write_storey(s);
     write_survey(&out);
     out.closed_doors = closed_doors_;
+    out.glass_walls = glass_walls_;
     out.script = std::move(script_);
     return out;
   }
 
  private:
+  // The band of the hall the stair up from storey k climbs in: the corridor's line from the
+  // ground storey, the hall's north part from the first, and so on in turn (a storey's stair up
+  // beside the hole of the one from below).
+  double band_of(int k) const { return k % 2 == 0 ? yc_ : upper_band_; }
+
   const std::string& level_at(const Storey& s, double x) const {
     return !s.split_level.empty() && x >= split_x_ ? s.split_level : s.level;
   }
@@ -142,7 +156,19 @@ class Generator {
         r.x0 = cuts[i];
         r.x1 = cuts[i + 1];
         r.north = north;
-        r.door_x = r.x1 - 1.0;
+        // The corridor door anywhere along the room, its leaf (into the room, at a jamb) clear
+        // of the partitions; in a south room clear of the leaf of a door in its west partition
+        // too (that one 1 m from the corridor, swinging east into this room).
+        // Beside a ramp, the door (and the survey's turn into the room) west of its foot.
+        const double lo = r.x0 + (north ? 0.75 : 1.6);
+        double hi = r.x1 - 0.75;
+        if (ramp_ && !s->split_level.empty() && std::abs(r.x1 - split_x_) < 1e-9) {
+          if (split_x_ - ramp_length_ - 1.05 >= lo)
+            hi = std::min(hi, split_x_ - ramp_length_ - 1.05);
+          else
+            ramp_ = false;  // no room for it: a step
+        }
+        r.door_x = draw_.uniform(lo, hi);
         const double inner = north ? yc_ + corridor_ / 2 : yc_ - corridor_ / 2;
         const double outer = north ? depth_ - kOuter / 2 : kOuter / 2;
         r.centre_y = 0.5 * (inner + outer);
@@ -179,7 +205,7 @@ class Generator {
             k, s.split_level, xy(split_x_, 0), xy(width_, 0), xy(width_, depth_),
             xy(split_x_, depth_), split_rise_ + 0.05, draw_.pick(materials_floor_));
     } else {
-      const double band = k == 1 ? yc_ : upper_band_;
+      const double band = band_of(k - 1);
       const double h0 = band - stair_width_ / 2 - 0.05, h1 = band + stair_width_ / 2 + 0.05;
       t += fmt::format(
           "add floor floor{} level={} points=[{}, {}, {}, {}] holes=[[{}, {}, {}, {}]] "
@@ -194,10 +220,10 @@ class Generator {
       wall(fmt::format("rail{}_e", k), s.level, foot_ + 0.03, h0 - 0.03, foot_ + 0.03, h1 + 0.03,
            0.05, "wood", 1.0);
     }
-    // The stair up from this storey: from the hall's corridor line (the ground storey) or its
-    // north part (the first), climbing west to the landing.
+    // The stair up from this storey: from the hall's corridor line or its north part (storeys
+    // in turn), climbing west to the landing.
     if (k + 1 < storeys_) {
-      const double band = k == 0 ? yc_ : upper_band_;
+      const double band = band_of(k);
       t += fmt::format(
           "add stairs stairs{}{} level={} to={} at={} yaw=180 count={} tread={:.3f} "
           "width={:.2f} material=concrete\n",
@@ -223,7 +249,11 @@ class Generator {
       outer(fmt::format("w{}_north_split", k), split_x_, depth_, width_, depth_, s.split_level);
     }
     outer(fmt::format("w{}_east", k), width_, 0, width_, depth_, level_at(s, width_));
-    if (!s.split_level.empty())
+    if (!s.split_level.empty() && ramp_)
+      t += fmt::format("add ramp ramp{} level={} to={} at={} yaw=0 slope={:.2f}deg width={:.2f}\n",
+                       k, s.level, s.split_level, xy(split_x_ - ramp_length_, yc_), ramp_slope_deg_,
+                       corridor_ - kInner - 0.02);
+    else if (!s.split_level.empty())
       t += fmt::format("add step step{} level={} to={} at={} yaw=0 width={:.2f}\n", k, s.level,
                        s.split_level, xy(split_x_, yc_), corridor_ - kInner - 0.02);
     // The corridor's walls, a piece per level, and the walls between the hall and the rooms.
@@ -263,6 +293,12 @@ class Generator {
                                          static_cast<int>(std::lround(r.x1 * 10)));
       const std::string& part_level = at_split ? s.split_level : level;
       const double y0 = r.north ? inner_n : kOuter / 2, y1 = r.north ? depth_ : inner_s;
+      // Some partitions glass (the laser sees through; the robot does not drive through).
+      if (!at_split && draw_.chance(0.15)) {
+        wall(id, part_level, r.x1, y0, r.x1, y1, 0.04, "glass", height);
+        ++glass_walls_;
+        continue;
+      }
       wall(id, part_level, r.x1, y0, r.x1, y1, kInner, wall_material, height);
       if (!at_split && draw_.chance(0.4)) {
         const bool closed = draw_.chance(0.5);
@@ -286,18 +322,25 @@ class Generator {
         const std::vector<Piece> furniture = {
             {"desk", 1.6, 0.8}, {"cabinet", 0.8, 0.45}, {"shelf", 0.9, 0.35}, {"table", 1.2, 0.8}};
         const Piece& p = draw_.pick(furniture);
-        const double cx = r.x0 + kInner / 2 + 0.05 + p.w / 2;
-        // Clear of the survey's line into the room (door_x) by the turning clearance.
-        if (cx + p.w / 2 <= r.door_x - kTurnClearance) {
+        // In the room's west corner, else its east one, clear of the survey's line into the
+        // room (door_x) by the turning clearance.
+        double cx = r.x0 + kInner / 2 + 0.05 + p.w / 2;
+        if (cx + p.w / 2 > r.door_x - kTurnClearance) cx = r.x1 - kInner / 2 - 0.05 - p.w / 2;
+        if (cx + p.w / 2 <= r.door_x - kTurnClearance ||
+            cx - p.w / 2 >= r.door_x + kTurnClearance) {
           const double cy =
               r.north ? depth_ - kOuter / 2 - 0.03 - p.d / 2 : kOuter / 2 + 0.03 + p.d / 2;
           t += fmt::format("add {} {}{}_{}{} level={} at={} yaw={}\n", p.kind, p.kind, k, side, tag,
                            level, xy(cx, cy), r.north ? 180 : 0);
         }
       }
-      if (r.x1 - r.x0 >= 4.5 && draw_.chance(0.4))
-        t += fmt::format("add column col{}_{}{} level={} at={} radius=0.15\n", k, side, tag, level,
-                         xy(r.x0 + 0.9, r.centre_y));
+      // A column 0.9 m from a partition, on the side away from the survey's line into the room.
+      if (r.x1 - r.x0 >= 4.5 && draw_.chance(0.4)) {
+        const double cx = r.door_x - r.x0 > r.x1 - r.door_x ? r.x0 + 0.9 : r.x1 - 0.9;
+        if (std::abs(cx - r.door_x) >= 0.15 + kTurnClearance + 0.2)
+          t += fmt::format("add column col{}_{}{} level={} at={} radius=0.15\n", k, side, tag,
+                           level, xy(cx, r.centre_y));
+      }
       if (draw_.chance(0.5)) {
         const double a = !s.split_level.empty() && r.x0 >= split_x_ - 1e-9 ? split_x_ : 0.0;
         const std::string wall_id = fmt::format("w{}_{}{}", k, r.north ? "north" : "south",
@@ -333,7 +376,7 @@ class Generator {
       const Storey& s = plans_[static_cast<std::size_t>(k)];
       if (k > 0) {
         // Off the landing by the lane between the stairs, round the hole's east rail.
-        const double band = k == 1 ? yc_ : upper_band_;
+        const double band = band_of(k - 1);
         go(landing, band);
         go(landing, lane_);
         go(past, lane_);
@@ -341,7 +384,7 @@ class Generator {
       }
       rooms(s);
       if (k + 1 < storeys_) {
-        const double band = k == 0 ? yc_ : upper_band_;
+        const double band = band_of(k);
         go(past, yc_);
         if (band != yc_) {
           go(past, lane_);
@@ -352,7 +395,7 @@ class Generator {
     }
     // Down again, storey by storey, the corridor of each in passing.
     for (int k = storeys_ - 1; k > 0; --k) {
-      const double band = k == 1 ? yc_ : upper_band_;
+      const double band = band_of(k - 1);
       go(past, yc_);
       go(past, lane_);
       go(landing, lane_);
@@ -378,7 +421,9 @@ class Generator {
   int storeys_ = 1, count_ = 0, closed_doors_ = 0;
   double width_ = 0, depth_ = 0, corridor_ = 0, yc_ = 0, height_ = 0, tread_ = 0;
   double stair_width_ = 0, top_ = 0, foot_ = 0, hall_end_ = 0, upper_band_ = 0, lane_ = 0;
-  bool split_ = false;
+  bool split_ = false, ramp_ = false;
+  double ramp_length_ = 0.0, ramp_slope_deg_ = 0.0;
+  int glass_walls_ = 0;
   double split_x_ = 0, split_rise_ = 0;
   std::vector<std::string> materials_floor_, materials_wall_;
   std::vector<Storey> plans_;

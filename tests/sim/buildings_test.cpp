@@ -17,11 +17,12 @@ namespace {
 
 namespace fs = std::filesystem;
 
-// Every seed gives a script the checker takes, the same one each time; over seeds, one to three
-// storeys, split levels and not, closed doors between rooms.
+// Every seed gives a script the checker takes, the same one each time; over seeds, one to four
+// storeys, split levels (up a step or a ramp) and not, closed doors between rooms, glass
+// partitions.
 TEST(BuildingGenerator, EverySeedGivesAValidScriptAndTheSameOneTwice) {
   std::set<int> storeys;
-  int split = 0, closed = 0;
+  int split = 0, closed = 0, ramps = 0, glass = 0;
   for (unsigned long long seed = 1; seed <= 30; ++seed) {
     const GeneratedBuilding b = generate_building(seed);
     EXPECT_EQ(b.script, generate_building(seed).script) << seed;
@@ -36,12 +37,18 @@ TEST(BuildingGenerator, EverySeedGivesAValidScriptAndTheSameOneTwice) {
     storeys.insert(b.storeys);
     split += b.split_level;
     closed += b.closed_doors;
+    ramps += b.ramp;
+    glass += b.glass_walls;
+    EXPECT_TRUE(b.split_level || !b.ramp) << seed;
     EXPECT_GE(b.rooms, 2 * b.storeys);
   }
-  EXPECT_EQ(storeys, (std::set<int>{1, 2, 3}));
+  EXPECT_EQ(storeys, (std::set<int>{1, 2, 3, 4}));
   EXPECT_GT(split, 3);
   EXPECT_LT(split, 27);
   EXPECT_GT(closed, 0);
+  EXPECT_GT(ramps, 0);
+  EXPECT_LT(ramps, split);
+  EXPECT_GT(glass, 0);
   EXPECT_NE(generate_building(1).script, generate_building(2).script);
   BuildingGeneratorOptions one;
   one.max_storeys = 1;
@@ -49,16 +56,16 @@ TEST(BuildingGenerator, EverySeedGivesAValidScriptAndTheSameOneTwice) {
 }
 
 // The survey drives: the robot reaches every level the building has and enters every level but
-// the top one twice (up, then down again), on two seeds with three storeys, one with a split
-// level.
+// the top one twice (up, then down again), on two seeds with four storeys, one with a split
+// level up a ramp.
 TEST(BuildingGenerator, TheSurveyVisitsEveryLevelAndComesBackDown) {
   int simulated = 0;
   for (unsigned long long seed = 1; seed <= 40 && simulated < 2; ++seed) {
     BuildingGeneratorOptions o;
-    o.min_storeys = 3;
+    o.min_storeys = 4;
     o.split_level_chance = simulated == 0 ? 1.0 : 0.0;
     const GeneratedBuilding b = generate_building(seed, o);
-    if (b.split_level != (simulated == 0)) continue;
+    if (b.split_level != (simulated == 0) || b.ramp != (simulated == 0)) continue;
     const fs::path base = storey::scratch_path("storey_building_" + std::to_string(seed));
     fs::remove_all(base);
     fs::create_directories(base);
@@ -82,7 +89,8 @@ TEST(BuildingGenerator, TheSurveyVisitsEveryLevelAndComesBackDown) {
     std::map<std::string, int> entered;
     for (const std::string& v : visits) ++entered[v];
     EXPECT_EQ(entered.size(), static_cast<std::size_t>(b.storeys + (b.split_level ? 1 : 0)));
-    EXPECT_EQ(entered["second"], 1);
+    EXPECT_EQ(entered["third"], 1);
+    EXPECT_GE(entered["second"], 2);
     EXPECT_GE(entered["first"], 2);
     EXPECT_GE(entered["ground"], 2);
     if (b.split_level) {

@@ -66,6 +66,7 @@ TEST(SurveyPlan, AGeneratedBuildingsTourDrivesThroughEveryLevelAndBack) {
   for (const double split : {1.0, 0.0}) {
     BuildingGeneratorOptions o;
     o.min_storeys = 3;
+    o.max_storeys = 3;
     o.split_level_chance = split;
     const unsigned long long seed = split > 0.0 ? 5 : 1;
     const GeneratedBuilding b = generate_building(seed, o);

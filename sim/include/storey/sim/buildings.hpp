@@ -1,10 +1,10 @@
 // Generated multi-level buildings for measuring the pipeline on worlds nobody here wrote (issue
-// 20): storeys of rooms on both sides of a corridor, a stair hall at the west end with a flight
-// up to each storey above, a split level a step up in the east of the ground storey, doors
-// (some rooms reachable by two, some doors closed), furniture against the walls, columns,
-// windows, and a survey path `survey` that visits every room of every level, climbs to the top
-// storey and comes back down, so that every level but the top one is entered twice. The same
-// seed gives the same script.
+// 20): one to four storeys of rooms on both sides of a corridor, a stair hall at the west end
+// with a flight up to each storey above, a split level a step or a ramp up in the east of the
+// ground storey, doors anywhere along the rooms (some rooms reachable by two, some doors
+// closed), glass partitions, furniture against the walls, columns, windows, and a survey path
+// `survey` that visits every room of every level, climbs to the top storey and comes back down, so
+// that every level but the top one is entered twice. The same seed gives the same script.
 #pragma once
 
 #include <string>
@@ -12,7 +12,7 @@
 namespace storey::sim {
 
 struct BuildingGeneratorOptions {
-  int min_storeys = 1, max_storeys = 3;  // at most 3
+  int min_storeys = 1, max_storeys = 4;  // at most 4
   double split_level_chance = 0.5;       // of a split level in the ground storey's east part
 };
 
@@ -20,6 +20,8 @@ struct GeneratedBuilding {
   std::string script;  // a scene script with the path `survey`
   int storeys = 0;
   bool split_level = false;
+  bool ramp = false;           // the split level's way up a ramp (else a step)
+  int glass_walls = 0;         // glass partitions
   int rooms = 0;               // over all levels
   int closed_doors = 0;        // between rooms: the survey does not use them
   double survey_length = 0.0;  // m, the path's waypoints joined by straight lines
