@@ -50,6 +50,7 @@ storey_test(sim_test
 storey_test(slam_test
   SOURCES slam/evaluation_test.cpp slam/scan_matching_test.cpp slam/slam_2d_test.cpp slam/options_test.cpp
           slam/visual_odometry_test.cpp slam/mapping_test.cpp slam/probability_grid_test.cpp
+          slam/level_identity_test.cpp
   LIBS storey::slam)
 
 #The stages end to end : simulates a tour, maps it and extracts its building; seconds in

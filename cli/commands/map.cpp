@@ -36,12 +36,18 @@ std::optional<Dataset> read_recording(const std::string& input, const CarmenLimi
 }
 
 void print_mapping_report(const MultiLevelMap& map, const slam::MappingReport& result) {
+  using Identity = slam::Transition::Identity;
   for (const slam::Transition& t : result.transitions)
     std::fprintf(stderr,
                  "transition %.1f-%.1f s: level %zu -> %zu, dz %+.3f m over %d stereo frames "
-                 "(%d pairs by IMU and odometry)\n",
+                 "(%d pairs by IMU and odometry)%s\n",
                  t.start, t.end, t.from_level, t.to_level, t.motion.translation().z(), t.frames,
-                 t.fallback_pairs);
+                 t.fallback_pairs,
+                 t.identity == Identity::kRecognised
+                     ? "; the level its first scan matched, not the nearest in height"
+                 : t.identity == Identity::kToldApart
+                     ? "; a new level: its first scan contradicts every level near in height"
+                     : "");
   // Without a usable clock there is no data time to compare with.
   const std::string data = result.usable_clock
                                ? fmt::format("{:.0f} s of data", result.data_seconds)

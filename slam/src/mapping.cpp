@@ -332,50 +332,119 @@ void fuse_transition_turn(const Dataset& recording, const std::vector<ScanInput>
   tr->motion = motion;
 }
 
-// Each level's scans (indices into the inputs) and the back end that mapped them.
+// Each level's scans (indices into the inputs), the back end that mapped them, and the levels'
+// heights.
 struct LevelRuns {
   std::vector<std::unique_ptr<LevelSlam>> slams;
   std::vector<std::vector<std::size_t>> scans_of;
+  std::vector<double> level_z;
 };
+
+// The level a transition enters (IV.D, and issue 20's identity): the candidates the height
+// gives, nearest first, told apart by `first` (the first scan after it, at `predicted` in the
+// levels' common frame; null: height alone) matched against each candidate's map.
+std::size_t enter_level(Transition* tr, const ScanInput* first, const Rigid2& predicted,
+                        const LevelRuns& runs, const MappingOptions& options,
+                        LevelHeights* heights) {
+  const double dz = tr->motion.translation().z();
+  const std::vector<std::size_t> candidates = heights->candidates(dz);
+  std::size_t to = candidates.empty() ? heights->size() : candidates.front();
+  const LevelIdentityOptions& o = options.levels.identity;
+  if (first && !candidates.empty() && o.window > 0.0) {
+    std::optional<std::size_t> best;
+    double best_agreement = 0.0;  // the share of the scan's endpoints on its walls
+    bool all_contradict = true;
+    for (std::size_t k : candidates) {
+      if (runs.scans_of[k].empty()) {
+        all_contradict = false;
+        continue;
+      }
+      const OccupancyGrid map = runs.slams[k]->occupancy_grid(options.map_resolution);
+      const ScanAgreement a = scan_agreement(map, *first->scan, predicted, first->laser_in_robot,
+                                             options.slam.filter.max_range, o);
+      if (!a.contradicts(o)) all_contradict = false;
+      // The nearest in height if it matches: the scan overrules the height only where the
+      // height's choice does not fit (a split level beside it sees into it through the
+      // opening between them, and may know the place better than its own map does). Else,
+      // of the others that match, the one whose map explains most of the scan.
+      const double explained = a.endpoints ? static_cast<double>(a.hits) / a.endpoints : 0.0;
+      if (a.matches(o) && (!best || explained > best_agreement)) {
+        best = k;
+        best_agreement = explained;
+      }
+      if (best && *best == candidates.front()) break;
+    }
+    if (best) {
+      tr->identity = *best == candidates.front() ? Transition::Identity::kScanAgreed
+                                                 : Transition::Identity::kRecognised;
+      to = *best;
+    } else if (all_contradict) {
+      tr->identity = Transition::Identity::kToldApart;
+      to = heights->size();
+    }
+  }
+  return heights->enter(to, dz);
+}
 
 // 2D SLAM per level (IV.C), by the back end `options.backend`: scans inside a transition are
 // left out (the laser sees the steps); a level entered again starts from the last pose of the
-// level left, moved by the transition's motion.
-LevelRuns map_levels(const std::vector<ScanInput>& inputs,
-                     const std::vector<Transition>& transitions, std::size_t levels,
+// level left, moved by the transition's motion. The level a transition enters is found at its
+// first scan (enter_level); sets each transition's from_level and to_level.
+LevelRuns map_levels(const std::vector<ScanInput>& inputs, std::vector<Transition>* transitions,
                      const MappingOptions& options, const std::function<void(double)>& progress) {
   LevelRuns runs;
-  for (std::size_t k = 0; k < levels; ++k) runs.slams.push_back(make_level_slam(options));
-  runs.scans_of.resize(levels);
+  LevelHeights heights(options.levels);
+  const auto grow = [&]() {
+    while (runs.slams.size() < heights.size()) {
+      runs.slams.push_back(make_level_slam(options));
+      runs.scans_of.emplace_back();
+    }
+  };
+  grow();
+  std::vector<Transition>& trs = *transitions;
   std::size_t level = 0, next_transition = 0;
   constexpr std::size_t kNone = static_cast<std::size_t>(-1);
   std::size_t entered = kNone;  // the transition just passed, until its first scan
+  // Where the robot is after transition tr at scan i, in the levels' common frame: from the
+  // last scan of the level left, by odometry to the transition, through it, and by odometry on.
+  const auto predicted = [&](const Transition& tr, std::size_t i) -> std::optional<Rigid2> {
+    const std::vector<std::size_t>& from = runs.scans_of[tr.from_level];
+    if (from.empty()) return std::nullopt;
+    const Rigid2 last = runs.slams[tr.from_level]->trajectory().back();
+    const Rigid2 last_odometry = inputs[from.back()].odometry;
+    const Rigid2 before = last * (last_odometry.inverse() * odometry_at(inputs, tr.start));
+    const Rigid2 through(tr.motion.translation().head<2>(), yaw_of(tr.motion.linear()));
+    const Rigid2 after = odometry_at(inputs, tr.end).inverse() * inputs[i].odometry;
+    return before * through * after;
+  };
   for (std::size_t i = 0; i < inputs.size(); ++i) {
     const double t = inputs[i].scan->timestamp;
-    while (next_transition < transitions.size() && t > transitions[next_transition].end) {
-      level = transitions[next_transition].to_level;
+    while (next_transition < trs.size() && t > trs[next_transition].end) {
+      // One passed before with no scan after it: its level by height alone.
+      if (entered != kNone) {
+        level = enter_level(&trs[entered], nullptr, {}, runs, options, &heights);
+        trs[entered].to_level = level;
+      }
+      grow();
+      trs[next_transition].from_level = level;
       entered = next_transition;
       ++next_transition;
     }
-    const bool inside =
-        next_transition < transitions.size() && t >= transitions[next_transition].start;
+    const bool inside = next_transition < trs.size() && t >= trs[next_transition].start;
     if (!inside) {
       if (entered != kNone) {
-        const Transition& tr = transitions[entered];
-        const std::vector<std::size_t>& from = runs.scans_of[tr.from_level];
-        if (!from.empty()) {
-          const Rigid2 last = runs.slams[tr.from_level]->trajectory().back();
-          const Rigid2 last_odometry = inputs[from.back()].odometry;
-          // From the last scan of the old level to the transition's start, by odometry.
-          const Rigid2 before = last * (last_odometry.inverse() * odometry_at(inputs, tr.start));
-          const Rigid2 through(tr.motion.translation().head<2>(), yaw_of(tr.motion.linear()));
-          const Rigid2 after = odometry_at(inputs, tr.end).inverse() * inputs[i].odometry;
+        Transition& tr = trs[entered];
+        const std::optional<Rigid2> pose = predicted(tr, i);
+        level = enter_level(&tr, pose ? &inputs[i] : nullptr, pose ? *pose : Rigid2(), runs,
+                            options, &heights);
+        tr.to_level = level;
+        grow();
+        if (pose) {
           const double frames =
               std::max(1, tr.frames) *
               (tr.fallback_pairs > 0 ? options.levels.fallback_sigma_factor : 1.0);
-          runs.slams[level]->set_next_pose(before * through * after,
-                                           options.levels.translation_sigma_per_frame * frames,
-                                           tr.yaw_sigma);
+          runs.slams[level]->set_next_pose(
+              *pose, options.levels.translation_sigma_per_frame * frames, tr.yaw_sigma);
         }
         entered = kNone;
       }
@@ -384,7 +453,19 @@ LevelRuns map_levels(const std::vector<ScanInput>& inputs,
     }
     if (progress) progress(0.95 * static_cast<double>(i + 1) / static_cast<double>(inputs.size()));
   }
+  // Transitions after the last scan: their levels by height alone.
+  if (entered != kNone) {
+    trs[entered].to_level = enter_level(&trs[entered], nullptr, {}, runs, options, &heights);
+    grow();
+  }
+  for (; next_transition < trs.size(); ++next_transition) {
+    trs[next_transition].from_level = heights.current();
+    trs[next_transition].to_level =
+        enter_level(&trs[next_transition], nullptr, {}, runs, options, &heights);
+    grow();
+  }
   for (auto& s : runs.slams) s->finish();
+  runs.level_z = heights.z();
   return runs;
 }
 
@@ -466,36 +547,49 @@ CarmenLimits MappingOptions::carmen_limits() const {
   return limits;
 }
 
-std::vector<double> level_heights(std::vector<Transition>* transitions, const LevelOptions& lo) {
-  std::vector<double> level_z = {0.0}, level_var = {0.0};
-  std::size_t current = 0;
-  double var = 0.0;  // of the running z
-  for (Transition& tr : *transitions) {
-    tr.from_level = current;
-    const double dz = tr.motion.translation().z();
-    const double step = lo.dz_sigma + lo.dz_sigma_per_metre * std::abs(dz);
-    const double z = level_z[current] + dz;
-    var += step * step;
-    std::size_t nearest = level_z.size();
-    for (std::size_t k = 0; k < level_z.size(); ++k) {
-      const double gate = std::max(lo.merge_distance, 3.0 * std::sqrt(var + level_var[k]));
-      if (std::abs(level_z[k] - z) <= gate &&
-          (nearest == level_z.size() || std::abs(level_z[k] - z) < std::abs(level_z[nearest] - z)))
-        nearest = k;
-    }
-    if (nearest == level_z.size()) {
-      level_z.push_back(z);
-      level_var.push_back(var);
-    } else if (level_var[nearest] > 0.0) {
-      const double w = level_var[nearest] / (level_var[nearest] + var);
-      level_z[nearest] += w * (z - level_z[nearest]);
-      level_var[nearest] = level_var[nearest] * var / (level_var[nearest] + var);
-    }
-    tr.to_level = nearest == level_z.size() ? level_z.size() - 1 : nearest;
-    current = tr.to_level;
-    var = level_var[current];
+double LevelHeights::step_variance(double dz) const {
+  const double step = options_.dz_sigma + options_.dz_sigma_per_metre * std::abs(dz);
+  return step * step;
+}
+
+std::vector<std::size_t> LevelHeights::candidates(double dz) const {
+  const double z = z_[current_] + dz, var = running_variance_ + step_variance(dz);
+  std::vector<std::size_t> out;
+  for (std::size_t k = 0; k < z_.size(); ++k)
+    if (std::abs(z_[k] - z) <=
+        std::max(options_.merge_distance, 3.0 * std::sqrt(var + variance_[k])))
+      out.push_back(k);
+  std::stable_sort(out.begin(), out.end(), [&](std::size_t a, std::size_t b) {
+    return std::abs(z_[a] - z) < std::abs(z_[b] - z);
+  });
+  return out;
+}
+
+std::size_t LevelHeights::enter(std::size_t k, double dz) {
+  const double z = z_[current_] + dz, var = running_variance_ + step_variance(dz);
+  if (k >= z_.size()) {
+    z_.push_back(z);
+    variance_.push_back(var);
+    k = z_.size() - 1;
+  } else if (variance_[k] > 0.0) {
+    const double w = variance_[k] / (variance_[k] + var);
+    z_[k] += w * (z - z_[k]);
+    variance_[k] = variance_[k] * var / (variance_[k] + var);
   }
-  return level_z;
+  current_ = k;
+  running_variance_ = variance_[k];
+  return k;
+}
+
+std::vector<double> level_heights(std::vector<Transition>* transitions, const LevelOptions& lo) {
+  LevelHeights heights(lo);
+  for (Transition& tr : *transitions) {
+    tr.from_level = heights.current();
+    const double dz = tr.motion.translation().z();
+    const std::vector<std::size_t> c = heights.candidates(dz);
+    tr.to_level = heights.enter(c.empty() ? heights.size() : c.front(), dz);
+  }
+  return heights.z();
 }
 
 std::optional<MultiLevelMap> map_recording(const Dataset& recording, const MappingOptions& options,
@@ -549,8 +643,8 @@ std::optional<MultiLevelMap> map_recording(const Dataset& recording, const Mappi
                                     missing_frames));
 
   // 3) 1D SLAM on z; 4) 2D SLAM per level; 5) the levels' alignment.
-  const std::vector<double> level_z = level_heights(&transitions, options.levels);
-  const LevelRuns runs = map_levels(inputs, transitions, level_z.size(), options, progress);
+  const LevelRuns runs = map_levels(inputs, &transitions, options, progress);
+  const std::vector<double>& level_z = runs.level_z;
   const auto failed = [&]() {
     for (const auto& slam : runs.slams)
       if (!slam->failure().empty()) {

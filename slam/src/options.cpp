@@ -443,6 +443,25 @@ const std::vector<Key>& keys() {
       {"transitions", "margin", 1, 0, 100000,
        [](MappingOptions& o) { return detail::SettingRef{&o.transitions.margin, nullptr}; },
        "s; a transition starts and ends this much wider"},
+      {"levels", "identity_window", 1, 0, 10,
+       [](MappingOptions& o) { return detail::SettingRef{&o.levels.identity.window, nullptr}; },
+       "m; the first scan after a transition is matched against the maps of the levels the "
+       "height allows within this, each way (0: height alone decides)"},
+      {"levels", "identity_heading_window_deg", 1, 0, 90,
+       [](MappingOptions&
+              o) { return detail::SettingRef{&o.levels.identity.heading_window_deg, nullptr}; },
+       "deg; and within this heading each way"},
+      {"levels", "identity_match", 1, 0, 1,
+       [](MappingOptions& o) { return detail::SettingRef{&o.levels.identity.match, nullptr}; },
+       "share of the scan's endpoints on known cells that fall on a level's walls: that level "
+       "matches"},
+      {"levels", "identity_contradiction", 1, 0, 1,
+       [](MappingOptions&
+              o) { return detail::SettingRef{&o.levels.identity.contradiction, nullptr}; },
+       "at most this share: the layout differs (every candidate so: a new level)"},
+      {"levels", "identity_min_known", 1, 0, 1,
+       [](MappingOptions& o) { return detail::SettingRef{&o.levels.identity.min_known, nullptr}; },
+       "share of the scan's endpoints on cells a level's map knows, for either verdict"},
       {"levels", "merge_distance", 1, 0, 1000,
        [](MappingOptions& o) { return detail::SettingRef{&o.levels.merge_distance, nullptr}; },
        "m; a level reached again is the nearest known one within max(this, 3 sigma)"},

@@ -41,6 +41,23 @@ TEST(DetectTransitions, JoinsNearExcursionsOfThePitchAndWidensThem) {
   EXPECT_NEAR(t[1].end, 16.5, 1e-9);
 }
 
+// The candidates after a climb are the known levels within the gate, nearest in height first;
+// entering one fuses the height, entering size() makes a new level.
+TEST(LevelHeights, CandidatesAreTheLevelsWithinTheGateNearestFirst) {
+  LevelHeights h(LevelOptions{});
+  EXPECT_TRUE(h.candidates(3.0).empty());
+  EXPECT_EQ(h.enter(h.size(), 3.0), 1u);
+  EXPECT_EQ(h.enter(h.size(), 0.04), 2u);  // a split level 4 cm above the first storey
+  ASSERT_EQ(h.size(), 3u);
+  // Down 3.02 m from 3.04 m: the ground (2 cm off) first, nothing else within the gate.
+  EXPECT_EQ(h.candidates(-3.02), std::vector<std::size_t>({0u}));
+  // From the split level down 3 cm: the first storey 1 cm off, then the split level itself.
+  EXPECT_EQ(h.candidates(-0.03), std::vector<std::size_t>({1u, 2u}));
+  EXPECT_EQ(h.enter(1, -0.03), 1u);
+  EXPECT_EQ(h.current(), 1u);
+  EXPECT_NEAR(h.z()[1], 3.0, 0.02);
+}
+
 TEST(LevelHeights, AReturnToAKnownHeightMergesAndANewOneMakesALevel) {
   // Up 3 m, down again (2 cm short), up 3 m again, then up 2.9 m more.
   std::vector<Transition> transitions = {climbing(3.0), climbing(-2.98), climbing(3.0),

@@ -10,6 +10,7 @@
 #include "storey/core/dataset.hpp"
 #include "storey/core/diagnostic.hpp"
 #include "storey/core/level_maps.hpp"
+#include "storey/slam/level_identity.hpp"
 #include "storey/slam/level_slam.hpp"
 #include "storey/slam/slam_2d.hpp"
 #include "storey/slam/visual_odometry.hpp"
@@ -47,6 +48,9 @@ struct LevelOptions {
   double odometry_agreement = 0.1;            // m
   double odometry_agreement_per_metre = 0.3;  // m per metre driven
   double vertical_agreement = 0.03;           // m
+  // Beyond the paper (issue 20): the candidates within the height gate told apart by the first
+  // scan on the level, matched against each one's map.
+  LevelIdentityOptions identity;
 };
 
 struct MappingOptions {
@@ -80,6 +84,15 @@ struct Transition {
   int fallback_pairs = 0;  // frame pairs measured by IMU and odometry instead
   double yaw_sigma = 0.0;  // rad; of the turn in `motion`
   std::size_t from_level = 0, to_level = 0;
+  // How the level entered was told: by height alone, or by the first scan after it matched
+  // against the candidates' maps (level_identity.hpp): a level the height did not put first
+  // (`recognised`), or a new one although the height fit a known one (`told_apart`).
+  enum class Identity {
+    kHeight,
+    kScanAgreed,
+    kRecognised,
+    kToldApart
+  } identity = Identity::kHeight;
 };
 
 // The intervals of a recording's IMU readings with |pitch| above the threshold, joined and
@@ -100,6 +113,26 @@ Eigen::Isometry3d predicted_camera_motion(const std::vector<ScanInput>& inputs,
 // first is z = 0).
 std::vector<double> level_heights(std::vector<Transition>* transitions,
                                   const LevelOptions& options);
+
+// The 1D SLAM on z as it goes: after a transition climbing dz from the current level, the known
+// levels within the gate (nearest first), and the level entered.
+class LevelHeights {
+ public:
+  explicit LevelHeights(const LevelOptions& options) : options_(options) {}
+  std::vector<std::size_t> candidates(double dz) const;
+  // Enters level k (a new one at the height reached when k is size()); returns its index.
+  std::size_t enter(std::size_t k, double dz);
+  std::size_t current() const { return current_; }
+  std::size_t size() const { return z_.size(); }
+  const std::vector<double>& z() const { return z_; }
+
+ private:
+  double step_variance(double dz) const;
+  LevelOptions options_;
+  std::vector<double> z_ = {0.0}, variance_ = {0.0};
+  std::size_t current_ = 0;
+  double running_variance_ = 0.0;  // of the running z
+};
 
 struct MappingReport {
   SlamStatistics slam;  // summed over the levels
