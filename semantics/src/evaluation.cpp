@@ -230,6 +230,7 @@ PlanarFit fit_plane(const std::vector<std::pair<Eigen::Vector2d, Eigen::Vector2d
 struct FlightShape {
   std::string kind, id, level;
   Eigen::Vector2d foot = Eigen::Vector2d::Zero();
+  double bottom = 0.0;  // m, the height of its foot (its level's z, less a descent's rise)
   double yaw = 0.0, width = 0.0, rise = 0.0, tread = 0.0, slope = 0.0, length = 0.0;
   int count = 0;
   Eigen::Vector2d middle() const {
@@ -246,6 +247,8 @@ std::vector<FlightShape> flights_of(const script::Scene& scene) {
     f.kind = e.kind();
     f.id = e.id();
     f.level = script::level_of(scene, e);
+    const script::Element* level = scene.find(f.level);
+    f.bottom = (level ? number_of(*level, "z", 0.0) : 0.0) + std::min(0.0, fp->rise);
     f.yaw = fp->yaw;
     f.width = fp->width;
     f.length = fp->length;
@@ -598,8 +601,11 @@ void match_flights(const script::Scene& extracted, const script::Scene& truth,
     m.kind = t.kind;
     m.truth_id = t.id;
     const FlightShape* best = nullptr;
+    // Within 1.5 m in the plane, and from about the same height (stairs stacked in one hall
+    // climb from storeys a few metres apart).
     for (const FlightShape& f : found)
       if (f.kind == t.kind && (f.middle() - t.middle()).norm() < 1.5 &&
+          std::abs(f.bottom - t.bottom) < 1.0 &&
           (!best || (f.middle() - t.middle()).norm() < (best->middle() - t.middle()).norm()))
         best = &f;
     if (best) {

@@ -116,6 +116,31 @@ TEST(SemanticEvaluation, WallsOffByMoreThanTheToleranceDoNotMatch) {
   EXPECT_EQ(f.false_doors, std::vector<std::string>{"x"});
 }
 
+// Stairs stacked in one hall (the ground's up to the first storey, the second's up to the
+// third, above it): each is matched by the flight that climbs from its height, none twice.
+TEST(SemanticEvaluation, StackedStairsAreMatchedByTheHeightTheyClimbFrom) {
+  const Evaluated ev;
+  DiagnosticList d;
+  const std::string stairs =
+      "add level up z=1.5\nadd level top z=3\nadd level roof z=4.5\n"
+      "add stairs a level=lab to=up at=(2, 1) yaw=90 count=9 tread=0.3 width=1.2\n"
+      "add stairs b level=top to=roof at=(2, 1) yaw=90 count=9 tread=0.3 width=1.2\n";
+  const std::optional<script::Scene> truth = load(ev.truth_text + stairs, d);
+  const std::optional<script::Scene> extracted = load(
+      "add level level_0 z=0 name=\"0\"\nadd level level_1 z=1.5 name=\"1\"\n"
+      "add level level_2 z=3 name=\"2\"\nadd level level_3 z=4.5 name=\"3\"\n"
+      "add stairs high level=level_2 to=level_3 at=(2, 1.05) yaw=90 count=9 tread=0.3 "
+      "width=1.2\n"
+      "add stairs low level=level_0 to=level_1 at=(2, 1.1) yaw=90 count=9 tread=0.3 width=1.2\n",
+      d);
+  ASSERT_TRUE(truth && extracted) << d.to_string();
+  const SemanticErrors e =
+      evaluate_semantics(*extracted, *truth, ev.maps, ev.truth, SemanticEvaluationOptions{});
+  ASSERT_EQ(e.flights.size(), 2u);
+  for (const FlightMatch& m : e.flights) EXPECT_EQ(m.found_id, m.truth_id == "a" ? "low" : "high");
+  EXPECT_EQ(e.false_flights, 0u);
+}
+
 TEST(SemanticEvaluation, AFlightIsMatchedByKindAndItsErrorsMeasured) {
   const Evaluated ev;
   DiagnosticList d;
