@@ -459,6 +459,72 @@ bool joins_levels(const Flight& f, std::size_t levels) {
 
 }  // namespace
 
+namespace {
+
+// A doorway on a flight's axis, from `margin` + 15 cm before its foot to as far beyond its head,
+// is the opening the flight passes through (a gap in a parapet at the head of a stair), not a
+// door: its wall is cut there, into the pieces either side of the opening (those over 5 cm), the
+// other doorways on it moved onto theirs.
+void open_flights_doorways(const Building& building, std::size_t level, double margin,
+                           LevelStructures* structures) {
+  const std::size_t n = building.levels.size();
+  WallExtraction& e = structures->walls;
+  const auto on_a_flight = [&](const Doorway& d) {
+    const WallSegment& w = e.walls[d.wall];
+    const Eigen::Vector2d along = (w.to - w.from).normalized();
+    const Eigen::Vector2d centre = to_building(structures->transform, w.from + d.offset * along);
+    for (const Flight& f : building.flights) {
+      if (f.level >= n || (f.level != level && f.to_level != level) || f.length <= 0.0) continue;
+      const LevelAlignment& t = building.levels[f.level].transform;
+      const double yaw = f.yaw + t.dtheta;
+      const Eigen::Vector2d axis(std::cos(yaw), std::sin(yaw)), side(-axis.y(), axis.x());
+      const Eigen::Vector2d p = centre - to_building(t, f.at);
+      const double u = p.dot(axis);
+      if (u >= -margin - 0.15 && u <= f.length + margin + 0.15 &&
+          std::abs(p.dot(side)) <= 0.25 * f.width)
+        return true;
+    }
+    return false;
+  };
+  for (std::size_t k = 0; k < e.doorways.size();) {
+    if (!on_a_flight(e.doorways[k])) {
+      ++k;
+      continue;
+    }
+    const Doorway opening = e.doorways[k];
+    e.doorways.erase(e.doorways.begin() + static_cast<std::ptrdiff_t>(k));
+    const WallSegment w = e.walls[opening.wall];
+    const Eigen::Vector2d along = (w.to - w.from).normalized();
+    const double a = opening.offset - 0.5 * opening.width, b = opening.offset + 0.5 * opening.width;
+    WallSegment before = w, after = w;
+    before.to = w.from + std::max(0.0, a) * along;
+    after.from = w.from + std::min(w.length(), b) * along;
+    const bool keep_before = before.length() > 0.05, keep_after = after.length() > 0.05;
+    // The wall's index holds the piece before (or the one after when only it is kept); the piece
+    // after, when both are kept, goes at the end.
+    const std::size_t after_index = keep_before ? e.walls.size() : opening.wall;
+    if (keep_before) e.walls[opening.wall] = before;
+    if (keep_after) {
+      if (keep_before)
+        e.walls.push_back(after);
+      else
+        e.walls[opening.wall] = after;
+    }
+    for (Doorway& d : e.doorways) {
+      if (d.wall != opening.wall || d.offset < opening.offset) continue;
+      d.wall = after_index;
+      d.offset -= std::min(w.length(), b);
+    }
+    if (!keep_before && !keep_after) {
+      std::vector<bool> drop(e.walls.size(), false);
+      drop[opening.wall] = true;
+      drop_walls(&e, drop);
+    }
+  }
+}
+
+}  // namespace
+
 std::size_t drop_walls_in_flights(Building* building, double margin) {
   std::size_t dropped = 0;
   const std::size_t n = building->levels.size();
@@ -488,6 +554,7 @@ std::size_t drop_walls_in_flights(Building* building, double margin) {
     const std::size_t went = drop_walls(&l.walls, drop);
     l.walls.flight_walls += went;
     dropped += went;
+    open_flights_doorways(*building, i, margin, &l);
   }
   return dropped;
 }

@@ -192,6 +192,37 @@ TEST(LevelHeightsFromStairs, StairsNotReachedFromTheFirstLevelKeepTheirLowerLeve
   EXPECT_NEAR(b.levels[2].z, -0.05 - 6 * 0.167, 1e-9);
 }
 
+// The opening at a flight's head (a gap in a parapet the stair goes down through) is no door:
+// its wall is cut there; doorways in the same wall away from the flight stay, on their piece.
+TEST(DropWallsInFlights, ADoorwayAtAFlightsHeadIsItsOpeningNotADoor) {
+  Building b;
+  b.levels.resize(2);
+  b.levels[0].walls.walls = {{{-5.0, 0.0}, {5.0, 0.0}, 0.15}};
+  b.levels[0].walls.doorways = {{0, 2.0, 0.9, false}, {0, 7.0, 1.1, true}, {0, 9.0, 0.8, false}};
+  Flight f;
+  f.kind = "stairs";
+  f.level = 0;
+  f.to_level = 1;
+  f.at = {2.0, 0.0};  // its head in the wall's gap, going down -y
+  f.yaw = -3.14159265358979 / 2.0;
+  f.width = 1.2;
+  f.count = 6;
+  f.tread = 0.28;
+  f.length = 6 * 0.28;
+  b.flights = {f};
+  drop_walls_in_flights(&b);
+  const WallExtraction& e = b.levels[0].walls;
+  ASSERT_EQ(e.walls.size(), 2u);
+  EXPECT_NEAR(e.walls[0].to.x(), 1.45, 1e-9);
+  EXPECT_NEAR(e.walls[1].from.x(), 2.55, 1e-9);
+  EXPECT_NEAR(e.walls[1].to.x(), 5.0, 1e-9);
+  ASSERT_EQ(e.doorways.size(), 2u);
+  EXPECT_EQ(e.doorways[0].wall, 0u);
+  EXPECT_DOUBLE_EQ(e.doorways[0].offset, 2.0);
+  EXPECT_EQ(e.doorways[1].wall, 1u);
+  EXPECT_NEAR(e.doorways[1].offset, 1.45, 1e-9);
+}
+
 TEST(DropWallsInFlights, TheSidesOfAFlightGoAndTheWallsBesideItStay) {
   Building b;
   b.levels.resize(2);
