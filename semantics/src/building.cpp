@@ -8,6 +8,7 @@
 #include <cmath>
 #include <map>
 #include <opencv2/imgproc.hpp>
+#include <optional>
 #include <utility>
 
 #include "storey/core/angles.hpp"
@@ -457,9 +458,25 @@ bool joins_levels(const Flight& f, std::size_t levels) {
          std::abs(f.level_difference - f.count * f.rise) <= f.rise / 3.0;
 }
 
-}  // namespace
+// A flight's frame in the building's: x along its axis from `at`, y across it (to the left).
+struct FlightFrame {
+  Eigen::Vector2d at, axis, side;
+  Eigen::Vector2d local(const Eigen::Vector2d& p) const {
+    return {(p - at).dot(axis), (p - at).dot(side)};
+  }
+};
 
-namespace {
+// The frame of a flight that starts or ends on `level` (and has a length); nullopt otherwise.
+std::optional<FlightFrame> flight_frame(const Building& building, const Flight& f,
+                                        std::size_t level) {
+  if (f.level >= building.levels.size() || (f.level != level && f.to_level != level) ||
+      f.length <= 0.0)
+    return std::nullopt;
+  const LevelAlignment& t = building.levels[f.level].transform;
+  const double yaw = f.yaw + t.dtheta;
+  const Eigen::Vector2d axis(std::cos(yaw), std::sin(yaw));
+  return FlightFrame{to_building(t, f.at), axis, {-axis.y(), axis.x()}};
+}
 
 // A doorway on a flight's axis, from `margin` + 15 cm before its foot to as far beyond its head,
 // is the opening the flight passes through (a gap in a parapet at the head of a stair), not a
@@ -467,21 +484,17 @@ namespace {
 // other doorways on it moved onto theirs.
 void open_flights_doorways(const Building& building, std::size_t level, double margin,
                            LevelStructures* structures) {
-  const std::size_t n = building.levels.size();
   WallExtraction& e = structures->walls;
   const auto on_a_flight = [&](const Doorway& d) {
     const WallSegment& w = e.walls[d.wall];
     const Eigen::Vector2d along = (w.to - w.from).normalized();
     const Eigen::Vector2d centre = to_building(structures->transform, w.from + d.offset * along);
     for (const Flight& f : building.flights) {
-      if (f.level >= n || (f.level != level && f.to_level != level) || f.length <= 0.0) continue;
-      const LevelAlignment& t = building.levels[f.level].transform;
-      const double yaw = f.yaw + t.dtheta;
-      const Eigen::Vector2d axis(std::cos(yaw), std::sin(yaw)), side(-axis.y(), axis.x());
-      const Eigen::Vector2d p = centre - to_building(t, f.at);
-      const double u = p.dot(axis);
-      if (u >= -margin - 0.15 && u <= f.length + margin + 0.15 &&
-          std::abs(p.dot(side)) <= 0.25 * f.width)
+      const std::optional<FlightFrame> frame = flight_frame(building, f, level);
+      if (!frame) continue;
+      const Eigen::Vector2d p = frame->local(centre);
+      if (p.x() >= -margin - 0.15 && p.x() <= f.length + margin + 0.15 &&
+          std::abs(p.y()) <= 0.25 * f.width)
         return true;
     }
     return false;
@@ -532,20 +545,17 @@ std::size_t drop_walls_in_flights(Building* building, double margin) {
     LevelStructures& l = building->levels[i];
     std::vector<bool> drop(l.walls.walls.size(), false);
     for (const Flight& f : building->flights) {
-      if (f.level >= n || (f.level != i && f.to_level != i) || f.length <= 0.0) continue;
-      const LevelAlignment& t = building->levels[f.level].transform;
-      const Eigen::Vector2d foot = to_building(t, f.at);
-      const double yaw = f.yaw + t.dtheta;
-      const Eigen::Vector2d axis(std::cos(yaw), std::sin(yaw)), side(-axis.y(), axis.x());
+      const std::optional<FlightFrame> frame = flight_frame(*building, f, i);
+      if (!frame) continue;
       for (std::size_t k = 0; k < l.walls.walls.size(); ++k) {
         const Eigen::Vector2d a = to_building(l.transform, l.walls.walls[k].from),
                               b = to_building(l.transform, l.walls.walls[k].to);
         constexpr int kSamples = 20;
         int inside = 0;
         for (int s = 0; s <= kSamples; ++s) {
-          const Eigen::Vector2d p = a + (b - a) * (static_cast<double>(s) / kSamples) - foot;
-          const double u = p.dot(axis), v = p.dot(side);
-          if (u >= -margin && u <= f.length + margin && std::abs(v) <= f.width / 2.0 + margin)
+          const Eigen::Vector2d p = frame->local(a + (b - a) * (static_cast<double>(s) / kSamples));
+          if (p.x() >= -margin && p.x() <= f.length + margin &&
+              std::abs(p.y()) <= f.width / 2.0 + margin)
             ++inside;
         }
         drop[k] = drop[k] || inside >= 0.8 * (kSamples + 1);

@@ -38,6 +38,10 @@ bool collinear(const Segment& s, const Segment& t, double offset, const WallExtr
 
 // A gap between collinear walls that is a doorway (the laser saw through and both sides are
 // free), with whether the robot drove through it.
+// Walls at least this far from parallel meet at a corner or a T junction (step 4), and a wall
+// across a line ends it (a doorway beside a corner).
+constexpr double kCornerAngle = 30.0 * kRadiansPerDegree;
+
 struct Gap {
   Eigen::Vector2d a, b;
   bool driven = false;
@@ -335,7 +339,6 @@ void doorways_beside_corners(const Cells& cells, const WallExtractionOptions& o,
                              const std::vector<Eigen::Vector2d>& trajectory,
                              std::vector<Segment>* segments, std::vector<Gap>* gaps) {
   const double res = cells.resolution();
-  const double corner_angle = 30.0 * kRadiansPerDegree;
   std::vector<Segment>& kept = *segments;
   for (std::size_t i = 0; i < kept.size(); ++i)
     for (int end = 0; end < 2; ++end) {
@@ -347,7 +350,7 @@ void doorways_beside_corners(const Cells& cells, const WallExtractionOptions& o,
       std::vector<std::pair<double, double>> across;
       for (std::size_t j = 0; j < kept.size(); ++j) {
         const double angle = line_angle(s.angle(), kept[j].angle());
-        if (j == i || angle < corner_angle) continue;
+        if (j == i || angle < kCornerAngle) continue;
         const auto x = crossing(s, kept[j]);
         if (!x) continue;
         const double along = kept[j].direction().dot(*x - kept[j].a), t = u.dot(*x - p);
@@ -372,7 +375,6 @@ void doorways_beside_corners(const Cells& cells, const WallExtractionOptions& o,
 // its line (a T junction). Walls pulled to a point are dropped.
 void join_extremities(double res, const WallExtractionOptions& o, std::vector<Segment>* segments) {
   std::vector<Segment>& kept = *segments;
-  const double corner_angle = 30.0 * kRadiansPerDegree;
   for (std::size_t i = 0; i < kept.size(); ++i)
     for (int end = 0; end < 2; ++end) {
       if (kept[i].length() < res) break;  // pulled to a point by an earlier join
@@ -389,7 +391,7 @@ void join_extremities(double res, const WallExtractionOptions& o, std::vector<Se
           }
         }
       }
-      if (nearest && line_angle(kept[i].angle(), kept[nearest->first].angle()) >= corner_angle) {
+      if (nearest && line_angle(kept[i].angle(), kept[nearest->first].angle()) >= kCornerAngle) {
         Eigen::Vector2d& q = nearest->second == 0 ? kept[nearest->first].a : kept[nearest->first].b;
         if (const auto x = crossing(kept[i], kept[nearest->first]);
             x && (*x - p).norm() <= o.join_distance && (*x - q).norm() <= o.join_distance) {
@@ -403,7 +405,7 @@ void join_extremities(double res, const WallExtractionOptions& o, std::vector<Se
       std::optional<Eigen::Vector2d> meet;
       for (std::size_t j = 0; j < kept.size(); ++j) {
         if (j == i || kept[j].length() < res ||
-            line_angle(kept[i].angle(), kept[j].angle()) < corner_angle)
+            line_angle(kept[i].angle(), kept[j].angle()) < kCornerAngle)
           continue;
         const auto x = crossing(kept[i], kept[j]);
         if (!x) continue;

@@ -1,6 +1,7 @@
 #include "storey/slam/level_identity.hpp"
 
 #include <cmath>
+#include <limits>
 #include <vector>
 
 namespace storey::slam {
@@ -43,7 +44,8 @@ ScanAgreement scan_agreement(const OccupancyGrid& map, const LaserScan& scan,
   const int m = o.heading_step_deg > 0.0
                     ? static_cast<int>(std::ceil(o.heading_window_deg / o.heading_step_deg))
                     : 0;
-  bool first = true;
+  // The most hits; ties to the pose nearest the prediction (a heading step counted as a cell).
+  double best_distance = std::numeric_limits<double>::infinity();
   for (int k = -m; k <= m; ++k) {
     const Rigid2 turned(predicted.translation(), predicted.theta() + k * heading_step);
     std::vector<Eigen::Vector2d> rotated(points.size());
@@ -60,18 +62,12 @@ ScanAgreement scan_agreement(const OccupancyGrid& map, const LaserScan& scan,
           known += s != 0;
           hits += s == 2;
         }
-        // The most hits; ties to the pose nearest the prediction (visited first from the
-        // middle is not guaranteed, so compare the distance).
         const double d = shift.squaredNorm() + (k * step) * (k * step);
-        const double best_d =
-            (best.pose.translation() - predicted.translation()).squaredNorm() +
-            std::pow(normalize_angle(best.pose.theta() - predicted.theta()) / heading_step * step,
-                     2);
-        if (first || hits > best.hits || (hits == best.hits && d < best_d)) {
+        if (hits > best.hits || (hits == best.hits && d < best_distance)) {
           best.pose = Rigid2(turned.translation() + shift, turned.theta());
           best.known = known;
           best.hits = hits;
-          first = false;
+          best_distance = d;
         }
       }
   }

@@ -342,7 +342,8 @@ struct LevelRuns {
 
 // The level a transition enters (IV.D, and issue 20's identity): the candidates the height
 // gives, nearest first, told apart by `first` (the first scan after it, at `predicted` in the
-// levels' common frame; null: height alone) matched against each candidate's map.
+// levels' common frame; null: height alone) matched against each candidate's map. Sets
+// tr->to_level and returns it.
 std::size_t enter_level(Transition* tr, const ScanInput* first, const Rigid2& predicted,
                         const LevelRuns& runs, const MappingOptions& options,
                         LevelHeights* heights) {
@@ -383,7 +384,8 @@ std::size_t enter_level(Transition* tr, const ScanInput* first, const Rigid2& pr
       to = heights->size();
     }
   }
-  return heights->enter(to, dz);
+  tr->to_level = heights->enter(to, dz);
+  return tr->to_level;
 }
 
 // 2D SLAM per level (IV.C), by the back end `options.backend`: scans inside a transition are
@@ -405,6 +407,12 @@ LevelRuns map_levels(const std::vector<ScanInput>& inputs, std::vector<Transitio
   std::size_t level = 0, next_transition = 0;
   constexpr std::size_t kNone = static_cast<std::size_t>(-1);
   std::size_t entered = kNone;  // the transition just passed, until its first scan
+  // A transition's level by height alone: no scan after it to tell.
+  const auto by_height = [&](std::size_t k) {
+    enter_level(&trs[k], nullptr, {}, runs, options, &heights);
+    grow();
+    return trs[k].to_level;
+  };
   // Where the robot is after transition tr at scan i, in the levels' common frame: from the
   // last scan of the level left, by odometry to the transition, through it, and by odometry on.
   const auto predicted = [&](const Transition& tr, std::size_t i) -> std::optional<Rigid2> {
@@ -420,12 +428,7 @@ LevelRuns map_levels(const std::vector<ScanInput>& inputs, std::vector<Transitio
   for (std::size_t i = 0; i < inputs.size(); ++i) {
     const double t = inputs[i].scan->timestamp;
     while (next_transition < trs.size() && t > trs[next_transition].end) {
-      // One passed before with no scan after it: its level by height alone.
-      if (entered != kNone) {
-        level = enter_level(&trs[entered], nullptr, {}, runs, options, &heights);
-        trs[entered].to_level = level;
-      }
-      grow();
+      if (entered != kNone) level = by_height(entered);  // passed with no scan after it
       trs[next_transition].from_level = level;
       entered = next_transition;
       ++next_transition;
@@ -437,7 +440,6 @@ LevelRuns map_levels(const std::vector<ScanInput>& inputs, std::vector<Transitio
         const std::optional<Rigid2> pose = predicted(tr, i);
         level = enter_level(&tr, pose ? &inputs[i] : nullptr, pose ? *pose : Rigid2(), runs,
                             options, &heights);
-        tr.to_level = level;
         grow();
         if (pose) {
           const double frames =
@@ -454,15 +456,10 @@ LevelRuns map_levels(const std::vector<ScanInput>& inputs, std::vector<Transitio
     if (progress) progress(0.95 * static_cast<double>(i + 1) / static_cast<double>(inputs.size()));
   }
   // Transitions after the last scan: their levels by height alone.
-  if (entered != kNone) {
-    trs[entered].to_level = enter_level(&trs[entered], nullptr, {}, runs, options, &heights);
-    grow();
-  }
+  if (entered != kNone) level = by_height(entered);
   for (; next_transition < trs.size(); ++next_transition) {
-    trs[next_transition].from_level = heights.current();
-    trs[next_transition].to_level =
-        enter_level(&trs[next_transition], nullptr, {}, runs, options, &heights);
-    grow();
+    trs[next_transition].from_level = level;
+    level = by_height(next_transition);
   }
   for (auto& s : runs.slams) s->finish();
   runs.level_z = heights.z();

@@ -190,18 +190,11 @@ TEST(SurveyPlan, ALevelNoFlightLeadsToIsAnErrorNamingIt) {
   EXPECT_NE(std::find(plan->levels.begin(), plan->levels.end(), "loft"), plan->levels.end());
 }
 
-// A glass wall is as solid to the plan as any other: the tour goes round by the door.
+// A glass wall is as solid to the plan as any other: a room behind one, with no door, cannot
+// be reached.
 TEST(SurveyPlan, GlassIsNoWayThrough) {
-  const std::string glass =
-      "add level ground z=0 height=2.8\n"
-      "add floor f points=[(0, 0), (10, 0), (10, 5), (0, 5)]\n"
-      "add wall s from=(0, 0) to=(10, 0)\n"
-      "add wall e from=(10, 0) to=(10, 5)\n"
-      "add wall n from=(10, 5) to=(0, 5)\n"
-      "add wall w from=(0, 5) to=(0, 0)\n"
-      "add wall pane from=(5, 0) to=(5, 5) material=glass\n";
   DiagnosticList d;
-  EXPECT_FALSE(plan_text(glass, d));
+  EXPECT_FALSE(plan_text(two_rooms(false, "change middle material=glass\n"), d));
   EXPECT_NE(d.to_string().find("a room of"), std::string::npos) << d.to_string();
 }
 
