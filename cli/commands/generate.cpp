@@ -1,5 +1,7 @@
 // storey generate building: a random multi-level building as a scene script, with its survey
 // path (sim/include/storey/sim/buildings.hpp).
+#include <fmt/format.h>
+
 #include <cstdio>
 #include <memory>
 #include <string>
@@ -15,6 +17,7 @@ struct GenerateBuildingArgs {
   unsigned long long seed = 1;
   int min_storeys = 1, max_storeys = 4;
   double split_level_chance = 0.5;
+  double wing_chance = 0.5;
   std::string output;
 };
 
@@ -26,17 +29,23 @@ int run_generate_building(const GenerateBuildingArgs& args) {
   options.min_storeys = args.min_storeys;
   options.max_storeys = args.max_storeys;
   options.split_level_chance = args.split_level_chance;
+  options.wing_chance = args.wing_chance;
   const sim::GeneratedBuilding b = sim::generate_building(args.seed, options);
   std::string why;
   if (!write_file_atomically(args.output, b.script, &why)) return fail(args.output, why);
+  const std::string wing =
+      !b.wing ? ""
+              : fmt::format(", a wing {:.0f} deg off with its end {}", b.wing_angle_deg,
+                            b.curved_walls > 0 ? fmt::format("curved ({} pieces)", b.curved_walls)
+                                               : std::string("straight"));
   std::printf(
-      "%s: %d storey(s)%s, %d rooms, %d closed doors, %d glass walls, a survey of %.0f m (path "
+      "%s: %d storey(s)%s%s, %d rooms, %d closed doors, %d glass walls, a survey of %.0f m (path "
       "survey)\n",
       args.output.c_str(), b.storeys,
       !b.split_level ? ""
       : b.ramp       ? " and a split level up a ramp"
                      : " and a split level up a step",
-      b.rooms, b.closed_doors, b.glass_walls, b.survey_length);
+      wing.c_str(), b.rooms, b.closed_doors, b.glass_walls, b.survey_length);
   return 0;
 }
 
@@ -56,6 +65,10 @@ void add_generate_command(CLI::App& app, CommandList& commands) {
   building
       ->add_option("--split-level-chance", args->split_level_chance,
                    "the chance of a split level a step up in the ground storey's east part")
+      ->check(CLI::Range(0.0, 1.0));
+  building
+      ->add_option("--wing-chance", args->wing_chance,
+                   "the chance of a wing slanted 15 to 45 deg off the ground storey's east wall")
       ->check(CLI::Range(0.0, 1.0));
   building->add_option("-o,--output", args->output, "the scene script to write")->required();
   commands.push_back({building, [args] { return run_generate_building(*args); }});

@@ -57,7 +57,8 @@ std::vector<double> cuts_along(Draw& draw, double x0, double x1, double min_w, d
 
 class Generator {
  public:
-  Generator(unsigned long long seed, const BuildingGeneratorOptions& o) : draw_(seed), seed_(seed) {
+  Generator(unsigned long long seed, const BuildingGeneratorOptions& o)
+      : draw_(seed), seed_(seed), o_(o) {
     const int lo = std::clamp(o.min_storeys, 1, 4), hi = std::clamp(o.max_storeys, lo, 4);
     storeys_ = draw_.integer(lo, hi);
     width_ = draw_.uniform(16.0, 26.0);
@@ -121,6 +122,8 @@ class Generator {
     }
     out.ramp = ramp_;
     for (const Storey& s : plans_) write_storey(s);
+    // Drawn after the storeys, so that a seed's storeys are those it gave before wings were.
+    if (draw_.chance(o_.wing_chance)) write_wing(&out);
     write_survey(&out);
     out.closed_doors = closed_doors_;
     out.glass_walls = glass_walls_;
@@ -351,6 +354,77 @@ class Generator {
     }
   }
 
+  // A wing off the ground storey's east wall, its axis slanted 15 to 45 deg from the corridor's
+  // (north or south), entered by a door at the corridor's end: side walls from the east wall,
+  // the far end across the axis, curved (an arc of straight pieces about 0.6 m long) or
+  // straight, a window in its longer side. One storey high, on the level of the storey's east.
+  void write_wing(GeneratedBuilding* out) {
+    const Storey& s = plans_.front();
+    const std::string& level = level_at(s, width_);
+    const bool lower = level != s.level;
+    const double angle = draw_.uniform(15.0, 45.0) * (draw_.chance(0.5) ? 1.0 : -1.0);
+    const double a = draw_.uniform(1.8, 2.6);  // half its opening along the east wall
+    const double theta = angle * 3.14159265358979323846 / 180.0;
+    const double length = draw_.uniform(5.0, 8.0);
+    const bool curved = draw_.chance(0.6);
+    const double half = a * std::cos(theta);  // half its width across the axis
+    const double sagitta = curved ? draw_.uniform(0.5, std::min(1.5, half)) : 0.0;
+    const std::pair<double, double> u{std::cos(theta), std::sin(theta)}, n{-u.second, u.first};
+    // A point of the wing's frame: t along the axis, r across it (north of it for r > 0).
+    const auto at = [&](double t, double r) {
+      return std::pair<double, double>{width_ + t * u.first + r * n.first,
+                                       yc_ + t * u.second + r * n.second};
+    };
+    const double height = lower ? height_ - split_rise_ : height_;
+    const std::string material = draw_.pick(materials_wall_);
+    // The side walls start on the east wall's line: at t = +-a sin(theta).
+    const auto north0 = at(a * std::sin(theta), half), south0 = at(-a * std::sin(theta), -half);
+    const auto north1 = at(length, half), south1 = at(length, -half);
+    std::vector<std::pair<double, double>> end;  // the far end, south to north
+    if (curved) {
+      const double radius = (half * half + sagitta * sagitta) / (2.0 * sagitta);
+      const double phi = std::asin(half / radius);
+      const int pieces = std::max(3, static_cast<int>(std::ceil(2.0 * phi * radius / 0.6)));
+      for (int i = 0; i <= pieces; ++i) {
+        const double f = -phi + 2.0 * phi * i / pieces;
+        end.push_back(at(length + sagitta - radius + radius * std::cos(f), radius * std::sin(f)));
+      }
+    } else {
+      end = {south1, north1};
+    }
+    std::string& t = script_;
+    t += fmt::format(
+        "\n# ---- a wing {:.0f} deg off the corridor's line, {:.1f} m long, its end {} ----\n",
+        angle, length, curved ? fmt::format("curved ({:.2f} m deep)", sagitta) : "straight");
+    std::string points = xy(width_, yc_ - a);
+    for (const auto& p : end) points += ", " + xy(p.first, p.second);
+    points += ", " + xy(width_, yc_ + a);
+    t += fmt::format("add floor wing_floor level={} points=[{}]{} material={}\n", level, points,
+                     lower ? fmt::format(" thickness={:.3f}", split_rise_ + 0.05) : "",
+                     draw_.pick(materials_floor_));
+    wall("wing_s", level, south0.first, south0.second, south1.first, south1.second, kOuter,
+         material, height);
+    wall("wing_n", level, north1.first, north1.second, north0.first, north0.second, kOuter,
+         material, height);
+    for (std::size_t i = 0; i + 1 < end.size(); ++i)
+      wall(curved ? fmt::format("wing_end{}", i) : "wing_end", level, end[i].first, end[i].second,
+           end[i + 1].first, end[i + 1].second, kOuter, material, height);
+    // The door from the corridor, 1.2 m wide, its leaf into the wing on the side the survey
+    // turns away from (into the corridor it would close the way into the rooms at its end).
+    t += fmt::format("add door wing_door wall=w0_east offset={:.3f} width=1.2 open=-90{}\n", yc_,
+                     angle < 0.0 ? " hinge=end" : "");
+    const bool north_longer = angle < 0.0;  // the side that starts further back
+    t += fmt::format("add window wing_window wall={} offset={:.3f} width=1.2 sill=0.9\n",
+                     north_longer ? "wing_n" : "wing_s",
+                     0.5 * (length + a * std::abs(std::sin(theta))));
+    wing_ = true;
+    wing_length_ = length;
+    wing_u_ = u;
+    out->wing = true;
+    out->wing_angle_deg = angle;
+    out->curved_walls = curved ? static_cast<int>(end.size()) - 1 : 0;
+  }
+
   // The survey: along the ground storey's corridor and into every room, up each stair to the
   // top storey, and back down, the ground storey's corridor again at the end.
   void write_survey(GeneratedBuilding* out) {
@@ -361,6 +435,13 @@ class Generator {
     };
     const auto rooms = [&](const Storey& s) {
       go(width_ - 1.0, yc_);
+      if (wing_ && s.index == 0) {  // through the wing's door, to 0.8 m from its end, and back
+        go(width_ + 0.75, yc_);
+        go(width_ + (wing_length_ - 0.8) * wing_u_.first,
+           yc_ + (wing_length_ - 0.8) * wing_u_.second);
+        go(width_ + 0.75, yc_);
+        go(width_ - 1.0, yc_);
+      }
       std::vector<Room> order = s.rooms;
       std::sort(order.begin(), order.end(),
                 [](const Room& a, const Room& b) { return a.door_x > b.door_x; });
@@ -418,6 +499,11 @@ class Generator {
 
   Draw draw_;
   unsigned long long seed_;
+  BuildingGeneratorOptions o_;
+  // The slanted wing (write_wing): its axis from (width_, yc_) along wing_u_.
+  bool wing_ = false;
+  double wing_length_ = 0.0;
+  std::pair<double, double> wing_u_{1.0, 0.0};
   int storeys_ = 1, count_ = 0, closed_doors_ = 0;
   double width_ = 0, depth_ = 0, corridor_ = 0, yc_ = 0, height_ = 0, tread_ = 0;
   double stair_width_ = 0, top_ = 0, foot_ = 0, hall_end_ = 0, upper_band_ = 0, lane_ = 0;

@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <filesystem>
 #include <map>
 #include <set>
@@ -100,6 +101,86 @@ TEST(BuildingGenerator, TheSurveyVisitsEveryLevelAndComesBackDown) {
     ++simulated;
   }
   EXPECT_EQ(simulated, 2);
+}
+
+// The wing off the east wall: over seeds, slanted 15 to 45 deg either way, its end curved in
+// pieces or straight; its side walls along its angle, the curved end's pieces short. A
+// one-storey building's survey drives through the wing's door to its far end.
+TEST(BuildingGenerator, AWingIsSlantedItsEndCurvedOrStraightAndTheSurveyDrivesIntoIt) {
+  int wings = 0, curved = 0, north = 0, south = 0;
+  const auto point = [](const script::Element& e, const char* name) {
+    const script::Value* v = e.value(name);
+    return std::pair<double, double>{v->items[0].number, v->items[1].number};
+  };
+  for (unsigned long long seed = 1; seed <= 30; ++seed) {
+    const GeneratedBuilding b = generate_building(seed);
+    if (!b.wing) continue;
+    ++wings;
+    curved += b.curved_walls > 0;
+    (b.wing_angle_deg > 0 ? north : south) += 1;
+    EXPECT_GE(std::abs(b.wing_angle_deg), 15.0) << seed;
+    EXPECT_LE(std::abs(b.wing_angle_deg), 45.0) << seed;
+    DiagnosticList d;
+    const std::optional<script::Scene> scene =
+        script::load_scene_from_string(b.script, "generated.scene", {}, d);
+    ASSERT_TRUE(scene) << d.to_string();
+    const script::Element* side = scene->find("wing_s");
+    ASSERT_NE(side, nullptr) << seed;
+    const auto [x0, y0] = point(*side, "from");
+    const auto [x1, y1] = point(*side, "to");
+    EXPECT_NEAR(std::atan2(y1 - y0, x1 - x0) * 180.0 / 3.14159265358979323846, b.wing_angle_deg,
+                0.1)
+        << seed;
+    for (int i = 0; i < b.curved_walls; ++i) {
+      const script::Element* piece = scene->find("wing_end" + std::to_string(i));
+      ASSERT_NE(piece, nullptr) << seed << " piece " << i;
+      const auto [a, c] = point(*piece, "from");
+      const auto [e, f] = point(*piece, "to");
+      EXPECT_GT(std::hypot(e - a, f - c), 0.2) << seed;
+      EXPECT_LT(std::hypot(e - a, f - c), 0.65) << seed;
+    }
+    EXPECT_EQ(scene->find("wing_end") != nullptr, b.curved_walls == 0) << seed;
+  }
+  EXPECT_GT(wings, 5);
+  EXPECT_LT(wings, 25);
+  EXPECT_GT(curved, 0);
+  EXPECT_LT(curved, wings);
+  EXPECT_GT(north, 0);
+  EXPECT_GT(south, 0);
+  BuildingGeneratorOptions none;
+  none.wing_chance = 0.0;
+  EXPECT_FALSE(generate_building(2, none).wing);
+
+  BuildingGeneratorOptions one;
+  one.max_storeys = 1;
+  one.wing_chance = 1.0;
+  const GeneratedBuilding b = generate_building(7, one);
+  ASSERT_TRUE(b.wing);
+  const fs::path base = storey::scratch_path("storey_building_wing");
+  fs::remove_all(base);
+  fs::create_directories(base);
+  std::string why;
+  ASSERT_TRUE(write_file_atomically(base / "world.scene", b.script, &why)) << why;
+  SimulateRequest r;
+  r.world = base / "world.scene";
+  r.path = "survey";
+  r.output = base / "run";
+  r.stereo = false;
+  SimulateReport report;
+  DiagnosticList d;
+  ASSERT_TRUE(simulate(r, &report, d)) << d.to_string();
+  const std::optional<Dataset> run = read_dataset(r.output, d);
+  ASSERT_TRUE(run) << d.to_string();
+  const std::optional<script::Scene> scene =
+      script::load_scene_from_string(b.script, "generated.scene", {}, d);
+  ASSERT_TRUE(scene) << d.to_string();
+  // The furthest the robot got past the east wall, along the wing's axis.
+  const double east = point(*scene->find("w0_east"), "from").first;
+  const double angle = b.wing_angle_deg * 3.14159265358979323846 / 180.0;
+  double furthest = 0.0;
+  for (const TruthSample& t : run->truth)
+    furthest = std::max(furthest, (t.pose.x - east) / std::cos(angle));
+  EXPECT_GT(furthest, 4.0);
 }
 
 }  // namespace

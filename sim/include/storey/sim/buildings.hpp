@@ -14,17 +14,21 @@ namespace storey::sim {
 struct BuildingGeneratorOptions {
   int min_storeys = 1, max_storeys = 4;  // at most 4
   double split_level_chance = 0.5;       // of a split level in the ground storey's east part
+  double wing_chance = 0.5;              // of a slanted wing off the ground storey's east wall
 };
 
 struct GeneratedBuilding {
   std::string script;  // a scene script with the path `survey`
   int storeys = 0;
   bool split_level = false;
-  bool ramp = false;           // the split level's way up a ramp (else a step)
-  int glass_walls = 0;         // glass partitions
-  int rooms = 0;               // over all levels
-  int closed_doors = 0;        // between rooms: the survey does not use them
-  double survey_length = 0.0;  // m, the path's waypoints joined by straight lines
+  bool ramp = false;            // the split level's way up a ramp (else a step)
+  int glass_walls = 0;          // glass partitions
+  bool wing = false;            // a wing off the ground storey's east wall, slanted
+  double wing_angle_deg = 0.0;  // its axis from the corridor's, 15 to 45 deg either way
+  int curved_walls = 0;         // the straight pieces of the wing's curved end (0: straight)
+  int rooms = 0;                // over all levels
+  int closed_doors = 0;         // between rooms: the survey does not use them
+  double survey_length = 0.0;   // m, the path's waypoints joined by straight lines
 };
 
 GeneratedBuilding generate_building(unsigned long long seed,
