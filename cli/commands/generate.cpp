@@ -18,6 +18,7 @@ struct GenerateBuildingArgs {
   int min_storeys = 1, max_storeys = 4;
   double split_level_chance = 0.5;
   double wing_chance = 0.5;
+  double gallery_chance = 0.5;
   std::string output;
 };
 
@@ -30,6 +31,7 @@ int run_generate_building(const GenerateBuildingArgs& args) {
   options.max_storeys = args.max_storeys;
   options.split_level_chance = args.split_level_chance;
   options.wing_chance = args.wing_chance;
+  options.gallery_chance = args.gallery_chance;
   const sim::GeneratedBuilding b = sim::generate_building(args.seed, options);
   std::string why;
   if (!write_file_atomically(args.output, b.script, &why)) return fail(args.output, why);
@@ -38,14 +40,19 @@ int run_generate_building(const GenerateBuildingArgs& args) {
               : fmt::format(", a wing {:.0f} deg off with its end {}", b.wing_angle_deg,
                             b.curved_walls > 0 ? fmt::format("curved ({} pieces)", b.curved_walls)
                                                : std::string("straight"));
+  const std::string gallery =
+      b.gallery_storeys == 0
+          ? ""
+          : fmt::format(", an atrium over the stair hall to storey {} ({} parapets)",
+                        b.gallery_storeys, b.glass_parapet ? "glass" : "wooden");
   std::printf(
-      "%s: %d storey(s)%s%s, %d rooms, %d closed doors, %d glass walls, a survey of %.0f m (path "
+      "%s: %d storey(s)%s%s%s, %d rooms, %d closed doors, %d glass walls, a survey of %.0f m (path "
       "survey)\n",
       args.output.c_str(), b.storeys,
       !b.split_level ? ""
       : b.ramp       ? " and a split level up a ramp"
                      : " and a split level up a step",
-      wing.c_str(), b.rooms, b.closed_doors, b.glass_walls, b.survey_length);
+      wing.c_str(), gallery.c_str(), b.rooms, b.closed_doors, b.glass_walls, b.survey_length);
   return 0;
 }
 
@@ -69,6 +76,10 @@ void add_generate_command(CLI::App& app, CommandList& commands) {
   building
       ->add_option("--wing-chance", args->wing_chance,
                    "the chance of a wing slanted 15 to 45 deg off the ground storey's east wall")
+      ->check(CLI::Range(0.0, 1.0));
+  building
+      ->add_option("--gallery-chance", args->gallery_chance,
+                   "the chance of a void over the stair hall, galleries round it above")
       ->check(CLI::Range(0.0, 1.0));
   building->add_option("-o,--output", args->output, "the scene script to write")->required();
   commands.push_back({building, [args] { return run_generate_building(*args); }});

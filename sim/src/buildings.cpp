@@ -85,6 +85,22 @@ class Generator {
       ramp_slope_deg_ = draw_.uniform(kRampSlopeDeg.first, kRampSlopeDeg.second);
       ramp_length_ = split_rise_ / std::tan(ramp_slope_deg_ * 3.14159265358979323846 / 180.0);
     }
+    // Features added later draw from a stream of their own, so that a seed's building keeps
+    // what it had before them.
+    Draw more(seed ^ 0x9e3779b97f4a7c15ull);
+    if (storeys_ >= 2 && more.chance(o.gallery_chance)) {
+      // A void over the hall's south part, 1.2 m of floor from the stairs' band on the
+      // corridor's line; a gallery 1.3 to 1.7 m wide between it and the south wall, the hall's
+      // floor round it.
+      const double gallery = more.uniform(1.3, 1.7);
+      void_y0_ = kOuter / 2 + gallery;
+      void_y1_ = yc_ - stair_width_ / 2 - 0.05 - 1.2;
+      void_x0_ = more.uniform(1.0, 2.5);
+      void_x1_ = foot_ - 0.05;
+      const int top = more.integer(1, storeys_ - 1);
+      glass_rails_ = more.chance(0.3);
+      if (void_y1_ - void_y0_ >= 1.5 && void_x1_ - void_x0_ >= 2.0) gallery_top_ = top;
+    }
     materials_floor_ = {"tiles", "carpet", "wood", "concrete"};
     materials_wall_ = {"plaster", "brick", "concrete"};
   }
@@ -121,6 +137,8 @@ class Generator {
                          height_ - split_rise_);
     }
     out.ramp = ramp_;
+    out.gallery_storeys = gallery_top_;
+    out.glass_parapet = gallery_top_ > 0 && glass_rails_;
     for (const Storey& s : plans_) write_storey(s);
     // Drawn after the storeys, so that a seed's storeys are those it gave before wings were.
     if (draw_.chance(o_.wing_chance)) write_wing(&out);
@@ -210,11 +228,25 @@ class Generator {
     } else {
       const double band = band_of(k - 1);
       const double h0 = band - stair_width_ / 2 - 0.05, h1 = band + stair_width_ / 2 + 0.05;
+      const bool atrium = k <= gallery_top_;
       t += fmt::format(
-          "add floor floor{} level={} points=[{}, {}, {}, {}] holes=[[{}, {}, {}, {}]] "
+          "add floor floor{} level={} points=[{}, {}, {}, {}] holes=[[{}, {}, {}, {}]{}] "
           "material={}\n",
           k, s.level, xy(0, 0), xy(width_, 0), xy(width_, depth_), xy(0, depth_), xy(top_, h0),
-          xy(foot_, h0), xy(foot_, h1), xy(top_, h1), floor_material);
+          xy(foot_, h0), xy(foot_, h1), xy(top_, h1),
+          atrium ? fmt::format(", [{}, {}, {}, {}]", xy(void_x0_, void_y0_), xy(void_x1_, void_y0_),
+                               xy(void_x1_, void_y1_), xy(void_x0_, void_y1_))
+                 : "",
+          floor_material);
+      if (atrium) {  // the gallery's parapet round the void, wood or glass
+        const char* m = glass_rails_ ? "glass" : "wood";
+        const double x0 = void_x0_ - 0.03, x1 = void_x1_ + 0.03;
+        const double y0 = void_y0_ - 0.03, y1 = void_y1_ + 0.03;
+        wall(fmt::format("gallery{}_s", k), s.level, x0, y0, x1, y0, 0.05, m, 1.0);
+        wall(fmt::format("gallery{}_e", k), s.level, x1, y0, x1, y1, 0.05, m, 1.0);
+        wall(fmt::format("gallery{}_n", k), s.level, x1, y1, x0, y1, 0.05, m, 1.0);
+        wall(fmt::format("gallery{}_w", k), s.level, x0, y1, x0, y0, 0.05, m, 1.0);
+      }
       // Rails round the hole (the robot drives beside them).
       wall(fmt::format("rail{}_n", k), s.level, top_, h1 + 0.03, foot_, h1 + 0.03, 0.05, "wood",
            1.0);
@@ -462,6 +494,13 @@ class Generator {
         go(landing, lane_);
         go(past, lane_);
         go(past, yc_);
+        if (k <= gallery_top_) {  // round the void's east and south sides, and back
+          const double y = 0.5 * (kOuter / 2 + void_y0_);
+          go(past, y);
+          go(void_x0_ + 0.6, y);
+          go(past, y);
+          go(past, yc_);
+        }
       }
       rooms(s);
       if (k + 1 < storeys_) {
@@ -500,6 +539,11 @@ class Generator {
   Draw draw_;
   unsigned long long seed_;
   BuildingGeneratorOptions o_;
+  // The atrium: a void over the hall's south part in the floors of storeys 1 to gallery_top_
+  // (0: none), railed, the gallery between it and the south wall.
+  int gallery_top_ = 0;
+  double void_x0_ = 0, void_x1_ = 0, void_y0_ = 0, void_y1_ = 0;
+  bool glass_rails_ = false;
   // The slanted wing (write_wing): its axis from (width_, yc_) along wing_u_.
   bool wing_ = false;
   double wing_length_ = 0.0;

@@ -183,5 +183,69 @@ TEST(BuildingGenerator, AWingIsSlantedItsEndCurvedOrStraightAndTheSurveyDrivesIn
   EXPECT_GT(furthest, 4.0);
 }
 
+// The atrium: over seeds, a void over the stair hall's south part in the floors of the first
+// storeys, railed (wood or glass); the floor of each such storey has the void as a second hole.
+// A two-storey building's survey drives the first storey's gallery, south of the void.
+TEST(BuildingGenerator, AnAtriumOpensTheHallsFloorsAndTheSurveyDrivesItsGallery) {
+  int atriums = 0, glass = 0;
+  for (unsigned long long seed = 1; seed <= 40; ++seed) {
+    const GeneratedBuilding b = generate_building(seed);
+    if (b.gallery_storeys == 0) continue;
+    ++atriums;
+    glass += b.glass_parapet;
+    EXPECT_LT(b.gallery_storeys, b.storeys) << seed;
+    DiagnosticList d;
+    const std::optional<script::Scene> scene =
+        script::load_scene_from_string(b.script, "generated.scene", {}, d);
+    ASSERT_TRUE(scene) << d.to_string();
+    for (int k = 1; k < b.storeys; ++k) {
+      const script::Element* floor = scene->find("floor" + std::to_string(k));
+      ASSERT_NE(floor, nullptr);
+      EXPECT_EQ(floor->value("holes")->items.size(), k <= b.gallery_storeys ? 2u : 1u) << seed;
+      EXPECT_EQ(scene->find("gallery" + std::to_string(k) + "_s") != nullptr,
+                k <= b.gallery_storeys)
+          << seed;
+    }
+  }
+  EXPECT_GT(atriums, 3);
+  EXPECT_GT(glass, 0);
+  EXPECT_LT(glass, atriums);
+
+  BuildingGeneratorOptions two;
+  two.min_storeys = two.max_storeys = 2;
+  two.gallery_chance = 1.0;
+  two.wing_chance = 0.0;
+  GeneratedBuilding b;
+  for (unsigned long long seed = 1; seed <= 10 && b.gallery_storeys == 0; ++seed)
+    b = generate_building(seed, two);
+  ASSERT_EQ(b.gallery_storeys, 1);
+  const fs::path base = storey::scratch_path("storey_building_atrium");
+  fs::remove_all(base);
+  fs::create_directories(base);
+  std::string why;
+  ASSERT_TRUE(write_file_atomically(base / "world.scene", b.script, &why)) << why;
+  SimulateRequest r;
+  r.world = base / "world.scene";
+  r.path = "survey";
+  r.output = base / "run";
+  r.stereo = false;
+  SimulateReport report;
+  DiagnosticList d;
+  ASSERT_TRUE(simulate(r, &report, d)) << d.to_string();
+  const std::optional<Dataset> run = read_dataset(r.output, d);
+  ASSERT_TRUE(run) << d.to_string();
+  const std::optional<script::Scene> scene =
+      script::load_scene_from_string(b.script, "generated.scene", {}, d);
+  ASSERT_TRUE(scene) << d.to_string();
+  const script::Value* rail = scene->find("gallery1_s")->value("from");
+  const double void_x0 = rail->items[0].number, south = rail->items[1].number;
+  const script::Value* east = scene->find("gallery1_e")->value("from");
+  int on_gallery = 0;  // samples on the first storey south of the void, beside it
+  for (const TruthSample& t : run->truth)
+    on_gallery += t.level == "first" && t.pose.y < south && t.pose.x > void_x0 &&
+                  t.pose.x < east->items[0].number;
+  EXPECT_GT(on_gallery, 20);
+}
+
 }  // namespace
 }  // namespace storey::sim

@@ -2,7 +2,9 @@
 // 20): one to four storeys of rooms on both sides of a corridor, a stair hall at the west end
 // with a flight up to each storey above, a split level a step or a ramp up in the east of the
 // ground storey, doors anywhere along the rooms (some rooms reachable by two, some doors
-// closed), glass partitions, furniture against the walls, columns, windows, and a survey path
+// closed), glass partitions, furniture against the walls, columns, windows, a wing slanted off
+// the east wall with a curved or straight end, an atrium (a void over the stair hall's south part
+// with galleries round it on the storeys above), and a survey path
 // `survey` that visits every room of every level, climbs to the top storey and comes back down, so
 // that every level but the top one is entered twice. The same seed gives the same script.
 #pragma once
@@ -15,6 +17,7 @@ struct BuildingGeneratorOptions {
   int min_storeys = 1, max_storeys = 4;  // at most 4
   double split_level_chance = 0.5;       // of a split level in the ground storey's east part
   double wing_chance = 0.5;              // of a slanted wing off the ground storey's east wall
+  double gallery_chance = 0.5;  // of a void over the stair hall's south part (2 storeys or more)
 };
 
 struct GeneratedBuilding {
@@ -26,6 +29,8 @@ struct GeneratedBuilding {
   bool wing = false;            // a wing off the ground storey's east wall, slanted
   double wing_angle_deg = 0.0;  // its axis from the corridor's, 15 to 45 deg either way
   int curved_walls = 0;         // the straight pieces of the wing's curved end (0: straight)
+  int gallery_storeys = 0;      // storeys from the first whose hall floor has the void
+  bool glass_parapet = false;   // the galleries' parapets glass (the laser sees through them)
   int rooms = 0;                // over all levels
   int closed_doors = 0;         // between rooms: the survey does not use them
   double survey_length = 0.0;   // m, the path's waypoints joined by straight lines
