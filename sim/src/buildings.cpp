@@ -457,8 +457,8 @@ class Generator {
     out->curved_walls = curved ? static_cast<int>(end.size()) - 1 : 0;
   }
 
-  // The survey: along the ground storey's corridor and into every room, up each stair to the
-  // top storey, and back down, the ground storey's corridor again at the end.
+  // The survey: along the ground storey's corridor and into every room (the hall too), up each
+  // stair to the top storey, and back down, the ground storey's corridor again at the end.
   void write_survey(GeneratedBuilding* out) {
     std::vector<std::pair<double, double>> p;
     const auto go = [&](double x, double y) {
@@ -485,6 +485,12 @@ class Generator {
     };
     const double landing = top_ - 0.6, past = foot_ + 0.6;
     go(hall_end_ + 0.4, yc_);
+    // With no stairs in it, the hall is a room like the others: into it, to 1.5 m from its west
+    // wall, and back (a building of more storeys crosses it to the stairs).
+    if (storeys_ == 1) {
+      go(1.5, yc_);
+      go(hall_end_ + 0.4, yc_);
+    }
     for (int k = 0; k < storeys_; ++k) {
       const Storey& s = plans_[static_cast<std::size_t>(k)];
       if (k > 0) {

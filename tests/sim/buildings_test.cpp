@@ -105,7 +105,7 @@ TEST(BuildingGenerator, TheSurveyVisitsEveryLevelAndComesBackDown) {
 
 // The wing off the east wall: over seeds, slanted 15 to 45 deg either way, its end curved in
 // pieces or straight; its side walls along its angle, the curved end's pieces short. A
-// one-storey building's survey drives through the wing's door to its far end.
+// one-storey building's survey drives through the wing's door to its far end, and into the hall.
 TEST(BuildingGenerator, AWingIsSlantedItsEndCurvedOrStraightAndTheSurveyDrivesIntoIt) {
   int wings = 0, curved = 0, north = 0, south = 0;
   const auto point = [](const script::Element& e, const char* name) {
@@ -177,10 +177,14 @@ TEST(BuildingGenerator, AWingIsSlantedItsEndCurvedOrStraightAndTheSurveyDrivesIn
   // The furthest the robot got past the east wall, along the wing's axis.
   const double east = point(*scene->find("w0_east"), "from").first;
   const double angle = b.wing_angle_deg * 3.14159265358979323846 / 180.0;
-  double furthest = 0.0;
-  for (const TruthSample& t : run->truth)
+  double furthest = 0.0, west = east;
+  for (const TruthSample& t : run->truth) {
     furthest = std::max(furthest, (t.pose.x - east) / std::cos(angle));
+    west = std::min(west, t.pose.x);
+  }
   EXPECT_GT(furthest, 4.0);
+  // With no stairs, the hall at the west end is a room the survey drives into too.
+  EXPECT_LT(west, 2.0);
 }
 
 // The atrium: over seeds, a void over the stair hall's south part in the floors of the first
