@@ -63,7 +63,8 @@ struct Node {
   double conditioning = 1.0;                           // scan_conditioning of its returns
   Eigen::Vector2d weakest = Eigen::Vector2d::UnitX();  // the direction it fixes least
   // How far (m) its pose may be off the map already built: odometry's drift since the last
-  // loop closure, or a level entry's uncertainty.
+  // loop closure, or the uncertainty of a level entered again (a level's first scan starts its
+  // map, and is off nothing).
   double drift = 0.0;
   double heading_drift = 0.0;  // rad, the same for its heading
   // Placed by set_next_pose: held in the graph at entry_pose (the map frame) by these sigmas,
@@ -302,6 +303,7 @@ struct Slam2d::Impl {
         search.angular_window =
             std::min(search.angular_window, lo.max_heading_correction + n.heading_drift +
                                                 nodes[s.nodes.back()].heading_drift);
+      stats.widest_loop_window = std::max(stats.widest_loop_window, search.linear_window);
       const std::optional<CorrelativeMatch> m =
           match_correlative(precomputed(submap), n.points, initial, search);
       if (!m) {
@@ -598,7 +600,11 @@ struct Slam2d::Impl {
   // The drift allowed to a loop closure of the new node: from the entry's uncertainty, or grown
   // by the motion since the last node.
   void update_drift(Node& node, const std::optional<Hint>& entry) {
-    if (entry) {
+    if (entry && nodes.empty()) {
+      // The first scan of a level entered for the first time: the entry's uncertainty places
+      // the map in the building, and no scan of this map is off it.
+      drift = heading_drift = 0.0;
+    } else if (entry) {
       drift = 3.0 * entry->translation_sigma;
       heading_drift = 3.0 * entry->rotation_sigma;
     } else if (!nodes.empty()) {

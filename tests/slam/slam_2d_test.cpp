@@ -197,5 +197,35 @@ TEST(Slam2d, LoopClosureBudgetsAndAgreementBoundWhatIsBelieved) {
   EXPECT_GT(strict.unconfirmed_loop_closures, agreed.unconfirmed_loop_closures);
 }
 
+// A level's first scan, placed by set_next_pose (a level entered for the first time), starts its
+// map: the entry's uncertainty says where the map lies in the building, not how far its scans are
+// off it. So it opens no loop closure window: the same drive placed with a sigma of 2 m searches
+// and closes its loops as the one placed with none. (The entry's 3 sigmas were each early
+// scan's drift, every closure to the level's first submaps searched a window of up to 4 m, and
+// a generated building's gallery storey closed loops 3 m off: ATE 0.62 m instead of 0.04.)
+TEST(Slam2d, ALevelsFirstScanPlacedWithUncertaintyStartsItsMapWithNoDrift) {
+  const Drive d = simulate(0.05, 0.05, 3.14159265358979323846, 7, back_and_forth(8));
+  const auto run = [&](double sigma) {
+    Slam2dOptions o;
+    o.loop.quick_accept_margin = -1.0;  // every closure by branch and bound, in its window
+    Slam2d slam(o);
+    slam.set_next_pose(d.truth.front(), sigma, sigma / 4.0);
+    for (std::size_t i = 0; i < d.scans.size(); ++i)
+      slam.add_scan(d.scans[i], d.odometry[i], Rigid2());
+    slam.finish();
+    EXPECT_LT(worst_absolute_error(slam.trajectory(), d.truth), 0.05) << sigma;
+    return std::pair{slam.statistics(), slam.trajectory()};
+  };
+  const auto [sure, sure_path] = run(1e-3);
+  const auto [unsure, unsure_path] = run(2.0);
+  ASSERT_GT(sure.loop_closures, 0u);
+  EXPECT_EQ(unsure.loop_searches, sure.loop_searches);
+  EXPECT_EQ(unsure.loop_full_searches, sure.loop_full_searches);
+  EXPECT_EQ(unsure.loop_closures, sure.loop_closures);
+  EXPECT_GT(sure.widest_loop_window, 0.0);
+  EXPECT_EQ(unsure.widest_loop_window, sure.widest_loop_window);
+  EXPECT_LT(worst_absolute_error(unsure_path, sure_path), 0.01);
+}
+
 }  // namespace
 }  // namespace storey::slam

@@ -28,6 +28,7 @@ struct SlamStatistics {
   std::size_t unconfirmed_loop_closures = 0;
   std::size_t empty_scans = 0;  // scans with no usable reading (kept with odometry's motion)
   std::size_t failed_optimizations = 0;  // solves left non-finite: the estimate before kept
+  double widest_loop_window = 0.0;  // m; the widest +- window a branch-and-bound loop search had
   // The motion model's calibrated scales at the end (1: the sigmas as configured).
   double translation_sigma_scale = 1.0, rotation_sigma_scale = 1.0;
   // Wall seconds: in add_scan in all, searching loop closures (there or at the end), and
