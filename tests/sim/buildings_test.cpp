@@ -56,6 +56,31 @@ TEST(BuildingGenerator, EverySeedGivesAValidScriptAndTheSameOneTwice) {
   EXPECT_EQ(generate_building(3, one).storeys, 1);
 }
 
+// The building's script, checked, and the dataset of its survey simulated (laser, odometry and
+// IMU only, the simulator's noise seeded by `seed`) in a scratch folder named `name`.
+void drive_survey(const GeneratedBuilding& b, const std::string& name, unsigned long long seed,
+                  std::optional<Dataset>* run, std::optional<script::Scene>* scene,
+                  SimulateReport* report = nullptr) {
+  const fs::path base = storey::scratch_path(name);
+  fs::remove_all(base);
+  fs::create_directories(base);
+  std::string why;
+  ASSERT_TRUE(write_file_atomically(base / "world.scene", b.script, &why)) << why;
+  SimulateRequest r;
+  r.world = base / "world.scene";
+  r.path = "survey";
+  r.output = base / "run";
+  r.seed = seed;
+  r.stereo = false;
+  SimulateReport simulated;
+  DiagnosticList d;
+  ASSERT_TRUE(simulate(r, report ? report : &simulated, d)) << name << ":\n" << d.to_string();
+  *run = read_dataset(r.output, d);
+  ASSERT_TRUE(*run) << d.to_string();
+  *scene = script::load_scene_from_string(b.script, "generated.scene", {}, d);
+  ASSERT_TRUE(*scene) << d.to_string();
+}
+
 // The survey drives: the robot reaches every level the building has and enters every level but
 // the top one twice (up, then down again), on two seeds with four storeys, one with a split
 // level up a ramp.
@@ -67,22 +92,11 @@ TEST(BuildingGenerator, TheSurveyVisitsEveryLevelAndComesBackDown) {
     o.split_level_chance = simulated == 0 ? 1.0 : 0.0;
     const GeneratedBuilding b = generate_building(seed, o);
     if (b.split_level != (simulated == 0) || b.ramp != (simulated == 0)) continue;
-    const fs::path base = storey::scratch_path("storey_building_" + std::to_string(seed));
-    fs::remove_all(base);
-    fs::create_directories(base);
-    std::string why;
-    ASSERT_TRUE(write_file_atomically(base / "world.scene", b.script, &why)) << why;
-    SimulateRequest r;
-    r.world = base / "world.scene";
-    r.path = "survey";
-    r.output = base / "run";
-    r.seed = seed;
-    r.stereo = false;  // the laser, odometry and IMU only
+    std::optional<Dataset> run;
+    std::optional<script::Scene> scene;
     SimulateReport report;
-    DiagnosticList d;
-    ASSERT_TRUE(simulate(r, &report, d)) << "seed " << seed << ":\n" << d.to_string();
-    const std::optional<Dataset> run = read_dataset(r.output, d);
-    ASSERT_TRUE(run) << d.to_string();
+    ASSERT_NO_FATAL_FAILURE(
+        drive_survey(b, "storey_building_" + std::to_string(seed), seed, &run, &scene, &report));
     // The levels in the order the robot was on them, each stay once.
     std::vector<std::string> visits;
     for (const TruthSample& t : run->truth)
@@ -156,24 +170,9 @@ TEST(BuildingGenerator, AWingIsSlantedItsEndCurvedOrStraightAndTheSurveyDrivesIn
   one.wing_chance = 1.0;
   const GeneratedBuilding b = generate_building(7, one);
   ASSERT_TRUE(b.wing);
-  const fs::path base = storey::scratch_path("storey_building_wing");
-  fs::remove_all(base);
-  fs::create_directories(base);
-  std::string why;
-  ASSERT_TRUE(write_file_atomically(base / "world.scene", b.script, &why)) << why;
-  SimulateRequest r;
-  r.world = base / "world.scene";
-  r.path = "survey";
-  r.output = base / "run";
-  r.stereo = false;
-  SimulateReport report;
-  DiagnosticList d;
-  ASSERT_TRUE(simulate(r, &report, d)) << d.to_string();
-  const std::optional<Dataset> run = read_dataset(r.output, d);
-  ASSERT_TRUE(run) << d.to_string();
-  const std::optional<script::Scene> scene =
-      script::load_scene_from_string(b.script, "generated.scene", {}, d);
-  ASSERT_TRUE(scene) << d.to_string();
+  std::optional<Dataset> run;
+  std::optional<script::Scene> scene;
+  ASSERT_NO_FATAL_FAILURE(drive_survey(b, "storey_building_wing", 1, &run, &scene));
   // The furthest the robot got past the east wall, along the wing's axis.
   const double east = point(*scene->find("w0_east"), "from").first;
   const double angle = b.wing_angle_deg * 3.14159265358979323846 / 180.0;
@@ -223,24 +222,9 @@ TEST(BuildingGenerator, AnAtriumOpensTheHallsFloorsAndTheSurveyDrivesItsGallery)
   for (unsigned long long seed = 1; seed <= 10 && b.gallery_storeys == 0; ++seed)
     b = generate_building(seed, two);
   ASSERT_EQ(b.gallery_storeys, 1);
-  const fs::path base = storey::scratch_path("storey_building_atrium");
-  fs::remove_all(base);
-  fs::create_directories(base);
-  std::string why;
-  ASSERT_TRUE(write_file_atomically(base / "world.scene", b.script, &why)) << why;
-  SimulateRequest r;
-  r.world = base / "world.scene";
-  r.path = "survey";
-  r.output = base / "run";
-  r.stereo = false;
-  SimulateReport report;
-  DiagnosticList d;
-  ASSERT_TRUE(simulate(r, &report, d)) << d.to_string();
-  const std::optional<Dataset> run = read_dataset(r.output, d);
-  ASSERT_TRUE(run) << d.to_string();
-  const std::optional<script::Scene> scene =
-      script::load_scene_from_string(b.script, "generated.scene", {}, d);
-  ASSERT_TRUE(scene) << d.to_string();
+  std::optional<Dataset> run;
+  std::optional<script::Scene> scene;
+  ASSERT_NO_FATAL_FAILURE(drive_survey(b, "storey_building_atrium", 1, &run, &scene));
   const script::Value* rail = scene->find("gallery1_s")->value("from");
   const double void_x0 = rail->items[0].number, south = rail->items[1].number;
   const script::Value* east = scene->find("gallery1_e")->value("from");
