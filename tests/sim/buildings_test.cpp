@@ -7,7 +7,8 @@
 #include <map>
 #include <set>
 
-#include "scratch_path.hpp"
+#include "simulate_world.hpp"
+#include "storey/core/angles.hpp"
 #include "storey/core/dataset.hpp"
 #include "storey/core/file_io.hpp"
 #include "storey/script/scene.hpp"
@@ -57,26 +58,15 @@ TEST(BuildingGenerator, EverySeedGivesAValidScriptAndTheSameOneTwice) {
 }
 
 // The building's script, checked, and the dataset of its survey simulated (laser, odometry and
-// IMU only, the simulator's noise seeded by `seed`) in a scratch folder named `name`.
+// IMU only, the simulator's noise seeded by `seed`), by simulate_world in storey_sim_NAME.
 void drive_survey(const GeneratedBuilding& b, const std::string& name, unsigned long long seed,
                   std::optional<Dataset>* run, std::optional<script::Scene>* scene,
                   SimulateReport* report = nullptr) {
-  const fs::path base = storey::scratch_path(name);
-  fs::remove_all(base);
-  fs::create_directories(base);
-  std::string why;
-  ASSERT_TRUE(write_file_atomically(base / "world.scene", b.script, &why)) << why;
-  SimulateRequest r;
-  r.world = base / "world.scene";
-  r.path = "survey";
-  r.output = base / "run";
-  r.seed = seed;
-  r.stereo = false;
-  SimulateReport simulated;
+  test::SimRun simulated = test::simulate_world(name, b.script, {}, false, seed, "survey", report);
+  ASSERT_TRUE(simulated.ok) << name << ":\n" << simulated.diagnostics.to_string();
+  ASSERT_TRUE(simulated.dataset) << simulated.diagnostics.to_string();
+  *run = std::move(simulated.dataset);
   DiagnosticList d;
-  ASSERT_TRUE(simulate(r, report ? report : &simulated, d)) << name << ":\n" << d.to_string();
-  *run = read_dataset(r.output, d);
-  ASSERT_TRUE(*run) << d.to_string();
   *scene = script::load_scene_from_string(b.script, "generated.scene", {}, d);
   ASSERT_TRUE(*scene) << d.to_string();
 }
@@ -142,9 +132,7 @@ TEST(BuildingGenerator, AWingIsSlantedItsEndCurvedOrStraightAndTheSurveyDrivesIn
     ASSERT_NE(side, nullptr) << seed;
     const auto [x0, y0] = point(*side, "from");
     const auto [x1, y1] = point(*side, "to");
-    EXPECT_NEAR(std::atan2(y1 - y0, x1 - x0) * 180.0 / 3.14159265358979323846, b.wing_angle_deg,
-                0.1)
-        << seed;
+    EXPECT_NEAR(std::atan2(y1 - y0, x1 - x0) * kDegreesPerRadian, b.wing_angle_deg, 0.1) << seed;
     for (int i = 0; i < b.curved_walls; ++i) {
       const script::Element* piece = scene->find("wing_end" + std::to_string(i));
       ASSERT_NE(piece, nullptr) << seed << " piece " << i;
@@ -175,7 +163,7 @@ TEST(BuildingGenerator, AWingIsSlantedItsEndCurvedOrStraightAndTheSurveyDrivesIn
   ASSERT_NO_FATAL_FAILURE(drive_survey(b, "storey_building_wing", 1, &run, &scene));
   // The furthest the robot got past the east wall, along the wing's axis.
   const double east = point(*scene->find("w0_east"), "from").first;
-  const double angle = b.wing_angle_deg * 3.14159265358979323846 / 180.0;
+  const double angle = b.wing_angle_deg * kRadiansPerDegree;
   double furthest = 0.0, west = east;
   for (const TruthSample& t : run->truth) {
     furthest = std::max(furthest, (t.pose.x - east) / std::cos(angle));

@@ -6,6 +6,7 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "scratch_path.hpp"
+#include "simulate_world.hpp"
 #include "storey/core/angles.hpp"
 #include "storey/core/dataset.hpp"
 #include "storey/core/file_io.hpp"
@@ -23,34 +24,8 @@ const char* kRoom =
     "add wall w from=(5, -5) to=(5, 5) thickness=0.2 material=brick\n"
     "navigate path p speed=0.3 points=[(0, 0), (1, 0)]\n";
 
-struct SimRun {
-  bool ok = false;
-  DiagnosticList diagnostics;
-  std::optional<Dataset> dataset;
-  fs::path dir;
-};
-
-SimRun simulate_world(const std::string& name, const std::string& script, SimOptions settings = {},
-                      bool stereo = false, unsigned long long seed = 1) {
-  SimRun run;
-  const fs::path base = storey::scratch_path("storey_sim_" + name);
-  fs::remove_all(base);
-  fs::create_directories(base);
-  std::string why;
-  EXPECT_TRUE(write_file_atomically(base / "world.scene", script, &why));
-  SimulateRequest r;
-  r.world = base / "world.scene";
-  r.path = "p";
-  r.output = base / "run";
-  r.seed = seed;
-  r.options = settings;
-  r.stereo = stereo;
-  SimulateReport report;
-  run.ok = simulate(r, &report, run.diagnostics);
-  run.dir = r.output;
-  if (run.ok) run.dataset = read_dataset(r.output, run.diagnostics);
-  return run;
-}
+using test::SimRun;
+using test::simulate_world;
 
 SimOptions noiseless() {
   SimOptions s;
