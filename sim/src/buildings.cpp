@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "draw.hpp"
+#include "storey/core/angles.hpp"
 
 namespace storey::sim {
 namespace {
@@ -83,7 +84,7 @@ class Generator {
       // Its way up across the corridor: a ramp at 1:12 or a single step.
       ramp_ = draw_.chance(0.6);
       ramp_slope_deg_ = draw_.uniform(kRampSlopeDeg.first, kRampSlopeDeg.second);
-      ramp_length_ = split_rise_ / std::tan(ramp_slope_deg_ * 3.14159265358979323846 / 180.0);
+      ramp_length_ = split_rise_ / std::tan(ramp_slope_deg_ * kRadiansPerDegree);
     }
     // Features added later draw from a stream of their own, so that a seed's building keeps
     // what it had before them.
@@ -396,7 +397,7 @@ class Generator {
     const bool lower = level != s.level;
     const double angle = draw_.uniform(15.0, 45.0) * (draw_.chance(0.5) ? 1.0 : -1.0);
     const double a = draw_.uniform(1.8, 2.6);  // half its opening along the east wall
-    const double theta = angle * 3.14159265358979323846 / 180.0;
+    const double theta = angle * kRadiansPerDegree;
     const double length = draw_.uniform(5.0, 8.0);
     const bool curved = draw_.chance(0.6);
     const double half = a * std::cos(theta);  // half its width across the axis
