@@ -64,9 +64,10 @@ int main(int argc, char** argv) {
              0.058, "-", 0.030, 1.2, "69", "38", "304");
   fmt::print(
       "{} submaps, {} loop searches ({} by branch and bound, {} ambiguous), {} loop closures ({} "
-      "dropped as outliers), {} optimisations\n",
+      "sliding along their scan, {} dropped as outliers), {} optimisations\n",
       stats.submaps, stats.loop_searches, stats.loop_full_searches, stats.ambiguous_loop_closures,
-      stats.loop_closures, stats.rejected_loop_closures, stats.optimizations);
+      stats.loop_closures, stats.sliding_loop_closures, stats.rejected_loop_closures,
+      stats.optimizations);
   fmt::print(
       "motion model calibrated to {:.3f} (translation) and {:.3f} (rotation) of its sigmas\n",
       stats.translation_sigma_scale, stats.rotation_sigma_scale);

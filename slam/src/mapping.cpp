@@ -528,6 +528,7 @@ void add_statistics(const SlamStatistics& s, SlamStatistics* total) {
   total->loop_searches += s.loop_searches;
   total->loop_full_searches += s.loop_full_searches;
   total->ambiguous_loop_closures += s.ambiguous_loop_closures;
+  total->sliding_loop_closures += s.sliding_loop_closures;
   total->loop_closures += s.loop_closures;
   total->rejected_loop_closures += s.rejected_loop_closures;
   total->optimizations += s.optimizations;

@@ -430,6 +430,12 @@ const std::vector<Key>& keys() {
               o) { return detail::SettingRef{&o.slam.graph.loop_outlier_sigmas, nullptr}; },
        "sigmas; loop closures left further off after an optimisation are dropped (0: "
        "never)"},
+      {"pose_graph", "loop_spread_limit", 1, 0, 1000,
+       [](MappingOptions&
+              o) { return detail::SettingRef{&o.slam.graph.loop_spread_limit, nullptr}; },
+       "m; a loop closure's sigma along and across its scan's weakest direction is how far its "
+       "match slides that way within ambiguity_margin of its score, up to this (0: "
+       "loop_translation_sigma alone)"},
       {"pose_graph", "max_iterations", 1, 1, 100000,
        [](MappingOptions& o) { return detail::SettingRef{nullptr, &o.slam.graph.max_iterations}; },
        "Ceres iterations per optimisation (twice this for the final one)"},

@@ -576,4 +576,19 @@ double match_score(const ProbabilityGrid& grid, const PointCloud& points, const 
   return sum / static_cast<double>(points.size());
 }
 
+double match_spread(const ProbabilityGrid& grid, const PointCloud& points, const Rigid2& pose,
+                    const Eigen::Vector2d& direction, double margin, double limit) {
+  const double threshold = match_score(grid, points, pose) - margin;
+  const double cell = grid.resolution();
+  for (double d = cell; d < limit; d = std::max(d + cell, 1.5 * d)) {
+    const auto falls = [&](double side) {
+      const Rigid2 shifted(pose.x() + side * d * direction.x(), pose.y() + side * d * direction.y(),
+                           pose.theta());
+      return match_score(grid, points, shifted) <= threshold;
+    };
+    if (falls(-1.0) && falls(1.0)) return d;
+  }
+  return limit;
+}
+
 }  // namespace storey::slam

@@ -75,29 +75,47 @@ struct Node {
   int failed_searches = 0;  // branch-and-bound searches of it that found no loop closure
 };
 
+// A translation's sigmas along a direction and across it (m; the direction a unit vector).
+struct TranslationSigmas {
+  Eigen::Vector2d along = Eigen::Vector2d::UnitX();
+  double along_sigma = 0.0, across_sigma = 0.0;
+  static TranslationSigmas isotropic(double sigma) {
+    return {Eigen::Vector2d::UnitX(), sigma, sigma};
+  }
+};
+
 struct Constraint {
   std::size_t submap, node;
   Rigid2 relative;  // the node's pose in the submap's frame
   bool loop;
   bool rejected = false;  // a loop closure the rest of the graph disagrees with
+  // A loop closure's, in the submap's frame (PoseGraphOptions::loop_spread_limit); unset
+  // (along_sigma 0): the options' isotropic sigma.
+  TranslationSigmas translation;
 };
 
 // The residual of a relative pose between a submap and a node, in sigmas.
 struct RelativePoseCost {
   RelativePoseCost(const Rigid2& relative, double translation_sigma, double rotation_sigma)
-      : x_(relative.x()),
-        y_(relative.y()),
-        theta_(relative.theta()),
-        it_(1.0 / translation_sigma),
-        ir_(1.0 / rotation_sigma) {}
+      : RelativePoseCost(relative, TranslationSigmas::isotropic(translation_sigma),
+                         rotation_sigma) {}
+  RelativePoseCost(const Rigid2& relative, const TranslationSigmas& translation,
+                   double rotation_sigma)
+      : x_(relative.x()), y_(relative.y()), theta_(relative.theta()), ir_(1.0 / rotation_sigma) {
+    // Rows: the error along the direction and across it, each over its sigma.
+    const Eigen::Vector2d& u = translation.along;
+    w_ << u.x() / translation.along_sigma, u.y() / translation.along_sigma,
+        -u.y() / translation.across_sigma, u.x() / translation.across_sigma;
+  }
   template <typename T>
   bool operator()(const T* const a, const T* const b, T* residual) const {
     using std::cos;
     using std::sin;
     const T c = cos(a[2]), s = sin(a[2]);
     const T dx = b[0] - a[0], dy = b[1] - a[1];
-    residual[0] = it_ * (c * dx + s * dy - x_);
-    residual[1] = it_ * (-s * dx + c * dy - y_);
+    const T ex = c * dx + s * dy - x_, ey = -s * dx + c * dy - y_;
+    residual[0] = w_(0, 0) * ex + w_(0, 1) * ey;
+    residual[1] = w_(1, 0) * ex + w_(1, 1) * ey;
     T d = b[2] - a[2] - theta_;
     // Wrap into (-pi, pi]; the angle is well inside at a solution.
     while (d > T(kPi)) d -= T(2.0 * kPi);
@@ -105,7 +123,8 @@ struct RelativePoseCost {
     residual[2] = ir_ * d;
     return true;
   }
-  double x_, y_, theta_, it_, ir_;
+  double x_, y_, theta_, ir_;
+  Eigen::Matrix2d w_;
 };
 
 // The residual of a pose from a fixed one in the map frame, in sigmas: the relative pose from
@@ -198,6 +217,7 @@ struct Slam2d::Impl {
     Rigid2 relative;  // the node's pose in the submap's frame
     Rigid2 global;    // and the node's pose in the map frame it implies
     bool accepted = false;
+    TranslationSigmas translation;  // Constraint::translation
   };
   std::deque<PendingClosure> pending_closures;
   // Precomputed grids of finished submaps, most recently used first.
@@ -324,8 +344,12 @@ struct Slam2d::Impl {
     const bool agrees_with_graph =
         lo.agreement_scans <= 0 || (correction.translation().norm() <= lo.max_correction &&
                                     std::abs(correction.theta()) <= lo.max_heading_correction);
-    const PendingClosure closure{submap, node, s.local.inverse() * refined,
-                                 s.global * s.local.inverse() * refined};
+    const PendingClosure closure{submap,
+                                 node,
+                                 s.local.inverse() * refined,
+                                 s.global * s.local.inverse() * refined,
+                                 false,
+                                 closure_sigmas(s.grid, n, refined)};
     if (agrees_with_graph) {
       accept_loop_closure(closure);
       return;
@@ -358,12 +382,34 @@ struct Slam2d::Impl {
     remember_pending(closure);
   }
 
+  // A loop closure's translation sigmas in its submap's frame (PoseGraphOptions::
+  // loop_spread_limit): along the direction its scan fixes least and across it, how far its
+  // match `pose` (the grid's frame, which a submap's frame is a translation of) slides before
+  // its score falls by the uniqueness test's margin on both sides, and never below
+  // loop_translation_sigma.
+  TranslationSigmas closure_sigmas(const ProbabilityGrid& grid, const Node& n,
+                                   const Rigid2& pose) const {
+    const PoseGraphOptions& g = options.graph;
+    const Eigen::Vector2d along = Eigen::Rotation2Dd(pose.theta()) * n.weakest;
+    TranslationSigmas sigmas{along, g.loop_translation_sigma, g.loop_translation_sigma};
+    const double margin = options.loop.search.ambiguity_margin;
+    if (g.loop_spread_limit <= 0.0 || margin <= 0.0) return sigmas;
+    const Eigen::Vector2d across(-along.y(), along.x());
+    sigmas.along_sigma = std::max(
+        sigmas.along_sigma, match_spread(grid, n.points, pose, along, margin, g.loop_spread_limit));
+    sigmas.across_sigma = std::max(sigmas.across_sigma, match_spread(grid, n.points, pose, across,
+                                                                     margin, g.loop_spread_limit));
+    return sigmas;
+  }
+
   // A loop closure believed: a constraint of the graph.
   void accept_loop_closure(const PendingClosure& c) {
     const Submap& s = *submaps[c.submap];
-    constraints.push_back({c.submap, c.node, c.relative, true});
+    constraints.push_back({c.submap, c.node, c.relative, true, false, c.translation});
     ++nodes[c.node].loop_closures;
     ++stats.loop_closures;
+    if (c.translation.along_sigma > options.graph.loop_translation_sigma)
+      ++stats.sliding_loop_closures;
     // The map now holds the newest scans where this closure put them.
     if (c.node + 1 == nodes.size() || (!s.nodes.empty() && s.nodes.back() + 1 == nodes.size()))
       drift = heading_drift = 0.0;
@@ -399,7 +445,11 @@ struct Slam2d::Impl {
     const PoseGraphOptions& g = options.graph;
     for (const Constraint& c : constraints) {
       if (c.rejected || !finite(c.relative)) continue;
-      const double ts = c.loop ? g.loop_translation_sigma : g.submap_translation_sigma;
+      const TranslationSigmas ts =
+          c.translation.along_sigma > 0.0
+              ? c.translation
+              : TranslationSigmas::isotropic(c.loop ? g.loop_translation_sigma
+                                                    : g.submap_translation_sigma);
       const double rs = c.loop ? g.loop_rotation_sigma : g.submap_rotation_sigma;
       problem.AddResidualBlock(new ceres::AutoDiffCostFunction<RelativePoseCost, 3, 3, 3>(
                                    new RelativePoseCost(c.relative, ts, rs)),
@@ -456,7 +506,13 @@ struct Slam2d::Impl {
         if (!c.loop || c.rejected) continue;
         const Submap& s = *submaps[c.submap];
         const Rigid2 e = c.relative.inverse() * (s.global.inverse() * nodes[c.node].global);
-        const double t = e.translation().norm() / g.loop_translation_sigma;
+        // The translation's error in the submap's frame, as the graph's residual measures it.
+        const Eigen::Vector2d et =
+            (s.global.inverse() * nodes[c.node].global).translation() - c.relative.translation();
+        const TranslationSigmas& ts = c.translation;
+        const Eigen::Vector2d across(-ts.along.y(), ts.along.x());
+        const double t =
+            std::hypot(et.dot(ts.along) / ts.along_sigma, et.dot(across) / ts.across_sigma);
         const double r = e.theta() / g.loop_rotation_sigma;
         if (std::sqrt(t * t + r * r) > g.loop_outlier_sigmas) {
           c.rejected = true;
@@ -662,7 +718,7 @@ struct Slam2d::Impl {
       s.nodes.push_back(index);
       s.centre_sum += node.local.translation();
       node.submaps.push_back(a);
-      constraints.push_back({a, index, s.local.inverse() * node.local, false});
+      constraints.push_back({a, index, s.local.inverse() * node.local, false, false, {}});
     }
     nodes.push_back(std::move(node));
     rays.push_back(std::move(r));

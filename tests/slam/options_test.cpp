@@ -20,6 +20,20 @@ fs::path write_yaml(const std::string& name, const std::string& text) {
   return dir / name;
 }
 
+// The test site's settings are an example of tuning (docs/slam.md): they read, and they change
+// what the defaults would be.
+TEST(SlamOptions, TheTestSitesTuningReadsAndDiffersFromTheDefaults) {
+  MappingOptions tuned;
+  DiagnosticList d;
+  ASSERT_TRUE(read_mapping_options(
+      fs::path(STOREY_SOURCE_DIR) / "examples" / "test-site" / "slam.yaml", &tuned, d))
+      << d.to_string();
+  EXPECT_FALSE(d.has_errors()) << d.to_string();
+  const MappingOptions defaults;
+  EXPECT_LT(tuned.slam.graph.submap_translation_sigma,
+            defaults.slam.graph.submap_translation_sigma);
+}
+
 TEST(SlamOptions, PrintedSettingsReadBackToTheSameValues) {
   MappingOptions changed;
   changed.slam.local.scans_per_submap = 12;

@@ -219,6 +219,32 @@ TEST(CorrelativeScanMatcher, TheUniquenessTestFlagsACorridorButNotARoom) {
   }
 }
 
+TEST(MatchSpread, ACorridorsMatchSlidesAlongItButNotAcrossNorARoomsEitherWay) {
+  // Two walls and no ends: shifted along them the scan scores the same, out to the limit;
+  // across them a cell or two takes its points off the walls.
+  {
+    const ProbabilityGrid grid = corridor_grid();
+    const PointCloud points = points_of(test::scan_at(corridor(), Rigid2(0.1, 0, 0)));
+    const Rigid2 at(0.1, 0, 0);
+    EXPECT_DOUBLE_EQ(match_spread(grid, points, at, Eigen::Vector2d::UnitX(), 0.02, 2.0), 2.0);
+    EXPECT_LE(match_spread(grid, points, at, Eigen::Vector2d::UnitY(), 0.02, 2.0),
+              2.0 * grid.resolution());
+    // Diagonally the walls' offset grows with the shift's across part.
+    const double diagonal =
+        match_spread(grid, points, at, Eigen::Vector2d(1.0, 1.0).normalized(), 0.02, 2.0);
+    EXPECT_LE(diagonal, 3.0 * grid.resolution());
+  }
+  // A room's corners fix the scan both ways.
+  {
+    const auto room = test::test_room();
+    const ProbabilityGrid grid = grid_of(room, Rigid2(0, 0, 0));
+    const PointCloud points = points_of(test::scan_at(room, Rigid2(0, 0, 0)));
+    const std::vector<Eigen::Vector2d> directions{{1, 0}, {0, 1}};
+    for (const Eigen::Vector2d& u : directions)
+      EXPECT_LE(match_spread(grid, points, Rigid2(), u, 0.02, 2.0), 2.0 * grid.resolution());
+  }
+}
+
 TEST(LeastSquaresMatch, AWeakDirectionPriorHoldsOnlyThatDirection) {
   // In the corridor, least squares finds the offset across it from the scan, and the prior
   // along it sets x.

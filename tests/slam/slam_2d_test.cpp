@@ -52,7 +52,9 @@ std::vector<Rigid2> back_and_forth(int passes) {
 }
 
 Drive simulate(double translation_noise, double rotation_noise, double fov, unsigned seed,
-               const std::vector<Rigid2>& truth = room_drive()) {
+               const std::vector<Rigid2>& truth = room_drive(),
+               const std::vector<test::Segment>& world = test::test_room(),
+               double max_range = 20.0) {
   Drive d;
   d.truth = truth;
   std::mt19937 rng(seed);
@@ -68,7 +70,7 @@ Drive simulate(double translation_noise, double rotation_noise, double fov, unsi
     }
     d.odometry.push_back(odo);
     const int beams = static_cast<int>(std::lround(fov / (3.14159265358979323846 / 180.0)));
-    LaserScan s = test::scan_at(test::test_room(), d.truth[i], 20.0, 360);
+    LaserScan s = test::scan_at(world, d.truth[i], max_range, 360);
     // Keep the front `fov` of the 360-degree scan.
     LaserScan front;
     front.max_range = s.max_range;
@@ -225,6 +227,64 @@ TEST(Slam2d, ALevelsFirstScanPlacedWithUncertaintyStartsItsMapWithNoDrift) {
   EXPECT_GT(sure.widest_loop_window, 0.0);
   EXPECT_EQ(unsure.widest_loop_window, sure.widest_loop_window);
   EXPECT_LT(worst_absolute_error(unsure_path, sure_path), 0.01);
+}
+
+// A corridor 2 m wide and 26 m long, its ends and a niche near the west end further than the
+// laser's 6 m from its middle: there a scan sees two walls and fixes nothing along them.
+std::vector<test::Segment> long_corridor() {
+  std::vector<test::Segment> s{{{-1, -1}, {25, -1}}, {{25, -1}, {25, 1}}, {{25, 1}, {3, 1}},
+                               {{3, 1}, {3, 2}},     {{3, 2}, {1, 2}},    {{1, 2}, {1, 1}},
+                               {{1, 1}, {-1, 1}},    {{-1, 1}, {-1, -1}}};
+  for (test::Segment& g : s) {
+    g.a.array() += 0.025;
+    g.b.array() += 0.025;
+  }
+  return s;
+}
+
+// Along the corridor and back, `passes` times, turning on the spot at each end.
+std::vector<Rigid2> corridor_drive(int passes) {
+  std::vector<Rigid2> poses;
+  Rigid2 p(0.0, 0.0, 0.0);
+  poses.push_back(p);
+  for (int k = 0; k < 2 * passes; ++k) {
+    for (int i = 0; i < 46; ++i) poses.push_back(p = p * Rigid2(0.5, 0.0, 0.0));
+    for (int i = 0; i < 6; ++i)
+      poses.push_back(p = p * Rigid2(0.0, 0.0, 3.14159265358979323846 / 6));
+  }
+  return poses;
+}
+
+// A loop closure in the corridor's middle matches its scan about as well a few cells along the
+// walls, and is made where the graph had the scan, odometry's drift included. Held at the loop
+// sigma along the corridor, such closures outweigh the closures at the ends, which see where
+// the corridor ends; held along it only as far as their match fixes it (the spread of the
+// score), they give way. Three drives with odometry of 2 % a step: the worst error 0.13 to 0.21
+// m with every closure held at the loop sigma, 0.08 to 0.12 m so. (The test site's survey with
+// the defaults: corridor ATE 17.7 cm to 2.5 cm.)
+TEST(Slam2d, ALoopClosureThatSlidesAlongACorridorHoldsItOnlyAsFarAsItsMatchFixesIt) {
+  for (const unsigned seed : {3u, 7u, 11u}) {
+    const Drive d =
+        simulate(0.02, 0.02, 3.14159265358979323846, seed, corridor_drive(3), long_corridor(), 6.0);
+    const auto run = [&](double spread_limit) {
+      Slam2dOptions o;
+      o.graph.loop_spread_limit = spread_limit;
+      Slam2d slam(o);
+      for (std::size_t i = 0; i < d.scans.size(); ++i)
+        slam.add_scan(d.scans[i], d.odometry[i], Rigid2());
+      slam.finish();
+      return std::pair{slam.statistics(), slam.trajectory()};
+    };
+    const auto [held, held_path] = run(0.0);
+    const auto [sliding, sliding_path] = run(4.0);
+    EXPECT_EQ(held.sliding_loop_closures, 0u);
+    EXPECT_GT(sliding.sliding_loop_closures, 0u) << seed;
+    EXPECT_LT(sliding.sliding_loop_closures, sliding.loop_closures) << seed;
+    const double before = worst_absolute_error(held_path, d.truth);
+    const double after = worst_absolute_error(sliding_path, d.truth);
+    EXPECT_LT(after, 0.15) << seed;
+    EXPECT_LT(after, 0.75 * before) << seed << ": " << before;
+  }
 }
 
 }  // namespace

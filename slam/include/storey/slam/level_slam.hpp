@@ -23,6 +23,9 @@ struct SlamStatistics {
   std::size_t rejected_loop_closures = 0;   // found, then dropped as outliers
   std::size_t loop_full_searches = 0;       // loop searches that needed branch and bound
   std::size_t ambiguous_loop_closures = 0;  // matches dropped by the uniqueness test
+  // Loop closures whose match slid along their scan's weakest direction further than
+  // loop_translation_sigma (PoseGraphOptions::loop_spread_limit): held more loosely that way.
+  std::size_t sliding_loop_closures = 0;
   // Matches that corrected the graph too much to be believed alone, and found no other to agree
   // with when they were made (one may confirm them later).
   std::size_t unconfirmed_loop_closures = 0;

@@ -116,4 +116,11 @@ Rigid2 refine_match(const ProbabilityGrid& grid, const PointCloud& points, const
 // The mean probability under the points at `pose` (nearest cell).
 double match_score(const ProbabilityGrid& grid, const PointCloud& points, const Rigid2& pose);
 
+// How far a match slides along `direction` (a unit vector in the grid's frame): the smallest
+// shift, in steps of one cell and then growing by half, at which match_score falls by at least
+// `margin` below its score at `pose` on both sides; `limit` (m) when none below it does. A scan
+// of a corridor's two walls slides along it to `limit`, and across it by a cell.
+double match_spread(const ProbabilityGrid& grid, const PointCloud& points, const Rigid2& pose,
+                    const Eigen::Vector2d& direction, double margin, double limit);
+
 }  // namespace storey::slam

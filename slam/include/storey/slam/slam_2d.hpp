@@ -159,6 +159,12 @@ struct PoseGraphOptions {
   double loop_rotation_sigma = 0.01;           // rad
   double huber_scale = 1.0;  // in sigmas: loop closures further off than this count linearly
   double loop_outlier_sigmas = 0.0;  // loop closures left further off are dropped (0: never)
+  // A loop closure's translation sigma along the direction its scan fixes least, and across it,
+  // is at least how far its match slides that way before the score falls by the uniqueness
+  // test's margin (loop.search.ambiguity_margin) on both sides, up to this (m; 0: the
+  // isotropic loop_translation_sigma for every closure). A corridor's match slid along it says
+  // little about where along it the scan is, and the graph is told so.
+  double loop_spread_limit = 4.0;
   int max_iterations = 50;
 };
 
