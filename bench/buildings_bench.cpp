@@ -33,6 +33,7 @@
 #include "storey/sim/survey_plan.hpp"
 #include "storey/slam/evaluation.hpp"
 #include "storey/slam/mapping.hpp"
+#include "storey/slam/options.hpp"
 
 namespace fs = std::filesystem;
 using namespace storey;
@@ -77,7 +78,8 @@ double worst_height(const script::Scene& extracted, const script::Scene& truth,
   return worst;
 }
 
-bool bench_building(const fs::path& work, unsigned long long seed, bool planned, Row* row) {
+bool bench_building(const fs::path& work, unsigned long long seed, bool planned,
+                    const slam::MappingOptions& mapping, Row* row) {
   const auto start = std::chrono::steady_clock::now();
   const sim::GeneratedBuilding b = sim::generate_building(seed);
   row->seed = seed;
@@ -117,8 +119,7 @@ bool bench_building(const fs::path& work, unsigned long long seed, bool planned,
   const std::optional<script::Scene> truth =
       run ? script::load_scene(r.output / "truth" / "world.scene", {}, d) : std::nullopt;
   const std::optional<MultiLevelMap> map =
-      truth ? slam::map_recording(*run, slam::MappingOptions{}, d, nullptr, {}, r.output)
-            : std::nullopt;
+      truth ? slam::map_recording(*run, mapping, d, nullptr, {}, r.output) : std::nullopt;
   if (!map) {
     std::fprintf(stderr, "seed %llu:\n%s", seed, d.to_string().c_str());
     return false;
@@ -227,7 +228,18 @@ int main(int argc, char** argv) {
   app.add_flag("--planned", planned,
                "drive storey plan's tour (at the generator's 0.4 m/s) instead of the generator's "
                "survey");
+  std::string config;
+  app.add_option("--config", config,
+                 "settings of storey map --config, to set a change beside the defaults");
   CLI11_PARSE(app, argc, argv);
+  slam::MappingOptions mapping;
+  if (!config.empty()) {
+    DiagnosticList d;
+    if (!slam::read_mapping_options(config, &mapping, d)) {
+      std::fprintf(stderr, "%s", d.to_string().c_str());
+      return 2;
+    }
+  }
   if (sheet.empty()) sheet = (fs::path(work) / "contact_sheet.png").string();
   std::printf("%-6s %3s %5s %7s %6s %7s %7s %7s %7s %7s %7s %6s %8s %7s %6s %7s\n", "seed", "st",
               "split", "levels", "merged", "right", "ATE m", "z m", "recall", "precis", "ends m",
@@ -235,7 +247,8 @@ int main(int argc, char** argv) {
   std::vector<Row> rows;
   for (int i = 0; i < seeds; ++i) {
     Row r;
-    if (!bench_building(work, first + static_cast<unsigned long long>(i), planned, &r)) continue;
+    if (!bench_building(work, first + static_cast<unsigned long long>(i), planned, mapping, &r))
+      continue;
     std::printf(
         "%-6llu %3d %5s %3zu/%-3zu %6s %6.1f%% %7.3f %7.3f %6.1f%% %6.1f%% %7.3f %5.1f%% "
         "%4zu/%-3zu "
