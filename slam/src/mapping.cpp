@@ -538,6 +538,16 @@ void add_statistics(const SlamStatistics& s, SlamStatistics* total) {
 
 }  // namespace
 
+MappingOptions MappingOptions::for_levels(bool has_imu) const {
+  MappingOptions o = *this;
+  if (imu_heading && has_imu) {
+    LocalSlamOptions& local = o.slam.local;
+    local.rotation_sigma_per_radian = local.imu_rotation_sigma_per_radian;
+    local.rotation_sigma_per_metre = local.imu_rotation_sigma_per_metre;
+  }
+  return o;
+}
+
 CarmenLimits MappingOptions::carmen_limits() const {
   CarmenLimits limits;
   limits.lines.max_line_bytes = static_cast<std::size_t>(input_max_line_bytes);
@@ -641,7 +651,8 @@ std::optional<MultiLevelMap> map_recording(const Dataset& recording, const Mappi
                                     missing_frames));
 
   // 3) 1D SLAM on z; 4) 2D SLAM per level; 5) the levels' alignment.
-  const LevelRuns runs = map_levels(inputs, &transitions, options, progress);
+  const LevelRuns runs =
+      map_levels(inputs, &transitions, options.for_levels(!recording.imu.empty()), progress);
   const std::vector<double>& level_z = runs.level_z;
   const auto failed = [&]() {
     for (const auto& slam : runs.slams)

@@ -157,6 +157,17 @@ const std::vector<Key>& keys() {
          return detail::SettingRef{&o.slam.local.rotation_sigma_per_radian, nullptr};
        },
        "rad per radian turned"},
+      {"local_matching", "imu_rotation_sigma_per_radian", 1, 0, 1e6,
+       [](MappingOptions& o) {
+         return detail::SettingRef{&o.slam.local.imu_rotation_sigma_per_radian, nullptr};
+       },
+       "rad per radian turned, instead of rotation_sigma_per_radian where the IMU's heading "
+       "turns the prediction (mapping.imu_heading)"},
+      {"local_matching", "imu_rotation_sigma_per_metre", 1, 0, 1e6,
+       [](MappingOptions& o) {
+         return detail::SettingRef{&o.slam.local.imu_rotation_sigma_per_metre, nullptr};
+       },
+       "rad per metre driven, instead of rotation_sigma_per_metre there"},
       {"local_matching", "rotation_sigma_per_metre", 1, 0, 1e6,
        [](MappingOptions& o) {
          return detail::SettingRef{&o.slam.local.rotation_sigma_per_metre, nullptr};
@@ -375,14 +386,12 @@ const std::vector<Key>& keys() {
        "straight wall) "
        "close no loops"},
       {"loop_closure", "occupied_space_weight", 1, 0, 1e6,
-       [](MappingOptions& o) {
-         return detail::SettingRef{&o.slam.loop.refine.occupied_space_weight, nullptr};
-       },
+       [](MappingOptions&
+              o) { return detail::SettingRef{&o.slam.loop.refine.occupied_space_weight, nullptr}; },
        "least squares refinement of a match"},
       {"loop_closure", "translation_weight", 1, 0, 1e6,
-       [](MappingOptions& o) {
-         return detail::SettingRef{&o.slam.loop.refine.translation_weight, nullptr};
-       },
+       [](MappingOptions&
+              o) { return detail::SettingRef{&o.slam.loop.refine.translation_weight, nullptr}; },
        ""},
       {"loop_closure", "rotation_weight", 1, 0, 1e6,
        [](MappingOptions&

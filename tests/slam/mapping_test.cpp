@@ -87,6 +87,27 @@ TEST(LevelHeights, HeightsCloserThanTheMergeDistanceAreOneLevel) {
   EXPECT_NEAR(z[1], 0.1, 1e-9);  // the first level keeps z = 0: its variance is 0
 }
 
+// A run whose IMU turns the prediction gives local matching the gyro's rotation sigmas; one
+// with no IMU, or with imu_heading off, keeps the wheels'. Nothing else changes.
+TEST(MappingOptions, TheLevelsTakeTheGyrosRotationSigmasWhereTheImuTurnsThePrediction) {
+  MappingOptions o;
+  o.slam.local.imu_rotation_sigma_per_radian = 0.003;
+  o.slam.local.imu_rotation_sigma_per_metre = 0.004;
+  const LocalSlamOptions with = o.for_levels(true).slam.local;
+  EXPECT_EQ(with.rotation_sigma_per_radian, 0.003);
+  EXPECT_EQ(with.rotation_sigma_per_metre, 0.004);
+  EXPECT_EQ(with.translation_sigma_per_metre, o.slam.local.translation_sigma_per_metre);
+  EXPECT_EQ(with.rotation_sigma, o.slam.local.rotation_sigma);
+  const LocalSlamOptions without = o.for_levels(false).slam.local;
+  EXPECT_EQ(without.rotation_sigma_per_radian, o.slam.local.rotation_sigma_per_radian);
+  EXPECT_EQ(without.rotation_sigma_per_metre, o.slam.local.rotation_sigma_per_metre);
+  o.imu_heading = false;
+  EXPECT_EQ(o.for_levels(true).slam.local.rotation_sigma_per_radian,
+            o.slam.local.rotation_sigma_per_radian);
+  EXPECT_LT(MappingOptions{}.slam.local.imu_rotation_sigma_per_radian,
+            MappingOptions{}.slam.local.rotation_sigma_per_radian);
+}
+
 TEST(MakeLevelSlam, TheGridBackEndByNameAndNoneForAnUnknownName) {
   MappingOptions options;
   EXPECT_EQ(options.backend, "grid");

@@ -68,6 +68,10 @@ struct MappingOptions {
   int input_max_line_bytes = 16 << 20;  // bytes
   int input_max_readings = 100000;
   CarmenLimits carmen_limits() const;
+  // The options each level's SLAM runs with: where the IMU's heading turns the prediction
+  // (imu_heading, and a run with IMU readings), local matching's rotation sigmas are the
+  // IMU's (LocalSlamOptions::imu_rotation_sigma_per_radian and _per_metre).
+  MappingOptions for_levels(bool has_imu) const;
 };
 
 // The 2D SLAM back ends by name: "grid" (Slam2d).

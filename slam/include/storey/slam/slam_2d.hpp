@@ -53,6 +53,13 @@ struct LocalSlamOptions {
   double rotation_sigma = 0.005;               // rad, at rest
   double rotation_sigma_per_radian = 0.1;      // rad per radian turned
   double rotation_sigma_per_metre = 0.05;      // rad per metre driven
+  // Where the IMU's heading turns the prediction (MappingOptions::imu_heading), its turn is a
+  // gyro's, not the wheels': these replace the two above (a gyro's scale error of 1 %, and a
+  // drift of 5 mrad a metre at walking pace). The calibration below scales them as it would.
+  // (The test site's survey: its street level, entered facing the open street, took a
+  // heading 6 deg off from scans of few returns within a second with the wheels' sigmas.)
+  double imu_rotation_sigma_per_radian = 0.01;
+  double imu_rotation_sigma_per_metre = 0.005;
   // Calibration of that model from the data: odometry's errors against the laser's own match
   // (least squares without the prior) over the last `calibration_window` scans that fix their
   // pose (scan_conditioning at least calibration_min_conditioning) scale the sigmas above: their
