@@ -65,8 +65,8 @@ std::optional<MultiLevelMap> map_log(const fs::path& log_path, double* seconds) 
 
 }  // namespace
 
-// semantics_bench [DATASET]: the simulated survey (out/survey by default, as tools/demo.sh
-// writes it), mapped with examples/test-site/slam.yaml.
+// semantics_bench [DATASET [SETTINGS.yaml]]: the simulated survey (out/survey by default, as
+// tools/demo.sh writes it), mapped with the default settings or those of storey map --config.
 int main(int argc, char** argv) {
   const fs::path root = STOREY_SOURCE_DIR;
   const fs::path data = root / ".." / "shared" / "data";
@@ -82,7 +82,7 @@ int main(int argc, char** argv) {
     DiagnosticList d;
     const std::optional<Dataset> run = read_dataset(survey, d);
     slam::MappingOptions options;
-    if (run && slam::read_mapping_options(root / "examples/test-site/slam.yaml", &options, d)) {
+    if (run && (argc <= 2 || slam::read_mapping_options(argv[2], &options, d))) {
       slam::MappingReport report;
       const auto start = std::chrono::steady_clock::now();
       const std::optional<MultiLevelMap> maps =

@@ -28,7 +28,7 @@ for dir in examples/*/; do
 done
 ./build/cli/storey simulate examples/test-site/test-site.scene --path survey -o out/survey
 echo "out/survey/ ($(du -sh out/survey | cut -f1)): the dataset a robot would record (docs/dataset-format.md)"
-./build/cli/storey map out/survey -o out/survey-maps --config examples/test-site/slam.yaml
+./build/cli/storey map out/survey -o out/survey-maps
 ./build/cli/storey extract out/survey-maps --run out/survey -o out/survey-building.scene \
   --debug-dir out/survey-extract
 ./build/cli/storey compile out/survey-building.scene -o out/survey-building.glb

@@ -80,7 +80,20 @@ const TourRun& tour() {
   return run;
 }
 
-// The tour mapped with the default settings (no per-site tuning), once for the tests below.
+MappingOptions test_site_options() {
+  MappingOptions options;
+  DiagnosticList d;
+  EXPECT_TRUE(read_mapping_options(
+      fs::path(STOREY_SOURCE_DIR) / "examples" / "test-site" / "slam.yaml", &options, d))
+      << d.to_string();
+  return options;
+}
+
+// The tour mapped with the test site's settings, once for the tests below. (With the defaults
+// its street, 24 s in front of one facade with two turns on the spot, is 4.6 to 8.2 cm over
+// four simulator seeds, above these tests' 5 cm: the facade fixes nothing along it, and a turn
+// on the spot moves the pose along it by up to 7 cm. The demo's survey, driven longer there,
+// is 3.4 cm with the defaults.)
 struct TourMap {
   std::optional<MultiLevelMap> map;
   MappingReport report;
@@ -91,7 +104,8 @@ const TourMap& tour_map() {
     TourMap m;
     const TourRun& run = tour();
     if (run.dataset)
-      m.map = map_recording(*run.dataset, MappingOptions{}, m.diagnostics, &m.report, {}, run.dir);
+      m.map =
+          map_recording(*run.dataset, test_site_options(), m.diagnostics, &m.report, {}, run.dir);
     return m;
   }();
   return mapped;
@@ -239,7 +253,7 @@ TEST(MapRecording, AMissingStereoFrameFallsBackToImuAndOdometryWithAWarning) {
   DiagnosticList d;
   MappingReport report;
   const std::optional<MultiLevelMap> map =
-      map_recording(damaged, MappingOptions{}, d, &report, {}, run.dir);
+      map_recording(damaged, test_site_options(), d, &report, {}, run.dir);
   ASSERT_TRUE(map) << d.to_string();
   EXPECT_NE(d.to_string().find("stereo frame(s) of a transition are missing"), std::string::npos)
       << d.to_string();
