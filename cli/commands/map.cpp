@@ -47,6 +47,9 @@ void print_mapping_report(const MultiLevelMap& map, const slam::MappingReport& r
                      ? "; the level its first scan matched, not the nearest in height"
                  : t.identity == Identity::kToldApart
                      ? "; a new level: its first scan contradicts every level near in height"
+                 : t.identity == Identity::kUndecided
+                     ? "; by height alone: its first scan told the levels near in height apart "
+                       "from none"
                      : "");
   // Without a usable clock there is no data time to compare with.
   const std::string data = result.usable_clock

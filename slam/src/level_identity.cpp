@@ -74,4 +74,36 @@ ScanAgreement scan_agreement(const OccupancyGrid& map, const LaserScan& scan,
   return best;
 }
 
+LevelDecision decide_level(const std::vector<std::optional<ScanAgreement>>& candidates,
+                           const LevelIdentityOptions& options) {
+  LevelDecision d;
+  std::optional<std::size_t> best;
+  double best_explained = 0.0;  // the share of the scan's endpoints on the map's walls
+  bool all_contradict = true;
+  std::size_t mapped = 0;
+  for (std::size_t k = 0; k < candidates.size(); ++k) {
+    if (!candidates[k]) {
+      all_contradict = false;
+      continue;
+    }
+    ++mapped;
+    const ScanAgreement& a = *candidates[k];
+    if (!a.contradicts(options)) all_contradict = false;
+    const double explained = a.endpoints ? static_cast<double>(a.hits) / a.endpoints : 0.0;
+    if (a.matches(options) && (!best || (*best != 0 && explained > best_explained))) {
+      best = k;
+      best_explained = explained;
+    }
+  }
+  if (best) {
+    d.kind = *best == 0 ? LevelDecision::Kind::kScanAgreed : LevelDecision::Kind::kRecognised;
+    d.candidate = *best;
+  } else if (mapped > 0 && all_contradict) {
+    d.kind = LevelDecision::Kind::kToldApart;
+  } else if (mapped >= 2) {
+    d.kind = LevelDecision::Kind::kUndecided;
+  }
+  return d;
+}
+
 }  // namespace storey::slam

@@ -352,36 +352,35 @@ std::size_t enter_level(Transition* tr, const ScanInput* first, const Rigid2& pr
   std::size_t to = candidates.empty() ? heights->size() : candidates.front();
   const LevelIdentityOptions& o = options.levels.identity;
   if (first && !candidates.empty() && o.window > 0.0) {
-    std::optional<std::size_t> best;
-    double best_agreement = 0.0;  // the share of the scan's endpoints on its walls
-    bool all_contradict = true;
+    std::vector<std::optional<ScanAgreement>> agreements;
     for (std::size_t k : candidates) {
       if (runs.scans_of[k].empty()) {
-        all_contradict = false;
+        agreements.emplace_back();
         continue;
       }
       const OccupancyGrid map = runs.slams[k]->occupancy_grid(options.map_resolution);
-      const ScanAgreement a = scan_agreement(map, *first->scan, predicted, first->laser_in_robot,
-                                             options.slam.filter.max_range, o);
-      if (!a.contradicts(o)) all_contradict = false;
-      // The nearest in height if it matches: the scan overrules the height only where the
-      // height's choice does not fit (a split level beside it sees into it through the
-      // opening between them, and may know the place better than its own map does). Else,
-      // of the others that match, the one whose map explains most of the scan.
-      const double explained = a.endpoints ? static_cast<double>(a.hits) / a.endpoints : 0.0;
-      if (a.matches(o) && (!best || explained > best_agreement)) {
-        best = k;
-        best_agreement = explained;
-      }
-      if (best && *best == candidates.front()) break;
+      agreements.push_back(scan_agreement(map, *first->scan, predicted, first->laser_in_robot,
+                                          options.slam.filter.max_range, o));
     }
-    if (best) {
-      tr->identity = *best == candidates.front() ? Transition::Identity::kScanAgreed
-                                                 : Transition::Identity::kRecognised;
-      to = *best;
-    } else if (all_contradict) {
-      tr->identity = Transition::Identity::kToldApart;
-      to = heights->size();
+    using Kind = LevelDecision::Kind;
+    const LevelDecision d = decide_level(agreements, o);
+    switch (d.kind) {
+      case Kind::kHeight:
+        break;
+      case Kind::kScanAgreed:
+        tr->identity = Transition::Identity::kScanAgreed;
+        break;
+      case Kind::kRecognised:
+        tr->identity = Transition::Identity::kRecognised;
+        to = candidates[d.candidate];
+        break;
+      case Kind::kToldApart:
+        tr->identity = Transition::Identity::kToldApart;
+        to = heights->size();
+        break;
+      case Kind::kUndecided:
+        tr->identity = Transition::Identity::kUndecided;
+        break;
     }
   }
   tr->to_level = heights->enter(to, dz);
@@ -653,6 +652,15 @@ std::optional<MultiLevelMap> map_recording(const Dataset& recording, const Mappi
   // 3) 1D SLAM on z; 4) 2D SLAM per level; 5) the levels' alignment.
   const LevelRuns runs =
       map_levels(inputs, &transitions, options.for_levels(!recording.imu.empty()), progress);
+  // Levels the scans could not tell apart: the height chose, and the user should know that a
+  // level may be two (or two one).
+  for (const Transition& t : transitions)
+    if (t.identity == Transition::Identity::kUndecided)
+      diagnostics.warning(
+          {name, 0, 0},
+          fmt::format("transition {:.1f}-{:.1f} s: levels near in height that its first scan "
+                      "could not tell apart; level {} by height alone (levels.identity_*)",
+                      t.start, t.end, t.to_level));
   const std::vector<double>& level_z = runs.level_z;
   const auto failed = [&]() {
     for (const auto& slam : runs.slams)

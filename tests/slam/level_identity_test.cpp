@@ -96,5 +96,43 @@ TEST(LevelIdentity, AMapThatHasNotSeenThePlaceGivesNoVerdict) {
   EXPECT_FALSE(a.contradicts(o));
 }
 
+// What decide_level makes of the candidates' verdicts (nearest in height first).
+TEST(LevelIdentity, TheDecisionNamesTheLevelOrSaysThatTheScanCouldNotTellThemApart) {
+  using Kind = LevelDecision::Kind;
+  const LevelIdentityOptions o;
+  const auto agreement = [](std::size_t known, std::size_t hits) {
+    ScanAgreement a;
+    a.endpoints = 100;
+    a.known = known;
+    a.hits = hits;
+    return std::optional<ScanAgreement>(a);
+  };
+  const auto matching = agreement(80, 60), better = agreement(90, 85);
+  const auto contradicting = agreement(80, 10), unseen = agreement(20, 15);
+  const std::optional<ScanAgreement> unmapped;
+  ASSERT_TRUE(matching->matches(o) && better->matches(o) && contradicting->contradicts(o));
+  ASSERT_FALSE(unseen->matches(o) || unseen->contradicts(o));
+  // The nearest matches: it is the level, even where another explains more of the scan.
+  LevelDecision d = decide_level({matching, better}, o);
+  EXPECT_EQ(d.kind, Kind::kScanAgreed);
+  EXPECT_EQ(d.candidate, 0u);
+  // The nearest does not fit: of the others that match, the one that explains most.
+  d = decide_level({contradicting, matching, better}, o);
+  EXPECT_EQ(d.kind, Kind::kRecognised);
+  EXPECT_EQ(d.candidate, 2u);
+  // Every map contradicts the scan: a new level.
+  EXPECT_EQ(decide_level({contradicting, contradicting}, o).kind, Kind::kToldApart);
+  // Two known levels near in height, and the scan tells neither apart: the height chooses,
+  // and says so.
+  d = decide_level({unseen, contradicting}, o);
+  EXPECT_EQ(d.kind, Kind::kUndecided);
+  EXPECT_EQ(d.candidate, 0u);
+  EXPECT_EQ(decide_level({unseen, unseen}, o).kind, Kind::kUndecided);
+  // One known level near in height: the height alone, as before there was a scan to ask.
+  EXPECT_EQ(decide_level({unseen}, o).kind, Kind::kHeight);
+  EXPECT_EQ(decide_level({unseen, unmapped}, o).kind, Kind::kHeight);
+  EXPECT_EQ(decide_level({unmapped}, o).kind, Kind::kHeight);
+}
+
 }  // namespace
 }  // namespace storey::slam

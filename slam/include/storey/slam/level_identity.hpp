@@ -5,6 +5,9 @@
 // few centimetres apart with different layouts are not merged.
 #pragma once
 
+#include <optional>
+#include <vector>
+
 #include "storey/core/dataset.hpp"
 #include "storey/core/occupancy_grid.hpp"
 #include "storey/slam/rigid2.hpp"
@@ -47,5 +50,21 @@ struct ScanAgreement {
 ScanAgreement scan_agreement(const OccupancyGrid& map, const LaserScan& scan,
                              const Rigid2& predicted, const Rigid2& laser_in_robot,
                              double max_range, const LevelIdentityOptions& options);
+
+// Which of the candidate levels (the known levels within the height gate, nearest in height
+// first) a transition entered, from the first scan's agreement with each one's map (nullopt:
+// the level has no map yet, and no verdict). The nearest if it matches: a split level beside
+// it sees into it through the opening between them, and may know the place better than its
+// own map does; else, of the others that match, the one whose map explains most of the scan's
+// endpoints; a new level when every mapped candidate contradicts the scan; else the height
+// decides (the nearest), and where two or more candidates have maps that is `undecided`: the
+// scan told none of them apart.
+struct LevelDecision {
+  enum class Kind { kHeight, kScanAgreed, kRecognised, kToldApart, kUndecided };
+  Kind kind = Kind::kHeight;
+  std::size_t candidate = 0;  // the level entered, as an index into the candidates (not kToldApart)
+};
+LevelDecision decide_level(const std::vector<std::optional<ScanAgreement>>& candidates,
+                           const LevelIdentityOptions& options);
 
 }  // namespace storey::slam

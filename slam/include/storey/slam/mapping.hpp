@@ -90,12 +90,15 @@ struct Transition {
   std::size_t from_level = 0, to_level = 0;
   // How the level entered was told: by height alone, or by the first scan after it matched
   // against the candidates' maps (level_identity.hpp): a level the height did not put first
-  // (`recognised`), or a new one although the height fit a known one (`told_apart`).
+  // (`recognised`), a new one although the height fit a known one (`told_apart`), or the
+  // nearest in height although two or more known levels were near enough and the scan told
+  // none of them apart (`undecided`: map_recording warns).
   enum class Identity {
     kHeight,
     kScanAgreed,
     kRecognised,
-    kToldApart
+    kToldApart,
+    kUndecided
   } identity = Identity::kHeight;
 };
 
