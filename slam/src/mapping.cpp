@@ -362,26 +362,10 @@ std::size_t enter_level(Transition* tr, const ScanInput* first, const Rigid2& pr
       agreements.push_back(scan_agreement(map, *first->scan, predicted, first->laser_in_robot,
                                           options.slam.filter.max_range, o));
     }
-    using Kind = LevelDecision::Kind;
     const LevelDecision d = decide_level(agreements, o);
-    switch (d.kind) {
-      case Kind::kHeight:
-        break;
-      case Kind::kScanAgreed:
-        tr->identity = Transition::Identity::kScanAgreed;
-        break;
-      case Kind::kRecognised:
-        tr->identity = Transition::Identity::kRecognised;
-        to = candidates[d.candidate];
-        break;
-      case Kind::kToldApart:
-        tr->identity = Transition::Identity::kToldApart;
-        to = heights->size();
-        break;
-      case Kind::kUndecided:
-        tr->identity = Transition::Identity::kUndecided;
-        break;
-    }
+    tr->identity = d.kind;
+    if (d.kind == LevelDecision::Kind::kRecognised) to = candidates[d.candidate];
+    if (d.kind == LevelDecision::Kind::kToldApart) to = heights->size();
   }
   tr->to_level = heights->enter(to, dz);
   return tr->to_level;

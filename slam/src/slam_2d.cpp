@@ -78,9 +78,17 @@ struct Node {
 // A translation's sigmas along a direction and across it (m; the direction a unit vector).
 struct TranslationSigmas {
   Eigen::Vector2d along = Eigen::Vector2d::UnitX();
-  double along_sigma = 0.0, across_sigma = 0.0;
+  double along_sigma = 1.0, across_sigma = 1.0;
   static TranslationSigmas isotropic(double sigma) {
     return {Eigen::Vector2d::UnitX(), sigma, sigma};
+  }
+  Eigen::Vector2d across() const { return {-along.y(), along.x()}; }
+  // Rows: an error's part along the direction and across it, each over its sigma.
+  Eigen::Matrix2d weight() const {
+    Eigen::Matrix2d w;
+    w.row(0) = along.transpose() / along_sigma;
+    w.row(1) = across().transpose() / across_sigma;
+    return w;
   }
 };
 
@@ -89,8 +97,8 @@ struct Constraint {
   Rigid2 relative;  // the node's pose in the submap's frame
   bool loop;
   bool rejected = false;  // a loop closure the rest of the graph disagrees with
-  // A loop closure's, in the submap's frame (PoseGraphOptions::loop_spread_limit); unset
-  // (along_sigma 0): the options' isotropic sigma.
+  // In the submap's frame: a loop closure's from its match (PoseGraphOptions::
+  // loop_spread_limit), a scan's in its submap submap_translation_sigma.
   TranslationSigmas translation;
 };
 
@@ -101,12 +109,11 @@ struct RelativePoseCost {
                          rotation_sigma) {}
   RelativePoseCost(const Rigid2& relative, const TranslationSigmas& translation,
                    double rotation_sigma)
-      : x_(relative.x()), y_(relative.y()), theta_(relative.theta()), ir_(1.0 / rotation_sigma) {
-    // Rows: the error along the direction and across it, each over its sigma.
-    const Eigen::Vector2d& u = translation.along;
-    w_ << u.x() / translation.along_sigma, u.y() / translation.along_sigma,
-        -u.y() / translation.across_sigma, u.x() / translation.across_sigma;
-  }
+      : x_(relative.x()),
+        y_(relative.y()),
+        theta_(relative.theta()),
+        ir_(1.0 / rotation_sigma),
+        w_(translation.weight()) {}
   template <typename T>
   bool operator()(const T* const a, const T* const b, T* residual) const {
     using std::cos;
@@ -394,11 +401,11 @@ struct Slam2d::Impl {
     TranslationSigmas sigmas{along, g.loop_translation_sigma, g.loop_translation_sigma};
     const double margin = options.loop.search.ambiguity_margin;
     if (g.loop_spread_limit <= 0.0 || margin <= 0.0) return sigmas;
-    const Eigen::Vector2d across(-along.y(), along.x());
     sigmas.along_sigma = std::max(
         sigmas.along_sigma, match_spread(grid, n.points, pose, along, margin, g.loop_spread_limit));
-    sigmas.across_sigma = std::max(sigmas.across_sigma, match_spread(grid, n.points, pose, across,
-                                                                     margin, g.loop_spread_limit));
+    sigmas.across_sigma =
+        std::max(sigmas.across_sigma,
+                 match_spread(grid, n.points, pose, sigmas.across(), margin, g.loop_spread_limit));
     return sigmas;
   }
 
@@ -445,14 +452,9 @@ struct Slam2d::Impl {
     const PoseGraphOptions& g = options.graph;
     for (const Constraint& c : constraints) {
       if (c.rejected || !finite(c.relative)) continue;
-      const TranslationSigmas ts =
-          c.translation.along_sigma > 0.0
-              ? c.translation
-              : TranslationSigmas::isotropic(c.loop ? g.loop_translation_sigma
-                                                    : g.submap_translation_sigma);
       const double rs = c.loop ? g.loop_rotation_sigma : g.submap_rotation_sigma;
       problem.AddResidualBlock(new ceres::AutoDiffCostFunction<RelativePoseCost, 3, 3, 3>(
-                                   new RelativePoseCost(c.relative, ts, rs)),
+                                   new RelativePoseCost(c.relative, c.translation, rs)),
                                c.loop ? new ceres::HuberLoss(g.huber_scale) : nullptr,
                                submap_params[c.submap].data(), node_params[c.node].data());
     }
@@ -509,10 +511,7 @@ struct Slam2d::Impl {
         // The translation's error in the submap's frame, as the graph's residual measures it.
         const Eigen::Vector2d et =
             (s.global.inverse() * nodes[c.node].global).translation() - c.relative.translation();
-        const TranslationSigmas& ts = c.translation;
-        const Eigen::Vector2d across(-ts.along.y(), ts.along.x());
-        const double t =
-            std::hypot(et.dot(ts.along) / ts.along_sigma, et.dot(across) / ts.across_sigma);
+        const double t = (c.translation.weight() * et).norm();
         const double r = e.theta() / g.loop_rotation_sigma;
         if (std::sqrt(t * t + r * r) > g.loop_outlier_sigmas) {
           c.rejected = true;
@@ -718,7 +717,8 @@ struct Slam2d::Impl {
       s.nodes.push_back(index);
       s.centre_sum += node.local.translation();
       node.submaps.push_back(a);
-      constraints.push_back({a, index, s.local.inverse() * node.local, false, false, {}});
+      constraints.push_back({a, index, s.local.inverse() * node.local, false, false,
+                             TranslationSigmas::isotropic(options.graph.submap_translation_sigma)});
     }
     nodes.push_back(std::move(node));
     rays.push_back(std::move(r));

@@ -92,14 +92,10 @@ struct Transition {
   // against the candidates' maps (level_identity.hpp): a level the height did not put first
   // (`recognised`), a new one although the height fit a known one (`told_apart`), or the
   // nearest in height although two or more known levels were near enough and the scan told
-  // none of them apart (`undecided`: map_recording warns).
-  enum class Identity {
-    kHeight,
-    kScanAgreed,
-    kRecognised,
-    kToldApart,
-    kUndecided
-  } identity = Identity::kHeight;
+  // none of them apart (`undecided`: map_recording warns). decide_level's verdict, or kHeight
+  // where no scan was asked.
+  using Identity = LevelDecision::Kind;
+  Identity identity = Identity::kHeight;
 };
 
 // The intervals of a recording's IMU readings with |pitch| above the threshold, joined and
