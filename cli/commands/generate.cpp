@@ -19,6 +19,7 @@ struct GenerateBuildingArgs {
   double split_level_chance = 0.5;
   double wing_chance = 0.5;
   double gallery_chance = 0.5;
+  double mezzanine_chance = 0.4;
   std::string output;
 };
 
@@ -32,6 +33,7 @@ int run_generate_building(const GenerateBuildingArgs& args) {
   options.split_level_chance = args.split_level_chance;
   options.wing_chance = args.wing_chance;
   options.gallery_chance = args.gallery_chance;
+  options.mezzanine_chance = args.mezzanine_chance;
   const sim::GeneratedBuilding b = sim::generate_building(args.seed, options);
   std::string why;
   if (!write_file_atomically(args.output, b.script, &why)) return fail(args.output, why);
@@ -45,14 +47,20 @@ int run_generate_building(const GenerateBuildingArgs& args) {
           ? ""
           : fmt::format(", an atrium over the stair hall to storey {} ({} parapets)",
                         b.gallery_storeys, b.glass_parapet ? "glass" : "wooden");
+  const std::string mezzanine =
+      !b.mezzanine ? ""
+                   : fmt::format(", a mezzanine {:.2f} m up the top storey's hall ({} parapet)",
+                                 b.mezzanine_rise, b.mezzanine_glass_parapet ? "glass" : "wooden");
   std::printf(
-      "%s: %d storey(s)%s%s%s, %d rooms, %d closed doors, %d glass walls, a survey of %.0f m (path "
+      "%s: %d storey(s)%s%s%s%s, %d rooms, %d closed doors, %d glass walls, a survey of %.0f m "
+      "(path "
       "survey)\n",
       args.output.c_str(), b.storeys,
       !b.split_level ? ""
       : b.ramp       ? " and a split level up a ramp"
                      : " and a split level up a step",
-      wing.c_str(), gallery.c_str(), b.rooms, b.closed_doors, b.glass_walls, b.survey_length);
+      wing.c_str(), gallery.c_str(), mezzanine.c_str(), b.rooms, b.closed_doors, b.glass_walls,
+      b.survey_length);
   return 0;
 }
 
@@ -80,6 +88,10 @@ void add_generate_command(CLI::App& app, CommandList& commands) {
   building
       ->add_option("--gallery-chance", args->gallery_chance,
                    "the chance of a void over the stair hall, galleries round it above")
+      ->check(CLI::Range(0.0, 1.0));
+  building
+      ->add_option("--mezzanine-chance", args->mezzanine_chance,
+                   "the chance of a mezzanine part way up the top storey's stair hall")
       ->check(CLI::Range(0.0, 1.0));
   building->add_option("-o,--output", args->output, "the scene script to write")->required();
   commands.push_back({building, [args] { return run_generate_building(*args); }});

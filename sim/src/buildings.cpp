@@ -21,6 +21,7 @@ constexpr double kOuter = 0.2, kInner = 0.12;
 constexpr double kTurnClearance = 0.55;
 // A ramp up to a split level: 1:12 to 1:8 (short rises may be steeper).
 constexpr std::pair<double, double> kRampSlopeDeg = {4.76, 7.13};
+constexpr const char* kMezzanine = "mezzanine";  // its level's id
 
 std::string xy(double x, double y) {
   return fmt::format("({:.3f}, {:.3f})", x, y);
@@ -104,6 +105,21 @@ class Generator {
     }
     materials_floor_ = {"tiles", "carpet", "wood", "concrete"};
     materials_wall_ = {"plaster", "brick", "concrete"};
+    // The mezzanine, from a stream of its own too: over the top storey's hall, west of a drawn
+    // edge 1.8 to 3 m east of the landings, 2 to 4 risers below the next storey's height (where
+    // no atrium opens that storey's floor). The hall rises 2.4 to 2.8 m above it.
+    Draw mezz(seed ^ 0x2545f4914f6cdd1dull);
+    const int top_storey = storeys_ - 1;
+    if (mezz.chance(o.mezzanine_chance) && (top_storey == 0 || gallery_top_ < top_storey)) {
+      mezzanine_ = true;
+      mezz_count_ = count_ - mezz.integer(2, 4);
+      mezz_rise_ = mezz_count_ * height_ / count_;
+      mezz_x1_ = top_ + mezz.uniform(1.8, 3.0);
+      mezz_hall_height_ = mezz_rise_ + mezz.uniform(2.4, 2.8);
+      mezz_glass_ = mezz.chance(0.3);
+      mezz_floor_material_ = mezz.pick(materials_floor_);
+      mezz_wall_material_ = mezz.pick(materials_wall_);
+    }
   }
 
   GeneratedBuilding run() {
@@ -137,10 +153,14 @@ class Generator {
         t += fmt::format("add level {} z={:.3f} height={:.3f}\n", s.split_level, split_rise_,
                          height_ - split_rise_);
     }
+    if (mezzanine_)
+      t += fmt::format("add level {} z={:.3f} height={:.3f}\n", kMezzanine,
+                       plans_.back().z + mezz_rise_, mezz_hall_height_ - mezz_rise_);
     out.ramp = ramp_;
     out.gallery_storeys = gallery_top_;
     out.glass_parapet = gallery_top_ > 0 && glass_rails_;
     for (const Storey& s : plans_) write_storey(s);
+    if (mezzanine_) write_mezzanine(&out);
     // Drawn after the storeys, so that a seed's storeys are those it gave before wings were.
     if (draw_.chance(o_.wing_chance)) write_wing(&out);
     write_survey(&out);
@@ -200,10 +220,12 @@ class Generator {
   }
 
   void wall(const std::string& id, const std::string& level, double x0, double y0, double x1,
-            double y1, double thickness, const std::string& material, double height = 0.0) {
-    script_ += fmt::format("add wall {} level={} from={} to={} thickness={:.2f} material={}{}\n",
+            double y1, double thickness, const std::string& material, double height = 0.0,
+            double base = 0.0) {
+    script_ += fmt::format("add wall {} level={} from={} to={} thickness={:.2f} material={}{}{}\n",
                            id, level, xy(x0, y0), xy(x1, y1), thickness, material,
-                           height > 0.0 ? fmt::format(" height={:.2f}", height) : "");
+                           height > 0.0 ? fmt::format(" height={:.2f}", height) : "",
+                           base > 0.0 ? fmt::format(" base={:.2f}", base) : "");
   }
 
   void write_storey(const Storey& s) {
@@ -274,13 +296,25 @@ class Generator {
            lower ? wall_height - split_rise_ : wall_height);
     };
     const double inner_n = yc_ + corridor_ / 2, inner_s = yc_ - corridor_ / 2;
-    outer(fmt::format("w{}_west", k), 0, depth_, 0, 0, s.level);
-    if (s.split_level.empty()) {
-      outer(fmt::format("w{}_south", k), 0, 0, width_, 0, s.level);
-      outer(fmt::format("w{}_north", k), 0, depth_, width_, depth_, s.level);
+    // Under a mezzanine the outer walls end at its floor (above it they are its own): the west
+    // wall, and the south and north ones as far as its edge, in pieces of their own.
+    const bool under_mezzanine = mezzanine_ && k + 1 == storeys_;
+    const double from_x = under_mezzanine ? mezz_x1_ : 0.0;
+    if (under_mezzanine) {
+      wall(fmt::format("w{}_west", k), s.level, 0, depth_, 0, 0, kOuter, wall_material, mezz_rise_);
+      wall(fmt::format("w{}_south_hall", k), s.level, 0, 0, from_x, 0, kOuter, wall_material,
+           mezz_rise_);
+      wall(fmt::format("w{}_north_hall", k), s.level, 0, depth_, from_x, depth_, kOuter,
+           wall_material, mezz_rise_);
     } else {
-      outer(fmt::format("w{}_south", k), 0, 0, split_x_, 0, s.level);
-      outer(fmt::format("w{}_north", k), 0, depth_, split_x_, depth_, s.level);
+      outer(fmt::format("w{}_west", k), 0, depth_, 0, 0, s.level);
+    }
+    if (s.split_level.empty()) {
+      outer(fmt::format("w{}_south", k), from_x, 0, width_, 0, s.level);
+      outer(fmt::format("w{}_north", k), from_x, depth_, width_, depth_, s.level);
+    } else {
+      outer(fmt::format("w{}_south", k), from_x, 0, split_x_, 0, s.level);
+      outer(fmt::format("w{}_north", k), from_x, depth_, split_x_, depth_, s.level);
       outer(fmt::format("w{}_south_split", k), split_x_, 0, width_, 0, s.split_level);
       outer(fmt::format("w{}_north_split", k), split_x_, depth_, width_, depth_, s.split_level);
     }
@@ -378,12 +412,117 @@ class Generator {
                            level, xy(cx, r.centre_y));
       }
       if (draw_.chance(0.5)) {
-        const double a = !s.split_level.empty() && r.x0 >= split_x_ - 1e-9 ? split_x_ : 0.0;
-        const std::string wall_id = fmt::format("w{}_{}{}", k, r.north ? "north" : "south",
-                                                !s.split_level.empty() && a > 0.0 ? "_split" : "");
+        const bool on_split = !s.split_level.empty() && r.x0 >= split_x_ - 1e-9;
+        const double a = on_split ? split_x_ : from_x;
+        const std::string wall_id =
+            fmt::format("w{}_{}{}", k, r.north ? "north" : "south", on_split ? "_split" : "");
         t += fmt::format("add window win{}_{}{} wall={} offset={:.3f} width=1.2 sill=0.9\n", k,
                          side, tag, wall_id, 0.5 * (r.x0 + r.x1) - a);
       }
+    }
+  }
+
+  // Where the mezzanine's stair (on the band a stair up from the top storey would climb) starts.
+  double mezzanine_foot() const { return top_ + mezz_count_ * tread_; }
+
+  // The mezzanine over the top storey's hall (drawn in the constructor): its floor west of
+  // mezz_x1_, notched for its stair, which climbs west to the landings' line like the storeys'
+  // stairs; its walls above the storey's (which end at its floor); a 1 m parapet (wood or glass)
+  // along its open edge and rails along the notch; a
+  // column under its south-east corner (and, in a building of one storey, where no stair band
+  // is beside it, its north-east one); the hall's walls raised round it, above the storey's.
+  void write_mezzanine(GeneratedBuilding* out) {
+    const Storey& s = plans_.back();
+    const int k = s.index;
+    const double band = band_of(k), x1 = mezz_x1_;
+    const double h0 = band - stair_width_ / 2 - 0.05, h1 = band + stair_width_ / 2 + 0.05;
+    std::string& t = script_;
+    t += fmt::format(
+        "\n# ---- a mezzanine {:.2f} m over the {} storey's stair hall, west of x = {:.2f} m; the "
+        "hall {:.2f} m high ----\n",
+        mezz_rise_, s.level, x1, mezz_hall_height_);
+    // Its own walls round it, where the storey's end (write_storey), to the hall's height; the
+    // hall's other walls raised above the storey's.
+    const std::string& m = mezz_wall_material_;
+    const double own = mezz_hall_height_ - mezz_rise_;
+    wall("mezzanine_w", kMezzanine, 0, depth_, 0, 0, kOuter, m, own);
+    wall("mezzanine_s", kMezzanine, 0, 0, x1, 0, kOuter, m, own);
+    wall("mezzanine_n", kMezzanine, x1, depth_, 0, depth_, kOuter, m, own);
+    const double base = height_, raise = mezz_hall_height_ - height_;
+    wall(fmt::format("hall{}_high_s", k), s.level, x1, 0, hall_end_, 0, kOuter, m, raise, base);
+    wall(fmt::format("hall{}_high_n", k), s.level, hall_end_, depth_, x1, depth_, kOuter, m, raise,
+         base);
+    wall(fmt::format("hall{}_high_e", k), s.level, hall_end_, 0, hall_end_, depth_, kInner, m,
+         raise, base);
+    t += fmt::format(
+        "add stairs stairs{}_mezzanine level={} to={} at={} yaw=180 count={} tread={:.3f} "
+        "width={:.2f} material=concrete\n",
+        k, s.level, kMezzanine, xy(mezzanine_foot(), band), mezz_count_, tread_, stair_width_);
+    t += fmt::format(
+        "add floor floor_mezzanine level={} points=[{}, {}, {}, {}, {}, {}, {}, {}] "
+        "material={}\n",
+        kMezzanine, xy(0, 0), xy(x1, 0), xy(x1, h0), xy(top_, h0), xy(top_, h1), xy(x1, h1),
+        xy(x1, depth_), xy(0, depth_), mezz_floor_material_);
+    const char* rail = mezz_glass_ ? "glass" : "wood";
+    const double edge = x1 + 0.03;
+    wall("mezzanine_edge_s", kMezzanine, edge, kOuter / 2, edge, h0 - 0.03, 0.05, rail, 1.0);
+    wall("mezzanine_rail_s", kMezzanine, edge, h0 - 0.03, top_, h0 - 0.03, 0.05, rail, 1.0);
+    wall("mezzanine_rail_n", kMezzanine, top_, h1 + 0.03, edge, h1 + 0.03, 0.05, rail, 1.0);
+    wall("mezzanine_edge_n", kMezzanine, edge, h1 + 0.03, edge, depth_ - kOuter / 2, 0.05, rail,
+         1.0);
+    const auto column = [&](const char* id, double y) {
+      t += fmt::format("add column {} level={} at={} radius=0.15 height={:.3f}\n", id, s.level,
+                       xy(x1 - 0.15, y), mezz_rise_ - 0.1);
+    };
+    column("mezzanine_col_s", kOuter / 2 + 0.35);
+    if (storeys_ == 1) column("mezzanine_col_n", depth_ - kOuter / 2 - 0.35);
+    out->mezzanine = true;
+    out->mezzanine_rise = mezz_rise_;
+    out->mezzanine_glass_parapet = mezz_glass_;
+  }
+
+  // The survey's visit to the mezzanine, from the top storey's corridor: in a building of one
+  // storey first the hall under it (its south and north parts, to 1.2 m from the west wall);
+  // up its stair, along its south part (and its north one where the stair splits it) to 0.7 m
+  // from its edge and back, and down again to the corridor's line east of the stairs.
+  template <typename Go>
+  void mezzanine_visit(const Go& go) const {
+    const double band = band_of(storeys_ - 1);
+    const double landing = top_ - 0.6, past = foot_ + 0.6, past_m = mezzanine_foot() + 0.6;
+    const double h0 = band - stair_width_ / 2 - 0.05, h1 = band + stair_width_ / 2 + 0.05;
+    const double south = 0.5 * (kOuter / 2 + h0), north = 0.5 * (h1 + depth_ - kOuter / 2);
+    if (storeys_ == 1) {
+      go(hall_end_ + 0.4, yc_);
+      go(past_m, yc_);
+      for (const double y : {south, north}) {
+        go(past_m, y);
+        go(1.2, y);
+        go(past_m, y);
+      }
+    } else {
+      go(past, yc_);
+      if (band != yc_) {
+        go(past, lane_);
+        go(past_m, lane_);
+      }
+    }
+    go(past_m, band);
+    go(landing, band);  // up
+    const double east = mezz_x1_ - 0.7;
+    go(landing, south);
+    go(east, south);
+    go(landing, south);
+    if (band == yc_) {
+      go(landing, north);
+      go(east, north);
+      go(landing, north);
+    }
+    go(landing, band);
+    go(past_m, band);  // down
+    if (band != yc_) {
+      go(past_m, lane_);
+      go(past, lane_);
+      go(past, yc_);
     }
   }
 
@@ -487,8 +626,9 @@ class Generator {
     const double landing = top_ - 0.6, past = foot_ + 0.6;
     go(hall_end_ + 0.4, yc_);
     // With no stairs in it, the hall is a room like the others: into it, to 1.5 m from its west
-    // wall, and back (a building of more storeys crosses it to the stairs).
-    if (storeys_ == 1) {
+    // wall, and back (a building of more storeys crosses it to the stairs; one with a mezzanine
+    // drives under it after the rooms).
+    if (storeys_ == 1 && !mezzanine_) {
       go(1.5, yc_);
       go(hall_end_ + 0.4, yc_);
     }
@@ -510,6 +650,7 @@ class Generator {
         }
       }
       rooms(s);
+      if (k + 1 == storeys_ && mezzanine_) mezzanine_visit(go);
       if (k + 1 < storeys_) {
         const double band = band_of(k);
         go(past, yc_);
@@ -551,6 +692,11 @@ class Generator {
   int gallery_top_ = 0;
   double void_x0_ = 0, void_x1_ = 0, void_y0_ = 0, void_y1_ = 0;
   bool glass_rails_ = false;
+  // The mezzanine (write_mezzanine): mezz_rise_ over the top storey, west of mezz_x1_.
+  bool mezzanine_ = false, mezz_glass_ = false;
+  int mezz_count_ = 0;
+  double mezz_rise_ = 0.0, mezz_x1_ = 0.0, mezz_hall_height_ = 0.0;
+  std::string mezz_floor_material_, mezz_wall_material_;
   // The slanted wing (write_wing): its axis from (width_, yc_) along wing_u_.
   bool wing_ = false;
   double wing_length_ = 0.0;

@@ -35,7 +35,7 @@ TEST(BuildingGenerator, EverySeedGivesAValidScriptAndTheSameOneTwice) {
     ASSERT_NE(scene->find("survey"), nullptr);
     int levels = 0;
     for (const script::Element& e : scene->elements()) levels += e.kind() == "level";
-    EXPECT_EQ(levels, b.storeys + (b.split_level ? 1 : 0)) << seed;
+    EXPECT_EQ(levels, b.storeys + (b.split_level ? 1 : 0) + (b.mezzanine ? 1 : 0)) << seed;
     storeys.insert(b.storeys);
     split += b.split_level;
     closed += b.closed_doors;
@@ -80,6 +80,7 @@ TEST(BuildingGenerator, TheSurveyVisitsEveryLevelAndComesBackDown) {
     BuildingGeneratorOptions o;
     o.min_storeys = 4;
     o.split_level_chance = simulated == 0 ? 1.0 : 0.0;
+    o.mezzanine_chance = 0.0;  // the top storey entered once (the mezzanine's test drives one)
     const GeneratedBuilding b = generate_building(seed, o);
     if (b.split_level != (simulated == 0) || b.ramp != (simulated == 0)) continue;
     std::optional<Dataset> run;
@@ -221,6 +222,83 @@ TEST(BuildingGenerator, AnAtriumOpensTheHallsFloorsAndTheSurveyDrivesItsGallery)
     on_gallery += t.level == "first" && t.pose.y < south && t.pose.x > void_x0 &&
                   t.pose.x < east->items[0].number;
   EXPECT_GT(on_gallery, 20);
+}
+
+// The mezzanine: over seeds, a level of its own part way up the top storey's hall (2 to 4
+// risers below a storey's height, never over a storey an atrium opens), with a stair up to it,
+// its floor, a parapet along its edge and the hall's walls raised above the storey's to give it
+// headroom. A one-storey building's survey drives under it, climbs it and tours it to its edge.
+TEST(BuildingGenerator, AMezzanineIsALevelPartWayUpTheTopStoreysHallAndTheSurveyDrivesIt) {
+  int mezzanines = 0, glass = 0;
+  for (unsigned long long seed = 1; seed <= 40; ++seed) {
+    const GeneratedBuilding b = generate_building(seed);
+    if (!b.mezzanine) continue;
+    ++mezzanines;
+    glass += b.mezzanine_glass_parapet;
+    EXPECT_TRUE(b.storeys == 1 || b.gallery_storeys < b.storeys - 1) << seed;
+    DiagnosticList d;
+    const std::optional<script::Scene> scene =
+        script::load_scene_from_string(b.script, "generated.scene", {}, d);
+    ASSERT_TRUE(scene) << d.to_string();
+    const script::Element* stairs = nullptr;
+    for (const script::Element& e : scene->elements())
+      if (e.kind() == "stairs" && e.value("to")->text == "mezzanine") stairs = &e;
+    ASSERT_NE(stairs, nullptr) << seed;
+    const std::string top = script::level_of(*scene, *stairs);
+    const double storey_z = scene->find(top)->value("z")->number;
+    const double storey_height = scene->find(top)->value("height")->number;
+    EXPECT_NEAR(scene->find("mezzanine")->value("z")->number - storey_z, b.mezzanine_rise, 1e-3);
+    EXPECT_GE(b.mezzanine_rise, 2.1) << seed;
+    EXPECT_LE(b.mezzanine_rise, storey_height - 0.25) << seed;
+    const script::Element* floor = scene->find("floor_mezzanine");
+    ASSERT_NE(floor, nullptr) << seed;
+    EXPECT_EQ(script::level_of(*scene, *floor), "mezzanine");
+    ASSERT_NE(scene->find("mezzanine_edge_s"), nullptr) << seed;
+    // Its walls its own above its floor, the storey's below it.
+    const script::Element* west = scene->find("mezzanine_w");
+    ASSERT_NE(west, nullptr) << seed;
+    EXPECT_EQ(script::level_of(*scene, *west), "mezzanine");
+    EXPECT_GE(west->value("height")->number, 2.3) << seed;
+    const script::Element* below = scene->find("w" + std::to_string(b.storeys - 1) + "_west");
+    ASSERT_NE(below, nullptr) << seed;
+    EXPECT_NEAR(below->value("height")->number, b.mezzanine_rise, 0.01) << seed;
+    const script::Element* raised = scene->find("hall" + std::to_string(b.storeys - 1) + "_high_e");
+    ASSERT_NE(raised, nullptr) << seed;
+    EXPECT_GE(raised->value("base")->number + raised->value("height")->number,
+              b.mezzanine_rise + 2.3)
+        << seed;
+  }
+  EXPECT_GT(mezzanines, 5);
+  EXPECT_LT(mezzanines, 30);
+  EXPECT_GT(glass, 0);
+  EXPECT_LT(glass, mezzanines);
+  BuildingGeneratorOptions none;
+  none.mezzanine_chance = 0.0;
+  EXPECT_FALSE(generate_building(5, none).mezzanine);
+
+  BuildingGeneratorOptions one;
+  one.max_storeys = 1;
+  one.mezzanine_chance = 1.0;
+  one.split_level_chance = one.wing_chance = 0.0;
+  const GeneratedBuilding b = generate_building(1, one);
+  ASSERT_TRUE(b.mezzanine);
+  std::optional<Dataset> run;
+  std::optional<script::Scene> scene;
+  ASSERT_NO_FATAL_FAILURE(drive_survey(b, "storey_building_mezzanine", 1, &run, &scene));
+  const script::Value* outline = scene->find("floor_mezzanine")->value("points");
+  const double edge = outline->items[1].items[0].number;
+  std::vector<std::string> visits;
+  double furthest = 0.0;  // east on the mezzanine, standing on its floor
+  int under = 0;          // samples on the ground storey under it
+  for (const TruthSample& t : run->truth) {
+    if (visits.empty() || visits.back() != t.level) visits.push_back(t.level);
+    if (t.level == "mezzanine" && std::abs(t.pose.z - b.mezzanine_rise) < 0.02)
+      furthest = std::max(furthest, t.pose.x);
+    under += t.level == "ground" && t.pose.x < edge - 0.5;
+  }
+  EXPECT_EQ(visits, (std::vector<std::string>{"ground", "mezzanine", "ground"}));
+  EXPECT_GT(furthest, edge - 1.0);
+  EXPECT_GT(under, 100);
 }
 
 }  // namespace

@@ -59,17 +59,19 @@ fs::path fresh_dir(const std::string& name) {
   return dir;
 }
 
-// Generated buildings of three storeys, one with a split level: the planned tour drives without
-// running into anything, stands on every level, comes back through each level between the
-// start and the top (entered twice), sees the floor, and ends where it began.
+// Generated buildings of three storeys, one with a split level and a mezzanine: the planned tour
+// drives without running into anything, stands on every level, comes back through each level
+// between the start and the top (entered twice), sees the floor, and ends where it began.
 TEST(SurveyPlan, AGeneratedBuildingsTourDrivesThroughEveryLevelAndBack) {
   for (const double split : {1.0, 0.0}) {
     BuildingGeneratorOptions o;
     o.min_storeys = 3;
     o.max_storeys = 3;
     o.split_level_chance = split;
+    o.mezzanine_chance = split;
     const unsigned long long seed = split > 0.0 ? 5 : 1;
     const GeneratedBuilding b = generate_building(seed, o);
+    ASSERT_EQ(b.mezzanine, split > 0.0);
     const fs::path dir = fresh_dir("storey_plan_" + std::to_string(seed));
     std::string why;
     // Not world.scene: the simulator keeps that name in truth/ for the script it drives.
@@ -78,7 +80,9 @@ TEST(SurveyPlan, AGeneratedBuildingsTourDrivesThroughEveryLevelAndBack) {
     const std::vector<std::string> visits = plan_and_drive(dir / "building.scene", dir, &plan);
     std::map<std::string, int> entered;
     for (const std::string& v : visits) ++entered[v];
-    EXPECT_EQ(entered.size(), static_cast<std::size_t>(3 + (b.split_level ? 1 : 0))) << seed;
+    EXPECT_EQ(entered.size(),
+              static_cast<std::size_t>(3 + (b.split_level ? 1 : 0) + (b.mezzanine ? 1 : 0)))
+        << seed;
     EXPECT_GE(entered["ground"], 2);
     EXPECT_GE(entered["first"], 2);
     EXPECT_GE(entered["second"], 1);

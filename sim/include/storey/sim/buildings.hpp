@@ -4,7 +4,8 @@
 // ground storey, doors anywhere along the rooms (some rooms reachable by two, some doors
 // closed), glass partitions, furniture against the walls, columns, windows, a wing slanted off
 // the east wall with a curved or straight end, an atrium (a void over the stair hall's south part
-// with galleries round it on the storeys above), and a survey path
+// with galleries round it on the storeys above), a mezzanine (a partial level part way up the top
+// storey's stair hall, which rises above the roof to give it headroom), and a survey path
 // `survey` that visits every room of every level, climbs to the top storey and comes back down, so
 // that every level but the top one is entered twice. The same seed gives the same script.
 #pragma once
@@ -17,7 +18,8 @@ struct BuildingGeneratorOptions {
   int min_storeys = 1, max_storeys = 4;  // at most 4
   double split_level_chance = 0.5;       // of a split level in the ground storey's east part
   double wing_chance = 0.5;              // of a slanted wing off the ground storey's east wall
-  double gallery_chance = 0.5;  // of a void over the stair hall's south part (2 storeys or more)
+  double gallery_chance = 0.5;    // of a void over the stair hall's south part (2 storeys or more)
+  double mezzanine_chance = 0.4;  // of a mezzanine over the top storey's stair hall
 };
 
 struct GeneratedBuilding {
@@ -31,9 +33,14 @@ struct GeneratedBuilding {
   int curved_walls = 0;         // the straight pieces of the wing's curved end (0: straight)
   int gallery_storeys = 0;      // storeys from the first whose hall floor has the void
   bool glass_parapet = false;   // the galleries' parapets glass (the laser sees through them)
-  int rooms = 0;                // over all levels
-  int closed_doors = 0;         // between rooms: the survey does not use them
-  double survey_length = 0.0;   // m, the path's waypoints joined by straight lines
+  // A mezzanine: a level of its own part way up the top storey's stair hall (made that much
+  // taller), over its west part, up a stair of its own, its open edges railed.
+  bool mezzanine = false;
+  double mezzanine_rise = 0.0;  // m above the top storey's floor
+  bool mezzanine_glass_parapet = false;
+  int rooms = 0;               // over all levels
+  int closed_doors = 0;        // between rooms: the survey does not use them
+  double survey_length = 0.0;  // m, the path's waypoints joined by straight lines
 };
 
 GeneratedBuilding generate_building(unsigned long long seed,
