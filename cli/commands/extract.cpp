@@ -45,7 +45,7 @@ std::optional<MultiLevelMap> read_maps(const std::string& input, const MapReadOp
 // Adds the stairs and ramps of the run's stereo frames, placed by the maps' trajectory; false,
 // the error printed, when the run cannot give them.
 bool add_run_flights(const ExtractArgs& args, const Dataset* run, const MultiLevelMap& maps,
-                     const semantics::FlightOptions& options, semantics::Building* building,
+                     const semantics::ExtractionOptions& options, semantics::Building* building,
                      DiagnosticList& diagnostics) {
   if (run->stereo.empty())
     return fail(args.run_dir, "has no stereo frames: no stairs or ramps can be found"), false;
@@ -54,11 +54,11 @@ bool add_run_flights(const ExtractArgs& args, const Dataset* run, const MultiLev
   semantics::FlightDetection detection;
   auto bar = std::make_unique<ProgressBar>("storey extract", ProgressBar::terminal_attached());
   const bool found =
-      semantics::detect_flights(args.run_dir, *run, maps, *model, options, &detection, diagnostics,
-                                [&](double f) { bar->update("stereo frames", f); });
+      semantics::detect_flights(args.run_dir, *run, maps, *model, options.flights, &detection,
+                                diagnostics, [&](double f) { bar->update("stereo frames", f); });
   bar.reset();
   if (!found) return report(diagnostics), false;
-  semantics::add_flights(building, std::move(detection.flights));
+  semantics::add_flights(building, std::move(detection.flights), options.floors);
   return true;
 }
 
@@ -124,7 +124,7 @@ int run_extract(const ExtractArgs& args, const semantics::ExtractionOptions& opt
   for (const std::string& e : image_errors)
     std::fprintf(stderr, "%s: error: %s\n", args.debug_dir.c_str(), e.c_str());
   if (!args.run_dir.empty() &&
-      !add_run_flights(args, &*run, *maps, options.flights, &building, diagnostics))
+      !add_run_flights(args, &*run, *maps, options, &building, diagnostics))
     return kInputError;
   std::size_t walls = 0, doors = 0, obstacles = 0, floors = 0;
   for (const semantics::LevelStructures& l : building.levels) {

@@ -79,6 +79,62 @@ bool crosses_itself(const Polygon& ring) {
   return false;
 }
 
+// Keeps the regions of `mask` (4-connected) that hold one of `positions` (cells, within two
+// cells); the others are cleared.
+void keep_regions_holding(const std::vector<cv::Point>& positions, cv::Mat* mask) {
+  cv::Mat labels;
+  const int count = cv::connectedComponents(*mask, labels, 4, CV_32S);
+  std::vector<bool> visited(static_cast<std::size_t>(count), false);
+  for (const cv::Point& c : positions)
+    for (int dy = -2; dy <= 2; ++dy)
+      for (int dx = -2; dx <= 2; ++dx)
+        if (c.x + dx >= 0 && c.y + dy >= 0 && c.x + dx < mask->cols && c.y + dy < mask->rows)
+          visited[static_cast<std::size_t>(labels.at<int>(c.y + dy, c.x + dx))] = true;
+  for (int r = 0; r < mask->rows; ++r)
+    for (int c = 0; c < mask->cols; ++c)
+      if (!visited[static_cast<std::size_t>(labels.at<int>(r, c))])
+        mask->at<unsigned char>(r, c) = 0;
+}
+
+// The outlines of a mask's regions, counter-clockwise, with their areas, largest first: each
+// simplified as far as `simplify` allows without crossing itself (a narrow neck of free space
+// can fold it), those under min_area or with no simple outline left out. `centre` gives a
+// cell's centre in the map frame.
+std::vector<std::pair<double, Polygon>> outlines_of(
+    const cv::Mat& mask, const FloorOptions& o, double resolution,
+    const std::function<Eigen::Vector2d(int, int)>& centre) {
+  std::vector<std::vector<cv::Point>> contours;
+  cv::findContours(mask, contours, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_NONE);
+  const double cell_area = resolution * resolution;
+  std::vector<std::pair<double, Polygon>> found;
+  for (const std::vector<cv::Point>& contour : contours) {
+    const double area = (cv::contourArea(contour) + 0.5 * contour.size()) * cell_area;
+    if (area < o.min_area) continue;
+    Polygon outline;
+    for (double epsilon = std::max(0.5, o.simplify / resolution);; epsilon /= 2.0) {
+      std::vector<cv::Point> simple;
+      cv::approxPolyDP(contour, simple, epsilon, true);
+      outline.clear();
+      for (const cv::Point& p : simple) outline.push_back(centre(p.x, p.y));
+      if (outline.size() >= 3 && !crosses_itself(outline)) break;
+      outline.clear();
+      if (epsilon < 0.3) break;
+    }
+    if (outline.size() < 3) continue;
+    double signed_area = 0.0;
+    for (std::size_t i = 0; i < outline.size(); ++i) {
+      const Eigen::Vector2d& a = outline[i];
+      const Eigen::Vector2d& b = outline[(i + 1) % outline.size()];
+      signed_area += a.x() * b.y() - a.y() * b.x();
+    }
+    if (signed_area < 0.0) std::reverse(outline.begin(), outline.end());
+    found.emplace_back(area, std::move(outline));
+  }
+  std::stable_sort(found.begin(), found.end(),
+                   [](const auto& a, const auto& b) { return a.first > b.first; });
+  return found;
+}
+
 }  // namespace
 
 std::vector<Polygon> free_space_outlines(const OccupancyGrid& map, const FloorOptions& o,
@@ -98,54 +154,16 @@ std::vector<Polygon> free_space_outlines(const OccupancyGrid& map, const FloorOp
         cv::Point(static_cast<int>(std::lround(b.x * 16)), static_cast<int>(std::lround(b.y * 16))),
         cv::Scalar(0), width, cv::LINE_8, 4);
   }
-  if (!trajectory.empty()) {
-    // Keep the regions holding a position of the robot.
-    cv::Mat labels;
-    const int count = cv::connectedComponents(free, labels, 4, CV_32S);
-    std::vector<bool> visited(static_cast<std::size_t>(count), false);
+  if (!trajectory.empty()) {  // the regions holding a position of the robot
+    std::vector<cv::Point> cells;
     for (const Eigen::Vector2d& p : trajectory) {
       const Eigen::Vector2i c = map.cell(p);
-      for (int dy = -2; dy <= 2; ++dy)
-        for (int dx = -2; dx <= 2; ++dx)
-          if (map.contains(c.x() + dx, c.y() + dy))
-            visited[static_cast<std::size_t>(labels.at<int>(c.y() + dy, c.x() + dx))] = true;
+      cells.emplace_back(c.x(), c.y());
     }
-    for (int r = 0; r < free.rows; ++r)
-      for (int c = 0; c < free.cols; ++c)
-        if (!visited[static_cast<std::size_t>(labels.at<int>(r, c))])
-          free.at<unsigned char>(r, c) = 0;
+    keep_regions_holding(cells, &free);
   }
-  std::vector<std::vector<cv::Point>> contours;
-  cv::findContours(free, contours, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_NONE);
-  const double cell_area = map.resolution() * map.resolution();
-  std::vector<std::pair<double, Polygon>> found;
-  for (const std::vector<cv::Point>& contour : contours) {
-    const double area = (cv::contourArea(contour) + 0.5 * contour.size()) * cell_area;
-    if (area < o.min_area) continue;
-    // Simplified as far as `simplify` allows without the outline crossing itself (a narrow
-    // neck of free space can fold it); no simple outline at all: no floor.
-    Polygon outline;
-    for (double epsilon = std::max(0.5, o.simplify / map.resolution());; epsilon /= 2.0) {
-      std::vector<cv::Point> simple;
-      cv::approxPolyDP(contour, simple, epsilon, true);
-      outline.clear();
-      for (const cv::Point& p : simple) outline.push_back(map.centre(p.x, p.y));
-      if (outline.size() >= 3 && !crosses_itself(outline)) break;
-      outline.clear();
-      if (epsilon < 0.3) break;
-    }
-    if (outline.size() < 3) continue;
-    double signed_area = 0.0;
-    for (std::size_t i = 0; i < outline.size(); ++i) {
-      const Eigen::Vector2d& a = outline[i];
-      const Eigen::Vector2d& b = outline[(i + 1) % outline.size()];
-      signed_area += a.x() * b.y() - a.y() * b.x();
-    }
-    if (signed_area < 0.0) std::reverse(outline.begin(), outline.end());
-    found.emplace_back(area, std::move(outline));
-  }
-  std::stable_sort(found.begin(), found.end(),
-                   [](const auto& a, const auto& b) { return a.first > b.first; });
+  std::vector<std::pair<double, Polygon>> found =
+      outlines_of(free, o, map.resolution(), [&](int x, int y) { return map.centre(x, y); });
   std::vector<Polygon> out;
   if (areas) areas->clear();
   for (auto& [area, outline] : found) {
@@ -239,6 +257,8 @@ LevelStructures extract_level(const OccupancyGrid& map, const ExtractionOptions&
   level.walls = extract_walls(map, options.walls, trajectory, debug);
   level.floors = free_space_outlines(map, options.floors, options.walls.free_threshold,
                                      level.walls.walls, trajectory, &level.floor_areas);
+  level.trajectory = trajectory;
+  level.resolution = map.resolution();
   level.obstacles = find_obstacles(map, level.walls, options.obstacles,
                                    options.walls.occupied_threshold, options.walls.free_threshold);
   return level;
@@ -297,12 +317,12 @@ std::optional<std::pair<double, double>> overlap_along(const Eigen::Vector2d& a,
 // A wall seen from one level through an opening of another (the laboratory's walls through its
 // doors from the corridor below) bounds none of this level's floors, while the other level has
 // it bounding one of its own: it is the other level's, and dropped here.
-void drop_walls_of_other_levels(Building* building, const std::vector<double>& resolutions) {
+void drop_walls_of_other_levels(Building* building) {
   const std::size_t n = building->levels.size();
   std::vector<std::vector<bool>> own(n);
   for (std::size_t i = 0; i < n; ++i)
     for (const WallSegment& w : building->levels[i].walls.walls)
-      own[i].push_back(bounds_a_floor(w, building->levels[i], resolutions[i]));
+      own[i].push_back(bounds_a_floor(w, building->levels[i], building->levels[i].resolution));
   for (std::size_t i = 0; i < n; ++i) {
     LevelStructures& l = building->levels[i];
     std::vector<bool> drop(l.walls.walls.size(), false);
@@ -372,7 +392,6 @@ Building extract_building(
     const MultiLevelMap& map, const ExtractionOptions& options,
     const std::function<void(const std::string&, const WallDebugImages&)>& debug) {
   Building building;
-  std::vector<double> resolutions;
   for (std::size_t i = 0; i < map.levels.size(); ++i) {
     const LevelMap& l = map.levels[i];
     std::vector<Eigen::Vector2d> trajectory;
@@ -387,9 +406,8 @@ Building extract_building(
     level.transform = l.transform;
     if (debug) debug(l.id, images);
     building.levels.push_back(std::move(level));
-    resolutions.push_back(l.grid.resolution());
   }
-  drop_walls_of_other_levels(&building, resolutions);
+  drop_walls_of_other_levels(&building);
   drop_shared_walls(&building, options.shared_wall_level_gap);
   return building;
 }
@@ -545,7 +563,10 @@ std::size_t drop_walls_in_flights(Building* building, double margin) {
     LevelStructures& l = building->levels[i];
     std::vector<bool> drop(l.walls.walls.size(), false);
     for (const Flight& f : building->flights) {
-      const std::optional<FlightFrame> frame = flight_frame(*building, f, i);
+      // On its lower level only: from the upper one the flight is below the laser's plane, and
+      // what lies along it there are the rails round its hole.
+      const std::optional<FlightFrame> frame =
+          f.level == i ? flight_frame(*building, f, i) : std::nullopt;
       if (!frame) continue;
       for (std::size_t k = 0; k < l.walls.walls.size(); ++k) {
         const Eigen::Vector2d a = to_building(l.transform, l.walls.walls[k].from),
@@ -612,11 +633,108 @@ void level_heights_from_stairs(Building* building) {
   }
 }
 
-void add_flights(Building* building, std::vector<Flight> flights) {
+std::size_t cut_floors_over_flights(Building* building, const FloorOptions& options, double margin,
+                                    double beyond_foot) {
+  std::size_t changed = 0;
+  for (std::size_t i = 0; i < building->levels.size(); ++i) {
+    LevelStructures& l = building->levels[i];
+    // In the level's frame: each flight's footprint, and where the robot may stand on either
+    // level (the footprint and beyond_foot past its foot, a metre wider).
+    const Eigen::Rotation2Dd turn(l.transform.dtheta);
+    const Eigen::Vector2d shift(l.transform.dx, l.transform.dy);
+    struct Footprint {
+      FlightFrame frame;
+      double length, half_width;
+      bool holds(const Eigen::Vector2d& building_point, double before, double wider) const {
+        const Eigen::Vector2d p = frame.local(building_point);
+        return p.x() >= -before && p.x() <= length && std::abs(p.y()) <= half_width + wider;
+      }
+    };
+    std::vector<Footprint> footprints;
+    for (const Flight& f : building->flights)
+      if (f.to_level && *f.to_level == i && f.level != i)
+        if (const std::optional<FlightFrame> frame = flight_frame(*building, f, i))
+          footprints.push_back({*frame, f.length, 0.5 * f.width + margin});
+    if (footprints.empty()) continue;
+    const double res = l.resolution;
+    std::vector<Polygon> floors;
+    std::vector<double> areas;
+    for (std::size_t k = 0; k < l.floors.size(); ++k) {
+      const Polygon& floor = l.floors[k];
+      // The floor rasterised on a grid of the map's cells round it.
+      Eigen::Vector2d lo = floor.front(), hi = floor.front();
+      for (const Eigen::Vector2d& p : floor) {
+        lo = lo.cwiseMin(p);
+        hi = hi.cwiseMax(p);
+      }
+      lo.array() -= 2.0 * res;
+      hi.array() += 2.0 * res;
+      const int cols = static_cast<int>(std::ceil((hi.x() - lo.x()) / res)) + 1;
+      const int rows = static_cast<int>(std::ceil((hi.y() - lo.y()) / res)) + 1;
+      const auto centre = [&](int x, int y) {
+        return Eigen::Vector2d(lo.x() + x * res, lo.y() + y * res);
+      };
+      const auto cell = [&](const Eigen::Vector2d& p) {
+        return cv::Point(static_cast<int>(std::lround((p.x() - lo.x()) / res)),
+                         static_cast<int>(std::lround((p.y() - lo.y()) / res)));
+      };
+      cv::Mat mask = cv::Mat::zeros(rows, cols, CV_8U);
+      std::vector<cv::Point> outline;
+      for (const Eigen::Vector2d& p : floor) outline.push_back(cell(p));
+      cv::fillPoly(mask, std::vector<std::vector<cv::Point>>{outline}, cv::Scalar(255));
+      const int before = cv::countNonZero(mask);
+      for (const Footprint& fp : footprints) {
+        std::vector<cv::Point> corners;
+        for (const auto& [x, y] : {std::pair{0.0, -1.0}, {1.0, -1.0}, {1.0, 1.0}, {0.0, 1.0}}) {
+          const Eigen::Vector2d b =
+              fp.frame.at + x * fp.length * fp.frame.axis + y * fp.half_width * fp.frame.side;
+          corners.push_back(cell(turn.inverse() * (b - shift)));
+        }
+        cv::fillConvexPoly(mask, corners, cv::Scalar(0));
+      }
+      if (cv::countNonZero(mask) == before) {  // the footprints miss it
+        floors.push_back(floor);
+        areas.push_back(k < l.floor_areas.size() ? l.floor_areas[k] : 0.0);
+        continue;
+      }
+      std::vector<cv::Point> away, all;
+      for (const Eigen::Vector2d& p : l.trajectory) {
+        const cv::Point c = cell(p);
+        if (c.x < 0 || c.y < 0 || c.x >= cols || c.y >= rows) continue;
+        all.push_back(c);
+        const Eigen::Vector2d b = turn * p + shift;
+        if (std::none_of(footprints.begin(), footprints.end(),
+                         [&](const Footprint& fp) { return fp.holds(b, beyond_foot, 1.0); }))
+          away.push_back(c);
+      }
+      keep_regions_holding(away.empty() ? all : away, &mask);
+      for (auto& [area, piece] : outlines_of(mask, options, res, centre)) {
+        floors.push_back(std::move(piece));
+        areas.push_back(area);
+      }
+      ++changed;
+    }
+    // Largest first, as free_space_outlines gives them.
+    std::vector<std::size_t> order(floors.size());
+    for (std::size_t k = 0; k < order.size(); ++k) order[k] = k;
+    std::stable_sort(order.begin(), order.end(),
+                     [&](std::size_t a, std::size_t b) { return areas[a] > areas[b]; });
+    l.floors.clear();
+    l.floor_areas.clear();
+    for (std::size_t k : order) {
+      l.floors.push_back(std::move(floors[k]));
+      l.floor_areas.push_back(areas[k]);
+    }
+  }
+  return changed;
+}
+
+void add_flights(Building* building, std::vector<Flight> flights, const FloorOptions& floors) {
   building->flights = std::move(flights);
   snap_flights_to_walls(building);
   level_heights_from_stairs(building);
   drop_walls_in_flights(building);
+  if (cut_floors_over_flights(building, floors) > 0) drop_walls_of_other_levels(building);
 }
 
 std::string format_building_scene(const Building& building, const std::string& title) {

@@ -434,7 +434,13 @@ bool detect_flights(const std::filesystem::path& dir, const Dataset& run, const 
       // The IMU's slope, where one of them has it, is the better one.
       if (g->slope_from_imu || !imu) f.slope += w * g->slope, slope_weight += w;
       f.frames += g->frames;
-      if (!f.to_level) f.to_level = g->to_level;
+      // The most risers a view saw or its crossing's height difference holds (a view never
+      // sees one too many: measure_stairs), and the crossing's height difference.
+      f.count = std::max(f.count, g->count);
+      if (!f.to_level && g->to_level) {
+        f.to_level = g->to_level;
+        f.level_difference = g->level_difference;
+      }
       f.first_seen = std::min(f.first_seen, g->first_seen);
       f.last_seen = std::max(f.last_seen, g->last_seen);
     }

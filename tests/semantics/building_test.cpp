@@ -223,7 +223,7 @@ TEST(DropWallsInFlights, ADoorwayAtAFlightsHeadIsItsOpeningNotADoor) {
   EXPECT_NEAR(e.doorways[1].offset, 1.45, 1e-9);
 }
 
-TEST(DropWallsInFlights, TheSidesOfAFlightGoAndTheWallsBesideItStay) {
+TEST(DropWallsInFlights, TheSidesOfAFlightGoFromItsLowerLevelAndTheRailsAboveItStay) {
   Building b;
   b.levels.resize(2);
   b.levels[1].transform.dx = 0.5;  // the upper level's frame, half a metre along
@@ -233,7 +233,8 @@ TEST(DropWallsInFlights, TheSidesOfAFlightGoAndTheWallsBesideItStay) {
                              {{2.6, 0.0}, {2.6, 1.68}, 0.15},
                              {{1.45, 0.02}, {2.55, 0.02}, 0.15},
                              {{-5.0, 1.7}, {1.4, 1.7}, 0.15}};
-  // On the upper level (its frame 0.5 m off): the same flight's side, and a wall well clear.
+  // On the upper level (its frame 0.5 m off): a rail along the flight's side, round its hole
+  // (the flight is below this level's laser plane), and a wall well clear.
   b.levels[1].walls.walls = {{{0.9, 0.1}, {0.9, 1.6}, 0.15}, {{-3.0, 0.0}, {-3.0, 1.6}, 0.15}};
   Flight f;
   f.kind = "stairs";
@@ -246,11 +247,10 @@ TEST(DropWallsInFlights, TheSidesOfAFlightGoAndTheWallsBesideItStay) {
   f.tread = 0.28;
   f.length = 6 * 0.28;
   b.flights = {f};
-  EXPECT_EQ(drop_walls_in_flights(&b), 4u);
+  EXPECT_EQ(drop_walls_in_flights(&b), 3u);
   ASSERT_EQ(b.levels[0].walls.walls.size(), 1u);
   EXPECT_DOUBLE_EQ(b.levels[0].walls.walls[0].from.x(), -5.0);
-  ASSERT_EQ(b.levels[1].walls.walls.size(), 1u);
-  EXPECT_DOUBLE_EQ(b.levels[1].walls.walls[0].from.x(), -3.0);
+  EXPECT_EQ(b.levels[1].walls.walls.size(), 2u);
   EXPECT_EQ(b.levels[0].walls.flight_walls, 3u);
   for (std::size_t i = 0; i < b.levels.size(); ++i) b.levels[i].map_id = std::to_string(i);
   EXPECT_NE(format_building_scene(b, "test").find("3 more the laser saw were the sides"),

@@ -71,6 +71,10 @@ struct LevelStructures {
   std::vector<Polygon> floors;
   std::vector<double> floor_areas;  // m^2
   std::vector<Obstacle> obstacles;
+  // What the floors came from, for cutting them where a flight climbs to the level
+  // (add_flights): the robot's positions on the level (its frame) and the map's cell size.
+  std::vector<Eigen::Vector2d> trajectory;
+  double resolution = 0.05;  // m
 };
 
 struct Building {
@@ -111,8 +115,9 @@ Building extract_building(
 void snap_flights_to_walls(Building* building, double max_deg = 10.0);
 
 // Drops the walls that lie (four fifths of their length or more) on a flight's footprint grown
-// by `margin`, on either level it joins: the laser on the lower level sees a flight's sides and
-// its first riser as walls. Returns how many went.
+// by `margin`, on the level it starts from: the laser on the lower level sees a flight's sides
+// and its first riser as walls (on the upper one, the flight is below the laser's plane and the
+// walls along it are the rails round its hole). Returns how many went.
 std::size_t drop_walls_in_flights(Building* building, double margin = 0.15);
 
 // The levels' heights where stairs join them: SLAM's height difference comes from visual
@@ -125,10 +130,22 @@ std::size_t drop_walls_in_flights(Building* building, double margin = 0.15);
 // own rise). The flights' level differences, and the ramps' rises to a moved level, follow.
 void level_heights_from_stairs(Building* building);
 
+// The floors of a level that flights climb to, less what lies over each flight: its footprint
+// (from its foot to its head, its width and `margin` either side) is cut out, and a piece of
+// floor the cut parts from every place the robot stood on the level goes (places on the flight
+// and up to `beyond_foot` past its foot are either level's, and count only where no other does):
+// a mezzanine's laser sees over the notch of its stair into the hall below, free space that is
+// the hall's. A floor the footprint does not reach stays as it is. Returns how many floors
+// changed.
+std::size_t cut_floors_over_flights(Building* building, const FloorOptions& options = {},
+                                    double margin = 0.15, double beyond_foot = 1.5);
+
 // A run's flights (detect_flights) added to the building: turned onto their levels' walls
 // (snap_flights_to_walls), the levels' heights placed by the stairs (level_heights_from_stairs),
-// and the walls on a flight dropped (drop_walls_in_flights).
-void add_flights(Building* building, std::vector<Flight> flights);
+// the walls on a flight dropped (drop_walls_in_flights), and the floors over a flight cut
+// (cut_floors_over_flights), after which a wall that bounds none of its level's floors any more
+// but another level's is dropped as extract_building drops one.
+void add_flights(Building* building, std::vector<Flight> flights, const FloorOptions& floors = {});
 
 // The scene script: levels, floors, walls, doors, obstacles, stairs and ramps in the building's
 // frame, a comment on where each came from. Ids come from where an element is (its level and its
