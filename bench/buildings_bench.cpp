@@ -22,6 +22,7 @@
 
 #include "storey/core/dataset.hpp"
 #include "storey/core/file_io.hpp"
+#include "storey/core/level_maps.hpp"
 #include "storey/core/statistics.hpp"
 #include "storey/script/scene.hpp"
 #include "storey/semantics/building.hpp"
@@ -78,7 +79,7 @@ double worst_height(const script::Scene& extracted, const script::Scene& truth,
   return worst;
 }
 
-bool bench_building(const fs::path& work, unsigned long long seed, bool planned,
+bool bench_building(const fs::path& work, unsigned long long seed, bool planned, bool reuse,
                     const slam::MappingOptions& mapping, Row* row) {
   const auto start = std::chrono::steady_clock::now();
   const sim::GeneratedBuilding b = sim::generate_building(seed);
@@ -92,7 +93,14 @@ bool bench_building(const fs::path& work, unsigned long long seed, bool planned,
   // With --planned, the world is building.scene and the simulator drives plan.scene (which
   // includes it): truth/world.scene is the name the simulator keeps for the script it drives.
   const fs::path world = dir / (planned ? "building.scene" : "world.scene");
-  if (!write_file_atomically(world, b.script, &why)) {
+  // With --reuse-runs, a run simulated before from this very script is read again.
+  bool simulated = false;
+  if (reuse) {
+    std::string ignored;
+    const std::optional<std::string> before = read_file(world, &ignored);
+    simulated = before && *before == b.script && fs::exists(dir / "run" / "dataset.yaml");
+  }
+  if (!simulated && !write_file_atomically(world, b.script, &why)) {
     std::fprintf(stderr, "%s: error: %s\n", world.c_str(), why.c_str());
     return false;
   }
@@ -100,7 +108,7 @@ bool bench_building(const fs::path& work, unsigned long long seed, bool planned,
   sim::SimulateRequest r;
   r.world = world;
   r.path = "survey";
-  if (planned) {
+  if (planned && !simulated) {
     const std::optional<sim::SurveyPlan> plan = sim::plan_survey_of_file(world, {}, d);
     if (!plan || !write_file_atomically(
                      dir / "plan.scene",
@@ -108,14 +116,17 @@ bool bench_building(const fs::path& work, unsigned long long seed, bool planned,
       std::fprintf(stderr, "seed %llu: no plan:\n%s%s\n", seed, d.to_string().c_str(), why.c_str());
       return false;
     }
+  }
+  if (planned) {
     r.world = dir / "plan.scene";
     r.path = "planned";
   }
   r.output = dir / "run";
   r.seed = seed;
   sim::SimulateReport report;
-  const std::optional<Dataset> run =
-      sim::simulate(r, &report, d) ? read_dataset(r.output, d) : std::optional<Dataset>();
+  const std::optional<Dataset> run = simulated || sim::simulate(r, &report, d)
+                                         ? read_dataset(r.output, d)
+                                         : std::optional<Dataset>();
   const std::optional<script::Scene> truth =
       run ? script::load_scene(r.output / "truth" / "world.scene", {}, d) : std::nullopt;
   const std::optional<MultiLevelMap> map =
@@ -137,8 +148,16 @@ bool bench_building(const fs::path& work, unsigned long long seed, bool planned,
     return false;
   }
   semantics::add_flights(&building, std::move(detection.flights));
-  const std::optional<script::Scene> extracted = script::load_scene_from_string(
-      semantics::format_building_scene(building, "bench"), "building.scene", {}, d);
+  const std::string script = semantics::format_building_scene(building, "bench");
+  // The maps and the extraction kept beside the run: a change of the extraction can be measured
+  // on them (storey extract DIR/maps --run DIR/run, storey eval semantics) without mapping again.
+  if (!write_multi_level_map(*map, dir / "maps", d) ||
+      !write_file_atomically(dir / "extracted.scene", script, &why)) {
+    std::fprintf(stderr, "seed %llu:\n%s%s\n", seed, d.to_string().c_str(), why.c_str());
+    return false;
+  }
+  const std::optional<script::Scene> extracted =
+      script::load_scene_from_string(script, "building.scene", {}, d);
   if (!extracted) {
     std::fprintf(stderr, "seed %llu:\n%s", seed, d.to_string().c_str());
     return false;
@@ -228,6 +247,11 @@ int main(int argc, char** argv) {
   app.add_flag("--planned", planned,
                "drive storey plan's tour (at the generator's 0.4 m/s) instead of the generator's "
                "survey");
+  bool reuse = false;
+  app.add_flag("--reuse-runs", reuse,
+               "read the runs WORK holds from the same scripts again instead of simulating them "
+               "(a change of SLAM or extraction measured on the same data; its seconds then leave "
+               "the simulation out)");
   std::string config;
   app.add_option("--config", config,
                  "settings of storey map --config, to set a change beside the defaults");
@@ -247,7 +271,8 @@ int main(int argc, char** argv) {
   std::vector<Row> rows;
   for (int i = 0; i < seeds; ++i) {
     Row r;
-    if (!bench_building(work, first + static_cast<unsigned long long>(i), planned, mapping, &r))
+    if (!bench_building(work, first + static_cast<unsigned long long>(i), planned, reuse, mapping,
+                        &r))
       continue;
     std::printf(
         "%-6llu %3d %5s %3zu/%-3zu %6s %6.1f%% %7.3f %7.3f %6.1f%% %6.1f%% %7.3f %5.1f%% "
