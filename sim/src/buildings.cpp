@@ -428,9 +428,9 @@ class Generator {
   // The mezzanine over the top storey's hall (drawn in the constructor): its floor west of
   // mezz_x1_, notched for its stair, which climbs west to the landings' line like the storeys'
   // stairs; its walls above the storey's (which end at its floor); a 1 m parapet (wood or glass)
-  // along its open edge and rails along the notch; a
-  // column under its south-east corner (and, in a building of one storey, where no stair band
-  // is beside it, its north-east one); the hall's walls raised round it, above the storey's.
+  // along its open edge and rails along the notch; a column under its south-east corner (and, in
+  // a building of one storey, where no stair band is beside it, its north-east one); the hall's
+  // other walls raised above the storey's.
   void write_mezzanine(GeneratedBuilding* out) {
     const Storey& s = plans_.back();
     const int k = s.index;
