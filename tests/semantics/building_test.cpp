@@ -257,5 +257,67 @@ TEST(DropWallsInFlights, TheSidesOfAFlightGoFromItsLowerLevelAndTheRailsAboveItS
             std::string::npos);
 }
 
+// A mezzanine's floor as the free space gave it: the mezzanine (4 x 10 m) and, out through the
+// notch of its stair, the strip of the hall its laser saw over the stair (to x = 12). The cut
+// takes the footprint out and drops the strip, which holds the robot only on the flight and
+// just past its foot; the floor of a level no flight climbs to stays as it was.
+TEST(CutFloorsOverFlights, AMezzaninesFloorEndsAtItsStairAndWhatItSawOverItGoes) {
+  Building b;
+  b.levels.resize(2);
+  b.levels[1].transform.dx = 1.0;  // the mezzanine's frame, a metre along the building's
+  const auto shifted = [](Polygon p, double dx) {
+    for (Eigen::Vector2d& q : p) q.x() += dx;
+    return p;
+  };
+  const Polygon seen = {{0, 0},    {4, 0},   {4, 4.5}, {12, 4.5},
+                        {12, 5.5}, {4, 5.5}, {4, 10},  {0, 10}};  // building frame
+  b.levels[1].floors = {shifted(seen, -1.0)};
+  b.levels[1].floor_areas = {48.0};
+  for (const Eigen::Vector2d& p :
+       {Eigen::Vector2d(1, 2), Eigen::Vector2d(1, 8), Eigen::Vector2d(3, 2), Eigen::Vector2d(1, 5),
+        Eigen::Vector2d(5, 5), Eigen::Vector2d(6.8, 5)})
+    b.levels[1].trajectory.push_back(p - Eigen::Vector2d(1.0, 0.0));
+  const Polygon ground = {{0, 0}, {12, 0}, {12, 10}, {0, 10}};
+  b.levels[0].floors = {ground};
+  b.levels[0].floor_areas = {120.0};
+  b.levels[0].trajectory = {{8, 5}};
+  // Up from (6, 5) on the ground to the west, 4 m long, 1 m wide: its head at x = 2.
+  Flight f;
+  f.kind = "stairs";
+  f.level = 0;
+  f.to_level = 1;
+  f.at = {6.0, 5.0};
+  f.yaw = 3.14159265358979;
+  f.width = 1.0;
+  f.count = 14;
+  f.tread = 4.0 / 14;
+  f.length = 4.0;
+  b.flights = {f};
+  EXPECT_EQ(cut_floors_over_flights(&b), 1u);
+  ASSERT_EQ(b.levels[1].floors.size(), 1u);
+  double east = -1e9, area = 0.0;
+  const Polygon& floor = b.levels[1].floors[0];
+  for (std::size_t i = 0; i < floor.size(); ++i) {
+    const Eigen::Vector2d& p = floor[i];
+    const Eigen::Vector2d& q = floor[(i + 1) % floor.size()];
+    east = std::max(east, p.x() + 1.0);
+    area += 0.5 * (p.x() * q.y() - q.x() * p.y());
+  }
+  EXPECT_LT(east, 4.2);  // the strip out over the hall went
+  // The mezzanine less the footprint's part in it (2 x 1.3 m, from the head to the edge).
+  EXPECT_NEAR(area, 40.0 - 2.0 * 1.3, 0.6);
+  // Its area counts the cells: half a cell wider all round than the outline through their
+  // centres (as free_space_outlines counts it).
+  EXPECT_NEAR(b.levels[1].floor_areas[0], area + 0.5 * 0.05 * 28.0, 0.3);
+  // The ground's floor (the level it starts from) as it was.
+  ASSERT_EQ(b.levels[0].floors.size(), 1u);
+  EXPECT_EQ(b.levels[0].floors[0], ground);
+  // Without the flight, nothing changes.
+  b.flights.clear();
+  const std::vector<Polygon> before = b.levels[1].floors;
+  EXPECT_EQ(cut_floors_over_flights(&b), 0u);
+  EXPECT_EQ(b.levels[1].floors, before);
+}
+
 }  // namespace
 }  // namespace storey::semantics
