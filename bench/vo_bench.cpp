@@ -40,6 +40,10 @@ double angle_of(const Eigen::Matrix3d& r) {
 struct Figures {
   std::vector<double> translation, rotation;  // per pair, m and rad
   std::vector<double> climb, end;             // per chained transition, m
+  // Over the measured pairs of the transitions that climb (up) and descend (down): the sum of
+  // each pair's climb error in the world (its motion from the truth's first camera pose) and of
+  // the truth's climb, for the bias as a share of the climb.
+  double up_error = 0.0, up_climb = 0.0, down_error = 0.0, down_climb = 0.0;
   int pairs = 0, measured = 0;
   double seconds = 0.0;
 };
@@ -112,9 +116,9 @@ int main(int argc, char** argv) {
         return n;
       }(),
       calibration.width, calibration.height);
-  fmt::print("{:<16} {:>6} {:>9} {:>11} {:>11} {:>10} {:>12} {:>12} {:>11} {:>9}\n", "method",
-             "pairs", "measured", "pair rms mm", "pair max mm", "pair deg", "climb rms mm",
-             "climb max mm", "end rms mm", "ms/frame");
+  fmt::print("{:<16} {:>6} {:>9} {:>11} {:>11} {:>10} {:>12} {:>12} {:>11} {:>9} {:>8} {:>8}\n",
+             "method", "pairs", "measured", "pair rms mm", "pair max mm", "pair deg",
+             "climb rms mm", "climb max mm", "end rms mm", "ms/frame", "up %", "down %");
   for (const auto& [window, predicted] : std::vector<std::pair<int, bool>>{
            {0, false}, {0, true}, {2, true}, {3, true}, {5, true}, {9, true}}) {
     slam::VisualOdometryOptions options;
@@ -142,6 +146,13 @@ int main(int argc, char** argv) {
         const Eigen::Isometry3d b = pose_of(truth_at(*run, stamps[k + 1]->timestamp).pose) * camera;
         const Eigen::Isometry3d truth = a.inverse() * b;
         const Eigen::Isometry3d error = truth.inverse() * motions[k]->camera_motion;
+        const double dz = b.translation().z() - a.translation().z();
+        const double dz_error =
+            (a * motions[k]->camera_motion).translation().z() - b.translation().z();
+        const bool up = pose_of(truth_at(*run, stamps.back()->timestamp).pose).translation().z() >
+                        pose_of(truth_at(*run, stamps.front()->timestamp).pose).translation().z();
+        (up ? f.up_error : f.down_error) += dz_error;
+        (up ? f.up_climb : f.down_climb) += dz;
         f.translation.push_back(error.translation().norm());
         f.rotation.push_back(angle_of(error.linear()));
         chain = chain * motions[k]->camera_motion;
@@ -157,15 +168,21 @@ int main(int argc, char** argv) {
     }
     const std::string name = window < 2 ? (predicted ? "pairs, predicted" : "pairs")
                                         : fmt::format("bundle, {} frames", window);
+    const auto share = [](double error, double climb) {
+      return std::abs(climb) > 1e-6 ? 100.0 * error / std::abs(climb) : 0.0;
+    };
     fmt::print(
-        "{:<16} {:>6} {:>9} {:>11.1f} {:>11.1f} {:>10.3f} {:>12.1f} {:>12.1f} {:>11.1f} {:>9.1f}\n",
+        "{:<16} {:>6} {:>9} {:>11.1f} {:>11.1f} {:>10.3f} {:>12.1f} {:>12.1f} {:>11.1f} {:>9.1f} "
+        "{:>+8.2f} {:>+8.2f}\n",
         name, f.pairs, f.measured, 1000.0 * rms(f.translation), 1000.0 * largest(f.translation),
         rms(f.rotation) * 180.0 / kPi, 1000.0 * rms(f.climb), 1000.0 * largest(f.climb),
         1000.0 * rms(f.end),
-        1000.0 * f.seconds / static_cast<double>(std::max<std::size_t>(1, frames)));
+        1000.0 * f.seconds / static_cast<double>(std::max<std::size_t>(1, frames)),
+        share(f.up_error, f.up_climb), share(f.down_error, f.down_climb));
   }
   fmt::print(
       "climb and end: per transition whose pairs all have a motion, from the truth's "
-      "first camera pose\n");
+      "first camera pose; up and down %: the measured pairs' climb error over their climb, on the "
+      "transitions that go up and down (+: too far up)\n");
   return 0;
 }
