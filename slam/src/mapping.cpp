@@ -2,7 +2,6 @@
 
 #include <fmt/format.h>
 
-#include <Eigen/Dense>
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -446,7 +445,7 @@ LevelRuns map_levels(const std::vector<ScanInput>& inputs, std::vector<Transitio
     level = by_height(next_transition);
   }
   for (auto& s : runs.slams) s->finish();
-  runs.level_z = smoothed_level_heights(trs, heights.size(), options.levels);
+  runs.level_z = heights.z();
   return runs;
 }
 
@@ -539,33 +538,6 @@ CarmenLimits MappingOptions::carmen_limits() const {
   return limits;
 }
 
-std::vector<double> smoothed_level_heights(const std::vector<Transition>& transitions,
-                                           std::size_t levels, const LevelOptions& lo) {
-  std::vector<double> z(levels, 0.0);
-  if (levels < 2) return z;
-  // Unknowns z[1..]; each transition between two levels one row, weighted by its sigma.
-  const int n = static_cast<int>(levels) - 1;
-  Eigen::MatrixXd normal = Eigen::MatrixXd::Zero(n, n);
-  Eigen::VectorXd rhs = Eigen::VectorXd::Zero(n);
-  for (const Transition& tr : transitions) {
-    if (tr.from_level == tr.to_level || tr.from_level >= levels || tr.to_level >= levels) continue;
-    const double dz = tr.motion.translation().z();
-    const double sigma = std::max(1e-3, lo.dz_sigma + lo.dz_sigma_per_metre * std::abs(dz));
-    const double w = 1.0 / (sigma * sigma);
-    // Row: z[to] - z[from] = dz.
-    const int a = static_cast<int>(tr.to_level) - 1, b = static_cast<int>(tr.from_level) - 1;
-    if (a >= 0) normal(a, a) += w, rhs(a) += w * dz;
-    if (b >= 0) normal(b, b) += w, rhs(b) -= w * dz;
-    if (a >= 0 && b >= 0) normal(a, b) -= w, normal(b, a) -= w;
-  }
-  // A level no transition reaches keeps 0 (it cannot happen: each level is entered by one).
-  for (int k = 0; k < n; ++k)
-    if (normal(k, k) == 0.0) normal(k, k) = 1.0;
-  const Eigen::VectorXd x = normal.ldlt().solve(rhs);
-  for (int k = 0; k < n; ++k) z[static_cast<std::size_t>(k) + 1] = x(k);
-  return z;
-}
-
 double LevelHeights::step_variance(double dz) const {
   const double step = options_.dz_sigma + options_.dz_sigma_per_metre * std::abs(dz);
   return step * step;
@@ -608,7 +580,7 @@ std::vector<double> level_heights(std::vector<Transition>* transitions, const Le
     const std::vector<std::size_t> c = heights.candidates(dz);
     tr.to_level = heights.enter(c.empty() ? heights.size() : c.front(), dz);
   }
-  return smoothed_level_heights(*transitions, heights.size(), lo);
+  return heights.z();
 }
 
 std::optional<MultiLevelMap> map_recording(const Dataset& recording, const MappingOptions& options,

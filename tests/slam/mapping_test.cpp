@@ -75,34 +75,6 @@ TEST(LevelHeights, AReturnToAKnownHeightMergesAndANewOneMakesALevel) {
   EXPECT_EQ(transitions[3].to_level, 2u);
 }
 
-// The heights once every transition is known: the way down counts as much as the way up, so
-// the top storey, entered once, is placed by both climbs; the levels themselves are those the
-// filter decided.
-TEST(LevelHeights, TheWayDownRefinesALevelTheWayUpPlaced) {
-  // Up 3.0 and 2.9 m, then down 3.1 and 3.0 m: the second storey 3.0 m over the first by the
-  // mean of its two climbs (the filter alone keeps 2.9).
-  std::vector<Transition> transitions = {climbing(3.0), climbing(2.9), climbing(-3.1),
-                                         climbing(-3.0)};
-  const std::vector<double> z = level_heights(&transitions, LevelOptions{});
-  ASSERT_EQ(z.size(), 3u);
-  EXPECT_EQ(z[0], 0.0);
-  EXPECT_NEAR(z[1], 3.0, 1e-6);
-  EXPECT_NEAR(z[2] - z[1], 3.0, 0.01);
-  EXPECT_EQ(transitions[2].to_level, 1u);
-  EXPECT_EQ(transitions[3].to_level, 0u);
-  // By hand: one climb each way between two levels, weighted alike (no sigma per metre), is
-  // their mean; a transition that stays on its level counts for nothing.
-  std::vector<Transition> two = {climbing(3.0), climbing(-3.2), climbing(0.01)};
-  two[0].from_level = 0, two[0].to_level = 1;
-  two[1].from_level = 1, two[1].to_level = 0;
-  two[2].from_level = 0, two[2].to_level = 0;
-  LevelOptions alike;
-  alike.dz_sigma_per_metre = 0.0;
-  const std::vector<double> h = smoothed_level_heights(two, 2, alike);
-  ASSERT_EQ(h.size(), 2u);
-  EXPECT_NEAR(h[1], 3.1, 1e-9);
-}
-
 TEST(LevelHeights, HeightsCloserThanTheMergeDistanceAreOneLevel) {
   LevelOptions options;
   options.dz_sigma = 0.0;

@@ -112,18 +112,10 @@ Eigen::Isometry3d predicted_camera_motion(const std::vector<ScanInput>& inputs,
 
 // 1D SLAM on z (IV.D): a level after each transition (its motion's dz), merged with the nearest
 // known level within the gate of LevelOptions; each level's height and variance fused over its
-// visits as it goes, which decides the levels. Sets each transition's from_level and to_level;
-// returns the levels' heights once every transition is known (smoothed_level_heights; the
+// visits. Sets each transition's from_level and to_level; returns the levels' heights (the
 // first is z = 0).
 std::vector<double> level_heights(std::vector<Transition>* transitions,
                                   const LevelOptions& options);
-
-// The levels' heights as the least squares of every transition's climb between the levels it
-// joins (each weighted by dz_sigma + dz_sigma_per_metre |dz|), the first level at z = 0: the way
-// down refines a level the way up placed (the filter of LevelHeights never returns to the top
-// storey, entered once). Transitions that stay on one level count for nothing.
-std::vector<double> smoothed_level_heights(const std::vector<Transition>& transitions,
-                                           std::size_t levels, const LevelOptions& options);
 
 // The 1D SLAM on z as it goes: after a transition climbing dz from the current level, the known
 // levels within the gate (nearest first), and the level entered.
