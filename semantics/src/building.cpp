@@ -638,13 +638,15 @@ std::size_t cut_floors_over_flights(Building* building, const FloorOptions& opti
   std::size_t changed = 0;
   for (std::size_t i = 0; i < building->levels.size(); ++i) {
     LevelStructures& l = building->levels[i];
-    // In the level's frame: each flight's footprint, and where the robot may stand on either
-    // level (the footprint and beyond_foot past its foot, a metre wider).
+    // Each flight's footprint: its corners in the level's frame, and whether a place of the
+    // building's is where the robot may stand on either level (the footprint and beyond_foot
+    // past its foot, a metre wider).
     const Eigen::Rotation2Dd turn(l.transform.dtheta);
     const Eigen::Vector2d shift(l.transform.dx, l.transform.dy);
     struct Footprint {
       FlightFrame frame;
       double length, half_width;
+      Polygon corners;
       bool holds(const Eigen::Vector2d& building_point, double before, double wider) const {
         const Eigen::Vector2d p = frame.local(building_point);
         return p.x() >= -before && p.x() <= length && std::abs(p.y()) <= half_width + wider;
@@ -653,12 +655,16 @@ std::size_t cut_floors_over_flights(Building* building, const FloorOptions& opti
     std::vector<Footprint> footprints;
     for (const Flight& f : building->flights)
       if (f.to_level && *f.to_level == i && f.level != i)
-        if (const std::optional<FlightFrame> frame = flight_frame(*building, f, i))
-          footprints.push_back({*frame, f.length, 0.5 * f.width + margin});
+        if (const std::optional<FlightFrame> frame = flight_frame(*building, f, i)) {
+          Footprint fp{*frame, f.length, 0.5 * f.width + margin, {}};
+          for (const auto& [x, y] : {std::pair{0.0, -1.0}, {1.0, -1.0}, {1.0, 1.0}, {0.0, 1.0}})
+            fp.corners.push_back(turn.inverse() * (frame->at + x * fp.length * frame->axis +
+                                                   y * fp.half_width * frame->side - shift));
+          footprints.push_back(std::move(fp));
+        }
     if (footprints.empty()) continue;
     const double res = l.resolution;
-    std::vector<Polygon> floors;
-    std::vector<double> areas;
+    std::vector<std::pair<double, Polygon>> found;  // (area, floor)
     for (std::size_t k = 0; k < l.floors.size(); ++k) {
       const Polygon& floor = l.floors[k];
       // The floor rasterised on a grid of the map's cells round it.
@@ -685,16 +691,11 @@ std::size_t cut_floors_over_flights(Building* building, const FloorOptions& opti
       const int before = cv::countNonZero(mask);
       for (const Footprint& fp : footprints) {
         std::vector<cv::Point> corners;
-        for (const auto& [x, y] : {std::pair{0.0, -1.0}, {1.0, -1.0}, {1.0, 1.0}, {0.0, 1.0}}) {
-          const Eigen::Vector2d b =
-              fp.frame.at + x * fp.length * fp.frame.axis + y * fp.half_width * fp.frame.side;
-          corners.push_back(cell(turn.inverse() * (b - shift)));
-        }
+        for (const Eigen::Vector2d& p : fp.corners) corners.push_back(cell(p));
         cv::fillConvexPoly(mask, corners, cv::Scalar(0));
       }
       if (cv::countNonZero(mask) == before) {  // the footprints miss it
-        floors.push_back(floor);
-        areas.push_back(k < l.floor_areas.size() ? l.floor_areas[k] : 0.0);
+        found.emplace_back(k < l.floor_areas.size() ? l.floor_areas[k] : 0.0, floor);
         continue;
       }
       std::vector<cv::Point> away, all;
@@ -702,28 +703,23 @@ std::size_t cut_floors_over_flights(Building* building, const FloorOptions& opti
         const cv::Point c = cell(p);
         if (c.x < 0 || c.y < 0 || c.x >= cols || c.y >= rows) continue;
         all.push_back(c);
-        const Eigen::Vector2d b = turn * p + shift;
+        const Eigen::Vector2d b = to_building(l.transform, p);
         if (std::none_of(footprints.begin(), footprints.end(),
                          [&](const Footprint& fp) { return fp.holds(b, beyond_foot, 1.0); }))
           away.push_back(c);
       }
       keep_regions_holding(away.empty() ? all : away, &mask);
-      for (auto& [area, piece] : outlines_of(mask, options, res, centre)) {
-        floors.push_back(std::move(piece));
-        areas.push_back(area);
-      }
+      for (auto& piece : outlines_of(mask, options, res, centre)) found.push_back(std::move(piece));
       ++changed;
     }
     // Largest first, as free_space_outlines gives them.
-    std::vector<std::size_t> order(floors.size());
-    for (std::size_t k = 0; k < order.size(); ++k) order[k] = k;
-    std::stable_sort(order.begin(), order.end(),
-                     [&](std::size_t a, std::size_t b) { return areas[a] > areas[b]; });
+    std::stable_sort(found.begin(), found.end(),
+                     [](const auto& a, const auto& b) { return a.first > b.first; });
     l.floors.clear();
     l.floor_areas.clear();
-    for (std::size_t k : order) {
-      l.floors.push_back(std::move(floors[k]));
-      l.floor_areas.push_back(areas[k]);
+    for (auto& [area, floor] : found) {
+      l.floors.push_back(std::move(floor));
+      l.floor_areas.push_back(area);
     }
   }
   return changed;
