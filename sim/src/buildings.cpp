@@ -175,6 +175,13 @@ class Generator {
   // ground storey, the hall's north part from the first, and so on in turn (a storey's stair up
   // beside the hole of the one from below).
   double band_of(int k) const { return k % 2 == 0 ? yc_ : upper_band_; }
+  // The edges across a band of the hole over a stair climbing in it (5 cm clear of the stair).
+  std::pair<double, double> hole_across(double band) const {
+    return {band - stair_width_ / 2 - 0.05, band + stair_width_ / 2 + 0.05};
+  }
+  // Where the survey turns off a stair's head (on the landing) and short of its foot.
+  double landing_x() const { return top_ - 0.6; }
+  double past_x() const { return foot_ + 0.6; }
 
   const std::string& level_at(const Storey& s, double x) const {
     return !s.split_level.empty() && x >= split_x_ ? s.split_level : s.level;
@@ -249,8 +256,7 @@ class Generator {
             k, s.split_level, xy(split_x_, 0), xy(width_, 0), xy(width_, depth_),
             xy(split_x_, depth_), split_rise_ + 0.05, draw_.pick(materials_floor_));
     } else {
-      const double band = band_of(k - 1);
-      const double h0 = band - stair_width_ / 2 - 0.05, h1 = band + stair_width_ / 2 + 0.05;
+      const auto [h0, h1] = hole_across(band_of(k - 1));
       const bool atrium = k <= gallery_top_;
       t += fmt::format(
           "add floor floor{} level={} points=[{}, {}, {}, {}] holes=[[{}, {}, {}, {}]{}] "
@@ -435,7 +441,7 @@ class Generator {
     const Storey& s = plans_.back();
     const int k = s.index;
     const double band = band_of(k), x1 = mezz_x1_;
-    const double h0 = band - stair_width_ / 2 - 0.05, h1 = band + stair_width_ / 2 + 0.05;
+    const auto [h0, h1] = hole_across(band);
     std::string& t = script_;
     t += fmt::format(
         "\n# ---- a mezzanine {:.2f} m over the {} storey's stair hall, west of x = {:.2f} m; the "
@@ -488,8 +494,8 @@ class Generator {
   template <typename Go>
   void mezzanine_visit(const Go& go) const {
     const double band = band_of(storeys_ - 1);
-    const double landing = top_ - 0.6, past = foot_ + 0.6, past_m = mezzanine_foot() + 0.6;
-    const double h0 = band - stair_width_ / 2 - 0.05, h1 = band + stair_width_ / 2 + 0.05;
+    const double landing = landing_x(), past = past_x(), past_m = mezzanine_foot() + 0.6;
+    const auto [h0, h1] = hole_across(band);
     const double south = 0.5 * (kOuter / 2 + h0), north = 0.5 * (h1 + depth_ - kOuter / 2);
     if (storeys_ == 1) {
       go(hall_end_ + 0.4, yc_);
@@ -623,7 +629,7 @@ class Generator {
         go(r.door_x, yc_);
       }
     };
-    const double landing = top_ - 0.6, past = foot_ + 0.6;
+    const double landing = landing_x(), past = past_x();
     go(hall_end_ + 0.4, yc_);
     // With no stairs in it, the hall is a room like the others: into it, to 1.5 m from its west
     // wall, and back (a building of more storeys crosses it to the stairs; one with a mezzanine
