@@ -46,9 +46,12 @@ struct Row {
   int storeys = 0;
   bool split = false;
   std::size_t levels = 0, truth_levels = 0;
-  bool merged = false;        // two truth levels on one map level
-  double right_level = 0.0;   // of the poses, on the map level their truth level mostly is
-  double ate_worst = 0.0;     // m, the worst level's rms
+  bool merged = false;       // two truth levels on one map level
+  double right_level = 0.0;  // of the poses, on the map level their truth level mostly is
+  double ate_worst = 0.0;    // m, the worst level's rms
+  // m: the trajectory of every level fitted to the truth at once, rms. The ATE fits level by
+  // level; this is how far SLAM put the storeys off each other.
+  double alignment = 0.0;
   double height_worst = 0.0;  // m, the extracted levels' heights against the truth's, worst
   double recall = 0.0, precision = 0.0, ends = 0.0;
   double floor_iou = 0.0;  // the median level's
@@ -79,7 +82,10 @@ double worst_height(const script::Scene& extracted, const script::Scene& truth,
   return worst;
 }
 
-bool bench_building(const fs::path& work, unsigned long long seed, bool planned, bool reuse,
+// What a bench run reads again of an earlier one in the same work directory.
+enum class Reuse { kNothing, kRuns, kMaps };
+
+bool bench_building(const fs::path& work, unsigned long long seed, bool planned, Reuse reuse,
                     const slam::MappingOptions& mapping, Row* row) {
   const auto start = std::chrono::steady_clock::now();
   const sim::GeneratedBuilding b = sim::generate_building(seed);
@@ -95,7 +101,7 @@ bool bench_building(const fs::path& work, unsigned long long seed, bool planned,
   const fs::path world = dir / (planned ? "building.scene" : "world.scene");
   // With --reuse-runs, a run simulated before from this very script is read again.
   bool simulated = false;
-  if (reuse) {
+  if (reuse != Reuse::kNothing) {
     std::string ignored;
     const std::optional<std::string> before = read_file(world, &ignored);
     simulated = before && *before == b.script && fs::exists(dir / "run" / "dataset.yaml");
@@ -129,8 +135,13 @@ bool bench_building(const fs::path& work, unsigned long long seed, bool planned,
                                          : std::optional<Dataset>();
   const std::optional<script::Scene> truth =
       run ? script::load_scene(r.output / "truth" / "world.scene", {}, d) : std::nullopt;
+  // With --reuse-maps, the maps written beside that run are read again instead of mapping it.
+  const bool mapped =
+      simulated && reuse == Reuse::kMaps && fs::exists(dir / "maps" / "levels.yaml");
   const std::optional<MultiLevelMap> map =
-      truth ? slam::map_recording(*run, mapping, d, nullptr, {}, r.output) : std::nullopt;
+      !truth   ? std::nullopt
+      : mapped ? read_multi_level_map(dir / "maps", d)
+               : slam::map_recording(*run, mapping, d, nullptr, {}, r.output);
   if (!map) {
     std::fprintf(stderr, "seed %llu:\n%s", seed, d.to_string().c_str());
     return false;
@@ -151,7 +162,7 @@ bool bench_building(const fs::path& work, unsigned long long seed, bool planned,
   const std::string script = semantics::format_building_scene(building, "bench");
   // The maps and the extraction kept beside the run: a change of the extraction can be measured
   // on them (storey extract DIR/maps --run DIR/run, storey eval semantics) without mapping again.
-  if (!write_multi_level_map(*map, dir / "maps", d) ||
+  if ((!mapped && !write_multi_level_map(*map, dir / "maps", d)) ||
       !write_file_atomically(dir / "extracted.scene", script, &why)) {
     std::fprintf(stderr, "seed %llu:\n%s%s\n", seed, d.to_string().c_str(), why.c_str());
     return false;
@@ -166,6 +177,7 @@ bool bench_building(const fs::path& work, unsigned long long seed, bool planned,
   options.laser_height = run->calibration.laser_to_robot.z;
   const semantics::SemanticErrors e =
       semantics::evaluate_semantics(*extracted, *truth, *map, run->truth, options, &row->images);
+  row->alignment = e.alignment_rmse;
   row->recall = e.recall();
   row->precision = e.precision();
   row->ends = e.endpoint_error_mean;
@@ -247,15 +259,19 @@ int main(int argc, char** argv) {
   app.add_flag("--planned", planned,
                "drive storey plan's tour (at the generator's 0.4 m/s) instead of the generator's "
                "survey");
-  bool reuse = false;
-  app.add_flag("--reuse-runs", reuse,
+  bool reuse_runs = false, reuse_maps = false;
+  app.add_flag("--reuse-runs", reuse_runs,
                "read the runs WORK holds from the same scripts again instead of simulating them "
                "(a change of SLAM or extraction measured on the same data; its seconds then leave "
                "the simulation out)");
+  app.add_flag("--reuse-maps", reuse_maps,
+               "read the runs and the maps WORK holds again, mapping only a run it has no maps of "
+               "(a change of the extraction measured on the same maps)");
   std::string config;
   app.add_option("--config", config,
                  "settings of storey map --config, to set a change beside the defaults");
   CLI11_PARSE(app, argc, argv);
+  const Reuse reuse = reuse_maps ? Reuse::kMaps : reuse_runs ? Reuse::kRuns : Reuse::kNothing;
   slam::MappingOptions mapping;
   if (!config.empty()) {
     DiagnosticList d;
@@ -265,9 +281,9 @@ int main(int argc, char** argv) {
     }
   }
   if (sheet.empty()) sheet = (fs::path(work) / "contact_sheet.png").string();
-  std::printf("%-6s %3s %5s %7s %6s %7s %7s %7s %7s %7s %7s %6s %8s %7s %6s %7s\n", "seed", "st",
-              "split", "levels", "merged", "right", "ATE m", "z m", "recall", "precis", "ends m",
-              "floor", "flights", "false", "doors", "wall s");
+  std::printf("%-6s %3s %5s %7s %6s %7s %7s %7s %7s %7s %7s %7s %6s %8s %7s %6s %7s\n", "seed",
+              "st", "split", "levels", "merged", "right", "ATE m", "align m", "z m", "recall",
+              "precis", "ends m", "floor", "flights", "false", "doors", "wall s");
   std::vector<Row> rows;
   for (int i = 0; i < seeds; ++i) {
     Row r;
@@ -275,11 +291,11 @@ int main(int argc, char** argv) {
                         &r))
       continue;
     std::printf(
-        "%-6llu %3d %5s %3zu/%-3zu %6s %6.1f%% %7.3f %7.3f %6.1f%% %6.1f%% %7.3f %5.1f%% "
+        "%-6llu %3d %5s %3zu/%-3zu %6s %6.1f%% %7.3f %7.3f %7.3f %6.1f%% %6.1f%% %7.3f %5.1f%% "
         "%4zu/%-3zu "
         "%7zu %3zu/%-2zu %7.0f\n",
         r.seed, r.storeys, r.split ? "yes" : "no", r.levels, r.truth_levels,
-        r.merged ? "yes" : "no", 100.0 * r.right_level, r.ate_worst, r.height_worst,
+        r.merged ? "yes" : "no", 100.0 * r.right_level, r.ate_worst, r.alignment, r.height_worst,
         100.0 * r.recall, 100.0 * r.precision, r.ends, 100.0 * r.floor_iou, r.flights_found,
         r.flights, r.false_flights, r.doors_found, r.doors_seen, r.seconds);
     std::fflush(stdout);
@@ -310,6 +326,8 @@ int main(int argc, char** argv) {
        "99 % of visits");
   line("ATE, worst level (m)", column([](const Row& r) { return r.ate_worst; }),
        "90th at most 0.05, none over 0.15");
+  line("levels' alignment (m)", column([](const Row& r) { return r.alignment; }),
+       "none set (the ATE's 0.05 would be the bar)");
   line("level heights, worst (m)", column([](const Row& r) { return r.height_worst; }),
        "90th within 0.01");
   line("wall recall", column([](const Row& r) { return r.recall; }), "median 0.95, 10th 0.90");
