@@ -58,7 +58,7 @@ bool add_run_flights(const ExtractArgs& args, const Dataset* run, const MultiLev
                                 diagnostics, [&](double f) { bar->update("stereo frames", f); });
   bar.reset();
   if (!found) return report(diagnostics), false;
-  semantics::add_flights(building, std::move(detection.flights), options.floors);
+  semantics::add_flights(building, std::move(detection.flights), options);
   return true;
 }
 

@@ -4,8 +4,10 @@
 
 #include <Eigen/Geometry>
 #include <algorithm>
+#include <array>
 #include <cctype>
 #include <cmath>
+#include <cstdio>
 #include <map>
 #include <opencv2/imgproc.hpp>
 #include <optional>
@@ -386,7 +388,75 @@ void drop_shared_walls(Building* building, double max_gap) {
   }
 }
 
+// The side of a wall one of the level's floors lies on (+1 its normal's, -1 the other), 0 when
+// neither or both.
+int floor_side(const WallSegment& w, const LevelStructures& level) {
+  const Eigen::Vector2d d = (w.to - w.from).normalized(), n(-d.y(), d.x());
+  const double off = 0.5 * w.thickness + std::max(0.25, 5.0 * level.resolution);
+  std::array<int, 2> hits{0, 0};
+  for (double t = 0.1; t <= 0.9; t += 0.1)
+    for (int s = 0; s < 2; ++s) {
+      const Eigen::Vector2d p = w.from + t * (w.to - w.from) + (s ? -off : off) * n;
+      hits[static_cast<std::size_t>(s)] += std::any_of(
+          level.floors.begin(), level.floors.end(), [&](const Polygon& f) { return inside(f, p); });
+    }
+  if (hits[0] >= 3 && hits[1] == 0) return 1;
+  if (hits[1] >= 3 && hits[0] == 0) return -1;
+  return 0;
+}
+
+Eigen::Vector2d to_level(const LevelAlignment& a, const Eigen::Vector2d& p) {
+  return Eigen::Rotation2Dd(-a.dtheta) * (p - Eigen::Vector2d(a.dx, a.dy));
+}
+
 }  // namespace
+
+// A wall seen from one side that a storey below has open floor under, on both sides along most
+// of it, and no wall of its own under it, stands over a void (a gallery's edge, a stair's hole):
+// a railing. Its centre line goes to railing_thickness / 2 behind the face seen. A flight's
+// sides under a stair hole's rails are walls until add_flights drops them: it looks again then.
+void find_railings(Building* building, const ExtractionOptions& options) {
+  const double thickness = options.railing_thickness;
+  if (thickness <= 0.0) return;
+  for (LevelStructures& l : building->levels)
+    for (WallSegment& w : l.walls.walls) {
+      if (w.faces != 1 || w.railing) continue;
+      const int side = floor_side(w, l);
+      if (side == 0) continue;
+      const Eigen::Vector2d d = (w.to - w.from).normalized(), n(-d.y(), d.x());
+      const Eigen::Vector2d a = to_building(l.transform, w.from),
+                            b = to_building(l.transform, w.to);
+      const double across = 0.5 * w.thickness + 0.25;
+      for (const LevelStructures& m : building->levels) {
+        if (l.z - m.z <= options.shared_wall_level_gap) continue;
+        const bool wall_under =
+            std::any_of(m.walls.walls.begin(), m.walls.walls.end(), [&](const WallSegment& o) {
+              const auto along = overlap_along(a, b, to_building(m.transform, o.from),
+                                               to_building(m.transform, o.to));
+              return along && along->second - along->first >= 0.3 * w.length();
+            });
+        if (wall_under) continue;
+        int under = 0, samples = 0;
+        for (double t = 0.1; t <= 0.9; t += 0.1, ++samples) {
+          const Eigen::Vector2d c = to_building(l.transform, w.from + t * (w.to - w.from));
+          const Eigen::Vector2d nb = Eigen::Rotation2Dd(l.transform.dtheta) * n;
+          const auto open = [&](double s) {
+            const Eigen::Vector2d p = to_level(m.transform, c + s * across * nb);
+            return std::any_of(m.floors.begin(), m.floors.end(),
+                               [&](const Polygon& f) { return inside(f, p); });
+          };
+          under += open(1.0) && open(-1.0);
+        }
+        if (2 * under < samples) continue;
+        const Eigen::Vector2d shift = side * 0.5 * (w.thickness - thickness) * n;
+        w.from += shift;
+        w.to += shift;
+        w.thickness = thickness;
+        w.railing = true;
+        break;
+      }
+    }
+}
 
 Building extract_building(
     const MultiLevelMap& map, const ExtractionOptions& options,
@@ -409,6 +479,7 @@ Building extract_building(
   }
   drop_walls_of_other_levels(&building);
   drop_shared_walls(&building, options.shared_wall_level_gap);
+  find_railings(&building, options);
   return building;
 }
 
@@ -725,12 +796,14 @@ std::size_t cut_floors_over_flights(Building* building, const FloorOptions& opti
   return changed;
 }
 
-void add_flights(Building* building, std::vector<Flight> flights, const FloorOptions& floors) {
+void add_flights(Building* building, std::vector<Flight> flights,
+                 const ExtractionOptions& options) {
   building->flights = std::move(flights);
   snap_flights_to_walls(building);
   level_heights_from_stairs(building);
   drop_walls_in_flights(building);
-  if (cut_floors_over_flights(building, floors) > 0) drop_walls_of_other_levels(building);
+  if (cut_floors_over_flights(building, options.floors) > 0) drop_walls_of_other_levels(building);
+  find_railings(building, options);
 }
 
 std::string format_building_scene(const Building& building, const std::string& title) {
@@ -782,6 +855,7 @@ std::string format_building_scene(const Building& building, const std::string& t
       wall_ids.push_back(ids.make("wall" + stem, 0.5 * (a + b)));
       out += fmt::format("# {:.2f} m, {}\n", w.length(),
                          w.faces == 2 ? "both faces seen: thickness measured"
+                         : w.railing  ? "one face seen over a storey's open floor: a railing"
                                       : "one face seen: the thickness assumed behind it");
       out += fmt::format("add wall {} level={} from={} to={} thickness={}\n", wall_ids.back(),
                          level, point(a), point(b), number(w.thickness));
@@ -790,14 +864,24 @@ std::string format_building_scene(const Building& building, const std::string& t
       const WallSegment& w = l.walls.walls[d.wall];
       const Eigen::Vector2d centre =
           building_frame(w.from + d.offset * (w.to - w.from).normalized());
+      // Within the wall as written, its ends to the millimetre (up to 1.4 mm shorter), the
+      // door's offset to the millimetre and its width down to one.
+      const auto to_mm = [](const Eigen::Vector2d& p) -> Eigen::Vector2d {
+        return (1000.0 * p).array().round() / 1000.0;
+      };
+      const double written =
+          (to_mm(building_frame(w.to)) - to_mm(building_frame(w.from))).norm() - 0.001;
+      const double lo = std::max(0.001, d.offset - 0.5 * d.width),
+                   hi = std::min(written, d.offset + 0.5 * d.width);
+      const double offset = 0.5 * (lo + hi), width = std::floor(1000.0 * (hi - lo)) / 1000.0;
       out += fmt::format("# a {:.2f} m gap between two walls on one line, {}\n", d.width,
                          d.driven_through ? "driven through" : "seen through");
       if (d.leaf_seen)
         out += fmt::format("# its leaf seen standing open {:.0f} deg from the {} jamb\n",
                            std::abs(d.open) * 180.0 / kPi, d.hinge_at_end ? "end" : "start");
       out += fmt::format("add door {} wall={} offset={} width={} open={}{}\n",
-                         ids.make("door" + stem, centre), wall_ids[d.wall], number(d.offset),
-                         number(d.width), d.leaf_seen ? number(d.open * 180.0 / kPi) : "90",
+                         ids.make("door" + stem, centre), wall_ids[d.wall], number(offset),
+                         number(width), d.leaf_seen ? number(d.open * 180.0 / kPi) : "90",
                          d.leaf_seen && d.hinge_at_end ? " hinge=end" : "");
     }
     for (const Obstacle& ob : l.obstacles) {

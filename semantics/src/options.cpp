@@ -92,6 +92,11 @@ const std::vector<detail::SettingKey<ExtractionOptions>>& keys() {
          return detail::SettingRef{&o.walls.default_thickness, nullptr, nullptr};
        },
        "m; a wall seen from one side, its centre line behind the face"},
+      {"walls", "free_side_reach", 1, 0, 1000,
+       [](ExtractionOptions& o) {
+         return detail::SettingRef{&o.walls.free_side_reach, nullptr, nullptr};
+       },
+       "m; the side a face was seen from: free this near, the other not"},
       {"walls", "join_distance", 1, 0, 1000,
        [](ExtractionOptions& o) {
          return detail::SettingRef{&o.walls.join_distance, nullptr, nullptr};
@@ -298,6 +303,12 @@ const std::vector<detail::SettingKey<ExtractionOptions>>& keys() {
        },
        "m; levels at most this far apart in height write the walls between them once (0: "
        "each its own)"},
+      {"building", "railing_thickness", 1, 0, 1,
+       [](ExtractionOptions& o) {
+         return detail::SettingRef{&o.railing_thickness, nullptr, nullptr};
+       },
+       "m; a wall seen from one side over a storey below's open floor is a railing this thick "
+       "(0: the default thickness)"},
       {"maps", "max_megapixels", 1, 0.01, 2000,
        [](ExtractionOptions& o) {
          return detail::SettingRef{&o.max_map_megapixels, nullptr, nullptr};

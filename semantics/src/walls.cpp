@@ -190,8 +190,16 @@ std::vector<Segment> pair_faces(const std::vector<Segment>& kept, const Cells& c
     // One face seen: the wall lies behind it, away from the free side. Seen free on both
     // sides, the line is a thin wall's middle and its occupied band its thickness.
     const double reach = 3.5 * res;
-    const bool left = side_free_share(cells, w, 1.0, reach) > 0.3,
-               right = side_free_share(cells, w, -1.0, reach) > 0.3;
+    bool left = side_free_share(cells, w, 1.0, reach) > 0.3,
+         right = side_free_share(cells, w, -1.0, reach) > 0.3;
+    if (!left && !right && o.free_side_reach > reach) {
+      // Unknown next to the face on both sides: grazing rays from far off. The side free
+      // further off, where the other is not, is the side it was seen from.
+      const double l = side_free_share(cells, w, 1.0, o.free_side_reach),
+                   r = side_free_share(cells, w, -1.0, o.free_side_reach);
+      left = l > 0.3 && r < 0.1;
+      right = r > 0.3 && l < 0.1;
+    }
     const std::optional<double> band =
         left && right ? band_width(cells, w, o.max_thickness) : std::nullopt;
     if (left && right) {
@@ -483,8 +491,13 @@ void place_doorways(const std::vector<Gap>& gaps, const WallExtractionOptions& o
     }
     if (!wall) continue;
     const WallSegment& w = out->walls[*wall];
-    Doorway d{*wall, (w.to - w.from).normalized().dot(centre - w.from), (g.b - g.a).norm(),
-              g.driven};
+    // The opening within the wall: a gap beside a corner can reach past the end that joining
+    // the corner put the wall's at; what is left of it under a door's width is no doorway.
+    const Eigen::Vector2d dir = (w.to - w.from).normalized();
+    const double ga = dir.dot(g.a - w.from), gb = dir.dot(g.b - w.from);
+    const double lo = std::max(0.0, std::min(ga, gb)), hi = std::min(w.length(), std::max(ga, gb));
+    if (hi - lo < o.door_min_width) continue;
+    Doorway d{*wall, 0.5 * (lo + hi), hi - lo, g.driven};
     // Two gaps on one wall that overlap are one doorway seen twice (the lines either side of
     // it merged into the wall two ways): the one driven through, else the wider, stays.
     const auto overlaps = [&](const Doorway& e) {

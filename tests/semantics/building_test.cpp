@@ -119,6 +119,28 @@ TEST(Building, WithATrajectoryOnlyTheRoomsDrivenThroughAreFloors) {
   for (const Eigen::Vector2d& p : level.floors[0]) EXPECT_LT(p.x(), 5.0);
 }
 
+// A doorway reaching its wall's end, on a level turned so that the wall's ends written to the
+// millimetre make it shorter than it was: the door is written within it, and the script loads.
+TEST(Building, ADoorwayAtTheEndOfItsWallIsWrittenWithinTheWallAsWritten) {
+  for (int turn = 0; turn < 40; ++turn) {
+    SCOPED_TRACE(turn);
+    Building b;
+    b.levels.resize(1);
+    LevelStructures& l = b.levels[0];
+    l.map_id = "0";
+    l.transform.dtheta = 0.0137 * turn;
+    l.transform.dx = 0.00049 * turn;
+    const double length = 6.5794 + 0.00037 * turn;
+    l.walls.walls = {{{0.0, 0.0}, {length, 0.00031 * turn}, 0.15}};
+    const double width = 0.85;
+    l.walls.doorways = {{0, length - 0.5 * width, width}, {0, 0.5 * width - 1e-4, width}};
+    DiagnosticList d;
+    const std::optional<script::Scene> scene = load(format_building_scene(b, "end"), d);
+    ASSERT_TRUE(scene) << d.to_string();
+    EXPECT_EQ(ids_of(*scene, "door").size(), 2u);
+  }
+}
+
 TEST(Building, AnEmptyMapGivesNothing) {
   const OccupancyGrid map(0.05, {0, 0}, 40, 40);
   const LevelStructures level = extract_level(map, ExtractionOptions{});

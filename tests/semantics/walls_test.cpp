@@ -166,6 +166,29 @@ TEST(WallExtraction, ALeafStandingOpenInADoorwayIsTheDoorsNotAWall) {
   EXPECT_NEAR(hinge.y(), 3.5, 0.1);
 }
 
+// A long hall mapped from its middle: the rays graze its south wall from far off and leave the
+// 30 cm of floor next to it unknown. The free side is still the hall's, and the wall's centre line
+// lies behind the face seen.
+TEST(WallExtraction, AFaceSeenFromFarOffStillHasItsWallBehindIt) {
+  const TwoRooms rooms;
+  OccupancyGrid map = rooms.map;
+  for (int r = 0; r < map.height(); ++r)
+    for (int c = 0; c < map.width(); ++c) {
+      const Eigen::Vector2d p = map.centre(c, r);
+      if (p.y() > 0.1 && p.y() < 0.4 && p.x() > 0.1 && p.x() < 9.9) map.set_log_odds(c, r, 0.0f);
+    }
+  const WallExtraction e = extract_walls(map, WallExtractionOptions{}, {}, nullptr);
+  double end_error = 0.0;
+  const WallSegment* south = find_wall(e, rooms.walls[0], &end_error);
+  ASSERT_NE(south, nullptr) << describe(e);
+  EXPECT_NEAR(0.5 * (south->from.y() + south->to.y()), 0.0, 0.03) << describe(e);
+  // Without the look further off, the line stays on the face, 7.5 cm in front of the wall.
+  WallExtractionOptions near_only;
+  near_only.free_side_reach = 0.0;
+  const WallExtraction n = extract_walls(map, near_only, {}, nullptr);
+  EXPECT_EQ(find_wall(n, rooms.walls[0], &end_error), nullptr) << describe(n);
+}
+
 TEST(WallExtraction, SegmentsShorterThanTheMinimumAreNotWalls) {
   // One room and a 0.4 m by 0.2 m box in it (a chair): the box's faces are too short.
   const std::vector<TruthWall> walls = {{{0, 0}, {6, 0}, 0.15},

@@ -47,7 +47,14 @@ struct ExtractionOptions {
   // walls between them: a wall both write is kept on the first level only (0: each keeps its
   // own). Storeys further apart have walls of their own where their plans coincide.
   double shared_wall_level_gap = 1.0;  // m
-  // million pixels; a larger map image is refused from its header (MapReadOptions::max_pixels)
+  // A wall seen from one side whose line a storey below (further down than
+  // shared_wall_level_gap) has open floor under on both sides stands over a void: the railing
+  // or balustrade round a gallery, a mezzanine or a stair's hole. It gets this thickness, its
+  // centre line that far behind the face seen (0: the walls' default_thickness stays).
+  double railing_thickness = 0.05;  // m
+  // The map's size at most, in million pixels; a larger map image is refused from its header
+  // (MapReadOptions::max_pixels); a larger map image is refused from its header
+  // (MapReadOptions::max_pixels)
   double max_map_megapixels = 100.0;
 };
 
@@ -144,8 +151,16 @@ std::size_t cut_floors_over_flights(Building* building, const FloorOptions& opti
 // (snap_flights_to_walls), the levels' heights placed by the stairs (level_heights_from_stairs),
 // the walls on a flight dropped (drop_walls_in_flights), and the floors over a flight cut
 // (cut_floors_over_flights), after which a wall that bounds none of its level's floors any more
-// but another level's is dropped as extract_building drops one.
-void add_flights(Building* building, std::vector<Flight> flights, const FloorOptions& floors = {});
+// but another level's is dropped as extract_building drops one; then the railings round the
+// stairs' holes, whose flights' sides are gone (find_railings).
+void add_flights(Building* building, std::vector<Flight> flights,
+                 const ExtractionOptions& options = {});
+
+// The walls seen from one side that a storey below (further down than shared_wall_level_gap)
+// has open floor under, on both sides of most of them, and no wall under: railings round a
+// gallery, a mezzanine or a stair's hole, given railing_thickness behind the face seen (a wall
+// once found one is left as it is). extract_building and add_flights call it.
+void find_railings(Building* building, const ExtractionOptions& options);
 
 // The scene script: levels, floors, walls, doors, obstacles, stairs and ramps in the building's
 // frame, a comment on where each came from. Ids come from where an element is (its level and its

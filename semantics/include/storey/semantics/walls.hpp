@@ -20,6 +20,9 @@ struct WallSegment {
   Eigen::Vector2d from = Eigen::Vector2d::Zero(), to = Eigen::Vector2d::Zero();  // centre line, m
   double thickness = 0.0;  // m, between the faces seen; the default where one face was seen
   int faces = 1;           // 2: the laser saw both faces (thickness measured)
+  // Seen from one side over a storey below's open floor: a gallery's or a stair hole's railing,
+  // given a railing's thickness (extract_building).
+  bool railing = false;
   double length() const { return (to - from).norm(); }
 };
 
@@ -71,6 +74,10 @@ struct WallExtractionOptions {
   double max_thickness = 0.45;  // m
   // A wall seen from one side only gets this thickness, its centre line behind the face seen.
   double default_thickness = 0.15;  // m
+  // The side a face was seen from: the free one within 3.5 cells of it. Rays that graze a wall
+  // from far off leave the cells next to it unknown (a hall's long walls): then the side free
+  // within free_side_reach, the other not, is the side seen from.
+  double free_side_reach = 1.0;  // m
   // Step 4: an extremity joins the nearest extremity of another wall within join_distance (the
   // paper: the length threshold of step 3), at their lines' crossing when they are not
   // parallel; an extremity that near the side of another wall meets it there (a T junction).
