@@ -29,6 +29,7 @@
 #include "storey/semantics/evaluation.hpp"
 #include "storey/semantics/flights.hpp"
 #include "storey/semantics/ground_classifier.hpp"
+#include "storey/semantics/options.hpp"
 #include "storey/sim/buildings.hpp"
 #include "storey/sim/simulate.hpp"
 #include "storey/sim/survey_plan.hpp"
@@ -86,7 +87,8 @@ double worst_height(const script::Scene& extracted, const script::Scene& truth,
 enum class Reuse { kNothing, kRuns, kMaps };
 
 bool bench_building(const fs::path& work, unsigned long long seed, bool planned, Reuse reuse,
-                    const slam::MappingOptions& mapping, Row* row) {
+                    const slam::MappingOptions& mapping,
+                    const semantics::ExtractionOptions& extraction, Row* row) {
   const auto start = std::chrono::steady_clock::now();
   const sim::GeneratedBuilding b = sim::generate_building(seed);
   row->seed = seed;
@@ -151,14 +153,14 @@ bool bench_building(const fs::path& work, unsigned long long seed, bool planned,
   row->truth_levels = slam_errors.truth_levels;
   for (const slam::LevelError& l : slam_errors.per_level)
     row->ate_worst = std::max(row->ate_worst, l.ate_rmse);
-  semantics::Building building = semantics::extract_building(*map, {});
+  semantics::Building building = semantics::extract_building(*map, extraction);
   semantics::FlightDetection detection;
-  if (!semantics::detect_flights(r.output, *run, *map, semantics::GroundClassifier::builtin(), {},
-                                 &detection, d)) {
+  if (!semantics::detect_flights(r.output, *run, *map, semantics::GroundClassifier::builtin(),
+                                 extraction.flights, &detection, d)) {
     std::fprintf(stderr, "seed %llu:\n%s", seed, d.to_string().c_str());
     return false;
   }
-  semantics::add_flights(&building, std::move(detection.flights));
+  semantics::add_flights(&building, std::move(detection.flights), extraction);
   const std::string script = semantics::format_building_scene(building, "bench");
   // The maps and the extraction kept beside the run: a change of the extraction can be measured
   // on them (storey extract DIR/maps --run DIR/run, storey eval semantics) without mapping again.
@@ -267,15 +269,25 @@ int main(int argc, char** argv) {
   app.add_flag("--reuse-maps", reuse_maps,
                "read the runs and the maps WORK holds again, mapping only a run it has no maps of "
                "(a change of the extraction measured on the same maps)");
-  std::string config;
+  std::string config, extract_config;
   app.add_option("--config", config,
                  "settings of storey map --config, to set a change beside the defaults");
+  app.add_option("--extract-config", extract_config,
+                 "settings of storey extract --config, to set a change beside the defaults");
   CLI11_PARSE(app, argc, argv);
   const Reuse reuse = reuse_maps ? Reuse::kMaps : reuse_runs ? Reuse::kRuns : Reuse::kNothing;
   slam::MappingOptions mapping;
   if (!config.empty()) {
     DiagnosticList d;
     if (!slam::read_mapping_options(config, &mapping, d)) {
+      std::fprintf(stderr, "%s", d.to_string().c_str());
+      return 2;
+    }
+  }
+  semantics::ExtractionOptions extraction;
+  if (!extract_config.empty()) {
+    DiagnosticList d;
+    if (!semantics::read_extraction_options(extract_config, &extraction, d)) {
       std::fprintf(stderr, "%s", d.to_string().c_str());
       return 2;
     }
@@ -288,7 +300,7 @@ int main(int argc, char** argv) {
   for (int i = 0; i < seeds; ++i) {
     Row r;
     if (!bench_building(work, first + static_cast<unsigned long long>(i), planned, reuse, mapping,
-                        &r))
+                        extraction, &r))
       continue;
     std::printf(
         "%-6llu %3d %5s %3zu/%-3zu %6s %6.1f%% %7.3f %7.3f %7.3f %6.1f%% %6.1f%% %7.3f %5.1f%% "
