@@ -18,15 +18,17 @@ namespace {
 Rigid2 odometry_at(const std::vector<ScanInput>& inputs, double t) {
   if (inputs.empty()) return {};
   if (t <= inputs.front().scan->timestamp) return inputs.front().odometry;
-  for (std::size_t i = 1; i < inputs.size(); ++i) {
-    const double t0 = inputs[i - 1].scan->timestamp, t1 = inputs[i].scan->timestamp;
-    if (t > t1) continue;
-    const double f = t1 > t0 ? (t - t0) / (t1 - t0) : 0.0;
-    const Rigid2 a = inputs[i - 1].odometry, b = inputs[i].odometry;
-    const Rigid2 d = a.inverse() * b;
-    return a * Rigid2(d.translation() * f, d.theta() * f);
-  }
-  return inputs.back().odometry;
+  // The first scan at or after t.
+  const auto it =
+      std::lower_bound(inputs.begin() + 1, inputs.end(), t,
+                       [](const ScanInput& in, double time) { return in.scan->timestamp < time; });
+  if (it == inputs.end()) return inputs.back().odometry;
+  const std::size_t i = static_cast<std::size_t>(it - inputs.begin());
+  const double t0 = inputs[i - 1].scan->timestamp, t1 = inputs[i].scan->timestamp;
+  const double f = t1 > t0 ? (t - t0) / (t1 - t0) : 0.0;
+  const Rigid2 a = inputs[i - 1].odometry, b = inputs[i].odometry;
+  const Rigid2 d = a.inverse() * b;
+  return a * Rigid2(d.translation() * f, d.theta() * f);
 }
 
 Eigen::Isometry3d planar(const Rigid2& r) {
@@ -38,24 +40,6 @@ Eigen::Isometry3d planar(const Rigid2& r) {
 
 double yaw_of(const Eigen::Matrix3d& r) {
   return std::atan2(r(1, 0), r(0, 0));
-}
-
-// The motion between two times from odometry (in the plane) and the IMU's pitch (the climb
-// along the distance driven): what is left when a stereo frame is missing.
-Eigen::Isometry3d dead_reckoning(const std::vector<ScanInput>& inputs,
-                                 const std::vector<ImuReading>& imu, double t0, double t1) {
-  const Rigid2 d = odometry_at(inputs, t0).inverse() * odometry_at(inputs, t1);
-  double sum = 0.0;
-  int n = 0;
-  for (const ImuReading& r : imu)
-    if (r.timestamp >= t0 && r.timestamp <= t1) {
-      sum += std::sin(r.pitch);
-      ++n;
-    }
-  const double climb = n > 0 ? -d.translation().norm() * sum / n : 0.0;  // pitch down: nose down
-  Eigen::Isometry3d m = planar(d);
-  m.translation().z() = climb;
-  return m;
 }
 
 // The IMU's heading at time t: the circular mean of its readings within `window`; nullopt
@@ -97,6 +81,65 @@ Eigen::Isometry3d levelled_motion_of(const Eigen::Isometry3d& camera_motion,
 }
 
 }  // namespace
+
+Eigen::Isometry3d dead_reckoning(const std::vector<ScanInput>& inputs,
+                                 const std::vector<ImuReading>& imu, double t0, double t1) {
+  // In the plane: increment by increment between the scans' odometry poses, each cos(pitch) of
+  // its length on.
+  std::vector<double> times{t0};
+  auto it = std::upper_bound(inputs.begin(), inputs.end(), t0,
+                             [](double t, const ScanInput& in) { return t < in.scan->timestamp; });
+  for (; it != inputs.end() && it->scan->timestamp < t1; ++it) times.push_back(it->scan->timestamp);
+  times.push_back(t1);
+  Eigen::Isometry3d m = Eigen::Isometry3d::Identity();
+  Rigid2 previous = odometry_at(inputs, t0);
+  const std::size_t first = imu.empty() ? 0 : first_at_or_after(imu, t0);
+  std::size_t reading = first;
+  for (std::size_t k = 1; k < times.size(); ++k) {
+    const Rigid2 pose = odometry_at(inputs, times[k]);
+    const Rigid2 d = previous.inverse() * pose;
+    previous = pose;
+    // The step's pitch: the mean of the IMU's readings within it, else the nearest one.
+    double sum = 0.0;
+    int n = 0;
+    for (; reading < imu.size() && imu[reading].timestamp <= times[k]; ++reading) {
+      sum += imu[reading].pitch;
+      ++n;
+    }
+    const ImuReading* near = nearest_reading(imu, 0.5 * (times[k - 1] + times[k]));
+    const double pitch = n > 0 ? sum / n : near ? near->pitch : 0.0;
+    m = m * planar(Rigid2(d.translation() * std::cos(pitch), d.theta()));
+  }
+  // The climb: the distance between the ends times the mean sine of the pitch over the span.
+  // (Summed step by step instead, the test site's street came out 3.9 cm high, not 0.7 cm low,
+  // and generated seed 15's storey 6 cm high.)
+  double sum = 0.0;
+  int n = 0;
+  for (std::size_t k = first; k < imu.size() && imu[k].timestamp <= t1; ++k) {
+    sum += std::sin(imu[k].pitch);
+    ++n;
+  }
+  const Rigid2 along = odometry_at(inputs, t0).inverse() * odometry_at(inputs, t1);
+  m.translation().z() = n > 0 ? -along.translation().norm() * sum / n : 0.0;
+  return m;
+}
+
+std::pair<double, double> climb_bounds(const std::vector<ScanInput>& inputs,
+                                       const std::vector<ImuReading>& imu, double t0, double t1) {
+  const double along =
+      (odometry_at(inputs, t0).inverse() * odometry_at(inputs, t1)).translation().norm();
+  double low = 0.0, high = 0.0;
+  bool any = false;
+  const std::size_t first = imu.empty() ? 0 : nearest_index(imu, t0);
+  for (std::size_t k = first; k < imu.size(); ++k) {
+    const double climb = -along * std::sin(imu[k].pitch);
+    low = any ? std::min(low, climb) : climb;
+    high = any ? std::max(high, climb) : climb;
+    any = true;
+    if (imu[k].timestamp >= t1) break;
+  }
+  return {low, high};
+}
 
 Eigen::Isometry3d predicted_camera_motion(const std::vector<ScanInput>& inputs,
                                           const std::vector<ImuReading>& imu,
@@ -265,28 +308,31 @@ Eigen::Isometry3d chain_transition_motion(const TransitionInputs& in, const Mapp
   }
   std::vector<std::optional<StereoMotion>> stereo =
       sequence_motion(images, recording.calibration.camera, options.visual_odometry, predictions);
+  std::vector<std::optional<Eigen::Isometry3d>> visual(frames.size() - 1);
   for (std::size_t k = 1; k < frames.size(); ++k) {
-    std::optional<StereoMotion>& m = stereo[k - 1];
+    const std::optional<StereoMotion>& m = stereo[k - 1];
+    if (!m) continue;
     const Eigen::Isometry3d& odo = reckoned[k - 1];
-    Eigen::Isometry3d robot = Eigen::Isometry3d::Identity();
-    if (m) {
-      // In levelled frames (the IMU's roll and pitch taken out at both ends), as the
-      // IMU-and-odometry motion is, so that the two kinds compose along the chain.
-      robot = levelled_motion_of(m->camera_motion, attitudes[k - 1], attitudes[k], in.camera);
-      const double tolerance =
-          options.levels.odometry_agreement +
-          options.levels.odometry_agreement_per_metre * odo.translation().head<2>().norm();
-      const double turn = std::abs(yaw_of(robot.linear()) - yaw_of(odo.linear()));
-      if ((robot.translation().head<2>() - odo.translation().head<2>()).norm() > tolerance ||
-          std::abs(robot.translation().z() - odo.translation().z()) >
-              options.levels.vertical_agreement ||
-          turn > 0.2)
-        m.reset();
-    }
-    if (m) {
-      motion = motion * robot;
+    // In levelled frames (the IMU's roll and pitch taken out at both ends), as the
+    // IMU-and-odometry motion is, so that the two kinds compose along the chain.
+    const Eigen::Isometry3d robot =
+        levelled_motion_of(m->camera_motion, attitudes[k - 1], attitudes[k], in.camera);
+    const double tolerance =
+        options.levels.odometry_agreement +
+        options.levels.odometry_agreement_per_metre * odo.translation().head<2>().norm();
+    const double turn = std::abs(yaw_of(robot.linear()) - yaw_of(odo.linear()));
+    const auto [low, high] =
+        climb_bounds(inputs, recording.imu, frames[k - 1]->timestamp, frames[k]->timestamp);
+    const double z = robot.translation().z(), agreement = options.levels.vertical_agreement;
+    if ((robot.translation().head<2>() - odo.translation().head<2>()).norm() <= tolerance &&
+        z >= low - agreement && z <= high + agreement && turn <= 0.2)
+      visual[k - 1] = robot;
+  }
+  for (std::size_t k = 0; k < visual.size(); ++k) {
+    if (visual[k]) {
+      motion = motion * *visual[k];
     } else {
-      motion = motion * odo;
+      motion = motion * reckoned[k];
       ++tr->fallback_pairs;
     }
   }

@@ -10,6 +10,7 @@
 #include <cmath>
 
 #include "slam_test_util.hpp"
+#include "storey/core/angles.hpp"
 #include "storey/slam/options.hpp"
 
 namespace storey::slam {
@@ -187,6 +188,70 @@ TEST(BelieveOdometry, JumpsAndFarMountsAreNoMotionAndTheRestStaysAsItWas) {
     EXPECT_TRUE(std::isfinite(in.odometry.x()) && std::isfinite(in.odometry.theta()));
     EXPECT_TRUE(std::isfinite(in.laser_in_robot.x()));
   }
+}
+
+// Up a 30 deg flight: the wheels count 2 m along it, 10 cm a scan; the IMU reads the pitch.
+// Dead reckoning puts the robot 1.73 m on in the plane and 1 m up, not 2 m on.
+TEST(DeadReckoning, OnAFlightTheDistanceAlongTheGroundIsCosPitchOnAndSinPitchUp) {
+  Dataset d;
+  std::vector<ImuReading> imu;
+  const double pitch = -30.0 * kPi / 180.0;  // nose up
+  for (int i = 0; i <= 20; ++i) {
+    LaserScan s;
+    s.timestamp = 0.1 * i;
+    s.odometry = {0.1 * i, 0.0, 0.0};
+    s.laser = s.odometry;
+    d.laser.push_back(s);
+  }
+  for (int i = 0; i <= 40; ++i) {
+    ImuReading r;
+    r.timestamp = 0.05 * i;
+    r.pitch = pitch;
+    imu.push_back(r);
+  }
+  const std::vector<ScanInput> inputs = scan_inputs(d);
+  const Eigen::Isometry3d m = dead_reckoning(inputs, imu, 0.0, 2.0);
+  EXPECT_NEAR(m.translation().x(), 2.0 * std::cos(pitch), 0.01);
+  EXPECT_NEAR(m.translation().y(), 0.0, 1e-9);
+  EXPECT_NEAR(m.translation().z(), 1.0, 0.01);
+  // Between two times within a scan's interval: its share of the step.
+  const Eigen::Isometry3d part = dead_reckoning(inputs, imu, 1.02, 1.07);
+  EXPECT_NEAR(part.translation().x(), 0.05 * std::cos(pitch), 1e-6);
+  EXPECT_NEAR(part.translation().z(), 0.025, 1e-6);
+  // On the level, the plane's motion is the odometry's and there is no climb.
+  std::vector<ImuReading> level = imu;
+  for (ImuReading& r : level) r.pitch = 0.0;
+  const Eigen::Isometry3d flat = dead_reckoning(inputs, level, 0.0, 2.0);
+  EXPECT_NEAR(flat.translation().x(), 2.0, 1e-9);
+  EXPECT_NEAR(flat.translation().z(), 0.0, 1e-9);
+}
+
+// At a flight's foot the pitch goes from 0 to 30 deg nose up within a frame pair: odometry
+// cannot say where in the pair, so the climb allowed is anything from none to all of the
+// distance at 30 deg; on the flight, the pitch's own spread.
+TEST(ClimbBounds, AreTheDistanceTimesTheSineOfTheLeastAndMostPitchOverThePair) {
+  Dataset d;
+  for (int i = 0; i <= 10; ++i) {
+    LaserScan s;
+    s.timestamp = 0.1 * i;
+    s.odometry = {0.04 * i, 0.0, 0.0};
+    s.laser = s.odometry;
+    d.laser.push_back(s);
+  }
+  std::vector<ImuReading> imu;
+  for (int i = 0; i <= 20; ++i) {
+    ImuReading r;
+    r.timestamp = 0.05 * i;
+    r.pitch = -std::min(1.0, 0.1 * i) * 30.0 * kPi / 180.0;
+    imu.push_back(r);
+  }
+  const std::vector<ScanInput> inputs = scan_inputs(d);
+  const auto [low, high] = climb_bounds(inputs, imu, 0.0, 1.0);
+  EXPECT_NEAR(low, 0.0, 1e-9);
+  EXPECT_NEAR(high, 0.4 * 0.5, 1e-9);
+  const auto [on_low, on_high] = climb_bounds(inputs, imu, 0.6, 1.0);
+  EXPECT_NEAR(on_low, 0.16 * 0.5, 1e-9);
+  EXPECT_NEAR(on_high, 0.16 * 0.5, 1e-9);
 }
 
 TEST(MapRecording, AnOdometryJumpIsAWarningAtItsLineAndTheMapStaysTheRoomsSize) {

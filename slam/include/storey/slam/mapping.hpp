@@ -5,6 +5,7 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "storey/core/dataset.hpp"
@@ -44,7 +45,7 @@ struct LevelOptions {
   double imu_yaw_sigma = 0.005;                // rad; 0: the IMU's heading is not used
   double imu_yaw_window = 0.25;                // s
   // A frame pair's stereo motion is used only within this of odometry's, in the plane, and
-  // within vertical_agreement of the IMU's climb.
+  // its climb within vertical_agreement of those dead reckoning allows (climb_bounds).
   double odometry_agreement = 0.1;            // m
   double odometry_agreement_per_metre = 0.3;  // m per metre driven
   double vertical_agreement = 0.03;           // m
@@ -102,6 +103,22 @@ struct Transition {
 // widened.
 std::vector<Transition> detect_transitions(const std::vector<ImuReading>& imu,
                                            const TransitionOptions& options);
+
+// The robot's motion between two times from odometry and the IMU's pitch (dead reckoning),
+// in levelled frames. Wheels measure the distance along the ground: on a flight, cos(pitch) of
+// each increment between the scans' odometry poses is its motion in the plane (a stair's 30 deg
+// taken as the plane's put the storey above 15 % of the flight's length too far on), and the
+// climb is the distance between the ends times the mean of -sin(pitch) over the span (REP-103:
+// nose up is negative pitch).
+Eigen::Isometry3d dead_reckoning(const std::vector<ScanInput>& inputs,
+                                 const std::vector<ImuReading>& imu, double t0, double t1);
+
+// The climbs dead reckoning allows between two times: the distance driven times -sin(pitch) at
+// the least and the most the IMU read over them (from the reading nearest t0 to the first at or
+// after t1). Where the pitch changes (a flight's foot, its head) odometry cannot say where in
+// the span it did: truth +8.6 cm, dead reckoning's mean +0.8, these bounds 0 to +22 cm.
+std::pair<double, double> climb_bounds(const std::vector<ScanInput>& inputs,
+                                       const std::vector<ImuReading>& imu, double t0, double t1);
 
 // The camera's motion (optical frame) between two times as dead reckoning predicts it:
 // odometry's motion in the plane, the IMU's pitch along the distance driven for the climb, and
