@@ -5,6 +5,7 @@
 
 #include <gtest/gtest.h>
 
+#include <functional>
 #include <limits>
 
 #include <cmath>
@@ -190,26 +191,38 @@ TEST(BelieveOdometry, JumpsAndFarMountsAreNoMotionAndTheRestStaysAsItWas) {
   }
 }
 
+// Scans every 0.1 s, `step` metres on along x each, and IMU readings every 0.05 s over the
+// same time with the pitch `pitch_at(t)`.
+struct StraightDrive {
+  Dataset log;
+  std::vector<ImuReading> imu;
+};
+StraightDrive straight_drive(int scans, double step,
+                             const std::function<double(double)>& pitch_at) {
+  StraightDrive out;
+  for (int i = 0; i <= scans; ++i) {
+    LaserScan s;
+    s.timestamp = 0.1 * i;
+    s.odometry = {step * i, 0.0, 0.0};
+    s.laser = s.odometry;
+    out.log.laser.push_back(s);
+  }
+  for (int i = 0; i <= 2 * scans; ++i) {
+    ImuReading r;
+    r.timestamp = 0.05 * i;
+    r.pitch = pitch_at(r.timestamp);
+    out.imu.push_back(r);
+  }
+  return out;
+}
+
 // Up a 30 deg flight: the wheels count 2 m along it, 10 cm a scan; the IMU reads the pitch.
 // Dead reckoning puts the robot 1.73 m on in the plane and 1 m up, not 2 m on.
 TEST(DeadReckoning, OnAFlightTheDistanceAlongTheGroundIsCosPitchOnAndSinPitchUp) {
-  Dataset d;
-  std::vector<ImuReading> imu;
   const double pitch = -30.0 * kPi / 180.0;  // nose up
-  for (int i = 0; i <= 20; ++i) {
-    LaserScan s;
-    s.timestamp = 0.1 * i;
-    s.odometry = {0.1 * i, 0.0, 0.0};
-    s.laser = s.odometry;
-    d.laser.push_back(s);
-  }
-  for (int i = 0; i <= 40; ++i) {
-    ImuReading r;
-    r.timestamp = 0.05 * i;
-    r.pitch = pitch;
-    imu.push_back(r);
-  }
-  const std::vector<ScanInput> inputs = scan_inputs(d);
+  const StraightDrive drive = straight_drive(20, 0.1, [&](double) { return pitch; });
+  const std::vector<ImuReading>& imu = drive.imu;
+  const std::vector<ScanInput> inputs = scan_inputs(drive.log);
   const Eigen::Isometry3d m = dead_reckoning(inputs, imu, 0.0, 2.0);
   EXPECT_NEAR(m.translation().x(), 2.0 * std::cos(pitch), 0.01);
   EXPECT_NEAR(m.translation().y(), 0.0, 1e-9);
@@ -230,22 +243,10 @@ TEST(DeadReckoning, OnAFlightTheDistanceAlongTheGroundIsCosPitchOnAndSinPitchUp)
 // cannot say where in the pair, so the climb allowed is anything from none to all of the
 // distance at 30 deg; on the flight, the pitch's own spread.
 TEST(ClimbBounds, AreTheDistanceTimesTheSineOfTheLeastAndMostPitchOverThePair) {
-  Dataset d;
-  for (int i = 0; i <= 10; ++i) {
-    LaserScan s;
-    s.timestamp = 0.1 * i;
-    s.odometry = {0.04 * i, 0.0, 0.0};
-    s.laser = s.odometry;
-    d.laser.push_back(s);
-  }
-  std::vector<ImuReading> imu;
-  for (int i = 0; i <= 20; ++i) {
-    ImuReading r;
-    r.timestamp = 0.05 * i;
-    r.pitch = -std::min(1.0, 0.1 * i) * 30.0 * kPi / 180.0;
-    imu.push_back(r);
-  }
-  const std::vector<ScanInput> inputs = scan_inputs(d);
+  const StraightDrive drive = straight_drive(
+      10, 0.04, [](double t) { return -std::min(1.0, 2.0 * t) * 30.0 * kPi / 180.0; });
+  const std::vector<ImuReading>& imu = drive.imu;
+  const std::vector<ScanInput> inputs = scan_inputs(drive.log);
   const auto [low, high] = climb_bounds(inputs, imu, 0.0, 1.0);
   EXPECT_NEAR(low, 0.0, 1e-9);
   EXPECT_NEAR(high, 0.4 * 0.5, 1e-9);
