@@ -323,9 +323,12 @@ Eigen::Isometry3d chain_transition_motion(const TransitionInputs& in, const Mapp
     const double turn = std::abs(yaw_of(robot.linear()) - yaw_of(odo.linear()));
     const auto [low, high] =
         climb_bounds(inputs, recording.imu, frames[k - 1]->timestamp, frames[k]->timestamp);
-    const double z = robot.translation().z(), agreement = options.levels.vertical_agreement;
+    // Within the climbs dead reckoning allows, or near its mean climb.
+    const double z = robot.translation().z();
+    const bool climb_agrees = (z >= low && z <= high) || std::abs(z - odo.translation().z()) <=
+                                                             options.levels.vertical_agreement;
     if ((robot.translation().head<2>() - odo.translation().head<2>()).norm() <= tolerance &&
-        z >= low - agreement && z <= high + agreement && turn <= 0.2)
+        climb_agrees && turn <= 0.2)
       visual[k - 1] = robot;
   }
   for (std::size_t k = 0; k < visual.size(); ++k) {

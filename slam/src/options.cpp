@@ -523,7 +523,7 @@ const std::vector<Key>& keys() {
        "m per metre driven"},
       {"levels", "vertical_agreement", 1, 0, 1000,
        [](MappingOptions& o) { return detail::SettingRef{&o.levels.vertical_agreement, nullptr}; },
-       "m; and this near the climbs odometry and the IMU's pitch allow"},
+       "m; and this near dead reckoning's climb, or within those it allows"},
       {"visual_odometry", "max_features", 1, 3, 100000,
        [](MappingOptions&
               o) { return detail::SettingRef{nullptr, &o.visual_odometry.max_features}; },

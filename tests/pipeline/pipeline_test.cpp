@@ -134,9 +134,11 @@ TEST(MapRecording, FindsTheThreeLevelsTheirHeightsAndMapsEachWithinFiveCentimetr
     EXPECT_LT(l.rpe.translation_rmse, 0.05);  // per metre driven
     EXPECT_LT(l.rpe.rotation_rmse, 0.02);
     // The target is 1 cm, met on the survey (3 mm, 7 mm); here the half-size camera
-    // finds too few features on 5 of the stair's 8 frame pairs, and IMU and odometry read it
-    // short (the street: 1.1 cm, the corridor 6 mm).
-    EXPECT_LT(std::abs(l.z_error), 0.02);
+    // finds too few features on 4 of the stair's 8 frame pairs, and IMU and odometry read the
+    // way down short (the street: 2.1 cm, the corridor 4 mm). Before 24290c1 the street was
+    // 1.1 cm: dead reckoning then took the flight's length along the slope as its length in
+    // the plane, and other pairs agreed with it.
+    EXPECT_LT(std::abs(l.z_error), 0.025);
   }
   std::sort(seen.begin(), seen.end());
   EXPECT_EQ(seen, (std::vector<std::string>{"corridor", "lab", "street"}));

@@ -45,7 +45,8 @@ struct LevelOptions {
   double imu_yaw_sigma = 0.005;                // rad; 0: the IMU's heading is not used
   double imu_yaw_window = 0.25;                // s
   // A frame pair's stereo motion is used only within this of odometry's, in the plane, and
-  // its climb within vertical_agreement of those dead reckoning allows (climb_bounds).
+  // its climb within the climbs dead reckoning allows (climb_bounds) or within
+  // vertical_agreement of dead reckoning's own.
   double odometry_agreement = 0.1;            // m
   double odometry_agreement_per_metre = 0.3;  // m per metre driven
   double vertical_agreement = 0.03;           // m
