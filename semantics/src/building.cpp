@@ -7,7 +7,6 @@
 #include <array>
 #include <cctype>
 #include <cmath>
-#include <cstdio>
 #include <map>
 #include <opencv2/imgproc.hpp>
 #include <optional>
@@ -279,24 +278,36 @@ bool inside(const Polygon& polygon, const Eigen::Vector2d& p) {
   return in;
 }
 
-// Whether a wall bounds one of the level's floors: points beside its middle, on either side,
-// inside one.
-bool bounds_a_floor(const WallSegment& w, const LevelStructures& level, double resolution) {
+bool on_a_floor(const std::vector<Polygon>& floors, const Eigen::Vector2d& p) {
+  return std::any_of(floors.begin(), floors.end(), [&](const Polygon& f) { return inside(f, p); });
+}
+
+// Of the points beside a wall, at tenths along it, those inside one of the level's floors: on
+// its normal's side ([0]) and on the other ([1]).
+std::array<int, 2> floor_hits(const WallSegment& w, const LevelStructures& level) {
   const Eigen::Vector2d d = (w.to - w.from).normalized(), n(-d.y(), d.x());
   // Past the face by a few cells: a floor's outline keeps a cell or two from the wall, and is
   // simplified.
-  const double off = 0.5 * w.thickness + std::max(0.25, 5.0 * resolution);
+  const double off = 0.5 * w.thickness + std::max(0.25, 5.0 * level.resolution);
+  std::array<int, 2> hits{0, 0};
   for (double t = 0.1; t <= 0.9; t += 0.1)
-    for (double side : {1.0, -1.0}) {
-      const Eigen::Vector2d p = w.from + t * (w.to - w.from) + side * off * n;
-      for (const Polygon& f : level.floors)
-        if (inside(f, p)) return true;
-    }
-  return false;
+    for (std::size_t s = 0; s < 2; ++s)
+      hits[s] += on_a_floor(level.floors, w.from + t * (w.to - w.from) + (s ? -off : off) * n);
+  return hits;
+}
+
+// Whether a wall bounds one of the level's floors: points beside it, on either side, inside one.
+bool bounds_a_floor(const WallSegment& w, const LevelStructures& level) {
+  const std::array<int, 2> hits = floor_hits(w, level);
+  return hits[0] + hits[1] > 0;
 }
 
 Eigen::Vector2d to_building(const LevelAlignment& a, const Eigen::Vector2d& p) {
   return Eigen::Rotation2Dd(a.dtheta) * p + Eigen::Vector2d(a.dx, a.dy);
+}
+
+Eigen::Vector2d to_level(const LevelAlignment& a, const Eigen::Vector2d& p) {
+  return Eigen::Rotation2Dd(-a.dtheta) * (p - Eigen::Vector2d(a.dx, a.dy));
 }
 
 // Where wall c-e lies on wall a-b (parallel within 5 deg, both ends within 10 cm of its line):
@@ -324,7 +335,7 @@ void drop_walls_of_other_levels(Building* building) {
   std::vector<std::vector<bool>> own(n);
   for (std::size_t i = 0; i < n; ++i)
     for (const WallSegment& w : building->levels[i].walls.walls)
-      own[i].push_back(bounds_a_floor(w, building->levels[i], building->levels[i].resolution));
+      own[i].push_back(bounds_a_floor(w, building->levels[i]));
   for (std::size_t i = 0; i < n; ++i) {
     LevelStructures& l = building->levels[i];
     std::vector<bool> drop(l.walls.walls.size(), false);
@@ -391,22 +402,10 @@ void drop_shared_walls(Building* building, double max_gap) {
 // The side of a wall one of the level's floors lies on (+1 its normal's, -1 the other), 0 when
 // neither or both.
 int floor_side(const WallSegment& w, const LevelStructures& level) {
-  const Eigen::Vector2d d = (w.to - w.from).normalized(), n(-d.y(), d.x());
-  const double off = 0.5 * w.thickness + std::max(0.25, 5.0 * level.resolution);
-  std::array<int, 2> hits{0, 0};
-  for (double t = 0.1; t <= 0.9; t += 0.1)
-    for (int s = 0; s < 2; ++s) {
-      const Eigen::Vector2d p = w.from + t * (w.to - w.from) + (s ? -off : off) * n;
-      hits[static_cast<std::size_t>(s)] += std::any_of(
-          level.floors.begin(), level.floors.end(), [&](const Polygon& f) { return inside(f, p); });
-    }
+  const std::array<int, 2> hits = floor_hits(w, level);
   if (hits[0] >= 3 && hits[1] == 0) return 1;
   if (hits[1] >= 3 && hits[0] == 0) return -1;
   return 0;
-}
-
-Eigen::Vector2d to_level(const LevelAlignment& a, const Eigen::Vector2d& p) {
-  return Eigen::Rotation2Dd(-a.dtheta) * (p - Eigen::Vector2d(a.dx, a.dy));
 }
 
 }  // namespace
@@ -427,6 +426,7 @@ void find_railings(Building* building, const ExtractionOptions& options) {
       const Eigen::Vector2d a = to_building(l.transform, w.from),
                             b = to_building(l.transform, w.to);
       const double across = 0.5 * w.thickness + 0.25;
+      const Eigen::Vector2d across_building = Eigen::Rotation2Dd(l.transform.dtheta) * n;
       for (const LevelStructures& m : building->levels) {
         if (l.z - m.z <= options.shared_wall_level_gap) continue;
         const bool wall_under =
@@ -439,11 +439,8 @@ void find_railings(Building* building, const ExtractionOptions& options) {
         int under = 0, samples = 0;
         for (double t = 0.1; t <= 0.9; t += 0.1, ++samples) {
           const Eigen::Vector2d c = to_building(l.transform, w.from + t * (w.to - w.from));
-          const Eigen::Vector2d nb = Eigen::Rotation2Dd(l.transform.dtheta) * n;
           const auto open = [&](double s) {
-            const Eigen::Vector2d p = to_level(m.transform, c + s * across * nb);
-            return std::any_of(m.floors.begin(), m.floors.end(),
-                               [&](const Polygon& f) { return inside(f, p); });
+            return on_a_floor(m.floors, to_level(m.transform, c + s * across * across_building));
           };
           under += open(1.0) && open(-1.0);
         }
@@ -712,8 +709,6 @@ std::size_t cut_floors_over_flights(Building* building, const FloorOptions& opti
     // Each flight's footprint: its corners in the level's frame, and whether a place of the
     // building's is where the robot may stand on either level (the footprint and beyond_foot
     // past its foot, a metre wider).
-    const Eigen::Rotation2Dd turn(l.transform.dtheta);
-    const Eigen::Vector2d shift(l.transform.dx, l.transform.dy);
     struct Footprint {
       FlightFrame frame;
       double length, half_width;
@@ -729,8 +724,8 @@ std::size_t cut_floors_over_flights(Building* building, const FloorOptions& opti
         if (const std::optional<FlightFrame> frame = flight_frame(*building, f, i)) {
           Footprint fp{*frame, f.length, 0.5 * f.width + margin, {}};
           for (const auto& [x, y] : {std::pair{0.0, -1.0}, {1.0, -1.0}, {1.0, 1.0}, {0.0, 1.0}})
-            fp.corners.push_back(turn.inverse() * (frame->at + x * fp.length * frame->axis +
-                                                   y * fp.half_width * frame->side - shift));
+            fp.corners.push_back(to_level(l.transform, frame->at + x * fp.length * frame->axis +
+                                                           y * fp.half_width * frame->side));
           footprints.push_back(std::move(fp));
         }
     if (footprints.empty()) continue;
