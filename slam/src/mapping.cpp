@@ -308,13 +308,13 @@ Eigen::Isometry3d chain_transition_motion(const TransitionInputs& in, const Mapp
   }
   std::vector<std::optional<StereoMotion>> stereo =
       sequence_motion(images, recording.calibration.camera, options.visual_odometry, predictions);
-  std::vector<std::optional<Eigen::Isometry3d>> visual(frames.size() - 1);
-  for (std::size_t k = 1; k < frames.size(); ++k) {
+  // Pair k's stereo motion where it agrees with dead reckoning, in levelled frames (the IMU's
+  // roll and pitch taken out at both ends), as the IMU-and-odometry motion is, so that the two
+  // kinds compose along the chain.
+  const auto agreeing_stereo = [&](std::size_t k) -> std::optional<Eigen::Isometry3d> {
     const std::optional<StereoMotion>& m = stereo[k - 1];
-    if (!m) continue;
+    if (!m) return std::nullopt;
     const Eigen::Isometry3d& odo = reckoned[k - 1];
-    // In levelled frames (the IMU's roll and pitch taken out at both ends), as the
-    // IMU-and-odometry motion is, so that the two kinds compose along the chain.
     const Eigen::Isometry3d robot =
         levelled_motion_of(m->camera_motion, attitudes[k - 1], attitudes[k], in.camera);
     const double tolerance =
@@ -327,15 +327,16 @@ Eigen::Isometry3d chain_transition_motion(const TransitionInputs& in, const Mapp
     const double z = robot.translation().z();
     const bool climb_agrees = (z >= low && z <= high) || std::abs(z - odo.translation().z()) <=
                                                              options.levels.vertical_agreement;
-    if ((robot.translation().head<2>() - odo.translation().head<2>()).norm() <= tolerance &&
-        climb_agrees && turn <= 0.2)
-      visual[k - 1] = robot;
-  }
-  for (std::size_t k = 0; k < visual.size(); ++k) {
-    if (visual[k]) {
-      motion = motion * *visual[k];
+    if ((robot.translation().head<2>() - odo.translation().head<2>()).norm() > tolerance ||
+        !climb_agrees || turn > 0.2)
+      return std::nullopt;
+    return robot;
+  };
+  for (std::size_t k = 1; k < frames.size(); ++k) {
+    if (const std::optional<Eigen::Isometry3d> visual = agreeing_stereo(k)) {
+      motion = motion * *visual;
     } else {
-      motion = motion * reckoned[k];
+      motion = motion * reckoned[k - 1];
       ++tr->fallback_pairs;
     }
   }
