@@ -3,6 +3,8 @@
 #include <ceres/ceres.h>
 #include <ceres/cubic_interpolation.h>
 
+#include <opencv2/core.hpp>
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -42,6 +44,7 @@ class Search {
         scale_((grids.max_probability() - grids.min_probability()) /
                (255.0 * static_cast<double>(cells_.front().size()))) {
     for (int h = 0; h < grids.depth(); ++h) levels_.push_back(grids.level(h));
+    indices_.resize(levels_.size() * cells_.size());
     // The top level's values cover the most: cells from margin - offset to width - offset -
     // margin - 1 of the base (beyond, its margin of zeros).
     const PrecomputationGrids::LevelView& top = levels_.back();
@@ -204,16 +207,38 @@ class Search {
     const int x0 = x + l.offset, y0 = y + l.offset;
     std::int64_t total = 0;
     if (b.min.x() + x0 >= 0 && b.min.y() + y0 >= 0 && b.max.x() + x0 < l.width &&
-        b.max.y() + y0 < l.height) {
-      // Every point falls inside the grid: no test per point.
+        b.max.y() + y0 < l.height && l.width * static_cast<double>(l.height) < 2e9) {
+      // Every point falls inside the grid: no test per point, and each point one index (an
+      // int32 while the level has fewer than 2^31 cells).
       const std::uint8_t* base = l.cells + static_cast<std::ptrdiff_t>(y0) * l.width + x0;
-      for (std::size_t i = first; i < last; ++i)
-        total += base[static_cast<std::ptrdiff_t>(cells[i].y()) * l.width + cells[i].x()];
+      const std::int32_t* index = indices(h, angle);
+      std::uint32_t even = 0, odd = 0;
+      std::size_t i = first;
+      for (; i + 1 < last; i += 2) {
+        even += base[index[i]];
+        odd += base[index[i + 1]];
+      }
+      if (i < last) even += base[index[i]];
+      total = static_cast<std::int64_t>(even) + odd;
     } else {
       for (std::size_t i = first; i < last; ++i)
         total += grids_.value(h, cells[i].x() + x, cells[i].y() + y);
     }
     return total;
+  }
+
+  // Angle `angle`'s cells as offsets into level h's array, y * width + x: made on first use,
+  // as most levels see few of the angles.
+  const std::int32_t* indices(int h, int angle) const {
+    std::vector<std::int32_t>& index =
+        indices_[static_cast<std::size_t>(h) * cells_.size() + static_cast<std::size_t>(angle)];
+    if (index.empty()) {
+      const std::vector<Eigen::Vector2i>& cells = cells_[static_cast<std::size_t>(angle)];
+      const int width = levels_[static_cast<std::size_t>(h)].width;
+      index.reserve(cells.size());
+      for (const Eigen::Vector2i& c : cells) index.push_back(c.y() * width + c.x());
+    }
+    return index.data();
   }
 
   // The smallest translation penalty over the 2^h x 2^h offsets from (x, y).
@@ -235,6 +260,7 @@ class Search {
   std::vector<std::vector<Eigen::Vector2i>> cells_;
   std::vector<Parts> parts_;
   std::vector<PrecomputationGrids::LevelView> levels_;
+  mutable std::vector<std::vector<std::int32_t>> indices_;  // by level, then angle
   std::vector<double> angle_penalty_;
   int window_;
   double cell_penalty_, lo_, scale_;
@@ -306,6 +332,31 @@ struct PriorCost {
   double x_, y_, theta_, tw_, rw_, dx_, dy_;
 };
 
+// out (n + half values each way along rows, or along columns) = the larger of in at i - half
+// and at i, a value outside in being 0: three runs, each one call of OpenCV's vectorised
+// max or copy.
+void shifted_max(const cv::Mat& in, int half, bool along_rows, cv::Mat& out) {
+  const int n = along_rows ? in.cols : in.rows;
+  const auto part = [along_rows](const cv::Mat& m, int from, int to) {
+    return along_rows ? m.colRange(from, to) : m.rowRange(from, to);
+  };
+  if (in.empty()) {  // a grid with no known cell
+    out.setTo(0);
+    return;
+  }
+  if (half >= n) {
+    // The shifted copy does not overlap the other: in, zeros, in again.
+    out.setTo(0);
+    in.copyTo(part(out, 0, n));
+    in.copyTo(part(out, half, half + n));
+    return;
+  }
+  part(in, 0, half).copyTo(part(out, 0, half));
+  cv::Mat both = part(out, half, n);
+  cv::max(part(in, 0, n - half), part(in, half, n), both);
+  part(in, n - half, n).copyTo(part(out, n, n + half));
+}
+
 }  // namespace
 
 PrecomputationGrids::PrecomputationGrids(const ProbabilityGrid& grid, int depth, int margin) {
@@ -362,36 +413,25 @@ void PrecomputationGrids::rebuild(const ProbabilityGrid& grid, int depth, int ma
     }
   }
   // Level h from level h - 1 (half = 2^(h-1)): in level coordinates,
-  // P_h(x, y) = max of P_(h-1) at (x - half | x, y - half | y), 0 outside; first along rows.
-  std::vector<std::uint8_t> rows;
+  // P_h(x, y) = max of P_(h-1) at (x - half | x, y - half | y), 0 outside; first along rows,
+  // then along columns, each by shifted_max.
+  cv::Mat rows;
   for (int h = 1; h < depth; ++h) {
-    Level& prev = levels_[static_cast<std::size_t>(h - 1)];
+    const Level& prev = levels_[static_cast<std::size_t>(h - 1)];
     const int w = 1 << h, half = w / 2;
     const int prev_width = width + half - 1, prev_height = height + half - 1;
     const int lw = width + w - 1, lh = height + w - 1;
     Level& l = levels_[static_cast<std::size_t>(h)];
     allocate(l, width, height, w - 1);
-    rows.resize(static_cast<std::size_t>(lw) * static_cast<std::size_t>(prev_height));
-    for (int y = 0; y < prev_height; ++y) {
-      const std::uint8_t* in = row_of(prev, y);
-      std::uint8_t* out = rows.data() + static_cast<std::size_t>(y) * lw;
-      for (int x = 0; x < lw; ++x) {
-        const std::uint8_t a = x - half >= 0 && x - half < prev_width ? in[x - half] : 0;
-        const std::uint8_t b = x < prev_width ? in[x] : 0;
-        out[x] = std::max(a, b);
-      }
-    }
-    for (int y = 0; y < lh; ++y) {
-      std::uint8_t* out = row_of(l, y);
-      const bool has_a = y - half >= 0 && y - half < prev_height, has_b = y < prev_height;
-      const std::uint8_t* a =
-          has_a ? rows.data() + static_cast<std::size_t>(y - half) * lw : nullptr;
-      const std::uint8_t* b = has_b ? rows.data() + static_cast<std::size_t>(y) * lw : nullptr;
-      if (a && b)
-        for (int x = 0; x < lw; ++x) out[x] = std::max(a[x], b[x]);
-      else if (a || b)
-        std::copy_n(a ? a : b, lw, out);
-    }
+    const cv::Mat in(prev_height, prev_width, CV_8U,
+                     const_cast<std::uint8_t*>(prev.cells.data()) +
+                         static_cast<std::size_t>(margin) * prev.width + margin,
+                     static_cast<std::size_t>(prev.width));
+    rows.create(prev_height, lw, CV_8U);
+    shifted_max(in, half, /*along_rows=*/true, rows);
+    cv::Mat out(lh, lw, CV_8U, l.cells.data() + static_cast<std::size_t>(margin) * l.width + margin,
+                static_cast<std::size_t>(l.width));
+    shifted_max(rows, half, /*along_rows=*/false, out);
   }
 }
 

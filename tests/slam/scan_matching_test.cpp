@@ -98,6 +98,47 @@ TEST(PrecomputationGrids, LevelsBoundTheCellsTheyCover) {
     }
 }
 
+// Every value of every level, its margin and beyond included, is the largest of the base
+// level's over the 2^h x 2^h cells from it (0 outside the grid): on a room, and on grids
+// narrower than the levels' squares, with and without a margin.
+TEST(PrecomputationGrids, EveryLevelIsTheMaximumOverItsSquareEverywhere) {
+  ProbabilityGrid line{ProbabilityGridOptions{}};
+  line.insert({0, 0}, {{0.12, 0.01}}, {});  // a ray of a few cells along x: 1 cell high
+  ProbabilityGrid dot{ProbabilityGridOptions{}};
+  dot.insert({0, 0}, {}, {});  // the origin's cell alone
+  ProbabilityGrid none{ProbabilityGridOptions{}};
+  const ProbabilityGrid room = grid_of(test::test_room(), Rigid2(0.3, -0.2, 0.4));
+  for (const ProbabilityGrid* grid :
+       std::initializer_list<const ProbabilityGrid*>{&room, &line, &dot, &none})
+    for (int margin : {0, 3}) {
+      const PrecomputationGrids pre(*grid, 5, margin);
+      const Eigen::Vector2i size =
+          grid->known_cells()
+              ? Eigen::Vector2i(grid->known_max() - grid->known_min() + Eigen::Vector2i::Ones())
+              : Eigen::Vector2i::Zero();
+      int checked = 0, nonzero = 0;
+      for (int h = 1; h < pre.depth(); ++h) {
+        const int w = 1 << h;
+        const int step = size.x() > 40 ? 3 : 1;
+        for (int y = -w - margin - 2; y < size.y() + margin + 2; y += step)
+          for (int x = -w - margin - 2; x < size.x() + margin + 2; x += step) {
+            int best = 0;
+            for (int dy = 0; dy < w; ++dy)
+              for (int dx = 0; dx < w; ++dx)
+                best = std::max<int>(best, pre.value(0, x + dx, y + dy));
+            ASSERT_EQ(pre.value(h, x, y), best)
+                << "level " << h << " at " << x << "," << y << ", margin " << margin;
+            ++checked;
+            nonzero += best > 0;
+          }
+      }
+      EXPECT_GT(checked, 100);
+      if (grid->known_cells()) {
+        EXPECT_GT(nonzero, 0);
+      }
+    }
+}
+
 TEST(CorrelativeScanMatcher, FindsThePoseWithinTheWindow) {
   const auto room = test::test_room();
   const ProbabilityGrid grid = grid_of(room, Rigid2(0, 0, 0));
