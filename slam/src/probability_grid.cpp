@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 namespace storey::slam {
 namespace {
@@ -60,7 +61,7 @@ void ProbabilityGrid::grow_to_include(const Eigen::Vector2i& lo, const Eigen::Ve
   const Eigen::Vector2i new_size = new_max - new_min + Eigen::Vector2i::Ones();
   std::vector<float> cells(
       static_cast<std::size_t>(new_size.x()) * static_cast<std::size_t>(new_size.y()), 0.0f);
-  std::vector<std::uint32_t> stamp(cells.size(), 0);
+  std::vector<std::uint16_t> stamp(cells.size(), 0);
   for (int y = 0; y < size_.y(); ++y) {
     const std::size_t from = static_cast<std::size_t>(y) * static_cast<std::size_t>(size_.x());
     const std::size_t to = static_cast<std::size_t>(y + min_cell_.y() - new_min.y()) *
@@ -176,6 +177,10 @@ bool ProbabilityGrid::insert(const Eigen::Vector2d& origin,
   // After finish() the stamps are gone: new ones before growing, which copies them.
   if (stamp_.size() != cells_.size()) stamp_.assign(cells_.size(), 0);
   grow_to_include(lo, hi);
+  if (scan_ == std::numeric_limits<std::uint16_t>::max()) {
+    std::fill(stamp_.begin(), stamp_.end(), std::uint16_t{0});
+    scan_ = 0;
+  }
   ++scan_;
   const float hit = static_cast<float>(options_.hit_probability);
   for (const Eigen::Vector2d& p : hits) update(cell_of(p), hit_odds_, hit);

@@ -17,6 +17,13 @@ struct Candidate {
   double score = 0.0;           // an upper bound of the scores of the poses it covers
 };
 
+// static_cast<int>(std::floor(v)) for v within int's range, without the library's floor
+// (which a build for the x86-64 baseline makes a sequence of bit operations).
+int floor_to_int(double v) {
+  const int i = static_cast<int>(v);
+  return i - (v < static_cast<double>(i) ? 1 : 0);
+}
+
 bool by_score(const Candidate& a, const Candidate& b) {
   if (a.score != b.score) return a.score > b.score;
   // Equal scores: the smallest move wins, so that the result does not depend on sort order.
@@ -498,8 +505,8 @@ std::optional<CorrelativeMatch> match_correlative(const PrecomputationGrids& gri
     c.reserve(ordered.size());
     for (const Eigen::Vector2d& p : ordered) {
       const Eigen::Vector2d w = pose * p;
-      c.emplace_back(static_cast<int>(std::floor(w.x() / r)) - grids.min_cell().x(),
-                     static_cast<int>(std::floor(w.y() / r)) - grids.min_cell().y());
+      c.emplace_back(floor_to_int(w.x() / r) - grids.min_cell().x(),
+                     floor_to_int(w.y() / r) - grids.min_cell().y());
     }
     cells.push_back(std::move(c));
   }

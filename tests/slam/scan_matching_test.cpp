@@ -40,6 +40,21 @@ TEST(ProbabilityGrid, HitsBecomeLikelyOccupiedAndRaysLikelyFree) {
   EXPECT_LE(grid.probability(hit.x(), hit.y()), 0.9f + 1e-6f);
 }
 
+// A cell's stamp (the scan that last changed it) is 16 bits: past 65535 scans into one grid
+// the stamps start again, and every scan still changes the cells it sees, once.
+TEST(ProbabilityGrid, ScansPastSixteenBitsOfStampsStillChangeTheirCellsOnce) {
+  ProbabilityGrid grid{ProbabilityGridOptions{}};
+  for (int i = 0; i < 65533; ++i) grid.insert({0, 0}, {{0.3, 0.01}}, {});
+  for (int k = 0; k < 5; ++k) {
+    // A hit on a cell never seen, and a second ray through it the same scan.
+    const Eigen::Vector2d hit(1.0 + 0.3 * k, 1.0);
+    grid.insert({0, 0}, {hit}, {hit * 2.0});
+    const Eigen::Vector2i c = grid.cell_of(hit);
+    EXPECT_NEAR(grid.probability(c.x(), c.y()), ProbabilityGridOptions{}.hit_probability, 1e-6)
+        << "scan " << 65534 + k;
+  }
+}
+
 TEST(ProbabilityGrid, GrowsToHoldFarScans) {
   ProbabilityGrid grid{ProbabilityGridOptions{}};
   grid.insert({0, 0}, {{1, 1}}, {});

@@ -73,8 +73,8 @@ class ProbabilityGrid {
   Eigen::Vector2i size_ = Eigen::Vector2i::Zero();
   std::vector<float> cells_;             // row by row from min_cell; 0 unknown
   std::vector<std::uint16_t> finished_;  // the same after finish(), 0 unknown, 1..65535
-  std::vector<std::uint32_t> stamp_;     // the scan that last changed a cell
-  std::uint32_t scan_ = 0;
+  std::vector<std::uint16_t> stamp_;     // the scan that last changed a cell (1.., 0 none)
+  std::uint16_t scan_ = 0;               // when it would wrap, the stamps start again from 0
   std::size_t known_ = 0;
   Eigen::Vector2i known_min_ = Eigen::Vector2i::Zero(), known_max_ = Eigen::Vector2i::Zero();
   float hit_odds_, miss_odds_;
