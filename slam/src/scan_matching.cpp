@@ -219,14 +219,16 @@ class Search {
       // int32 while the level has fewer than 2^31 cells).
       const std::uint8_t* base = l.cells + static_cast<std::ptrdiff_t>(y0) * l.width + x0;
       const std::int32_t* index = indices(h, angle);
-      std::uint32_t even = 0, odd = 0;
+      std::uint32_t s0 = 0, s1 = 0, s2 = 0, s3 = 0;
       std::size_t i = first;
-      for (; i + 1 < last; i += 2) {
-        even += base[index[i]];
-        odd += base[index[i + 1]];
+      for (; i + 3 < last; i += 4) {
+        s0 += base[index[i]];
+        s1 += base[index[i + 1]];
+        s2 += base[index[i + 2]];
+        s3 += base[index[i + 3]];
       }
-      if (i < last) even += base[index[i]];
-      total = static_cast<std::int64_t>(even) + odd;
+      for (; i < last; ++i) s0 += base[index[i]];
+      total = static_cast<std::int64_t>(s0) + s1 + s2 + s3;
     } else {
       for (std::size_t i = first; i < last; ++i)
         total += grids_.value(h, cells[i].x() + x, cells[i].y() + y);
