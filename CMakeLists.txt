@@ -34,6 +34,12 @@ if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_L
   target_compile_options(storey_build_flags INTERFACE
     $<$<CONFIG:Release>:-Wno-restrict -Wno-maybe-uninitialized>)
 endif()
+# A program loads only the shared libraries it calls into: Debian's OpenCV image codecs bring
+# some 120 libraries (GDAL among them) and 37 MB of resident memory to any program linked with
+# them, which a static library's dependencies would otherwise give every program that links it.
+if(CMAKE_SYSTEM_NAME STREQUAL "Linux")
+  target_link_options(storey_build_flags INTERFACE LINKER:--as-needed)
+endif()
 if(STOREY_SANITIZE)
   # -O1 as the sanitizers' documentation advises: a Debug build's -O0 makes the SLAM tests (Ceres
   # autodiff, Eigen) some 70 times slower than RelWithDebInfo.
