@@ -92,7 +92,8 @@ Eigen::Isometry3d dead_reckoning(const std::vector<ScanInput>& inputs,
   for (; it != inputs.end() && it->scan->timestamp < t1; ++it) times.push_back(it->scan->timestamp);
   times.push_back(t1);
   Eigen::Isometry3d m = Eigen::Isometry3d::Identity();
-  Rigid2 previous = odometry_at(inputs, t0);
+  const Rigid2 start = odometry_at(inputs, t0);
+  Rigid2 previous = start;
   const std::size_t first = imu.empty() ? 0 : first_at_or_after(imu, t0);
   std::size_t reading = first;
   for (std::size_t k = 1; k < times.size(); ++k) {
@@ -106,8 +107,10 @@ Eigen::Isometry3d dead_reckoning(const std::vector<ScanInput>& inputs,
       sum += imu[reading].pitch;
       ++n;
     }
-    const ImuReading* near = nearest_reading(imu, 0.5 * (times[k - 1] + times[k]));
-    const double pitch = n > 0 ? sum / n : near ? near->pitch : 0.0;
+    double pitch = n > 0 ? sum / n : 0.0;
+    if (n == 0)
+      if (const ImuReading* near = nearest_reading(imu, 0.5 * (times[k - 1] + times[k])))
+        pitch = near->pitch;
     m = m * planar(Rigid2(d.translation() * std::cos(pitch), d.theta()));
   }
   // The climb: the distance between the ends times the mean sine of the pitch over the span.
@@ -119,7 +122,8 @@ Eigen::Isometry3d dead_reckoning(const std::vector<ScanInput>& inputs,
     sum += std::sin(imu[k].pitch);
     ++n;
   }
-  const Rigid2 along = odometry_at(inputs, t0).inverse() * odometry_at(inputs, t1);
+  // `previous` is odometry at t1 now.
+  const Rigid2 along = start.inverse() * previous;
   m.translation().z() = n > 0 ? -along.translation().norm() * sum / n : 0.0;
   return m;
 }
